@@ -1,0 +1,66 @@
+/**
+ * @file ExactPredicates.h
+ * @brief Sign-exact geometric predicates for the ray walk (VTK-free).
+ *
+ * Every decision the traversal takes about which side of an edge a ray passes is made here.
+ * Each predicate first evaluates in double precision with a forward error bound (the cheap,
+ * filtered path, after Shewchuk 1997); only when the result is within the bound is the sign
+ * recomputed exactly with floating-point expansions (error-free products via FMA and
+ * error-free sums). The exact path is therefore taken only for true or near ties.
+ *
+ * Ties that remain exactly zero are broken by Simulation of Simplicity: the ray is perturbed
+ * symbolically (origin by (eps, eps^2), direction by (eps^4, eps^8)), so every edge gets a
+ * nonzero sign that is the sign of a real, slightly moved line. Cells sharing an edge thus
+ * make identical, geometrically realisable decisions and a ray is never lost or stuck.
+ */
+#ifndef meray_ExactPredicates_h
+#define meray_ExactPredicates_h
+
+#include <cstdint>
+
+namespace meray
+{
+
+/// Counters of how often the filtered path was not enough (per thread, summed by the caller).
+struct PredicateCounters
+{
+  std::uint64_t Evaluations = 0; ///< side tests evaluated
+  std::uint64_t ExactCalls = 0;  ///< side tests whose double result was uncertain
+  std::uint64_t SymbolicTies = 0; ///< side tests that were exactly zero (broken symbolically)
+};
+
+/// Exact sign (-1, 0, +1) of a sum of terms; each term is the product of up to three doubles.
+/// `factors[i]` holds term i's factors; unused factors must be 1.0.
+int ExactSignOfSumOfProducts(const double (*factors)[3], int numberOfTerms);
+
+/// Exact sign of orient2d(a, b, c) = (a - c) x (b - c): positive when a, b, c turn
+/// counter-clockwise. `value` receives the double approximation.
+int Orient2DSign(const double* a, const double* b, const double* c, double& value);
+
+/// Exact sign of det[b - a, c - a, d - a]: positive when d lies on the side of the plane
+/// (a, b, c) that its normal (b - a) x (c - a) points to.
+int Orient3DSign(const double* a, const double* b, const double* c, const double* d);
+
+/// Exact sign of det[p, q, r] = p . (q x r) for points given relative to the origin.
+int Det3Sign(const double* p, const double* q, const double* r, double& value);
+
+/**
+ * Side of a ray against the directed edge a->b for a parallel projection in view space: the
+ * ray is the line x = ox, y = oy, travelling towards +z. Returns +1 or -1, never 0 (ties are
+ * broken symbolically, see file comment), and `value` = orient2d(a, b, o) in double.
+ * `aId`/`bId` are global vertex ids, used only when a and b are the same point.
+ */
+int OrthoSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId, double ox,
+  double oy, double& value, PredicateCounters& counters);
+
+/**
+ * Side of a ray against the directed edge a->b for a perspective projection in eye space: the
+ * ray starts at the eye (origin) with direction d = (u, v, 1). Returns +1 or -1, never 0, and
+ * `value` = d . (a x b) in double.
+ */
+int PerspectiveSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
+  double u, double v, double& value, PredicateCounters& counters);
+
+} // namespace meray
+
+#endif

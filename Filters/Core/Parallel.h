@@ -1,0 +1,68 @@
+/**
+ * @file Parallel.h
+ * @brief Minimal fork-join helpers on std::thread (the core must not depend on VTK's SMP).
+ */
+#ifndef meray_Parallel_h
+#define meray_Parallel_h
+
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <thread>
+#include <vector>
+
+namespace meray
+{
+
+/// Number of worker threads to use for a request of `requested` (0 = all hardware threads).
+inline int ResolveThreadCount(int requested)
+{
+  if (requested > 0)
+  {
+    return requested;
+  }
+  const unsigned hardware = std::thread::hardware_concurrency();
+  return hardware == 0 ? 1 : static_cast<int>(hardware);
+}
+
+/// Calls body(begin, end, thread) on `threads` contiguous blocks of [0, n).
+template <typename Body>
+void ParallelForBlocks(std::int64_t n, int threads, Body&& body)
+{
+  threads = static_cast<int>(std::max<std::int64_t>(1, std::min<std::int64_t>(threads, n)));
+  if (threads <= 1)
+  {
+    body(std::int64_t(0), n, 0);
+    return;
+  }
+  std::vector<std::thread> pool;
+  pool.reserve(threads - 1);
+  for (int t = 1; t < threads; ++t)
+  {
+    pool.emplace_back([&, t] { body(n * t / threads, n * (t + 1) / threads, t); });
+  }
+  body(std::int64_t(0), n / threads, 0);
+  for (auto& worker : pool)
+  {
+    worker.join();
+  }
+}
+
+/// Calls body(item, thread) for items 0..n-1 handed out dynamically (for uneven work).
+template <typename Body>
+void ParallelForDynamic(std::int64_t n, int threads, Body&& body)
+{
+  std::atomic<std::int64_t> next(0);
+  ParallelForBlocks(threads, threads,
+    [&](std::int64_t, std::int64_t, int thread)
+    {
+      for (std::int64_t item = next++; item < n; item = next++)
+      {
+        body(item, thread);
+      }
+    });
+}
+
+} // namespace meray
+
+#endif

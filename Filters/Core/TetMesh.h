@@ -1,0 +1,102 @@
+/**
+ * @file TetMesh.h
+ * @brief Topology of a tetrahedral mesh: per-vertex use-sets and per-cell face neighbours.
+ *
+ * The mesh does not own coordinates or connectivity: it points at the caller's arrays (in the
+ * VTK glue, the vtkUnstructuredGrid's own arrays), so the only memory it adds is what the
+ * ray walk needs. Face f of a cell is the face opposite its vertex f. `Build()` runs in linear
+ * time: one pass counts the cells around each vertex, one fills the use-sets (CSR), then each
+ * face finds its neighbour by scanning the use-set of one of its vertices. The use-sets are
+ * released once the neighbours are known unless asked to be kept.
+ */
+#ifndef meray_TetMesh_h
+#define meray_TetMesh_h
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace meray
+{
+
+/// Local vertex indices of face f of a tetrahedron (face f is opposite vertex f). The order is
+/// cyclic and the same for every cell; orientation is handled per cell at run time.
+constexpr int TetFaceVertices[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
+
+/// Mesh counts in the thesis' Table 3 form.
+struct MeshStatistics
+{
+  std::int64_t Points = 0;         ///< vertices of the grid
+  std::int64_t BoundaryPoints = 0; ///< vertices on at least one boundary face
+  std::int64_t Faces = 0;          ///< distinct triangular faces
+  std::int64_t BoundaryFaces = 0;  ///< faces with one incident cell
+  std::int64_t Cells = 0;          ///< tetrahedra
+  std::int64_t UnusedPoints = 0;   ///< vertices used by no cell
+};
+
+class TetMesh
+{
+public:
+  /// Connectivity: 4 point ids per cell, cell-major. Not copied; must outlive the mesh.
+  void SetCells(const std::int64_t* connectivity, std::int64_t numberOfCells);
+  void SetNumberOfPoints(std::int64_t numberOfPoints) { this->NumberOfPoints = numberOfPoints; }
+
+  /// Builds use-sets and neighbours. Returns false and sets `Error()` on bad input: point ids
+  /// out of range, a cell repeating a vertex, or a face shared by more than two cells.
+  bool Build(bool keepUseSets = false, int numberOfThreads = 1);
+
+  const std::string& Error() const { return this->ErrorMessage; }
+
+  std::int64_t GetNumberOfCells() const { return this->NumberOfCells; }
+  std::int64_t GetNumberOfPoints() const { return this->NumberOfPoints; }
+  const std::int64_t* GetCellPoints(std::int64_t cell) const
+  {
+    return this->Connectivity + 4 * cell;
+  }
+  const std::int64_t* GetConnectivity() const { return this->Connectivity; }
+  /// Neighbour across face f of `cell`, or -1 on the boundary.
+  std::int32_t GetNeighbor(std::int64_t cell, int face) const
+  {
+    return this->Neighbors[4 * cell + face];
+  }
+  const std::vector<std::int32_t>& GetNeighbors() const { return this->Neighbors; }
+
+  /// Boundary faces as cell * 4 + face, in increasing order.
+  const std::vector<std::int64_t>& GetBoundaryFaces() const { return this->BoundaryFaces; }
+
+  /// Use-sets (only while kept): cells incident on `point` are
+  /// UseSetCells[UseSetOffsets[point] .. UseSetOffsets[point + 1]).
+  const std::vector<std::int64_t>& GetUseSetOffsets() const { return this->UseSetOffsets; }
+  const std::vector<std::int32_t>& GetUseSetCells() const { return this->UseSetCells; }
+
+  MeshStatistics ComputeStatistics() const;
+
+  /// Bytes held by the neighbour table, the boundary-face list and the use-sets (if kept).
+  std::size_t GetNeighborBytes() const { return this->Neighbors.capacity() * sizeof(std::int32_t); }
+  std::size_t GetBoundaryFaceBytes() const
+  {
+    return this->BoundaryFaces.capacity() * sizeof(std::int64_t);
+  }
+  std::size_t GetUseSetBytes() const
+  {
+    return this->UseSetOffsets.capacity() * sizeof(std::int64_t) +
+      this->UseSetCells.capacity() * sizeof(std::int32_t);
+  }
+  /// Largest number of bytes held at once during the last Build().
+  std::size_t GetPeakBuildBytes() const { return this->PeakBuildBytes; }
+
+private:
+  const std::int64_t* Connectivity = nullptr;
+  std::int64_t NumberOfCells = 0;
+  std::int64_t NumberOfPoints = 0;
+  std::vector<std::int32_t> Neighbors;
+  std::vector<std::int64_t> BoundaryFaces;
+  std::vector<std::int64_t> UseSetOffsets;
+  std::vector<std::int32_t> UseSetCells;
+  std::size_t PeakBuildBytes = 0;
+  std::string ErrorMessage;
+};
+
+} // namespace meray
+
+#endif

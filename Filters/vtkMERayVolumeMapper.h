@@ -1,0 +1,238 @@
+/**
+ * @class   vtkMERayVolumeMapper
+ * @brief   Memory-efficient, robust ray-cast volume mapper for tetrahedral unstructured grids.
+ *
+ * vtkMERayVolumeMapper implements the ME-Ray and EME-Ray methods (Pina 2005): rays enter the
+ * mesh at its front-facing boundary faces and walk from cell to face neighbour; a ray that
+ * leaves a non-convex mesh re-enters at its next entry face, and unconnected parts that
+ * overlap in depth are composited in true depth order. Every exit decision is made by exact
+ * edge-side predicates with symbolic tie-breaking, so rays through vertices and along edges or
+ * faces are never lost.
+ *
+ * Scalars are chosen like VTK's other mappers (SetScalarMode, SelectScalarArray, default
+ * active scalars): point scalars are interpolated linearly inside each tetrahedron, cell
+ * scalars are constant per cell. Colour and scalar opacity come from the vtkVolumeProperty
+ * (component 0) with the convention of VTK's unstructured integrators: attenuation = opacity /
+ * ScalarOpacityUnitDistance, premultiplied colours composited front to back, so images compare
+ * pixel by pixel with vtkUnstructuredGridVolumeRayCastMapper's.
+ *
+ * Two modes: ME caches, lazily, the ray-intersection parameters of every face some ray exits
+ * through and updates them in place when the camera moves; EME stores no faces. Both produce
+ * the same image. The mapper renders inside a render window (through VTK's ray-cast image
+ * display helper, honouring the z-buffer of opaque geometry) or, with RenderToImage(), with no
+ * window or display at all.
+ *
+ * Only tetrahedra are rendered in this version; other cell types are rejected with an error
+ * (vtkDataSetTriangleFilter tetrahedralises a grid).
+ *
+ * @sa vtkUnstructuredGridVolumeRayCastMapper vtkUnstructuredGridVolumeZSweepMapper
+ */
+#ifndef vtkMERayVolumeMapper_h
+#define vtkMERayVolumeMapper_h
+
+#include "merayFiltersModule.h" // for export macro
+#include "vtkUnstructuredGridVolumeMapper.h"
+
+#include <memory> // for std::unique_ptr
+#include <string> // for std::string
+
+class vtkCamera;
+class vtkFloatArray;
+class vtkRayCastImageDisplayHelper;
+
+class MERAYFILTERS_EXPORT vtkMERayVolumeMapper : public vtkUnstructuredGridVolumeMapper
+{
+public:
+  static vtkMERayVolumeMapper* New();
+  vtkTypeMacro(vtkMERayVolumeMapper, vtkUnstructuredGridVolumeMapper);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  enum
+  {
+    ME = 0,
+    EME = 1
+  };
+  enum
+  {
+    LINEAR_INTEGRATOR = 0,
+    THESIS_INTEGRATOR = 1
+  };
+
+  ///@{
+  /**
+   * Traversal mode: ME (lazily cached face parameters, default) or EME (no face storage,
+   * less memory). Both give the same image.
+   */
+  vtkSetClampMacro(Mode, int, ME, EME);
+  vtkGetMacro(Mode, int);
+  void SetModeToME() { this->SetMode(ME); }
+  void SetModeToEME() { this->SetMode(EME); }
+  const char* GetModeAsString();
+  ///@}
+
+  ///@{
+  /**
+   * Ray integrator. LINEAR_INTEGRATOR (default): exact emission-absorption for colour and
+   * attenuation linear along each piece, segments split at every transfer-function node.
+   * THESIS_INTEGRATOR: the thesis' second-order update (Pina 2005, eqs. 12-13).
+   */
+  vtkSetClampMacro(Integrator, int, LINEAR_INTEGRATOR, THESIS_INTEGRATOR);
+  vtkGetMacro(Integrator, int);
+  void SetIntegratorToLinear() { this->SetIntegrator(LINEAR_INTEGRATOR); }
+  void SetIntegratorToThesis() { this->SetIntegrator(THESIS_INTEGRATOR); }
+  const char* GetIntegratorAsString();
+  ///@}
+
+  ///@{
+  /**
+   * Early ray termination: a ray stops once its opacity reaches this value, in [0, 1].
+   * Default 0.99 (as vtkUnstructuredGridVolumeRayCastMapper); 1 integrates every ray fully.
+   */
+  vtkSetClampMacro(MaximumOpacity, double, 0.0, 1.0);
+  vtkGetMacro(MaximumOpacity, double);
+  ///@}
+
+  ///@{
+  /**
+   * Number of threads rendering tiles; 0 (default) uses all hardware threads. The image does
+   * not depend on it.
+   */
+  vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
+  ///@{
+  /**
+   * Distance between rays in screen pixels (default 1). Values above 1 render a coarser image
+   * that is scaled up for display.
+   */
+  vtkSetClampMacro(ImageSampleDistance, float, 0.1f, 100.0f);
+  vtkGetMacro(ImageSampleDistance, float);
+  ///@}
+
+  ///@{
+  /**
+   * Stop rays at the depth of opaque geometry already in the z-buffer (default on), as
+   * vtkUnstructuredGridVolumeRayCastMapper does.
+   */
+  vtkSetMacro(IntermixIntersectingGeometry, vtkTypeBool);
+  vtkGetMacro(IntermixIntersectingGeometry, vtkTypeBool);
+  vtkBooleanMacro(IntermixIntersectingGeometry, vtkTypeBool);
+  ///@}
+
+  ///@{
+  /**
+   * Where each ray crosses its pixel, in pixels from the pixel's lower-left corner: 0.5
+   * (default) casts through pixel centres; 0 matches vtkUnstructuredGridVolumeRayCastMapper,
+   * whose rays pass through pixel corners (useful for pixel-by-pixel comparisons).
+   */
+  vtkSetClampMacro(RayOffset, double, 0.0, 1.0);
+  vtkGetMacro(RayOffset, double);
+  ///@}
+
+  /**
+   * Renders into a render window (called by the volume). Rays stop at opaque geometry when
+   * IntermixIntersectingGeometry is on.
+   */
+  void Render(vtkRenderer* ren, vtkVolume* vol) override;
+
+  /**
+   * Renders `vol` seen by `camera` into an image of width x height pixels with no render
+   * window and no display. `rgba` receives width * height tuples of 4 floats (premultiplied
+   * colour and opacity in [0, 1], rows from the bottom). `pathLength`, if given, receives the
+   * length each ray travelled inside the mesh (1 component). Returns 1 on success, 0 on error
+   * (see GetLastErrorMessage()).
+   */
+  int RenderToImage(vtkVolume* vol, vtkCamera* camera, int width, int height, vtkFloatArray* rgba,
+    vtkFloatArray* pathLength = nullptr);
+
+  /**
+   * Builds (if needed) the topology of the current input and reports its counts: points,
+   * boundary points, faces, boundary faces, cells (thesis Table 3). Returns 0 on bad input.
+   */
+  int ComputeMeshStatistics(vtkIdType counts[5]);
+
+  /// Message of the last error, or an empty string after a successful render.
+  const char* GetLastErrorMessage();
+
+  ///@{
+  /**
+   * Statistics of the last frame: rays cast, entries, cells traversed, rays lost (always 0
+   * unless the mesh is broken), side tests evaluated and how many needed exact arithmetic.
+   */
+  vtkIdType GetLastRayCount();
+  vtkIdType GetLastEntryCount();
+  vtkIdType GetLastStepCount();
+  vtkIdType GetLastLostRayCount();
+  vtkIdType GetLastPredicateCount();
+  vtkIdType GetLastExactPredicateCount();
+  ///@}
+
+  ///@{
+  /**
+   * What the last frame rebuilt: the topology (the mesh changed), the view-space points (the
+   * camera or volume moved) and the transfer-function tables (the property changed).
+   */
+  bool GetLastFrameRebuiltTopology();
+  bool GetLastFrameTransformedPoints();
+  bool GetLastFrameRebuiltTransferFunction();
+  ///@}
+
+  ///@{
+  /// Seconds of the last frame: preprocessing (topology, tables), setup, ray casting, total.
+  double GetLastPreprocessSeconds();
+  double GetLastSetupSeconds();
+  double GetLastRaySeconds();
+  double GetLastRenderSeconds();
+  ///@}
+
+  ///@{
+  /**
+   * Bytes held by each auxiliary structure (beyond the input grid): face neighbours and the
+   * boundary-face list, view-space points, the ME face cache, per-tile entry lists (peak of
+   * the last frame), copies of connectivity or scalars (only when the input's arrays cannot
+   * be used in place), and their sum. GetPeakTopologyBytes() is the peak while building
+   * topology (use-sets are released afterwards).
+   */
+  vtkTypeInt64 GetNeighborBytes();
+  vtkTypeInt64 GetViewPointBytes();
+  vtkTypeInt64 GetFaceCacheBytes();
+  vtkTypeInt64 GetEntryListBytes();
+  vtkTypeInt64 GetCopiedArrayBytes();
+  vtkTypeInt64 GetAuxiliaryBytes();
+  vtkTypeInt64 GetPeakTopologyBytes();
+  /// Faces whose parameters the ME cache currently holds.
+  vtkIdType GetCachedFaceCount();
+  ///@}
+
+  void ReleaseGraphicsResources(vtkWindow*) override;
+
+protected:
+  vtkMERayVolumeMapper();
+  ~vtkMERayVolumeMapper() override;
+
+  int Mode = ME;
+  int Integrator = LINEAR_INTEGRATOR;
+  double MaximumOpacity = 0.99;
+  int NumberOfThreads = 0;
+  float ImageSampleDistance = 1.0f;
+  vtkTypeBool IntermixIntersectingGeometry = 1;
+  double RayOffset = 0.5;
+
+  vtkRayCastImageDisplayHelper* ImageDisplayHelper = nullptr;
+
+private:
+  vtkMERayVolumeMapper(const vtkMERayVolumeMapper&) = delete;
+  void operator=(const vtkMERayVolumeMapper&) = delete;
+
+  struct Internals;
+  std::unique_ptr<Internals> Internal;
+
+  // Brings topology, points, scalars (and, with a volume, the transfer-function tables) up to
+  // date with the input; false (error reported) on bad input.
+  bool PrepareInput(vtkVolume* vol);
+  // Records and reports an error; returns 0.
+  int Fail(const std::string& message);
+};
+
+#endif

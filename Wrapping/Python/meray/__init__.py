@@ -1,0 +1,23 @@
+"""meray: ray-casting volume rendering of unstructured grids for VTK.
+
+The compiled classes live in the extension module ``meray.merayFilters``;
+everything it exports is re-exported here, e.g. ``meray.vtkMERayVolumeMapper``.
+"""
+
+# Import the VTK Python modules meray's classes derive from or return, so that
+# their wrapped types are registered before ours.
+import vtkmodules.vtkCommonCore  # noqa: F401
+import vtkmodules.vtkCommonDataModel  # noqa: F401
+import vtkmodules.vtkCommonExecutionModel  # noqa: F401
+import vtkmodules.vtkRenderingCore  # noqa: F401
+import vtkmodules.vtkRenderingVolume  # noqa: F401
+
+# These two register the OpenGL2 object-factory overrides (render window,
+# vtkOpenGLRayCastImageDisplayHelper, ...). Without them the abstract
+# vtkRayCastImageDisplayHelper has no implementation and the mapper crashes.
+import vtkmodules.vtkRenderingOpenGL2  # noqa: F401
+import vtkmodules.vtkRenderingVolumeOpenGL2  # noqa: F401
+
+from .merayFilters import *  # noqa: F401,F403
+
+__version__ = "0.1.0"
