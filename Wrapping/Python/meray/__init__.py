@@ -21,3 +21,14 @@ import vtkmodules.vtkRenderingVolumeOpenGL2  # noqa: F401
 from .merayFilters import *  # noqa: F401,F403
 
 __version__ = "0.1.0"
+
+from .render import (  # noqa: E402,F401
+    MERayError,
+    composite_over,
+    default_property,
+    fit_camera,
+    make_volume,
+    render_array,
+    write_png,
+)
+from . import data  # noqa: E402,F401

@@ -1,0 +1,117 @@
+"""Convenience layer over vtkMERayVolumeMapper: transfer functions, window-less rendering to
+NumPy, PNG output, and errors raised as Python exceptions."""
+
+import numpy as np
+from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+from vtkmodules.vtkCommonCore import vtkCommand, vtkFloatArray
+from vtkmodules.vtkCommonDataModel import vtkImageData, vtkPiecewiseFunction
+from vtkmodules.vtkIOImage import vtkPNGWriter
+from vtkmodules.vtkRenderingCore import (
+    vtkCamera,
+    vtkColorTransferFunction,
+    vtkVolume,
+    vtkVolumeProperty,
+)
+
+
+class MERayError(RuntimeError):
+    """Raised when vtkMERayVolumeMapper rejects its input or cannot render."""
+
+
+def default_property(scalar_range, opacity=0.5, unit_distance=1.0):
+    """A blue-to-orange colour ramp and a 2-point opacity ramp over ``scalar_range``."""
+    lo, hi = scalar_range
+    if not hi > lo:
+        hi = lo + 1.0
+    ctf = vtkColorTransferFunction()
+    ctf.AddRGBPoint(lo, 0.1, 0.2, 0.9)
+    ctf.AddRGBPoint(0.5 * (lo + hi), 0.9, 0.9, 0.9)
+    ctf.AddRGBPoint(hi, 0.9, 0.4, 0.1)
+    otf = vtkPiecewiseFunction()
+    otf.AddPoint(lo, 0.0)
+    otf.AddPoint(hi, opacity)
+    prop = vtkVolumeProperty()
+    prop.SetColor(ctf)
+    prop.SetScalarOpacity(otf)
+    prop.SetScalarOpacityUnitDistance(unit_distance)
+    prop.SetInterpolationTypeToLinear()
+    return prop
+
+
+def make_volume(mapper, prop):
+    volume = vtkVolume()
+    volume.SetMapper(mapper)
+    volume.SetProperty(prop)
+    return volume
+
+
+def fit_camera(bounds, azimuth=0.0, elevation=0.0, zoom=1.0, parallel=False, view_angle=30.0):
+    """A camera looking at the centre of ``bounds`` from +z, rotated, zoomed, reset to fit."""
+    from vtkmodules.vtkRenderingCore import vtkRenderer
+
+    ren = vtkRenderer()  # only used for its ResetCamera geometry, never rendered
+    camera = vtkCamera()
+    camera.SetViewAngle(view_angle)
+    camera.SetParallelProjection(bool(parallel))
+    ren.SetActiveCamera(camera)
+    ren.ResetCamera(bounds)
+    camera.Azimuth(azimuth)
+    camera.Elevation(elevation)
+    camera.OrthogonalizeViewUp()
+    ren.ResetCamera(bounds)
+    camera.Zoom(zoom)
+    ren.ResetCameraClippingRange(bounds)
+    return camera
+
+
+class _ErrorCatcher:
+    def __init__(self, mapper):
+        self.messages = []
+        self.mapper = mapper
+        self.tag = mapper.AddObserver(vtkCommand.ErrorEvent, self)
+
+    def __call__(self, obj, event, calldata=None):
+        self.messages.append(event)
+
+    def close(self):
+        self.mapper.RemoveObserver(self.tag)
+
+
+def render_array(mapper, volume, camera, width, height, path_length=False):
+    """Renders with no window: returns an (height, width, 4) float32 premultiplied RGBA array,
+    rows top first (and the path-length image when asked). Raises MERayError on failure."""
+    rgba = vtkFloatArray()
+    lengths = vtkFloatArray() if path_length else None
+    catcher = _ErrorCatcher(mapper)
+    try:
+        ok = mapper.RenderToImage(volume, camera, int(width), int(height), rgba, lengths)
+    finally:
+        catcher.close()
+    if not ok:
+        raise MERayError(mapper.GetLastErrorMessage() or "vtkMERayVolumeMapper failed")
+    image = vtk_to_numpy(rgba).reshape(height, width, 4)[::-1].copy()
+    if path_length:
+        return image, vtk_to_numpy(lengths).reshape(height, width)[::-1].copy()
+    return image
+
+
+def composite_over(rgba, background=(0.0, 0.0, 0.0)):
+    """Composites premultiplied RGBA over a background colour: (h, w, 3) floats in [0, 1]."""
+    bg = np.asarray(background, dtype=np.float64)
+    rgb = rgba[..., :3].astype(np.float64) + (1.0 - rgba[..., 3:4]) * bg
+    return np.clip(rgb, 0.0, 1.0)
+
+
+def write_png(path, rgb):
+    """Writes an (h, w, 3) float image in [0, 1] (rows top first) to a PNG file."""
+    h, w, _ = rgb.shape
+    data = np.ascontiguousarray((np.clip(rgb, 0, 1) * 255.0 + 0.5).astype(np.uint8)[::-1])
+    image = vtkImageData()
+    image.SetDimensions(w, h, 1)
+    image.GetPointData().SetScalars(numpy_to_vtk(data.reshape(-1, 3), deep=True))
+    writer = vtkPNGWriter()
+    writer.SetFileName(str(path))
+    writer.SetInputData(image)
+    writer.Write()
+    if writer.GetErrorCode():
+        raise OSError(f"could not write {path}")
