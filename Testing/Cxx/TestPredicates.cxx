@@ -1,0 +1,148 @@
+/**
+ * The exact predicates against CGAL's exact kernel on random, nearly degenerate and exactly
+ * degenerate inputs, and the properties the walk relies on: edge sides are antisymmetric and
+ * never zero, and exact ties follow the symbolic perturbation.
+ */
+#include "TestHelpers.h"
+
+#include "ExactPredicates.h"
+
+#include <random>
+
+#ifdef MERAY_HAVE_CGAL
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+#endif
+
+using namespace meray;
+using namespace meraytest;
+
+namespace
+{
+// Points that make the double evaluation uncertain: near a common line/plane, tiny offsets,
+// large translations (1e6) so that the differences lose bits.
+void RandomPoint(std::mt19937_64& rng, int kind, double p[3])
+{
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> grid(-8, 8);
+  const double t = u(rng);
+  switch (kind)
+  {
+    case 0: // generic
+      p[0] = u(rng), p[1] = u(rng), p[2] = u(rng);
+      break;
+    case 1: // on the line/plane x + 2y + 3z = 0.1 up to rounding
+      p[0] = t;
+      p[1] = u(rng);
+      p[2] = (0.1 - p[0] - 2.0 * p[1]) / 3.0;
+      break;
+    case 2: // exactly on the dyadic lattice: exact ties are common
+      p[0] = grid(rng) * 0.25, p[1] = grid(rng) * 0.25, p[2] = grid(rng) * 0.25;
+      break;
+    default: // far from the origin, nearly collinear in x-y
+      p[0] = 1e6 + t;
+      p[1] = 1e6 + 3.0 * t + 1e-10 * u(rng);
+      p[2] = 1e6 + u(rng);
+      break;
+  }
+}
+
+void test01_against_cgal()
+{
+#ifdef MERAY_HAVE_CGAL
+  std::mt19937_64 rng(2005);
+  long long disagreements = 0, zeros = 0;
+  for (int trial = 0; trial < 200000; ++trial)
+  {
+    const int kind = trial % 4;
+    double a[3], b[3], c[3], d[3];
+    RandomPoint(rng, kind, a);
+    RandomPoint(rng, kind, b);
+    RandomPoint(rng, kind, c);
+    RandomPoint(rng, kind, d);
+    double value;
+    const int o2 = Orient2DSign(a, b, c, value);
+    const int e2 = static_cast<int>(CGAL::orientation(
+      Kernel::Point_2(a[0], a[1]), Kernel::Point_2(b[0], b[1]), Kernel::Point_2(c[0], c[1])));
+    const int o3 = Orient3DSign(a, b, c, d);
+    const int e3 = static_cast<int>(CGAL::orientation(Kernel::Point_3(a[0], a[1], a[2]),
+      Kernel::Point_3(b[0], b[1], b[2]), Kernel::Point_3(c[0], c[1], c[2]),
+      Kernel::Point_3(d[0], d[1], d[2])));
+    const int d3 = Det3Sign(a, b, c, value);
+    const int f3 = static_cast<int>(CGAL::orientation(Kernel::Point_3(0, 0, 0),
+      Kernel::Point_3(a[0], a[1], a[2]), Kernel::Point_3(b[0], b[1], b[2]),
+      Kernel::Point_3(c[0], c[1], c[2])));
+    disagreements += (o2 != e2) + (o3 != e3) + (d3 != f3);
+    zeros += (e2 == 0) + (e3 == 0) + (f3 == 0);
+  }
+  std::printf("predicates vs CGAL: %lld disagreements, %lld exact zeros seen\n", disagreements, zeros);
+  MERAY_CHECK(disagreements == 0);
+  MERAY_CHECK(zeros > 1000); // the lattice cases really exercise ties
+#else
+  std::printf("CGAL not found at configure time: cannot validate the predicates\n");
+  ++meraytest::Failures();
+#endif
+}
+
+void test02_sides_antisymmetric_never_zero()
+{
+  std::mt19937_64 rng(42);
+  PredicateCounters counters;
+  long long bad = 0;
+  for (int trial = 0; trial < 100000; ++trial)
+  {
+    const int kind = trial % 4 == 1 ? 2 : trial % 4;
+    double a[3], b[3];
+    RandomPoint(rng, kind, a);
+    RandomPoint(rng, kind, b);
+    if (a[0] == b[0] && a[1] == b[1] && a[2] == b[2])
+    {
+      continue;
+    }
+    double o[3];
+    RandomPoint(rng, kind, o);
+    double v1, v2;
+    const int s1 = OrthoSide(a, b, 1, 2, o[0], o[1], v1, counters);
+    const int s2 = OrthoSide(b, a, 2, 1, o[0], o[1], v2, counters);
+    bad += (s1 == 0) + (s1 != -s2);
+    const double u = o[0] * 0.5, v = o[1] * 0.5;
+    const int p1 = PerspectiveSide(a, b, 1, 2, u, v, v1, counters);
+    const int p2 = PerspectiveSide(b, a, 2, 1, u, v, v2, counters);
+    bad += (p1 == 0) + (p1 != -p2);
+  }
+  MERAY_CHECK(bad == 0);
+  MERAY_CHECK(counters.SymbolicTies > 0);
+}
+
+void test03_symbolic_ties()
+{
+  PredicateCounters counters;
+  double v;
+  // Ray x = 0, y = 0 along +z; edge from (0,-1,0) to (0,1,0) passes through the ray: the
+  // perturbed ray (eps, eps^2) lies at x > 0, i.e. left of the upward edge... orient2d(a,b,o')
+  // = eps * (a_y - b_y) = -2 eps < 0.
+  const double a[3] = { 0, -1, 0 }, b[3] = { 0, 1, 0 };
+  MERAY_CHECK(OrthoSide(a, b, 0, 1, 0.0, 0.0, v, counters) == -1);
+  MERAY_CHECK(OrthoSide(b, a, 1, 0, 0.0, 0.0, v, counters) == 1);
+  // An edge parallel to the ray, at y = 1 above it: eps^4 term (a_y - o_y)(b_z - a_z) > 0.
+  const double c[3] = { 0, 1, 0 }, d[3] = { 0, 1, 5 };
+  MERAY_CHECK(OrthoSide(c, d, 0, 1, 0.0, 0.0, v, counters) == 1);
+  // The ray runs along the edge itself: eps^6 term a_z - b_z.
+  const double e[3] = { 0, 0, 0 }, f[3] = { 0, 0, 5 };
+  MERAY_CHECK(OrthoSide(e, f, 0, 1, 0.0, 0.0, v, counters) == -1);
+  // Perspective: the eye at the origin and an edge on a line through it.
+  const double g[3] = { 1, 1, 2 }, h[3] = { 2, 2, 4 };
+  const int s = PerspectiveSide(g, h, 0, 1, 0.5, 0.5, v, counters);
+  MERAY_CHECK(s == -PerspectiveSide(h, g, 1, 0, 0.5, 0.5, v, counters));
+  MERAY_CHECK(s != 0);
+  MERAY_CHECK(counters.SymbolicTies == 6);
+}
+} // namespace
+
+int main()
+{
+  test01_against_cgal();
+  test02_sides_antisymmetric_never_zero();
+  test03_symbolic_ties();
+  return Finish("TestPredicates");
+}
