@@ -179,19 +179,9 @@ inline int IdOrder(std::int64_t aId, std::int64_t bId)
 }
 } // namespace
 
-int OrthoSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId, double ox,
-  double oy, double& value, PredicateCounters& counters)
+int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
+  double ox, double oy, double& value, PredicateCounters& counters)
 {
-  ++counters.Evaluations;
-  // eps^0: orient2d(a, b, o), filtered.
-  const double left = (a[0] - ox) * (b[1] - oy);
-  const double right = (a[1] - oy) * (b[0] - ox);
-  value = left - right;
-  const double bound = Orient2DBound * (std::fabs(left) + std::fabs(right));
-  if (value > bound || -value > bound)
-  {
-    return SignOf(value);
-  }
   ++counters.ExactCalls;
   const double o[2] = { ox, oy };
   double unused;
@@ -225,24 +215,10 @@ int OrthoSide(const double* a, const double* b, std::int64_t aId, std::int64_t b
   return IdOrder(aId, bId);
 }
 
-int PerspectiveSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
+int PerspectiveSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
   double u, double v, double& value, PredicateCounters& counters)
 {
-  ++counters.Evaluations;
   const double d[3] = { u, v, 1.0 };
-  // eps^0: d . (a x b), filtered then exact.
-  const double m1 = a[1] * b[2] - a[2] * b[1];
-  const double m2 = a[2] * b[0] - a[0] * b[2];
-  const double m3 = a[0] * b[1] - a[1] * b[0];
-  value = d[0] * m1 + d[1] * m2 + m3;
-  const double permanent = std::fabs(d[0]) * (std::fabs(a[1] * b[2]) + std::fabs(a[2] * b[1])) +
-    std::fabs(d[1]) * (std::fabs(a[2] * b[0]) + std::fabs(a[0] * b[2])) +
-    (std::fabs(a[0] * b[1]) + std::fabs(a[1] * b[0]));
-  const double bound = Det3Bound * permanent;
-  if (value > bound || -value > bound)
-  {
-    return SignOf(value);
-  }
   ++counters.ExactCalls;
   double unused;
   int sign = Det3Sign(d, a, b, unused);

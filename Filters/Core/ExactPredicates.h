@@ -44,22 +44,69 @@ int Orient3DSign(const double* a, const double* b, const double* c, const double
 /// Exact sign of det[p, q, r] = p . (q x r) for points given relative to the origin.
 int Det3Sign(const double* p, const double* q, const double* r, double& value);
 
+/// Slow paths of OrthoSide / PerspectiveSide: exact evaluation and symbolic ties.
+int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
+  double ox, double oy, double& value, PredicateCounters& counters);
+int PerspectiveSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
+  double u, double v, double& value, PredicateCounters& counters);
+
+/// Forward error bounds of the filtered evaluations (Shewchuk's orient2d bound; 8 eps over
+/// the permanent for the 3x3 determinant without differences).
+constexpr double OrthoSideBound = (3.0 + 16.0 * 1.1102230246251565e-16) * 1.1102230246251565e-16;
+constexpr double PerspectiveSideBound = 8.0 * 1.1102230246251565e-16;
+
 /**
  * Side of a ray against the directed edge a->b for a parallel projection in view space: the
  * ray is the line x = ox, y = oy, travelling towards +z. Returns +1 or -1, never 0 (ties are
  * broken symbolically, see file comment), and `value` = orient2d(a, b, o) in double.
  * `aId`/`bId` are global vertex ids, used only when a and b are the same point.
  */
-int OrthoSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId, double ox,
-  double oy, double& value, PredicateCounters& counters);
+inline int OrthoSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
+  double ox, double oy, double& value, PredicateCounters& counters)
+{
+  ++counters.Evaluations;
+  const double left = (a[0] - ox) * (b[1] - oy);
+  const double right = (a[1] - oy) * (b[0] - ox);
+  value = left - right;
+  const double bound = OrthoSideBound * ((left < 0 ? -left : left) + (right < 0 ? -right : right));
+  if (value > bound)
+  {
+    return 1;
+  }
+  if (-value > bound)
+  {
+    return -1;
+  }
+  return OrthoSideExact(a, b, aId, bId, ox, oy, value, counters);
+}
 
 /**
  * Side of a ray against the directed edge a->b for a perspective projection in eye space: the
  * ray starts at the eye (origin) with direction d = (u, v, 1). Returns +1 or -1, never 0, and
  * `value` = d . (a x b) in double.
  */
-int PerspectiveSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
-  double u, double v, double& value, PredicateCounters& counters);
+inline int PerspectiveSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
+  double u, double v, double& value, PredicateCounters& counters)
+{
+  ++counters.Evaluations;
+  const double p1 = a[1] * b[2], p2 = a[2] * b[1], p3 = a[2] * b[0], p4 = a[0] * b[2];
+  const double p5 = a[0] * b[1], p6 = a[1] * b[0];
+  value = u * (p1 - p2) + v * (p3 - p4) + (p5 - p6);
+  const double au = u < 0 ? -u : u, av = v < 0 ? -v : v;
+  auto abs = [](double x) { return x < 0 ? -x : x; };
+  const double permanent =
+    au * (abs(p1) + abs(p2)) + av * (abs(p3) + abs(p4)) + (abs(p5) + abs(p6));
+  const double bound = PerspectiveSideBound * permanent;
+  if (value > bound)
+  {
+    return 1;
+  }
+  if (-value > bound)
+  {
+    return -1;
+  }
+  return PerspectiveSideExact(a, b, aId, bId, u, v, value, counters);
+}
 
 } // namespace meray
 

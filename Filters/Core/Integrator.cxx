@@ -15,23 +15,9 @@ constexpr double GLWeights[4] = { 0.3626837833783620, 0.3137066458778873, 0.2223
   0.1012285362903763 };
 } // namespace
 
-double GaussianTransmittanceIntegral(double a, double b)
+double GaussianTransmittanceQuadrature(double a, double b)
 {
-  const double depth = a + b; // optical depth of the whole piece
-  if (depth <= 0.05)
-  {
-    // exp(-phi) = sum (-phi)^k / k! with phi = a u + b u^2; the moments int_0^1 phi^k du are
-    // polynomials in a and b. Truncation error < depth^6 / 720 < 2e-11.
-    const double a2 = a * a, b2 = b * b;
-    const double m1 = a / 2.0 + b / 3.0;
-    const double m2 = a2 / 3.0 + a * b / 2.0 + b2 / 5.0;
-    const double m3 = a2 * a / 4.0 + 3.0 * a2 * b / 5.0 + a * b2 / 2.0 + b2 * b / 7.0;
-    const double m4 = a2 * a2 / 5.0 + 2.0 * a2 * a * b / 3.0 + 6.0 * a2 * b2 / 7.0 +
-      a * b2 * b / 2.0 + b2 * b2 / 9.0;
-    const double m5 = a2 * a2 * a / 6.0 + 5.0 * a2 * a2 * b / 7.0 + 10.0 * a2 * a * b2 / 8.0 +
-      10.0 * a2 * b2 * b / 9.0 + 5.0 * a * b2 * b2 / 10.0 + b2 * b2 * b / 11.0;
-    return 1.0 - m1 + m2 / 2.0 - m3 / 6.0 + m4 / 24.0 - m5 / 120.0;
-  }
+  const double depth = a + b;
   // Beyond an optical depth of 40 the integrand is below 4e-18: stop there.
   double upper = 1.0;
   if (depth > 40.0)
@@ -57,27 +43,6 @@ double GaussianTransmittanceIntegral(double a, double b)
   return sum * 0.5 * h;
 }
 
-void IntegrateLinearPiece(double length, const double c0[3], double tau0, const double c1[3],
-  double tau1, double color[3], double& alpha)
-{
-  const double a = tau0 * length;
-  const double b = 0.5 * (tau1 - tau0) * length;
-  const double transmittance = std::exp(-(a + b));
-  alpha = 1.0 - transmittance;
-  if (alpha <= 0.0)
-  {
-    color[0] = color[1] = color[2] = 0.0;
-    alpha = 0.0;
-    return;
-  }
-  const double f = GaussianTransmittanceIntegral(a, b);
-  for (int k = 0; k < 3; ++k)
-  {
-    // int_0^L c tau T dt = c0 - c1 T(L) + (c1 - c0) F, clamped against round-off.
-    color[k] = std::max(0.0, c0[k] - c1[k] * transmittance + (c1[k] - c0[k]) * f);
-  }
-}
-
 namespace
 {
 void IntegrateThesisPiece(double length, const double c0[3], double tau0, const double c1[3],
@@ -95,14 +60,6 @@ void IntegrateThesisPiece(double length, const double c0[3], double tau0, const 
   acc.Alpha = std::min(1.0, acc.Alpha + 0.5 * (tau0 + tau1) * length);
 }
 
-inline void Composite(RayAccumulator& acc, const double color[3], double alpha)
-{
-  const double transparency = 1.0 - acc.Alpha;
-  acc.Color[0] += transparency * color[0];
-  acc.Color[1] += transparency * color[1];
-  acc.Color[2] += transparency * color[2];
-  acc.Alpha += transparency * alpha;
-}
 } // namespace
 
 void IntegrateSegment(IntegratorType type, const TransferFunction& tf, double s0, double s1,
@@ -113,16 +70,19 @@ void IntegrateSegment(IntegratorType type, const TransferFunction& tf, double s0
     return;
   }
   double c0[3], c1[3], tau0, tau1;
-  if (type == IntegratorType::Thesis || s0 == s1)
+  if (type == IntegratorType::Thesis)
   {
-    const int interval = tf.FindInterval(0.5 * (s0 + s1));
+    // The thesis' update uses the transfer function's values at the two ends only.
+    tf.Evaluate(s0, c0, tau0);
+    tf.Evaluate(s1, c1, tau1);
+    IntegrateThesisPiece(length, c0, tau0, c1, tau1, acc);
+    return;
+  }
+  if (s0 == s1)
+  {
+    const int interval = tf.FindInterval(s0);
     tf.EvaluateOn(interval, s0, c0, tau0);
     tf.EvaluateOn(interval, s1, c1, tau1);
-    if (type == IntegratorType::Thesis)
-    {
-      IntegrateThesisPiece(length, c0, tau0, c1, tau1, acc);
-      return;
-    }
     double color[3], alpha;
     IntegrateLinearPiece(length, c0, tau0, c1, tau1, color, alpha);
     Composite(acc, color, alpha);

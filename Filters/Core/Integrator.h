@@ -21,6 +21,8 @@
 
 #include "TransferFunction.h"
 
+#include <cmath>
+
 namespace meray
 {
 
@@ -37,17 +39,103 @@ struct RayAccumulator
   double Alpha = 0.0;
 };
 
+/// F(A, B) = int_0^1 exp(-A u - B u^2) du for A >= 0, A + 2B >= 0, by composite Gauss-Legendre
+/// (used beyond the series' range; exposed for tests).
+double GaussianTransmittanceQuadrature(double a, double b);
+
+/// F(A, B) = int_0^1 exp(-A u - B u^2) du for A >= 0, A + 2B >= 0, to ~1e-12.
+inline double GaussianTransmittanceIntegral(double a, double b)
+{
+  const double depth = a + b; // optical depth of the whole piece
+  if (depth > 0.05)
+  {
+    return GaussianTransmittanceQuadrature(a, b);
+  }
+  // exp(-phi) = sum (-phi)^k / k! with phi = a u + b u^2; the moments m_k = int_0^1 phi^k du
+  // are polynomials in a and b. Truncation error < depth^6 / 720 < 2e-11 (depth^4 / 24 < 3e-12
+  // when only three terms are kept, below depth 0.003).
+  const double a2 = a * a, b2 = b * b, ab = a * b;
+  const double m1 = a * 0.5 + b * (1.0 / 3.0);
+  const double m2 = a2 * (1.0 / 3.0) + ab * 0.5 + b2 * 0.2;
+  const double m3 = a2 * a * 0.25 + a2 * b * 0.6 + a * b2 * 0.5 + b2 * b * (1.0 / 7.0);
+  if (depth < 0.003)
+  {
+    return 1.0 - m1 + m2 * 0.5 - m3 * (1.0 / 6.0);
+  }
+  const double m4 = a2 * a2 * 0.2 + a2 * ab * (2.0 / 3.0) + a2 * b2 * (6.0 / 7.0) +
+    ab * b2 * 0.5 + b2 * b2 * (1.0 / 9.0);
+  const double m5 = a2 * a2 * a * (1.0 / 6.0) + a2 * a2 * b * (5.0 / 7.0) + a2 * a * b2 * 1.25 +
+    a2 * b2 * b * (10.0 / 9.0) + a * b2 * b2 * 0.5 + b2 * b2 * b * (1.0 / 11.0);
+  return 1.0 - m1 + m2 * 0.5 - m3 * (1.0 / 6.0) + m4 * (1.0 / 24.0) - m5 * (1.0 / 120.0);
+}
+
 /// Integrates a linear piece with end colours/attenuations exactly; returns the piece's own
 /// premultiplied colour and alpha (to be composited by the caller).
-void IntegrateLinearPiece(double length, const double c0[3], double tau0, const double c1[3],
-  double tau1, double color[3], double& alpha);
-
-/// F(A, B) = int_0^1 exp(-A u - B u^2) du for A >= 0, A + 2B >= 0 (exposed for tests).
-double GaussianTransmittanceIntegral(double a, double b);
+inline void IntegrateLinearPiece(double length, const double c0[3], double tau0, const double c1[3],
+  double tau1, double color[3], double& alpha)
+{
+  const double a = tau0 * length;
+  const double b = 0.5 * (tau1 - tau0) * length;
+  if (!(a + b > 0.0))
+  {
+    color[0] = color[1] = color[2] = 0.0;
+    alpha = 0.0;
+    return;
+  }
+  const double transmittance = std::exp(-(a + b));
+  alpha = 1.0 - transmittance;
+  const double f = GaussianTransmittanceIntegral(a, b);
+  for (int k = 0; k < 3; ++k)
+  {
+    // int_0^L c tau T dt = c0 - c1 T(L) + (c1 - c0) F, clamped against round-off.
+    const double c = c0[k] - c1[k] * transmittance + (c1[k] - c0[k]) * f;
+    color[k] = c > 0.0 ? c : 0.0;
+  }
+}
 
 /// Integrates a segment from scalar s0 to s1 over `length` into `acc`.
 void IntegrateSegment(IntegratorType type, const TransferFunction& tf, double s0, double s1,
   double length, RayAccumulator& acc);
+
+/// A transfer-function lookup kept along a ray, so each scalar is looked up once.
+struct ScalarSample
+{
+  double S = 0.0;
+  int Interval = -1;
+  double Rgb[3] = { 0.0, 0.0, 0.0 };
+  double Tau = 0.0;
+};
+
+inline void SampleTransferFunction(const TransferFunction& tf, double s, int hint, ScalarSample& out)
+{
+  out.S = s;
+  out.Interval = tf.FindInterval(s, hint);
+  tf.EvaluateOn(out.Interval, s, out.Rgb, out.Tau);
+}
+
+inline void Composite(RayAccumulator& acc, const double color[3], double alpha)
+{
+  const double transparency = 1.0 - acc.Alpha;
+  acc.Color[0] += transparency * color[0];
+  acc.Color[1] += transparency * color[1];
+  acc.Color[2] += transparency * color[2];
+  acc.Alpha += transparency * alpha;
+}
+
+/// IntegrateSegment between two samples: one exact piece when both lie on the same linear
+/// piece of the transfer function (the common case), otherwise split at the breakpoints.
+inline void IntegrateSamples(IntegratorType type, const TransferFunction& tf,
+  const ScalarSample& from, const ScalarSample& to, double length, RayAccumulator& acc)
+{
+  if (type == IntegratorType::Linear && from.Interval == to.Interval && length > 0.0)
+  {
+    double color[3], alpha;
+    IntegrateLinearPiece(length, from.Rgb, from.Tau, to.Rgb, to.Tau, color, alpha);
+    Composite(acc, color, alpha);
+    return;
+  }
+  IntegrateSegment(type, tf, from.S, to.S, length, acc);
+}
 
 } // namespace meray
 

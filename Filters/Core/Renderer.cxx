@@ -307,6 +307,7 @@ public:
     std::int64_t NextIds[3];
     double NextValues[3];
     int ExitFace; // local index of the exit face in Cell
+    ScalarSample Sample0; // transfer function at the current position
   };
 
   RayWalker(const Context& ctx, const Ray& ray, PredicateCounters& counters,
@@ -431,6 +432,11 @@ public:
     w.Sigma = e.Sigma;
     w.T0 = e.T;
     w.S0 = e.S;
+    w.Sample0.Interval = -1;
+    if (!this->Ctx.CellScalars)
+    {
+      SampleTransferFunction(*this->Ctx.Function, w.S0, -1, w.Sample0);
+    }
     return this->FindExit(w);
   }
 
@@ -468,22 +474,35 @@ public:
       }
       return;
     }
+    const TransferFunction& tf = *this->Ctx.Function;
     double sEnd;
-    double sBegin = w.S0;
+    ScalarSample end;
     if (this->Ctx.CellScalars)
     {
-      sBegin = sEnd = this->Ctx.Scalar(w.Cell);
-    }
-    else if (until >= w.T1 || !(w.T1 > w.T0))
-    {
-      sEnd = w.S1;
+      const double cellScalar = this->Ctx.Scalar(w.Cell);
+      if (w.Sample0.Interval < 0 || w.Sample0.S != cellScalar)
+      {
+        SampleTransferFunction(tf, cellScalar, w.Sample0.Interval, w.Sample0);
+      }
+      sEnd = cellScalar;
+      end = w.Sample0;
     }
     else
     {
-      sEnd = w.S0 + (w.S1 - w.S0) * ((until - w.T0) / (w.T1 - w.T0));
+      if (until >= w.T1 || !(w.T1 > w.T0))
+      {
+        sEnd = w.S1;
+      }
+      else
+      {
+        sEnd = w.S0 + (w.S1 - w.S0) * ((until - w.T0) / (w.T1 - w.T0));
+      }
+      SampleTransferFunction(tf, sEnd, w.Sample0.Interval, end);
     }
+    const double sBegin = w.Sample0.S;
     const double segment = (until - w.T0) * scale;
-    IntegrateSegment(this->Ctx.Integrator, *this->Ctx.Function, sBegin, sEnd, segment, acc);
+    IntegrateSamples(this->Ctx.Integrator, tf, w.Sample0, end, segment, acc);
+    w.Sample0 = end;
     length += segment;
     if (this->Trace)
     {

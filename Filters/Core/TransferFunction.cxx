@@ -107,27 +107,4 @@ int TransferFunction::FindInterval(double s) const
     this->Breakpoints.begin());
 }
 
-void TransferFunction::EvaluateOn(int interval, double s, double rgb[3], double& tau) const
-{
-  const int n = this->Size();
-  const double* v;
-  if (interval <= 0 || interval >= n)
-  {
-    v = interval <= 0 ? this->Below : this->Above;
-    rgb[0] = v[0];
-    rgb[1] = v[1];
-    rgb[2] = v[2];
-    tau = v[3];
-    return;
-  }
-  const double x0 = this->Breakpoints[interval - 1], x1 = this->Breakpoints[interval];
-  const double w = (s - x0) / (x1 - x0);
-  const double* a = this->Values.data() + 4 * (interval - 1);
-  const double* b = a + 4;
-  rgb[0] = a[0] + (b[0] - a[0]) * w;
-  rgb[1] = a[1] + (b[1] - a[1]) * w;
-  rgb[2] = a[2] + (b[2] - a[2]) * w;
-  tau = std::max(0.0, a[3] + (b[3] - a[3]) * w);
-}
-
 } // namespace meray

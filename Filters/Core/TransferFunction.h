@@ -33,8 +33,40 @@ public:
   /// Index of the linear piece holding scalar s: 0 below the first breakpoint, Size() above
   /// the last, k in between breakpoints k-1 and k.
   int FindInterval(double s) const;
+  /// FindInterval, starting from a nearby interval (the previous sample of the same ray).
+  int FindInterval(double s, int hint) const
+  {
+    const int n = this->Size();
+    if (hint >= 0 && hint <= n && (hint == 0 || this->Breakpoints[hint - 1] <= s) &&
+      (hint == n || s < this->Breakpoints[hint]))
+    {
+      return hint;
+    }
+    return this->FindInterval(s);
+  }
   /// Colour and attenuation at s on piece `interval` (extrapolating that piece's line).
-  void EvaluateOn(int interval, double s, double rgb[3], double& tau) const;
+  void EvaluateOn(int interval, double s, double rgb[3], double& tau) const
+  {
+    const int n = this->Size();
+    if (interval <= 0 || interval >= n)
+    {
+      const double* v = interval <= 0 ? this->Below : this->Above;
+      rgb[0] = v[0];
+      rgb[1] = v[1];
+      rgb[2] = v[2];
+      tau = v[3];
+      return;
+    }
+    const double x0 = this->Breakpoints[interval - 1], x1 = this->Breakpoints[interval];
+    const double w = (s - x0) / (x1 - x0);
+    const double* a = this->Values.data() + 4 * (interval - 1);
+    const double* b = a + 4;
+    rgb[0] = a[0] + (b[0] - a[0]) * w;
+    rgb[1] = a[1] + (b[1] - a[1]) * w;
+    rgb[2] = a[2] + (b[2] - a[2]) * w;
+    const double t = a[3] + (b[3] - a[3]) * w;
+    tau = t > 0.0 ? t : 0.0;
+  }
   void Evaluate(double s, double rgb[3], double& tau) const
   {
     this->EvaluateOn(this->FindInterval(s), s, rgb, tau);
