@@ -1,0 +1,310 @@
+"""Shared fixtures and helpers for meray's Python tests.
+
+* Makes ``import meray`` work from a build tree: when the package is not importable, the
+  build's site directory (``$MERAY_BUILD/lib/python3/dist-packages``, or ``build/`` next to
+  the sources) is put on ``sys.path``.
+* Dataset fixtures (scope=module): the combustion chamber, the limb, a 20^3 analytic grid,
+  the 3-hexahedra ``Data/ugrid.vtk``.
+* ``tools``: helpers to build transfer functions, render in an off-screen render window and
+  grab it, and compare images. Measured figures are collected with ``figures`` and printed in
+  the terminal summary (and written to ``meray_figures.txt`` next to the build's test output).
+
+Run: ``xvfb-run -a /usr/bin/python3 -m pytest Testing/Python`` (VTK's Python is
+``/usr/bin/python3``; render windows need an X server).
+"""
+
+import math
+import os
+import sys
+import types
+
+import pytest
+
+_HERE = os.path.dirname(os.path.abspath(__file__))
+_SOURCE_ROOT = os.path.normpath(os.path.join(_HERE, os.pardir, os.pardir))
+
+
+def _ensure_meray_importable():
+    try:
+        import meray  # noqa: F401
+
+        return
+    except ImportError:
+        pass
+    builds = [os.environ.get("MERAY_BUILD"), os.path.join(_SOURCE_ROOT, "build")]
+    for build in builds:
+        if not build:
+            continue
+        for sub in ("lib/python3/dist-packages", "lib/python3/site-packages", "lib"):
+            candidate = os.path.join(build, sub)
+            if os.path.isdir(os.path.join(candidate, "meray")) and candidate not in sys.path:
+                sys.path.insert(0, candidate)
+                return
+
+
+_ensure_meray_importable()
+if not os.environ.get("MERAY_DATA") and os.path.isdir(os.path.join(_SOURCE_ROOT, "Data")):
+    os.environ["MERAY_DATA"] = os.path.join(_SOURCE_ROOT, "Data")
+
+import numpy as np  # noqa: E402
+
+import meray  # noqa: E402
+from vtkmodules.util.misc import calldata_type  # noqa: E402
+from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
+from vtkmodules.util.vtkConstants import VTK_STRING  # noqa: E402
+from vtkmodules.vtkCommonCore import vtkCommand  # noqa: E402
+from vtkmodules.vtkCommonDataModel import vtkPiecewiseFunction  # noqa: E402
+from vtkmodules.vtkRenderingCore import (  # noqa: E402
+    vtkColorTransferFunction,
+    vtkRenderer,
+    vtkRenderWindow,
+    vtkVolume,
+    vtkVolumeProperty,
+    vtkWindowToImageFilter,
+)
+
+
+# ---------------------------------------------------------------------------------------------
+# Datasets (module scope: each test file loads what it uses once)
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def combustion():
+    """The combustion chamber, 215,040 tetrahedra, point scalars Density."""
+    return meray.data.combustion_chamber()
+
+
+@pytest.fixture(scope="module")
+def limb():
+    """The limb mesh, 58,977 tetrahedra, cell scalars chem_0 (also the active cell scalars)."""
+    return meray.data.limb()
+
+
+@pytest.fixture(scope="module")
+def rt20():
+    """vtkRTAnalyticSource on a 20^3-cell grid, 40,000 tetrahedra, point scalars RTData."""
+    return meray.data.rt_analytic(20)
+
+
+@pytest.fixture(scope="module")
+def hexahedra():
+    """Data/ugrid.vtk: a small grid of 3 hexahedra (not renderable by this version)."""
+    return meray.data.read_grid(os.path.join(meray.data.data_dir(), "ugrid.vtk"))
+
+
+# ---------------------------------------------------------------------------------------------
+# Helpers
+# ---------------------------------------------------------------------------------------------
+
+
+def diagonal(bounds):
+    return math.sqrt(sum((bounds[2 * i + 1] - bounds[2 * i]) ** 2 for i in range(3)))
+
+
+def make_property(scalar_range, opacity, unit_distance, colors=None):
+    """A colour ramp and a TWO-point opacity ramp 0 -> ``opacity`` whose nodes sit exactly at
+    the ends of ``scalar_range`` (VTK's linear integrator ignores further opacity nodes)."""
+    lo, hi = scalar_range
+    if colors is None:
+        colors = [(0.0, (0.1, 0.2, 0.9)), (0.5, (0.9, 0.9, 0.9)), (1.0, (0.9, 0.4, 0.1))]
+    ctf = vtkColorTransferFunction()
+    for f, rgb in colors:
+        ctf.AddRGBPoint(lo + f * (hi - lo), *rgb)
+    otf = vtkPiecewiseFunction()
+    otf.AddPoint(lo, 0.0)
+    otf.AddPoint(hi, opacity)
+    prop = vtkVolumeProperty()
+    prop.SetColor(ctf)
+    prop.SetScalarOpacity(otf)
+    prop.SetScalarOpacityUnitDistance(unit_distance)
+    prop.SetInterpolationTypeToLinear()
+    return prop
+
+
+def constant_property(value_range, attenuation, unit_distance=1.0, rgb=(1.0, 1.0, 1.0)):
+    """Constant colour and constant opacity ``attenuation`` over ``value_range``."""
+    lo, hi = value_range
+    ctf = vtkColorTransferFunction()
+    ctf.AddRGBPoint(lo, *rgb)
+    ctf.AddRGBPoint(hi, *rgb)
+    otf = vtkPiecewiseFunction()
+    otf.AddPoint(lo, attenuation)
+    otf.AddPoint(hi, attenuation)
+    prop = vtkVolumeProperty()
+    prop.SetColor(ctf)
+    prop.SetScalarOpacity(otf)
+    prop.SetScalarOpacityUnitDistance(unit_distance)
+    prop.SetInterpolationTypeToLinear()
+    return prop
+
+
+class ErrorCollector:
+    """Observer collecting ErrorEvent messages of a VTK object (keeps them off stderr)."""
+
+    def __init__(self, obj):
+        self.obj = obj
+        self.messages = []
+        self.tag = obj.AddObserver(vtkCommand.ErrorEvent, self.on_error)
+
+    @calldata_type(VTK_STRING)  # the message arrives as calldata
+    def on_error(self, obj, event, calldata=None):
+        self.messages.append(str(calldata) if calldata is not None else event)
+
+    def close(self):
+        self.obj.RemoveObserver(self.tag)
+
+
+class Window:
+    """An off-screen render window with one renderer (black background by default)."""
+
+    def __init__(self, width, height=None, background=(0.0, 0.0, 0.0)):
+        height = width if height is None else height
+        self.width, self.height = width, height
+        self.window = vtkRenderWindow()
+        self.window.SetOffScreenRendering(1)
+        self.window.SetSize(width, height)
+        self.window.SetMultiSamples(0)
+        self.renderer = vtkRenderer()
+        self.renderer.SetBackground(*background)
+        self.window.AddRenderer(self.renderer)
+
+    def add_volume(self, mapper, prop):
+        volume = vtkVolume()
+        volume.SetMapper(mapper)
+        volume.SetProperty(prop)
+        self.renderer.AddVolume(volume)
+        return volume
+
+    def render(self, camera):
+        self.renderer.SetActiveCamera(camera)
+        self.window.Render()
+        return self.grab()
+
+    def grab(self):
+        """The window's RGBA as floats in [0, 1] (bytes / 255), (h, w, 4), rows top first."""
+        w2i = vtkWindowToImageFilter()
+        w2i.SetInput(self.window)
+        w2i.SetInputBufferTypeToRGBA()
+        w2i.ReadFrontBufferOff()
+        w2i.ShouldRerenderOff()
+        w2i.Update()
+        data = vtk_to_numpy(w2i.GetOutput().GetPointData().GetScalars())
+        image = data.reshape(self.height, self.width, 4).astype(np.float64) / 255.0
+        return image[::-1].copy()
+
+    def close(self):
+        self.window.Finalize()
+
+
+def render_in_window(mapper, prop, camera, width, height=None):
+    """Renders one volume in a fresh off-screen window; returns (image, window)."""
+    win = Window(width, height)
+    win.add_volume(mapper, prop)
+    image = win.render(camera)
+    return image, win
+
+
+def display_resample(rgba):
+    """Models what vtkRayCastImageDisplayHelper does to a mapper image the size of the
+    viewport: it is quantised to bytes (the mapper rounds), uploaded as a texture whose first
+    and last texel centres are pinned to the quad's edges (a half-texel inset) and drawn with
+    linear filtering, so window pixel i samples texel (n - 1) (i + 0.5) / n. Input and output:
+    (h, w, 4) floats in [0, 1], rows top first; the output is in byte units / 255 (unrounded).
+    """
+    tex = np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5)[::-1]  # bottom row first, as GL
+
+    def taps(n):
+        t = (n - 1) * (np.arange(n) + 0.5) / n
+        i0 = np.floor(t).astype(int)
+        return i0, np.minimum(i0 + 1, n - 1), t - i0
+
+    h, w = tex.shape[:2]
+    x0, x1, fx = taps(w)
+    y0, y1, fy = taps(h)
+    rows = tex[:, x0] * (1 - fx)[None, :, None] + tex[:, x1] * fx[None, :, None]
+    out = rows[y0] * (1 - fy)[:, None, None] + rows[y1] * fy[:, None, None]
+    return out[::-1] / 255.0
+
+
+def covered(*images):
+    """Pixels where any of the images is not background (some channel above 0)."""
+    mask = np.zeros(images[0].shape[:2], dtype=bool)
+    for im in images:
+        mask |= im.max(axis=-1) > 0
+    return mask
+
+
+def rmse(a, b, mask=None):
+    d = np.asarray(a, dtype=np.float64) - np.asarray(b, dtype=np.float64)
+    if mask is not None:
+        d = d[mask]
+    return float(np.sqrt(np.mean(d * d))) if d.size else 0.0
+
+
+def luminance(rgba):
+    return rgba[..., :3].mean(axis=-1)
+
+
+def camera(bounds, azimuth, elevation, parallel, zoom=1.0, view_angle=30.0):
+    return meray.fit_camera(bounds, azimuth=azimuth, elevation=elevation, zoom=zoom,
+                            parallel=parallel, view_angle=view_angle)
+
+
+_TOOLS = types.SimpleNamespace(
+    diagonal=diagonal,
+    make_property=make_property,
+    constant_property=constant_property,
+    ErrorCollector=ErrorCollector,
+    Window=Window,
+    render_in_window=render_in_window,
+    display_resample=display_resample,
+    covered=covered,
+    rmse=rmse,
+    luminance=luminance,
+    camera=camera,
+)
+
+
+@pytest.fixture(scope="session")
+def tools():
+    """Helper functions shared by the tests (see conftest.py)."""
+    return _TOOLS
+
+
+# ---------------------------------------------------------------------------------------------
+# Measured figures: tests record them; they are printed in the terminal summary.
+# ---------------------------------------------------------------------------------------------
+
+_FIGURES = []
+
+
+@pytest.fixture(scope="session")
+def figures():
+    """``figures(name, text)`` records a measured figure for the end-of-run summary."""
+
+    def record(name, text):
+        line = f"{name}: {text}"
+        _FIGURES.append(line)
+        print(line)
+
+    return record
+
+
+def pytest_terminal_summary(terminalreporter):
+    if not _FIGURES:
+        return
+    terminalreporter.section("meray measured figures")
+    for line in _FIGURES:
+        terminalreporter.write_line(line)
+    build = os.environ.get("MERAY_BUILD")
+    if build and os.path.isdir(os.path.join(build, "Testing", "Temporary")):
+        names = sorted({os.path.basename(str(a)).split("::")[0] for a in
+                        terminalreporter.config.args}) or ["tests"]
+        stem = "_".join(os.path.splitext(n)[0] for n in names)[:80]
+        path = os.path.join(build, "Testing", "Temporary", f"{stem}_figures.txt")
+        try:
+            with open(path, "w") as f:
+                f.write("\n".join(_FIGURES) + "\n")
+        except OSError:
+            pass
