@@ -383,9 +383,13 @@ public:
       {
         tEvent = std::min(tEvent, walks[k].T1);
       }
-      for (int k = 0; k < active; ++k)
+      if (active == 1)
       {
-        this->Integrate(walks[k], tEvent, scale, acc, length);
+        this->Integrate(walks[0], tEvent, scale, acc, length);
+      }
+      else
+      {
+        this->IntegrateOverlap(walks, active, tEvent, scale, acc, length);
       }
       if (tEvent >= tLimit)
       {
@@ -510,6 +514,92 @@ public:
     }
     w.T0 = until;
     w.S0 = sEnd;
+  }
+
+  // Scalar of walk w at depth t (linear between its entry and exit in the current cell).
+  double ScalarAt(const Walk& w, double t) const
+  {
+    if (this->Ctx.CellScalars)
+    {
+      return this->Ctx.Scalar(w.Cell);
+    }
+    if (!(w.T1 > w.T0) || t >= w.T1)
+    {
+      return w.S1;
+    }
+    return w.S0 + (w.S1 - w.S0) * ((t - w.T0) / (w.T1 - w.T0));
+  }
+
+  // Several unconnected parts overlap on [T0, until]: their media add up (attenuations and
+  // emissions sum), so integrate the combined medium on sub-intervals, on each of which the
+  // summed attenuation is exactly linear and the emission-weighted colour nearly so.
+  void IntegrateOverlap(Walk* walks, int active, double until, double scale, RayAccumulator& acc,
+    double& length)
+  {
+    const double from = walks[0].T0;
+    if (!(until > from))
+    {
+      for (int k = 0; k < active; ++k)
+      {
+        this->Integrate(walks[k], until, scale, acc, length);
+      }
+      return;
+    }
+    const TransferFunction& tf = *this->Ctx.Function;
+    auto medium = [&](double t, double rgb[3], double& tau)
+    {
+      double emission[3] = { 0.0, 0.0, 0.0 };
+      tau = 0.0;
+      for (int k = 0; k < active; ++k)
+      {
+        double c[3], tk;
+        tf.Evaluate(this->ScalarAt(walks[k], t), c, tk);
+        tau += tk;
+        for (int i = 0; i < 3; ++i)
+        {
+          emission[i] += c[i] * tk;
+        }
+      }
+      for (int i = 0; i < 3; ++i)
+      {
+        rgb[i] = tau > 0.0 ? emission[i] / tau : 0.0;
+      }
+    };
+    double c0[3], tau0, c1[3], tau1;
+    medium(from, c0, tau0);
+    medium(until, c1, tau1);
+    const double depth = std::max(tau0, tau1) * (until - from) * scale;
+    const int pieces = static_cast<int>(std::min(256.0, 8.0 + std::ceil(8.0 * depth)));
+    const double h = (until - from) / pieces;
+    for (int p = 1; p <= pieces; ++p)
+    {
+      if (p < pieces)
+      {
+        medium(from + p * h, c1, tau1);
+      }
+      else
+      {
+        medium(until, c1, tau1);
+      }
+      double color[3], alpha;
+      IntegrateLinearPiece(h * scale, c0, tau0, c1, tau1, color, alpha);
+      Composite(acc, color, alpha);
+      std::copy(c1, c1 + 3, c0);
+      tau0 = tau1;
+    }
+    for (int k = 0; k < active; ++k)
+    {
+      Walk& w = walks[k];
+      const double sEnd = this->ScalarAt(w, until);
+      length += (until - w.T0) * scale;
+      if (this->Trace)
+      {
+        this->Trace->push_back(RaySegment{ w.Cell, w.T0, until, this->ScalarAt(w, w.T0), sEnd });
+      }
+      w.S0 = sEnd;
+      w.T0 = until;
+      SampleTransferFunction(tf, sEnd, w.Sample0.Interval, w.Sample0);
+    }
   }
 
   // Chooses the exit face of w.Cell for a ray that entered through w.Ids, and the exit point.

@@ -11,8 +11,14 @@
 
 #include <cmath>
 #include <cstdint>
+#include <array>
 #include <cstdio>
+#include <cstring>
 #include <vector>
+
+#ifdef MERAY_HAVE_TETGEN
+#include <tetgen.h>
+#endif
 
 namespace meraytest
 {
@@ -133,6 +139,88 @@ inline GridMesh MakeGrid(int n, bool five, double scale = 1.0, double offset = 0
   }
   return g;
 }
+
+/// A mesh produced by TetGen (or any point/cell list), with a point scalar x + y.
+struct TetGenMesh
+{
+  std::vector<double> Points;
+  std::vector<std::int64_t> Cells;
+  std::vector<double> Scalars;
+};
+
+#ifdef MERAY_HAVE_TETGEN
+// Tetrahedralises the box [0,2]x[0,1]x[0,1], optionally with a cube cavity in its middle.
+inline TetGenMesh GenerateBox(bool cavity, const char* switches)
+{
+  tetgenio in, out;
+  std::vector<std::array<double, 3>> pts;
+  std::vector<std::array<int, 4>> quads;
+  auto addBox = [&](double x0, double y0, double z0, double x1, double y1, double z1)
+  {
+    const int base = static_cast<int>(pts.size());
+    for (int c = 0; c < 8; ++c)
+    {
+      pts.push_back({ (c & 1) ? x1 : x0, (c & 2) ? y1 : y0, (c & 4) ? z1 : z0 });
+    }
+    const int faces[6][4] = { { 0, 2, 3, 1 }, { 4, 5, 7, 6 }, { 0, 1, 5, 4 }, { 2, 6, 7, 3 },
+      { 0, 4, 6, 2 }, { 1, 3, 7, 5 } };
+    for (const auto& f : faces)
+    {
+      quads.push_back({ base + f[0], base + f[1], base + f[2], base + f[3] });
+    }
+  };
+  addBox(0, 0, 0, 2, 1, 1);
+  if (cavity)
+  {
+    addBox(0.75, 0.25, 0.25, 1.25, 0.75, 0.75);
+  }
+  in.numberofpoints = static_cast<int>(pts.size());
+  in.pointlist = new REAL[3 * pts.size()];
+  for (std::size_t i = 0; i < pts.size(); ++i)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      in.pointlist[3 * i + k] = pts[i][k];
+    }
+  }
+  in.numberoffacets = static_cast<int>(quads.size());
+  in.facetlist = new tetgenio::facet[quads.size()];
+  in.facetmarkerlist = new int[quads.size()];
+  for (std::size_t f = 0; f < quads.size(); ++f)
+  {
+    tetgenio::facet& facet = in.facetlist[f];
+    facet.numberofpolygons = 1;
+    facet.polygonlist = new tetgenio::polygon[1];
+    facet.numberofholes = 0;
+    facet.holelist = nullptr;
+    facet.polygonlist[0].numberofvertices = 4;
+    facet.polygonlist[0].vertexlist = new int[4];
+    for (int k = 0; k < 4; ++k)
+    {
+      facet.polygonlist[0].vertexlist[k] = quads[f][k];
+    }
+    in.facetmarkerlist[f] = 1;
+  }
+  if (cavity)
+  {
+    in.numberofholes = 1;
+    in.holelist = new REAL[3]{ 1.0, 0.5, 0.5 };
+  }
+  std::vector<char> sw(switches, switches + std::strlen(switches) + 1);
+  tetrahedralize(sw.data(), &in, &out);
+  TetGenMesh mesh;
+  mesh.Points.assign(out.pointlist, out.pointlist + 3 * out.numberofpoints);
+  for (int p = 0; p < out.numberofpoints; ++p)
+  {
+    mesh.Scalars.push_back(out.pointlist[3 * p] + out.pointlist[3 * p + 1]);
+  }
+  for (int k = 0; k < 4 * out.numberoftetrahedra; ++k)
+  {
+    mesh.Cells.push_back(out.tetrahedronlist[k]);
+  }
+  return mesh;
+}
+#endif
 
 /// A 2-node transfer function: colour ramps black->white, attenuation `tau` constant.
 inline meray::TransferFunction ConstantAttenuation(double lo, double hi, double tau)

@@ -7,94 +7,14 @@
 
 #include <algorithm>
 #include <array>
-#include <cstring>
 #include <map>
 
-#ifdef MERAY_HAVE_TETGEN
-#include <tetgen.h>
-#endif
 
 using namespace meray;
 using namespace meraytest;
 
 namespace
 {
-struct TetGenMesh
-{
-  std::vector<double> Points;
-  std::vector<std::int64_t> Cells;
-};
-
-#ifdef MERAY_HAVE_TETGEN
-// Tetrahedralises the box [0,2]x[0,1]x[0,1], optionally with a cube cavity in its middle.
-TetGenMesh Generate(bool cavity, const char* switches)
-{
-  tetgenio in, out;
-  std::vector<std::array<double, 3>> pts;
-  std::vector<std::array<int, 4>> quads;
-  auto addBox = [&](double x0, double y0, double z0, double x1, double y1, double z1)
-  {
-    const int base = static_cast<int>(pts.size());
-    for (int c = 0; c < 8; ++c)
-    {
-      pts.push_back({ (c & 1) ? x1 : x0, (c & 2) ? y1 : y0, (c & 4) ? z1 : z0 });
-    }
-    const int faces[6][4] = { { 0, 2, 3, 1 }, { 4, 5, 7, 6 }, { 0, 1, 5, 4 }, { 2, 6, 7, 3 },
-      { 0, 4, 6, 2 }, { 1, 3, 7, 5 } };
-    for (const auto& f : faces)
-    {
-      quads.push_back({ base + f[0], base + f[1], base + f[2], base + f[3] });
-    }
-  };
-  addBox(0, 0, 0, 2, 1, 1);
-  if (cavity)
-  {
-    addBox(0.75, 0.25, 0.25, 1.25, 0.75, 0.75);
-  }
-  in.numberofpoints = static_cast<int>(pts.size());
-  in.pointlist = new REAL[3 * pts.size()];
-  for (std::size_t i = 0; i < pts.size(); ++i)
-  {
-    for (int k = 0; k < 3; ++k)
-    {
-      in.pointlist[3 * i + k] = pts[i][k];
-    }
-  }
-  in.numberoffacets = static_cast<int>(quads.size());
-  in.facetlist = new tetgenio::facet[quads.size()];
-  in.facetmarkerlist = new int[quads.size()];
-  for (std::size_t f = 0; f < quads.size(); ++f)
-  {
-    tetgenio::facet& facet = in.facetlist[f];
-    facet.numberofpolygons = 1;
-    facet.polygonlist = new tetgenio::polygon[1];
-    facet.numberofholes = 0;
-    facet.holelist = nullptr;
-    facet.polygonlist[0].numberofvertices = 4;
-    facet.polygonlist[0].vertexlist = new int[4];
-    for (int k = 0; k < 4; ++k)
-    {
-      facet.polygonlist[0].vertexlist[k] = quads[f][k];
-    }
-    in.facetmarkerlist[f] = 1;
-  }
-  if (cavity)
-  {
-    in.numberofholes = 1;
-    in.holelist = new REAL[3]{ 1.0, 0.5, 0.5 };
-  }
-  std::vector<char> sw(switches, switches + std::strlen(switches) + 1);
-  tetrahedralize(sw.data(), &in, &out);
-  TetGenMesh mesh;
-  mesh.Points.assign(out.pointlist, out.pointlist + 3 * out.numberofpoints);
-  for (int k = 0; k < 4 * out.numberoftetrahedra; ++k)
-  {
-    mesh.Cells.push_back(out.tetrahedronlist[k]);
-  }
-  return mesh;
-}
-#endif
-
 void CheckAgainstBruteForce(const TetGenMesh& input, std::int64_t expectedHoles)
 {
   TetMesh mesh;
@@ -188,8 +108,8 @@ void CheckAgainstBruteForce(const TetGenMesh& input, std::int64_t expectedHoles)
 int main()
 {
 #ifdef MERAY_HAVE_TETGEN
-  CheckAgainstBruteForce(Generate(false, "pq1.4a0.002Q"), 0);
-  CheckAgainstBruteForce(Generate(true, "pq1.4a0.002Q"), 1);
+  CheckAgainstBruteForce(GenerateBox(false, "pq1.4a0.002Q"), 0);
+  CheckAgainstBruteForce(GenerateBox(true, "pq1.4a0.002Q"), 1);
 #else
   std::printf("TetGen not found at configure time: the topology test cannot run\n");
   ++meraytest::Failures();
@@ -199,7 +119,7 @@ int main()
   {
     const int n = 4;
     GridMesh g = MakeGrid(n, five);
-    TetGenMesh m{ g.Points, g.Cells };
+    TetGenMesh m{ g.Points, g.Cells, {} };
     CheckAgainstBruteForce(m, 0);
     TetMesh mesh;
     mesh.SetCells(g.Cells.data(), g.Cells.size() / 4);
