@@ -1,0 +1,619 @@
+"""meray's command-line tool.
+
+``meray render [FILE]`` renders a tetrahedral unstructured grid (by default the bundled
+combustion chamber) with vtkMERayVolumeMapper.RenderToImage -- no render window, no X server
+-- writes a PNG and reports the render time and the memory the mapper used.
+
+Run it through the ``bin/meray`` launcher, or as ``/usr/bin/python3 -m meray.cli`` with the
+build tree's package on PYTHONPATH. Errors the user can fix (bad options, missing or unreadable
+files, unknown arrays, non-tetrahedral grids) end the program with a one-line message on stderr
+and exit status 1 (2 for command-line syntax errors), never with a traceback.
+"""
+
+import argparse
+import math
+import os
+import resource
+import sys
+import time
+
+EXAMPLE = (
+    "bin/meray render Data/limb_ugrid.vtk --array chem_0 --size 800x600 "
+    "--azimuth 30 --elevation 20 --mode EME -o limb.png"
+)
+
+# Defaults of `meray render`, chosen so that the bundled combustion chamber fills the image
+# and its dense oxygen posts stand out from the lighter gas around them.
+DEFAULT_SIZE = (1024, 1024)
+DEFAULT_AZIMUTH = -40.0
+DEFAULT_ELEVATION = 25.0
+DEFAULT_ZOOM = 1.1
+DEFAULT_VIEW_ANGLE = 30.0
+DEFAULT_OPACITY = 1.0
+# The opacity unit distance defaults to this fraction of the grid's bounding-box diagonal, so
+# a grid looks the same whatever its length unit.
+DEFAULT_UNIT_DISTANCE_FRACTION = 0.05
+DEFAULT_BACKGROUND = (0.0, 0.0, 0.0)
+DEFAULT_OUTPUT = "meray.png"
+# Azimuth step (degrees) between the frames of --frames N.
+FRAME_AZIMUTH_STEP = 2.0
+
+MAX_IMAGE_SIDE = 65536
+
+
+class CLIError(Exception):
+    """A problem the user can fix; reported as one line on stderr, exit status 1."""
+
+    status = 1
+
+
+class UsageError(CLIError):
+    """Inconsistent options (found after parsing); one line on stderr, exit status 2."""
+
+    status = 2
+
+
+# ---------------------------------------------------------------------------
+# Argument parsing
+# ---------------------------------------------------------------------------
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line on stderr (no usage dump), exit status 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _size(text):
+    parts = text.lower().replace("*", "x").split("x")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        width, height = int(parts[0]), int(parts[1])
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"invalid size '{text}': expected WIDTHxHEIGHT in pixels, e.g. 1024x768"
+        ) from None
+    if not (1 <= width <= MAX_IMAGE_SIDE and 1 <= height <= MAX_IMAGE_SIDE):
+        raise argparse.ArgumentTypeError(
+            f"invalid size '{text}': width and height must be in [1, {MAX_IMAGE_SIDE}]"
+        )
+    return width, height
+
+
+def _number(kind, low=None, high=None, low_open=False, what="value"):
+    """An argparse type: `kind` (int or float) within [low, high] (low excluded if low_open)."""
+
+    def convert(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"invalid {what} '{text}': expected {'an integer' if kind is int else 'a number'}"
+            ) from None
+        if kind is float and not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"invalid {what} '{text}': must be finite")
+        if low is not None and (value <= low if low_open else value < low):
+            bound = f"> {low:g}" if low_open else f">= {low:g}"
+            raise argparse.ArgumentTypeError(f"invalid {what} '{text}': must be {bound}")
+        if high is not None and value > high:
+            raise argparse.ArgumentTypeError(f"invalid {what} '{text}': must be <= {high:g}")
+        return value
+
+    return convert
+
+
+def build_parser():
+    parser = _Parser(
+        prog="meray",
+        description="meray: robust, memory-efficient ray casting of tetrahedral unstructured\n"
+        "grids (ME-Ray / EME-Ray) for VTK.",
+        epilog=f"example:\n  {EXAMPLE}\n\nRun 'meray render --help' for the render options.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"meray {_version()}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    _add_render_parser(commands)
+    return parser
+
+
+def _version():
+    try:
+        import meray
+
+        return meray.__version__
+    except Exception:  # the version is informative only
+        return "unknown"
+
+
+def _add_render_parser(commands):
+    p = commands.add_parser(
+        "render",
+        help="render a grid to a PNG (bundled combustion chamber by default)",
+        description="Render a tetrahedral unstructured grid with vtkMERayVolumeMapper into a PNG,\n"
+        "with no window and no X server, and report the render time, the rays cast and the\n"
+        "memory used. Without FILE it renders the bundled combustion chamber (Density,\n"
+        "215,040 tetrahedra).",
+        epilog=(
+            "examples:\n"
+            f"  {EXAMPLE}\n"
+            "  bin/meray render --size 512x512 --frames 5 --threads 1\n"
+            "  bin/meray render mesh.vtu --array pressure --cell --range 0 10 "
+            "--parallel -o pressure.png\n\n"
+            "The camera looks at the centre of the grid down -z; --azimuth and --elevation "
+            "rotate it\n(about the view-up and the right axis), --zoom magnifies. The transfer "
+            "function is a\nblue-white-orange colour ramp and an opacity ramp from 0 at LO to "
+            "--opacity at HI.\nExit status: 0 on success, 1 on a bad file or rendering error, "
+            "2 on bad options."
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "file",
+        nargs="?",
+        metavar="FILE",
+        help="a .vtu (XML) or .vtk (legacy) unstructured grid of tetrahedra "
+        "(default: the bundled combustion chamber)",
+    )
+
+    g = p.add_argument_group("data")
+    g.add_argument(
+        "--array",
+        metavar="NAME",
+        help="point or cell array to render (default: the active scalars, else the first "
+        "numeric point array, else the first cell array); component 0 of vector arrays",
+    )
+    assoc = g.add_mutually_exclusive_group()
+    assoc.add_argument(
+        "--point", dest="association", action="store_const", const="point",
+        help="take the array from the point data",
+    )
+    assoc.add_argument(
+        "--cell", dest="association", action="store_const", const="cell",
+        help="take the array from the cell data",
+    )
+    g.add_argument(
+        "--tetrahedralize",
+        action="store_true",
+        help="split non-tetrahedral 3D cells into tetrahedra first (vtkDataSetTriangleFilter)",
+    )
+
+    g = p.add_argument_group("image and camera")
+    g.add_argument(
+        "--size", type=_size, default=DEFAULT_SIZE, metavar="WxH",
+        help=f"image size in pixels (default {DEFAULT_SIZE[0]}x{DEFAULT_SIZE[1]})",
+    )
+    g.add_argument("--width", type=_number(int, 1, MAX_IMAGE_SIDE, what="width"), metavar="W",
+                   help="image width (overrides --size)")
+    g.add_argument("--height", type=_number(int, 1, MAX_IMAGE_SIDE, what="height"), metavar="H",
+                   help="image height (overrides --size)")
+    g.add_argument("--azimuth", type=_number(float, what="azimuth"), default=DEFAULT_AZIMUTH,
+                   metavar="DEG", help=f"camera azimuth in degrees (default {DEFAULT_AZIMUTH:g})")
+    g.add_argument("--elevation", type=_number(float, what="elevation"),
+                   default=DEFAULT_ELEVATION, metavar="DEG",
+                   help=f"camera elevation in degrees (default {DEFAULT_ELEVATION:g})")
+    g.add_argument("--zoom", type=_number(float, 0.0, low_open=True, what="zoom"),
+                   default=DEFAULT_ZOOM, metavar="F",
+                   help=f"zoom factor, > 1 magnifies (default {DEFAULT_ZOOM:g})")
+    proj = g.add_mutually_exclusive_group()
+    proj.add_argument("--parallel", dest="parallel", action="store_true",
+                      help="parallel (orthographic) projection")
+    proj.add_argument("--perspective", dest="parallel", action="store_false",
+                      help="perspective projection (default)")
+    g.add_argument("--view-angle", type=_number(float, 0.0, 179.0, low_open=True,
+                                                what="view angle"),
+                   default=DEFAULT_VIEW_ANGLE, metavar="DEG",
+                   help=f"perspective view angle in degrees (default {DEFAULT_VIEW_ANGLE:g})")
+    g.add_argument("--background", type=_number(float, 0.0, 1.0, what="background component"),
+                   nargs=3, default=list(DEFAULT_BACKGROUND), metavar=("R", "G", "B"),
+                   help="background colour, components in [0, 1] (default 0 0 0)")
+    g.add_argument("-o", "--output", default=DEFAULT_OUTPUT, metavar="PNG",
+                   help=f"output PNG file (default {DEFAULT_OUTPUT})")
+
+    g = p.add_argument_group("transfer function")
+    g.add_argument("--opacity", type=_number(float, 0.0, what="opacity"),
+                   default=DEFAULT_OPACITY, metavar="A",
+                   help="opacity (attenuation per unit distance) at the top of the 2-point "
+                   f"opacity ramp (default {DEFAULT_OPACITY:g})")
+    g.add_argument("--unit-distance", type=_number(float, 0.0, low_open=True,
+                                                   what="unit distance"),
+                   metavar="D",
+                   help="scalar opacity unit distance, in the grid's units (default "
+                   f"{DEFAULT_UNIT_DISTANCE_FRACTION:g} x the bounding-box diagonal)")
+    g.add_argument("--range", type=_number(float, what="range bound"), nargs=2,
+                   metavar=("LO", "HI"),
+                   help="scalar range of the transfer function (default: the array's range)")
+
+    g = p.add_argument_group("mapper")
+    g.add_argument("--mode", type=str.upper, choices=("ME", "EME"), default="ME",
+                   help="ME caches face parameters (faster), EME stores no faces (less memory); "
+                   "same image (default ME)")
+    g.add_argument("--integrator", type=str.lower, choices=("linear", "thesis"),
+                   default="linear",
+                   help="ray integrator: exact linear (default) or the thesis' 2nd-order update")
+    g.add_argument("--threads", type=_number(int, 0, 1024, what="thread count"), default=0,
+                   metavar="N", help="render threads, 0 = all hardware threads (default 0)")
+    g.add_argument("--sample-distance", type=_number(float, 0.1, 100.0, what="sample distance"),
+                   default=1.0, metavar="PX",
+                   help="distance between rays in pixels, > 1 renders coarser and scales up "
+                   "(default 1)")
+    g.add_argument("--frames", type=_number(int, 1, what="frame count"), default=1, metavar="N",
+                   help="render N frames, each after a "
+                   f"{FRAME_AZIMUTH_STEP:g} degree azimuth step, to compare the first frame "
+                   "(which builds the topology) with later ones; the PNG is the first frame "
+                   "(default 1)")
+    p.set_defaults(parallel=False, handler=run_render)
+    return p
+
+
+# ---------------------------------------------------------------------------
+# VTK messages: captured instead of printed, so errors stay one line
+# ---------------------------------------------------------------------------
+
+
+class _VTKMessages:
+    """Routes VTK's error/warning text to a string while active (and silences vtkLogger's
+    stderr copy); messages() returns them as one line each."""
+
+    def __enter__(self):
+        from vtkmodules.vtkCommonCore import vtkLogger, vtkOutputWindow, vtkStringOutputWindow
+
+        self._logger = vtkLogger
+        self._stderr_verbosity = vtkLogger.GetCurrentVerbosityCutoff()
+        vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
+        self._output_window = vtkOutputWindow
+        self._previous = vtkOutputWindow.GetInstance()
+        self.window = vtkStringOutputWindow()
+        vtkOutputWindow.SetInstance(self.window)
+        return self
+
+    def __exit__(self, *exc):
+        self._output_window.SetInstance(self._previous)
+        self._logger.SetStderrVerbosity(self._stderr_verbosity)
+        return False
+
+    def messages(self):
+        found = []
+        for block in self.window.GetOutput().split("\n\n"):
+            lines = [line.strip() for line in block.strip().splitlines() if line.strip()]
+            if lines and " In " in lines[0] and ", line " in lines[0]:
+                lines = lines[1:]  # "ERROR: In ./IO/foo.cxx, line 12"
+            if not lines:
+                continue
+            text = lines[0]
+            # "vtkXMLReader (0x1234): message" -> "message"
+            head, sep, rest = text.partition("): ")
+            if sep and " (0x" in head:
+                text = rest
+            if text not in found:
+                found.append(text)
+        return found
+
+
+# ---------------------------------------------------------------------------
+# render
+# ---------------------------------------------------------------------------
+
+
+def _fmt_bytes(n):
+    n = float(n)
+    for unit in ("B", "KiB", "MiB", "GiB"):
+        if abs(n) < 1024.0 or unit == "GiB":
+            return f"{n:.0f} {unit}" if unit == "B" else f"{n:.1f} {unit}"
+        n /= 1024.0
+    return f"{n:.1f} GiB"
+
+
+def _load(args, vtk_messages):
+    """Reads the input grid; returns (grid, description)."""
+    import meray
+
+    if args.file is None:
+        try:
+            grid = meray.data.combustion_chamber()
+        except OSError as e:  # Data/ not found
+            raise CLIError(f"cannot load the bundled combustion chamber: {e}") from None
+        return grid, "bundled combustion chamber (NASA PLOT3D, tetrahedralised)"
+
+    path = args.file
+    if not os.path.exists(path):
+        raise CLIError(f"{path}: no such file")
+    if os.path.isdir(path):
+        raise CLIError(f"{path}: is a directory, expected a .vtu or .vtk file")
+    if not path.lower().endswith((".vtu", ".vtk")):
+        raise CLIError(f"{path}: unsupported file type, expected a .vtu or .vtk unstructured grid")
+    if not os.access(path, os.R_OK):
+        raise CLIError(f"{path}: permission denied")
+    try:
+        grid = meray.data.read_grid(path)
+    except (ValueError, OSError) as e:
+        # The first message is the cause; the pipeline's "returned failure" ones add nothing.
+        details = [m for m in vtk_messages.messages() if "returned failure for request" not in m]
+        raise CLIError(str(e) + (f" (VTK: {details[0]})" if details else "")) from None
+    return grid, path
+
+
+def _cell_type_summary(grid):
+    """{cell type name: count} of the grid's cells."""
+    import numpy as np
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkCommonDataModel import vtkCellTypes
+
+    types = vtk_to_numpy(grid.GetCellTypesArray())
+    counts = np.bincount(types)
+    summary = {}
+    for t in np.nonzero(counts)[0]:
+        name = vtkCellTypes.GetClassNameFromTypeId(int(t)) or f"type {t}"
+        summary[name[3:].lower() if name.startswith("vtk") else name] = int(counts[t])
+    return summary
+
+
+def _check_tetrahedra(grid, source, tetrahedralize):
+    from vtkmodules.vtkCommonDataModel import VTK_TETRA
+
+    summary = _cell_type_summary(grid)
+    if list(summary) == ["tetra"]:
+        return grid, False
+    if tetrahedralize:
+        from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
+        from vtkmodules.vtkFiltersGeneral import vtkDataSetTriangleFilter
+
+        tri = vtkDataSetTriangleFilter()
+        tri.SetInputData(grid)
+        tri.TetrahedraOnlyOn()
+        tri.Update()
+        out = vtkUnstructuredGrid()
+        out.ShallowCopy(tri.GetOutput())
+        if out.GetNumberOfCells() == 0:
+            raise CLIError(f"{source}: no 3D cells to tetrahedralise")
+        return out, True
+    others = ", ".join(f"{name}: {n:,}" for name, n in summary.items() if name != "tetra")
+    bad = sum(n for name, n in summary.items() if name != "tetra")
+    raise CLIError(
+        f"{source}: {bad:,} of {grid.GetNumberOfCells():,} cells are not tetrahedra ({others}); "
+        f"meray renders tetrahedral grids only (VTK cell type {VTK_TETRA}): "
+        "re-run with --tetrahedralize"
+    )
+
+
+def _array_names(data):
+    names = []
+    for i in range(data.GetNumberOfArrays()):
+        if data.GetArray(i) is not None:  # numeric arrays only
+            names.append(data.GetArrayName(i) or f"#{i}")
+    return names
+
+
+def _choose_array(grid, name, association):
+    """Returns (association, index, array, why)."""
+    point, cell = grid.GetPointData(), grid.GetCellData()
+    places = [("point", point), ("cell", cell)]
+    if association:
+        places = [p for p in places if p[0] == association]
+
+    if name is not None:
+        for assoc, data in places:
+            for i in range(data.GetNumberOfArrays()):
+                array = data.GetArray(i)
+                if array is not None and data.GetArrayName(i) == name:
+                    why = "chosen with --array"
+                    if association is None and assoc == "point" and cell.GetArray(name):
+                        why = "point data; a cell array has the same name, use --cell for it"
+                    return assoc, i, array, why
+        where = f"{association} data" if association else "point or cell data"
+        available = "; ".join(
+            f"{assoc} arrays: {', '.join(_array_names(data)) or 'none'}"
+            for assoc, data in places
+        )
+        raise CLIError(f"array '{name}' not found in the {where} ({available})")
+
+    for assoc, data in places:
+        active = data.GetScalars()
+        if active is not None:
+            for i in range(data.GetNumberOfArrays()):
+                if data.GetArray(i) is active:
+                    return assoc, i, active, f"the active {assoc} scalars"
+    for assoc, data in places:
+        for i in range(data.GetNumberOfArrays()):
+            if data.GetArray(i) is not None:
+                return assoc, i, data.GetArray(i), f"the first numeric {assoc} array"
+    where = f"{association} data" if association else "grid"
+    raise CLIError(f"the {where} has no numeric array to render")
+
+
+def _setup_mapper(grid, args, assoc, index, array):
+    import meray
+
+    mapper = meray.vtkMERayVolumeMapper()
+    mapper.SetInputData(grid)
+    if assoc == "point":
+        mapper.SetScalarModeToUsePointFieldData()
+    else:
+        mapper.SetScalarModeToUseCellFieldData()
+    name = array.GetName()
+    if name:
+        mapper.SelectScalarArray(name)
+    else:
+        mapper.SelectScalarArray(index)
+    mapper.SetMode(mapper.ME if args.mode == "ME" else mapper.EME)
+    mapper.SetIntegrator(
+        mapper.LINEAR_INTEGRATOR if args.integrator == "linear" else mapper.THESIS_INTEGRATOR
+    )
+    mapper.SetNumberOfThreads(args.threads)
+    mapper.SetImageSampleDistance(args.sample_distance)
+    return mapper
+
+
+def run_render(args, out=sys.stdout):
+    import meray
+
+    width, height = args.size
+    width = args.width or width
+    height = args.height or height
+    output = args.output
+    if not output.lower().endswith(".png"):
+        raise UsageError(f"--output {output}: the output must be a .png file")
+    out_dir = os.path.dirname(os.path.abspath(output))
+    if not os.path.isdir(out_dir):
+        raise CLIError(f"--output {output}: directory {out_dir} does not exist")
+    if not os.access(out_dir, os.W_OK) or (os.path.exists(output) and not os.access(output, os.W_OK)):
+        raise CLIError(f"--output {output}: permission denied")
+    if args.range is not None and not args.range[0] < args.range[1]:
+        raise UsageError(f"--range {args.range[0]:g} {args.range[1]:g}: LO must be less than HI")
+
+    def say(text=""):
+        print(text, file=out, flush=True)
+
+    with _VTKMessages() as vtk_messages:
+        t0 = time.perf_counter()
+        grid, source = _load(args, vtk_messages)
+        grid, split = _check_tetrahedra(grid, source, args.tetrahedralize)
+        load_seconds = time.perf_counter() - t0
+        assoc, index, array, why = _choose_array(grid, args.array, args.association)
+
+        name = array.GetName() or f"#{index}"
+        comps = array.GetNumberOfComponents()
+        lo, hi = array.GetRange(0)
+        say(f"input:    {source}" + (" (tetrahedralised with --tetrahedralize)" if split else ""))
+        say(f"          {grid.GetNumberOfPoints():,} points, {grid.GetNumberOfCells():,} "
+            f"tetrahedra, {_fmt_bytes(grid.GetActualMemorySize() * 1024)} in VTK arrays, "
+            f"read in {load_seconds:.2f} s")
+        say(f"array:    {name} ({assoc} data, {why}), range [{lo:.6g}, {hi:.6g}]"
+            + (f", component 0 of {comps}" if comps > 1 else ""))
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            raise CLIError(f"array '{name}' holds NaN or infinite values")
+
+        tf_lo, tf_hi = args.range if args.range is not None else (lo, hi)
+        if not tf_hi > tf_lo:
+            say(f"note:     array '{name}' is constant; transfer function range "
+                f"[{tf_lo:.6g}, {tf_lo + 1:.6g}]")
+        bounds = grid.GetBounds()
+        diagonal = math.sqrt(sum((bounds[2 * i + 1] - bounds[2 * i]) ** 2 for i in range(3)))
+        unit = args.unit_distance or (DEFAULT_UNIT_DISTANCE_FRACTION * diagonal or 1.0)
+        prop = meray.default_property((tf_lo, tf_hi), opacity=args.opacity, unit_distance=unit)
+        say(f"transfer: range [{tf_lo:.6g}, {tf_hi:.6g}], opacity 0 -> {args.opacity:g}, "
+            f"unit distance {unit:.4g}")
+
+        mapper = _setup_mapper(grid, args, assoc, index, array)
+        volume = meray.make_volume(mapper, prop)
+        # fit_camera fits the bounding sphere vertically; narrow images also need it to fit
+        # horizontally.
+        zoom = args.zoom * min(1.0, width / height)
+        camera = meray.fit_camera(volume.GetBounds(), azimuth=args.azimuth,
+                                  elevation=args.elevation, zoom=zoom, parallel=args.parallel,
+                                  view_angle=args.view_angle)
+        projection = "parallel" if args.parallel else f"perspective {args.view_angle:g} deg"
+        threads = args.threads or (os.cpu_count() or 1)
+        say(f"render:   {width} x {height} px, {projection}, azimuth {args.azimuth:g}, "
+            f"elevation {args.elevation:g}, zoom {args.zoom:g}"
+            + (f", sample distance {args.sample_distance:g} px" if args.sample_distance != 1 else ""))
+        say(f"          {args.mode} mode, {args.integrator} integrator, {threads} thread"
+            + ("s" if threads != 1 else "") + (" (all)" if args.threads == 0 else ""))
+
+        frames = []
+        first_image = None
+        for frame in range(args.frames):
+            if frame:
+                camera.Azimuth(FRAME_AZIMUTH_STEP)
+            try:
+                image = meray.render_array(mapper, volume, camera, width, height)
+            except meray.MERayError as e:
+                raise CLIError(f"{source}: {e}") from None
+            if first_image is None:
+                first_image = image
+            frames.append({
+                "total": mapper.GetLastRenderSeconds(),
+                "preprocess": mapper.GetLastPreprocessSeconds(),
+                "setup": mapper.GetLastSetupSeconds(),
+                "rays": mapper.GetLastRaySeconds(),
+                "topology": mapper.GetLastFrameRebuiltTopology(),
+                "ray_count": mapper.GetLastRayCount(),
+                "lost": mapper.GetLastLostRayCount(),
+                "steps": mapper.GetLastStepCount(),
+                "predicates": mapper.GetLastPredicateCount(),
+                "exact": mapper.GetLastExactPredicateCount(),
+            })
+
+        f = frames[0]
+        say(f"time:     first frame {f['total']:.3f} s (preprocess {f['preprocess']:.3f} s"
+            + (" incl. topology" if f["topology"] else "")
+            + f", setup {f['setup']:.3f} s, rays {f['rays']:.3f} s)")
+        if len(frames) > 1:
+            later = frames[1:]
+            totals = [x["total"] for x in later]
+            say(f"          later frames ({len(later)}, {FRAME_AZIMUTH_STEP:g} deg azimuth "
+                f"steps): mean {sum(totals) / len(totals):.3f} s, min {min(totals):.3f} s, "
+                f"max {max(totals):.3f} s (preprocess mean "
+                f"{sum(x['preprocess'] for x in later) / len(later):.3f} s)")
+        lost = sum(x["lost"] for x in frames)
+        pixels = (int(width / args.sample_distance) or 1) * (int(height / args.sample_distance) or 1)
+        say(f"rays:     {f['ray_count']:,} of {pixels:,} pixels hit the mesh, "
+            f"{f['steps']:,} cell steps, {f['predicates']:,} side tests "
+            f"({f['exact']:,} exact)")
+        say(f"          lost rays: {lost}" + (" (all frames)" if len(frames) > 1 else ""))
+
+        cells = grid.GetNumberOfCells()
+        total = mapper.GetAuxiliaryBytes()
+        say(f"memory:   auxiliary {_fmt_bytes(total)} = {total / cells:.1f} bytes/cell "
+            f"(beyond the input grid)")
+        parts = [
+            ("neighbours", mapper.GetNeighborBytes(), ""),
+            ("view points", mapper.GetViewPointBytes(), ""),
+            ("face cache", mapper.GetFaceCacheBytes(), f", {mapper.GetCachedFaceCount():,} faces"),
+            ("entry lists", mapper.GetEntryListBytes(), ", peak of the last frame"),
+            ("copies", mapper.GetCopiedArrayBytes(), ""),
+        ]
+        for label, nbytes, extra in parts:
+            say(f"          {label + ':':13s}{_fmt_bytes(nbytes):>11s}  "
+                f"{nbytes / cells:6.1f} B/cell{extra}")
+        say(f"          topology build peak {_fmt_bytes(mapper.GetPeakTopologyBytes())}")
+        # ru_maxrss is in KiB on Linux.
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+        say(f"          peak RSS {_fmt_bytes(peak)} (whole process)")
+
+        rgb = meray.composite_over(first_image, tuple(args.background))
+        try:
+            meray.write_png(output, rgb)
+        except OSError as e:
+            raise CLIError(f"{output}: {e}") from None
+        say(f"wrote:    {output} ({width} x {height})")
+
+        # The mapper's "rendering component 0" warning is already in the array line.
+        warnings = [m for m in vtk_messages.messages() if "rendering component 0" not in m]
+    for w in warnings:
+        print(f"meray render: VTK: {w}", file=sys.stderr)
+    return 0
+
+
+# ---------------------------------------------------------------------------
+# main
+# ---------------------------------------------------------------------------
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "handler", None) is None:
+        parser.exit(2, "meray: error: missing command, e.g. 'meray render' (see meray --help)\n")
+    try:
+        return args.handler(args)
+    except CLIError as e:
+        print(f"meray {args.command}: error: {e}", file=sys.stderr)
+        return e.status
+    except KeyboardInterrupt:
+        print(f"meray {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 1
+    except Exception as e:  # expected failure types; anything else is a bug and shows a traceback
+        import meray
+
+        if isinstance(e, (meray.MERayError, ValueError, OSError)):
+            print(f"meray {args.command}: error: {e}", file=sys.stderr)
+            return 1
+        raise
+
+
+if __name__ == "__main__":
+    sys.exit(main())
