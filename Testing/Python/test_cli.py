@@ -1,0 +1,220 @@
+"""Tests of the `meray` command-line tool, run as a user would: bin/meray in a subprocess with
+no DISPLAY (`env -u DISPLAY`), so they also prove that rendering needs no X server."""
+
+import os
+import shlex
+import subprocess
+
+import numpy as np
+import pytest
+
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+LAUNCHER = os.path.join(ROOT, "bin", "meray")
+DATA = os.environ.get("MERAY_DATA") or os.path.join(ROOT, "Data")
+
+
+def run(*args, cwd=None, build=None, timeout=300):
+    """Runs bin/meray with no DISPLAY; returns the CompletedProcess (text output)."""
+    env = dict(os.environ)
+    build = build or os.environ.get("MERAY_BUILD")  # set by ctest
+    if build:
+        env["MERAY_BUILD_DIR"] = build
+    env["MERAY_DATA"] = DATA
+    cmd = ["env", "-u", "DISPLAY", LAUNCHER, *args]
+    return subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def read_png(path):
+    """(height, width, components) uint8 array, rows top first."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkIOImage import vtkPNGReader
+
+    reader = vtkPNGReader()
+    assert reader.CanReadFile(str(path)), f"{path} is not a PNG"
+    reader.SetFileName(str(path))
+    reader.Update()
+    image = reader.GetOutput()
+    w, h, _ = image.GetDimensions()
+    pixels = vtk_to_numpy(image.GetPointData().GetScalars())
+    return pixels.reshape(h, w, -1)[::-1]
+
+
+def assert_clean_failure(result, status=None, *needles):
+    """Non-zero exit, a one-line message on stderr naming `needles`, no traceback."""
+    assert result.returncode != 0, result.stdout + result.stderr
+    if status is not None:
+        assert result.returncode == status, result.stderr
+    assert "Traceback" not in result.stderr and "Traceback" not in result.stdout
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, result.stderr
+    assert "error" in lines[0]
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+    return lines[0]
+
+
+def assert_rendered(result, png, size, background=(0, 0, 0), min_fraction=0.05):
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "Traceback" not in result.stderr
+    assert "lost rays: 0" in result.stdout, result.stdout
+    image = read_png(png)
+    assert image.shape[:2] == (size[1], size[0])
+    differs = np.any(image[..., :3] != np.asarray(background, dtype=np.uint8), axis=-1)
+    assert differs.mean() > min_fraction, f"only {differs.mean():.3f} of the pixels show data"
+    assert not differs.all(), "no background left: the volume is not framed"
+    return image
+
+
+def test01_help():
+    result = run("render", "--help")
+    assert result.returncode == 0, result.stderr
+    assert "example" in result.stdout
+    assert "bin/meray render Data/limb_ugrid.vtk --array chem_0" in result.stdout
+    for option in ("--array", "--size", "--azimuth", "--elevation", "--zoom", "--parallel",
+                   "--perspective", "--mode", "--integrator", "--threads", "--opacity",
+                   "--range", "--background", "--frames", "--output"):
+        assert option in result.stdout, option
+    top = run("--help")
+    assert top.returncode == 0 and "render" in top.stdout and "example" in top.stdout
+
+
+def test02_help_example_works(tmp_path):
+    """The example --help shows runs as printed (from a directory that has Data/)."""
+    help_text = run("render", "--help").stdout
+    lines = [line.strip() for line in help_text.splitlines()]
+    example = next(line for line in lines if line.startswith("bin/meray render Data/"))
+    args = shlex.split(example)
+    assert args[0] == "bin/meray"
+    os.symlink(DATA, tmp_path / "Data")
+    result = run(*args[1:], cwd=tmp_path)
+    out = tmp_path / args[args.index("-o") + 1]
+    size = tuple(int(v) for v in args[args.index("--size") + 1].split("x"))
+    assert_rendered(result, out, size)
+
+
+def test03_default_render(tmp_path):
+    out = tmp_path / "default.png"
+    result = run("render", "--size", "96x80", "-o", str(out))
+    assert_rendered(result, out, (96, 80), min_fraction=0.2)
+    text = result.stdout
+    assert "47,025 points, 215,040 tetrahedra" in text
+    assert "Density (point data" in text
+    assert "first frame" in text and "preprocess" in text
+    assert "auxiliary" in text and "bytes/cell" in text
+    for part in ("neighbours:", "view points:", "face cache:", "entry lists:", "copies:"):
+        assert part in text, part
+    assert "peak RSS" in text
+    assert result.stderr == "", result.stderr
+
+
+def test04_options_and_frames(tmp_path):
+    out = tmp_path / "eme.png"
+    result = run("render", "--width", "64", "--height", "48", "--frames", "3", "--parallel",
+                 "--mode", "eme", "--integrator", "thesis", "--threads", "1",
+                 "--background", "1", "1", "1", "--opacity", "2", "--range", "0.2", "0.6",
+                 "--elevation", "-10", "-o", str(out))
+    image = assert_rendered(result, out, (64, 48), background=(255, 255, 255))
+    assert tuple(image[0, 0, :3]) == (255, 255, 255)
+    text = result.stdout
+    assert "later frames (2" in text
+    assert "EME mode, thesis integrator, 1 thread" in text
+    assert "parallel" in text
+    assert "range [0.2, 0.6]" in text
+    assert "0 faces" in text  # EME stores no faces
+
+
+def test05_limb_cell_scalars(tmp_path):
+    out = tmp_path / "limb.png"
+    result = run("render", os.path.join(DATA, "limb_ugrid.vtk"), "--array", "chem_0",
+                 "--size", "64x64", "-o", str(out))
+    assert_rendered(result, out, (64, 64))
+    assert "58,977 tetrahedra" in result.stdout
+    assert "chem_0 (cell data" in result.stdout
+
+
+def test06_vtu_input(tmp_path):
+    """A .vtu file, with --cell choosing the association."""
+    from vtkmodules.vtkIOLegacy import vtkUnstructuredGridReader
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
+
+    reader = vtkUnstructuredGridReader()
+    reader.SetFileName(os.path.join(DATA, "limb_ugrid.vtk"))
+    writer = vtkXMLUnstructuredGridWriter()
+    writer.SetInputConnection(reader.GetOutputPort())
+    writer.SetFileName(str(tmp_path / "limb.vtu"))
+    assert writer.Write() == 1
+    out = tmp_path / "limb_vtu.png"
+    result = run("render", str(tmp_path / "limb.vtu"), "--cell", "--size", "48x40",
+                 "-o", str(out))
+    assert_rendered(result, out, (48, 40))
+    assert "chem_0 (cell data" in result.stdout
+
+
+def test07_missing_file(tmp_path):
+    result = run("render", str(tmp_path / "nothere.vtu"), "-o", str(tmp_path / "x.png"))
+    assert_clean_failure(result, 1, "nothere.vtu", "no such file")
+    assert not (tmp_path / "x.png").exists()
+
+
+def test08_non_tetrahedral(tmp_path):
+    result = run("render", os.path.join(DATA, "ugrid.vtk"), "-o", str(tmp_path / "x.png"))
+    assert_clean_failure(result, 1, "ugrid.vtk", "not tetrahedra", "hexahedron: 3")
+    # The message's advice works.
+    out = tmp_path / "tets.png"
+    result = run("render", os.path.join(DATA, "ugrid.vtk"), "--tetrahedralize",
+                 "--size", "40x40", "-o", str(out))
+    assert_rendered(result, out, (40, 40))
+
+
+def test09_unknown_array(tmp_path):
+    result = run("render", os.path.join(DATA, "limb_ugrid.vtk"), "--array", "nope",
+                 "-o", str(tmp_path / "x.png"))
+    assert_clean_failure(result, 1, "'nope'", "chem_0")
+    result = run("render", "--array", "Density", "--cell", "-o", str(tmp_path / "x.png"))
+    assert_clean_failure(result, 1, "'Density'", "cell data")
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--size", "0x80"], "--size"),
+    (["--size", "96"], "--size"),
+    (["--size", "axb"], "--size"),
+    (["--size", "-5x10"], "--size"),
+    (["--width", "-1"], "--width"),
+    (["--threads", "-2"], "--threads"),
+    (["--zoom", "0"], "--zoom"),
+    (["--opacity", "-1"], "--opacity"),
+    (["--frames", "0"], "--frames"),
+    (["--unit-distance", "-3"], "--unit-distance"),
+    (["--range", "5", "1"], "--range"),
+    (["--mode", "XYZ"], "--mode"),
+    (["--background", "0", "2", "0"], "--background"),
+    (["--output", "image.jpg"], ".png"),
+])
+def test10_bad_arguments(args, needle, tmp_path):
+    result = run("render", *args, cwd=tmp_path)
+    assert_clean_failure(result, 2, needle)
+
+
+def test11_bad_files(tmp_path):
+    text = tmp_path / "mesh.txt"
+    text.write_text("not a mesh\n")
+    assert_clean_failure(run("render", str(text)), 1, "mesh.txt", ".vtu or .vtk")
+    broken = tmp_path / "broken.vtu"
+    broken.write_text("<VTKFile garbage\n")
+    assert_clean_failure(run("render", str(broken)), 1, "broken.vtu")
+    legacy = tmp_path / "broken.vtk"
+    legacy.write_text("garbage\n")
+    assert_clean_failure(run("render", str(legacy)), 1, "broken.vtk")
+    assert_clean_failure(run("render", str(tmp_path)), 1, "directory")
+    result = run("render", "-o", str(tmp_path / "no" / "such" / "dir.png"))
+    assert_clean_failure(result, 1, "does not exist")
+
+
+def test12_missing_build(tmp_path):
+    result = run("render", build=str(tmp_path / "no-build"))
+    assert_clean_failure(result, 1)
+    assert "run scripts/setup.sh first" in result.stderr
+    # No subcommand: a one-line hint.
+    result = run()
+    assert result.returncode == 2 and "render" in result.stderr
+    assert "Traceback" not in result.stderr
