@@ -94,10 +94,13 @@ def _cpu_seconds():
     return ru.ru_utime + ru.ru_stime
 
 
-def _import_meray():
+def default_build_dir():
     build = os.environ.get("MERAY_BUILD_DIR", "build")
-    if not os.path.isabs(build):
-        build = os.path.join(ROOT, build)
+    return build if os.path.isabs(build) else os.path.join(ROOT, build)
+
+
+def _import_meray():
+    build = os.environ.get("MERAY_BENCH_BUILD") or default_build_dir()
     sys.path.insert(0, os.path.join(build, "lib", "python3", "dist-packages"))
     import meray
 
@@ -126,6 +129,7 @@ def run_worker(spec):
     t_start = time.perf_counter()
     out = {"spec": spec}
     meray = _import_meray()
+    out["meray_module"] = os.path.abspath(meray.merayFilters.__file__)
     from vtkmodules.vtkCommonCore import vtkFloatArray
     from vtkmodules.vtkRenderingCore import vtkRenderer, vtkRenderWindow, vtkVolume
     from vtkmodules.vtkRenderingVolume import (
@@ -295,6 +299,35 @@ def run_worker(spec):
 # --------------------------------------------------------------------------------------------
 
 
+def build_description(build_dir):
+    """Where the measured meray build comes from: its source tree, commit and tracked changes."""
+    info = {"build_dir": build_dir}
+    try:
+        with open(os.path.join(build_dir, "CMakeCache.txt")) as f:
+            for line in f:
+                if line.startswith("CMAKE_HOME_DIRECTORY:"):
+                    info["source_dir"] = line.split("=", 1)[1].strip()
+                elif line.startswith("CMAKE_BUILD_TYPE:"):
+                    info["build_type"] = line.split("=", 1)[1].strip()
+    except OSError:
+        pass
+    src = info.get("source_dir")
+    if src:
+        try:
+            git = ["git", "-C", src]
+            info["commit"] = subprocess.run(
+                git + ["rev-parse", "--short", "HEAD"], capture_output=True, text=True
+            ).stdout.strip()
+            info["tracked_changes"] = bool(
+                subprocess.run(
+                    git + ["status", "--porcelain", "-uno"], capture_output=True, text=True
+                ).stdout.strip()
+            )
+        except OSError:
+            pass
+    return info
+
+
 def machine_description():
     info = {"hostname": platform.node(), "kernel": platform.release(), "cores": os.cpu_count()}
     try:
@@ -326,12 +359,6 @@ def machine_description():
         )
         info["vtk_version"] = out.stdout.strip()
     except (OSError, subprocess.SubprocessError):
-        pass
-    try:
-        info["meray_commit"] = subprocess.run(
-            ["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True
-        ).stdout.strip()
-    except OSError:
         pass
     return info
 
@@ -453,7 +480,13 @@ def write_markdown(path, doc):
     lines.append("## Machine")
     lines.append("")
     lines.append(f"- CPU: {m.get('cpu_model', '?')} ({m.get('cpu_mhz', '?')} MHz, cache {m.get('cache', '?')}), {m.get('cores')} cores")
-    lines.append(f"- Memory: {m.get('memory_gib', '?')} GiB; kernel {m.get('kernel')}; VTK {m.get('vtk_version', '?')}; meray commit {m.get('meray_commit', '?')}")
+    lines.append(f"- Memory: {m.get('memory_gib', '?')} GiB; kernel {m.get('kernel')}; VTK {m.get('vtk_version', '?')}")
+    b = doc["build"]
+    lines.append(
+        f"- meray: commit {b.get('commit', '?')}"
+        + (" with uncommitted changes" if b.get("tracked_changes") else "")
+        + f", {b.get('build_type', '?')} build in `{b.get('build_dir')}` (source `{b.get('source_dir', '?')}`)"
+    )
     lines.append(
         f"- Load average (1 min) at start / end: {doc['loadavg_start']:.2f} / {doc['loadavg_end']:.2f} "
         "(the machine is shared: other jobs ran concurrently, hence the min–max spreads)"
@@ -641,6 +674,10 @@ def main():
         help="skip further ZSweep repeats of a scene/size once one measurement took longer (s)",
     )
     parser.add_argument("--timeout", type=float, default=1200.0, help="per-worker timeout (s)")
+    parser.add_argument(
+        "--build-dir", default=None,
+        help="meray build tree to measure (default $MERAY_BUILD_DIR or build/)",
+    )
     parser.add_argument("--output-dir", default=None, help="default docs/ (quick: build/benchmark-quick/)")
     args = parser.parse_args()
 
@@ -656,6 +693,8 @@ def main():
         return subprocess.call(cmd)
 
     quick = args.quick
+    build_dir = os.path.abspath(args.build_dir) if args.build_dir else default_build_dir()
+    os.environ["MERAY_BENCH_BUILD"] = build_dir  # inherited by the workers
     repeats = args.repeats or (1 if quick else 5)
     n = args.n or (12 if quick else 60)
     sizes = args.sizes or ([64] if quick else [512, 1024])
@@ -686,6 +725,7 @@ def main():
     )
     print(f"benchmark: {len(plan)} measurements, {repeats} repeat(s), output in {out_dir}", flush=True)
     machine = machine_description()
+    build = build_description(build_dir)
     start = time.perf_counter()
     load_start = os.getloadavg()[0]
     results = []
@@ -732,6 +772,7 @@ def main():
         "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
         "command": command,
         "machine": machine,
+        "build": build,
         "loadavg_start": load_start,
         "loadavg_end": os.getloadavg()[0],
         "vtk_default_threads": vtk_default_threads,
