@@ -96,6 +96,7 @@ struct Renderer::FaceCache
   std::int64_t NumberOfChunks = 0;
   std::atomic<std::int64_t> AllocatedChunks{ 0 };
   std::atomic<std::int64_t> Filled{ 0 };
+  View RecordsView; // the view the stored records were computed for
 
   ~FaceCache() { this->FreeChunks(); }
 
@@ -825,11 +826,8 @@ void Renderer::PointsModified()
 
 void Renderer::ScalarsModified()
 {
-  // Face records hold scalar slopes: they are stale, the geometry is not.
-  if (this->Cache)
-  {
-    this->Cache->Clear();
-  }
+  // Face records hold geometry only (exit scalars come from the barycentric weights), so a
+  // new scalar array or transfer function keeps them.
 }
 
 void Renderer::ReleaseFaceCache()
@@ -1088,10 +1086,6 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
     this->Statistics.TransformedPoints = true;
     this->ViewValid = true;
     this->LastView = view;
-    if (this->Cache && this->Cache->Filled > 0)
-    {
-      this->Statistics.UpdatedFaceCache = true;
-    }
   }
   if (options.Mode == TraversalMode::ME && !this->Cache)
   {
@@ -1121,9 +1115,11 @@ bool Renderer::Render(const View& view, const RenderOptions& options, float* rgb
     this->CellScalars, this->Function, options.Integrator, options.MaxOpacity,
     options.Mode == TraversalMode::ME ? this->Cache.get() : nullptr, view.Type };
 
-  // ME: a new view updates the parameters of the faces already cached, in place.
-  if (ctx.Cache && this->Statistics.UpdatedFaceCache)
+  // ME: a new view updates the parameters of the faces already cached, in place (the cache
+  // may also have been left behind by EME frames in between).
+  if (ctx.Cache && ctx.Cache->Filled > 0 && !SameView(ctx.Cache->RecordsView, view))
   {
+    this->Statistics.UpdatedFaceCache = true;
     FaceCache& cache = *ctx.Cache;
     ParallelForBlocks(this->Mesh->GetNumberOfCells(), threads,
       [&](std::int64_t begin, std::int64_t end, int)
@@ -1155,6 +1151,10 @@ bool Renderer::Render(const View& view, const RenderOptions& options, float* rgb
           }
         }
       });
+  }
+  if (ctx.Cache)
+  {
+    ctx.Cache->RecordsView = view;
   }
 
   // Entry faces: boundary faces some ray may enter, with their pixel bounds.
@@ -1359,9 +1359,10 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     this->Mesh->GetNumberOfCells(), this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
     this->CellScalars, this->Function, options.Integrator, options.MaxOpacity,
     options.Mode == TraversalMode::ME ? this->Cache.get() : nullptr, view.Type };
-  if (ctx.Cache && this->Statistics.UpdatedFaceCache)
+  if (ctx.Cache && !SameView(ctx.Cache->RecordsView, view))
   {
     ctx.Cache->Clear();
+    ctx.Cache->RecordsView = view;
   }
   ThreadScratch scratch;
   RayAccumulator acc;

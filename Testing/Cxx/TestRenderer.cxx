@@ -1,0 +1,172 @@
+/**
+ * Whole images from the core: covered-pixel counts on a grid viewed along an axis with pixel
+ * centres on vertices and edges, determinism across thread counts (bit-identical), ME = EME,
+ * depth limits (opaque geometry), and the face cache's update on a view change.
+ */
+#include "TestHelpers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+using namespace meray;
+using namespace meraytest;
+
+namespace
+{
+struct Scene
+{
+  GridMesh Grid;
+  TetMesh Mesh;
+  Renderer Render;
+  TransferFunction Function;
+
+  Scene(int n, bool five, double sigma)
+    : Grid(MakeGrid(n, five, 1.0 / n))
+  {
+    this->Mesh.SetCells(this->Grid.Cells.data(), this->Grid.Cells.size() / 4);
+    this->Mesh.SetNumberOfPoints(this->Grid.Points.size() / 3);
+    MERAY_CHECK(this->Mesh.Build());
+    this->Function.SetColor({ 0.0, 6.0 * n }, { 1, 0, 0, 0, 0, 1 }, true);
+    this->Function.SetAttenuation({ 0.0, 6.0 * n }, { sigma, 2 * sigma }, true);
+    MERAY_CHECK(this->Function.Build());
+    this->Render.SetMesh(&this->Mesh);
+    this->Render.SetPoints(this->Grid.Points.data());
+    this->Render.SetScalars(this->Grid.Scalars.data(), false);
+    this->Render.SetTransferFunction(&this->Function);
+  }
+};
+
+// A 32 x 32 parallel view of [-0.5, 1.5]^2 looking along +z, optionally rotated.
+View AxisView(double offset, double angle)
+{
+  View v;
+  v.Width = v.Height = 32;
+  v.X0 = -0.5;
+  v.Y0 = -0.5;
+  v.DX = v.DY = 2.0 / 32;
+  v.PixelOffset = offset;
+  const double c = std::cos(angle), s = std::sin(angle);
+  // Rotation about the y axis through the cube's centre (0.5, 0.5, 0.5).
+  const double m[16] = { c, 0, s, 0.5 - 0.5 * c - 0.5 * s, 0, 1, 0, 0, -s, 0, c,
+    0.5 + 0.5 * s - 0.5 * c, 0, 0, 0, 1 };
+  std::copy(m, m + 16, v.DataToView);
+  return v;
+}
+
+void test01_covered_pixels_axis_aligned()
+{
+  Scene scene(4, true, 1.0);
+  for (double offset : { 0.5, 0.0 })
+  {
+    const View v = AxisView(offset, 0.0);
+    std::vector<float> rgba(4 * 32 * 32), lengths(32 * 32);
+    RenderOptions options;
+    MERAY_CHECK(scene.Render.Render(v, options, rgba.data(), lengths.data()));
+    // The unit square covers pixels 8..23 in each direction (16 x 16), centres or corners.
+    int covered = 0, exact = 0;
+    for (int p = 0; p < 32 * 32; ++p)
+    {
+      covered += lengths[p] > 0.0f;
+      exact += std::fabs(lengths[p] - 1.0f) <= 1e-6f;
+    }
+    std::printf("offset %.1f: %d covered pixels, %d with length 1\n", offset, covered, exact);
+    MERAY_CHECK(covered == 256);
+    MERAY_CHECK(exact == 256);
+    MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+    MERAY_CHECK(scene.Render.GetLastFrameStatistics().Rays == 256);
+  }
+}
+
+void test02_threads_and_modes()
+{
+  Scene scene(6, false, 2.0);
+  for (Projection type : { Projection::Parallel, Projection::Perspective })
+  {
+    View v = AxisView(0.5, 0.3);
+    if (type == Projection::Perspective)
+    {
+      // Eye 3 units in front of the cube, 32 x 32 rays over u, v in [-0.4, 0.4].
+      v.Type = Projection::Perspective;
+      v.X0 = v.Y0 = -0.4;
+      v.DX = v.DY = 0.8 / 32;
+      v.DataToView[3] -= 0.5;
+      v.DataToView[7] -= 0.5;
+      v.DataToView[11] += 2.5;
+    }
+    std::vector<std::vector<float>> images;
+    for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+    {
+      for (int threads : { 1, 2, 3 })
+      {
+        RenderOptions options;
+        options.Mode = mode;
+        options.NumberOfThreads = threads;
+        options.TileSize = 8;
+        std::vector<float> rgba(4 * 32 * 32);
+        MERAY_CHECK(scene.Render.Render(v, options, rgba.data(), nullptr));
+        MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+        images.push_back(rgba);
+      }
+    }
+    double maxModeDifference = 0.0, maxAlpha = 0.0;
+    for (std::size_t k = 0; k < images[0].size(); ++k)
+    {
+      maxModeDifference = std::max(maxModeDifference, std::fabs(double(images[0][k]) - images[3][k]));
+      maxAlpha = std::max(maxAlpha, double(images[0][k]));
+    }
+    MERAY_CHECK(images[0] == images[1] && images[1] == images[2]); // EME: bit-identical
+    MERAY_CHECK(images[3] == images[4] && images[4] == images[5]); // ME: bit-identical
+    MERAY_CHECK(maxModeDifference <= 1e-6);                        // ME = EME within 1e-6
+    MERAY_CHECK(maxAlpha > 0.5);
+    std::printf("projection %d: ME-EME max difference %.3g\n", static_cast<int>(type), maxModeDifference);
+  }
+}
+
+void test03_depth_limit()
+{
+  Scene scene(3, false, 1.0);
+  const View v = AxisView(0.5, 0.0);
+  std::vector<double> limit(32 * 32, 1e300);
+  limit[16 * 32 + 16] = 0.375; // opaque geometry at depth 0.375 in the middle pixel
+  limit[16 * 32 + 17] = -1.0;  // in front of the volume: nothing to integrate
+  RenderOptions options;
+  options.DepthLimit = limit.data();
+  std::vector<float> rgba(4 * 32 * 32), lengths(32 * 32);
+  MERAY_CHECK(scene.Render.Render(v, options, rgba.data(), lengths.data()));
+  MERAY_CHECK_CLOSE(lengths[16 * 32 + 16], 0.375, 1e-6);
+  MERAY_CHECK(lengths[16 * 32 + 17] == 0.0f && rgba[4 * (16 * 32 + 17) + 3] == 0.0f);
+  MERAY_CHECK_CLOSE(lengths[16 * 32 + 15], 1.0, 1e-6);
+}
+
+void test04_face_cache_updates()
+{
+  Scene scene(5, true, 1.0);
+  RenderOptions options;
+  options.Mode = TraversalMode::ME;
+  std::vector<float> a(4 * 32 * 32), b(4 * 32 * 32), c(4 * 32 * 32);
+  MERAY_CHECK(scene.Render.Render(AxisView(0.5, 0.2), options, a.data(), nullptr));
+  const std::int64_t cached = scene.Render.GetCachedFaceCount();
+  MERAY_CHECK(cached > 0);
+  MERAY_CHECK(scene.Render.GetFaceCacheBytes() > 0);
+  // A new view updates the cached faces in place; the image equals a fresh renderer's.
+  MERAY_CHECK(scene.Render.Render(AxisView(0.5, 0.5), options, b.data(), nullptr));
+  MERAY_CHECK(scene.Render.GetLastFrameStatistics().UpdatedFaceCache);
+  MERAY_CHECK(scene.Render.GetCachedFaceCount() >= cached);
+  Scene fresh(5, true, 1.0);
+  MERAY_CHECK(fresh.Render.Render(AxisView(0.5, 0.5), options, c.data(), nullptr));
+  MERAY_CHECK(b == c);
+  // Same view again: nothing re-projected.
+  MERAY_CHECK(scene.Render.Render(AxisView(0.5, 0.5), options, b.data(), nullptr));
+  MERAY_CHECK(!scene.Render.GetLastFrameStatistics().TransformedPoints);
+}
+} // namespace
+
+int main()
+{
+  test01_covered_pixels_axis_aligned();
+  test02_threads_and_modes();
+  test03_depth_limit();
+  test04_face_cache_updates();
+  return Finish("TestRenderer");
+}
