@@ -322,7 +322,10 @@ public:
   }
 
   // Walks the ray from its sorted entries; returns false if a walk was lost.
-  bool Run(const Entry* entries, int count, double tLimit, RayAccumulator& acc, double& length)
+  // `eyeCells`: with a perspective eye inside the mesh, the cells holding it (one, or several
+  // when it lies exactly on a face, edge or vertex); every ray then starts at t = 0.
+  bool Run(const Entry* entries, int count, double tLimit, RayAccumulator& acc, double& length,
+    const std::vector<std::int64_t>* eyeCells = nullptr)
   {
     length = 0.0;
     const double scale = this->R.LengthScale();
@@ -332,6 +335,21 @@ public:
     int active = 0;
     int next = 0;
     bool ok = true;
+    if (eyeCells && !eyeCells->empty())
+    {
+      // The perturbed ray passes through one of them (any, on a shared face or vertex).
+      bool started = false;
+      for (std::size_t k = 0; k < eyeCells->size() && !started; ++k)
+      {
+        started = this->StartInside((*eyeCells)[k], walks[0]);
+      }
+      if (!started)
+      {
+        ++this->Stats.LostRays;
+        return false;
+      }
+      active = 1;
+    }
     while (acc.Alpha < this->Ctx.MaxOpacity)
     {
       if (--budget < 0)
@@ -440,6 +458,83 @@ public:
     w.Sample0.Interval = -1;
     if (!this->Ctx.CellScalars)
     {
+      SampleTransferFunction(*this->Ctx.Function, w.S0, -1, w.Sample0);
+    }
+    return this->FindExit(w);
+  }
+
+  // Starts a walk at the eye (the origin of the perspective frame) inside `cell`. The line of
+  // the ray crosses two faces of the cell: the one it enters through going forward (its
+  // crossing sign equals the cell's orientation seen from that face, exactly as for boundary
+  // entry faces) is taken as the entry face, and FindExit chooses the other with the same
+  // predicates as every other step. Depths are not compared: with the eye on a vertex both
+  // crossings are at t = 0.
+  bool StartInside(std::int64_t cell, Walk& w)
+  {
+    const std::int64_t* cp = this->Ctx.Connectivity + 4 * cell;
+    const double* vp = this->Ctx.ViewPoints;
+    int best = -1;
+    double values[4][3];
+    int sigmas[4];
+    for (int f = 0; f < 4 && best < 0; ++f)
+    {
+      const std::int64_t ids[3] = { cp[TetFaceVertices[f][0]], cp[TetFaceVertices[f][1]],
+        cp[TetFaceVertices[f][2]] };
+      int s[3];
+      for (int k = 0; k < 3; ++k)
+      {
+        const std::int64_t a = ids[k], b = ids[(k + 1) % 3];
+        s[k] = this->R.Side(vp + 3 * a, vp + 3 * b, a, b, values[f][k], this->Counters);
+      }
+      if (s[0] != s[1] || s[1] != s[2])
+      {
+        continue;
+      }
+      const int omega = Orient3DSign(vp + 3 * ids[0], vp + 3 * ids[1], vp + 3 * ids[2], vp + 3 * cp[f]);
+      if (omega != 0 && s[0] == omega)
+      {
+        sigmas[f] = s[0];
+        best = f;
+      }
+    }
+    if (best < 0)
+    {
+      return false;
+    }
+    w.Cell = cell;
+    for (int k = 0; k < 3; ++k)
+    {
+      w.Ids[k] = cp[TetFaceVertices[best][k]];
+      w.Values[k] = values[best][k];
+    }
+    w.Sigma = sigmas[best];
+    w.T0 = 0.0;
+    // The scalar at the eye: barycentric weights are the volumes with the eye replacing each
+    // vertex (signed like the cell's own volume).
+    w.S0 = 0.0;
+    w.Sample0.Interval = -1;
+    if (!this->Ctx.CellScalars)
+    {
+      const double origin[3] = { 0.0, 0.0, 0.0 };
+      double weights[4], total = 0.0;
+      for (int i = 0; i < 4; ++i)
+      {
+        const double* q[4];
+        for (int k = 0; k < 4; ++k)
+        {
+          q[k] = k == i ? origin : vp + 3 * cp[k];
+        }
+        const double* p0 = q[0];
+        const double ax = q[1][0] - p0[0], ay = q[1][1] - p0[1], az = q[1][2] - p0[2];
+        const double bx = q[2][0] - p0[0], by = q[2][1] - p0[1], bz = q[2][2] - p0[2];
+        const double cx = q[3][0] - p0[0], cy = q[3][1] - p0[1], cz = q[3][2] - p0[2];
+        weights[i] = ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx);
+        total += weights[i];
+      }
+      for (int i = 0; i < 4; ++i)
+      {
+        w.S0 += (total != 0.0 ? weights[i] / total : 0.25) * this->Ctx.Scalar(cp[i]);
+      }
       SampleTransferFunction(*this->Ctx.Function, w.S0, -1, w.Sample0);
     }
     return this->FindExit(w);
@@ -960,7 +1055,8 @@ struct ThreadScratch
 template <class Ray>
 void RenderTile(const Context& ctx, const View& view, const RenderOptions& options,
   const std::vector<FrontFace>& faces, const std::int32_t* tileFaces, std::int32_t tileFaceCount,
-  int i0, int i1, int j0, int j1, ThreadScratch& scratch, float* rgba, float* pathLength)
+  int i0, int i1, int j0, int j1, const std::vector<std::int64_t>& eyeCells,
+  ThreadScratch& scratch, float* rgba, float* pathLength)
 {
   std::vector<Entry>& entries = scratch.Entries;
   entries.clear();
@@ -986,15 +1082,20 @@ void RenderTile(const Context& ctx, const View& view, const RenderOptions& optio
   scratch.PeakEntryBytes = std::max(scratch.PeakEntryBytes, entries.capacity() * sizeof(Entry));
   std::sort(entries.begin(), entries.end(), EntryLess);
   scratch.Stats.Entries += entries.size();
+  // Each pixel with entries is walked; with the eye inside the mesh, every pixel is.
+  const int tilePixels = tileWidth * (j1 - j0);
   std::size_t first = 0;
-  while (first < entries.size())
+  for (int local = 0; local < tilePixels; ++local)
   {
     std::size_t last = first;
-    while (last < entries.size() && entries[last].Pixel == entries[first].Pixel)
+    while (last < entries.size() && entries[last].Pixel == local)
     {
       ++last;
     }
-    const int local = entries[first].Pixel;
+    if (last == first && eyeCells.empty())
+    {
+      continue;
+    }
     const int i = i0 + local % tileWidth, j = j0 + local / tileWidth;
     const std::int64_t pixel = static_cast<std::int64_t>(j) * view.Width + i;
     const double tLimit = options.DepthLimit ? options.DepthLimit[pixel] : Infinity;
@@ -1002,7 +1103,7 @@ void RenderTile(const Context& ctx, const View& view, const RenderOptions& optio
     RayWalker<Ray> walker(ctx, ray, scratch.Counters, scratch.Stats, nullptr);
     RayAccumulator acc;
     double length = 0.0;
-    walker.Run(entries.data() + first, static_cast<int>(last - first), tLimit, acc, length);
+    walker.Run(entries.data() + first, static_cast<int>(last - first), tLimit, acc, length, &eyeCells);
     ++scratch.Stats.Rays;
     float* out = rgba + 4 * pixel;
     out[0] = static_cast<float>(acc.Color[0]);
@@ -1309,6 +1410,12 @@ bool Renderer::Render(const View& view, const RenderOptions& options, float* rgb
   }
   this->Statistics.SetupSeconds = SecondsSince(setupStart);
 
+  // A perspective eye inside the mesh: every ray starts in the cell holding it.
+  const std::vector<std::int64_t> eyeCells = view.Type == Projection::Perspective
+    ? this->LocateEye(threads)
+    : std::vector<std::int64_t>();
+  this->Statistics.EyeCell = eyeCells.empty() ? -1 : eyeCells.front();
+
   // The tiles, in parallel; each pixel is written by exactly one thread.
   const auto rayStart = Clock::now();
   std::vector<ThreadScratch> scratch(threads);
@@ -1323,12 +1430,12 @@ bool Renderer::Render(const View& view, const RenderOptions& options, float* rgb
       if (view.Type == Projection::Parallel)
       {
         RenderTile<OrthoRay>(ctx, view, options, setup.Faces, list, count, i0, i1, j0, j1,
-          scratch[thread], rgba, pathLength);
+          eyeCells, scratch[thread], rgba, pathLength);
       }
       else
       {
         RenderTile<PerspectiveRay>(ctx, view, options, setup.Faces, list, count, i0, i1, j0, j1,
-          scratch[thread], rgba, pathLength);
+          eyeCells, scratch[thread], rgba, pathLength);
       }
     });
   this->Statistics.RaySeconds = SecondsSince(rayStart);
@@ -1339,6 +1446,65 @@ bool Renderer::Render(const View& view, const RenderOptions& options, float* rgb
   this->Statistics.EntryBytes += setup.Faces.capacity() * sizeof(FrontFace) +
     (setup.TileOffsets.capacity() + setup.TileFaces.capacity()) * sizeof(std::int32_t);
   return true;
+}
+
+std::vector<std::int64_t> Renderer::LocateEye(int threads) const
+{
+  // Cheap rejection first: outside the points' bounding box the eye is in no cell.
+  const std::int64_t nPoints = this->Mesh->GetNumberOfPoints();
+  double lo[3] = { Infinity, Infinity, Infinity }, hi[3] = { -Infinity, -Infinity, -Infinity };
+  for (std::int64_t p = 0; p < nPoints; ++p)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      lo[k] = std::min(lo[k], this->ViewPoints[3 * p + k]);
+      hi[k] = std::max(hi[k], this->ViewPoints[3 * p + k]);
+    }
+  }
+  for (int k = 0; k < 3; ++k)
+  {
+    if (!(lo[k] <= 0.0 && 0.0 <= hi[k]))
+    {
+      return {};
+    }
+  }
+  // The cells that contain the eye (exact orientation tests, boundary included), in id order.
+  const std::int64_t nCells = this->Mesh->GetNumberOfCells();
+  std::vector<std::vector<std::int64_t>> found(threads);
+  ParallelForBlocks(nCells, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
+    {
+      const double origin[3] = { 0.0, 0.0, 0.0 };
+      for (std::int64_t c = begin; c < end; ++c)
+      {
+        const std::int64_t* cp = this->Mesh->GetCellPoints(c);
+        const double* q[4] = { &this->ViewPoints[3 * cp[0]], &this->ViewPoints[3 * cp[1]],
+          &this->ViewPoints[3 * cp[2]], &this->ViewPoints[3 * cp[3]] };
+        const int orientation = Orient3DSign(q[0], q[1], q[2], q[3]);
+        if (orientation == 0)
+        {
+          continue;
+        }
+        bool inside = true;
+        for (int i = 0; i < 4 && inside; ++i)
+        {
+          const double* r[4] = { q[0], q[1], q[2], q[3] };
+          r[i] = origin;
+          const int sign = Orient3DSign(r[0], r[1], r[2], r[3]);
+          inside = sign == 0 || sign == orientation;
+        }
+        if (inside)
+        {
+          found[thread].push_back(c);
+        }
+      }
+    });
+  std::vector<std::int64_t> cells;
+  for (const auto& list : found)
+  {
+    cells.insert(cells.end(), list.begin(), list.end());
+  }
+  return cells;
 }
 
 bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, int j,
@@ -1393,7 +1559,11 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
       ? options.DepthLimit[static_cast<std::int64_t>(j) * view.Width + i]
       : Infinity;
     RayWalker<Ray> walker(ctx, ray, scratch.Counters, scratch.Stats, &segments);
-    ok = walker.Run(entries.data(), static_cast<int>(entries.size()), tLimit, acc, pathLength);
+    const std::vector<std::int64_t> eyeCells = view.Type == Projection::Perspective
+      ? this->LocateEye(1)
+      : std::vector<std::int64_t>();
+    ok = walker.Run(
+      entries.data(), static_cast<int>(entries.size()), tLimit, acc, pathLength, &eyeCells);
   };
   if (view.Type == Projection::Parallel)
   {

@@ -86,6 +86,7 @@ struct FrameStatistics
   PredicateCounters Predicates;
   bool TransformedPoints = false;  ///< the view changed and the points were re-projected
   bool UpdatedFaceCache = false;   ///< ME face records were updated for a new view
+  std::int64_t EyeCell = -1;       ///< perspective: the cell holding the eye, or -1
   std::size_t EntryBytes = 0;      ///< peak bytes of per-tile entry lists and face bins
   double SetupSeconds = 0.0, RaySeconds = 0.0;
 };
@@ -143,6 +144,8 @@ public:
 
 private:
   bool Prepare(const View& view, const RenderOptions& options);
+  // The cells containing the perspective eye (the view frame's origin); empty if outside.
+  std::vector<std::int64_t> LocateEye(int threads) const;
 
   const TetMesh* Mesh = nullptr;
   const float* PointsF = nullptr;

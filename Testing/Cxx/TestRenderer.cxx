@@ -160,6 +160,40 @@ void test04_face_cache_updates()
   MERAY_CHECK(scene.Render.Render(AxisView(0.5, 0.5), options, b.data(), nullptr));
   MERAY_CHECK(!scene.Render.GetLastFrameStatistics().TransformedPoints);
 }
+void test05_eye_inside()
+{
+  // The eye at the centre of the unit grid: every ray starts inside and must travel 0.5 to
+  // 0.5 * sqrt(3) (to the boundary), whatever its direction.
+  Scene scene(4, false, 1.0);
+  View v;
+  v.Type = Projection::Perspective;
+  v.Width = v.Height = 32;
+  v.X0 = v.Y0 = -1.0;
+  v.DX = v.DY = 2.0 / 32;
+  v.DataToView[3] = v.DataToView[7] = v.DataToView[11] = -0.5;
+  std::vector<float> rgba(4 * 32 * 32), lengths(32 * 32);
+  RenderOptions options;
+  for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+  {
+    options.Mode = mode;
+    MERAY_CHECK(scene.Render.Render(v, options, rgba.data(), lengths.data()));
+    MERAY_CHECK(scene.Render.GetLastFrameStatistics().EyeCell >= 0);
+    MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+    MERAY_CHECK(scene.Render.GetLastFrameStatistics().Rays == 32 * 32);
+    int wrong = 0;
+    for (int j = 0; j < 32; ++j)
+    {
+      for (int i = 0; i < 32; ++i)
+      {
+        const double d[3] = { v.X0 + (i + 0.5) * v.DX, v.Y0 + (j + 0.5) * v.DY, 1.0 };
+        const double m = std::max(std::fabs(d[0]), std::max(std::fabs(d[1]), 1.0));
+        const double expected = 0.5 / m * std::sqrt(d[0] * d[0] + d[1] * d[1] + 1.0);
+        wrong += std::fabs(lengths[j * 32 + i] - expected) <= 1e-6 * expected ? 0 : 1;
+      }
+    }
+    MERAY_CHECK(wrong == 0);
+  }
+}
 } // namespace
 
 int main()
@@ -168,5 +202,6 @@ int main()
   test02_threads_and_modes();
   test03_depth_limit();
   test04_face_cache_updates();
+  test05_eye_inside();
   return Finish("TestRenderer");
 }

@@ -182,6 +182,46 @@ void test03_cubes_perspective(bool five)
   }
 }
 
+// Exact length from the eye (inside the box) to the box's boundary along d.
+double ChordFromInside(const double o[3], const double d[3], double lo, double hi)
+{
+  double t1 = 1e300;
+  for (int k = 0; k < 3; ++k)
+  {
+    if (d[k] > 0.0)
+    {
+      t1 = std::min(t1, (hi - o[k]) / d[k]);
+    }
+    else if (d[k] < 0.0)
+    {
+      t1 = std::min(t1, (lo - o[k]) / d[k]);
+    }
+  }
+  return t1 * std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
+void test05_eye_inside_the_mesh(bool five)
+{
+  const int n = 3;
+  Scene scene(MakeGrid(n, five));
+  // A generic eye, and eyes exactly on a vertex, an edge and a face of the grid.
+  const double eyes[][3] = { { 1.4, 1.45, 1.55 }, { 1.0, 1.0, 1.0 }, { 1.0, 1.0, 1.5 },
+    { 1.0, 1.5, 1.5 } };
+  for (const auto& eye : eyes)
+  {
+    const double shift[3] = { -eye[0], -eye[1], -eye[2] };
+    for (int j = -4; j <= 4; ++j)
+    {
+      for (int i = -4; i <= 4; ++i)
+      {
+        const double d[3] = { 0.25 * i, 0.25 * j, 1.0 };
+        const double got = scene.Trace(PerspectiveRayAt(d[0], d[1], shift), "eye inside");
+        MERAY_CHECK_CLOSE(got, ChordFromInside(eye, d, 0.0, n), 1e-12);
+      }
+    }
+  }
+}
+
 void test04_duplicate_and_bad_cells()
 {
   TetMesh mesh;
@@ -219,5 +259,7 @@ int main()
   test03_cubes_perspective(true);
   test03_cubes_perspective(false);
   test04_duplicate_and_bad_cells();
+  test05_eye_inside_the_mesh(true);
+  test05_eye_inside_the_mesh(false);
   return Finish("TestTraversal");
 }
