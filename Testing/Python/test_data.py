@@ -1,0 +1,47 @@
+"""Bundled datasets and their topology: the combustion chamber reproduces the thesis' Table 3
+row exactly, the limb mesh loads with its cell scalars."""
+
+import os
+import sys
+
+build = os.environ.get("MERAY_BUILD")
+if build:
+    sys.path.insert(0, os.path.join(build, "lib", "python3", "dist-packages"))
+
+import meray  # noqa: E402
+
+
+def test01_combustion_chamber_table3():
+    grid = meray.data.combustion_chamber()
+    mapper = meray.vtkMERayVolumeMapper()
+    mapper.SetInputData(grid)
+    counts = [0] * 5
+    assert mapper.ComputeMeshStatistics(counts) == 1
+    # Pina 2005, Table 3: vertices / boundary vertices / faces / boundary faces / cells.
+    assert counts == [47025, 7810, 437888, 15616, 215040], counts
+    # Use-sets are released after the neighbours are built: the peak is transient.
+    assert mapper.GetNeighborBytes() >= 16 * 215040
+    assert mapper.GetPeakTopologyBytes() > mapper.GetNeighborBytes()
+
+
+def test02_limb_cell_scalars():
+    grid = meray.data.limb()
+    assert grid.GetNumberOfPoints() == 10926
+    assert grid.GetNumberOfCells() == 58977
+    scalars = grid.GetCellData().GetArray("chem_0")
+    assert scalars is not None and scalars.GetNumberOfTuples() == 58977
+    mapper = meray.vtkMERayVolumeMapper()
+    mapper.SetInputData(grid)
+    counts = [0] * 5
+    assert mapper.ComputeMeshStatistics(counts) == 1
+    points, boundary_points, faces, boundary_faces, cells = counts
+    assert cells == 58977 and points == 10926
+    # Each interior face is shared by two cells: 4 cells = 2 faces - boundary faces.
+    assert 4 * cells == 2 * faces - boundary_faces
+    assert 0 < boundary_points < points
+
+
+def test03_rt_analytic_sizes():
+    grid = meray.data.rt_analytic(8)
+    assert grid.GetNumberOfCells() == 5 * 8**3
+    assert grid.GetNumberOfPoints() == 9**3
