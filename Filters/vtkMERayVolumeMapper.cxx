@@ -29,6 +29,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -102,96 +103,100 @@ const char* vtkMERayVolumeMapper::GetIntegratorAsString()
 
 namespace
 {
-// Node lists of a colour function: its own nodes when it is piecewise linear in RGB, else
-// 1025 samples over its range (HSV/Lab spaces, midpoints and sharpness are not linear).
-void ColorNodes(vtkColorTransferFunction* ctf, std::vector<double>& x, std::vector<double>& rgb)
+// A transfer function seen node by node: `Node(i, values)` returns node i's position and
+// fills its values (followed by midpoint and sharpness), `Value(s, values)` evaluates it.
+struct NodeSource
+{
+  int Size;
+  int Components;
+  bool LinearSpace; // interpolates linearly in the values' space (RGB for colours)
+  const double* Range;
+  std::function<double(int, double*)> Node;
+  std::function<void(double, double*)> Value;
+};
+
+// Node lists of a transfer function, values scaled by `scale`: its own nodes when it is
+// piecewise linear, else 1025 samples over its range (HSV/Lab spaces, midpoints and sharpness
+// are not linear). An empty function is zero.
+void ExtractNodes(
+  const NodeSource& src, double scale, std::vector<double>& x, std::vector<double>& values)
 {
   x.clear();
-  rgb.clear();
-  const int n = ctf ? ctf->GetSize() : 0;
-  if (n == 0)
+  values.clear();
+  const int nc = src.Components;
+  if (src.Size == 0)
   {
     x = { 0.0 };
-    rgb = { 0.0, 0.0, 0.0 };
+    values.assign(nc, 0.0);
     return;
   }
-  bool linear = ctf->GetColorSpace() == VTK_CTF_RGB;
-  for (int i = 0; i < n && linear; ++i)
+  double node[8];
+  bool linear = src.LinearSpace;
+  for (int i = 0; i < src.Size && linear; ++i)
   {
-    double node[6];
-    ctf->GetNodeValue(i, node);
-    linear = node[4] == 0.5 && node[5] == 0.0;
+    src.Node(i, node);
+    linear = node[nc] == 0.5 && node[nc + 1] == 0.0;
   }
   if (linear)
   {
-    for (int i = 0; i < n; ++i)
+    for (int i = 0; i < src.Size; ++i)
     {
-      double node[6];
-      ctf->GetNodeValue(i, node);
-      if (!x.empty() && node[0] <= x.back())
+      const double position = src.Node(i, node);
+      if (!x.empty() && position <= x.back())
       {
         continue; // duplicate node positions: keep the first
       }
-      x.push_back(node[0]);
-      rgb.insert(rgb.end(), node + 1, node + 4);
+      x.push_back(position);
+      for (int c = 0; c < nc; ++c)
+      {
+        values.push_back(node[c] * scale);
+      }
     }
     return;
   }
-  const double* range = ctf->GetRange();
-  const int samples = range[1] > range[0] ? 1025 : 1;
+  const int samples = src.Range[1] > src.Range[0] ? 1025 : 1;
   for (int i = 0; i < samples; ++i)
   {
-    const double s = samples == 1 ? range[0] : range[0] + (range[1] - range[0]) * i / (samples - 1);
-    double c[3];
-    ctf->GetColor(s, c);
+    const double s = samples == 1
+      ? src.Range[0]
+      : src.Range[0] + (src.Range[1] - src.Range[0]) * i / (samples - 1);
+    src.Value(s, node);
     x.push_back(s);
-    rgb.insert(rgb.end(), c, c + 3);
+    for (int c = 0; c < nc; ++c)
+    {
+      values.push_back(node[c] * scale);
+    }
   }
 }
 
-// Node lists of a piecewise function (opacity or gray), scaled by `scale`.
+void ColorNodes(vtkColorTransferFunction* ctf, std::vector<double>& x, std::vector<double>& rgb)
+{
+  NodeSource src{ ctf ? ctf->GetSize() : 0, 3, ctf && ctf->GetColorSpace() == VTK_CTF_RGB,
+    ctf ? ctf->GetRange() : nullptr,
+    [ctf](int i, double* v)
+    {
+      double node[6];
+      ctf->GetNodeValue(i, node);
+      std::copy(node + 1, node + 6, v);
+      return node[0];
+    },
+    [ctf](double s, double* v) { ctf->GetColor(s, v); } };
+  ExtractNodes(src, 1.0, x, rgb);
+}
+
 void PiecewiseNodes(
   vtkPiecewiseFunction* pwf, double scale, std::vector<double>& x, std::vector<double>& y)
 {
-  x.clear();
-  y.clear();
-  const int n = pwf ? pwf->GetSize() : 0;
-  if (n == 0)
-  {
-    x = { 0.0 };
-    y = { 0.0 };
-    return;
-  }
-  bool linear = true;
-  for (int i = 0; i < n && linear; ++i)
-  {
-    double node[4];
-    pwf->GetNodeValue(i, node);
-    linear = node[2] == 0.5 && node[3] == 0.0;
-  }
-  if (linear)
-  {
-    for (int i = 0; i < n; ++i)
+  NodeSource src{ pwf ? pwf->GetSize() : 0, 1, true, pwf ? pwf->GetRange() : nullptr,
+    [pwf](int i, double* v)
     {
       double node[4];
       pwf->GetNodeValue(i, node);
-      if (!x.empty() && node[0] <= x.back())
-      {
-        continue;
-      }
-      x.push_back(node[0]);
-      y.push_back(node[1] * scale);
-    }
-    return;
-  }
-  const double* range = pwf->GetRange();
-  const int samples = range[1] > range[0] ? 1025 : 1;
-  for (int i = 0; i < samples; ++i)
-  {
-    const double s = samples == 1 ? range[0] : range[0] + (range[1] - range[0]) * i / (samples - 1);
-    x.push_back(s);
-    y.push_back(pwf->GetValue(s) * scale);
-  }
+      std::copy(node + 1, node + 4, v);
+      return node[0];
+    },
+    [pwf](double s, double* v) { v[0] = pwf->GetValue(s); } };
+  ExtractNodes(src, scale, x, y);
 }
 
 bool AllFinite(vtkDataArray* array, int component)

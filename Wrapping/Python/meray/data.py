@@ -38,6 +38,15 @@ def _tetrahedralise(dataset):
     return out
 
 
+def _as_unstructured(dataset):
+    append = vtkAppendFilter()
+    append.AddInputData(dataset)
+    append.Update()
+    out = vtkUnstructuredGrid()
+    out.ShallowCopy(append.GetOutput())
+    return out
+
+
 def combustion_chamber(tetrahedra=True, scalar_function=100):
     """The NASA combustion chamber (57 x 33 x 25 PLOT3D block), Density by default.
 
@@ -51,14 +60,7 @@ def combustion_chamber(tetrahedra=True, scalar_function=100):
     reader.SetScalarFunctionNumber(scalar_function)
     reader.Update()
     block = reader.GetOutput().GetBlock(0)
-    if tetrahedra:
-        return _tetrahedralise(block)
-    append = vtkAppendFilter()
-    append.AddInputData(block)
-    append.Update()
-    out = vtkUnstructuredGrid()
-    out.ShallowCopy(append.GetOutput())
-    return out
+    return _tetrahedralise(block) if tetrahedra else _as_unstructured(block)
 
 
 def limb():
@@ -76,14 +78,8 @@ def rt_analytic(n=60, tetrahedra=True):
     cast.SetInputConnection(source.GetOutputPort())
     cast.SetOutputScalarTypeToFloat()
     cast.Update()
-    if tetrahedra:
-        return _tetrahedralise(cast.GetOutput())
-    append = vtkAppendFilter()
-    append.AddInputData(cast.GetOutput())
-    append.Update()
-    out = vtkUnstructuredGrid()
-    out.ShallowCopy(append.GetOutput())
-    return out
+    image = cast.GetOutput()
+    return _tetrahedralise(image) if tetrahedra else _as_unstructured(image)
 
 
 def read_grid(path):
