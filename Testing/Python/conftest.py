@@ -16,6 +16,7 @@ Run: ``xvfb-run -a /usr/bin/python3 -m pytest Testing/Python`` (VTK's Python is
 import math
 import os
 import sys
+import time
 import types
 
 import pytest
@@ -48,20 +49,35 @@ if not os.environ.get("MERAY_DATA") and os.path.isdir(os.path.join(_SOURCE_ROOT,
 
 import numpy as np  # noqa: E402
 
-import meray  # noqa: E402
-from vtkmodules.util.misc import calldata_type  # noqa: E402
-from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
-from vtkmodules.util.vtkConstants import VTK_STRING  # noqa: E402
-from vtkmodules.vtkCommonCore import vtkCommand  # noqa: E402
-from vtkmodules.vtkCommonDataModel import vtkPiecewiseFunction  # noqa: E402
-from vtkmodules.vtkRenderingCore import (  # noqa: E402
-    vtkColorTransferFunction,
-    vtkRenderer,
-    vtkRenderWindow,
-    vtkVolume,
-    vtkVolumeProperty,
-    vtkWindowToImageFilter,
-)
+# meray and VTK are imported here so that every test module shares them, but a failure must not
+# break the collection of test files that need neither: the fixtures re-raise it instead.
+try:
+    import meray
+    from vtkmodules.util.misc import calldata_type
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.util.vtkConstants import VTK_STRING
+    from vtkmodules.vtkCommonCore import vtkCommand
+    from vtkmodules.vtkCommonDataModel import vtkPiecewiseFunction
+    from vtkmodules.vtkRenderingCore import (
+        vtkColorTransferFunction,
+        vtkRenderer,
+        vtkRenderWindow,
+        vtkVolume,
+        vtkVolumeProperty,
+        vtkWindowToImageFilter,
+    )
+
+    _IMPORT_ERROR = None
+except ImportError as error:  # pragma: no cover - only without a build or VTK
+    _IMPORT_ERROR = error
+
+    def calldata_type(_type):
+        return lambda f: f
+
+
+def _require_meray():
+    if _IMPORT_ERROR is not None:
+        raise _IMPORT_ERROR
 
 
 # ---------------------------------------------------------------------------------------------
@@ -72,24 +88,28 @@ from vtkmodules.vtkRenderingCore import (  # noqa: E402
 @pytest.fixture(scope="module")
 def combustion():
     """The combustion chamber, 215,040 tetrahedra, point scalars Density."""
+    _require_meray()
     return meray.data.combustion_chamber()
 
 
 @pytest.fixture(scope="module")
 def limb():
     """The limb mesh, 58,977 tetrahedra, cell scalars chem_0 (also the active cell scalars)."""
+    _require_meray()
     return meray.data.limb()
 
 
 @pytest.fixture(scope="module")
 def rt20():
     """vtkRTAnalyticSource on a 20^3-cell grid, 40,000 tetrahedra, point scalars RTData."""
+    _require_meray()
     return meray.data.rt_analytic(20)
 
 
 @pytest.fixture(scope="module")
 def hexahedra():
     """Data/ugrid.vtk: a small grid of 3 hexahedra (not renderable by this version)."""
+    _require_meray()
     return meray.data.read_grid(os.path.join(meray.data.data_dir(), "ugrid.vtk"))
 
 
@@ -155,6 +175,40 @@ class ErrorCollector:
         self.obj.RemoveObserver(self.tag)
 
 
+_X_DISPLAY = []
+
+
+def shared_x_display():
+    """One X display connection for every test window of the process, opened with retries.
+
+    On this platform XOpenDisplay fails now and then (measured: 63 of 2000 attempts on an idle
+    Xvfb), and vtkXOpenGLRenderWindow aborts the whole process when it cannot connect. Opening
+    the connection once, here, with retries, and handing it to every window (SetDisplayId: the
+    window then neither opens nor closes a connection) makes window tests independent of that.
+    Returns the Display* as a VTK void-pointer string, or None (no X, or no libX11)."""
+    if _X_DISPLAY:
+        return _X_DISPLAY[0]
+    pointer = None
+    if os.environ.get("DISPLAY"):
+        try:
+            import ctypes
+            import ctypes.util
+
+            xlib = ctypes.CDLL(ctypes.util.find_library("X11") or "libX11.so.6")
+            xlib.XOpenDisplay.restype = ctypes.c_void_p
+            xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
+            for _ in range(200):
+                display = xlib.XOpenDisplay(None)
+                if display:
+                    pointer = "_%x_p_void" % display
+                    break
+                time.sleep(0.05)
+        except OSError:
+            pointer = None
+    _X_DISPLAY.append(pointer)
+    return pointer
+
+
 class Window:
     """An off-screen render window with one renderer (black background by default)."""
 
@@ -162,6 +216,9 @@ class Window:
         height = width if height is None else height
         self.width, self.height = width, height
         self.window = vtkRenderWindow()
+        display = shared_x_display() if self.window.IsA("vtkXOpenGLRenderWindow") else None
+        if display is not None:
+            self.window.SetDisplayId(display)
         self.window.SetOffScreenRendering(1)
         self.window.SetSize(width, height)
         self.window.SetMultiSamples(0)
@@ -257,6 +314,7 @@ _TOOLS = types.SimpleNamespace(
     constant_property=constant_property,
     ErrorCollector=ErrorCollector,
     Window=Window,
+    shared_x_display=shared_x_display,
     render_in_window=render_in_window,
     display_resample=display_resample,
     covered=covered,
@@ -269,6 +327,7 @@ _TOOLS = types.SimpleNamespace(
 @pytest.fixture(scope="session")
 def tools():
     """Helper functions shared by the tests (see conftest.py)."""
+    _require_meray()
     return _TOOLS
 
 
