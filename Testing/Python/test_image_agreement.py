@@ -171,6 +171,9 @@ def test01_agreement_with_vtk_ray_cast_mapper(rendered, tools, figures, scene_na
         "(8-bit truncation by VTK vs rounding by us alone gives ~0.71/255)")
     assert all(e <= 1.0 for e in per_channel), (
         f"per-channel RMSE {per_channel} /255; tolerance 1/255 each")
+    assert within_one >= 0.995, (
+        f"{100 * within_one:.2f} % of covered non-failure pixels agree within 1/255 in every "
+        "channel; tolerance >= 99.5 % (measured >= 99.92 %)")
 
 
 @pytest.mark.parametrize("scene_name,projection", CASES, ids=CASE_IDS)

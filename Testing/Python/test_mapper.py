@@ -6,7 +6,6 @@ Window-less images come from meray.render_array: (h, w, 4) float32 premultiplied
 top first. Window images are read back with vtkWindowToImageFilter (bytes / 255).
 """
 
-import math
 import time
 
 import numpy as np
