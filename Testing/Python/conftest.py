@@ -358,7 +358,7 @@ def pytest_terminal_summary(terminalreporter):
         terminalreporter.write_line(line)
     build = os.environ.get("MERAY_BUILD")
     if build and os.path.isdir(os.path.join(build, "Testing", "Temporary")):
-        names = sorted({os.path.basename(str(a)).split("::")[0] for a in
+        names = sorted({os.path.basename(os.path.normpath(str(a).split("::")[0])) for a in
                         terminalreporter.config.args}) or ["tests"]
         stem = "_".join(os.path.splitext(n)[0] for n in names)[:80]
         path = os.path.join(build, "Testing", "Temporary", f"{stem}_figures.txt")
