@@ -177,6 +177,7 @@ def run_worker(spec):
         rgba = vtkFloatArray()
         rgba.SetNumberOfComponents(4)
         rgba.SetNumberOfTuples(size * size)  # the output image, allocated before the baseline
+        rgba.Fill(0.0)  # and touched, so that its pages are resident in the baseline RSS
 
     gc.collect()
     _trim_heap()
@@ -534,13 +535,15 @@ def write_markdown(path, doc):
         "- **aux B/tet**: meray's own exact count, `GetAuxiliaryBytes()` / cells after the later "
         "frame (structures beyond the input grid; breakdown below). **peak ΔRSS**: measured in the "
         "worker process: RSS after loading the grid and creating the window/camera/output array "
-        "(heap trimmed) vs the peak RSS (VmHWM, reset via /proc/self/clear_refs at the baseline) after "
+        "(heap trimmed; for `meray-ME`/`-EME` this includes the touched output array) vs the peak RSS (VmHWM, reset via /proc/self/clear_refs at the baseline) after "
         "both frames; median over repeats. It includes everything the renderer allocates transiently "
         "(for meray the peak topology use-sets, for VTK the 8-bit image, GL texture, integrator tables)."
     )
     lines.append(
         "- **Bunyk÷row**: median time of `vtk-bunyk` divided by this row's median (> 1: this row is "
-        "faster than VTK Bunyk). **img mean**: mean 0–255 value of the later frame's pixels over black "
+        "faster than VTK Bunyk). **CPU s**: median user + system seconds of the worker process "
+        "during the frame, all threads together (less sensitive to other jobs on the machine than "
+        "wall time; ideal 2-thread scaling gives CPU ≈ 2 × wall). **img mean**: mean 0–255 value of the later frame's pixels over black "
         "(sanity check that all renderers draw the same picture)."
     )
     lines.append("")
@@ -548,15 +551,16 @@ def write_markdown(path, doc):
     lines.append("")
     lines.append(
         "| scene | size | renderer | first frame s, median (min–max) | later frame s, median (min–max) "
-        "| aux B/tet | peak ΔRSS MB | peak ΔRSS B/tet | lost rays | Bunyk÷row first | Bunyk÷row later | img mean |"
+        "| CPU s first / later | aux B/tet | peak ΔRSS MB | peak ΔRSS B/tet | lost rays | Bunyk÷row first "
+        "| Bunyk÷row later | img mean |"
     )
-    lines.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    lines.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     labels = {s["key"]: s["short"] for s in cfg["scenes"]}
     for row in doc["summary"]:
         if "first" not in row:
             lines.append(
                 f"| {labels[row['scene']]} | {row['size']}² | {row['renderer']} | failed: "
-                f"{'; '.join(str(f) for f in row['failures'])} | | | | | | | | |"
+                f"{'; '.join(str(f) for f in row['failures'])} | | | | | | | | | |"
             )
             continue
         aux = f"{row['aux_bytes_per_tet']:.1f}" if "aux_bytes_per_tet" in row else "—"
@@ -568,7 +572,7 @@ def write_markdown(path, doc):
             name += f" ({len(row['failures'])} failed)"
         lines.append(
             f"| {labels[row['scene']]} | {row['size']}² | {name} | {fmt_time(row['first'])} | "
-            f"{fmt_time(row['later'])} | {aux} | {row['peak_delta_bytes']['median'] / 1e6:.1f} | "
+            f"{fmt_time(row['later'])} | {row['first_cpu']['median']:.2f} / {row['later_cpu']['median']:.2f} | {aux} | {row['peak_delta_bytes']['median'] / 1e6:.1f} | "
             f"{row['peak_delta_bytes_per_tet']:.1f} | {lost} | {r1} | {r2} | {row['image_mean']:.1f} |"
         )
     lines.append("")
@@ -661,6 +665,11 @@ def write_plot(path, doc):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--worker", help=argparse.SUPPRESS)
+    parser.add_argument(
+        "--from-json", metavar="JSON",
+        help="rewrite benchmarks.md/.png (in --output-dir, default the JSON's folder) from a "
+        "previous run's benchmarks.json without measuring",
+    )
     parser.add_argument("--quick", action="store_true", help="smoke test: n=12, 64x64, 1 repeat, no files in docs/")
     parser.add_argument("--repeats", type=int, default=None, help="repeats per measurement (default 5; quick: 1)")
     parser.add_argument("--n", type=int, default=None, help="vtkRTAnalyticSource cells per axis (default 60; quick: 12)")
@@ -684,6 +693,23 @@ def main():
     if args.worker:
         result = run_worker(json.loads(args.worker))
         print("RESULT " + json.dumps(result), flush=True)
+        return 0
+
+    if args.from_json:
+        with open(args.from_json) as f:
+            doc = json.load(f)
+        out_dir = args.output_dir or os.path.dirname(os.path.abspath(args.from_json))
+        os.makedirs(out_dir, exist_ok=True)
+        scenes = doc["config"]["scenes"]
+        doc["summary"] = summarise(doc["runs"], scenes, doc["config"]["sizes"], doc["config"]["renderers"])
+        doc.pop("plot", None)
+        if write_plot(os.path.join(out_dir, "benchmarks.png"), doc):
+            doc["plot"] = "benchmarks.png"
+        if os.path.abspath(os.path.join(out_dir, "benchmarks.json")) != os.path.abspath(args.from_json):
+            with open(os.path.join(out_dir, "benchmarks.json"), "w") as f:
+                json.dump(doc, f, indent=1)
+        write_markdown(os.path.join(out_dir, "benchmarks.md"), doc)
+        print(f"benchmark: rewrote {out_dir}/benchmarks.md from {args.from_json}")
         return 0
 
     needs_display = any(r.endswith("-window") or r.startswith("vtk-") for r in args.renderers)
