@@ -69,6 +69,19 @@ inline double GaussianTransmittanceIntegral(double a, double b)
   return 1.0 - m1 + m2 * 0.5 - m3 * (1.0 / 6.0) + m4 * (1.0 / 24.0) - m5 * (1.0 / 120.0);
 }
 
+/// exp(-x) for 0 <= x: a Taylor polynomial below 0.05 (error < x^8 / 40320 < 1e-15), the
+/// library's exp above. Most segments of a fine mesh are optically thin.
+inline double ExpNegative(double x)
+{
+  if (x < 0.05)
+  {
+    return 1.0 -
+      x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0 -
+      x * (1.0 / 720.0 - x * (1.0 / 5040.0)))))));
+  }
+  return std::exp(-x);
+}
+
 /// Integrates a linear piece with end colours/attenuations exactly; returns the piece's own
 /// premultiplied colour and alpha (to be composited by the caller).
 inline void IntegrateLinearPiece(double length, const double c0[3], double tau0, const double c1[3],
@@ -82,7 +95,7 @@ inline void IntegrateLinearPiece(double length, const double c0[3], double tau0,
     alpha = 0.0;
     return;
   }
-  const double transmittance = std::exp(-(a + b));
+  const double transmittance = ExpNegative(a + b);
   alpha = 1.0 - transmittance;
   const double f = GaussianTransmittanceIntegral(a, b);
   for (int k = 0; k < 3; ++k)

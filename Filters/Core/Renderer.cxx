@@ -765,6 +765,7 @@ public:
     const double lc = std::max(0.0, sigma * w.Values[k]);
     const double sum = la + lb + lc;
     const bool weighted = sum > 0.0 && std::isfinite(sum);
+    const double inverse = weighted ? 1.0 / sum : 0.0;
     if (this->Ctx.CellScalars)
     {
       w.S1 = 0.0;
@@ -772,7 +773,7 @@ public:
     else if (weighted)
     {
       w.S1 =
-        (la * this->Ctx.Scalar(a) + lb * this->Ctx.Scalar(b) + lc * this->Ctx.Scalar(p)) / sum;
+        (la * this->Ctx.Scalar(a) + lb * this->Ctx.Scalar(b) + lc * this->Ctx.Scalar(p)) * inverse;
     }
     else
     {
@@ -781,7 +782,7 @@ public:
     if (!this->Ctx.Cache || !this->CachedExit(w, a, b, p))
     {
       // A face parallel to the ray (crossed only symbolically) adds no length in this cell.
-      w.T1 = weighted ? (la * pa[2] + lb * pb[2] + lc * pp[2]) / sum : w.T0;
+      w.T1 = weighted ? (la * pa[2] + lb * pb[2] + lc * pp[2]) * inverse : w.T0;
     }
     w.T1 = std::min(std::max(w.T1, w.T0), std::max(w.TMax, w.T0));
     return true;
@@ -1043,13 +1044,16 @@ bool EntryLess(const Entry& a, const Entry& b)
   return a.Cell < b.Cell;
 }
 
-// Per-thread scratch, allocated once per frame and reused for every tile.
-struct ThreadScratch
+// Per-thread scratch, allocated once per frame and reused for every tile. Cache-line aligned:
+// its counters are bumped on every step, and sharing a line between threads (false sharing)
+// made two threads no faster than one.
+struct alignas(64) ThreadScratch
 {
   std::vector<Entry> Entries;
   PredicateCounters Counters;
   FrameStatistics Stats;
   std::size_t PeakEntryBytes = 0;
+  char Padding[64];
 };
 
 template <class Ray>
