@@ -60,8 +60,10 @@ public:
 
   ///@{
   /**
-   * Traversal mode: ME (lazily cached face parameters, default) or EME (no face storage,
-   * less memory). Both give the same image.
+   * Traversal mode: EME (default: no face storage) or ME (lazily cached face parameters,
+   * about 39 more bytes per tetrahedron). Both give the same image. With meray's edge-based
+   * exact predicates an exit point costs a few multiplications from values the walk already
+   * has, so the cache saves no work and EME measured as fast or faster (docs/benchmarks.md).
    */
   vtkSetClampMacro(Mode, int, ME, EME);
   vtkGetMacro(Mode, int);
@@ -211,7 +213,7 @@ protected:
   vtkMERayVolumeMapper();
   ~vtkMERayVolumeMapper() override;
 
-  int Mode = ME;
+  int Mode = EME;
   int Integrator = LINEAR_INTEGRATOR;
   double MaximumOpacity = 0.99;
   int NumberOfThreads = 0;

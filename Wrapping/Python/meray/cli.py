@@ -19,7 +19,7 @@ import time
 
 EXAMPLE = (
     "bin/meray render Data/limb_ugrid.vtk --array chem_0 --size 800x600 "
-    "--azimuth 30 --elevation 20 --mode EME -o limb.png"
+    "--azimuth 30 --elevation 20 --mode ME -o limb.png"
 )
 
 # Defaults of `meray render`, chosen so that the bundled combustion chamber fills the image
@@ -226,9 +226,9 @@ def _add_render_parser(commands):
                    help="scalar range of the transfer function (default: the array's range)")
 
     g = p.add_argument_group("mapper")
-    g.add_argument("--mode", type=str.upper, choices=("ME", "EME"), default="ME",
-                   help="ME caches face parameters (faster), EME stores no faces (less memory); "
-                   "same image (default ME)")
+    g.add_argument("--mode", type=str.upper, choices=("ME", "EME"), default="EME",
+                   help="EME stores no faces; ME caches face parameters (more memory, no faster "
+                   "here); same image (default EME)")
     g.add_argument("--integrator", type=str.lower, choices=("linear", "thesis"),
                    default="linear",
                    help="ray integrator: exact linear (default) or the thesis' 2nd-order update")
