@@ -687,6 +687,10 @@ def main():
         "--build-dir", default=None,
         help="meray build tree to measure (default $MERAY_BUILD_DIR or build/)",
     )
+    parser.add_argument(
+        "--note", action="append", default=[],
+        help="free-form note for the report's Notes section (repeatable; also with --from-json)",
+    )
     parser.add_argument("--output-dir", default=None, help="default docs/ (quick: build/benchmark-quick/)")
     args = parser.parse_args()
 
@@ -703,6 +707,7 @@ def main():
         scenes = doc["config"]["scenes"]
         doc["summary"] = summarise(doc["runs"], scenes, doc["config"]["sizes"], doc["config"]["renderers"])
         doc.pop("plot", None)
+        doc["notes"] = doc.get("notes", []) + args.note
         if write_plot(os.path.join(out_dir, "benchmarks.png"), doc):
             doc["plot"] = "benchmarks.png"
         if os.path.abspath(os.path.join(out_dir, "benchmarks.json")) != os.path.abspath(args.from_json):
@@ -755,7 +760,7 @@ def main():
     start = time.perf_counter()
     load_start = os.getloadavg()[0]
     results = []
-    notes = []
+    notes = list(args.note)
     skipped = set()
     for i, (rep, scene, size, renderer) in enumerate(plan):
         key = (scene["key"], size, renderer)
