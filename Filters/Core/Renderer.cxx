@@ -428,16 +428,17 @@ public:
       if (next < count && entries[next].T <= tEvent)
       {
         ++this->Stats.Overlaps;
-        if (active < MaxActiveWalks)
+        if (active == MaxActiveWalks)
         {
-          if (!this->Start(entries[next], walks[active]))
-          {
-            ok = false;
-            break;
-          }
-          ++active;
+          ok = false; // more overlapping parts than walks: report the ray, do not hide it
+          break;
         }
-        ++next;
+        if (!this->Start(entries[next++], walks[active]))
+        {
+          ok = false;
+          break;
+        }
+        ++active;
       }
     }
     if (!ok)
@@ -744,9 +745,13 @@ public:
     const std::int64_t a = w.Ids[k], b = w.Ids[k1];
     // The exit face is opposite the entry vertex left out, X_k+2.
     int exitFace = 0;
-    while (cell[exitFace] != w.Ids[k2])
+    while (exitFace < 4 && cell[exitFace] != w.Ids[k2])
     {
       ++exitFace;
+    }
+    if (exitFace == 4)
+    {
+      return false; // the entry face is not a face of this cell: broken topology
     }
     w.ExitFace = exitFace;
     w.Next = this->Ctx.Neighbors[4 * w.Cell + exitFace];
