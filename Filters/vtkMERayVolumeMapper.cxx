@@ -318,7 +318,8 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
   vtkUnstructuredGrid* input = vtkUnstructuredGrid::SafeDownCast(this->GetInput());
   if (!input)
   {
-    return this->Fail(this->GetInput() ? "the input is not a vtkUnstructuredGrid" : "no input grid");
+    return this->Fail(
+      this->GetInput() ? "the input is not a vtkUnstructuredGrid" : "no input grid");
   }
   const vtkIdType nCells = input->GetNumberOfCells();
   const vtkIdType nPoints = input->GetNumberOfPoints();
@@ -329,8 +330,8 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
 
   // Topology: redone only when the cells changed.
   vtkCellArray* cells = input->GetCells();
-  const vtkMTimeType cellTime = std::max(cells ? cells->GetMTime() : 0, input->GetCellTypesArray()
-      ? input->GetCellTypesArray()->GetMTime() : 0);
+  const vtkMTimeType cellTime = std::max(cells ? cells->GetMTime() : 0,
+    input->GetCellTypesArray() ? input->GetCellTypesArray()->GetMTime() : 0);
   if (!in.TopologyValid || in.TopologyInput != input || in.TopologyTime != cellTime ||
     in.TopologyPoints != nPoints)
   {
@@ -352,10 +353,12 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
     in.ConnectivityCopy.clear();
     in.ConnectivityCopy.shrink_to_fit();
     static_assert(sizeof(vtkTypeInt64) == sizeof(std::int64_t), "64-bit ids");
-    if (cells->IsStorage64Bit() && cells->GetConnectivityArray64()->GetNumberOfValues() == 4 * nCells)
+    if (cells->IsStorage64Bit() &&
+      cells->GetConnectivityArray64()->GetNumberOfValues() == 4 * nCells)
     {
       // All cells are tetrahedra: the connectivity is 4 ids per cell, usable in place.
-      connectivity = reinterpret_cast<const std::int64_t*>(cells->GetConnectivityArray64()->GetPointer(0));
+      connectivity =
+        reinterpret_cast<const std::int64_t*>(cells->GetConnectivityArray64()->GetPointer(0));
     }
     else
     {
@@ -428,8 +431,8 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
 
   // Scalars, chosen as by VTK's other mappers.
   int cellFlag = 0;
-  vtkDataArray* scalars = vtkAbstractMapper::GetScalars(
-    input, scalarMode, accessMode, arrayId, arrayName, cellFlag);
+  vtkDataArray* scalars =
+    vtkAbstractMapper::GetScalars(input, scalarMode, accessMode, arrayId, arrayName, cellFlag);
   if (!scalars)
   {
     std::ostringstream msg;
@@ -454,19 +457,20 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
         << scalars->GetNumberOfTuples() << " tuples, expected " << expected;
     return this->Fail(msg.str());
   }
-  if (scalars != in.ScalarArray || scalars->GetMTime() != in.ScalarTime || perCell != in.CellScalars)
+  if (scalars != in.ScalarArray || scalars->GetMTime() != in.ScalarTime ||
+    perCell != in.CellScalars)
   {
     in.ScalarArray = nullptr;
     if (!AllFinite(scalars, 0))
     {
-      return this->Fail(
-        std::string("scalar array '") + (scalars->GetName() ? scalars->GetName() : "") +
-          "' holds NaN or infinite values");
+      return this->Fail(std::string("scalar array '") +
+        (scalars->GetName() ? scalars->GetName() : "") + "' holds NaN or infinite values");
     }
     if (scalars->GetNumberOfComponents() > 1)
     {
-      vtkWarningWithObjectMacro(self, "scalar array has " << scalars->GetNumberOfComponents()
-                                                          << " components; rendering component 0");
+      vtkWarningWithObjectMacro(self,
+        "scalar array has " << scalars->GetNumberOfComponents()
+                            << " components; rendering component 0");
     }
     in.ScalarsCopy.clear();
     in.ScalarsCopy.shrink_to_fit();
@@ -578,8 +582,8 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
   BuildView(camera, vol, w, h, this->RayOffset, view, projection);
   meray::RenderOptions options;
   options.Mode = this->Mode == ME ? meray::TraversalMode::ME : meray::TraversalMode::EME;
-  options.Integrator =
-    this->Integrator == LINEAR_INTEGRATOR ? meray::IntegratorType::Linear : meray::IntegratorType::Thesis;
+  options.Integrator = this->Integrator == LINEAR_INTEGRATOR ? meray::IntegratorType::Linear
+                                                             : meray::IntegratorType::Thesis;
   options.MaxOpacity = this->MaximumOpacity;
   options.NumberOfThreads = this->NumberOfThreads;
   if (this->Mode == EME)
@@ -619,25 +623,25 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
       const double wy = fy - y0;
       for (int x = 0; x < width; ++x)
       {
-        const double fx =
-          std::min(std::max((x + 0.5) * w / width - this->RayOffset, 0.0), w - 1.0);
+        const double fx = std::min(std::max((x + 0.5) * w / width - this->RayOffset, 0.0), w - 1.0);
         const int x0 = std::min(static_cast<int>(fx), w - 1), x1 = std::min(x0 + 1, w - 1);
         const double wx = fx - x0;
         auto at = [&](const float* src, int comps, int c, int px, int py)
         { return src[comps * (static_cast<std::size_t>(py) * w + px) + c]; };
         for (int c = 0; c < 4; ++c)
         {
-          out[4 * (static_cast<std::size_t>(y) * width + x) + c] =
-            static_cast<float>((1 - wy) * ((1 - wx) * at(image.data(), 4, c, x0, y0) +
-                                            wx * at(image.data(), 4, c, x1, y0)) +
-              wy * ((1 - wx) * at(image.data(), 4, c, x0, y1) + wx * at(image.data(), 4, c, x1, y1)));
+          out[4 * (static_cast<std::size_t>(y) * width + x) + c] = static_cast<float>((1 - wy) *
+              ((1 - wx) * at(image.data(), 4, c, x0, y0) + wx * at(image.data(), 4, c, x1, y0)) +
+            wy * ((1 - wx) * at(image.data(), 4, c, x0, y1) + wx * at(image.data(), 4, c, x1, y1)));
         }
         if (outLength)
         {
-          outLength[static_cast<std::size_t>(y) * width + x] =
-            static_cast<float>((1 - wy) * ((1 - wx) * at(lengths.data(), 1, 0, x0, y0) +
-                                            wx * at(lengths.data(), 1, 0, x1, y0)) +
-              wy * ((1 - wx) * at(lengths.data(), 1, 0, x0, y1) + wx * at(lengths.data(), 1, 0, x1, y1)));
+          outLength[static_cast<std::size_t>(y) * width + x] = static_cast<float>((1 - wy) *
+              ((1 - wx) * at(lengths.data(), 1, 0, x0, y0) +
+                wx * at(lengths.data(), 1, 0, x1, y0)) +
+            wy *
+              ((1 - wx) * at(lengths.data(), 1, 0, x0, y1) +
+                wx * at(lengths.data(), 1, 0, x1, y1)));
         }
       }
     }
@@ -685,10 +689,12 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
       const double* p = projection->GetData();
       for (int j = 0; j < h; ++j)
       {
-        const int y = std::min(height - 1, static_cast<int>((j + this->RayOffset) * this->ImageSampleDistance));
+        const int y =
+          std::min(height - 1, static_cast<int>((j + this->RayOffset) * this->ImageSampleDistance));
         for (int i = 0; i < w; ++i)
         {
-          const int x = std::min(width - 1, static_cast<int>((i + this->RayOffset) * this->ImageSampleDistance));
+          const int x = std::min(
+            width - 1, static_cast<int>((i + this->RayOffset) * this->ImageSampleDistance));
           in.DepthLimit[static_cast<std::size_t>(j) * w + i] =
             WindowDepthToT(zbuffer[static_cast<std::size_t>(y) * width + x], p,
               view.Type == meray::Projection::Parallel);
@@ -699,8 +705,8 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     }
   }
   options.Mode = this->Mode == ME ? meray::TraversalMode::ME : meray::TraversalMode::EME;
-  options.Integrator =
-    this->Integrator == LINEAR_INTEGRATOR ? meray::IntegratorType::Linear : meray::IntegratorType::Thesis;
+  options.Integrator = this->Integrator == LINEAR_INTEGRATOR ? meray::IntegratorType::Linear
+                                                             : meray::IntegratorType::Thesis;
   options.MaxOpacity = this->MaximumOpacity;
   options.NumberOfThreads = this->NumberOfThreads;
   if (this->Mode == EME)
@@ -733,7 +739,8 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
       unsigned char* dst = in.Image.data() + 4 * (static_cast<std::size_t>(j) * memory[0] + i);
       for (int c = 0; c < 4; ++c)
       {
-        dst[c] = static_cast<unsigned char>(std::min(255.0f, std::max(0.0f, src[c] * 255.0f + 0.5f)));
+        dst[c] =
+          static_cast<unsigned char>(std::min(255.0f, std::max(0.0f, src[c] * 255.0f + 0.5f)));
       }
     }
   }
@@ -748,12 +755,14 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     vol->GetBounds(bounds);
     vtkNew<vtkMatrix4x4> worldToNdc;
     const double aspect = static_cast<double>(width) / height;
-    vtkMatrix4x4::Multiply4x4(ren->GetActiveCamera()->GetProjectionTransformMatrix(aspect, 0.0, 1.0),
+    vtkMatrix4x4::Multiply4x4(
+      ren->GetActiveCamera()->GetProjectionTransformMatrix(aspect, 0.0, 1.0),
       ren->GetActiveCamera()->GetViewTransformMatrix(), worldToNdc);
     double minimum = 1.0;
     for (int k = 0; k < 8; ++k)
     {
-      double corner[4] = { bounds[k & 1], bounds[2 + ((k >> 1) & 1)], bounds[4 + ((k >> 2) & 1)], 1.0 };
+      double corner[4] = { bounds[k & 1], bounds[2 + ((k >> 1) & 1)], bounds[4 + ((k >> 2) & 1)],
+        1.0 };
       double out[4];
       worldToNdc->MultiplyPoint(corner, out);
       if (out[3] != 0.0)
@@ -884,12 +893,14 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumOpacity: " << this->MaximumOpacity << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";
-  os << indent << "IntermixIntersectingGeometry: " << (this->IntermixIntersectingGeometry ? "On" : "Off") << "\n";
+  os << indent
+     << "IntermixIntersectingGeometry: " << (this->IntermixIntersectingGeometry ? "On" : "Off")
+     << "\n";
   os << indent << "RayOffset: " << this->RayOffset << "\n";
   os << indent << "NeighborBytes: " << this->GetNeighborBytes() << "\n";
   os << indent << "ViewPointBytes: " << this->GetViewPointBytes() << "\n";
-  os << indent << "FaceCacheBytes: " << this->GetFaceCacheBytes() << " (" << this->GetCachedFaceCount()
-     << " faces)\n";
+  os << indent << "FaceCacheBytes: " << this->GetFaceCacheBytes() << " ("
+     << this->GetCachedFaceCount() << " faces)\n";
   os << indent << "EntryListBytes: " << this->GetEntryListBytes() << "\n";
   os << indent << "CopiedArrayBytes: " << this->GetCopiedArrayBytes() << "\n";
   os << indent << "AuxiliaryBytes: " << this->GetAuxiliaryBytes() << "\n";

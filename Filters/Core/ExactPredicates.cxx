@@ -107,8 +107,8 @@ int Orient2DSign(const double* a, const double* b, const double* c, double& valu
 namespace
 {
 // Appends the six triple products of det[p, q, r] with the given sign to `terms`.
-int AppendDet3Terms(double (*terms)[3], int n, const double* p, const double* q, const double* r,
-  double sign)
+int AppendDet3Terms(
+  double (*terms)[3], int n, const double* p, const double* q, const double* r, double sign)
 {
   const double t[6][3] = { { p[0], q[1], r[2] }, { -p[0], q[2], r[1] }, { p[1], q[2], r[0] },
     { -p[1], q[0], r[2] }, { p[2], q[0], r[1] }, { -p[2], q[1], r[0] } };
@@ -179,8 +179,8 @@ inline int IdOrder(std::int64_t aId, std::int64_t bId)
 }
 } // namespace
 
-int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
-  double ox, double oy, double& value, PredicateCounters& counters)
+int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId, double ox,
+  double oy, double& value, PredicateCounters& counters)
 {
   ++counters.ExactCalls;
   const double o[2] = { ox, oy };

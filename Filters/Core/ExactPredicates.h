@@ -24,8 +24,8 @@ namespace meray
 /// Counters of how often the filtered path was not enough (per thread, summed by the caller).
 struct PredicateCounters
 {
-  std::uint64_t Evaluations = 0; ///< side tests evaluated
-  std::uint64_t ExactCalls = 0;  ///< side tests whose double result was uncertain
+  std::uint64_t Evaluations = 0;  ///< side tests evaluated
+  std::uint64_t ExactCalls = 0;   ///< side tests whose double result was uncertain
   std::uint64_t SymbolicTies = 0; ///< side tests that were exactly zero (broken symbolically)
 };
 
@@ -45,8 +45,8 @@ int Orient3DSign(const double* a, const double* b, const double* c, const double
 int Det3Sign(const double* p, const double* q, const double* r, double& value);
 
 /// Slow paths of OrthoSide / PerspectiveSide: exact evaluation and symbolic ties.
-int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
-  double ox, double oy, double& value, PredicateCounters& counters);
+int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId, double ox,
+  double oy, double& value, PredicateCounters& counters);
 int PerspectiveSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
   double u, double v, double& value, PredicateCounters& counters);
 

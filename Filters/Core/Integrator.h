@@ -62,8 +62,8 @@ inline double GaussianTransmittanceIntegral(double a, double b)
   {
     return 1.0 - m1 + m2 * 0.5 - m3 * (1.0 / 6.0);
   }
-  const double m4 = a2 * a2 * 0.2 + a2 * ab * (2.0 / 3.0) + a2 * b2 * (6.0 / 7.0) +
-    ab * b2 * 0.5 + b2 * b2 * (1.0 / 9.0);
+  const double m4 = a2 * a2 * 0.2 + a2 * ab * (2.0 / 3.0) + a2 * b2 * (6.0 / 7.0) + ab * b2 * 0.5 +
+    b2 * b2 * (1.0 / 9.0);
   const double m5 = a2 * a2 * a * (1.0 / 6.0) + a2 * a2 * b * (5.0 / 7.0) + a2 * a * b2 * 1.25 +
     a2 * b2 * b * (10.0 / 9.0) + a * b2 * b2 * 0.5 + b2 * b2 * b * (1.0 / 11.0);
   return 1.0 - m1 + m2 * 0.5 - m3 * (1.0 / 6.0) + m4 * (1.0 / 24.0) - m5 * (1.0 / 120.0);
@@ -76,8 +76,13 @@ inline double ExpNegative(double x)
   if (x < 0.05)
   {
     return 1.0 -
-      x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0 -
-      x * (1.0 / 720.0 - x * (1.0 / 5040.0)))))));
+      x *
+      (1.0 -
+        x *
+          (0.5 -
+            x *
+              (1.0 / 6.0 -
+                x * (1.0 / 24.0 - x * (1.0 / 120.0 - x * (1.0 / 720.0 - x * (1.0 / 5040.0)))))));
   }
   return std::exp(-x);
 }
@@ -119,7 +124,8 @@ struct ScalarSample
   double Tau = 0.0;
 };
 
-inline void SampleTransferFunction(const TransferFunction& tf, double s, int hint, ScalarSample& out)
+inline void SampleTransferFunction(
+  const TransferFunction& tf, double s, int hint, ScalarSample& out)
 {
   out.S = s;
   out.Interval = tf.FindInterval(s, hint);

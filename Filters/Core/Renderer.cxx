@@ -307,12 +307,12 @@ public:
     std::int32_t Next;
     std::int64_t NextIds[3];
     double NextValues[3];
-    int ExitFace; // local index of the exit face in Cell
+    int ExitFace;         // local index of the exit face in Cell
     ScalarSample Sample0; // transfer function at the current position
   };
 
-  RayWalker(const Context& ctx, const Ray& ray, PredicateCounters& counters,
-    FrameStatistics& stats, std::vector<RaySegment>* trace)
+  RayWalker(const Context& ctx, const Ray& ray, PredicateCounters& counters, FrameStatistics& stats,
+    std::vector<RaySegment>* trace)
     : Ctx(ctx)
     , R(ray)
     , Counters(counters)
@@ -491,7 +491,8 @@ public:
       {
         continue;
       }
-      const int omega = Orient3DSign(vp + 3 * ids[0], vp + 3 * ids[1], vp + 3 * ids[2], vp + 3 * cp[f]);
+      const int omega =
+        Orient3DSign(vp + 3 * ids[0], vp + 3 * ids[1], vp + 3 * ids[2], vp + 3 * cp[f]);
       if (omega != 0 && s[0] == omega)
       {
         sigmas[f] = s[0];
@@ -630,8 +631,8 @@ public:
   // Several unconnected parts overlap on [T0, until]: their media add up (attenuations and
   // emissions sum), so integrate the combined medium on sub-intervals, on each of which the
   // summed attenuation is exactly linear and the emission-weighted colour nearly so.
-  void IntegrateOverlap(Walk* walks, int active, double until, double scale, RayAccumulator& acc,
-    double& length)
+  void IntegrateOverlap(
+    Walk* walks, int active, double until, double scale, RayAccumulator& acc, double& length)
   {
     const double from = walks[0].T0;
     if (!(until > from))
@@ -843,8 +844,8 @@ public:
     else
     {
       const PerspectiveRay& ray = this->R;
-      const double inverse = 1.0 / q[2] + record->G[0] * (ray.U - q[0] / q[2]) +
-        record->G[1] * (ray.V - q[1] / q[2]);
+      const double inverse =
+        1.0 / q[2] + record->G[0] * (ray.U - q[0] / q[2]) + record->G[1] * (ray.V - q[1] / q[2]);
       if (!(inverse > 0.0))
       {
         return false;
@@ -1064,8 +1065,8 @@ struct alignas(64) ThreadScratch
 template <class Ray>
 void RenderTile(const Context& ctx, const View& view, const RenderOptions& options,
   const std::vector<FrontFace>& faces, const std::int32_t* tileFaces, std::int32_t tileFaceCount,
-  int i0, int i1, int j0, int j1, const std::vector<std::int64_t>& eyeCells,
-  ThreadScratch& scratch, float* rgba, float* pathLength)
+  int i0, int i1, int j0, int j1, const std::vector<std::int64_t>& eyeCells, ThreadScratch& scratch,
+  float* rgba, float* pathLength)
 {
   std::vector<Entry>& entries = scratch.Entries;
   entries.clear();
@@ -1112,7 +1113,8 @@ void RenderTile(const Context& ctx, const View& view, const RenderOptions& optio
     RayWalker<Ray> walker(ctx, ray, scratch.Counters, scratch.Stats, nullptr);
     RayAccumulator acc;
     double length = 0.0;
-    walker.Run(entries.data() + first, static_cast<int>(last - first), tLimit, acc, length, &eyeCells);
+    walker.Run(
+      entries.data() + first, static_cast<int>(last - first), tLimit, acc, length, &eyeCells);
     ++scratch.Stats.Rays;
     float* out = rgba + 4 * pixel;
     out[0] = static_cast<float>(acc.Color[0]);
@@ -1205,7 +1207,8 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
   return true;
 }
 
-bool Renderer::Render(const View& view, const RenderOptions& options, float* rgba, float* pathLength)
+bool Renderer::Render(
+  const View& view, const RenderOptions& options, float* rgba, float* pathLength)
 {
   if (!this->Prepare(view, options))
   {
@@ -1420,9 +1423,8 @@ bool Renderer::Render(const View& view, const RenderOptions& options, float* rgb
   this->Statistics.SetupSeconds = SecondsSince(setupStart);
 
   // A perspective eye inside the mesh: every ray starts in the cell holding it.
-  const std::vector<std::int64_t> eyeCells = view.Type == Projection::Perspective
-    ? this->LocateEye(threads)
-    : std::vector<std::int64_t>();
+  const std::vector<std::int64_t> eyeCells =
+    view.Type == Projection::Perspective ? this->LocateEye(threads) : std::vector<std::int64_t>();
   this->Statistics.EyeCell = eyeCells.empty() ? -1 : eyeCells.front();
 
   // The tiles, in parallel; each pixel is written by exactly one thread.
@@ -1438,8 +1440,8 @@ bool Renderer::Render(const View& view, const RenderOptions& options, float* rgb
       const std::int32_t count = setup.TileOffsets[t + 1] - setup.TileOffsets[t];
       if (view.Type == Projection::Parallel)
       {
-        RenderTile<OrthoRay>(ctx, view, options, setup.Faces, list, count, i0, i1, j0, j1,
-          eyeCells, scratch[thread], rgba, pathLength);
+        RenderTile<OrthoRay>(ctx, view, options, setup.Faces, list, count, i0, i1, j0, j1, eyeCells,
+          scratch[thread], rgba, pathLength);
       }
       else
       {
@@ -1568,9 +1570,8 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
       ? options.DepthLimit[static_cast<std::int64_t>(j) * view.Width + i]
       : Infinity;
     RayWalker<Ray> walker(ctx, ray, scratch.Counters, scratch.Stats, &segments);
-    const std::vector<std::int64_t> eyeCells = view.Type == Projection::Perspective
-      ? this->LocateEye(1)
-      : std::vector<std::int64_t>();
+    const std::vector<std::int64_t> eyeCells =
+      view.Type == Projection::Perspective ? this->LocateEye(1) : std::vector<std::int64_t>();
     ok = walker.Run(
       entries.data(), static_cast<int>(entries.size()), tLimit, acc, pathLength, &eyeCells);
   };

@@ -76,18 +76,18 @@ struct RenderOptions
 /// What one frame did and cost.
 struct FrameStatistics
 {
-  std::uint64_t Rays = 0;          ///< pixels with at least one entry
-  std::uint64_t Entries = 0;       ///< (pixel, entry face) pairs
-  std::uint64_t Steps = 0;         ///< cells traversed
-  std::uint64_t LostRays = 0;      ///< walks that found no exit (must stay 0)
-  std::uint64_t Reentries = 0;     ///< walks started after the first on the same ray
-  std::uint64_t Overlaps = 0;      ///< entries met while another walk was active
-  std::uint64_t FrontFaces = 0;    ///< boundary faces rays may enter this frame
+  std::uint64_t Rays = 0;       ///< pixels with at least one entry
+  std::uint64_t Entries = 0;    ///< (pixel, entry face) pairs
+  std::uint64_t Steps = 0;      ///< cells traversed
+  std::uint64_t LostRays = 0;   ///< walks that found no exit (must stay 0)
+  std::uint64_t Reentries = 0;  ///< walks started after the first on the same ray
+  std::uint64_t Overlaps = 0;   ///< entries met while another walk was active
+  std::uint64_t FrontFaces = 0; ///< boundary faces rays may enter this frame
   PredicateCounters Predicates;
-  bool TransformedPoints = false;  ///< the view changed and the points were re-projected
-  bool UpdatedFaceCache = false;   ///< ME face records were updated for a new view
-  std::int64_t EyeCell = -1;       ///< perspective: the cell holding the eye, or -1
-  std::size_t EntryBytes = 0;      ///< peak bytes of per-tile entry lists and face bins
+  bool TransformedPoints = false; ///< the view changed and the points were re-projected
+  bool UpdatedFaceCache = false;  ///< ME face records were updated for a new view
+  std::int64_t EyeCell = -1;      ///< perspective: the cell holding the eye, or -1
+  std::size_t EntryBytes = 0;     ///< peak bytes of per-tile entry lists and face bins
   double SetupSeconds = 0.0, RaySeconds = 0.0;
 };
 

@@ -87,8 +87,9 @@ bool TransferFunction::Build()
         : 0.0;
     }
     const bool inside = s >= this->OpacityX.front() && s <= this->OpacityX.back();
-    this->Values[4 * k + 3] =
-      (inside || this->ClampOpacity) ? Interpolate(this->OpacityX, this->OpacityTau.data(), 1, s) : 0.0;
+    this->Values[4 * k + 3] = (inside || this->ClampOpacity)
+      ? Interpolate(this->OpacityX, this->OpacityTau.data(), 1, s)
+      : 0.0;
     this->MaxAttenuation = std::max(this->MaxAttenuation, this->Values[4 * k + 3]);
   }
   for (int c = 0; c < 4; ++c)
@@ -102,8 +103,7 @@ bool TransferFunction::Build()
 
 int TransferFunction::FindInterval(double s) const
 {
-  return static_cast<int>(
-    std::upper_bound(this->Breakpoints.begin(), this->Breakpoints.end(), s) -
+  return static_cast<int>(std::upper_bound(this->Breakpoints.begin(), this->Breakpoints.end(), s) -
     this->Breakpoints.begin());
 }
 

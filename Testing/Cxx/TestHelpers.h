@@ -9,9 +9,9 @@
 #include "TetMesh.h"
 #include "TransferFunction.h"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
-#include <array>
 #include <cstdio>
 #include <cstring>
 #include <vector>
@@ -50,10 +50,10 @@ inline int& Checks()
   {                                                                                                \
     ++meraytest::Checks();                                                                         \
     const double va_ = (a), vb_ = (b);                                                             \
-    if (!(std::fabs(va_ - vb_) <= (tol) * std::fmax(1.0, std::fabs(vb_))))                         \
+    if (!(std::fabs(va_ - vb_) <= (tol)*std::fmax(1.0, std::fabs(vb_))))                           \
     {                                                                                              \
       ++meraytest::Failures();                                                                     \
-      std::printf("FAILED %s:%d: %s = %.17g, expected %.17g (tol %g)\n", __FILE__, __LINE__, #a, \
+      std::printf("FAILED %s:%d: %s = %.17g, expected %.17g (tol %g)\n", __FILE__, __LINE__, #a,   \
         va_, vb_, (double)(tol));                                                                  \
     }                                                                                              \
   } while (0)
@@ -61,8 +61,8 @@ inline int& Checks()
 /// Prints the summary line ctest users read and returns the exit code.
 inline int Finish(const char* name)
 {
-  std::printf("%s: %d checks, %d passed, %d failed\n", name, Checks(), Checks() - Failures(),
-    Failures());
+  std::printf(
+    "%s: %d checks, %d passed, %d failed\n", name, Checks(), Checks() - Failures(), Failures());
   return Failures() == 0 ? 0 : 1;
 }
 
@@ -79,7 +79,8 @@ struct GridMesh
 inline GridMesh MakeGrid(int n, bool five, double scale = 1.0, double offset = 0.0)
 {
   GridMesh g;
-  auto id = [n](int i, int j, int k) { return static_cast<std::int64_t>((k * (n + 1) + j) * (n + 1) + i); };
+  auto id = [n](int i, int j, int k)
+  { return static_cast<std::int64_t>((k * (n + 1) + j) * (n + 1) + i); };
   for (int k = 0; k <= n; ++k)
   {
     for (int j = 0; j <= n; ++j)

@@ -92,7 +92,8 @@ void test02_linear_against_reference()
         const long double w = (i == 0 || i == n) ? 1 : (i % 2 ? 4 : 2);
         sum += w * std::exp(-(a * u + b * u * u));
       }
-      MERAY_CHECK_CLOSE(GaussianTransmittanceIntegral(a, b), static_cast<double>(sum / (3 * n)), 1e-11);
+      MERAY_CHECK_CLOSE(
+        GaussianTransmittanceIntegral(a, b), static_cast<double>(sum / (3 * n)), 1e-11);
     }
   }
 }
@@ -144,7 +145,8 @@ void test04_thesis_update_order()
     RayAccumulator exact, thesis;
     IntegrateSegment(IntegratorType::Linear, tf, 0.3, 0.3 + length, length, exact);
     IntegrateSegment(IntegratorType::Thesis, tf, 0.3, 0.3 + length, length, thesis);
-    const double error = std::fabs(exact.Alpha - thesis.Alpha) + std::fabs(exact.Color[0] - thesis.Color[0]);
+    const double error =
+      std::fabs(exact.Alpha - thesis.Alpha) + std::fabs(exact.Color[0] - thesis.Color[0]);
     if (level > 0)
     {
       const double ratio = previous / error;

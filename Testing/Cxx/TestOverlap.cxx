@@ -20,7 +20,8 @@ void AppendCube(GridMesh& g, std::vector<double>& cellScalars, double dz, double
   const std::int64_t base = static_cast<std::int64_t>(g.Points.size() / 3);
   for (std::size_t k = 0; k < cube.Points.size(); k += 3)
   {
-    g.Points.insert(g.Points.end(), { cube.Points[k], cube.Points[k + 1], cube.Points[k + 2] + dz });
+    g.Points.insert(
+      g.Points.end(), { cube.Points[k], cube.Points[k + 1], cube.Points[k + 2] + dz });
     g.Scalars.push_back(scalar);
   }
   for (std::int64_t id : cube.Cells)
@@ -37,8 +38,8 @@ struct Result
   bool Ok;
 };
 
-Result TraceAt(const GridMesh& g, const std::vector<double>& cellScalars, const TransferFunction& tf,
-  double x, double y, bool cells, TraversalMode mode)
+Result TraceAt(const GridMesh& g, const std::vector<double>& cellScalars,
+  const TransferFunction& tf, double x, double y, bool cells, TraversalMode mode)
 {
   TetMesh mesh;
   mesh.SetCells(g.Cells.data(), g.Cells.size() / 4);
@@ -120,8 +121,8 @@ void test02_overlapping_cubes()
   const TransferFunction tf = RedBlue(sr, sb);
   double expected[4];
   const double mix = sr + sb;
-  Composite({ { { 1, 0, 0 }, sr, 0.5 }, { { sr / mix, 0, sb / mix }, mix, 0.5 },
-              { { 0, 0, 1 }, sb, 0.5 } },
+  Composite(
+    { { { 1, 0, 0 }, sr, 0.5 }, { { sr / mix, 0, sb / mix }, mix, 0.5 }, { { 0, 0, 1 }, sb, 0.5 } },
     expected);
   for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
   {
@@ -154,7 +155,8 @@ void test03_box_with_cavity()
   std::vector<double> none;
   const TransferFunction tf = ConstantAttenuation(-10, 10, 0.5);
   // Through the cavity [0.75,1.25]x[0.25,0.75]x[0.25,0.75]: inside z in [0,.25] and [.75,1].
-  const Result through = TraceAt(g, none, tf, 1.0 + 1.0 / 64, 0.5 + 1.0 / 128, false, TraversalMode::EME);
+  const Result through =
+    TraceAt(g, none, tf, 1.0 + 1.0 / 64, 0.5 + 1.0 / 128, false, TraversalMode::EME);
   MERAY_CHECK(through.Ok);
   MERAY_CHECK_CLOSE(through.Length, 0.5, 1e-12);
   MERAY_CHECK_CLOSE(through.Rgba[3], 1.0 - std::exp(-0.25), 1e-12);

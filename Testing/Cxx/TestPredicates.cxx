@@ -65,17 +65,18 @@ void test01_against_cgal()
     const int e2 = static_cast<int>(CGAL::orientation(
       Kernel::Point_2(a[0], a[1]), Kernel::Point_2(b[0], b[1]), Kernel::Point_2(c[0], c[1])));
     const int o3 = Orient3DSign(a, b, c, d);
-    const int e3 = static_cast<int>(CGAL::orientation(Kernel::Point_3(a[0], a[1], a[2]),
-      Kernel::Point_3(b[0], b[1], b[2]), Kernel::Point_3(c[0], c[1], c[2]),
-      Kernel::Point_3(d[0], d[1], d[2])));
+    const int e3 = static_cast<int>(
+      CGAL::orientation(Kernel::Point_3(a[0], a[1], a[2]), Kernel::Point_3(b[0], b[1], b[2]),
+        Kernel::Point_3(c[0], c[1], c[2]), Kernel::Point_3(d[0], d[1], d[2])));
     const int d3 = Det3Sign(a, b, c, value);
-    const int f3 = static_cast<int>(CGAL::orientation(Kernel::Point_3(0, 0, 0),
-      Kernel::Point_3(a[0], a[1], a[2]), Kernel::Point_3(b[0], b[1], b[2]),
-      Kernel::Point_3(c[0], c[1], c[2])));
+    const int f3 = static_cast<int>(
+      CGAL::orientation(Kernel::Point_3(0, 0, 0), Kernel::Point_3(a[0], a[1], a[2]),
+        Kernel::Point_3(b[0], b[1], b[2]), Kernel::Point_3(c[0], c[1], c[2])));
     disagreements += (o2 != e2) + (o3 != e3) + (d3 != f3);
     zeros += (e2 == 0) + (e3 == 0) + (f3 == 0);
   }
-  std::printf("predicates vs CGAL: %lld disagreements, %lld exact zeros seen\n", disagreements, zeros);
+  std::printf(
+    "predicates vs CGAL: %lld disagreements, %lld exact zeros seen\n", disagreements, zeros);
   MERAY_CHECK(disagreements == 0);
   MERAY_CHECK(zeros > 1000); // the lattice cases really exercise ties
 #else

@@ -112,14 +112,16 @@ void test02_threads_and_modes()
     double maxModeDifference = 0.0, maxAlpha = 0.0;
     for (std::size_t k = 0; k < images[0].size(); ++k)
     {
-      maxModeDifference = std::max(maxModeDifference, std::fabs(double(images[0][k]) - images[3][k]));
+      maxModeDifference =
+        std::max(maxModeDifference, std::fabs(double(images[0][k]) - images[3][k]));
       maxAlpha = std::max(maxAlpha, double(images[0][k]));
     }
     MERAY_CHECK(images[0] == images[1] && images[1] == images[2]); // EME: bit-identical
     MERAY_CHECK(images[3] == images[4] && images[4] == images[5]); // ME: bit-identical
     MERAY_CHECK(maxModeDifference <= 1e-6);                        // ME = EME within 1e-6
     MERAY_CHECK(maxAlpha > 0.5);
-    std::printf("projection %d: ME-EME max difference %.3g\n", static_cast<int>(type), maxModeDifference);
+    std::printf(
+      "projection %d: ME-EME max difference %.3g\n", static_cast<int>(type), maxModeDifference);
   }
 }
 

@@ -9,7 +9,6 @@
 #include <array>
 #include <map>
 
-
 using namespace meray;
 using namespace meraytest;
 
@@ -81,7 +80,8 @@ void CheckAgainstBruteForce(const TetGenMesh& input, std::int64_t expectedHoles)
       }
       std::sort(key.begin(), key.end());
       const auto& owners = faces[key];
-      const std::int64_t expected = owners.size() == 1 ? -1 : (owners[0] == c ? owners[1] : owners[0]);
+      const std::int64_t expected =
+        owners.size() == 1 ? -1 : (owners[0] == c ? owners[1] : owners[0]);
       wrong += mesh.GetNeighbor(c, f) == expected ? 0 : 1;
     }
   }
@@ -93,7 +93,8 @@ void CheckAgainstBruteForce(const TetGenMesh& input, std::int64_t expectedHoles)
   // Euler characteristic of the boundary surface(s): V - E + F = 2 per closed sphere; a
   // triangulated closed surface has E = 3F/2, so V_b = 2 * components + F_b / 2.
   MERAY_CHECK(stats.BoundaryPoints == 2 * (1 + expectedHoles) + stats.BoundaryFaces / 2);
-  std::printf("mesh: %lld points, %lld boundary points, %lld faces, %lld boundary faces, %lld cells\n",
+  std::printf(
+    "mesh: %lld points, %lld boundary points, %lld faces, %lld boundary faces, %lld cells\n",
     static_cast<long long>(stats.Points), static_cast<long long>(stats.BoundaryPoints),
     static_cast<long long>(stats.Faces), static_cast<long long>(stats.BoundaryFaces),
     static_cast<long long>(stats.Cells));
