@@ -590,12 +590,6 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
   {
     in.Renderer.ReleaseFaceCache();
   }
-  std::vector<float> image(4 * static_cast<std::size_t>(w) * h);
-  std::vector<float> lengths(pathLength ? static_cast<std::size_t>(w) * h : 0);
-  if (!in.Renderer.Render(view, options, image.data(), pathLength ? lengths.data() : nullptr))
-  {
-    return this->Fail(in.Renderer.Error());
-  }
   rgba->SetNumberOfComponents(4);
   rgba->SetNumberOfTuples(static_cast<vtkIdType>(width) * height);
   if (pathLength)
@@ -605,13 +599,20 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
   }
   float* out = rgba->GetPointer(0);
   float* outLength = pathLength ? pathLength->GetPointer(0) : nullptr;
-  if (w == width && h == height)
+  // At full resolution the rays write straight into the caller's arrays; with a sample
+  // distance the coarse image goes to scratch first and is scaled up below.
+  const bool direct = w == width && h == height;
+  std::vector<float> image(direct ? 0 : 4 * static_cast<std::size_t>(w) * h);
+  std::vector<float> lengths(direct || !pathLength ? 0 : static_cast<std::size_t>(w) * h);
+  if (!in.Renderer.Render(view, options, direct ? out : image.data(),
+        direct ? outLength : (pathLength ? lengths.data() : nullptr)))
   {
-    std::copy(image.begin(), image.end(), out);
-    if (outLength)
-    {
-      std::copy(lengths.begin(), lengths.end(), outLength);
-    }
+    return this->Fail(in.Renderer.Error());
+  }
+  if (direct)
+  {
+    in.RenderSeconds = vtkTimerLog::GetUniversalTime() - start;
+    return 1;
   }
   else
   {
@@ -870,6 +871,13 @@ vtkTypeInt64 vtkMERayVolumeMapper::GetPeakTopologyBytes()
 {
   return static_cast<vtkTypeInt64>(this->Internal->Mesh.GetPeakBuildBytes());
 }
+vtkTypeInt64 vtkMERayVolumeMapper::GetImageBytes()
+{
+  const Internals& in = *this->Internal;
+  return static_cast<vtkTypeInt64>(in.ImageF.capacity() * sizeof(float) + in.Image.capacity() +
+    in.DepthLimit.capacity() * sizeof(double));
+}
+
 vtkIdType vtkMERayVolumeMapper::GetCachedFaceCount()
 {
   return static_cast<vtkIdType>(this->Internal->Renderer.GetCachedFaceCount());
@@ -905,6 +913,7 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "CopiedArrayBytes: " << this->GetCopiedArrayBytes() << "\n";
   os << indent << "AuxiliaryBytes: " << this->GetAuxiliaryBytes() << "\n";
   os << indent << "PeakTopologyBytes: " << this->GetPeakTopologyBytes() << "\n";
+  os << indent << "ImageBytes: " << this->GetImageBytes() << "\n";
   os << indent << "LastRayCount: " << this->GetLastRayCount() << "\n";
   os << indent << "LastLostRayCount: " << this->GetLastLostRayCount() << "\n";
   os << indent << "LastRenderSeconds: " << this->GetLastRenderSeconds() << "\n";

@@ -205,6 +205,9 @@ public:
   vtkTypeInt64 GetPeakTopologyBytes();
   /// Faces whose parameters the ME cache currently holds.
   vtkIdType GetCachedFaceCount();
+  /// Bytes of the image buffers Render() keeps between frames (float RGBA, the 8-bit texture
+  /// and the depth limits): per pixel, not per cell, so not part of GetAuxiliaryBytes().
+  vtkTypeInt64 GetImageBytes();
   ///@}
 
   void ReleaseGraphicsResources(vtkWindow*) override;
