@@ -57,13 +57,10 @@ try:
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.util.vtkConstants import VTK_STRING
     from vtkmodules.vtkCommonCore import vtkCommand
-    from vtkmodules.vtkCommonDataModel import vtkPiecewiseFunction
     from vtkmodules.vtkRenderingCore import (
-        vtkColorTransferFunction,
         vtkRenderer,
         vtkRenderWindow,
         vtkVolume,
-        vtkVolumeProperty,
         vtkWindowToImageFilter,
     )
 
@@ -128,35 +125,15 @@ def make_property(scalar_range, opacity, unit_distance, colors=None):
     lo, hi = scalar_range
     if colors is None:
         colors = [(0.0, (0.1, 0.2, 0.9)), (0.5, (0.9, 0.9, 0.9)), (1.0, (0.9, 0.4, 0.1))]
-    ctf = vtkColorTransferFunction()
-    for f, rgb in colors:
-        ctf.AddRGBPoint(lo + f * (hi - lo), *rgb)
-    otf = vtkPiecewiseFunction()
-    otf.AddPoint(lo, 0.0)
-    otf.AddPoint(hi, opacity)
-    prop = vtkVolumeProperty()
-    prop.SetColor(ctf)
-    prop.SetScalarOpacity(otf)
-    prop.SetScalarOpacityUnitDistance(unit_distance)
-    prop.SetInterpolationTypeToLinear()
-    return prop
+    return meray.transfer_property([(lo + f * (hi - lo), rgb) for f, rgb in colors],
+                                   [(lo, 0.0), (hi, opacity)], unit_distance)
 
 
 def constant_property(value_range, attenuation, unit_distance=1.0, rgb=(1.0, 1.0, 1.0)):
     """Constant colour and constant opacity ``attenuation`` over ``value_range``."""
     lo, hi = value_range
-    ctf = vtkColorTransferFunction()
-    ctf.AddRGBPoint(lo, *rgb)
-    ctf.AddRGBPoint(hi, *rgb)
-    otf = vtkPiecewiseFunction()
-    otf.AddPoint(lo, attenuation)
-    otf.AddPoint(hi, attenuation)
-    prop = vtkVolumeProperty()
-    prop.SetColor(ctf)
-    prop.SetScalarOpacity(otf)
-    prop.SetScalarOpacityUnitDistance(unit_distance)
-    prop.SetInterpolationTypeToLinear()
-    return prop
+    return meray.transfer_property([(lo, rgb), (hi, rgb)], [(lo, attenuation), (hi, attenuation)],
+                                   unit_distance)
 
 
 class ErrorCollector:

@@ -29,6 +29,7 @@ from .render import (  # noqa: E402,F401
     fit_camera,
     make_volume,
     render_array,
+    transfer_property,
     write_png,
 )
 from . import data  # noqa: E402,F401

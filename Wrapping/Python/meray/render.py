@@ -18,24 +18,30 @@ class MERayError(RuntimeError):
     """Raised when vtkMERayVolumeMapper rejects its input or cannot render."""
 
 
-def default_property(scalar_range, opacity=0.5, unit_distance=1.0):
-    """A blue-to-orange colour ramp and a 2-point opacity ramp over ``scalar_range``."""
-    lo, hi = scalar_range
-    if not hi > lo:
-        hi = lo + 1.0
+def transfer_property(color_points, opacity_points, unit_distance=1.0):
+    """A vtkVolumeProperty from ``[(scalar, (r, g, b)), ...]`` colour nodes and
+    ``[(scalar, opacity), ...]`` opacity nodes, linear interpolation."""
     ctf = vtkColorTransferFunction()
-    ctf.AddRGBPoint(lo, 0.1, 0.2, 0.9)
-    ctf.AddRGBPoint(0.5 * (lo + hi), 0.9, 0.9, 0.9)
-    ctf.AddRGBPoint(hi, 0.9, 0.4, 0.1)
+    for scalar, rgb in color_points:
+        ctf.AddRGBPoint(scalar, *rgb)
     otf = vtkPiecewiseFunction()
-    otf.AddPoint(lo, 0.0)
-    otf.AddPoint(hi, opacity)
+    for scalar, value in opacity_points:
+        otf.AddPoint(scalar, value)
     prop = vtkVolumeProperty()
     prop.SetColor(ctf)
     prop.SetScalarOpacity(otf)
     prop.SetScalarOpacityUnitDistance(unit_distance)
     prop.SetInterpolationTypeToLinear()
     return prop
+
+
+def default_property(scalar_range, opacity=0.5, unit_distance=1.0):
+    """A blue-to-orange colour ramp and a 2-point opacity ramp over ``scalar_range``."""
+    lo, hi = scalar_range
+    if not hi > lo:
+        hi = lo + 1.0
+    colors = [(lo, (0.1, 0.2, 0.9)), (0.5 * (lo + hi), (0.9, 0.9, 0.9)), (hi, (0.9, 0.4, 0.1))]
+    return transfer_property(colors, [(lo, 0.0), (hi, opacity)], unit_distance)
 
 
 def make_volume(mapper, prop):
