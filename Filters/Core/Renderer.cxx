@@ -210,21 +210,23 @@ struct Renderer::FaceCache
 // ---------------------------------------------------------------------------------------------
 namespace
 {
+// 16 bytes: cell faces fit 32 bits (TetMesh caps the cell count), pixel indices 16 bits.
 struct FrontFace
 {
-  std::int64_t CellFace;
-  std::int32_t I0, I1, J0, J1; // inclusive pixel bounds
-  int Omega;                   // sign a ray must cross the face with to enter the cell
+  std::int32_t CellFace;
+  std::uint16_t I0, I1, J0, J1; // inclusive pixel bounds
+  std::int8_t Omega;            // sign a ray must cross the face with to enter the cell
 };
 
+// A ray's crossing of a boundary face into the mesh. Kept small (32 bytes): the walk
+// recomputes the face's three edge sides when it starts from it (the same canonical
+// evaluations, so the same values).
 struct Entry
 {
   std::int32_t Pixel;
-  int Sigma;
+  std::int32_t Sigma;
   double T, S;
-  std::int64_t Cell;
-  std::int64_t Ids[3];
-  double Values[3];
+  std::int64_t CellFace; // cell * 4 + local face
 };
 
 // Everything a ray needs, shared read-only by all threads of a frame.
@@ -450,9 +452,19 @@ public:
 
   bool Start(const Entry& e, Walk& w)
   {
-    w.Cell = e.Cell;
-    std::copy(e.Ids, e.Ids + 3, w.Ids);
-    std::copy(e.Values, e.Values + 3, w.Values);
+    w.Cell = e.CellFace / 4;
+    const int face = static_cast<int>(e.CellFace % 4);
+    const std::int64_t* cp = this->Ctx.Connectivity + 4 * w.Cell;
+    const double* vp = this->Ctx.ViewPoints;
+    for (int k = 0; k < 3; ++k)
+    {
+      w.Ids[k] = cp[TetFaceVertices[face][k]];
+    }
+    for (int k = 0; k < 3; ++k)
+    {
+      const std::int64_t a = w.Ids[k], b = w.Ids[(k + 1) % 3];
+      this->R.Side(vp + 3 * a, vp + 3 * b, a, b, w.Values[k], this->Counters);
+    }
     w.Sigma = e.Sigma;
     w.T0 = e.T;
     w.S0 = e.S;
@@ -1031,9 +1043,7 @@ bool EntryTest(const Context& ctx, const Ray& ray, const FrontFace& ff, Entry& e
   entry.Sigma = s0;
   entry.T = t;
   entry.S = s;
-  entry.Cell = cell;
-  std::copy(ids, ids + 3, entry.Ids);
-  std::copy(v, v + 3, entry.Values);
+  entry.CellFace = ff.CellFace;
   return true;
 }
 
@@ -1047,7 +1057,7 @@ bool EntryLess(const Entry& a, const Entry& b)
   {
     return a.T < b.T;
   }
-  return a.Cell < b.Cell;
+  return a.CellFace < b.CellFace;
 }
 
 // Per-thread scratch, allocated once per frame and reused for every tile. Cache-line aligned:
@@ -1074,8 +1084,8 @@ void RenderTile(const Context& ctx, const View& view, const RenderOptions& optio
   for (std::int32_t k = 0; k < tileFaceCount; ++k)
   {
     const FrontFace& ff = faces[tileFaces[k]];
-    const int ja = std::max(j0, ff.J0), jb = std::min(j1 - 1, ff.J1);
-    const int ia = std::max(i0, ff.I0), ib = std::min(i1 - 1, ff.I1);
+    const int ja = std::max<int>(j0, ff.J0), jb = std::min<int>(j1 - 1, ff.J1);
+    const int ia = std::max<int>(i0, ff.I0), ib = std::min<int>(i1 - 1, ff.I1);
     for (int j = ja; j <= jb; ++j)
     {
       for (int i = ia; i <= ib; ++i)
@@ -1167,8 +1177,8 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
     this->ErrorMessage = "no transfer function";
     return false;
   }
-  if (view.Width <= 0 || view.Height <= 0 || !(view.DX != 0.0) || !(view.DY != 0.0) ||
-    !std::isfinite(view.X0 + view.Y0 + view.DX + view.DY))
+  if (view.Width <= 0 || view.Height <= 0 || view.Width > 65536 || view.Height > 65536 ||
+    !(view.DX != 0.0) || !(view.DY != 0.0) || !std::isfinite(view.X0 + view.Y0 + view.DX + view.DY))
   {
     this->ErrorMessage = "invalid image size or pixel mapping";
     return false;
@@ -1273,7 +1283,7 @@ bool Renderer::Render(
   // Entry faces: boundary faces some ray may enter, with their pixel bounds.
   FrameSetup& setup = *this->Setup;
   setup.Faces.clear();
-  const std::vector<std::int64_t>& boundary = this->Mesh->GetBoundaryFaces();
+  const std::vector<std::int32_t>& boundary = this->Mesh->GetBoundaryFaces();
   {
     std::vector<std::vector<FrontFace>> perThread(threads);
     ParallelForBlocks(static_cast<std::int64_t>(boundary.size()), threads,
@@ -1281,7 +1291,7 @@ bool Renderer::Render(
       {
         for (std::int64_t k = begin; k < end; ++k)
         {
-          const std::int64_t cellFace = boundary[k];
+          const std::int32_t cellFace = boundary[k];
           const std::int64_t* cp = ctx.Connectivity + 4 * (cellFace / 4);
           const int f = static_cast<int>(cellFace % 4);
           const double* a = ctx.ViewPoints + 3 * cp[TetFaceVertices[f][0]];
@@ -1337,13 +1347,13 @@ bool Renderer::Render(
           }
           FrontFace ff;
           ff.CellFace = cellFace;
-          ff.Omega = omega;
+          ff.Omega = static_cast<std::int8_t>(omega);
           if (full)
           {
             ff.I0 = 0;
-            ff.I1 = view.Width - 1;
+            ff.I1 = static_cast<std::uint16_t>(view.Width - 1);
             ff.J0 = 0;
-            ff.J1 = view.Height - 1;
+            ff.J1 = static_cast<std::uint16_t>(view.Height - 1);
           }
           else
           {
@@ -1364,14 +1374,18 @@ bool Renderer::Render(
             {
               continue;
             }
-            ff.I0 = std::max(0, static_cast<int>(std::ceil(fi0)) - 1);
-            ff.I1 = std::min(view.Width - 1, static_cast<int>(std::floor(fi1)) + 1);
-            ff.J0 = std::max(0, static_cast<int>(std::ceil(fj0)) - 1);
-            ff.J1 = std::min(view.Height - 1, static_cast<int>(std::floor(fj1)) + 1);
-            if (ff.I0 > ff.I1 || ff.J0 > ff.J1)
+            const int i0 = std::max(0, static_cast<int>(std::ceil(fi0)) - 1);
+            const int i1 = std::min(view.Width - 1, static_cast<int>(std::floor(fi1)) + 1);
+            const int j0 = std::max(0, static_cast<int>(std::ceil(fj0)) - 1);
+            const int j1 = std::min(view.Height - 1, static_cast<int>(std::floor(fj1)) + 1);
+            if (i0 > i1 || j0 > j1)
             {
               continue;
             }
+            ff.I0 = static_cast<std::uint16_t>(i0);
+            ff.I1 = static_cast<std::uint16_t>(i1);
+            ff.J0 = static_cast<std::uint16_t>(j0);
+            ff.J1 = static_cast<std::uint16_t>(j1);
           }
           perThread[thread].push_back(ff);
         }
@@ -1549,7 +1563,7 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     using Ray = decltype(rayTag);
     const Ray ray = MakeRay<Ray>(view, i, j);
     std::vector<Entry> entries;
-    for (std::int64_t cellFace : this->Mesh->GetBoundaryFaces())
+    for (std::int32_t cellFace : this->Mesh->GetBoundaryFaces())
     {
       const std::int64_t* cp = ctx.Connectivity + 4 * (cellFace / 4);
       const int f = static_cast<int>(cellFace % 4);

@@ -183,7 +183,7 @@ bool TetMesh::Build(bool keepUseSets, int numberOfThreads)
   {
     if (this->Neighbors[k] < 0)
     {
-      this->BoundaryFaces.push_back(k);
+      this->BoundaryFaces.push_back(static_cast<std::int32_t>(k));
     }
   }
   this->BoundaryFaces.shrink_to_fit();

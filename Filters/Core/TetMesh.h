@@ -62,7 +62,7 @@ public:
   const std::vector<std::int32_t>& GetNeighbors() const { return this->Neighbors; }
 
   /// Boundary faces as cell * 4 + face, in increasing order.
-  const std::vector<std::int64_t>& GetBoundaryFaces() const { return this->BoundaryFaces; }
+  const std::vector<std::int32_t>& GetBoundaryFaces() const { return this->BoundaryFaces; }
 
   /// Use-sets (only while kept): cells incident on `point` are
   /// UseSetCells[UseSetOffsets[point] .. UseSetOffsets[point + 1]).
@@ -75,7 +75,7 @@ public:
   std::size_t GetNeighborBytes() const { return this->Neighbors.capacity() * sizeof(std::int32_t); }
   std::size_t GetBoundaryFaceBytes() const
   {
-    return this->BoundaryFaces.capacity() * sizeof(std::int64_t);
+    return this->BoundaryFaces.capacity() * sizeof(std::int32_t);
   }
   std::size_t GetUseSetBytes() const
   {
@@ -90,7 +90,7 @@ private:
   std::int64_t NumberOfCells = 0;
   std::int64_t NumberOfPoints = 0;
   std::vector<std::int32_t> Neighbors;
-  std::vector<std::int64_t> BoundaryFaces;
+  std::vector<std::int32_t> BoundaryFaces;
   std::vector<std::int64_t> UseSetOffsets;
   std::vector<std::int32_t> UseSetCells;
   std::size_t PeakBuildBytes = 0;
