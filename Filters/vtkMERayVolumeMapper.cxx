@@ -51,6 +51,7 @@ struct vtkMERayVolumeMapper::Internals
 
   // Change tracking.
   vtkUnstructuredGrid* TopologyInput = nullptr;
+  const void* TopologyArrays[3] = { nullptr, nullptr, nullptr };
   vtkMTimeType TopologyTime = 0;
   vtkIdType TopologyPoints = -1;
   bool TopologyValid = false;
@@ -225,10 +226,11 @@ bool AllFinite(vtkDataArray* array, int component)
 
 // Fills `view` for `camera` with an image of width x height; `projection` receives the
 // camera's projection matrix (NDC z in [-1, 1]).
-void BuildView(vtkCamera* camera, vtkVolume* vol, int width, int height, double rayOffset,
-  meray::View& view, vtkMatrix4x4* projection)
+// `aspect` is the viewport's: with a sample distance the coarse image's own width / height
+// differs by the truncation of both.
+void BuildView(vtkCamera* camera, vtkVolume* vol, int width, int height, double aspect,
+  double rayOffset, meray::View& view, vtkMatrix4x4* projection)
 {
-  const double aspect = static_cast<double>(width) / height;
   projection->DeepCopy(camera->GetProjectionTransformMatrix(aspect, -1.0, 1.0));
   // Data -> world (the volume's matrix) -> camera -> the core's view frame, whose z looks
   // forward (VTK's camera looks down -z).
@@ -328,12 +330,23 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
     return this->Fail("the input grid is empty (no cells or no points)");
   }
 
-  // Topology: redone only when the cells changed.
+  // Topology: redone only when the cells changed. vtkCellArray's own time does not include
+  // its arrays' (VTK 9.1), so both arrays and the array objects themselves are tracked. (An
+  // edit through vtkCellArray::ReplaceCellAtId changes no time at all: call Modified() on the
+  // cell array after one.)
   vtkCellArray* cells = input->GetCells();
-  const vtkMTimeType cellTime = std::max(cells ? cells->GetMTime() : 0,
-    input->GetCellTypesArray() ? input->GetCellTypesArray()->GetMTime() : 0);
+  vtkMTimeType cellTime = input->GetCellTypesArray() ? input->GetCellTypesArray()->GetMTime() : 0;
+  const void* cellArrays[3] = { cells, nullptr, nullptr };
+  if (cells)
+  {
+    cellTime = std::max(cellTime, cells->GetMTime());
+    cellArrays[1] = cells->GetConnectivityArray();
+    cellArrays[2] = cells->GetOffsetsArray();
+    cellTime = std::max(cellTime, cells->GetConnectivityArray()->GetMTime());
+    cellTime = std::max(cellTime, cells->GetOffsetsArray()->GetMTime());
+  }
   if (!in.TopologyValid || in.TopologyInput != input || in.TopologyTime != cellTime ||
-    in.TopologyPoints != nPoints)
+    in.TopologyPoints != nPoints || !std::equal(cellArrays, cellArrays + 3, in.TopologyArrays))
   {
     in.TopologyValid = false;
     vtkUnsignedCharArray* types = input->GetCellTypesArray();
@@ -353,8 +366,13 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
     in.ConnectivityCopy.clear();
     in.ConnectivityCopy.shrink_to_fit();
     static_assert(sizeof(vtkTypeInt64) == sizeof(std::int64_t), "64-bit ids");
-    if (cells->IsStorage64Bit() &&
-      cells->GetConnectivityArray64()->GetNumberOfValues() == 4 * nCells)
+    bool uniform =
+      cells->IsStorage64Bit() && cells->GetConnectivityArray64()->GetNumberOfValues() == 4 * nCells;
+    for (vtkIdType c = 0; uniform && c <= nCells; ++c)
+    {
+      uniform = cells->GetOffsetsArray64()->GetValue(c) == 4 * c;
+    }
+    if (uniform)
     {
       // All cells are tetrahedra: the connectivity is 4 ids per cell, usable in place.
       connectivity =
@@ -368,6 +386,12 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
         vtkIdType npts;
         const vtkIdType* pts;
         cells->GetCellAtId(c, npts, pts);
+        if (npts != 4)
+        {
+          std::ostringstream msg;
+          msg << "cell " << c << " is typed as a tetrahedron but has " << npts << " points";
+          return this->Fail(msg.str());
+        }
         std::copy(pts, pts + 4, in.ConnectivityCopy.begin() + 4 * c);
       }
       connectivity = in.ConnectivityCopy.data();
@@ -381,6 +405,7 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
     in.Renderer.SetMesh(&in.Mesh);
     in.TopologyInput = input;
     in.TopologyTime = cellTime;
+    std::copy(cellArrays, cellArrays + 3, in.TopologyArrays);
     in.TopologyPoints = nPoints;
     in.TopologyValid = true;
     in.RebuiltTopology = true;
@@ -579,7 +604,8 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
   const int h = std::max(1, static_cast<int>(height / this->ImageSampleDistance));
   meray::View view;
   vtkNew<vtkMatrix4x4> projection;
-  BuildView(camera, vol, w, h, this->RayOffset, view, projection);
+  BuildView(
+    camera, vol, w, h, static_cast<double>(width) / height, this->RayOffset, view, projection);
   meray::RenderOptions options;
   options.Mode = this->Mode == ME ? meray::TraversalMode::ME : meray::TraversalMode::EME;
   options.Integrator = this->Integrator == LINEAR_INTEGRATOR ? meray::IntegratorType::Linear
@@ -675,7 +701,8 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   const int h = std::max(1, static_cast<int>(height / this->ImageSampleDistance));
   meray::View view;
   vtkNew<vtkMatrix4x4> projection;
-  BuildView(ren->GetActiveCamera(), vol, w, h, this->RayOffset, view, projection);
+  BuildView(ren->GetActiveCamera(), vol, w, h, static_cast<double>(width) / height, this->RayOffset,
+    view, projection);
 
   // Opaque geometry: rays stop at the z-buffer depth, converted to the core's depth t.
   meray::RenderOptions options;

@@ -27,7 +27,7 @@ struct OrthoRay
 {
   double Ox, Oy;
   double LengthScale() const { return 1.0; }
-  bool InFront(double) const { return true; }
+  double MinimumDepth() const { return -Infinity; }
   // Edge sides are always evaluated from the lower vertex id, so both cells sharing an edge
   // compute bit-identical values, not just identical signs.
   int Side(const double* a, const double* b, std::int64_t ia, std::int64_t ib, double& value,
@@ -48,7 +48,7 @@ struct PerspectiveRay
 {
   double U, V;
   double LengthScale() const { return std::sqrt(this->U * this->U + this->V * this->V + 1.0); }
-  bool InFront(double t) const { return t > 0.0; }
+  double MinimumDepth() const { return 0.0; }
   int Side(const double* a, const double* b, std::int64_t ia, std::int64_t ib, double& value,
     PredicateCounters& counters) const
   {
@@ -345,12 +345,8 @@ public:
       {
         started = this->StartInside((*eyeCells)[k], walks[0]);
       }
-      if (!started)
-      {
-        ++this->Stats.LostRays;
-        return false;
-      }
-      active = 1;
+      // The eye on the boundary, looking out: this ray starts outside, at its entries.
+      active = started ? 1 : 0;
     }
     while (acc.Alpha < this->Ctx.MaxOpacity)
     {
@@ -1036,14 +1032,126 @@ bool EntryTest(const Context& ctx, const Ray& ray, const FrontFace& ff, Entry& e
     t = std::min(p[0][2], std::min(p[1][2], p[2][2]));
     s = ctx.CellScalars ? 0.0 : ctx.Scalar(ids[0]);
   }
-  if (!ray.InFront(t))
-  {
-    return false;
-  }
+  // A crossing with the entering sign of a face kept by MakeFrontFace is in front of the eye
+  // (exactly); only the rounded depth can fall behind it.
   entry.Sigma = s0;
+  t = std::max(t, ray.MinimumDepth());
   entry.T = t;
   entry.S = s;
   entry.CellFace = ff.CellFace;
+  return true;
+}
+
+// Whether boundary face `cellFace` can be entered by some ray of this view, and if so its
+// entry record: the sign a ray must cross it with (the cell's orientation seen from the face)
+// and, when `bounded`, its pixel bounds (else the whole image).
+bool MakeFrontFace(
+  const Context& ctx, const View& view, std::int32_t cellFace, bool bounded, FrontFace& ff)
+{
+  const std::int64_t* cp = ctx.Connectivity + 4 * (cellFace / 4);
+  const int f = static_cast<int>(cellFace % 4);
+  const double* a = ctx.ViewPoints + 3 * cp[TetFaceVertices[f][0]];
+  const double* b = ctx.ViewPoints + 3 * cp[TetFaceVertices[f][1]];
+  const double* c = ctx.ViewPoints + 3 * cp[TetFaceVertices[f][2]];
+  const double* d = ctx.ViewPoints + 3 * cp[f];
+  const int omega = Orient3DSign(a, b, c, d);
+  if (omega == 0)
+  {
+    return false; // a flat boundary cell: rays enter through its neighbours
+  }
+  // Rays cross the face with the sign of its projected orientation; back faces go.
+  double unused;
+  int projected;
+  if (view.Type == Projection::Parallel)
+  {
+    projected = Orient2DSign(a, b, c, unused);
+  }
+  else
+  {
+    projected = Det3Sign(a, b, c, unused);
+  }
+  if (projected != 0 && projected != omega)
+  {
+    return false;
+  }
+  // Perspective: a plane through the eye is crossed by no perturbed ray away from the eye
+  // (a ray starting on it is LocateEye's business), so such faces are never entries.
+  if (view.Type == Projection::Perspective && projected == 0)
+  {
+    return false;
+  }
+  double xmin, xmax, ymin, ymax;
+  bool full = !bounded;
+  if (full)
+  {
+    xmin = xmax = ymin = ymax = 0.0;
+  }
+  else if (view.Type == Projection::Parallel)
+  {
+    xmin = std::min(a[0], std::min(b[0], c[0]));
+    xmax = std::max(a[0], std::max(b[0], c[0]));
+    ymin = std::min(a[1], std::min(b[1], c[1]));
+    ymax = std::max(a[1], std::max(b[1], c[1]));
+  }
+  else if (a[2] > 0.0 && b[2] > 0.0 && c[2] > 0.0)
+  {
+    const double ua = a[0] / a[2], ub = b[0] / b[2], uc = c[0] / c[2];
+    const double va = a[1] / a[2], vb = b[1] / b[2], vc = c[1] / c[2];
+    xmin = std::min(ua, std::min(ub, uc));
+    xmax = std::max(ua, std::max(ub, uc));
+    ymin = std::min(va, std::min(vb, vc));
+    ymax = std::max(va, std::max(vb, vc));
+  }
+  else if (a[2] <= 0.0 && b[2] <= 0.0 && c[2] <= 0.0)
+  {
+    return false; // entirely behind the eye
+  }
+  else
+  {
+    full = true; // crosses the eye plane: test every pixel
+    xmin = xmax = ymin = ymax = 0.0;
+  }
+  ff.CellFace = cellFace;
+  ff.Omega = static_cast<std::int8_t>(omega);
+  if (full)
+  {
+    ff.I0 = 0;
+    ff.I1 = static_cast<std::uint16_t>(view.Width - 1);
+    ff.J0 = 0;
+    ff.J1 = static_cast<std::uint16_t>(view.Height - 1);
+  }
+  else
+  {
+    // Pixel bounds, padded by one: the exact test decides, this only limits work.
+    double fi0 = (xmin - view.X0) / view.DX - view.PixelOffset;
+    double fi1 = (xmax - view.X0) / view.DX - view.PixelOffset;
+    double fj0 = (ymin - view.Y0) / view.DY - view.PixelOffset;
+    double fj1 = (ymax - view.Y0) / view.DY - view.PixelOffset;
+    if (fi0 > fi1)
+    {
+      std::swap(fi0, fi1);
+    }
+    if (fj0 > fj1)
+    {
+      std::swap(fj0, fj1);
+    }
+    if (fi1 < -1.0 || fj1 < -1.0 || fi0 > view.Width || fj0 > view.Height)
+    {
+      return false;
+    }
+    const int i0 = std::max(0, static_cast<int>(std::ceil(fi0)) - 1);
+    const int i1 = std::min(view.Width - 1, static_cast<int>(std::floor(fi1)) + 1);
+    const int j0 = std::max(0, static_cast<int>(std::ceil(fj0)) - 1);
+    const int j1 = std::min(view.Height - 1, static_cast<int>(std::floor(fj1)) + 1);
+    if (i0 > i1 || j0 > j1)
+    {
+      return false;
+    }
+    ff.I0 = static_cast<std::uint16_t>(i0);
+    ff.I1 = static_cast<std::uint16_t>(i1);
+    ff.J0 = static_cast<std::uint16_t>(j0);
+    ff.J1 = static_cast<std::uint16_t>(j1);
+  }
   return true;
 }
 
@@ -1291,101 +1399,10 @@ bool Renderer::Render(
       {
         for (std::int64_t k = begin; k < end; ++k)
         {
-          const std::int32_t cellFace = boundary[k];
-          const std::int64_t* cp = ctx.Connectivity + 4 * (cellFace / 4);
-          const int f = static_cast<int>(cellFace % 4);
-          const double* a = ctx.ViewPoints + 3 * cp[TetFaceVertices[f][0]];
-          const double* b = ctx.ViewPoints + 3 * cp[TetFaceVertices[f][1]];
-          const double* c = ctx.ViewPoints + 3 * cp[TetFaceVertices[f][2]];
-          const double* d = ctx.ViewPoints + 3 * cp[f];
-          const int omega = Orient3DSign(a, b, c, d);
-          if (omega == 0)
-          {
-            continue; // a flat boundary cell: rays enter through its neighbours
-          }
-          // Rays cross the face with the sign of its projected orientation; back faces go.
-          double unused;
-          int projected;
-          if (view.Type == Projection::Parallel)
-          {
-            projected = Orient2DSign(a, b, c, unused);
-          }
-          else
-          {
-            projected = Det3Sign(a, b, c, unused);
-          }
-          if (projected != 0 && projected != omega)
+          FrontFace ff;
+          if (!MakeFrontFace(ctx, view, boundary[k], true, ff))
           {
             continue;
-          }
-          double xmin, xmax, ymin, ymax;
-          bool full = false;
-          if (view.Type == Projection::Parallel)
-          {
-            xmin = std::min(a[0], std::min(b[0], c[0]));
-            xmax = std::max(a[0], std::max(b[0], c[0]));
-            ymin = std::min(a[1], std::min(b[1], c[1]));
-            ymax = std::max(a[1], std::max(b[1], c[1]));
-          }
-          else if (a[2] > 0.0 && b[2] > 0.0 && c[2] > 0.0)
-          {
-            const double ua = a[0] / a[2], ub = b[0] / b[2], uc = c[0] / c[2];
-            const double va = a[1] / a[2], vb = b[1] / b[2], vc = c[1] / c[2];
-            xmin = std::min(ua, std::min(ub, uc));
-            xmax = std::max(ua, std::max(ub, uc));
-            ymin = std::min(va, std::min(vb, vc));
-            ymax = std::max(va, std::max(vb, vc));
-          }
-          else if (a[2] <= 0.0 && b[2] <= 0.0 && c[2] <= 0.0)
-          {
-            continue; // entirely behind the eye
-          }
-          else
-          {
-            full = true; // crosses the eye plane: test every pixel
-            xmin = xmax = ymin = ymax = 0.0;
-          }
-          FrontFace ff;
-          ff.CellFace = cellFace;
-          ff.Omega = static_cast<std::int8_t>(omega);
-          if (full)
-          {
-            ff.I0 = 0;
-            ff.I1 = static_cast<std::uint16_t>(view.Width - 1);
-            ff.J0 = 0;
-            ff.J1 = static_cast<std::uint16_t>(view.Height - 1);
-          }
-          else
-          {
-            // Pixel bounds, padded by one: the exact test decides, this only limits work.
-            double fi0 = (xmin - view.X0) / view.DX - view.PixelOffset;
-            double fi1 = (xmax - view.X0) / view.DX - view.PixelOffset;
-            double fj0 = (ymin - view.Y0) / view.DY - view.PixelOffset;
-            double fj1 = (ymax - view.Y0) / view.DY - view.PixelOffset;
-            if (fi0 > fi1)
-            {
-              std::swap(fi0, fi1);
-            }
-            if (fj0 > fj1)
-            {
-              std::swap(fj0, fj1);
-            }
-            if (fi1 < -1.0 || fj1 < -1.0 || fi0 > view.Width || fj0 > view.Height)
-            {
-              continue;
-            }
-            const int i0 = std::max(0, static_cast<int>(std::ceil(fi0)) - 1);
-            const int i1 = std::min(view.Width - 1, static_cast<int>(std::floor(fi1)) + 1);
-            const int j0 = std::max(0, static_cast<int>(std::ceil(fj0)) - 1);
-            const int j1 = std::min(view.Height - 1, static_cast<int>(std::floor(fj1)) + 1);
-            if (i0 > i1 || j0 > j1)
-            {
-              continue;
-            }
-            ff.I0 = static_cast<std::uint16_t>(i0);
-            ff.I1 = static_cast<std::uint16_t>(i1);
-            ff.J0 = static_cast<std::uint16_t>(j0);
-            ff.J1 = static_cast<std::uint16_t>(j1);
           }
           perThread[thread].push_back(ff);
         }
@@ -1565,14 +1582,10 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     std::vector<Entry> entries;
     for (std::int32_t cellFace : this->Mesh->GetBoundaryFaces())
     {
-      const std::int64_t* cp = ctx.Connectivity + 4 * (cellFace / 4);
-      const int f = static_cast<int>(cellFace % 4);
-      FrontFace ff{ cellFace, 0, 0, 0, 0, 0 };
-      ff.Omega = Orient3DSign(ctx.ViewPoints + 3 * cp[TetFaceVertices[f][0]],
-        ctx.ViewPoints + 3 * cp[TetFaceVertices[f][1]],
-        ctx.ViewPoints + 3 * cp[TetFaceVertices[f][2]], ctx.ViewPoints + 3 * cp[f]);
+      FrontFace ff;
       Entry entry;
-      if (ff.Omega != 0 && EntryTest(ctx, ray, ff, entry, scratch.Counters))
+      if (MakeFrontFace(ctx, view, cellFace, false, ff) &&
+        EntryTest(ctx, ray, ff, entry, scratch.Counters))
       {
         entry.Pixel = 0;
         entries.push_back(entry);

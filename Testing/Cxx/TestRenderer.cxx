@@ -196,6 +196,104 @@ void test05_eye_inside()
     MERAY_CHECK(wrong == 0);
   }
 }
+// Renders `pts`/`cells` (point scalars 1, constant attenuation 0.5) seen by `view`; returns the
+// path-length image and checks that no ray was lost.
+std::vector<float> PathLengths(const std::vector<double>& pts,
+  const std::vector<std::int64_t>& cells, const View& view, FrameStatistics* stats = nullptr)
+{
+  TetMesh mesh;
+  mesh.SetCells(cells.data(), static_cast<std::int64_t>(cells.size() / 4));
+  mesh.SetNumberOfPoints(static_cast<std::int64_t>(pts.size() / 3));
+  MERAY_CHECK(mesh.Build());
+  const std::vector<double> scalars(pts.size() / 3, 1.0);
+  const TransferFunction tf = ConstantAttenuation(0.0, 2.0, 0.5);
+  Renderer r;
+  r.SetMesh(&mesh);
+  r.SetPoints(pts.data());
+  r.SetScalars(scalars.data(), false);
+  r.SetTransferFunction(&tf);
+  RenderOptions options;
+  options.NumberOfThreads = 1;
+  std::vector<float> rgba(4 * view.Width * view.Height), lengths(view.Width * view.Height);
+  MERAY_CHECK(r.Render(view, options, rgba.data(), lengths.data()));
+  MERAY_CHECK(r.GetLastFrameStatistics().LostRays == 0);
+  if (stats)
+  {
+    *stats = r.GetLastFrameStatistics();
+  }
+  return lengths;
+}
+
+void test06_eye_on_boundary_regressions()
+{
+  // Review findings, literal scenes. (1) The eye exactly on a corner of cube A, cube B in front
+  // along +x: rays whose line misses A were reported lost and B vanished (0 of 90 pixels).
+  {
+    const GridMesh a = MakeGrid(1, false), b = MakeGrid(1, false);
+    std::vector<double> pts = a.Points;
+    for (std::size_t k = 1; k < pts.size(); k += 3)
+    {
+      pts[k] -= 1.0; // A: y in [-1, 0]
+    }
+    std::vector<std::int64_t> cells = a.Cells;
+    const std::int64_t base = static_cast<std::int64_t>(a.Points.size() / 3);
+    for (std::size_t k = 0; k < b.Points.size(); k += 3)
+    {
+      pts.insert(pts.end(), { b.Points[k] + 3.0, b.Points[k + 1] + 0.5, b.Points[k + 2] - 0.5 });
+    }
+    for (std::int64_t c : b.Cells)
+    {
+      cells.push_back(c + base);
+    }
+    std::vector<int> shown;
+    for (double shift : { 0.0, 1e-9 })
+    {
+      View v;
+      v.Type = Projection::Perspective;
+      v.Width = v.Height = 32;
+      const double m[16] = { 0, 1, 0, 0, 0, 0, 1, 0, 1, 0, 0, shift, 0, 0, 0, 1 };
+      std::copy(m, m + 16, v.DataToView); // looking along data +x from the origin
+      v.X0 = v.Y0 = -0.5;
+      v.DX = v.DY = 1.0 / 32;
+      const std::vector<float> lengths = PathLengths(pts, cells, v);
+      int pixels = 0;
+      for (int p = 0; p < 32 * 32; ++p)
+      {
+        pixels += (p % 32) >= 16 && lengths[p] > 0.5; // u > 0: only B is there
+      }
+      shown.push_back(pixels);
+    }
+    MERAY_CHECK(shown[0] == 90 && shown[1] == 90);
+  }
+  // (2) One tet whose face ABC lies in the plane x = z through the eye: the medium was counted
+  // twice on 1216 of 4096 pixels. (3) The eye 1e-16 outside that face: 313 pixels went black.
+  const std::vector<double> pts = { -0.7, 0.3, -0.7, 1.3, -1.1, 1.3, 0.9, 1.7, 0.9, -1.3, 0.1,
+    3.1 };
+  const std::vector<std::int64_t> cells = { 0, 1, 2, 3 };
+  std::vector<float> reference;
+  for (double dx : { 1e-9, 0.0, -1e-9, -1e-16, -5e-17 })
+  {
+    View v;
+    v.Type = Projection::Perspective;
+    v.Width = v.Height = 64;
+    v.X0 = v.Y0 = -0.3;
+    v.DX = v.DY = 0.6 / 64;
+    v.DataToView[3] = dx;
+    const std::vector<float> lengths = PathLengths(pts, cells, v);
+    if (reference.empty())
+    {
+      reference = lengths;
+      continue;
+    }
+    int differing = 0;
+    for (std::size_t p = 0; p < lengths.size(); ++p)
+    {
+      differing += std::fabs(lengths[p] - reference[p]) > 1e-6f ? 1 : 0;
+    }
+    std::printf("eye %g from the face plane: %d pixels differ\n", dx, differing);
+    MERAY_CHECK(differing == 0);
+  }
+}
 } // namespace
 
 int main()
@@ -205,5 +303,6 @@ int main()
   test03_depth_limit();
   test04_face_cache_updates();
   test05_eye_inside();
+  test06_eye_on_boundary_regressions();
   return Finish("TestRenderer");
 }

@@ -222,6 +222,44 @@ void test05_eye_inside_the_mesh(bool five)
   }
 }
 
+void test06_eye_on_the_boundary(bool five)
+{
+  // Review findings (2026-12-13): an eye exactly on a boundary vertex lost its rays, and an eye
+  // on a boundary face started a walk at the eye *and* entered through the same face, counting
+  // the medium twice. Literal positions on the [0,3]^3 grid.
+  const int n = 3;
+  Scene scene(MakeGrid(n, five));
+  struct Case
+  {
+    double Eye[3];
+    const char* What;
+  };
+  const Case cases[] = { { { 0.0, 0.0, 0.0 }, "eye on a boundary vertex" },
+    { { 1.5, 1.5, 0.0 }, "eye inside a boundary face, looking in" },
+    { { 1.5, 1.0, 0.0 }, "eye on a boundary edge" },
+    { { 1.5, 1.5, 3.0 }, "eye on a boundary face, looking out" } };
+  for (const Case& c : cases)
+  {
+    const double shift[3] = { -c.Eye[0], -c.Eye[1], -c.Eye[2] };
+    for (int j = -4; j <= 4; ++j)
+    {
+      for (int i = -4; i <= 4; ++i)
+      {
+        const double d[3] = { 0.25 * i + 0.0625, 0.25 * j + 0.03125, 1.0 };
+        // Inside iff the ray's first step goes into the box.
+        bool in = c.Eye[2] < n;
+        for (int k = 0; k < 2; ++k)
+        {
+          in = in && !(c.Eye[k] == 0.0 && d[k] < 0.0) && !(c.Eye[k] == n && d[k] > 0.0);
+        }
+        const double expected = in ? ChordFromInside(c.Eye, d, 0.0, n) : 0.0;
+        MERAY_CHECK_CLOSE(
+          scene.Trace(PerspectiveRayAt(d[0], d[1], shift), c.What), expected, 1e-12);
+      }
+    }
+  }
+}
+
 void test04_duplicate_and_bad_cells()
 {
   TetMesh mesh;
@@ -261,5 +299,7 @@ int main()
   test04_duplicate_and_bad_cells();
   test05_eye_inside_the_mesh(true);
   test05_eye_inside_the_mesh(false);
+  test06_eye_on_the_boundary(true);
+  test06_eye_on_the_boundary(false);
   return Finish("TestTraversal");
 }

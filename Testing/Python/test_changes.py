@@ -1,0 +1,96 @@
+"""Regressions from the 2026-12-13 review of the glue: connectivity edited in place must rebuild
+the topology, and a sample distance must not change the projection's aspect ratio."""
+
+import os
+import sys
+
+import numpy as np
+
+build = os.environ.get("MERAY_BUILD")
+if build:
+    sys.path.insert(0, os.path.join(build, "lib", "python3", "dist-packages"))
+
+import meray  # noqa: E402
+from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
+from vtkmodules.vtkCommonCore import vtkFloatArray  # noqa: E402
+from vtkmodules.vtkCommonDataModel import vtkImageData, vtkUnstructuredGrid  # noqa: E402
+from vtkmodules.vtkFiltersGeneral import vtkDataSetTriangleFilter  # noqa: E402
+from vtkmodules.vtkRenderingCore import vtkCamera  # noqa: E402
+
+
+def cube_grid(n=4, offset=(0.0, 0.0, 0.0)):
+    """The unit cube split into n^3 cubes of 5 tets, constant point scalar 1."""
+    image = vtkImageData()
+    image.SetDimensions(n + 1, n + 1, n + 1)
+    image.SetSpacing(1.0 / n, 1.0 / n, 1.0 / n)
+    image.SetOrigin(*offset)
+    tri = vtkDataSetTriangleFilter()
+    tri.SetInputData(image)
+    tri.Update()
+    grid = vtkUnstructuredGrid()
+    grid.DeepCopy(tri.GetOutput())
+    scalars = vtkFloatArray()
+    scalars.SetName("s")
+    scalars.SetNumberOfTuples(grid.GetNumberOfPoints())
+    scalars.Fill(1.0)
+    grid.GetPointData().SetScalars(scalars)
+    return grid
+
+
+def render(mapper, volume, camera, width, height):
+    rgba, lengths = vtkFloatArray(), vtkFloatArray()
+    assert mapper.RenderToImage(volume, camera, width, height, rgba, lengths), \
+        mapper.GetLastErrorMessage()
+    return vtk_to_numpy(lengths).reshape(height, width)
+
+
+def constant_volume(mapper):
+    prop = meray.transfer_property([(0.0, (1, 1, 1)), (2.0, (1, 1, 1))], [(0.0, 1.0), (2.0, 1.0)])
+    mapper.SetMaximumOpacity(1.0)
+    return meray.make_volume(mapper, prop)
+
+
+def test01_connectivity_edited_in_place_rebuilds_topology():
+    grid = cube_grid()
+    mapper = meray.vtkMERayVolumeMapper()
+    mapper.SetInputData(grid)
+    volume = constant_volume(mapper)
+    camera = vtkCamera()
+    camera.SetParallelProjection(1)
+    camera.SetPosition(0.3, 0.4, 5)
+    camera.SetFocalPoint(0.5, 0.5, 0.5)
+    camera.SetParallelScale(0.8)
+    before = render(mapper, volume, camera, 64, 64)
+    # Same cells, vertex order (v0,v1,v2,v3) -> (v1,v0,v3,v2): every face gets a new local index.
+    conn = grid.GetCells().GetConnectivityArray()
+    for c in range(grid.GetNumberOfCells()):
+        a = [conn.GetValue(4 * c + k) for k in range(4)]
+        for k, v in enumerate((a[1], a[0], a[3], a[2])):
+            conn.SetValue(4 * c + k, v)
+    conn.Modified()
+    after = render(mapper, volume, camera, 64, 64)
+    assert mapper.GetLastFrameRebuiltTopology()
+    assert mapper.GetLastLostRayCount() == 0
+    # The same mesh: the same path lengths (float images, tolerance 1e-6).
+    assert np.abs(after - before).max() <= 1e-6, np.abs(after - before).max()
+
+
+def test02_sample_distance_keeps_the_aspect_ratio():
+    # A unit cube centred at x = 3 in a 400 x 100 parallel view of half-height 1: 50 pixels
+    # per unit, so its centre is at column 350. With ImageSampleDistance 3 the coarse image is
+    # 133 x 33 (aspect 4.03, not 4): projected with that aspect the cube sat at column 348.9.
+    grid = cube_grid(2, offset=(2.5, -0.5, 0.0))
+    mapper = meray.vtkMERayVolumeMapper()
+    mapper.SetInputData(grid)
+    volume = constant_volume(mapper)
+    camera = vtkCamera()
+    camera.SetParallelProjection(1)
+    camera.SetPosition(0, 0, 5)
+    camera.SetFocalPoint(0, 0, 0)
+    camera.SetParallelScale(1.0)
+    columns = np.arange(400) + 0.5
+    for distance, tolerance in ((1.0, 0.05), (3.0, 0.75)):
+        mapper.SetImageSampleDistance(distance)
+        lengths = render(mapper, volume, camera, 400, 100)
+        centre = (lengths.sum(axis=0) * columns).sum() / lengths.sum()
+        assert abs(centre - 350.0) <= tolerance, (distance, centre)
