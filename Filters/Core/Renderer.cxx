@@ -95,8 +95,9 @@ struct Renderer::FaceCache
   std::unique_ptr<std::atomic<FaceRecord*>[]> Chunks;
   std::int64_t NumberOfChunks = 0;
   std::atomic<std::int64_t> AllocatedChunks{ 0 };
-  std::atomic<std::int64_t> Filled{ 0 };
-  View RecordsView; // the view the stored records were computed for
+  std::atomic<std::int64_t> Filled{ 0 };  // faces with a record
+  std::atomic<std::int64_t> Touched{ 0 }; // faces with a record or found degenerate
+  View RecordsView;                       // the view the stored records were computed for
 
   ~FaceCache() { this->FreeChunks(); }
 
@@ -151,6 +152,7 @@ struct Renderer::FaceCache
       this->State[k].store(FaceEmpty, std::memory_order_relaxed);
     }
     this->Filled = 0;
+    this->Touched = 0;
   }
 
   std::int64_t Slot(std::int64_t cell, int face) const
@@ -834,6 +836,7 @@ public:
           *cache.Record(slot) = local;
           ++cache.Filled;
         }
+        ++cache.Touched;
         state.store(computed, std::memory_order_release);
       }
       if (computed != FaceReady)
@@ -1313,6 +1316,25 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
     {
       TransformPoints(this->PointsD, nPoints, view.DataToView, this->ViewPoints.data(), threads);
     }
+    // The predicates are exact while products of three coordinates neither overflow nor
+    // become subnormal: keep view-space coordinates within [1e-60, 1e60] in magnitude.
+    double largest = 0.0, lo[3] = { Infinity, Infinity, Infinity };
+    double hi[3] = { -Infinity, -Infinity, -Infinity };
+    for (std::int64_t k = 0; k < 3 * nPoints; ++k)
+    {
+      const double x = this->ViewPoints[k];
+      largest = std::max(largest, std::fabs(x));
+      lo[k % 3] = std::min(lo[k % 3], x);
+      hi[k % 3] = std::max(hi[k % 3], x);
+    }
+    const double extent = std::max(hi[0] - lo[0], std::max(hi[1] - lo[1], hi[2] - lo[2]));
+    if (!(largest <= 1e60) || !(extent >= 1e-60))
+    {
+      this->ViewValid = false;
+      this->ErrorMessage = "the mesh's view-space coordinates are outside [1e-60, 1e60] in "
+                           "magnitude, where the exact predicates hold: rescale the data";
+      return false;
+    }
     this->Statistics.TransformedPoints = true;
     this->ViewValid = true;
     this->LastView = view;
@@ -1348,7 +1370,7 @@ bool Renderer::Render(
 
   // ME: a new view updates the parameters of the faces already cached, in place (the cache
   // may also have been left behind by EME frames in between).
-  if (ctx.Cache && ctx.Cache->Filled > 0 && !SameView(ctx.Cache->RecordsView, view))
+  if (ctx.Cache && ctx.Cache->Touched > 0 && !SameView(ctx.Cache->RecordsView, view))
   {
     this->Statistics.UpdatedFaceCache = true;
     FaceCache& cache = *ctx.Cache;
@@ -1375,6 +1397,10 @@ bool Renderer::Render(
               if (computed == FaceReady)
               {
                 *cache.Record(slot) = record;
+              }
+              if (computed != state)
+              {
+                cache.Filled += computed == FaceReady ? 1 : -1;
               }
               cache.State[slot].store(computed, std::memory_order_relaxed);
             }

@@ -73,6 +73,18 @@ void test01_against_cgal()
       CGAL::orientation(Kernel::Point_3(0, 0, 0), Kernel::Point_3(a[0], a[1], a[2]),
         Kernel::Point_3(b[0], b[1], b[2]), Kernel::Point_3(c[0], c[1], c[2])));
     disagreements += (o2 != e2) + (o3 != e3) + (d3 != f3);
+    // The walk's edge sides: where the exact sign is not a tie, it must be CGAL's.
+    PredicateCounters counters;
+    const int os = OrthoSide(a, b, 1, 2, c[0], c[1], value, counters);
+    const int es = static_cast<int>(CGAL::orientation(
+      Kernel::Point_2(a[0], a[1]), Kernel::Point_2(b[0], b[1]), Kernel::Point_2(c[0], c[1])));
+    disagreements += es != 0 && os != es;
+    const double u = d[0] * 0.5, v = d[1] * 0.5;
+    const int ps = PerspectiveSide(a, b, 1, 2, u, v, value, counters);
+    const int fs =
+      static_cast<int>(CGAL::orientation(Kernel::Point_3(0, 0, 0), Kernel::Point_3(u, v, 1.0),
+        Kernel::Point_3(a[0], a[1], a[2]), Kernel::Point_3(b[0], b[1], b[2])));
+    disagreements += fs != 0 && ps != fs;
     zeros += (e2 == 0) + (e3 == 0) + (f3 == 0);
   }
   std::printf(

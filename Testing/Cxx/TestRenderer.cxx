@@ -294,6 +294,65 @@ void test06_eye_on_boundary_regressions()
     MERAY_CHECK(differing == 0);
   }
 }
+void test07_coordinate_range()
+{
+  // Offset by 1e6 and scaled by 1e-6: differences lose 12 of 16 digits, the exact path decides
+  // many signs, and every ray must still cross the full (rounded) grid.
+  const int n = 3;
+  GridMesh g = MakeGrid(n, true, 1e-6, 1e6);
+  TetMesh mesh;
+  mesh.SetCells(g.Cells.data(), g.Cells.size() / 4);
+  mesh.SetNumberOfPoints(g.Points.size() / 3);
+  MERAY_CHECK(mesh.Build());
+  const TransferFunction tf = ConstantAttenuation(-1e3, 1e3, 1.0);
+  Renderer r;
+  r.SetMesh(&mesh);
+  r.SetPoints(g.Points.data());
+  r.SetScalars(g.Scalars.data(), false);
+  r.SetTransferFunction(&tf);
+  View v;
+  v.Width = v.Height = 32;
+  v.X0 = v.Y0 = 1e6 - 1e-6;
+  v.DX = v.DY = 5e-6 / 32;
+  std::vector<float> rgba(4 * 32 * 32), lengths(32 * 32);
+  RenderOptions options;
+  MERAY_CHECK(r.Render(v, options, rgba.data(), lengths.data()));
+  MERAY_CHECK(r.GetLastFrameStatistics().LostRays == 0);
+  const double lo = g.Points[0], hi = g.Points[3 * n]; // rounded x of the grid's ends
+  const double chord = g.Points[3 * (n + 1) * (n + 1) * n + 2] - g.Points[2];
+  int expected = 0, wrong = 0;
+  for (int j = 0; j < 32; ++j)
+  {
+    for (int i = 0; i < 32; ++i)
+    {
+      const double x = v.X0 + (i + 0.5) * v.DX, y = v.Y0 + (j + 0.5) * v.DY;
+      const bool inside = x >= lo && x < hi && y >= lo && y < hi;
+      expected += inside ? 1 : 0;
+      wrong += std::fabs(lengths[j * 32 + i] - (inside ? chord : 0.0)) <= 1e-4 * chord ? 0 : 1;
+    }
+  }
+  std::printf("offset 1e6, scale 1e-6: %d covered pixels, %d wrong, %llu exact sign decisions\n",
+    expected, wrong,
+    static_cast<unsigned long long>(r.GetLastFrameStatistics().Predicates.ExactCalls));
+  MERAY_CHECK(expected > 300);
+  MERAY_CHECK(wrong == 0);
+  // Beyond the range where products of three coordinates stay normal: a clear error.
+  GridMesh tiny = MakeGrid(1, false, 1e-70, 0.0);
+  TetMesh tinyMesh;
+  tinyMesh.SetCells(tiny.Cells.data(), tiny.Cells.size() / 4);
+  tinyMesh.SetNumberOfPoints(tiny.Points.size() / 3);
+  MERAY_CHECK(tinyMesh.Build());
+  Renderer rt;
+  rt.SetMesh(&tinyMesh);
+  rt.SetPoints(tiny.Points.data());
+  rt.SetScalars(tiny.Scalars.data(), false);
+  rt.SetTransferFunction(&tf);
+  View tv;
+  tv.Width = tv.Height = 4;
+  tv.DX = tv.DY = 1e-70;
+  MERAY_CHECK(!rt.Render(tv, options, rgba.data(), lengths.data()));
+  MERAY_CHECK(rt.Error().find("rescale") != std::string::npos);
+}
 } // namespace
 
 int main()
@@ -304,5 +363,6 @@ int main()
   test04_face_cache_updates();
   test05_eye_inside();
   test06_eye_on_boundary_regressions();
+  test07_coordinate_range();
   return Finish("TestRenderer");
 }
