@@ -25,6 +25,13 @@
  * Only tetrahedra are rendered in this version; other cell types are rejected with an error
  * (vtkDataSetTriangleFilter tetrahedralises a grid).
  *
+ * Work is redone only when its input changed, judged by modification times: the topology when
+ * the cell array, its connectivity or offsets, or the cell types change; the view-space points
+ * when the camera, the volume's matrix or the points change; the tables when the property or
+ * its functions change. (vtkCellArray::ReplaceCellAtId changes no modification time in VTK
+ * 9.1: call Modified() on the cell array after such edits.) The camera's clipping range is not
+ * applied: rays integrate the whole mesh in front of the eye, up to opaque geometry.
+ *
  * @sa vtkUnstructuredGridVolumeRayCastMapper vtkUnstructuredGridVolumeZSweepMapper
  */
 #ifndef vtkMERayVolumeMapper_h
