@@ -233,6 +233,41 @@ inline meray::TransferFunction ConstantAttenuation(double lo, double hi, double 
   return tf;
 }
 
+/// A mesh with its topology built and a renderer reading it: points, point scalars (or the
+/// given cell scalars) and a transfer function. Built in place (the renderer keeps pointers).
+struct MeshRenderer
+{
+  GridMesh Grid;
+  std::vector<double> CellScalars;
+  meray::TransferFunction Function;
+  meray::TetMesh Mesh;
+  meray::Renderer Render;
+
+  MeshRenderer(GridMesh grid, const meray::TransferFunction& tf,
+    std::vector<double> cellScalars = std::vector<double>())
+    : Grid(std::move(grid))
+    , CellScalars(std::move(cellScalars))
+    , Function(tf)
+  {
+    this->Mesh.SetCells(this->Grid.Cells.data(), this->Grid.Cells.size() / 4);
+    this->Mesh.SetNumberOfPoints(this->Grid.Points.size() / 3);
+    MERAY_CHECK(this->Mesh.Build());
+    this->Render.SetMesh(&this->Mesh);
+    this->Render.SetPoints(this->Grid.Points.data());
+    if (this->CellScalars.empty())
+    {
+      this->Render.SetScalars(this->Grid.Scalars.data(), false);
+    }
+    else
+    {
+      this->Render.SetScalars(this->CellScalars.data(), true);
+    }
+    this->Render.SetTransferFunction(&this->Function);
+  }
+  MeshRenderer(const MeshRenderer&) = delete;
+  MeshRenderer& operator=(const MeshRenderer&) = delete;
+};
+
 /// A one-pixel parallel view whose single ray is the line x = x0, y = y0 (identity transform).
 inline meray::View OrthoRayAt(double x0, double y0)
 {

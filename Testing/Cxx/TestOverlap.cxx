@@ -41,21 +41,13 @@ struct Result
 Result TraceAt(const GridMesh& g, const std::vector<double>& cellScalars,
   const TransferFunction& tf, double x, double y, bool cells, TraversalMode mode)
 {
-  TetMesh mesh;
-  mesh.SetCells(g.Cells.data(), g.Cells.size() / 4);
-  mesh.SetNumberOfPoints(g.Points.size() / 3);
-  MERAY_CHECK(mesh.Build());
-  Renderer renderer;
-  renderer.SetMesh(&mesh);
-  renderer.SetPoints(g.Points.data());
-  renderer.SetScalars(cells ? cellScalars.data() : g.Scalars.data(), cells);
-  renderer.SetTransferFunction(&tf);
+  MeshRenderer scene(g, tf, cells ? cellScalars : std::vector<double>());
   RenderOptions options;
   options.Mode = mode;
   std::vector<RaySegment> segments;
   Result r;
-  r.Ok = renderer.TraceRay(OrthoRayAt(x, y), options, 0, 0, segments, r.Rgba, r.Length);
-  MERAY_CHECK(renderer.GetLastFrameStatistics().LostRays == 0);
+  r.Ok = scene.Render.TraceRay(OrthoRayAt(x, y), options, 0, 0, segments, r.Rgba, r.Length);
+  MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
   return r;
 }
 

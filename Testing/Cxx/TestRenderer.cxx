@@ -14,26 +14,21 @@ using namespace meraytest;
 
 namespace
 {
-struct Scene
+// Red to blue, attenuation sigma to 2 sigma over the grid's scalar range.
+TransferFunction RedBlueRamp(int n, double sigma)
 {
-  GridMesh Grid;
-  TetMesh Mesh;
-  Renderer Render;
-  TransferFunction Function;
+  TransferFunction tf;
+  tf.SetColor({ 0.0, 6.0 * n }, { 1, 0, 0, 0, 0, 1 }, true);
+  tf.SetAttenuation({ 0.0, 6.0 * n }, { sigma, 2 * sigma }, true);
+  MERAY_CHECK(tf.Build());
+  return tf;
+}
 
+struct Scene : MeshRenderer
+{
   Scene(int n, bool five, double sigma)
-    : Grid(MakeGrid(n, five, 1.0 / n))
+    : MeshRenderer(MakeGrid(n, five, 1.0 / n), RedBlueRamp(n, sigma))
   {
-    this->Mesh.SetCells(this->Grid.Cells.data(), this->Grid.Cells.size() / 4);
-    this->Mesh.SetNumberOfPoints(this->Grid.Points.size() / 3);
-    MERAY_CHECK(this->Mesh.Build());
-    this->Function.SetColor({ 0.0, 6.0 * n }, { 1, 0, 0, 0, 0, 1 }, true);
-    this->Function.SetAttenuation({ 0.0, 6.0 * n }, { sigma, 2 * sigma }, true);
-    MERAY_CHECK(this->Function.Build());
-    this->Render.SetMesh(&this->Mesh);
-    this->Render.SetPoints(this->Grid.Points.data());
-    this->Render.SetScalars(this->Grid.Scalars.data(), false);
-    this->Render.SetTransferFunction(&this->Function);
   }
 };
 
@@ -198,29 +193,19 @@ void test05_eye_inside()
 }
 // Renders `pts`/`cells` (point scalars 1, constant attenuation 0.5) seen by `view`; returns the
 // path-length image and checks that no ray was lost.
-std::vector<float> PathLengths(const std::vector<double>& pts,
-  const std::vector<std::int64_t>& cells, const View& view, FrameStatistics* stats = nullptr)
+std::vector<float> PathLengths(
+  const std::vector<double>& pts, const std::vector<std::int64_t>& cells, const View& view)
 {
-  TetMesh mesh;
-  mesh.SetCells(cells.data(), static_cast<std::int64_t>(cells.size() / 4));
-  mesh.SetNumberOfPoints(static_cast<std::int64_t>(pts.size() / 3));
-  MERAY_CHECK(mesh.Build());
-  const std::vector<double> scalars(pts.size() / 3, 1.0);
-  const TransferFunction tf = ConstantAttenuation(0.0, 2.0, 0.5);
-  Renderer r;
-  r.SetMesh(&mesh);
-  r.SetPoints(pts.data());
-  r.SetScalars(scalars.data(), false);
-  r.SetTransferFunction(&tf);
+  GridMesh g;
+  g.Points = pts;
+  g.Cells = cells;
+  g.Scalars.assign(pts.size() / 3, 1.0);
+  MeshRenderer scene(std::move(g), ConstantAttenuation(0.0, 2.0, 0.5));
   RenderOptions options;
   options.NumberOfThreads = 1;
   std::vector<float> rgba(4 * view.Width * view.Height), lengths(view.Width * view.Height);
-  MERAY_CHECK(r.Render(view, options, rgba.data(), lengths.data()));
-  MERAY_CHECK(r.GetLastFrameStatistics().LostRays == 0);
-  if (stats)
-  {
-    *stats = r.GetLastFrameStatistics();
-  }
+  MERAY_CHECK(scene.Render.Render(view, options, rgba.data(), lengths.data()));
+  MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
   return lengths;
 }
 
@@ -299,17 +284,10 @@ void test07_coordinate_range()
   // Offset by 1e6 and scaled by 1e-6: differences lose 12 of 16 digits, the exact path decides
   // many signs, and every ray must still cross the full (rounded) grid.
   const int n = 3;
-  GridMesh g = MakeGrid(n, true, 1e-6, 1e6);
-  TetMesh mesh;
-  mesh.SetCells(g.Cells.data(), g.Cells.size() / 4);
-  mesh.SetNumberOfPoints(g.Points.size() / 3);
-  MERAY_CHECK(mesh.Build());
   const TransferFunction tf = ConstantAttenuation(-1e3, 1e3, 1.0);
-  Renderer r;
-  r.SetMesh(&mesh);
-  r.SetPoints(g.Points.data());
-  r.SetScalars(g.Scalars.data(), false);
-  r.SetTransferFunction(&tf);
+  MeshRenderer scene(MakeGrid(n, true, 1e-6, 1e6), tf);
+  const GridMesh& g = scene.Grid;
+  Renderer& r = scene.Render;
   View v;
   v.Width = v.Height = 32;
   v.X0 = v.Y0 = 1e6 - 1e-6;
@@ -337,16 +315,8 @@ void test07_coordinate_range()
   MERAY_CHECK(expected > 300);
   MERAY_CHECK(wrong == 0);
   // Beyond the range where products of three coordinates stay normal: a clear error.
-  GridMesh tiny = MakeGrid(1, false, 1e-70, 0.0);
-  TetMesh tinyMesh;
-  tinyMesh.SetCells(tiny.Cells.data(), tiny.Cells.size() / 4);
-  tinyMesh.SetNumberOfPoints(tiny.Points.size() / 3);
-  MERAY_CHECK(tinyMesh.Build());
-  Renderer rt;
-  rt.SetMesh(&tinyMesh);
-  rt.SetPoints(tiny.Points.data());
-  rt.SetScalars(tiny.Scalars.data(), false);
-  rt.SetTransferFunction(&tf);
+  MeshRenderer tiny(MakeGrid(1, false, 1e-70, 0.0), tf);
+  Renderer& rt = tiny.Render;
   View tv;
   tv.Width = tv.Height = 4;
   tv.DX = tv.DY = 1e-70;

@@ -46,18 +46,22 @@ void CheckAgainstBruteForce(const TetGenMesh& input, std::int64_t expectedHoles)
   MERAY_CHECK(mismatched == 0);
 
   // Neighbours: a map from sorted face triples to the cells holding them.
+  auto faceKey = [&](std::int64_t c, int f)
+  {
+    std::array<std::int64_t, 3> key;
+    for (int k = 0; k < 3; ++k)
+    {
+      key[k] = input.Cells[4 * c + TetFaceVertices[f][k]];
+    }
+    std::sort(key.begin(), key.end());
+    return key;
+  };
   std::map<std::array<std::int64_t, 3>, std::vector<std::int64_t>> faces;
   for (std::int64_t c = 0; c < nCells; ++c)
   {
     for (int f = 0; f < 4; ++f)
     {
-      std::array<std::int64_t, 3> key;
-      for (int k = 0; k < 3; ++k)
-      {
-        key[k] = input.Cells[4 * c + TetFaceVertices[f][k]];
-      }
-      std::sort(key.begin(), key.end());
-      faces[key].push_back(c);
+      faces[faceKey(c, f)].push_back(c);
     }
   }
   std::int64_t boundary = 0, wrong = 0;
@@ -73,13 +77,7 @@ void CheckAgainstBruteForce(const TetGenMesh& input, std::int64_t expectedHoles)
   {
     for (int f = 0; f < 4; ++f)
     {
-      std::array<std::int64_t, 3> key;
-      for (int k = 0; k < 3; ++k)
-      {
-        key[k] = input.Cells[4 * c + TetFaceVertices[f][k]];
-      }
-      std::sort(key.begin(), key.end());
-      const auto& owners = faces[key];
+      const auto& owners = faces[faceKey(c, f)];
       const std::int64_t expected =
         owners.size() == 1 ? -1 : (owners[0] == c ? owners[1] : owners[0]);
       wrong += mesh.GetNeighbor(c, f) == expected ? 0 : 1;

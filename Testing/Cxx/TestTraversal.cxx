@@ -15,24 +15,11 @@ using namespace meraytest;
 
 namespace
 {
-struct Scene
+struct Scene : MeshRenderer
 {
-  GridMesh Grid;
-  TetMesh Mesh;
-  Renderer Render;
-  TransferFunction Function;
-
   explicit Scene(GridMesh grid)
-    : Grid(std::move(grid))
+    : MeshRenderer(std::move(grid), ConstantAttenuation(-1e3, 1e3, 0.0))
   {
-    this->Mesh.SetCells(this->Grid.Cells.data(), this->Grid.Cells.size() / 4);
-    this->Mesh.SetNumberOfPoints(this->Grid.Points.size() / 3);
-    MERAY_CHECK(this->Mesh.Build());
-    this->Function = ConstantAttenuation(-1e3, 1e3, 0.0);
-    this->Render.SetMesh(&this->Mesh);
-    this->Render.SetPoints(this->Grid.Points.data());
-    this->Render.SetScalars(this->Grid.Scalars.data(), false);
-    this->Render.SetTransferFunction(&this->Function);
   }
 
   // Traces one ray in both modes; checks adjacency and returns the path length.
