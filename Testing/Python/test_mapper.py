@@ -15,7 +15,6 @@ import meray
 from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkPoints, vtkStringArray
 from vtkmodules.vtkCommonDataModel import VTK_TETRA, vtkImageData, vtkUnstructuredGrid
-from vtkmodules.vtkFiltersGeneral import vtkDataSetTriangleFilter
 from vtkmodules.vtkFiltersSources import vtkPlaneSource
 from vtkmodules.vtkRenderingCore import vtkActor, vtkCamera, vtkPolyDataMapper
 
@@ -85,12 +84,7 @@ def box_mesh(cells, bounds, value=1.0):
     values = numpy_to_vtk(np.full((cells + 1) ** 3, value, dtype=np.float32), deep=True)
     values.SetName("value")
     image.GetPointData().SetScalars(values)
-    tri = vtkDataSetTriangleFilter()
-    tri.SetInputData(image)
-    tri.Update()
-    out = vtkUnstructuredGrid()
-    out.ShallowCopy(tri.GetOutput())
-    return out
+    return meray.data.tetrahedralise(image)
 
 
 def render(m, prop, cam, width=SIZE, height=None, **kw):

@@ -356,15 +356,9 @@ def _check_tetrahedra(grid, source, tetrahedralize):
     if list(summary) == ["tetra"]:
         return grid, False
     if tetrahedralize:
-        from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
-        from vtkmodules.vtkFiltersGeneral import vtkDataSetTriangleFilter
+        import meray
 
-        tri = vtkDataSetTriangleFilter()
-        tri.SetInputData(grid)
-        tri.TetrahedraOnlyOn()
-        tri.Update()
-        out = vtkUnstructuredGrid()
-        out.ShallowCopy(tri.GetOutput())
+        out = meray.data.tetrahedralise(grid, tetrahedra_only=True)
         if out.GetNumberOfCells() == 0:
             raise CLIError(f"{source}: no 3D cells to tetrahedralise")
         return out, True

@@ -29,22 +29,25 @@ def data_dir():
     raise FileNotFoundError("meray's Data/ folder was not found; set MERAY_DATA")
 
 
-def _tetrahedralise(dataset):
-    tri = vtkDataSetTriangleFilter()
-    tri.SetInputData(dataset)
-    tri.Update()
+def _unstructured_output(algorithm, dataset):
+    """Runs a dataset -> vtkUnstructuredGrid filter and returns a detached copy of its output."""
+    algorithm.SetInputData(dataset)
+    algorithm.Update()
     out = vtkUnstructuredGrid()
-    out.ShallowCopy(tri.GetOutput())
+    out.ShallowCopy(algorithm.GetOutput())
     return out
+
+
+def tetrahedralise(dataset, tetrahedra_only=False):
+    """Any VTK dataset split into tetrahedra (vtkDataSetTriangleFilter); with
+    ``tetrahedra_only`` lower-dimensional cells are dropped instead of triangulated."""
+    tri = vtkDataSetTriangleFilter()
+    tri.SetTetrahedraOnly(bool(tetrahedra_only))
+    return _unstructured_output(tri, dataset)
 
 
 def _as_unstructured(dataset):
-    append = vtkAppendFilter()
-    append.AddInputData(dataset)
-    append.Update()
-    out = vtkUnstructuredGrid()
-    out.ShallowCopy(append.GetOutput())
-    return out
+    return _unstructured_output(vtkAppendFilter(), dataset)
 
 
 def combustion_chamber(tetrahedra=True, scalar_function=100):
@@ -60,7 +63,7 @@ def combustion_chamber(tetrahedra=True, scalar_function=100):
     reader.SetScalarFunctionNumber(scalar_function)
     reader.Update()
     block = reader.GetOutput().GetBlock(0)
-    return _tetrahedralise(block) if tetrahedra else _as_unstructured(block)
+    return tetrahedralise(block) if tetrahedra else _as_unstructured(block)
 
 
 def limb():
@@ -79,7 +82,7 @@ def rt_analytic(n=60, tetrahedra=True):
     cast.SetOutputScalarTypeToFloat()
     cast.Update()
     image = cast.GetOutput()
-    return _tetrahedralise(image) if tetrahedra else _as_unstructured(image)
+    return tetrahedralise(image) if tetrahedra else _as_unstructured(image)
 
 
 def read_grid(path):
