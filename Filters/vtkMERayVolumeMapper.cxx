@@ -1,12 +1,14 @@
 #include "vtkMERayVolumeMapper.h"
 
 #include "Renderer.h"
-#include "TetMesh.h"
 #include "TransferFunction.h"
+#include "UnstructuredMesh.h"
 
 #include "vtkCamera.h"
+#include "vtkCell.h"
 #include "vtkCellArray.h"
 #include "vtkCellType.h"
+#include "vtkCellTypes.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
@@ -40,12 +42,16 @@ vtkStandardNewMacro(vtkMERayVolumeMapper);
 // must redo: mesh -> topology, points -> view-space points, scalars, property -> tables.
 struct vtkMERayVolumeMapper::Internals
 {
-  meray::TetMesh Mesh;
+  meray::UnstructuredMesh Mesh;
   meray::Renderer Renderer;
   meray::TransferFunction Function;
 
   // Copies, made only when the input's own arrays cannot be read in place.
   std::vector<std::int64_t> ConnectivityCopy;
+  std::vector<std::int64_t> OffsetsCopy;
+  std::vector<std::uint8_t> ShapesCopy;
+  // Input cell id of each rendered cell, when 2D cells or vertices were left out (else empty).
+  std::vector<vtkIdType> CellIds;
   std::vector<double> PointsCopy;
   std::vector<float> ScalarsCopy;
 
@@ -94,6 +100,22 @@ vtkMERayVolumeMapper::~vtkMERayVolumeMapper()
 const char* vtkMERayVolumeMapper::GetModeAsString()
 {
   return this->Mode == ME ? "ME" : "EME";
+}
+
+//------------------------------------------------------------------------------
+const char* vtkMERayVolumeMapper::GetCellInterpolationAsString()
+{
+  return this->CellInterpolation == NATIVE_INTERPOLATION ? "Native" : "Faces";
+}
+
+//------------------------------------------------------------------------------
+vtkIdType vtkMERayVolumeMapper::GetNumberOfCellsOfType(int type)
+{
+  if (!this->Internal->TopologyValid || type < VTK_TETRA || type > VTK_PYRAMID)
+  {
+    return 0;
+  }
+  return static_cast<vtkIdType>(this->Internal->Mesh.GetShapeCounts()[type - VTK_TETRA]);
 }
 
 //------------------------------------------------------------------------------
@@ -306,6 +328,115 @@ int vtkMERayVolumeMapper::Fail(const std::string& message)
   return 0;
 }
 
+bool vtkMERayVolumeMapper::BuildCells(vtkUnstructuredGrid* input)
+{
+  Internals& in = *this->Internal;
+  const vtkIdType nCells = input->GetNumberOfCells();
+  const vtkIdType nPoints = input->GetNumberOfPoints();
+  vtkCellArray* cells = input->GetCells();
+  vtkUnsignedCharArray* types = input->GetCellTypesArray();
+  in.ConnectivityCopy.clear();
+  in.ConnectivityCopy.shrink_to_fit();
+  in.OffsetsCopy.clear();
+  in.OffsetsCopy.shrink_to_fit();
+  in.ShapesCopy.clear();
+  in.ShapesCopy.shrink_to_fit();
+  in.CellIds.clear();
+  in.CellIds.shrink_to_fit();
+  if (!cells || !types || types->GetNumberOfTuples() != nCells)
+  {
+    return this->Fail("the input grid has no cell array or no cell types");
+  }
+  // Linear 3D cells are rendered; 2D cells, lines and vertices are left out with a warning;
+  // anything else is refused (a silently missing cell would be a hole in the picture).
+  vtkIdType skipped = 0;
+  const std::uint8_t* typeCodes = types->GetPointer(0);
+  int dimension[256]; // per cell type, asked of the first cell of that type
+  std::fill(dimension, dimension + 256, -1);
+  for (vtkIdType c = 0; c < nCells; ++c)
+  {
+    const int type = typeCodes[c];
+    if (type >= VTK_TETRA && type <= VTK_PYRAMID)
+    {
+      continue;
+    }
+    if (dimension[type] < 0)
+    {
+      dimension[type] = type == VTK_EMPTY_CELL ? 0 : input->GetCell(c)->GetCellDimension();
+    }
+    if (dimension[type] < 3)
+    {
+      ++skipped;
+      continue;
+    }
+    std::ostringstream msg;
+    msg
+      << "cell " << c << " is a " << vtkCellTypes::GetClassNameFromTypeId(type)
+      << " (VTK cell type " << type
+      << "); meray renders linear 3D cells (tetrahedra, hexahedra, voxels, wedges, "
+      << "pyramids): tessellate the grid first (vtkTessellatorFilter or vtkDataSetTriangleFilter)";
+    return this->Fail(msg.str());
+  }
+  if (skipped == nCells)
+  {
+    return this->Fail("the input grid has no 3D cells (only vertices, lines or 2D cells)");
+  }
+  if (skipped > 0)
+  {
+    vtkWarningMacro(<< skipped << " of " << nCells
+                    << " cells are vertices, lines or 2D cells; they are not rendered");
+  }
+  static_assert(sizeof(vtkTypeInt64) == sizeof(std::int64_t), "64-bit ids");
+  const std::int64_t* connectivity = nullptr;
+  const std::int64_t* offsets = nullptr;
+  const std::uint8_t* shapes = typeCodes;
+  if (skipped == 0 && cells->IsStorage64Bit())
+  {
+    // The grid's own arrays, used in place.
+    connectivity =
+      reinterpret_cast<const std::int64_t*>(cells->GetConnectivityArray64()->GetPointer(0));
+    offsets = reinterpret_cast<const std::int64_t*>(cells->GetOffsetsArray64()->GetPointer(0));
+  }
+  else
+  {
+    in.OffsetsCopy.reserve(nCells - skipped + 1);
+    in.OffsetsCopy.push_back(0);
+    if (skipped > 0)
+    {
+      in.ShapesCopy.reserve(nCells - skipped);
+      in.CellIds.reserve(nCells - skipped);
+    }
+    for (vtkIdType c = 0; c < nCells; ++c)
+    {
+      const int type = typeCodes[c];
+      if (!(type >= VTK_TETRA && type <= VTK_PYRAMID))
+      {
+        continue;
+      }
+      vtkIdType npts;
+      const vtkIdType* pts;
+      cells->GetCellAtId(c, npts, pts);
+      in.ConnectivityCopy.insert(in.ConnectivityCopy.end(), pts, pts + npts);
+      in.OffsetsCopy.push_back(static_cast<std::int64_t>(in.ConnectivityCopy.size()));
+      if (skipped > 0)
+      {
+        in.ShapesCopy.push_back(static_cast<std::uint8_t>(type));
+        in.CellIds.push_back(c);
+      }
+    }
+    in.ConnectivityCopy.shrink_to_fit();
+    connectivity = in.ConnectivityCopy.data();
+    offsets = in.OffsetsCopy.data();
+    if (skipped > 0)
+    {
+      shapes = in.ShapesCopy.data();
+    }
+  }
+  in.Mesh.SetCells(connectivity, offsets, shapes, nCells - skipped);
+  in.Mesh.SetNumberOfPoints(nPoints);
+  return true;
+}
+
 bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
 {
   Internals& in = *this->Internal;
@@ -349,54 +480,10 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
     in.TopologyPoints != nPoints || !std::equal(cellArrays, cellArrays + 3, in.TopologyArrays))
   {
     in.TopologyValid = false;
-    vtkUnsignedCharArray* types = input->GetCellTypesArray();
-    for (vtkIdType c = 0; c < nCells; ++c)
+    if (!this->BuildCells(input))
     {
-      const int type = types ? types->GetValue(c) : input->GetCellType(c);
-      if (type != VTK_TETRA)
-      {
-        std::ostringstream msg;
-        msg << "cell " << c << " has VTK cell type " << type
-            << "; this version renders tetrahedra (type " << VTK_TETRA
-            << ") only: tetrahedralise the grid first (vtkDataSetTriangleFilter)";
-        return this->Fail(msg.str());
-      }
+      return false;
     }
-    const std::int64_t* connectivity = nullptr;
-    in.ConnectivityCopy.clear();
-    in.ConnectivityCopy.shrink_to_fit();
-    static_assert(sizeof(vtkTypeInt64) == sizeof(std::int64_t), "64-bit ids");
-    bool uniform =
-      cells->IsStorage64Bit() && cells->GetConnectivityArray64()->GetNumberOfValues() == 4 * nCells;
-    for (vtkIdType c = 0; uniform && c <= nCells; ++c)
-    {
-      uniform = cells->GetOffsetsArray64()->GetValue(c) == 4 * c;
-    }
-    if (uniform)
-    {
-      // All cells are tetrahedra: the connectivity is 4 ids per cell, usable in place.
-      connectivity =
-        reinterpret_cast<const std::int64_t*>(cells->GetConnectivityArray64()->GetPointer(0));
-    }
-    else
-    {
-      in.ConnectivityCopy.resize(4 * nCells);
-      for (vtkIdType c = 0; c < nCells; ++c)
-      {
-        vtkIdType npts;
-        const vtkIdType* pts;
-        cells->GetCellAtId(c, npts, pts);
-        if (npts != 4)
-        {
-          std::ostringstream msg;
-          msg << "cell " << c << " is typed as a tetrahedron but has " << npts << " points";
-          return this->Fail(msg.str());
-        }
-        std::copy(pts, pts + 4, in.ConnectivityCopy.begin() + 4 * c);
-      }
-      connectivity = in.ConnectivityCopy.data();
-    }
-    in.Mesh.SetCells(connectivity, nCells);
     in.Mesh.SetNumberOfPoints(nPoints);
     if (!in.Mesh.Build(false, threads))
     {
@@ -475,6 +562,8 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
   }
   const bool perCell = cellFlag != 0;
   const vtkIdType expected = perCell ? nCells : nPoints;
+  // With 2D cells left out, cell scalars are gathered for the rendered cells.
+  const bool gather = perCell && !in.CellIds.empty();
   if (scalars->GetNumberOfTuples() != expected)
   {
     std::ostringstream msg;
@@ -501,7 +590,16 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
     in.ScalarsCopy.shrink_to_fit();
     auto* f = vtkFloatArray::FastDownCast(scalars);
     auto* d = vtkDoubleArray::FastDownCast(scalars);
-    if (f && f->GetNumberOfComponents() == 1)
+    if (gather)
+    {
+      in.ScalarsCopy.resize(in.CellIds.size());
+      for (std::size_t i = 0; i < in.CellIds.size(); ++i)
+      {
+        in.ScalarsCopy[i] = static_cast<float>(scalars->GetComponent(in.CellIds[i], 0));
+      }
+      in.Renderer.SetScalars(in.ScalarsCopy.data(), perCell);
+    }
+    else if (f && f->GetNumberOfComponents() == 1)
     {
       in.Renderer.SetScalars(f->GetPointer(0), perCell);
     }
@@ -612,6 +710,11 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
                                                              : meray::IntegratorType::Thesis;
   options.MaxOpacity = this->MaximumOpacity;
   options.NumberOfThreads = this->NumberOfThreads;
+  options.Interpolation = this->CellInterpolation == NATIVE_INTERPOLATION
+    ? meray::CellInterpolation::Native
+    : meray::CellInterpolation::Faces;
+  options.CellTolerance = this->CellInterpolationTolerance;
+  options.CellMaxDepth = this->CellMaximumSubdivisions;
   if (this->Mode == EME)
   {
     in.Renderer.ReleaseFaceCache();
@@ -737,6 +840,11 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
                                                              : meray::IntegratorType::Thesis;
   options.MaxOpacity = this->MaximumOpacity;
   options.NumberOfThreads = this->NumberOfThreads;
+  options.Interpolation = this->CellInterpolation == NATIVE_INTERPOLATION
+    ? meray::CellInterpolation::Native
+    : meray::CellInterpolation::Faces;
+  options.CellTolerance = this->CellInterpolationTolerance;
+  options.CellMaxDepth = this->CellMaximumSubdivisions;
   if (this->Mode == EME)
   {
     in.Renderer.ReleaseFaceCache();
@@ -837,6 +945,17 @@ vtkIdType vtkMERayVolumeMapper::GetLastExactPredicateCount()
   return static_cast<vtkIdType>(
     this->Internal->Renderer.GetLastFrameStatistics().Predicates.ExactCalls);
 }
+
+vtkIdType vtkMERayVolumeMapper::GetLastCellPieceCount()
+{
+  return static_cast<vtkIdType>(this->Internal->Renderer.GetLastFrameStatistics().CellPieces);
+}
+
+vtkIdType vtkMERayVolumeMapper::GetLastInverseMapFailureCount()
+{
+  return static_cast<vtkIdType>(
+    this->Internal->Renderer.GetLastFrameStatistics().InverseMapFailures);
+}
 bool vtkMERayVolumeMapper::GetLastFrameRebuiltTopology()
 {
   return this->Internal->RebuiltTopology;
@@ -887,7 +1006,9 @@ vtkTypeInt64 vtkMERayVolumeMapper::GetCopiedArrayBytes()
 {
   const Internals& in = *this->Internal;
   return static_cast<vtkTypeInt64>(in.ConnectivityCopy.capacity() * sizeof(std::int64_t) +
-    in.PointsCopy.capacity() * sizeof(double) + in.ScalarsCopy.capacity() * sizeof(float));
+    in.PointsCopy.capacity() * sizeof(double) + in.ScalarsCopy.capacity() * sizeof(float) +
+    in.OffsetsCopy.capacity() * sizeof(std::int64_t) + in.ShapesCopy.capacity() +
+    in.CellIds.capacity() * sizeof(vtkIdType));
 }
 vtkTypeInt64 vtkMERayVolumeMapper::GetAuxiliaryBytes()
 {
@@ -932,6 +1053,9 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
      << "IntermixIntersectingGeometry: " << (this->IntermixIntersectingGeometry ? "On" : "Off")
      << "\n";
   os << indent << "RayOffset: " << this->RayOffset << "\n";
+  os << indent << "CellInterpolation: " << this->GetCellInterpolationAsString() << "\n";
+  os << indent << "CellInterpolationTolerance: " << this->CellInterpolationTolerance << "\n";
+  os << indent << "CellMaximumSubdivisions: " << this->CellMaximumSubdivisions << "\n";
   os << indent << "NeighborBytes: " << this->GetNeighborBytes() << "\n";
   os << indent << "ViewPointBytes: " << this->GetViewPointBytes() << "\n";
   os << indent << "FaceCacheBytes: " << this->GetFaceCacheBytes() << " ("

@@ -1,6 +1,7 @@
 /**
  * @class   vtkMERayVolumeMapper
- * @brief   Memory-efficient, robust ray-cast volume mapper for tetrahedral unstructured grids.
+ * @brief   Memory-efficient, robust ray-cast volume mapper for unstructured grids of linear
+ *          3D cells (tetrahedra, hexahedra, voxels, wedges, pyramids, mixed).
  *
  * vtkMERayVolumeMapper implements the ME-Ray and EME-Ray methods (Pina 2005): rays enter the
  * mesh at its front-facing boundary faces and walk from cell to face neighbour; a ray that
@@ -9,21 +10,26 @@
  * edge-side predicates with symbolic tie-breaking, so rays through vertices and along edges or
  * faces are never lost.
  *
+ * Tetrahedra, hexahedra (curved faces included), voxels, wedges and pyramids are rendered
+ * natively, in any mix, without tetrahedralising: each quadrilateral face is crossed as two
+ * triangles split along the diagonal through its smallest point id, a rule both cells of the
+ * face apply alike, so there are no cracks between cells. Vertices, lines and 2D cells in the
+ * grid are left out with a warning; other 3D cells (quadratic, polyhedra) are refused with an
+ * error (tessellate them first, e.g. with vtkTessellatorFilter).
+ *
  * Scalars are chosen like VTK's other mappers (SetScalarMode, SelectScalarArray, default
- * active scalars): point scalars are interpolated linearly inside each tetrahedron, cell
- * scalars are constant per cell. Colour and scalar opacity come from the vtkVolumeProperty
- * (component 0) with the convention of VTK's unstructured integrators: attenuation = opacity /
- * ScalarOpacityUnitDistance, premultiplied colours composited front to back, so images compare
- * pixel by pixel with vtkUnstructuredGridVolumeRayCastMapper's.
+ * active scalars): point scalars are interpolated linearly inside each tetrahedron and, in
+ * the other cells, as CellInterpolation says; cell scalars are constant per cell. Colour and
+ * scalar opacity come from the vtkVolumeProperty (component 0) with the convention of VTK's
+ * unstructured integrators: attenuation = opacity / ScalarOpacityUnitDistance, premultiplied
+ * colours composited front to back, so images compare pixel by pixel with
+ * vtkUnstructuredGridVolumeRayCastMapper's.
  *
  * Two modes: ME caches, lazily, the ray-intersection parameters of every face some ray exits
  * through and updates them in place when the camera moves; EME stores no faces. Both produce
  * the same image. The mapper renders inside a render window (through VTK's ray-cast image
  * display helper, honouring the z-buffer of opaque geometry) or, with RenderToImage(), with no
  * window or display at all.
- *
- * Only tetrahedra are rendered in this version; other cell types are rejected with an error
- * (vtkDataSetTriangleFilter tetrahedralises a grid).
  *
  * Work is redone only when its input changed, judged by modification times: the topology when
  * the cell array, its connectivity or offsets, or the cell types change; the view-space points
@@ -46,6 +52,7 @@
 class vtkCamera;
 class vtkFloatArray;
 class vtkRayCastImageDisplayHelper;
+class vtkUnstructuredGrid;
 
 class MERAYFILTERS_EXPORT vtkMERayVolumeMapper : public vtkUnstructuredGridVolumeMapper
 {
@@ -63,6 +70,11 @@ public:
   {
     LINEAR_INTEGRATOR = 0,
     THESIS_INTEGRATOR = 1
+  };
+  enum
+  {
+    FACE_INTERPOLATION = 0,
+    NATIVE_INTERPOLATION = 1
   };
 
   ///@{
@@ -90,6 +102,34 @@ public:
   void SetIntegratorToLinear() { this->SetIntegrator(LINEAR_INTEGRATOR); }
   void SetIntegratorToThesis() { this->SetIntegrator(THESIS_INTEGRATOR); }
   const char* GetIntegratorAsString();
+  ///@}
+
+  ///@{
+  /**
+   * How point scalars vary along a ray inside a cell that is not a tetrahedron.
+   * FACE_INTERPOLATION (default, the thesis): interpolated on the entry and exit triangles,
+   * linear in between. NATIVE_INTERPOLATION: the cell's own interpolation functions
+   * (trilinear in hexahedra, as vtkHexahedron), evaluated at the ray's points by Newton's
+   * method and sub-stepped until linear within CellInterpolationTolerance.
+   */
+  vtkSetClampMacro(CellInterpolation, int, FACE_INTERPOLATION, NATIVE_INTERPOLATION);
+  vtkGetMacro(CellInterpolation, int);
+  void SetCellInterpolationToFaces() { this->SetCellInterpolation(FACE_INTERPOLATION); }
+  void SetCellInterpolationToNative() { this->SetCellInterpolation(NATIVE_INTERPOLATION); }
+  const char* GetCellInterpolationAsString();
+  ///@}
+
+  ///@{
+  /**
+   * Native interpolation: largest deviation of the scalar from linear along a piece, as a
+   * fraction of the transfer function's scalar range (default 1e-3; 0 always subdivides
+   * CellMaximumSubdivisions times), and the largest number of bisections per cell (default 6,
+   * at most 64 pieces).
+   */
+  vtkSetClampMacro(CellInterpolationTolerance, double, 0.0, 1.0);
+  vtkGetMacro(CellInterpolationTolerance, double);
+  vtkSetClampMacro(CellMaximumSubdivisions, int, 1, 12);
+  vtkGetMacro(CellMaximumSubdivisions, int);
   ///@}
 
   ///@{
@@ -157,9 +197,16 @@ public:
 
   /**
    * Builds (if needed) the topology of the current input and reports its counts: points,
-   * boundary points, faces, boundary faces, cells (thesis Table 3). Returns 0 on bad input.
+   * boundary points, faces (triangles and quadrilaterals), boundary faces, cells (thesis
+   * Table 3). Returns 0 on bad input.
    */
   int ComputeMeshStatistics(vtkIdType counts[5]);
+
+  /**
+   * Number of rendered cells of a VTK cell type (VTK_TETRA, VTK_VOXEL, VTK_HEXAHEDRON,
+   * VTK_WEDGE, VTK_PYRAMID) in the current topology, after ComputeMeshStatistics() or a render.
+   */
+  vtkIdType GetNumberOfCellsOfType(int type);
 
   /// Message of the last error, or an empty string after a successful render.
   const char* GetLastErrorMessage();
@@ -175,6 +222,9 @@ public:
   vtkIdType GetLastLostRayCount();
   vtkIdType GetLastPredicateCount();
   vtkIdType GetLastExactPredicateCount();
+  /// Native interpolation: pieces integrated in non-tetrahedral cells, and Newton failures.
+  vtkIdType GetLastCellPieceCount();
+  vtkIdType GetLastInverseMapFailureCount();
   ///@}
 
   ///@{
@@ -230,6 +280,9 @@ protected:
   float ImageSampleDistance = 1.0f;
   vtkTypeBool IntermixIntersectingGeometry = 1;
   double RayOffset = 0.5;
+  int CellInterpolation = FACE_INTERPOLATION;
+  double CellInterpolationTolerance = 1e-3;
+  int CellMaximumSubdivisions = 6;
 
   vtkRayCastImageDisplayHelper* ImageDisplayHelper = nullptr;
 
@@ -243,6 +296,8 @@ private:
   // Brings topology, points, scalars (and, with a volume, the transfer-function tables) up to
   // date with the input; false (error reported) on bad input.
   bool PrepareInput(vtkVolume* vol);
+  // Points the mesh at the grid's linear 3D cells (in place when possible); false on bad cells.
+  bool BuildCells(vtkUnstructuredGrid* input);
   // Records and reports an error; returns 0.
   int Fail(const std::string& message);
 };

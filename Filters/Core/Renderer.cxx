@@ -28,6 +28,12 @@ struct OrthoRay
   double Ox, Oy;
   double LengthScale() const { return 1.0; }
   double MinimumDepth() const { return -Infinity; }
+  void Point(double t, double x[3]) const
+  {
+    x[0] = this->Ox;
+    x[1] = this->Oy;
+    x[2] = t;
+  }
   // Edge sides are always evaluated from the lower vertex id, so both cells sharing an edge
   // compute bit-identical values, not just identical signs.
   int Side(const double* a, const double* b, std::int64_t ia, std::int64_t ib, double& value,
@@ -49,6 +55,12 @@ struct PerspectiveRay
   double U, V;
   double LengthScale() const { return std::sqrt(this->U * this->U + this->V * this->V + 1.0); }
   double MinimumDepth() const { return 0.0; }
+  void Point(double t, double x[3]) const
+  {
+    x[0] = this->U * t;
+    x[1] = this->V * t;
+    x[2] = t;
+  }
   int Side(const double* a, const double* b, std::int64_t ia, std::int64_t ib, double& value,
     PredicateCounters& counters) const
   {
@@ -81,22 +93,23 @@ enum FaceState : std::uint8_t
 } // namespace
 
 // ---------------------------------------------------------------------------------------------
-// ME face cache: a face is numbered by its owner (the lower id of its two cells, or its only
-// cell), through a per-cell prefix count of owned faces. Records live in chunks allocated the
-// first time a face of the chunk is needed; a one-byte state per face publishes each record.
+// ME face cache: a triangle is numbered by its owner (the lower id of its two cells, or its
+// only cell), through a per-cell prefix count of owned triangles (a quad owns two). Records
+// live in chunks allocated the first time a triangle of the chunk is needed; a one-byte state
+// per triangle publishes each record.
 struct Renderer::FaceCache
 {
   static constexpr std::int64_t ChunkSize = 1024;
 
-  const TetMesh* Mesh = nullptr;
+  const UnstructuredMesh* Mesh = nullptr;
   std::vector<std::int32_t> FaceBase;
   std::int64_t NumberOfFaces = 0;
   std::unique_ptr<std::atomic<std::uint8_t>[]> State;
   std::unique_ptr<std::atomic<FaceRecord*>[]> Chunks;
   std::int64_t NumberOfChunks = 0;
   std::atomic<std::int64_t> AllocatedChunks{ 0 };
-  std::atomic<std::int64_t> Filled{ 0 };  // faces with a record
-  std::atomic<std::int64_t> Touched{ 0 }; // faces with a record or found degenerate
+  std::atomic<std::int64_t> Filled{ 0 };  // triangles with a record
+  std::atomic<std::int64_t> Touched{ 0 }; // triangles with a record or found degenerate
   View RecordsView;                       // the view the stored records were computed for
 
   ~FaceCache() { this->FreeChunks(); }
@@ -107,7 +120,19 @@ struct Renderer::FaceCache
     return n < 0 || n > cell;
   }
 
-  void Build(const TetMesh* mesh)
+  // Triangles of the faces of `cell` before `face` that the cell owns.
+  std::int64_t OwnedBefore(std::int64_t cell, int face) const
+  {
+    const ShapeFaces& faces = *GetShapeFaces(this->Mesh->GetCellShape(cell));
+    std::int64_t count = 0;
+    for (int f = 0; f < face; ++f)
+    {
+      count += this->Owns(cell, f) ? (faces.Size[f] == 4 ? 2 : 1) : 0;
+    }
+    return count;
+  }
+
+  void Build(const UnstructuredMesh* mesh)
   {
     this->Mesh = mesh;
     const std::int64_t nCells = mesh->GetNumberOfCells();
@@ -116,10 +141,7 @@ struct Renderer::FaceCache
     for (std::int64_t c = 0; c < nCells; ++c)
     {
       this->FaceBase[c] = static_cast<std::int32_t>(count);
-      for (int f = 0; f < 4; ++f)
-      {
-        count += this->Owns(c, f) ? 1 : 0;
-      }
+      count += this->OwnedBefore(c, GetShapeFaces(mesh->GetCellShape(c))->Faces);
     }
     this->NumberOfFaces = count;
     this->State.reset(new std::atomic<std::uint8_t>[count]);
@@ -155,7 +177,9 @@ struct Renderer::FaceCache
     this->Touched = 0;
   }
 
-  std::int64_t Slot(std::int64_t cell, int face) const
+  // The slot of triangle `half` of face `face` of `cell`. Halves are numbered independently of
+  // the face's orientation (CellShapes.h), so both cells of a quad name its triangles alike.
+  std::int64_t Slot(std::int64_t cell, int face, int half) const
   {
     std::int64_t owner = cell;
     int ownerFace = face;
@@ -163,21 +187,9 @@ struct Renderer::FaceCache
     if (n >= 0 && n < cell)
     {
       owner = n;
-      for (int f = 0; f < 4; ++f)
-      {
-        if (this->Mesh->GetNeighbor(n, f) == cell)
-        {
-          ownerFace = f;
-          break;
-        }
-      }
+      ownerFace = this->Mesh->FindSharedFace(cell, n);
     }
-    std::int64_t slot = this->FaceBase[owner];
-    for (int f = 0; f < ownerFace; ++f)
-    {
-      slot += this->Owns(owner, f) ? 1 : 0;
-    }
-    return slot;
+    return this->FaceBase[owner] + this->OwnedBefore(owner, ownerFace) + half;
   }
 
   FaceRecord* Record(std::int64_t slot)
@@ -212,7 +224,7 @@ struct Renderer::FaceCache
 // ---------------------------------------------------------------------------------------------
 namespace
 {
-// 16 bytes: cell faces fit 32 bits (TetMesh caps the cell count), pixel indices 16 bits.
+// 16 bytes: face keys fit 32 bits (UnstructuredMesh caps the cell count), pixel indices 16 bits.
 struct FrontFace
 {
   std::int32_t CellFace;
@@ -220,20 +232,21 @@ struct FrontFace
   std::int8_t Omega;            // sign a ray must cross the face with to enter the cell
 };
 
-// A ray's crossing of a boundary face into the mesh. Kept small (32 bytes): the walk
-// recomputes the face's three edge sides when it starts from it (the same canonical
+// A ray's crossing of a boundary triangle into the mesh. Kept small (32 bytes): the walk
+// recomputes the triangle's three edge sides when it starts from it (the same canonical
 // evaluations, so the same values).
 struct Entry
 {
   std::int32_t Pixel;
   std::int32_t Sigma;
   double T, S;
-  std::int64_t CellFace; // cell * 4 + local face
+  std::int64_t CellFace; // cell * KeyStride + triangle
 };
 
 // Everything a ray needs, shared read-only by all threads of a frame.
 struct Context
 {
+  const UnstructuredMesh* Mesh;
   const std::int64_t* Connectivity;
   const std::int32_t* Neighbors;
   std::int64_t NumberOfCells;
@@ -246,12 +259,103 @@ struct Context
   double MaxOpacity;
   Renderer::FaceCache* Cache; // ME only
   Projection Type;
+  bool Tetrahedral;       // every cell a tetrahedron: fixed strides, no shape lookups
+  bool Native;            // native interpolation in non-tetrahedral cells
+  double NativeTolerance; // in scalar units
+  int NativeMaxDepth;
 
   double Scalar(std::int64_t k) const
   {
     return this->ScalarsF ? static_cast<double>(this->ScalarsF[k]) : this->ScalarsD[k];
   }
+  int Shape(std::int64_t cell) const
+  {
+    return this->Tetrahedral ? static_cast<int>(ShapeTetra) : this->Mesh->GetCellShape(cell);
+  }
+  const std::int64_t* CellPoints(std::int64_t cell) const
+  {
+    return this->Tetrahedral ? this->Connectivity + 4 * cell : this->Mesh->GetCellPoints(cell);
+  }
+  std::int64_t NeighborBase(std::int64_t cell) const
+  {
+    return this->Tetrahedral ? 4 * cell : this->Mesh->GetNeighborBase(cell);
+  }
+  const double* ViewPoint(std::int64_t id) const { return this->ViewPoints + 3 * id; }
 };
+
+Context MakeContext(const UnstructuredMesh* mesh, const double* viewPoints, const float* scalarsF,
+  const double* scalarsD, bool cellScalars, const TransferFunction* function,
+  const RenderOptions& options, Renderer::FaceCache* cache, Projection type)
+{
+  const std::vector<double>& breakpoints = function->GetBreakpoints();
+  const double range = breakpoints.size() > 1 ? breakpoints.back() - breakpoints.front() : 1.0;
+  return Context{ mesh, mesh->GetConnectivity(), mesh->GetNeighbors().data(),
+    mesh->GetNumberOfCells(), viewPoints, scalarsF, scalarsD, cellScalars, function,
+    options.Integrator, options.MaxOpacity, options.Mode == TraversalMode::ME ? cache : nullptr,
+    type, mesh->IsTetrahedral(), options.Interpolation == CellInterpolation::Native,
+    std::max(0.0, options.CellTolerance) * (range > 0.0 ? range : 1.0),
+    std::max(0, std::min(12, options.CellMaxDepth)) };
+}
+
+// Global point ids of triangle t (2 * face + half) of `cell`, in the face's orientation, and
+// the local index of a cell vertex off the face on the cell's inner side (for tetrahedra the
+// opposite vertex): the sign a ray must cross the triangle with to enter the cell is the
+// orientation of (triangle, that vertex). Returns false for a triangle the cell does not have.
+bool CellTriangleIds(const Context& ctx, std::int64_t cell, int t, std::int64_t ids[3], int& inner)
+{
+  const std::int64_t* cp = ctx.CellPoints(cell);
+  const int shape = ctx.Shape(cell);
+  if (shape == ShapeTetra)
+  {
+    const int f = t >> 1;
+    ids[0] = cp[TetFaceVertices[f][0]];
+    ids[1] = cp[TetFaceVertices[f][1]];
+    ids[2] = cp[TetFaceVertices[f][2]];
+    inner = f;
+    return (t & 1) == 0 && f < 4;
+  }
+  const ShapeFaces& faces = *GetShapeFaces(shape);
+  int v[3];
+  if (!GetCellTriangle(faces, cp, t, v))
+  {
+    return false;
+  }
+  for (int k = 0; k < 3; ++k)
+  {
+    ids[k] = cp[v[k]];
+  }
+  // The vertex off the face farthest from the triangle's plane (by the rounded volume; its
+  // exact sign is taken by the caller): robust for warped faces of convex cells.
+  const int f = t >> 1;
+  const double* a = ctx.ViewPoint(ids[0]);
+  const double* b = ctx.ViewPoint(ids[1]);
+  const double* c = ctx.ViewPoint(ids[2]);
+  const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
+  const double wx = c[0] - a[0], wy = c[1] - a[1], wz = c[2] - a[2];
+  const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
+  double best = -1.0;
+  inner = -1;
+  for (int k = 0; k < faces.Points; ++k)
+  {
+    bool onFace = false;
+    for (int i = 0; i < faces.Size[f]; ++i)
+    {
+      onFace = onFace || faces.Vertex[f][i] == k;
+    }
+    if (onFace)
+    {
+      continue;
+    }
+    const double* q = ctx.ViewPoint(cp[k]);
+    const double d = std::fabs(nx * (q[0] - a[0]) + ny * (q[1] - a[1]) + nz * (q[2] - a[2]));
+    if (d > best)
+    {
+      best = d;
+      inner = k;
+    }
+  }
+  return inner >= 0;
+}
 
 // Computes the record of the face with vertex ids `ids` (any order) for the current view.
 FaceState ComputeFaceRecord(const Context& ctx, const std::int64_t ids[3], FaceRecord& record)
@@ -311,9 +415,58 @@ public:
     std::int32_t Next;
     std::int64_t NextIds[3];
     double NextValues[3];
+    int NextSigma;        // crossing sign of NextIds (differs from Sigma only after non-tetrahedra)
     int ExitFace;         // local index of the exit face in Cell
+    int ExitHalf;         // which triangle of a quadrilateral exit face
     ScalarSample Sample0; // transfer function at the current position
+    double R[3];          // native interpolation: parametric point at T0, if RValid
+    bool RValid;
+    // Non-tetrahedral meshes: the last triangles crossed (sorted ids, a ring). A line crosses
+    // a triangle at most once, so when a warped cell offers several exits at one depth (the
+    // ray through a vertex where a quad folds), those already crossed are not candidates.
+    std::int64_t Crossed[8][3];
+    int CrossedCount;
   };
+
+  static void SortedIds(const std::int64_t in[3], std::int64_t out[3])
+  {
+    out[0] = in[0];
+    out[1] = in[1];
+    out[2] = in[2];
+    if (out[0] > out[1])
+    {
+      std::swap(out[0], out[1]);
+    }
+    if (out[1] > out[2])
+    {
+      std::swap(out[1], out[2]);
+    }
+    if (out[0] > out[1])
+    {
+      std::swap(out[0], out[1]);
+    }
+  }
+
+  void RecordCrossing(Walk& w) const
+  {
+    SortedIds(w.NextIds, w.Crossed[w.CrossedCount % 8]);
+    ++w.CrossedCount;
+  }
+
+  bool WasCrossed(const Walk& w, const std::int64_t ids[3]) const
+  {
+    std::int64_t key[3];
+    SortedIds(ids, key);
+    const int n = std::min(w.CrossedCount, 8);
+    for (int k = 0; k < n; ++k)
+    {
+      if (std::equal(key, key + 3, w.Crossed[k]))
+      {
+        return true;
+      }
+    }
+    return false;
+  }
 
   RayWalker(const Context& ctx, const Ray& ray, PredicateCounters& counters, FrameStatistics& stats,
     std::vector<RaySegment>* trace)
@@ -450,14 +603,14 @@ public:
 
   bool Start(const Entry& e, Walk& w)
   {
-    w.Cell = e.CellFace / 4;
-    const int face = static_cast<int>(e.CellFace % 4);
-    const std::int64_t* cp = this->Ctx.Connectivity + 4 * w.Cell;
-    const double* vp = this->Ctx.ViewPoints;
-    for (int k = 0; k < 3; ++k)
+    w.Cell = e.CellFace / KeyStride;
+    const int t = static_cast<int>(e.CellFace % KeyStride);
+    int inner;
+    if (!CellTriangleIds(this->Ctx, w.Cell, t, w.Ids, inner))
     {
-      w.Ids[k] = cp[TetFaceVertices[face][k]];
+      return false;
     }
+    const double* vp = this->Ctx.ViewPoints;
     for (int k = 0; k < 3; ++k)
     {
       const std::int64_t a = w.Ids[k], b = w.Ids[(k + 1) % 3];
@@ -466,6 +619,8 @@ public:
     w.Sigma = e.Sigma;
     w.T0 = e.T;
     w.S0 = e.S;
+    w.RValid = false;
+    w.CrossedCount = 0;
     w.Sample0.Interval = -1;
     if (!this->Ctx.CellScalars)
     {
@@ -475,77 +630,76 @@ public:
   }
 
   // Starts a walk at the eye (the origin of the perspective frame) inside `cell`. The line of
-  // the ray crosses two faces of the cell: the one it enters through going forward (its
-  // crossing sign equals the cell's orientation seen from that face, exactly as for boundary
-  // entry faces) is taken as the entry face, and FindExit chooses the other with the same
+  // the ray crosses two triangles of the cell: the one it enters through going forward (its
+  // crossing sign equals the cell's orientation seen from that triangle, exactly as for
+  // boundary entry faces) is taken as the entry, and FindExit chooses the exit with the same
   // predicates as every other step. Depths are not compared: with the eye on a vertex both
   // crossings are at t = 0.
   bool StartInside(std::int64_t cell, Walk& w)
   {
-    const std::int64_t* cp = this->Ctx.Connectivity + 4 * cell;
+    const std::int64_t* cp = this->Ctx.CellPoints(cell);
+    const int shape = this->Ctx.Shape(cell);
+    const ShapeFaces& faces = *GetShapeFaces(shape);
     const double* vp = this->Ctx.ViewPoints;
-    int best = -1;
-    double values[4][3];
-    int sigmas[4];
-    for (int f = 0; f < 4 && best < 0; ++f)
+    bool found = false;
+    for (int t = 0; t < 2 * faces.Faces && !found; ++t)
     {
-      const std::int64_t ids[3] = { cp[TetFaceVertices[f][0]], cp[TetFaceVertices[f][1]],
-        cp[TetFaceVertices[f][2]] };
+      std::int64_t ids[3];
+      int inner;
+      if (!CellTriangleIds(this->Ctx, cell, t, ids, inner))
+      {
+        continue;
+      }
       int s[3];
+      double values[3];
       for (int k = 0; k < 3; ++k)
       {
         const std::int64_t a = ids[k], b = ids[(k + 1) % 3];
-        s[k] = this->R.Side(vp + 3 * a, vp + 3 * b, a, b, values[f][k], this->Counters);
+        s[k] = this->R.Side(vp + 3 * a, vp + 3 * b, a, b, values[k], this->Counters);
       }
       if (s[0] != s[1] || s[1] != s[2])
       {
         continue;
       }
       const int omega =
-        Orient3DSign(vp + 3 * ids[0], vp + 3 * ids[1], vp + 3 * ids[2], vp + 3 * cp[f]);
+        Orient3DSign(vp + 3 * ids[0], vp + 3 * ids[1], vp + 3 * ids[2], vp + 3 * cp[inner]);
       if (omega != 0 && s[0] == omega)
       {
-        sigmas[f] = s[0];
-        best = f;
+        found = true;
+        std::copy(ids, ids + 3, w.Ids);
+        std::copy(values, values + 3, w.Values);
+        w.Sigma = s[0];
       }
     }
-    if (best < 0)
+    if (!found)
     {
       return false;
     }
     w.Cell = cell;
-    for (int k = 0; k < 3; ++k)
-    {
-      w.Ids[k] = cp[TetFaceVertices[best][k]];
-      w.Values[k] = values[best][k];
-    }
-    w.Sigma = sigmas[best];
     w.T0 = 0.0;
-    // The scalar at the eye: barycentric weights are the volumes with the eye replacing each
-    // vertex (signed like the cell's own volume).
     w.S0 = 0.0;
+    w.RValid = false;
+    w.CrossedCount = 0;
     w.Sample0.Interval = -1;
     if (!this->Ctx.CellScalars)
     {
+      // The scalar at the eye, by the cell's own interpolation (barycentric for tetrahedra).
       const double origin[3] = { 0.0, 0.0, 0.0 };
-      double weights[4], total = 0.0;
-      for (int i = 0; i < 4; ++i)
+      const double* points[MaxCellPoints];
+      for (int k = 0; k < faces.Points; ++k)
       {
-        const double* q[4];
-        for (int k = 0; k < 4; ++k)
-        {
-          q[k] = k == i ? origin : vp + 3 * cp[k];
-        }
-        const double* p0 = q[0];
-        const double ax = q[1][0] - p0[0], ay = q[1][1] - p0[1], az = q[1][2] - p0[2];
-        const double bx = q[2][0] - p0[0], by = q[2][1] - p0[1], bz = q[2][2] - p0[2];
-        const double cx = q[3][0] - p0[0], cy = q[3][1] - p0[1], cz = q[3][2] - p0[2];
-        weights[i] = ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx);
-        total += weights[i];
+        points[k] = vp + 3 * cp[k];
       }
-      for (int i = 0; i < 4; ++i)
+      double r[3], weights[MaxCellPoints];
+      ShapeCenter(shape, r);
+      if (!InverseMap(shape, points, faces.Points, origin, r))
       {
-        w.S0 += (total != 0.0 ? weights[i] / total : 0.25) * this->Ctx.Scalar(cp[i]);
+        ++this->Stats.InverseMapFailures;
+      }
+      ShapeFunctions(shape, r, weights, nullptr);
+      for (int k = 0; k < faces.Points; ++k)
+      {
+        w.S0 += weights[k] * this->Ctx.Scalar(cp[k]);
       }
       SampleTransferFunction(*this->Ctx.Function, w.S0, -1, w.Sample0);
     }
@@ -564,8 +718,10 @@ public:
     w.Cell = w.Next;
     std::copy(w.NextIds, w.NextIds + 3, w.Ids);
     std::copy(w.NextValues, w.NextValues + 3, w.Values);
+    w.Sigma = w.NextSigma;
     w.T0 = w.T1;
     w.S0 = w.S1;
+    w.RValid = false;
     if (!this->FindExit(w))
     {
       ok = false;
@@ -585,6 +741,15 @@ public:
         this->Trace->push_back(RaySegment{ w.Cell, w.T0, w.T0, w.S0, w.S0 });
       }
       return;
+    }
+    if (this->Ctx.Native && !this->Ctx.CellScalars && !this->Ctx.Tetrahedral)
+    {
+      const int shape = this->Ctx.Mesh->GetCellShape(w.Cell);
+      if (shape != ShapeTetra)
+      {
+        this->IntegrateNative(w, shape, until, scale, acc, length);
+        return;
+      }
     }
     const TransferFunction& tf = *this->Ctx.Function;
     double sEnd;
@@ -622,6 +787,106 @@ public:
     }
     w.T0 = until;
     w.S0 = sEnd;
+  }
+
+  // Native interpolation in a non-tetrahedral cell, from w.T0 to `until`: the scalar at a
+  // depth comes from the cell's interpolation functions at the parametric point of the ray's
+  // point there (Newton, started from the neighbouring sample's). The interval is bisected
+  // (at least once) until the scalar at each midpoint is within the tolerance of the chord,
+  // and every piece is integrated as linear. Entry and exit values lie on the faces, where
+  // the interpolation depends on the face's vertices only, so neighbours agree on them.
+  void IntegrateNative(
+    Walk& w, int shape, double until, double scale, RayAccumulator& acc, double& length)
+  {
+    const std::int64_t* cp = this->Ctx.CellPoints(w.Cell);
+    const int n = GetShapeFaces(shape)->Points;
+    const double* points[MaxCellPoints];
+    double values[MaxCellPoints];
+    for (int k = 0; k < n; ++k)
+    {
+      points[k] = this->Ctx.ViewPoint(cp[k]);
+      values[k] = this->Ctx.Scalar(cp[k]);
+    }
+    auto evaluate = [&](double t, double r[3])
+    {
+      double x[3], weights[MaxCellPoints];
+      this->R.Point(t, x);
+      if (!InverseMap(shape, points, n, x, r))
+      {
+        ++this->Stats.InverseMapFailures;
+      }
+      ShapeFunctions(shape, r, weights, nullptr);
+      double value = 0.0;
+      for (int k = 0; k < n; ++k)
+      {
+        value += weights[k] * values[k];
+      }
+      return value;
+    };
+    const TransferFunction& tf = *this->Ctx.Function;
+    if (!w.RValid)
+    {
+      ShapeCenter(shape, w.R);
+      w.S0 = evaluate(w.T0, w.R);
+      w.RValid = true;
+      SampleTransferFunction(tf, w.S0, w.Sample0.Interval, w.Sample0);
+    }
+    struct Node
+    {
+      double T, S, R[3];
+      int Depth;
+    };
+    Node stack[16];
+    int top = 0;
+    Node a{ w.T0, w.S0, { w.R[0], w.R[1], w.R[2] }, 0 };
+    Node& last = stack[top++];
+    last = Node{ until, 0.0, { w.R[0], w.R[1], w.R[2] }, 0 };
+    last.S = evaluate(until, last.R);
+    const double sBegin = w.S0;
+    auto emit = [&](const Node& to)
+    {
+      ScalarSample end;
+      SampleTransferFunction(tf, to.S, w.Sample0.Interval, end);
+      IntegrateSamples(this->Ctx.Integrator, tf, w.Sample0, end, (to.T - a.T) * scale, acc);
+      w.Sample0 = end;
+      ++this->Stats.CellPieces;
+    };
+    const int maxDepth = this->Ctx.NativeMaxDepth;
+    while (top > 0)
+    {
+      Node& b = stack[top - 1];
+      if (b.Depth < maxDepth)
+      {
+        Node m{ 0.5 * (a.T + b.T), 0.0,
+          { 0.5 * (a.R[0] + b.R[0]), 0.5 * (a.R[1] + b.R[1]), 0.5 * (a.R[2] + b.R[2]) },
+          b.Depth + 1 };
+        m.S = evaluate(m.T, m.R);
+        if (b.Depth == 0 || !(std::fabs(m.S - 0.5 * (a.S + b.S)) <= this->Ctx.NativeTolerance))
+        {
+          ++b.Depth;
+          stack[top++] = m;
+          continue;
+        }
+        // Close enough to linear: the midpoint is known anyway, use it.
+        emit(m);
+        a = m;
+      }
+      emit(b);
+      a = b;
+      --top;
+    }
+    length += (until - w.T0) * scale;
+    if (this->Trace)
+    {
+      this->Trace->push_back(RaySegment{ w.Cell, w.T0, until, sBegin, a.S });
+    }
+    w.T0 = until;
+    w.S0 = a.S;
+    std::copy(a.R, a.R + 3, w.R);
+    if (until >= w.T1)
+    {
+      w.S1 = a.S;
+    }
   }
 
   // Scalar of walk w at depth t (linear between its entry and exit in the current cell).
@@ -710,10 +975,23 @@ public:
     }
   }
 
-  // Chooses the exit face of w.Cell for a ray that entered through w.Ids, and the exit point.
+  // Chooses the exit triangle of w.Cell for a ray that entered through w.Ids, and the exit
+  // point.
   bool FindExit(Walk& w)
   {
-    const std::int64_t* cell = this->Ctx.Connectivity + 4 * w.Cell;
+    if (this->Ctx.Tetrahedral)
+    {
+      return this->FindExitTetra(w);
+    }
+    const int shape = this->Ctx.Mesh->GetCellShape(w.Cell);
+    return shape == ShapeTetra ? this->FindExitTetra(w) : this->FindExitPolyhedron(w, shape);
+  }
+
+  // A tetrahedron: the entry triangle and the apex P span three candidate faces, and the three
+  // sides of the edges X_k -> P decide which one the ray leaves through.
+  bool FindExitTetra(Walk& w)
+  {
+    const std::int64_t* cell = this->Ctx.CellPoints(w.Cell);
     int apex = -1;
     for (int a = 0; a < 4; ++a)
     {
@@ -765,13 +1043,19 @@ public:
       return false; // the entry face is not a face of this cell: broken topology
     }
     w.ExitFace = exitFace;
-    w.Next = this->Ctx.Neighbors[4 * w.Cell + exitFace];
+    w.ExitHalf = 0;
+    w.Next = this->Ctx.Neighbors[this->Ctx.NeighborBase(w.Cell) + exitFace];
+    w.NextSigma = sigma;
     w.NextIds[0] = a;
     w.NextIds[1] = b;
     w.NextIds[2] = p;
     w.NextValues[0] = w.Values[k];
     w.NextValues[1] = ve[k1];
     w.NextValues[2] = -ve[k];
+    if (!this->Ctx.Tetrahedral)
+    {
+      this->RecordCrossing(w);
+    }
     const double* pa = vp + 3 * a;
     const double* pb = vp + 3 * b;
     w.TMax = std::max(std::max(pa[2], pb[2]), std::max(pp[2], vp[3 * w.Ids[k2] + 2]));
@@ -804,11 +1088,229 @@ public:
     return true;
   }
 
+  // Any other cell: its surface is a closed, consistently oriented set of triangles (quads
+  // split by the global diagonal rule). The perturbed line crosses it an even number of times,
+  // entering and leaving alternately; the entry triangle's crossing sign in the cell's own
+  // orientation tells the leaving sign. Every edge side is evaluated once per visit with the
+  // canonical predicate, so the cell and its neighbours agree on every crossing. In a convex
+  // cell one triangle is left through; a warped, non-convex cell may offer several, and the
+  // nearest beyond the entry depth is the one the ray meets first.
+  bool FindExitPolyhedron(Walk& w, int shape)
+  {
+    const std::int64_t* cp = this->Ctx.CellPoints(w.Cell);
+    const ShapeFaces& faces = *GetShapeFaces(shape);
+    const int n = faces.Points;
+    const double* vp = this->Ctx.ViewPoints;
+    // Local index of each entry vertex.
+    int entry[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      entry[k] = -1;
+      for (int i = 0; i < n; ++i)
+      {
+        if (cp[i] == w.Ids[k])
+        {
+          entry[k] = i;
+        }
+      }
+      if (entry[k] < 0)
+      {
+        return false; // the entry triangle is not part of this cell: broken topology
+      }
+    }
+    // Edge sides by local pair (i < j), seeded with the entry triangle's.
+    double value[MaxCellPoints][MaxCellPoints];
+    std::int8_t sign[MaxCellPoints][MaxCellPoints];
+    std::uint8_t known[MaxCellPoints] = { 0, 0, 0, 0, 0, 0, 0, 0 };
+    auto store = [&](int i, int j, int s, double v)
+    {
+      if (i < j)
+      {
+        sign[i][j] = static_cast<std::int8_t>(s);
+        value[i][j] = v;
+        known[i] |= static_cast<std::uint8_t>(1u << j);
+      }
+      else
+      {
+        sign[j][i] = static_cast<std::int8_t>(-s);
+        value[j][i] = -v;
+        known[j] |= static_cast<std::uint8_t>(1u << i);
+      }
+    };
+    auto side = [&](int i, int j, double& v) -> int
+    {
+      const int lo = std::min(i, j), hi = std::max(i, j);
+      if (!(known[lo] & (1u << hi)))
+      {
+        double x;
+        const int s =
+          this->R.Side(vp + 3 * cp[lo], vp + 3 * cp[hi], cp[lo], cp[hi], x, this->Counters);
+        sign[lo][hi] = static_cast<std::int8_t>(s);
+        value[lo][hi] = x;
+        known[lo] |= static_cast<std::uint8_t>(1u << hi);
+      }
+      v = i < j ? value[lo][hi] : -value[lo][hi];
+      return i < j ? sign[lo][hi] : -sign[lo][hi];
+    };
+    for (int k = 0; k < 3; ++k)
+    {
+      store(entry[k], entry[(k + 1) % 3], w.Sigma, w.Values[k]);
+    }
+    CellTriangle triangles[MaxCellTriangles];
+    const int count = GetCellTriangles(faces, cp, triangles);
+    // The entry triangle in the cell's orientation: same cyclic order as w.Ids or reversed.
+    int leaving = 0;
+    int entryTriangle = -1;
+    for (int t = 0; t < count && entryTriangle < 0; ++t)
+    {
+      const CellTriangle& tri = triangles[t];
+      for (int r = 0; r < 3; ++r)
+      {
+        if (tri.V[r] == entry[0])
+        {
+          if (tri.V[(r + 1) % 3] == entry[1] && tri.V[(r + 2) % 3] == entry[2])
+          {
+            entryTriangle = t;
+            leaving = -w.Sigma;
+          }
+          else if (tri.V[(r + 1) % 3] == entry[2] && tri.V[(r + 2) % 3] == entry[1])
+          {
+            entryTriangle = t;
+            leaving = w.Sigma;
+          }
+        }
+      }
+    }
+    if (entryTriangle < 0)
+    {
+      return false;
+    }
+    struct Candidate
+    {
+      int Triangle;
+      double Depth, Weights[3], Values[3];
+      bool Crossed;
+    };
+    Candidate candidates[MaxCellTriangles];
+    int found = 0, fresh = 0;
+    for (int t = 0; t < count; ++t)
+    {
+      if (t == entryTriangle)
+      {
+        continue;
+      }
+      const CellTriangle& tri = triangles[t];
+      double v[3];
+      if (side(tri.V[0], tri.V[1], v[0]) != leaving || side(tri.V[1], tri.V[2], v[1]) != leaving ||
+        side(tri.V[2], tri.V[0], v[2]) != leaving)
+      {
+        continue;
+      }
+      // Barycentric weights: each vertex weighs the side of the opposite edge.
+      Candidate& c = candidates[found++];
+      const double l[3] = { std::max(0.0, leaving * v[1]), std::max(0.0, leaving * v[2]),
+        std::max(0.0, leaving * v[0]) };
+      const double sum = l[0] + l[1] + l[2];
+      const bool weighted = sum > 0.0 && std::isfinite(sum);
+      c.Triangle = t;
+      c.Depth = w.T0;
+      if (weighted)
+      {
+        c.Depth = (l[0] * vp[3 * cp[tri.V[0]] + 2] + l[1] * vp[3 * cp[tri.V[1]] + 2] +
+                    l[2] * vp[3 * cp[tri.V[2]] + 2]) /
+          sum;
+      }
+      for (int k = 0; k < 3; ++k)
+      {
+        c.Weights[k] = weighted ? l[k] / sum : 0.0;
+        c.Values[k] = v[k];
+      }
+      c.Crossed = false;
+    }
+    if (found > 1)
+    {
+      for (int k = 0; k < found; ++k)
+      {
+        const std::int64_t ids[3] = { cp[triangles[candidates[k].Triangle].V[0]],
+          cp[triangles[candidates[k].Triangle].V[1]], cp[triangles[candidates[k].Triangle].V[2]] };
+        candidates[k].Crossed = this->WasCrossed(w, ids);
+        fresh += candidates[k].Crossed ? 0 : 1;
+      }
+    }
+    // The nearest crossing at or beyond the entry among those not crossed yet; rounding may
+    // put all behind the entry, then the farthest.
+    int best = -1;
+    for (int k = 0; k < found; ++k)
+    {
+      const Candidate& c = candidates[k];
+      if (fresh > 0 && c.Crossed)
+      {
+        continue;
+      }
+      if (best < 0)
+      {
+        best = k;
+        continue;
+      }
+      const double d = c.Depth, b = candidates[best].Depth;
+      const bool ahead = d >= w.T0, bestAhead = b >= w.T0;
+      if ((ahead && !bestAhead) || (ahead == bestAhead && (ahead ? d < b : d > b)))
+      {
+        best = k;
+      }
+    }
+    if (best < 0)
+    {
+      return false;
+    }
+    const int chosen = candidates[best].Triangle;
+    const double chosenDepth = candidates[best].Depth;
+    const double* chosenWeights = candidates[best].Weights;
+    const double* chosenValues = candidates[best].Values;
+    const CellTriangle& exit = triangles[chosen];
+    w.ExitFace = exit.Face;
+    w.ExitHalf = exit.Half;
+    w.Next = this->Ctx.Neighbors[this->Ctx.NeighborBase(w.Cell) + exit.Face];
+    w.NextSigma = leaving;
+    for (int k = 0; k < 3; ++k)
+    {
+      w.NextIds[k] = cp[exit.V[k]];
+      w.NextValues[k] = chosenValues[k];
+    }
+    this->RecordCrossing(w);
+    w.TMax = -Infinity;
+    for (int k = 0; k < n; ++k)
+    {
+      w.TMax = std::max(w.TMax, vp[3 * cp[k] + 2]);
+    }
+    const bool weighted = chosenWeights[0] + chosenWeights[1] + chosenWeights[2] > 0.0;
+    if (this->Ctx.CellScalars)
+    {
+      w.S1 = 0.0;
+    }
+    else if (weighted)
+    {
+      w.S1 = chosenWeights[0] * this->Ctx.Scalar(w.NextIds[0]) +
+        chosenWeights[1] * this->Ctx.Scalar(w.NextIds[1]) +
+        chosenWeights[2] * this->Ctx.Scalar(w.NextIds[2]);
+    }
+    else
+    {
+      w.S1 = w.S0;
+    }
+    if (!this->Ctx.Cache || !this->CachedExit(w, w.NextIds[0], w.NextIds[1], w.NextIds[2]))
+    {
+      w.T1 = weighted ? chosenDepth : w.T0;
+    }
+    w.T1 = std::min(std::max(w.T1, w.T0), std::max(w.TMax, w.T0));
+    return true;
+  }
+
   // ME: exit depth from the cached face record (creating it if needed).
   bool CachedExit(Walk& w, std::int64_t a, std::int64_t b, std::int64_t c)
   {
     Renderer::FaceCache& cache = *this->Ctx.Cache;
-    const std::int64_t slot = cache.Slot(w.Cell, w.ExitFace);
+    const std::int64_t slot = cache.Slot(w.Cell, w.ExitFace, w.ExitHalf);
     std::atomic<std::uint8_t>& state = cache.State[slot];
     std::uint8_t current = state.load(std::memory_order_acquire);
     FaceRecord local;
@@ -891,7 +1393,7 @@ Renderer::Renderer()
 
 Renderer::~Renderer() = default;
 
-void Renderer::SetMesh(const TetMesh* mesh)
+void Renderer::SetMesh(const UnstructuredMesh* mesh)
 {
   this->Mesh = mesh;
   this->ViewValid = false;
@@ -999,11 +1501,9 @@ template <class Ray>
 bool EntryTest(const Context& ctx, const Ray& ray, const FrontFace& ff, Entry& entry,
   PredicateCounters& counters)
 {
-  const std::int64_t cell = ff.CellFace / 4;
-  const int face = static_cast<int>(ff.CellFace % 4);
-  const std::int64_t* cp = ctx.Connectivity + 4 * cell;
-  const std::int64_t ids[3] = { cp[TetFaceVertices[face][0]], cp[TetFaceVertices[face][1]],
-    cp[TetFaceVertices[face][2]] };
+  std::int64_t ids[3];
+  int inner;
+  CellTriangleIds(ctx, ff.CellFace / KeyStride, ff.CellFace % KeyStride, ids, inner);
   const double* p[3] = { ctx.ViewPoints + 3 * ids[0], ctx.ViewPoints + 3 * ids[1],
     ctx.ViewPoints + 3 * ids[2] };
   double v[3];
@@ -1051,12 +1551,17 @@ bool EntryTest(const Context& ctx, const Ray& ray, const FrontFace& ff, Entry& e
 bool MakeFrontFace(
   const Context& ctx, const View& view, std::int32_t cellFace, bool bounded, FrontFace& ff)
 {
-  const std::int64_t* cp = ctx.Connectivity + 4 * (cellFace / 4);
-  const int f = static_cast<int>(cellFace % 4);
-  const double* a = ctx.ViewPoints + 3 * cp[TetFaceVertices[f][0]];
-  const double* b = ctx.ViewPoints + 3 * cp[TetFaceVertices[f][1]];
-  const double* c = ctx.ViewPoints + 3 * cp[TetFaceVertices[f][2]];
-  const double* d = ctx.ViewPoints + 3 * cp[f];
+  const std::int64_t cell = cellFace / KeyStride;
+  std::int64_t ids[3];
+  int inner;
+  if (!CellTriangleIds(ctx, cell, cellFace % KeyStride, ids, inner))
+  {
+    return false;
+  }
+  const double* a = ctx.ViewPoint(ids[0]);
+  const double* b = ctx.ViewPoint(ids[1]);
+  const double* c = ctx.ViewPoint(ids[2]);
+  const double* d = ctx.ViewPoint(ctx.CellPoints(cell)[inner]);
   const int omega = Orient3DSign(a, b, c, d);
   if (omega == 0)
   {
@@ -1258,6 +1763,8 @@ void AddStatistics(FrameStatistics& total, const ThreadScratch& s)
   total.LostRays += s.Stats.LostRays;
   total.Reentries += s.Stats.Reentries;
   total.Overlaps += s.Stats.Overlaps;
+  total.CellPieces += s.Stats.CellPieces;
+  total.InverseMapFailures += s.Stats.InverseMapFailures;
   total.Predicates.Evaluations += s.Counters.Evaluations;
   total.Predicates.ExactCalls += s.Counters.ExactCalls;
   total.Predicates.SymbolicTies += s.Counters.SymbolicTies;
@@ -1363,10 +1870,8 @@ bool Renderer::Render(
     std::fill(pathLength, pathLength + pixels, 0.0f);
   }
 
-  Context ctx{ this->Mesh->GetConnectivity(), this->Mesh->GetNeighbors().data(),
-    this->Mesh->GetNumberOfCells(), this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
-    this->CellScalars, this->Function, options.Integrator, options.MaxOpacity,
-    options.Mode == TraversalMode::ME ? this->Cache.get() : nullptr, view.Type };
+  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
+    this->ScalarsD, this->CellScalars, this->Function, options, this->Cache.get(), view.Type);
 
   // ME: a new view updates the parameters of the faces already cached, in place (the cache
   // may also have been left behind by EME frames in between).
@@ -1379,19 +1884,19 @@ bool Renderer::Render(
       {
         for (std::int64_t c = begin; c < end; ++c)
         {
-          const std::int64_t* cp = ctx.Connectivity + 4 * c;
+          const ShapeFaces& faces = *GetShapeFaces(ctx.Shape(c));
           std::int64_t slot = cache.FaceBase[c];
-          for (int f = 0; f < 4; ++f)
+          for (int t = 0; t < 2 * faces.Faces; ++t)
           {
-            if (!cache.Owns(c, f))
+            std::int64_t ids[3];
+            int inner;
+            if (!cache.Owns(c, t >> 1) || !CellTriangleIds(ctx, c, t, ids, inner))
             {
               continue;
             }
             const std::uint8_t state = cache.State[slot].load(std::memory_order_relaxed);
             if (state == FaceReady || state == FaceDegenerate)
             {
-              const std::int64_t ids[3] = { cp[TetFaceVertices[f][0]], cp[TetFaceVertices[f][1]],
-                cp[TetFaceVertices[f][2]] };
               FaceRecord record;
               const FaceState computed = ComputeFaceRecord(ctx, ids, record);
               if (computed == FaceReady)
@@ -1536,7 +2041,12 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
       return {};
     }
   }
-  // The cells that contain the eye (exact orientation tests, boundary included), in id order.
+  // The cells that contain the eye (exact orientation tests, boundary included), in id order:
+  // the eye is on the inner side of (or on) every triangle of the cell's surface. Exact for
+  // tetrahedra and convex cells; in a warped, non-convex cell a point in a fold is missed.
+  const Context ctx =
+    MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
+      this->CellScalars, this->Function, RenderOptions(), nullptr, Projection::Perspective);
   const std::int64_t nCells = this->Mesh->GetNumberOfCells();
   std::vector<std::vector<std::int64_t>> found(threads);
   ParallelForBlocks(nCells, threads,
@@ -1545,20 +2055,37 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
       const double origin[3] = { 0.0, 0.0, 0.0 };
       for (std::int64_t c = begin; c < end; ++c)
       {
-        const std::int64_t* cp = this->Mesh->GetCellPoints(c);
-        const double* q[4] = { &this->ViewPoints[3 * cp[0]], &this->ViewPoints[3 * cp[1]],
-          &this->ViewPoints[3 * cp[2]], &this->ViewPoints[3 * cp[3]] };
-        const int orientation = Orient3DSign(q[0], q[1], q[2], q[3]);
-        if (orientation == 0)
-        {
-          continue;
-        }
+        const std::int64_t* cp = ctx.CellPoints(c);
+        const ShapeFaces& faces = *GetShapeFaces(ctx.Shape(c));
         bool inside = true;
-        for (int i = 0; i < 4 && inside; ++i)
+        for (int a = 0; a < 3 && inside; ++a)
         {
-          const double* r[4] = { q[0], q[1], q[2], q[3] };
-          r[i] = origin;
-          const int sign = Orient3DSign(r[0], r[1], r[2], r[3]);
+          double lo = Infinity, hi = -Infinity;
+          for (int k = 0; k < faces.Points; ++k)
+          {
+            lo = std::min(lo, ctx.ViewPoint(cp[k])[a]);
+            hi = std::max(hi, ctx.ViewPoint(cp[k])[a]);
+          }
+          inside = lo <= 0.0 && 0.0 <= hi;
+        }
+        for (int t = 0; t < 2 * faces.Faces && inside; ++t)
+        {
+          std::int64_t ids[3];
+          int inner;
+          if (!CellTriangleIds(ctx, c, t, ids, inner))
+          {
+            continue;
+          }
+          const double* a = ctx.ViewPoint(ids[0]);
+          const double* b = ctx.ViewPoint(ids[1]);
+          const double* d = ctx.ViewPoint(ids[2]);
+          const int orientation = Orient3DSign(a, b, d, ctx.ViewPoint(cp[inner]));
+          if (orientation == 0)
+          {
+            inside = false; // a flat cell holds no volume
+            break;
+          }
+          const int sign = Orient3DSign(a, b, d, origin);
           inside = sign == 0 || sign == orientation;
         }
         if (inside)
@@ -1589,10 +2116,8 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     this->ErrorMessage = "pixel outside the image";
     return false;
   }
-  Context ctx{ this->Mesh->GetConnectivity(), this->Mesh->GetNeighbors().data(),
-    this->Mesh->GetNumberOfCells(), this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
-    this->CellScalars, this->Function, options.Integrator, options.MaxOpacity,
-    options.Mode == TraversalMode::ME ? this->Cache.get() : nullptr, view.Type };
+  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
+    this->ScalarsD, this->CellScalars, this->Function, options, this->Cache.get(), view.Type);
   if (ctx.Cache && !SameView(ctx.Cache->RecordsView, view))
   {
     ctx.Cache->Clear();

@@ -1,6 +1,6 @@
 /**
  * @file Renderer.h
- * @brief The ME-Ray / EME-Ray image loop over a TetMesh (VTK-free).
+ * @brief The ME-Ray / EME-Ray image loop over an UnstructuredMesh (VTK-free).
  *
  * Per frame: transform the points into the view frame (only when the view changed), find the
  * boundary faces that rays enter (front-facing, exact orientation tests), bin them into image
@@ -26,8 +26,8 @@
 
 #include "ExactPredicates.h"
 #include "Integrator.h"
-#include "TetMesh.h"
 #include "TransferFunction.h"
+#include "UnstructuredMesh.h"
 
 #include <atomic>
 #include <cstdint>
@@ -62,6 +62,16 @@ struct View
   double DataToView[16] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1 };
 };
 
+/// How the scalar varies along a ray inside a cell that is not a tetrahedron.
+enum class CellInterpolation
+{
+  /// The thesis: interpolated linearly on the entry and exit triangles, linear in between.
+  Faces = 0,
+  /// The cell's own interpolation (trilinear in hexahedra), sub-stepped adaptively until the
+  /// scalar is linear along each piece within CellTolerance.
+  Native = 1
+};
+
 struct RenderOptions
 {
   TraversalMode Mode = TraversalMode::EME;
@@ -69,6 +79,11 @@ struct RenderOptions
   double MaxOpacity = 1.0; ///< rays stop once their opacity reaches this
   int NumberOfThreads = 0; ///< 0: all hardware threads
   int TileSize = 16;
+  CellInterpolation Interpolation = CellInterpolation::Faces;
+  /// Native interpolation: largest deviation from linearity per piece, as a fraction of the
+  /// transfer function's scalar range (0: always subdivide CellMaxDepth times).
+  double CellTolerance = 1e-3;
+  int CellMaxDepth = 6; ///< at most 2^CellMaxDepth pieces per cell
   /// Optional per-pixel depth limit (row-major, Width x Height, in t units): rays stop there.
   const double* DepthLimit = nullptr;
 };
@@ -79,10 +94,12 @@ struct FrameStatistics
   std::uint64_t Rays = 0;       ///< pixels with at least one entry
   std::uint64_t Entries = 0;    ///< (pixel, entry face) pairs
   std::uint64_t Steps = 0;      ///< cells traversed
-  std::uint64_t LostRays = 0;   ///< walks that found no exit (must stay 0)
-  std::uint64_t Reentries = 0;  ///< walks started after the first on the same ray
-  std::uint64_t Overlaps = 0;   ///< entries met while another walk was active
-  std::uint64_t FrontFaces = 0; ///< boundary faces rays may enter this frame
+  std::uint64_t CellPieces = 0; ///< native interpolation: pieces integrated in non-tetrahedra
+  std::uint64_t InverseMapFailures = 0; ///< native interpolation: Newton did not converge
+  std::uint64_t LostRays = 0;           ///< walks that found no exit (must stay 0)
+  std::uint64_t Reentries = 0;          ///< walks started after the first on the same ray
+  std::uint64_t Overlaps = 0;           ///< entries met while another walk was active
+  std::uint64_t FrontFaces = 0;         ///< boundary faces rays may enter this frame
   PredicateCounters Predicates;
   bool TransformedPoints = false; ///< the view changed and the points were re-projected
   bool UpdatedFaceCache = false;  ///< ME face records were updated for a new view
@@ -108,7 +125,7 @@ public:
   Renderer& operator=(const Renderer&) = delete;
 
   /// Mesh and arrays are referenced, not copied. Setting any of them drops derived state.
-  void SetMesh(const TetMesh* mesh);
+  void SetMesh(const UnstructuredMesh* mesh);
   void SetPoints(const float* xyz);
   void SetPoints(const double* xyz);
   /// Scalars per point (interpolated) or per cell (constant); float or double.
@@ -147,7 +164,7 @@ private:
   // The cells containing the perspective eye (the view frame's origin); empty if outside.
   std::vector<std::int64_t> LocateEye(int threads) const;
 
-  const TetMesh* Mesh = nullptr;
+  const UnstructuredMesh* Mesh = nullptr;
   const float* PointsF = nullptr;
   const double* PointsD = nullptr;
   const float* ScalarsF = nullptr;

@@ -6,7 +6,7 @@
 #define meray_TestHelpers_h
 
 #include "Renderer.h"
-#include "TetMesh.h"
+#include "UnstructuredMesh.h"
 #include "TransferFunction.h"
 
 #include <array>
@@ -240,7 +240,7 @@ struct MeshRenderer
   GridMesh Grid;
   std::vector<double> CellScalars;
   meray::TransferFunction Function;
-  meray::TetMesh Mesh;
+  meray::UnstructuredMesh Mesh;
   meray::Renderer Render;
 
   MeshRenderer(GridMesh grid, const meray::TransferFunction& tf,
@@ -297,7 +297,7 @@ inline meray::View PerspectiveRayAt(double u, double v, const double shift[3])
 }
 
 /// Number of vertices two cells share.
-inline int SharedVertices(const meray::TetMesh& mesh, std::int64_t a, std::int64_t b)
+inline int SharedVertices(const meray::UnstructuredMesh& mesh, std::int64_t a, std::int64_t b)
 {
   int shared = 0;
   for (int i = 0; i < 4; ++i)

@@ -16,7 +16,7 @@ namespace
 {
 void CheckAgainstBruteForce(const TetGenMesh& input, std::int64_t expectedHoles)
 {
-  TetMesh mesh;
+  UnstructuredMesh mesh;
   const std::int64_t nCells = static_cast<std::int64_t>(input.Cells.size() / 4);
   const std::int64_t nPoints = static_cast<std::int64_t>(input.Points.size() / 3);
   mesh.SetCells(input.Cells.data(), nCells);
@@ -120,7 +120,7 @@ int main()
     GridMesh g = MakeGrid(n, five);
     TetGenMesh m{ g.Points, g.Cells, {} };
     CheckAgainstBruteForce(m, 0);
-    TetMesh mesh;
+    UnstructuredMesh mesh;
     mesh.SetCells(g.Cells.data(), g.Cells.size() / 4);
     mesh.SetNumberOfPoints(g.Points.size() / 3);
     MERAY_CHECK(mesh.Build());

@@ -249,7 +249,7 @@ void test06_eye_on_the_boundary(bool five)
 
 void test04_duplicate_and_bad_cells()
 {
-  TetMesh mesh;
+  UnstructuredMesh mesh;
   const std::int64_t repeated[] = { 0, 1, 1, 2 };
   mesh.SetCells(repeated, 1);
   mesh.SetNumberOfPoints(3);

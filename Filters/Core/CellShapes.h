@@ -1,0 +1,339 @@
+/**
+ * @file CellShapes.h
+ * @brief The linear 3D cells meray walks: their faces, the triangles rays cross, and their
+ * interpolation functions.
+ *
+ * Shapes are numbered like VTK's cell types (VTK_TETRA = 10, VTK_VOXEL = 11,
+ * VTK_HEXAHEDRON = 12, VTK_WEDGE = 13, VTK_PYRAMID = 14), so a grid's cell-type array can be
+ * used as it is; the local vertex orders are VTK's too.
+ *
+ * Every face is listed with the same orientation relative to its cell (all outward for a cell
+ * with VTK's positive orientation, all inward for an inverted one); the walk only relies on
+ * this consistency, never on the absolute orientation. A quadrilateral face is crossed as two
+ * triangles split along the diagonal through its smallest global vertex id: a rule that both
+ * cells sharing the quad apply to the same four ids, so they split it identically and a ray
+ * crossing the quad crosses the same triangle from either side (no crack, no double count).
+ * Triangles are numbered 2 * face + half; `half` is 0 for the triangle holding the smaller of
+ * the two vertices off the diagonal, so the number does not depend on the face's orientation.
+ */
+#ifndef meray_CellShapes_h
+#define meray_CellShapes_h
+
+#include <cmath>
+#include <cstdint>
+
+namespace meray
+{
+
+enum CellShape : std::uint8_t
+{
+  ShapeTetra = 10,
+  ShapeVoxel = 11,
+  ShapeHexahedron = 12,
+  ShapeWedge = 13,
+  ShapePyramid = 14
+};
+
+/// Faces of one shape: vertex counts and local vertex ids (cyclic, consistently oriented).
+struct ShapeFaces
+{
+  int Points;
+  int Faces;
+  int Size[6];
+  int Vertex[6][4];
+};
+
+/// Face tables; for the tetrahedron face f is opposite vertex f (TetFaceVertices).
+inline const ShapeFaces* GetShapeFaces(int shape)
+{
+  static const ShapeFaces tetra = { 4, 4, { 3, 3, 3, 3 },
+    { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } } };
+  static const ShapeFaces hexahedron = { 8, 6, { 4, 4, 4, 4, 4, 4 },
+    { { 0, 4, 7, 3 }, { 1, 2, 6, 5 }, { 0, 1, 5, 4 }, { 3, 7, 6, 2 }, { 0, 3, 2, 1 },
+      { 4, 5, 6, 7 } } };
+  // The hexahedron's faces with VTK's voxel numbering (x fastest, then y, then z).
+  static const ShapeFaces voxel = { 8, 6, { 4, 4, 4, 4, 4, 4 },
+    { { 0, 4, 6, 2 }, { 1, 3, 7, 5 }, { 0, 1, 5, 4 }, { 2, 6, 7, 3 }, { 0, 2, 3, 1 },
+      { 4, 5, 7, 6 } } };
+  static const ShapeFaces wedge = { 6, 5, { 3, 3, 4, 4, 4 },
+    { { 0, 1, 2 }, { 3, 5, 4 }, { 0, 3, 4, 1 }, { 1, 4, 5, 2 }, { 2, 5, 3, 0 } } };
+  static const ShapeFaces pyramid = { 5, 5, { 4, 3, 3, 3, 3 },
+    { { 0, 3, 2, 1 }, { 0, 1, 4 }, { 1, 2, 4 }, { 2, 3, 4 }, { 3, 0, 4 } } };
+  switch (shape)
+  {
+    case ShapeTetra:
+      return &tetra;
+    case ShapeVoxel:
+      return &voxel;
+    case ShapeHexahedron:
+      return &hexahedron;
+    case ShapeWedge:
+      return &wedge;
+    case ShapePyramid:
+      return &pyramid;
+    default:
+      return nullptr;
+  }
+}
+
+/// Largest numbers over all shapes.
+constexpr int MaxCellPoints = 8;
+constexpr int MaxCellFaces = 6;
+constexpr int MaxCellTriangles = 12;
+/// Face keys are cell * KeyStride + triangle (2 * face + half).
+constexpr int KeyStride = 16;
+
+/// One triangle of a cell's surface, as local vertex indices in the face's orientation.
+struct CellTriangle
+{
+  std::int8_t V[3];
+  std::int8_t Face;
+  std::int8_t Half;
+};
+
+/// The local vertices of the two triangles of quad `q` (local ids) of a cell with global
+/// point ids `ids`: split along the diagonal through the smallest global id; triangle `half`.
+inline void QuadTriangle(const int q[4], const std::int64_t* ids, int half, int out[3])
+{
+  int m = 0;
+  for (int k = 1; k < 4; ++k)
+  {
+    if (ids[q[k]] < ids[q[m]])
+    {
+      m = k;
+    }
+  }
+  // Off-diagonal vertices m+1 and m+3: half 0 holds the smaller global id of the two.
+  const int p = q[(m + 1) % 4], r = q[(m + 3) % 4];
+  const bool firstIsP = ids[p] < ids[r];
+  if ((half == 0) == firstIsP)
+  {
+    out[0] = q[m];
+    out[1] = p;
+    out[2] = q[(m + 2) % 4];
+  }
+  else
+  {
+    out[0] = q[m];
+    out[1] = q[(m + 2) % 4];
+    out[2] = r;
+  }
+}
+
+/// Local vertices of triangle t (2 * face + half) of a cell; false if the cell has none.
+inline bool GetCellTriangle(const ShapeFaces& faces, const std::int64_t* ids, int t, int out[3])
+{
+  const int f = t >> 1, half = t & 1;
+  if (f >= faces.Faces)
+  {
+    return false;
+  }
+  if (faces.Size[f] == 3)
+  {
+    if (half != 0)
+    {
+      return false;
+    }
+    out[0] = faces.Vertex[f][0];
+    out[1] = faces.Vertex[f][1];
+    out[2] = faces.Vertex[f][2];
+    return true;
+  }
+  QuadTriangle(faces.Vertex[f], ids, half, out);
+  return true;
+}
+
+/// All triangles of a cell's surface; returns their number.
+inline int GetCellTriangles(const ShapeFaces& faces, const std::int64_t* ids, CellTriangle* out)
+{
+  int n = 0;
+  for (int f = 0; f < faces.Faces; ++f)
+  {
+    for (int half = 0; half < (faces.Size[f] == 4 ? 2 : 1); ++half)
+    {
+      int v[3] = { 0, 0, 0 };
+      GetCellTriangle(faces, ids, 2 * f + half, v);
+      out[n].V[0] = static_cast<std::int8_t>(v[0]);
+      out[n].V[1] = static_cast<std::int8_t>(v[1]);
+      out[n].V[2] = static_cast<std::int8_t>(v[2]);
+      out[n].Face = static_cast<std::int8_t>(f);
+      out[n].Half = static_cast<std::int8_t>(half);
+      ++n;
+    }
+  }
+  return n;
+}
+
+/// Interpolation functions of a shape at parametric point r (VTK's conventions) and, when
+/// `derivatives` is given, their derivatives (3 per function, d/dr0, d/dr1, d/dr2).
+inline void ShapeFunctions(int shape, const double r[3], double* weights, double* derivatives)
+{
+  const double x = r[0], y = r[1], z = r[2];
+  switch (shape)
+  {
+    case ShapeHexahedron:
+    case ShapeVoxel:
+    {
+      // Hexahedron corners in VTK order; the voxel swaps 2<->3 and 6<->7.
+      static const int hexCorner[8][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 1, 1, 0 }, { 0, 1, 0 },
+        { 0, 0, 1 }, { 1, 0, 1 }, { 1, 1, 1 }, { 0, 1, 1 } };
+      static const int voxelCorner[8][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 1, 1, 0 },
+        { 0, 0, 1 }, { 1, 0, 1 }, { 0, 1, 1 }, { 1, 1, 1 } };
+      const int(*corner)[3] = shape == ShapeHexahedron ? hexCorner : voxelCorner;
+      for (int k = 0; k < 8; ++k)
+      {
+        const double fx = corner[k][0] ? x : 1.0 - x, dx = corner[k][0] ? 1.0 : -1.0;
+        const double fy = corner[k][1] ? y : 1.0 - y, dy = corner[k][1] ? 1.0 : -1.0;
+        const double fz = corner[k][2] ? z : 1.0 - z, dz = corner[k][2] ? 1.0 : -1.0;
+        weights[k] = fx * fy * fz;
+        if (derivatives)
+        {
+          derivatives[3 * k] = dx * fy * fz;
+          derivatives[3 * k + 1] = fx * dy * fz;
+          derivatives[3 * k + 2] = fx * fy * dz;
+        }
+      }
+      return;
+    }
+    case ShapeWedge:
+    {
+      // Linear on the triangle (1 - x - y, x, y), linear in z between the two triangles.
+      const double b[3] = { 1.0 - x - y, x, y };
+      const double db[3][2] = { { -1.0, -1.0 }, { 1.0, 0.0 }, { 0.0, 1.0 } };
+      for (int k = 0; k < 3; ++k)
+      {
+        weights[k] = b[k] * (1.0 - z);
+        weights[k + 3] = b[k] * z;
+        if (derivatives)
+        {
+          derivatives[3 * k] = db[k][0] * (1.0 - z);
+          derivatives[3 * k + 1] = db[k][1] * (1.0 - z);
+          derivatives[3 * k + 2] = -b[k];
+          derivatives[3 * (k + 3)] = db[k][0] * z;
+          derivatives[3 * (k + 3) + 1] = db[k][1] * z;
+          derivatives[3 * (k + 3) + 2] = b[k];
+        }
+      }
+      return;
+    }
+    case ShapePyramid:
+    {
+      // VTK's pyramid: bilinear on the base, collapsing linearly to the apex.
+      static const int corner[4][2] = { { 0, 0 }, { 1, 0 }, { 1, 1 }, { 0, 1 } };
+      for (int k = 0; k < 4; ++k)
+      {
+        const double fx = corner[k][0] ? x : 1.0 - x, dx = corner[k][0] ? 1.0 : -1.0;
+        const double fy = corner[k][1] ? y : 1.0 - y, dy = corner[k][1] ? 1.0 : -1.0;
+        weights[k] = fx * fy * (1.0 - z);
+        if (derivatives)
+        {
+          derivatives[3 * k] = dx * fy * (1.0 - z);
+          derivatives[3 * k + 1] = fx * dy * (1.0 - z);
+          derivatives[3 * k + 2] = -fx * fy;
+        }
+      }
+      weights[4] = z;
+      if (derivatives)
+      {
+        derivatives[12] = 0.0;
+        derivatives[13] = 0.0;
+        derivatives[14] = 1.0;
+      }
+      return;
+    }
+    default: // tetrahedron: barycentric
+    {
+      weights[0] = 1.0 - x - y - z;
+      weights[1] = x;
+      weights[2] = y;
+      weights[3] = z;
+      if (derivatives)
+      {
+        static const double d[12] = { -1, -1, -1, 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+        for (int k = 0; k < 12; ++k)
+        {
+          derivatives[k] = d[k];
+        }
+      }
+      return;
+    }
+  }
+}
+
+/// Parametric centre of a shape (Newton's starting point).
+inline void ShapeCenter(int shape, double r[3])
+{
+  switch (shape)
+  {
+    case ShapeWedge:
+      r[0] = r[1] = 1.0 / 3.0;
+      r[2] = 0.5;
+      return;
+    case ShapePyramid:
+      r[0] = r[1] = 0.5;
+      r[2] = 0.2;
+      return;
+    case ShapeTetra:
+      r[0] = r[1] = r[2] = 0.25;
+      return;
+    default:
+      r[0] = r[1] = r[2] = 0.5;
+  }
+}
+
+/// Finds the parametric coordinates r of point x in a cell with vertex positions `points`
+/// (3 per local vertex) by Newton's method from the initial r. Returns false if it does not
+/// converge (r then holds the last iterate, still a usable approximation).
+inline bool InverseMap(
+  int shape, const double* const* points, int n, const double x[3], double r[3])
+{
+  double w[MaxCellPoints], d[3 * MaxCellPoints];
+  for (int iteration = 0; iteration < 20; ++iteration)
+  {
+    ShapeFunctions(shape, r, w, d);
+    double f[3] = { -x[0], -x[1], -x[2] };
+    double j[3][3] = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
+    for (int k = 0; k < n; ++k)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        f[a] += w[k] * points[k][a];
+        for (int b = 0; b < 3; ++b)
+        {
+          j[a][b] += points[k][a] * d[3 * k + b];
+        }
+      }
+    }
+    // Solve J dr = -f by Cramer's rule.
+    const double c00 = j[1][1] * j[2][2] - j[1][2] * j[2][1];
+    const double c01 = j[1][2] * j[2][0] - j[1][0] * j[2][2];
+    const double c02 = j[1][0] * j[2][1] - j[1][1] * j[2][0];
+    const double det = j[0][0] * c00 + j[0][1] * c01 + j[0][2] * c02;
+    if (!(det != 0.0))
+    {
+      return false;
+    }
+    const double inv = 1.0 / det;
+    const double dr0 = -inv *
+      (f[0] * c00 + f[1] * (j[0][2] * j[2][1] - j[0][1] * j[2][2]) +
+        f[2] * (j[0][1] * j[1][2] - j[0][2] * j[1][1]));
+    const double dr1 = -inv *
+      (f[0] * c01 + f[1] * (j[0][0] * j[2][2] - j[0][2] * j[2][0]) +
+        f[2] * (j[0][2] * j[1][0] - j[0][0] * j[1][2]));
+    const double dr2 = -inv *
+      (f[0] * c02 + f[1] * (j[0][1] * j[2][0] - j[0][0] * j[2][1]) +
+        f[2] * (j[0][0] * j[1][1] - j[0][1] * j[1][0]));
+    r[0] += dr0;
+    r[1] += dr1;
+    r[2] += dr2;
+    if (std::fabs(dr0) + std::fabs(dr1) + std::fabs(dr2) < 1e-13)
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+} // namespace meray
+
+#endif

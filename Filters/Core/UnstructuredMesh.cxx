@@ -1,0 +1,397 @@
+#include "UnstructuredMesh.h"
+
+#include "Parallel.h"
+
+#include <algorithm>
+#include <limits>
+#include <sstream>
+
+namespace meray
+{
+
+void UnstructuredMesh::SetCells(const std::int64_t* connectivity, std::int64_t numberOfCells)
+{
+  this->SetCells(connectivity, nullptr, nullptr, numberOfCells);
+}
+
+void UnstructuredMesh::SetCells(const std::int64_t* connectivity, const std::int64_t* offsets,
+  const std::uint8_t* shapes, std::int64_t numberOfCells)
+{
+  this->Connectivity = connectivity;
+  this->Offsets = offsets;
+  this->Shapes = shapes;
+  this->NumberOfCells = numberOfCells;
+}
+
+namespace
+{
+inline bool CellHasPoint(const std::int64_t* cell, int n, std::int64_t point)
+{
+  for (int k = 0; k < n; ++k)
+  {
+    if (cell[k] == point)
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+// Whether face g of a cell (points `q`, faces `faces`) has exactly the `n` global ids `ids`.
+inline bool FaceMatches(
+  const ShapeFaces& faces, const std::int64_t* q, int g, const std::int64_t* ids, int n)
+{
+  if (faces.Size[g] != n)
+  {
+    return false;
+  }
+  for (int k = 0; k < n; ++k)
+  {
+    bool found = false;
+    for (int i = 0; i < n && !found; ++i)
+    {
+      found = q[faces.Vertex[g][i]] == ids[k];
+    }
+    if (!found)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+const char* ShapeName(int shape)
+{
+  switch (shape)
+  {
+    case ShapeTetra:
+      return "tetrahedron";
+    case ShapeVoxel:
+      return "voxel";
+    case ShapeHexahedron:
+      return "hexahedron";
+    case ShapeWedge:
+      return "wedge";
+    case ShapePyramid:
+      return "pyramid";
+    default:
+      return "cell";
+  }
+}
+} // namespace
+
+int UnstructuredMesh::FindSharedFace(std::int64_t cell, std::int64_t neighbor) const
+{
+  const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(neighbor));
+  const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(neighbor);
+  for (int g = 0; g < faces.Faces; ++g)
+  {
+    if (n[g] == cell)
+    {
+      return g;
+    }
+  }
+  return -1;
+}
+
+bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
+{
+  this->ErrorMessage.clear();
+  this->Neighbors.clear();
+  this->BoundaryFaces.clear();
+  this->UseSetOffsets.clear();
+  this->UseSetCells.clear();
+  std::fill(this->ShapeCounts, this->ShapeCounts + 5, 0);
+  const std::int64_t nCells = this->NumberOfCells;
+  const std::int64_t nPoints = this->NumberOfPoints;
+  if (nCells <= 0 || this->Connectivity == nullptr)
+  {
+    this->ErrorMessage = "the grid has no 3D cells";
+    return false;
+  }
+  // Neighbour ids are 32-bit (half the memory of VTK ids); face keys cell * 16 + triangle too.
+  if (nCells > std::numeric_limits<std::int32_t>::max() / KeyStride)
+  {
+    this->ErrorMessage = "too many cells for 32-bit face keys";
+    return false;
+  }
+
+  // Shapes: one for all cells (no offsets needed) or mixed (offsets required).
+  this->Uniform = true;
+  this->UniformShape =
+    this->Shapes ? static_cast<int>(this->Shapes[0]) : static_cast<int>(ShapeTetra);
+  for (std::int64_t c = 0; c < nCells; ++c)
+  {
+    const int shape =
+      this->Shapes ? static_cast<int>(this->Shapes[c]) : static_cast<int>(ShapeTetra);
+    const ShapeFaces* faces = GetShapeFaces(shape);
+    if (!faces)
+    {
+      std::ostringstream msg;
+      msg << "cell " << c << " has unsupported type " << shape;
+      this->ErrorMessage = msg.str();
+      return false;
+    }
+    ++this->ShapeCounts[shape - ShapeTetra];
+    this->Uniform = this->Uniform && shape == this->UniformShape;
+    if (this->Offsets && this->Offsets[c + 1] - this->Offsets[c] != faces->Points)
+    {
+      std::ostringstream msg;
+      msg << "cell " << c << " (a " << ShapeName(shape) << ") has "
+          << this->Offsets[c + 1] - this->Offsets[c] << " points instead of " << faces->Points;
+      this->ErrorMessage = msg.str();
+      return false;
+    }
+  }
+  if (!this->Uniform && !this->Offsets)
+  {
+    this->ErrorMessage = "a mesh of mixed cell types needs cell offsets";
+    return false;
+  }
+  if (this->Uniform)
+  {
+    const ShapeFaces* faces = GetShapeFaces(this->UniformShape);
+    this->UniformPoints = faces->Points;
+    this->UniformFaces = faces->Faces;
+    if (this->Offsets && this->Offsets[0] != 0)
+    {
+      this->ErrorMessage = "cell offsets must start at 0";
+      return false;
+    }
+  }
+  const std::int64_t connectivitySize =
+    this->Uniform ? this->UniformPoints * nCells : this->Offsets[nCells];
+  const std::int64_t neighborSize =
+    this->Uniform ? this->UniformFaces * nCells : this->Offsets[nCells];
+
+  // Validate ids first, so nothing below can index out of range.
+  for (std::int64_t c = 0; c < nCells; ++c)
+  {
+    const std::int64_t* p = this->GetCellPoints(c);
+    const int n = GetShapeFaces(this->GetCellShape(c))->Points;
+    for (int i = 0; i < n; ++i)
+    {
+      if (p[i] < 0 || p[i] >= nPoints)
+      {
+        std::ostringstream msg;
+        msg << "cell " << c << " refers to point " << p[i] << ", outside [0, " << nPoints << ")";
+        this->ErrorMessage = msg.str();
+        return false;
+      }
+      for (int j = 0; j < i; ++j)
+      {
+        if (p[i] == p[j])
+        {
+          std::ostringstream msg;
+          msg << "cell " << c << " repeats point " << p[i] << " (a degenerate "
+              << ShapeName(this->GetCellShape(c)) << ")";
+          this->ErrorMessage = msg.str();
+          return false;
+        }
+      }
+    }
+  }
+
+  // Use-sets in CSR form: count, prefix-sum, fill. Linear in the number of cells.
+  this->UseSetOffsets.assign(nPoints + 1, 0);
+  for (std::int64_t k = 0; k < connectivitySize; ++k)
+  {
+    ++this->UseSetOffsets[this->Connectivity[k] + 1];
+  }
+  for (std::int64_t p = 0; p < nPoints; ++p)
+  {
+    this->UseSetOffsets[p + 1] += this->UseSetOffsets[p];
+  }
+  this->UseSetCells.resize(connectivitySize);
+  {
+    std::vector<std::int64_t> fill(this->UseSetOffsets.begin(), this->UseSetOffsets.end() - 1);
+    for (std::int64_t c = 0; c < nCells; ++c)
+    {
+      const std::int64_t* p = this->GetCellPoints(c);
+      const int n = GetShapeFaces(this->GetCellShape(c))->Points;
+      for (int i = 0; i < n; ++i)
+      {
+        this->UseSetCells[fill[p[i]]++] = static_cast<std::int32_t>(c);
+      }
+    }
+    this->PeakBuildBytes = this->GetUseSetBytes() + fill.capacity() * sizeof(std::int64_t);
+  }
+
+  // Neighbours: a face's other cell is in the use-set of each of its vertices; scan the
+  // smallest. The other cell must have the same face (same vertex set and size): a quad never
+  // matches a triangle, so a non-conforming interface is a boundary on both sides, where rays
+  // leave one part and re-enter the other through its entry list. More than one other cell
+  // means a non-manifold face.
+  this->Neighbors.assign(neighborSize, -1);
+  const int threads = ResolveThreadCount(numberOfThreads);
+  std::vector<std::int64_t> nonManifold(threads, -1);
+  ParallelForBlocks(nCells, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
+    {
+      auto size = [&](std::int64_t v)
+      { return this->UseSetOffsets[v + 1] - this->UseSetOffsets[v]; };
+      for (std::int64_t c = begin; c < end; ++c)
+      {
+        const std::int64_t* p = this->GetCellPoints(c);
+        const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
+        const std::int64_t base = this->GetNeighborBase(c);
+        for (int f = 0; f < faces.Faces; ++f)
+        {
+          const int n = faces.Size[f];
+          std::int64_t ids[4];
+          std::int64_t scan = -1;
+          for (int k = 0; k < n; ++k)
+          {
+            ids[k] = p[faces.Vertex[f][k]];
+            if (scan < 0 || size(ids[k]) < size(scan))
+            {
+              scan = ids[k];
+            }
+          }
+          int found = 0;
+          for (std::int64_t k = this->UseSetOffsets[scan]; k < this->UseSetOffsets[scan + 1]; ++k)
+          {
+            const std::int32_t other = this->UseSetCells[k];
+            if (other == c)
+            {
+              continue;
+            }
+            const std::int64_t* q = this->GetCellPoints(other);
+            const ShapeFaces& otherFaces = *GetShapeFaces(this->GetCellShape(other));
+            bool candidate = true;
+            for (int i = 0; i < n && candidate; ++i)
+            {
+              candidate = CellHasPoint(q, otherFaces.Points, ids[i]);
+            }
+            if (!candidate)
+            {
+              continue;
+            }
+            for (int g = 0; g < otherFaces.Faces; ++g)
+            {
+              if (FaceMatches(otherFaces, q, g, ids, n))
+              {
+                this->Neighbors[base + f] = other;
+                ++found;
+                break;
+              }
+            }
+          }
+          if (found > 1 && nonManifold[thread] < 0)
+          {
+            nonManifold[thread] = c * KeyStride + f;
+          }
+        }
+      }
+    });
+  this->PeakBuildBytes += this->GetNeighborBytes();
+  // Two cells sharing two faces (for tetrahedra: the same four vertices, a duplicated cell)
+  // would make a ray bounce between them.
+  for (std::int64_t c = 0; c < nCells; ++c)
+  {
+    const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
+    const int nFaces = GetShapeFaces(this->GetCellShape(c))->Faces;
+    for (int f = 0; f < nFaces; ++f)
+    {
+      for (int g = 0; g < f; ++g)
+      {
+        if (n[f] >= 0 && n[f] == n[g])
+        {
+          std::ostringstream msg;
+          msg << "cells " << c << " and " << n[f]
+              << (this->IsTetrahedral() ? " have the same vertices (a duplicated cell)"
+                                        : " share more than one face");
+          this->ErrorMessage = msg.str();
+          this->Neighbors.clear();
+          return false;
+        }
+      }
+    }
+  }
+  for (std::int64_t bad : nonManifold)
+  {
+    if (bad >= 0)
+    {
+      const std::int64_t cell = bad / KeyStride;
+      const int f = static_cast<int>(bad % KeyStride);
+      const std::int64_t* p = this->GetCellPoints(cell);
+      const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(cell));
+      std::ostringstream msg;
+      msg << "non-manifold face (";
+      for (int k = 0; k < faces.Size[f]; ++k)
+      {
+        msg << (k ? ", " : "") << p[faces.Vertex[f][k]];
+      }
+      msg << ") is shared by more than two cells (cell " << cell << ")";
+      this->ErrorMessage = msg.str();
+      this->Neighbors.clear();
+      return false;
+    }
+  }
+
+  for (std::int64_t c = 0; c < nCells; ++c)
+  {
+    const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
+    const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
+    for (int f = 0; f < faces.Faces; ++f)
+    {
+      if (n[f] < 0)
+      {
+        this->BoundaryFaces.push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f));
+        if (faces.Size[f] == 4)
+        {
+          this->BoundaryFaces.push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f + 1));
+        }
+      }
+    }
+  }
+  this->BoundaryFaces.shrink_to_fit();
+  if (!keepUseSets)
+  {
+    std::vector<std::int64_t>().swap(this->UseSetOffsets);
+    std::vector<std::int32_t>().swap(this->UseSetCells);
+  }
+  return true;
+}
+
+MeshStatistics UnstructuredMesh::ComputeStatistics() const
+{
+  MeshStatistics stats;
+  stats.Points = this->NumberOfPoints;
+  stats.Cells = this->NumberOfCells;
+  std::vector<char> onBoundary(this->NumberOfPoints, 0);
+  std::vector<char> used(this->NumberOfPoints, 0);
+  std::int64_t faceSlots = 0;
+  for (std::int64_t c = 0; c < this->NumberOfCells; ++c)
+  {
+    const std::int64_t* p = this->GetCellPoints(c);
+    const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
+    const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
+    for (int k = 0; k < faces.Points; ++k)
+    {
+      used[p[k]] = 1;
+    }
+    faceSlots += faces.Faces;
+    for (int f = 0; f < faces.Faces; ++f)
+    {
+      if (n[f] < 0)
+      {
+        ++stats.BoundaryFaces;
+        for (int k = 0; k < faces.Size[f]; ++k)
+        {
+          onBoundary[p[faces.Vertex[f][k]]] = 1;
+        }
+      }
+    }
+  }
+  // Interior faces are seen from two cells, boundary faces from one.
+  stats.Faces = (faceSlots + stats.BoundaryFaces) / 2;
+  for (std::int64_t p = 0; p < this->NumberOfPoints; ++p)
+  {
+    stats.BoundaryPoints += onBoundary[p];
+    stats.UnusedPoints += used[p] ? 0 : 1;
+  }
+  return stats;
+}
+
+} // namespace meray

@@ -1,0 +1,143 @@
+/**
+ * @file UnstructuredMesh.h
+ * @brief Topology of a mesh of linear 3D cells (tetrahedra, hexahedra, voxels, wedges,
+ * pyramids): per-vertex use-sets and per-cell face neighbours.
+ *
+ * The mesh does not own coordinates or connectivity: it points at the caller's arrays (in the
+ * VTK glue, the vtkUnstructuredGrid's own connectivity, offsets and cell types), so the only
+ * memory it adds is what the ray walk needs. Faces are numbered per shape as in CellShapes.h
+ * (for a tetrahedron face f is opposite vertex f). `Build()` runs in linear time: one pass
+ * counts the cells around each vertex, one fills the use-sets (CSR), then each face finds its
+ * neighbour by scanning the use-set of one of its vertices. The use-sets are released once the
+ * neighbours are known unless asked to be kept.
+ *
+ * Neighbours of cell c are stored from NeighborBase(c): c * (faces of the shape) when every
+ * cell has the same shape (tetrahedra: 4 per cell, hexahedra: 6, as in the thesis' Table 2),
+ * else the cell's connectivity offset, which is never smaller than its face count, so mixed
+ * meshes need no face-offset array (a hexahedron then leaves 2 of its 8 slots unused).
+ */
+#ifndef meray_UnstructuredMesh_h
+#define meray_UnstructuredMesh_h
+
+#include "CellShapes.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace meray
+{
+
+/// Local vertex indices of face f of a tetrahedron (face f is opposite vertex f). The order is
+/// cyclic and the same for every cell; orientation is handled per cell at run time.
+constexpr int TetFaceVertices[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
+
+/// Mesh counts in the thesis' Table 3 form.
+struct MeshStatistics
+{
+  std::int64_t Points = 0;         ///< vertices of the grid
+  std::int64_t BoundaryPoints = 0; ///< vertices on at least one boundary face
+  std::int64_t Faces = 0;          ///< distinct faces (triangles and quadrilaterals)
+  std::int64_t BoundaryFaces = 0;  ///< faces with one incident cell
+  std::int64_t Cells = 0;          ///< cells
+  std::int64_t UnusedPoints = 0;   ///< vertices used by no cell
+};
+
+class UnstructuredMesh
+{
+public:
+  /// Tetrahedra only: 4 point ids per cell, cell-major. Not copied; must outlive the mesh.
+  void SetCells(const std::int64_t* connectivity, std::int64_t numberOfCells);
+  /// Any linear cells: `shapes` (one CellShape per cell, VTK's type numbers) and `offsets`
+  /// (numberOfCells + 1 entries into `connectivity`, as in vtkCellArray). `offsets` may be
+  /// null when all cells have the same shape. Not copied; must outlive the mesh.
+  void SetCells(const std::int64_t* connectivity, const std::int64_t* offsets,
+    const std::uint8_t* shapes, std::int64_t numberOfCells);
+  void SetNumberOfPoints(std::int64_t numberOfPoints) { this->NumberOfPoints = numberOfPoints; }
+
+  /// Builds use-sets and neighbours. Returns false and sets `Error()` on bad input: unknown
+  /// cell types, point ids out of range, a cell repeating a vertex, a face shared by more than
+  /// two cells, or two cells sharing more than one face.
+  bool Build(bool keepUseSets = false, int numberOfThreads = 1);
+
+  const std::string& Error() const { return this->ErrorMessage; }
+
+  std::int64_t GetNumberOfCells() const { return this->NumberOfCells; }
+  std::int64_t GetNumberOfPoints() const { return this->NumberOfPoints; }
+  /// True when every cell is a tetrahedron.
+  bool IsTetrahedral() const { return this->Uniform && this->UniformShape == ShapeTetra; }
+  int GetCellShape(std::int64_t cell) const
+  {
+    return this->Uniform ? this->UniformShape : this->Shapes[cell];
+  }
+  std::int64_t GetPointBase(std::int64_t cell) const
+  {
+    return this->Uniform ? this->UniformPoints * cell : this->Offsets[cell];
+  }
+  std::int64_t GetNeighborBase(std::int64_t cell) const
+  {
+    return this->Uniform ? this->UniformFaces * cell : this->Offsets[cell];
+  }
+  const std::int64_t* GetCellPoints(std::int64_t cell) const
+  {
+    return this->Connectivity + this->GetPointBase(cell);
+  }
+  const std::int64_t* GetConnectivity() const { return this->Connectivity; }
+  /// Neighbour across face f of `cell`, or -1 on the boundary.
+  std::int32_t GetNeighbor(std::int64_t cell, int face) const
+  {
+    return this->Neighbors[this->GetNeighborBase(cell) + face];
+  }
+  const std::vector<std::int32_t>& GetNeighbors() const { return this->Neighbors; }
+  /// The face of `neighbor` shared with `cell`, or -1.
+  int FindSharedFace(std::int64_t cell, std::int64_t neighbor) const;
+
+  /// Boundary triangles as cell * KeyStride + 2 * face + half, in increasing order.
+  const std::vector<std::int32_t>& GetBoundaryFaces() const { return this->BoundaryFaces; }
+
+  /// Use-sets (only while kept): cells incident on `point` are
+  /// UseSetCells[UseSetOffsets[point] .. UseSetOffsets[point + 1]).
+  const std::vector<std::int64_t>& GetUseSetOffsets() const { return this->UseSetOffsets; }
+  const std::vector<std::int32_t>& GetUseSetCells() const { return this->UseSetCells; }
+
+  /// Counts per shape (index CellShape - ShapeTetra) of the last Build().
+  const std::int64_t* GetShapeCounts() const { return this->ShapeCounts; }
+
+  MeshStatistics ComputeStatistics() const;
+
+  /// Bytes held by the neighbour table, the boundary-face list and the use-sets (if kept).
+  std::size_t GetNeighborBytes() const { return this->Neighbors.capacity() * sizeof(std::int32_t); }
+  std::size_t GetBoundaryFaceBytes() const
+  {
+    return this->BoundaryFaces.capacity() * sizeof(std::int32_t);
+  }
+  std::size_t GetUseSetBytes() const
+  {
+    return this->UseSetOffsets.capacity() * sizeof(std::int64_t) +
+      this->UseSetCells.capacity() * sizeof(std::int32_t);
+  }
+  /// Largest number of bytes held at once during the last Build().
+  std::size_t GetPeakBuildBytes() const { return this->PeakBuildBytes; }
+
+private:
+  const std::int64_t* Connectivity = nullptr;
+  const std::int64_t* Offsets = nullptr;
+  const std::uint8_t* Shapes = nullptr;
+  std::int64_t NumberOfCells = 0;
+  std::int64_t NumberOfPoints = 0;
+  bool Uniform = true;
+  int UniformShape = ShapeTetra;
+  int UniformPoints = 4;
+  int UniformFaces = 4;
+  std::int64_t ShapeCounts[5] = { 0, 0, 0, 0, 0 };
+  std::vector<std::int32_t> Neighbors;
+  std::vector<std::int32_t> BoundaryFaces;
+  std::vector<std::int64_t> UseSetOffsets;
+  std::vector<std::int32_t> UseSetCells;
+  std::size_t PeakBuildBytes = 0;
+  std::string ErrorMessage;
+};
+
+} // namespace meray
+
+#endif

@@ -1,0 +1,915 @@
+/**
+ * @file TestCells.cxx
+ * @brief Hexahedra, voxels, wedges, pyramids and mixed meshes: face tables, exact path lengths
+ * through single cells and through a curvilinear mixed mesh (rays aimed at vertices, edges and
+ * quad diagonals), mesh counts, overlapping hex + tet parts, native interpolation, ME = EME.
+ */
+#include "CellShapes.h"
+#include "TestHelpers.h"
+
+#include <algorithm>
+#include <map>
+#include <random>
+#include <string>
+#include <utility>
+
+using namespace meray;
+using namespace meraytest;
+
+namespace
+{
+// A mesh of any linear cells, built in place.
+struct CellMesh
+{
+  std::vector<double> Points;
+  std::vector<std::int64_t> Connectivity;
+  std::vector<std::int64_t> Offsets{ 0 };
+  std::vector<std::uint8_t> Shapes;
+  std::vector<double> Scalars;
+
+  std::int64_t AddPoint(double x, double y, double z, double s = 0.0)
+  {
+    this->Points.insert(this->Points.end(), { x, y, z });
+    this->Scalars.push_back(s);
+    return static_cast<std::int64_t>(this->Points.size() / 3 - 1);
+  }
+  void AddCell(int shape, std::initializer_list<std::int64_t> ids)
+  {
+    this->Connectivity.insert(this->Connectivity.end(), ids);
+    this->Offsets.push_back(static_cast<std::int64_t>(this->Connectivity.size()));
+    this->Shapes.push_back(static_cast<std::uint8_t>(shape));
+  }
+  std::int64_t NumberOfCells() const { return static_cast<std::int64_t>(this->Shapes.size()); }
+};
+
+struct CellRenderer
+{
+  CellMesh Cells;
+  std::vector<double> CellScalars;
+  TransferFunction Function;
+  UnstructuredMesh Mesh;
+  Renderer Render;
+  bool Built = false;
+
+  CellRenderer(CellMesh cells, const TransferFunction& tf, std::vector<double> cellScalars = {})
+    : Cells(std::move(cells))
+    , CellScalars(std::move(cellScalars))
+    , Function(tf)
+  {
+    this->Mesh.SetCells(this->Cells.Connectivity.data(), this->Cells.Offsets.data(),
+      this->Cells.Shapes.data(), this->Cells.NumberOfCells());
+    this->Mesh.SetNumberOfPoints(static_cast<std::int64_t>(this->Cells.Points.size() / 3));
+    this->Built = this->Mesh.Build();
+    MERAY_CHECK(this->Built);
+    if (!this->Built)
+    {
+      std::printf("  build error: %s\n", this->Mesh.Error().c_str());
+    }
+    this->Render.SetMesh(&this->Mesh);
+    this->Render.SetPoints(this->Cells.Points.data());
+    if (this->CellScalars.empty())
+    {
+      this->Render.SetScalars(this->Cells.Scalars.data(), false);
+    }
+    else
+    {
+      this->Render.SetScalars(this->CellScalars.data(), true);
+    }
+    this->Render.SetTransferFunction(&this->Function);
+  }
+};
+
+// Reference geometry of every shape (VTK's vertex order).
+CellMesh SingleCell(int shape, const double transform[12])
+{
+  static const double hexahedron[8][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 1, 1, 0 }, { 0, 1, 0 },
+    { 0, 0, 1 }, { 1, 0, 1 }, { 1, 1, 1 }, { 0, 1, 1 } };
+  static const double voxel[8][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 1, 1, 0 },
+    { 0, 0, 1 }, { 1, 0, 1 }, { 0, 1, 1 }, { 1, 1, 1 } };
+  static const double wedge[6][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 },
+    { 1, 0, 1 }, { 0, 1, 1 } };
+  static const double pyramid[5][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 1, 1, 0 }, { 0, 1, 0 },
+    { 0.5, 0.5, 1 } };
+  static const double tetra[4][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
+  const double(*p)[3] = shape == ShapeHexahedron ? hexahedron
+    : shape == ShapeVoxel                        ? voxel
+    : shape == ShapeWedge                        ? wedge
+    : shape == ShapePyramid                      ? pyramid
+                                                 : tetra;
+  const int n = GetShapeFaces(shape)->Points;
+  CellMesh m;
+  for (int k = 0; k < n; ++k)
+  {
+    const double* t = transform;
+    m.AddPoint(t[0] * p[k][0] + t[1] * p[k][1] + t[2] * p[k][2] + t[3],
+      t[4] * p[k][0] + t[5] * p[k][1] + t[6] * p[k][2] + t[7],
+      t[8] * p[k][0] + t[9] * p[k][1] + t[10] * p[k][2] + t[11], p[k][0] + 2 * p[k][1]);
+  }
+  m.Connectivity.resize(n);
+  for (int k = 0; k < n; ++k)
+  {
+    m.Connectivity[k] = k;
+  }
+  m.Offsets.push_back(n);
+  m.Shapes.push_back(static_cast<std::uint8_t>(shape));
+  return m;
+}
+
+// Length of the line p + t d (|d| = 1) inside the convex cell of `m` (planar faces), by
+// clipping against every face plane.
+double ConvexChord(const CellMesh& m, int shape, const double p[3], const double d[3])
+{
+  const ShapeFaces& faces = *GetShapeFaces(shape);
+  double centre[3] = { 0, 0, 0 };
+  for (int k = 0; k < faces.Points; ++k)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      centre[a] += m.Points[3 * k + a] / faces.Points;
+    }
+  }
+  double t0 = -1e300, t1 = 1e300;
+  for (int f = 0; f < faces.Faces; ++f)
+  {
+    const double* a = &m.Points[3 * faces.Vertex[f][0]];
+    const double* b = &m.Points[3 * faces.Vertex[f][1]];
+    const double* c = &m.Points[3 * faces.Vertex[f][2]];
+    double nrm[3] = { (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1]),
+      (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2]),
+      (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) };
+    const double inside =
+      nrm[0] * (centre[0] - a[0]) + nrm[1] * (centre[1] - a[1]) + nrm[2] * (centre[2] - a[2]);
+    if (inside > 0)
+    {
+      nrm[0] = -nrm[0], nrm[1] = -nrm[1], nrm[2] = -nrm[2]; // outward
+    }
+    const double num = nrm[0] * (p[0] - a[0]) + nrm[1] * (p[1] - a[1]) + nrm[2] * (p[2] - a[2]);
+    const double den = nrm[0] * d[0] + nrm[1] * d[1] + nrm[2] * d[2];
+    if (den == 0.0)
+    {
+      if (num > 0)
+      {
+        return 0.0;
+      }
+      continue;
+    }
+    const double t = -num / den;
+    if (den < 0)
+    {
+      t0 = std::max(t0, t);
+    }
+    else
+    {
+      t1 = std::min(t1, t);
+    }
+  }
+  return std::max(0.0, t1 - t0);
+}
+
+// The mixed box: five slabs of n x n unit cubes along x. x in [0, 2]: hexahedra (interior
+// points of the plane x = 1 displaced: curved, non-planar quads); [2, 3]: each cube as 6
+// pyramids around its centre; [3, 4]: each cube as 2 wedges; [4, 5]: each cube as 6 pyramids
+// of which the one on x = 4 stays a pyramid and the other five are split into 2 tetrahedra
+// along their base's global diagonal. The interface x = 4 (wedge quads against pyramid
+// quads) is conforming. The outer boundary is the planar box [0,5] x [0,n] x [0,n].
+CellMesh MixedBox(int n, double warp, std::uint32_t seed)
+{
+  CellMesh m;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-warp, warp);
+  std::map<std::array<int, 3>, std::int64_t> lattice;
+  auto P = [&](int i, int j, int k)
+  {
+    const std::array<int, 3> key{ i, j, k };
+    auto it = lattice.find(key);
+    if (it != lattice.end())
+    {
+      return it->second;
+    }
+    double x = i, y = j, z = k;
+    if (i == 1 && j > 0 && j < n && k > 0 && k < n)
+    {
+      x += jitter(rng);
+      y += jitter(rng);
+      z += jitter(rng);
+    }
+    const std::int64_t id = m.AddPoint(x, y, z, x * y + z);
+    lattice[key] = id;
+    return id;
+  };
+  for (int j = 0; j < n; ++j)
+  {
+    for (int k = 0; k < n; ++k)
+    {
+      for (int i = 0; i < 5; ++i)
+      {
+        std::int64_t v[8];
+        for (int c = 0; c < 8; ++c)
+        {
+          v[c] = P(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+        }
+        // VTK hexahedron order from the bit-pattern corners (x = 1, y = 2, z = 4).
+        const std::int64_t h[8] = { v[0], v[1], v[3], v[2], v[4], v[5], v[7], v[6] };
+        if (i < 2)
+        {
+          m.AddCell(ShapeHexahedron, { h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7] });
+        }
+        else if (i == 3)
+        {
+          // Split by the plane through the cube's vertical edges 0-4 and 2-6 (hex order).
+          m.AddCell(ShapeWedge, { h[0], h[1], h[2], h[4], h[5], h[6] });
+          m.AddCell(ShapeWedge, { h[0], h[2], h[3], h[4], h[6], h[7] });
+        }
+        else
+        {
+          const std::int64_t centre =
+            m.AddPoint(i + 0.5, j + 0.5, k + 0.5, (i + 0.5) * (j + 0.5) + k + 0.5);
+          const ShapeFaces& hf = *GetShapeFaces(ShapeHexahedron);
+          for (int f = 0; f < 6; ++f)
+          {
+            // Pyramid base = the hex face reversed (so the apex is on its inner side).
+            const std::int64_t q[4] = { h[hf.Vertex[f][3]], h[hf.Vertex[f][2]], h[hf.Vertex[f][1]],
+              h[hf.Vertex[f][0]] };
+            if (i == 2 || f == 0)
+            {
+              m.AddCell(ShapePyramid, { q[0], q[1], q[2], q[3], centre });
+              continue;
+            }
+            int corner = 0;
+            for (int c = 1; c < 4; ++c)
+            {
+              corner = q[c] < q[corner] ? c : corner;
+            }
+            const std::int64_t a = q[corner], b = q[(corner + 1) % 4], c = q[(corner + 2) % 4],
+                               d = q[(corner + 3) % 4];
+            m.AddCell(ShapeTetra, { a, b, c, centre });
+            m.AddCell(ShapeTetra, { a, c, d, centre });
+          }
+        }
+      }
+    }
+  }
+  return m;
+}
+
+// Length of the line p + t d inside the box [lo, hi].
+double BoxChord(const double lo[3], const double hi[3], const double p[3], const double d[3])
+{
+  double t0 = -1e300, t1 = 1e300;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (d[a] == 0.0)
+    {
+      if (p[a] < lo[a] || p[a] > hi[a])
+      {
+        return 0.0;
+      }
+      continue;
+    }
+    double ta = (lo[a] - p[a]) / d[a], tb = (hi[a] - p[a]) / d[a];
+    if (ta > tb)
+    {
+      std::swap(ta, tb);
+    }
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return std::max(0.0, t1 - t0);
+}
+
+// A rotation (row-major 3x3) from two angles.
+void Rotation(double yaw, double pitch, double r[9])
+{
+  const double cy = std::cos(yaw), sy = std::sin(yaw), cp = std::cos(pitch), sp = std::sin(pitch);
+  const double m[9] = { cy, 0, sy, sy * sp, cp, -cy * sp, -sy * cp, sp, cy * cp };
+  std::copy(m, m + 9, r);
+}
+
+// View-space position of data point q, computed exactly as the renderer does.
+void ToView(const View& v, const double* q, double out[3])
+{
+  const double* m = v.DataToView;
+  out[0] = m[0] * q[0] + m[1] * q[1] + m[2] * q[2] + m[3];
+  out[1] = m[4] * q[0] + m[5] * q[1] + m[6] * q[2] + m[7];
+  out[2] = m[8] * q[0] + m[9] * q[1] + m[10] * q[2] + m[11];
+}
+
+RenderOptions Options(TraversalMode mode)
+{
+  RenderOptions o;
+  o.Mode = mode;
+  o.NumberOfThreads = 1;
+  return o;
+}
+
+// ---------------------------------------------------------------------------------------------
+void test01_face_tables()
+{
+  // Every shape's triangulated surface is closed and consistently oriented for any global ids
+  // (each directed edge once, its reverse once), and encloses the cell's volume.
+  const int shapes[5] = { ShapeTetra, ShapeVoxel, ShapeHexahedron, ShapeWedge, ShapePyramid };
+  const double volumes[5] = { 1.0 / 6.0, 1.0, 1.0, 0.5, 1.0 / 3.0 };
+  const double identity[12] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0 };
+  std::mt19937 rng(7);
+  for (int s = 0; s < 5; ++s)
+  {
+    const ShapeFaces& faces = *GetShapeFaces(shapes[s]);
+    const CellMesh cell = SingleCell(shapes[s], identity);
+    for (int trial = 0; trial < 50; ++trial)
+    {
+      std::vector<std::int64_t> ids(faces.Points);
+      for (int k = 0; k < faces.Points; ++k)
+      {
+        ids[k] = k;
+      }
+      std::shuffle(ids.begin(), ids.end(), rng);
+      CellTriangle tris[MaxCellTriangles];
+      const int count = GetCellTriangles(faces, ids.data(), tris);
+      std::map<std::pair<int, int>, int> directed;
+      double volume = 0.0;
+      for (int t = 0; t < count; ++t)
+      {
+        for (int e = 0; e < 3; ++e)
+        {
+          ++directed[{ tris[t].V[e], tris[t].V[(e + 1) % 3] }];
+        }
+        const double* a = &cell.Points[3 * tris[t].V[0]];
+        const double* b = &cell.Points[3 * tris[t].V[1]];
+        const double* c = &cell.Points[3 * tris[t].V[2]];
+        volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+                    a[2] * (b[0] * c[1] - b[1] * c[0])) /
+          6.0;
+      }
+      bool closed = true;
+      for (const auto& [edge, k] : directed)
+      {
+        closed = closed && k == 1 && directed.count({ edge.second, edge.first }) == 1;
+      }
+      MERAY_CHECK(closed);
+      MERAY_CHECK_CLOSE(std::fabs(volume), volumes[s], 1e-14);
+      // Triangle numbering does not depend on the face orientation: the reversed quad gives
+      // the same vertex sets for halves 0 and 1.
+      for (int f = 0; f < faces.Faces; ++f)
+      {
+        if (faces.Size[f] != 4)
+        {
+          continue;
+        }
+        const int reversed[4] = { faces.Vertex[f][3], faces.Vertex[f][2], faces.Vertex[f][1],
+          faces.Vertex[f][0] };
+        for (int half = 0; half < 2; ++half)
+        {
+          int a[3], b[3];
+          QuadTriangle(faces.Vertex[f], ids.data(), half, a);
+          QuadTriangle(reversed, ids.data(), half, b);
+          std::sort(a, a + 3);
+          std::sort(b, b + 3);
+          MERAY_CHECK(std::equal(a, a + 3, b));
+        }
+      }
+    }
+  }
+}
+
+void test02_single_cells()
+{
+  // Exact chords through one cell of each shape (planar faces, after an affine map with a
+  // negative determinant too: inverted orientation), parallel and perspective, ME and EME.
+  const int shapes[5] = { ShapeTetra, ShapeVoxel, ShapeHexahedron, ShapeWedge, ShapePyramid };
+  const double maps[2][12] = { { 1.3, 0.2, 0.1, 0.3, -0.1, 0.9, 0.3, -0.2, 0.2, 0.1, 1.1, 0.5 },
+    { 0.9, 0.1, 0.0, 0.1, 0.2, -1.2, 0.1, 0.4, 0.1, 0.3, 0.8, -0.3 } };
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.2, 1.6);
+  int rays = 0, hits = 0;
+  double worst = 0.0;
+  for (int s = 0; s < 5; ++s)
+  {
+    for (const auto& map : maps)
+    {
+      CellRenderer cr(SingleCell(shapes[s], map), ConstantAttenuation(0.0, 3.0, 0.5));
+      for (int trial = 0; trial < 200; ++trial)
+      {
+        const bool perspective = trial % 2 == 1;
+        View view;
+        double p[3], d[3];
+        if (!perspective)
+        {
+          view = OrthoRayAt(u(rng), u(rng));
+          p[0] = view.X0, p[1] = view.Y0, p[2] = 0.0;
+          d[0] = 0, d[1] = 0, d[2] = 1;
+        }
+        else
+        {
+          const double shift[3] = { 0.0, 0.0, 4.0 };
+          view = PerspectiveRayAt(0.3 * u(rng), 0.3 * u(rng), shift);
+          const double norm = std::sqrt(view.X0 * view.X0 + view.Y0 * view.Y0 + 1.0);
+          p[0] = 0.0, p[1] = 0.0, p[2] = -4.0; // the eye in data coordinates
+          d[0] = view.X0 / norm, d[1] = view.Y0 / norm, d[2] = 1.0 / norm;
+        }
+        const double expected = ConvexChord(cr.Cells, shapes[s], p, d);
+        for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+        {
+          std::vector<RaySegment> segments;
+          double rgba[4], length = 0.0;
+          MERAY_CHECK(cr.Render.TraceRay(view, Options(mode), 0, 0, segments, rgba, length));
+          MERAY_CHECK_CLOSE(length, expected, 1e-12);
+          worst = std::max(worst, std::fabs(length - expected));
+          ++rays;
+          hits += expected > 0 ? 1 : 0;
+        }
+      }
+    }
+  }
+  std::printf(
+    "test02: %d rays through single cells (%d inside), worst |error| %.3g\n", rays, hits, worst);
+}
+
+// Casts the ray (view of one pixel at x0, y0) through the mixed box and checks its length
+// against the chord, contiguous segments and no lost ray.
+struct BoxChecker
+{
+  CellRenderer& CR;
+  double Lo[3], Hi[3];
+  int Rays = 0, Inside = 0;
+  double Worst = 0.0;
+
+  void Check(View view, double x0, double y0, TraversalMode mode)
+  {
+    view.X0 = x0;
+    view.Y0 = y0;
+    view.Width = view.Height = 1;
+    view.PixelOffset = 0.0;
+    // The ray in data coordinates: the view transform is a rotation R and a translation T.
+    const double* m = view.DataToView;
+    double p[3], d[3];
+    if (view.Type == Projection::Parallel)
+    {
+      const double q[3] = { x0 - m[3], y0 - m[7], -m[11] };
+      for (int a = 0; a < 3; ++a)
+      {
+        p[a] = m[a] * q[0] + m[4 + a] * q[1] + m[8 + a] * q[2];
+        d[a] = m[8 + a];
+      }
+    }
+    else
+    {
+      const double norm = std::sqrt(x0 * x0 + y0 * y0 + 1.0);
+      const double q[3] = { -m[3], -m[7], -m[11] };
+      for (int a = 0; a < 3; ++a)
+      {
+        p[a] = m[a] * q[0] + m[4 + a] * q[1] + m[8 + a] * q[2];
+        d[a] = (m[a] * x0 + m[4 + a] * y0 + m[8 + a]) / norm;
+      }
+    }
+    double expected = BoxChord(this->Lo, this->Hi, p, d);
+    std::vector<RaySegment> segments;
+    double rgba[4], length = 0.0;
+    const bool ok = this->CR.Render.TraceRay(view, Options(mode), 0, 0, segments, rgba, length);
+    MERAY_CHECK(ok);
+    // A ray exactly in a plane of the box's boundary is inside or outside by the symbolic
+    // perturbation; either is right, as long as it is all or nothing.
+    bool onBoundary = false;
+    for (int a = 0; a < 3; ++a)
+    {
+      onBoundary = onBoundary || (d[a] == 0.0 && (p[a] == this->Lo[a] || p[a] == this->Hi[a]));
+    }
+    if (onBoundary && length == 0.0)
+    {
+      expected = 0.0;
+    }
+    MERAY_CHECK_CLOSE(length, expected, 1e-12);
+    if (!(std::fabs(length - expected) <= 1e-12 * std::max(1.0, expected)))
+    {
+      std::printf(
+        "  ray x0 = %.17g, y0 = %.17g: length %.17g, chord %.17g\n", x0, y0, length, expected);
+    }
+    for (std::size_t k = 1; k < segments.size(); ++k)
+    {
+      MERAY_CHECK(
+        segments[k].T0 >= segments[k - 1].T1 - 1e-12 * std::max(1.0, std::fabs(segments[k].T0)));
+    }
+    this->Worst = std::max(this->Worst, std::fabs(length - expected));
+    ++this->Rays;
+    this->Inside += expected > 0 ? 1 : 0;
+  }
+};
+
+void test03_mixed_box_watertight()
+{
+  // Rays exactly through vertices, edge midpoints, quad-diagonal midpoints and face centres of
+  // the curvilinear mixed mesh, along the axes, obliquely (aimed at the view-space positions
+  // of vertices) and in perspective: every path length is the box's chord.
+  const int n = 3;
+  CellRenderer cr(MixedBox(n, 0.3, 5), ConstantAttenuation(0.0, 30.0, 0.1));
+  if (!cr.Built)
+  {
+    return;
+  }
+  BoxChecker box{ cr, { 0, 0, 0 }, { 5, double(n), double(n) } };
+  const std::vector<double>& pts = cr.Cells.Points;
+  const std::int64_t nPoints = static_cast<std::int64_t>(pts.size() / 3);
+  for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+  {
+    // Along z (identity view) and along x (a quarter turn): through every vertex's (x, y),
+    // and through midpoints of every pair of vertices of a cell (edges, diagonals, centres).
+    for (int axis = 0; axis < 2; ++axis)
+    {
+      View view;
+      if (axis == 1)
+      {
+        const double r[16] = { 0, 1, 0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 0, 0, 0, 1 };
+        std::copy(r, r + 16, view.DataToView);
+      }
+      for (std::int64_t v = 0; v < nPoints; ++v)
+      {
+        double q[3];
+        ToView(view, &pts[3 * v], q);
+        box.Check(view, q[0], q[1], mode);
+      }
+      for (std::int64_t c = 0; c < cr.Cells.NumberOfCells(); c += 3)
+      {
+        const std::int64_t b = cr.Cells.Offsets[c], e = cr.Cells.Offsets[c + 1];
+        for (std::int64_t i = b; i < e; ++i)
+        {
+          for (std::int64_t j = i + 1; j < e; ++j)
+          {
+            double qi[3], qj[3];
+            ToView(view, &pts[3 * cr.Cells.Connectivity[i]], qi);
+            ToView(view, &pts[3 * cr.Cells.Connectivity[j]], qj);
+            box.Check(view, 0.5 * (qi[0] + qj[0]), 0.5 * (qi[1] + qj[1]), mode);
+          }
+        }
+      }
+    }
+    // Oblique parallel and perspective views aimed at vertices.
+    for (int trial = 0; trial < 4; ++trial)
+    {
+      View view;
+      double r[9];
+      Rotation(0.4 + 0.7 * trial, 0.3 - 0.25 * trial, r);
+      for (int a = 0; a < 3; ++a)
+      {
+        for (int b = 0; b < 3; ++b)
+        {
+          view.DataToView[4 * a + b] = r[3 * a + b];
+        }
+      }
+      view.DataToView[3] = -2.5;
+      view.DataToView[7] = -1.5;
+      view.DataToView[11] = trial % 2 ? 12.0 : 0.0;
+      view.Type = trial % 2 ? Projection::Perspective : Projection::Parallel;
+      for (std::int64_t v = 0; v < nPoints; v += 2)
+      {
+        double q[3];
+        ToView(view, &pts[3 * v], q);
+        if (view.Type == Projection::Parallel)
+        {
+          box.Check(view, q[0], q[1], mode);
+        }
+        else
+        {
+          box.Check(view, q[0] / q[2], q[1] / q[2], mode);
+        }
+      }
+    }
+  }
+  std::printf("test03: %d rays through the mixed box (%d inside), worst |error| %.3g\n", box.Rays,
+    box.Inside, box.Worst);
+}
+
+void test04_mesh_counts()
+{
+  // Counts of the mixed box, computed independently from its construction.
+  const int n = 3;
+  CellRenderer cr(MixedBox(n, 0.3, 5), ConstantAttenuation(0.0, 30.0, 0.1));
+  const std::int64_t* counts = cr.Mesh.GetShapeCounts();
+  const std::int64_t cubes = n * n;
+  MERAY_CHECK(counts[ShapeHexahedron - ShapeTetra] == 2 * cubes);
+  MERAY_CHECK(counts[ShapeWedge - ShapeTetra] == 2 * cubes);
+  MERAY_CHECK(counts[ShapePyramid - ShapeTetra] == 6 * cubes + cubes);
+  MERAY_CHECK(counts[ShapeTetra - ShapeTetra] == 10 * cubes);
+  const MeshStatistics stats = cr.Mesh.ComputeStatistics();
+  // Boundary: x = 0 and x = 5: n^2 quads and 2 n^2 triangles; y and z sides: hex, pyramid
+  // slabs and tet slab (split pyramids) 4 n per side... per side of the 4 long sides, each
+  // slab contributes n faces: quads for hex (2 slabs), pyramid and wedge slabs on y sides;
+  // on z sides the wedge slab shows 2 triangles per cube, the tet slab 2 triangles per cube.
+  const std::int64_t ySides = 2 * (n * (2 + 1 + 1) + 2 * n); // quads + the tet slab's pairs
+  const std::int64_t zSides = 2 * (n * (2 + 1) + 2 * n + 2 * n);
+  MERAY_CHECK(stats.BoundaryFaces == cubes + 2 * cubes + ySides + zSides);
+  MERAY_CHECK(stats.Cells == cr.Cells.NumberOfCells());
+  // Boundary points: the box surface lattice (6 x (n+1) x (n+1) points) without its interior.
+  const std::int64_t lattice = 6 * (n + 1) * (n + 1), interior = 4 * (n - 1) * (n - 1);
+  MERAY_CHECK(stats.BoundaryPoints == lattice - interior);
+  MERAY_CHECK(stats.UnusedPoints == 0);
+  std::printf("test04: %lld cells, %lld faces, %lld boundary faces, %lld boundary points\n",
+    static_cast<long long>(stats.Cells), static_cast<long long>(stats.Faces),
+    static_cast<long long>(stats.BoundaryFaces), static_cast<long long>(stats.BoundaryPoints));
+}
+
+void test05_overlapping_hex_and_tet()
+{
+  // A hex block and a tetrahedral block overlapping in space in one mesh, unconnected: media
+  // add up, so alpha = 1 - exp(-(s1 L1 + s2 L2)) whatever their depth order.
+  CellMesh m;
+  const double sigma[2] = { 0.7, 0.3 };
+  // Part 1: 2 x 2 x 2 hexahedra over [0, 2]^3 with warped interior point.
+  std::map<std::array<int, 3>, std::int64_t> ids;
+  for (int k = 0; k <= 2; ++k)
+  {
+    for (int j = 0; j <= 2; ++j)
+    {
+      for (int i = 0; i <= 2; ++i)
+      {
+        const bool centre = i == 1 && j == 1 && k == 1;
+        ids[{ i, j, k }] = m.AddPoint(i + (centre ? 0.2 : 0.0), j - (centre ? 0.1 : 0.0), k);
+      }
+    }
+  }
+  for (int k = 0; k < 2; ++k)
+  {
+    for (int j = 0; j < 2; ++j)
+    {
+      for (int i = 0; i < 2; ++i)
+      {
+        auto P = [&](int a, int b, int c) { return ids[{ i + a, j + b, k + c }]; };
+        m.AddCell(ShapeHexahedron,
+          { P(0, 0, 0), P(1, 0, 0), P(1, 1, 0), P(0, 1, 0), P(0, 0, 1), P(1, 0, 1), P(1, 1, 1),
+            P(0, 1, 1) });
+      }
+    }
+  }
+  const std::int64_t hexCells = m.NumberOfCells();
+  // Part 2: a tetrahedralised grid over [1, 2.5] x [0.5, 2] x [0.75, 2.25], its own points.
+  const GridMesh g = MakeGrid(3, true, 0.5, 0.0);
+  const std::int64_t base = static_cast<std::int64_t>(m.Points.size() / 3);
+  for (std::size_t k = 0; k < g.Points.size(); k += 3)
+  {
+    m.AddPoint(g.Points[k] + 1.0, g.Points[k + 1] + 0.5, g.Points[k + 2] + 0.75);
+  }
+  for (std::size_t k = 0; k < g.Cells.size(); k += 4)
+  {
+    m.AddCell(ShapeTetra,
+      { base + g.Cells[k], base + g.Cells[k + 1], base + g.Cells[k + 2], base + g.Cells[k + 3] });
+  }
+  std::vector<double> cellScalars(m.NumberOfCells(), 2.0);
+  std::fill(cellScalars.begin(), cellScalars.begin() + hexCells, 1.0);
+  TransferFunction tf;
+  tf.SetColor({ 1.0, 2.0 }, { 1, 1, 1, 1, 1, 1 }, true);
+  tf.SetAttenuation({ 1.0, 2.0 }, { sigma[0], sigma[1] }, true);
+  MERAY_CHECK(tf.Build());
+  CellRenderer cr(std::move(m), tf, cellScalars);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.05, 2.45);
+  double worst = 0.0;
+  int overlapping = 0;
+  for (int trial = 0; trial < 300; ++trial)
+  {
+    View view;
+    double r[9];
+    Rotation(0.3 * trial, 0.2 + 0.01 * trial, r);
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int b = 0; b < 3; ++b)
+      {
+        view.DataToView[4 * a + b] = r[3 * a + b];
+      }
+    }
+    const double centre[3] = { u(rng), u(rng), u(rng) };
+    double q[3];
+    ToView(view, centre, q);
+    const double p[3] = { centre[0] - 10 * r[6], centre[1] - 10 * r[7], centre[2] - 10 * r[8] };
+    const double d[3] = { r[6], r[7], r[8] };
+    const double lo1[3] = { 0, 0, 0 }, hi1[3] = { 2, 2, 2 };
+    const double lo2[3] = { 1, 0.5, 0.75 }, hi2[3] = { 2.5, 2, 2.25 };
+    const double l1 = BoxChord(lo1, hi1, p, d), l2 = BoxChord(lo2, hi2, p, d);
+    View one = view;
+    one.Width = one.Height = 1;
+    one.PixelOffset = 0.0;
+    one.X0 = q[0];
+    one.Y0 = q[1];
+    std::vector<RaySegment> segments;
+    double rgba[4], length = 0.0;
+    for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+    {
+      MERAY_CHECK(cr.Render.TraceRay(one, Options(mode), 0, 0, segments, rgba, length));
+      const double expected = 1.0 - std::exp(-(sigma[0] * l1 + sigma[1] * l2));
+      MERAY_CHECK_CLOSE(rgba[3], expected, 1e-9);
+      MERAY_CHECK_CLOSE(length, l1 + l2, 1e-12);
+      worst = std::max(worst, std::fabs(rgba[3] - expected));
+    }
+    overlapping += l1 > 0 && l2 > 0 ? 1 : 0;
+  }
+  MERAY_CHECK(overlapping > 100);
+  std::printf(
+    "test05: 300 rays, %d through both parts, worst |alpha error| %.3g\n", overlapping, worst);
+}
+
+void test06_native_interpolation()
+{
+  // One hexahedron (a unit cube seen obliquely) with the trilinear scalar s = x y z + x on its
+  // corners. In a thin medium (constant attenuation 1e-7) the colour is tau * int c(s(t)) dt
+  // with c = s: the native mode must integrate the cubic s(t) (Simpson's rule is exact for
+  // it), the face mode the straight line between its entry and exit values.
+  const double identity[12] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0 };
+  CellMesh m = SingleCell(ShapeHexahedron, identity);
+  for (int k = 0; k < 8; ++k)
+  {
+    const double* p = &m.Points[3 * k];
+    m.Scalars[k] = p[0] * p[1] * p[2] + p[0];
+  }
+  const double tau = 1e-7;
+  TransferFunction tf;
+  tf.SetColor({ 0.0, 2.0 }, { 0, 0, 0, 2, 2, 2 }, true);
+  tf.SetAttenuation({ 0.0, 2.0 }, { tau, tau }, true);
+  MERAY_CHECK(tf.Build());
+  CellRenderer cr(std::move(m), tf);
+  double r[9];
+  Rotation(0.5, 0.6, r);
+  View view;
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int b = 0; b < 3; ++b)
+    {
+      view.DataToView[4 * a + b] = r[3 * a + b];
+    }
+  }
+  const double centre[3] = { 0.55, 0.45, 0.5 };
+  double q[3];
+  ToView(view, centre, q);
+  view.Width = view.Height = 1;
+  view.PixelOffset = 0.0;
+  view.X0 = q[0];
+  view.Y0 = q[1];
+  // The ray in data space and its chord through the cube.
+  const double d[3] = { r[6], r[7], r[8] };
+  const double p[3] = { centre[0] - 5 * d[0], centre[1] - 5 * d[1], centre[2] - 5 * d[2] };
+  double t0 = -1e300, t1 = 1e300;
+  for (int a = 0; a < 3; ++a)
+  {
+    double ta = -p[a] / d[a], tb = (1 - p[a]) / d[a];
+    if (ta > tb)
+    {
+      std::swap(ta, tb);
+    }
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  auto field = [&](double t)
+  {
+    const double x = p[0] + t * d[0], y = p[1] + t * d[1], z = p[2] + t * d[2];
+    return x * y * z + x;
+  };
+  const double length = t1 - t0;
+  const double exact = length / 6.0 * (field(t0) + 4 * field(0.5 * (t0 + t1)) + field(t1));
+  const double chord = length * 0.5 * (field(t0) + field(t1));
+  MERAY_CHECK(std::fabs(exact - chord) > 1e-3 * std::fabs(exact)); // the test can tell them apart
+  RenderOptions native = Options(TraversalMode::EME);
+  native.Interpolation = CellInterpolation::Native;
+  native.CellTolerance = 1e-9;
+  native.CellMaxDepth = 10;
+  RenderOptions faces = Options(TraversalMode::EME);
+  std::vector<RaySegment> segments;
+  double rgba[4], traced = 0.0;
+  MERAY_CHECK(cr.Render.TraceRay(view, native, 0, 0, segments, rgba, traced));
+  MERAY_CHECK_CLOSE(traced, length, 1e-12);
+  MERAY_CHECK(segments.size() == 1);
+  if (segments.size() == 1)
+  {
+    // End values are the trilinear field at the entry and exit points.
+    MERAY_CHECK_CLOSE(segments[0].S0, field(t0), 1e-10);
+    MERAY_CHECK_CLOSE(segments[0].S1, field(t1), 1e-10);
+  }
+  // Thin medium: colour = tau * int s dt (1 + O(tau L)); up to 1024 linear pieces leave a
+  // relative error of about 1e-7.
+  MERAY_CHECK_CLOSE(rgba[0] / tau, exact, 1e-6);
+  const double nativeError = std::fabs(rgba[0] / tau - exact);
+  MERAY_CHECK(cr.Render.TraceRay(view, faces, 0, 0, segments, rgba, traced));
+  MERAY_CHECK(segments.size() == 1);
+  if (segments.size() == 1)
+  {
+    MERAY_CHECK_CLOSE(rgba[0] / tau, length * 0.5 * (segments[0].S0 + segments[0].S1), 1e-6);
+  }
+  std::printf("test06: native |error| %.3g, faces |error| %.3g (relative to the integral %.6g)\n",
+    nativeError, std::fabs(rgba[0] / tau - exact), exact);
+}
+
+void test07_images_modes_threads()
+{
+  // An oblique perspective image of the curvilinear mixed box: every pixel's path length is
+  // its ray's chord through the box, and ME (2 threads) = EME (1 thread).
+  const int n = 3;
+  CellRenderer cr(MixedBox(n, 0.3, 9), ConstantAttenuation(0.0, 30.0, 0.05));
+  View view;
+  view.Type = Projection::Perspective;
+  view.Width = 64;
+  view.Height = 48;
+  double r[9];
+  Rotation(0.7, 0.35, r);
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int b = 0; b < 3; ++b)
+    {
+      view.DataToView[4 * a + b] = r[3 * a + b];
+    }
+  }
+  double c[3];
+  const double centre[3] = { 2.5, 1.5, 1.5 };
+  ToView(view, centre, c);
+  view.DataToView[3] = -c[0];
+  view.DataToView[7] = -c[1];
+  view.DataToView[11] = 12.0 - c[2];
+  view.X0 = -0.4;
+  view.DX = 0.8 / 64;
+  view.Y0 = -0.3;
+  view.DY = 0.6 / 48;
+  const std::size_t pixels = 64 * 48;
+  std::vector<float> a(4 * pixels), b(4 * pixels), la(pixels), lb(pixels);
+  for (CellInterpolation interpolation : { CellInterpolation::Faces, CellInterpolation::Native })
+  {
+    RenderOptions o = Options(TraversalMode::EME);
+    o.Interpolation = interpolation;
+    MERAY_CHECK(cr.Render.Render(view, o, a.data(), la.data()));
+    MERAY_CHECK(cr.Render.GetLastFrameStatistics().LostRays == 0);
+    o.Mode = TraversalMode::ME;
+    o.NumberOfThreads = 2;
+    MERAY_CHECK(cr.Render.Render(view, o, b.data(), lb.data()));
+    MERAY_CHECK(cr.Render.GetLastFrameStatistics().LostRays == 0);
+    double rgbaDiff = 0.0, lengthDiff = 0.0, chordDiff = 0.0;
+    int covered = 0, expectedCovered = 0;
+    for (std::size_t k = 0; k < pixels; ++k)
+    {
+      // The pixel's ray in data coordinates and its chord through the box.
+      const double u = view.X0 + (k % 64 + 0.5) * view.DX, v = view.Y0 + (k / 64 + 0.5) * view.DY;
+      const double* m = view.DataToView;
+      const double norm = std::sqrt(u * u + v * v + 1.0);
+      double p[3], d[3];
+      for (int ax = 0; ax < 3; ++ax)
+      {
+        p[ax] = -(m[ax] * m[3] + m[4 + ax] * m[7] + m[8 + ax] * m[11]);
+        d[ax] = (m[ax] * u + m[4 + ax] * v + m[8 + ax]) / norm;
+      }
+      const double lo[3] = { 0, 0, 0 }, hi[3] = { 5, double(n), double(n) };
+      const double chord = BoxChord(lo, hi, p, d);
+      expectedCovered += chord > 0 ? 1 : 0;
+      chordDiff = std::max(chordDiff, std::fabs(la[k] - chord) / std::max(1.0, chord));
+      lengthDiff = std::max(lengthDiff, double(std::fabs(la[k] - lb[k])));
+      covered += la[k] > 0 ? 1 : 0;
+      for (int ch = 0; ch < 4; ++ch)
+      {
+        rgbaDiff = std::max(rgbaDiff, double(std::fabs(a[4 * k + ch] - b[4 * k + ch])));
+      }
+    }
+    // ME takes exit depths from its face records, EME from barycentric weights: equal to
+    // rounding (float images).
+    MERAY_CHECK(rgbaDiff <= 1e-6);
+    MERAY_CHECK(lengthDiff <= 1e-5);
+    MERAY_CHECK(covered == expectedCovered);
+    MERAY_CHECK(chordDiff <= 1e-6); // float path lengths
+    std::printf("test07 (%s): %d covered pixels (box: %d), worst relative |length - chord| "
+                "%.3g, ME vs EME max |rgba| %.3g, |length| %.3g\n",
+      interpolation == CellInterpolation::Faces ? "faces" : "native", covered, expectedCovered,
+      chordDiff, rgbaDiff, lengthDiff);
+  }
+}
+
+void test08_bad_meshes()
+{
+  auto message = [](CellMesh m, bool offsets = true)
+  {
+    UnstructuredMesh mesh;
+    mesh.SetCells(m.Connectivity.data(), offsets ? m.Offsets.data() : nullptr, m.Shapes.data(),
+      m.NumberOfCells());
+    mesh.SetNumberOfPoints(static_cast<std::int64_t>(m.Points.size() / 3));
+    return mesh.Build() ? std::string() : mesh.Error();
+  };
+  const double identity[12] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0 };
+  CellMesh unknown = SingleCell(ShapeHexahedron, identity);
+  unknown.Shapes[0] = 25; // VTK_QUADRATIC_HEXAHEDRON
+  MERAY_CHECK(message(unknown).find("unsupported type 25") != std::string::npos);
+  CellMesh degenerate = SingleCell(ShapeHexahedron, identity);
+  degenerate.Connectivity[7] = degenerate.Connectivity[6];
+  MERAY_CHECK(
+    message(degenerate).find("repeats point 6 (a degenerate hexahedron)") != std::string::npos);
+  CellMesh sizes = SingleCell(ShapeWedge, identity);
+  sizes.Shapes[0] = ShapePyramid;
+  MERAY_CHECK(message(sizes).find("has 6 points instead of 5") != std::string::npos);
+  CellMesh mixed = MixedBox(1, 0.0, 1);
+  MERAY_CHECK(message(mixed, false).find("needs cell offsets") != std::string::npos);
+  CellMesh range = SingleCell(ShapePyramid, identity);
+  range.Connectivity[4] = 99;
+  MERAY_CHECK(message(range).find("refers to point 99") != std::string::npos);
+}
+} // namespace
+
+int main()
+{
+  test01_face_tables();
+  test02_single_cells();
+  test03_mixed_box_watertight();
+  test04_mesh_counts();
+  test05_overlapping_hex_and_tet();
+  test06_native_interpolation();
+  test07_images_modes_threads();
+  test08_bad_meshes();
+  return Finish("TestCells");
+}
