@@ -105,7 +105,7 @@ def rt20():
 
 @pytest.fixture(scope="module")
 def hexahedra():
-    """Data/ugrid.vtk: a small grid of 3 hexahedra (not renderable by this version)."""
+    """Data/ugrid.vtk: a small grid of 3 hexahedra."""
     _require_meray()
     return meray.data.read_grid(os.path.join(meray.data.data_dir(), "ugrid.vtk"))
 

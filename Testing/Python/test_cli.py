@@ -156,14 +156,57 @@ def test07_missing_file(tmp_path):
     assert not (tmp_path / "x.png").exists()
 
 
-def test08_non_tetrahedral(tmp_path):
-    result = run("render", os.path.join(DATA, "ugrid.vtk"), "-o", str(tmp_path / "x.png"))
-    assert_clean_failure(result, 1, "ugrid.vtk", "not tetrahedra", "hexahedron: 3")
-    # The message's advice works.
+def test08_other_cells(tmp_path):
+    # The 3-hexahedron grid renders natively; split into tetrahedra it renders too.
+    out = tmp_path / "hex.png"
+    result = run("render", os.path.join(DATA, "ugrid.vtk"), "--size", "40x40", "-o", str(out))
+    assert_rendered(result, out, (40, 40))
+    assert "3 hexahedra" in result.stdout
     out = tmp_path / "tets.png"
     result = run("render", os.path.join(DATA, "ugrid.vtk"), "--tetrahedralize",
                  "--size", "40x40", "-o", str(out))
     assert_rendered(result, out, (40, 40))
+    assert "tetrahedralised with --tetrahedralize" in result.stdout
+    # A quadratic cell is refused with advice that works.
+    from vtkmodules.vtkCommonCore import vtkPoints, vtkDoubleArray
+    from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid, VTK_QUADRATIC_TETRA
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
+    corners = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)]
+    mids = [(0.5, 0, 0), (0.5, 0.5, 0), (0, 0.5, 0), (0, 0, 0.5), (0.5, 0, 0.5), (0, 0.5, 0.5)]
+    points = vtkPoints()
+    scalars = vtkDoubleArray()
+    scalars.SetName("s")
+    for p in corners + mids:
+        points.InsertNextPoint(p)
+        scalars.InsertNextValue(sum(p))
+    grid = vtkUnstructuredGrid()
+    grid.SetPoints(points)
+    grid.InsertNextCell(VTK_QUADRATIC_TETRA, 10, list(range(10)))
+    grid.GetPointData().SetScalars(scalars)
+    path = tmp_path / "quadratic.vtu"
+    writer = vtkXMLUnstructuredGridWriter()
+    writer.SetFileName(str(path))
+    writer.SetInputData(grid)
+    writer.Write()
+    result = run("render", str(path), "-o", str(tmp_path / "x.png"))
+    assert_clean_failure(result, 1, "quadratic.vtu", "quadratictetra: 1", "--tetrahedralize")
+    out = tmp_path / "quadratic.png"
+    result = run("render", str(path), "--tetrahedralize", "--size", "40x40", "-o", str(out))
+    assert_rendered(result, out, (40, 40))
+
+
+def test08b_hexahedra_bundled(tmp_path):
+    # The bundled combustion chamber as hexahedra, native interpolation.
+    out = tmp_path / "hexa.png"
+    result = run("render", "--hexahedra", "--interpolation", "native", "--size", "64x64",
+                 "-o", str(out))
+    assert_rendered(result, out, (64, 64))
+    assert "43,008 hexahedra" in result.stdout
+    assert "native interpolation" in result.stdout
+    assert "lost rays: 0" in result.stdout
+    result = run("render", os.path.join(DATA, "ugrid.vtk"), "--hexahedra",
+                 "-o", str(tmp_path / "x.png"))
+    assert_clean_failure(result, 2, "--hexahedra")
 
 
 def test09_unknown_array(tmp_path):

@@ -14,7 +14,14 @@ import pytest
 import meray
 from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkPoints, vtkStringArray
-from vtkmodules.vtkCommonDataModel import VTK_TETRA, vtkImageData, vtkUnstructuredGrid
+from vtkmodules.vtkCommonDataModel import (
+    VTK_QUADRATIC_TETRA,
+    VTK_TETRA,
+    VTK_TRIANGLE,
+    vtkCellArray,
+    vtkImageData,
+    vtkUnstructuredGrid,
+)
 from vtkmodules.vtkFiltersSources import vtkPlaneSource
 from vtkmodules.vtkRenderingCore import vtkActor, vtkCamera, vtkPolyDataMapper
 
@@ -247,8 +254,20 @@ def _nan_points(small_grid, hexahedra):
     return g, None
 
 
-def _hexahedra(small_grid, hexahedra):
-    return copy_grid(hexahedra), None
+def _quadratic(small_grid, hexahedra):
+    # The analytic grid with one quadratic tetrahedron appended (its corners and mid-edge
+    # points taken from the grid's points): refused, not silently left out.
+    g = copy_grid(small_grid)
+    g.InsertNextCell(VTK_QUADRATIC_TETRA, 10, list(range(10)))
+    return g, None
+
+
+def _only_2d(small_grid, hexahedra):
+    # Only a triangle: nothing three-dimensional to render.
+    g = copy_grid(small_grid)
+    g.SetCells(VTK_TRIANGLE, vtkCellArray())
+    g.InsertNextCell(VTK_TRIANGLE, 3, [0, 1, 2])
+    return g, None
 
 
 def _non_manifold(small_grid, hexahedra):
@@ -272,7 +291,8 @@ BAD_INPUTS = [
     ("missing_array", _missing_array, ["'no_such_array'", "missing"], SIZE),
     ("nan_scalars", _nan_scalars, ["NaN"], SIZE),
     ("nan_points", _nan_points, ["NaN", "point coordinates"], SIZE),
-    ("hexahedra", _hexahedra, ["cell type 12", "tetrahedra"], SIZE),
+    ("quadratic_cell", _quadratic, ["vtkQuadraticTetra (VTK cell type 24)", "tessellate"], SIZE),
+    ("only_2d_cells", _only_2d, ["no 3D cells"], SIZE),
     ("non_manifold_face", _non_manifold, ["non-manifold face", "more than two cells"], SIZE),
     ("zero_unit_distance", _zero_unit_distance, ["ScalarOpacityUnitDistance must be positive"], SIZE),
     ("zero_image_size", lambda s, h: (copy_grid(s), None), ["image size"], 0),

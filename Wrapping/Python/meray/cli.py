@@ -131,10 +131,11 @@ def _add_render_parser(commands):
     p = commands.add_parser(
         "render",
         help="render a grid to a PNG (bundled combustion chamber by default)",
-        description="Render a tetrahedral unstructured grid with vtkMERayVolumeMapper into a PNG,\n"
-        "with no window and no X server, and report the render time, the rays cast and the\n"
-        "memory used. Without FILE it renders the bundled combustion chamber (Density,\n"
-        "215,040 tetrahedra).",
+        description="Render an unstructured grid of linear 3D cells (tetrahedra, hexahedra,\n"
+        "voxels, wedges, pyramids, mixed) with vtkMERayVolumeMapper into a PNG, with no window\n"
+        "and no X server, and report the render time, the rays cast and the memory used.\n"
+        "Without FILE it renders the bundled combustion chamber (Density, 215,040 tetrahedra,\n"
+        "or 43,008 hexahedra with --hexahedra).",
         epilog=(
             "examples:\n"
             f"  {EXAMPLE}\n"
@@ -153,7 +154,7 @@ def _add_render_parser(commands):
         "file",
         nargs="?",
         metavar="FILE",
-        help="a .vtu (XML) or .vtk (legacy) unstructured grid of tetrahedra "
+        help="a .vtu (XML) or .vtk (legacy) unstructured grid of linear 3D cells "
         "(default: the bundled combustion chamber)",
     )
 
@@ -176,7 +177,13 @@ def _add_render_parser(commands):
     g.add_argument(
         "--tetrahedralize",
         action="store_true",
-        help="split non-tetrahedral 3D cells into tetrahedra first (vtkDataSetTriangleFilter)",
+        help="split all 3D cells into tetrahedra first (vtkDataSetTriangleFilter); needed for "
+        "quadratic cells and polyhedra, optional otherwise",
+    )
+    g.add_argument(
+        "--hexahedra",
+        action="store_true",
+        help="bundled data only: render the combustion chamber as its 43,008 hexahedra",
     )
 
     g = p.add_argument_group("image and camera")
@@ -229,6 +236,10 @@ def _add_render_parser(commands):
     g.add_argument("--mode", type=str.upper, choices=("ME", "EME"), default="EME",
                    help="EME stores no faces; ME caches face parameters (more memory, no faster "
                    "here); same image (default EME)")
+    g.add_argument("--interpolation", type=str.lower, choices=("faces", "native"),
+                   default="faces",
+                   help="scalar inside non-tetrahedral cells: linear between the entry and exit "
+                   "faces (default, the thesis) or the cell's own (trilinear) interpolation")
     g.add_argument("--integrator", type=str.lower, choices=("linear", "thesis"),
                    default="linear",
                    help="ray integrator: exact linear (default) or the thesis' 2nd-order update")
@@ -311,10 +322,13 @@ def _load(args, vtk_messages):
 
     if args.file is None:
         try:
-            grid = meray.data.combustion_chamber()
+            grid = meray.data.combustion_chamber(tetrahedra=not args.hexahedra)
         except OSError as e:  # Data/ not found
             raise CLIError(f"cannot load the bundled combustion chamber: {e}") from None
-        return grid, "bundled combustion chamber (NASA PLOT3D, tetrahedralised)"
+        return grid, "bundled combustion chamber (NASA PLOT3D, " + (
+            "hexahedra)" if args.hexahedra else "tetrahedralised)")
+    if args.hexahedra:
+        raise UsageError("--hexahedra selects the bundled data: give no FILE with it")
 
     path = args.file
     if not os.path.exists(path):
@@ -349,26 +363,53 @@ def _cell_type_summary(grid):
     return summary
 
 
-def _check_tetrahedra(grid, source, tetrahedralize):
-    from vtkmodules.vtkCommonDataModel import VTK_TETRA
+LINEAR_3D = ("tetra", "voxel", "hexahedron", "wedge", "pyramid")
+
+
+def _check_cells(grid, source, tetrahedralize):
+    """The grid to render: linear 3D cells as they are (2D cells are left out by the mapper,
+    which warns), anything else only with --tetrahedralize."""
+    from vtkmodules.vtkCommonDataModel import vtkCellTypes
 
     summary = _cell_type_summary(grid)
-    if list(summary) == ["tetra"]:
-        return grid, False
-    if tetrahedralize:
+    if tetrahedralize and list(summary) != ["tetra"]:
         import meray
 
         out = meray.data.tetrahedralise(grid, tetrahedra_only=True)
         if out.GetNumberOfCells() == 0:
             raise CLIError(f"{source}: no 3D cells to tetrahedralise")
         return out, True
-    others = ", ".join(f"{name}: {n:,}" for name, n in summary.items() if name != "tetra")
-    bad = sum(n for name, n in summary.items() if name != "tetra")
-    raise CLIError(
-        f"{source}: {bad:,} of {grid.GetNumberOfCells():,} cells are not tetrahedra ({others}); "
-        f"meray renders tetrahedral grids only (VTK cell type {VTK_TETRA}): "
-        "re-run with --tetrahedralize"
-    )
+    others = {}
+    for t in range(256):
+        name = vtkCellTypes.GetClassNameFromTypeId(t) or ""
+        short = name[3:].lower() if name.startswith("vtk") else name
+        if short in summary and short not in LINEAR_3D and _dimension(grid, t) == 3:
+            others[short] = summary[short]
+    if others:
+        listed = ", ".join(f"{name}: {n:,}" for name, n in others.items())
+        raise CLIError(
+            f"{source}: {sum(others.values()):,} of {grid.GetNumberOfCells():,} cells are not "
+            f"linear 3D cells ({listed}); meray renders tetrahedra, hexahedra, voxels, wedges "
+            "and pyramids: re-run with --tetrahedralize"
+        )
+    if not any(name in LINEAR_3D for name in summary):
+        raise CLIError(f"{source}: no 3D cells to render ("
+                       + ", ".join(f"{name}: {n:,}" for name, n in summary.items()) + ")")
+    return grid, False
+
+
+def _dimension(grid, cell_type):
+    for c in range(grid.GetNumberOfCells()):
+        if grid.GetCellType(c) == cell_type:
+            return grid.GetCell(c).GetCellDimension()
+    return 0
+
+
+def _describe_cells(grid):
+    summary = _cell_type_summary(grid)
+    plural = {"tetra": "tetrahedra", "hexahedron": "hexahedra", "voxel": "voxels",
+              "wedge": "wedges", "pyramid": "pyramids"}
+    return ", ".join(f"{n:,} {plural.get(name, name + ' cells')}" for name, n in summary.items())
 
 
 def _array_names(data):
@@ -431,6 +472,9 @@ def _setup_mapper(grid, args, assoc, index, array):
     else:
         mapper.SelectScalarArray(index)
     mapper.SetMode(mapper.ME if args.mode == "ME" else mapper.EME)
+    mapper.SetCellInterpolation(
+        mapper.NATIVE_INTERPOLATION if args.interpolation == "native" else mapper.FACE_INTERPOLATION
+    )
     mapper.SetIntegrator(
         mapper.LINEAR_INTEGRATOR if args.integrator == "linear" else mapper.THESIS_INTEGRATOR
     )
@@ -462,7 +506,7 @@ def run_render(args, out=sys.stdout):
     with _VTKMessages() as vtk_messages:
         t0 = time.perf_counter()
         grid, source = _load(args, vtk_messages)
-        grid, split = _check_tetrahedra(grid, source, args.tetrahedralize)
+        grid, split = _check_cells(grid, source, args.tetrahedralize)
         load_seconds = time.perf_counter() - t0
         assoc, index, array, why = _choose_array(grid, args.array, args.association)
 
@@ -470,8 +514,8 @@ def run_render(args, out=sys.stdout):
         comps = array.GetNumberOfComponents()
         lo, hi = array.GetRange(0)
         say(f"input:    {source}" + (" (tetrahedralised with --tetrahedralize)" if split else ""))
-        say(f"          {grid.GetNumberOfPoints():,} points, {grid.GetNumberOfCells():,} "
-            f"tetrahedra, {_fmt_bytes(grid.GetActualMemorySize() * 1024)} in VTK arrays, "
+        say(f"          {grid.GetNumberOfPoints():,} points, {_describe_cells(grid)}, "
+            f"{_fmt_bytes(grid.GetActualMemorySize() * 1024)} in VTK arrays, "
             f"read in {load_seconds:.2f} s")
         say(f"array:    {name} ({assoc} data, {why}), range [{lo:.6g}, {hi:.6g}]"
             + (f", component 0 of {comps}" if comps > 1 else ""))
@@ -503,7 +547,8 @@ def run_render(args, out=sys.stdout):
             f"elevation {args.elevation:g}, zoom {args.zoom:g}"
             + (f", sample distance {args.sample_distance:g} px" if args.sample_distance != 1 else ""))
         say(f"          {args.mode} mode, {args.integrator} integrator, {threads} thread"
-            + ("s" if threads != 1 else "") + (" (all)" if args.threads == 0 else ""))
+            + ("s" if threads != 1 else "") + (" (all)" if args.threads == 0 else "")
+            + f", {args.interpolation} interpolation in non-tetrahedral cells")
 
         frames = []
         first_image = None

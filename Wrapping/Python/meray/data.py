@@ -109,3 +109,88 @@ def read_grid(path):
     out = vtkUnstructuredGrid()
     out.ShallowCopy(grid)
     return out
+
+
+def mixed_box(n=3, warp=0.3, seed=5):
+    """A conforming mesh of every linear 3D cell over the box [0, 5] x [0, n] x [0, n]: slabs of
+    n x n unit cubes along x, as hexahedra (x in [0, 2], interior points of the plane x = 1
+    displaced by up to ``warp``: curved, non-planar quads), as 6 pyramids around each cube's
+    centre ([2, 3]), as 2 wedges ([3, 4]), and as one pyramid (on x = 4) plus 10 tetrahedra
+    ([4, 5], the other 5 pyramids split along their base's smallest-id diagonal). Point scalar
+    ``s`` = x y + z, cell scalar ``region`` = the slab (0..3). The same construction as the C++
+    tests' MixedBox, with numpy's seeded generator for the displacements."""
+    import numpy as np
+    from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkIntArray, vtkPoints
+    from vtkmodules.vtkCommonDataModel import (
+        VTK_HEXAHEDRON, VTK_PYRAMID, VTK_TETRA, VTK_WEDGE)
+
+    rng = np.random.default_rng(seed)
+    points, scalars, lattice = [], [], {}
+
+    def add(x, y, z):
+        points.append((x, y, z))
+        scalars.append(x * y + z)
+        return len(points) - 1
+
+    def lattice_point(i, j, k):
+        if (i, j, k) not in lattice:
+            x, y, z = float(i), float(j), float(k)
+            if i == 1 and 0 < j < n and 0 < k < n:
+                x, y, z = np.array([x, y, z]) + rng.uniform(-warp, warp, 3)
+            lattice[(i, j, k)] = add(x, y, z)
+        return lattice[(i, j, k)]
+
+    hex_faces = [(0, 4, 7, 3), (1, 2, 6, 5), (0, 1, 5, 4), (3, 7, 6, 2), (0, 3, 2, 1), (4, 5, 6, 7)]
+    cells, regions = [], []
+    for j in range(n):
+        for k in range(n):
+            for i in range(5):
+                v = [lattice_point(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1))
+                     for c in range(8)]
+                h = [v[0], v[1], v[3], v[2], v[4], v[5], v[7], v[6]]
+                region = 0 if i < 2 else i - 1
+                if i < 2:
+                    cells.append((VTK_HEXAHEDRON, h))
+                    regions.append(region)
+                    continue
+                if i == 3:
+                    cells += [(VTK_WEDGE, [h[0], h[1], h[2], h[4], h[5], h[6]]),
+                              (VTK_WEDGE, [h[0], h[2], h[3], h[4], h[6], h[7]])]
+                    regions += [region, region]
+                    continue
+                centre = add(i + 0.5, j + 0.5, k + 0.5)
+                for f, face in enumerate(hex_faces):
+                    q = [h[face[3]], h[face[2]], h[face[1]], h[face[0]]]
+                    if i == 2 or f == 0:
+                        cells.append((VTK_PYRAMID, q + [centre]))
+                        regions.append(region)
+                        continue
+                    m = q.index(min(q))
+                    a, b, c, d = q[m], q[(m + 1) % 4], q[(m + 2) % 4], q[(m + 3) % 4]
+                    cells += [(VTK_TETRA, [a, b, c, centre]), (VTK_TETRA, [a, c, d, centre])]
+                    regions += [region, region]
+    grid = vtkUnstructuredGrid()
+    pts = vtkPoints()
+    pts.SetDataTypeToDouble()
+    for p in points:
+        pts.InsertNextPoint(p)
+    grid.SetPoints(pts)
+    grid.Allocate(len(cells))
+    for cell_type, ids in cells:
+        grid.InsertNextCell(cell_type, len(ids), ids)
+    s = vtkDoubleArray()
+    s.SetName("s")
+    for value in scalars:
+        s.InsertNextValue(value)
+    grid.GetPointData().SetScalars(s)
+    r = vtkIntArray()
+    r.SetName("region")
+    for value in regions:
+        r.InsertNextValue(value)
+    grid.GetCellData().AddArray(r)
+    return grid
+
+
+def mixed_cells():
+    """Data/mixed_cells.vtu: mixed_box(3, 0.3, 5) as saved by Data/make_mixed_cells.py."""
+    return read_grid(os.path.join(data_dir(), "mixed_cells.vtu"))

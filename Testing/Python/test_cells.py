@@ -1,0 +1,211 @@
+"""Hexahedra, mixed and overlapping meshes through vtkMERayVolumeMapper.
+
+The combustion chamber as its 43,008 hexahedra against its 215,040-tetrahedron version (counts,
+images, interpolation error against a densely sub-stepped reference), the two versions
+overlapping in one grid against the parts rendered alone and composited analytically, and the
+bundled mixed mesh of every linear cell type.
+"""
+
+import numpy as np
+import pytest
+
+import meray
+from vtkmodules.vtkCommonDataModel import (
+    VTK_HEXAHEDRON,
+    VTK_PYRAMID,
+    VTK_TETRA,
+    VTK_WEDGE,
+)
+from vtkmodules.vtkCommonTransforms import vtkTransform
+from vtkmodules.vtkFiltersCore import vtkAppendFilter
+from vtkmodules.vtkFiltersGeneral import vtkTransformFilter
+
+SIZE = 256
+DIMS = (57, 33, 25)  # the PLOT3D block's points per direction
+
+
+@pytest.fixture(scope="module")
+def chamber_hex():
+    return meray.data.combustion_chamber(tetrahedra=False)
+
+
+@pytest.fixture(scope="module")
+def chamber_tet():
+    return meray.data.combustion_chamber()
+
+
+def make_mapper(grid, mode="EME", native=False, tolerance=None, subdivisions=None):
+    m = meray.vtkMERayVolumeMapper()
+    m.SetInputData(grid)
+    m.SetMode(m.ME if mode == "ME" else m.EME)
+    m.SetNumberOfThreads(2)
+    if native:
+        m.SetCellInterpolationToNative()
+    if tolerance is not None:
+        m.SetCellInterpolationTolerance(tolerance)
+    if subdivisions is not None:
+        m.SetCellMaximumSubdivisions(subdivisions)
+    return m
+
+
+def render(m, prop, cam, size=SIZE, **kw):
+    vol = meray.make_volume(m, prop)
+    return meray.render_array(m, vol, cam, size, size, **kw)
+
+
+def chamber_view(tools, grid):
+    prop = tools.make_property(grid.GetPointData().GetScalars().GetRange(), 1.0, 1.0)
+    cam = tools.camera(grid.GetBounds(), -40.0, 25.0, False, zoom=1.3)
+    return prop, cam
+
+
+def test01_statistics(chamber_hex, chamber_tet, figures):
+    # Counts of the structured block, computed from its dimensions alone.
+    nx, ny, nz = DIMS
+    cells = (nx - 1) * (ny - 1) * (nz - 1)
+    faces = nx * (ny - 1) * (nz - 1) + (nx - 1) * ny * (nz - 1) + (nx - 1) * (ny - 1) * nz
+    boundary_faces = 2 * ((ny - 1) * (nz - 1) + (nx - 1) * (nz - 1) + (nx - 1) * (ny - 1))
+    points = nx * ny * nz
+    boundary_points = points - (nx - 2) * (ny - 2) * (nz - 2)
+    m = make_mapper(chamber_hex)
+    counts = [0] * 5
+    assert m.ComputeMeshStatistics(counts) == 1
+    assert counts == [points, boundary_points, faces, boundary_faces, cells]
+    assert counts == [47025, 7810, 132928, 7808, 43008]
+    assert m.GetNumberOfCellsOfType(VTK_HEXAHEDRON) == 43008
+    assert m.GetNumberOfCellsOfType(VTK_TETRA) == 0
+    hex_neighbors = m.GetNeighborBytes()
+    # Tetrahedralised: 5 tetrahedra per hexahedron, each boundary quad split in two, and the
+    # thesis' Table 3 row.
+    t = make_mapper(chamber_tet)
+    tet_counts = [0] * 5
+    assert t.ComputeMeshStatistics(tet_counts) == 1
+    assert tet_counts == [47025, 7810, 437888, 15616, 215040]
+    assert tet_counts[4] == 5 * cells and tet_counts[3] == 2 * boundary_faces
+    assert t.GetNumberOfCellsOfType(VTK_TETRA) == 215040
+    # Neighbours: 6 int32 per hexahedron plus the boundary triangles; 4 per tetrahedron.
+    assert hex_neighbors == 4 * (6 * cells + 2 * boundary_faces)
+    assert t.GetNeighborBytes() == 4 * (4 * 215040 + 15616)
+    figures("hex/tet neighbour bytes", f"{hex_neighbors / cells:.1f} B/hex, "
+            f"{t.GetNeighborBytes() / 215040:.1f} B/tet")
+
+
+def test02_hex_versus_tet_image(chamber_hex, chamber_tet, tools, figures):
+    # The same chamber, the same camera: the hexahedral version interpolates linearly between
+    # the entry and exit faces (the thesis) or trilinearly, the tetrahedral one linearly in
+    # each of the 5 tetrahedra per hexahedron, so images differ where the field curves inside
+    # a cell; boundaries differ only in how non-planar boundary quads are split.
+    prop, cam = chamber_view(tools, chamber_hex)
+    tet = render(make_mapper(chamber_tet), prop, cam)
+    results = {}
+    for name, native in (("faces", False), ("native", True)):
+        m = make_mapper(chamber_hex, native=native)
+        hexa = render(m, prop, cam)
+        assert m.GetLastLostRayCount() == 0
+        mask = tools.covered(tet, hexa)
+        both = tools.covered(tet) & tools.covered(hexa)
+        rmse = tools.rmse(hexa, tet, mask) * 255
+        worst = float(np.abs(hexa - tet)[mask].max()) * 255
+        results[name] = (rmse, worst)
+        figures(f"hex ({name}) vs tet image", f"RMSE {rmse:.3f}/255, max {worst:.2f}/255 over "
+                f"{int(mask.sum())} px, {int(mask.sum() - both.sum())} px covered by one only")
+        # Silhouettes agree to within a few pixels (boundary quad splits).
+        assert mask.sum() - both.sum() <= 0.002 * mask.sum()
+    # Thresholds: the values measured at this size and view (RMSE faces 0.78/255, native
+    # 0.57/255; max 21.5/255 and 13.0/255), rounded up.
+    assert results["faces"][0] <= 0.85 and results["faces"][1] <= 24.0
+    assert results["native"][0] <= 0.62 and results["native"][1] <= 14.0
+
+
+def test03_interpolation_error(chamber_hex, tools, figures):
+    # Against a reference sub-stepped 64 times per cell with no tolerance: the face
+    # interpolation (the thesis) and the native one at its default tolerance.
+    prop, cam = chamber_view(tools, chamber_hex)
+    ref_mapper = make_mapper(chamber_hex, native=True, tolerance=0.0, subdivisions=6)
+    reference = render(ref_mapper, prop, cam)
+    assert ref_mapper.GetLastLostRayCount() == 0
+    mask = tools.covered(reference)
+    errors = {}
+    for name, native in (("faces", False), ("native", True)):
+        m = make_mapper(chamber_hex, native=native)
+        image = render(m, prop, cam)
+        d = np.abs(image - reference)[mask] * 255
+        errors[name] = (float(np.sqrt(np.mean(d * d))), float(np.percentile(d, 99)),
+                        float(d.max()))
+        figures(f"hex {name} interpolation vs reference", "RMSE {:.4f}/255, 99th pct {:.4f}/255,"
+                " max {:.3f}/255".format(*errors[name]) + f", {m.GetLastCellPieceCount():,} pieces")
+    # Native interpolation converges to the reference; faces interpolation does not.
+    assert errors["native"][2] < 0.5
+    assert errors["native"][0] < 0.25 * errors["faces"][0]
+    assert errors["faces"][2] > 1.0
+
+
+def _shifted(grid, dx):
+    transform = vtkTransform()
+    transform.Translate(dx, 0.0, 0.0)
+    f = vtkTransformFilter()
+    f.SetTransform(transform)
+    f.SetInputData(grid)
+    f.Update()
+    return f.GetOutput()
+
+
+def test04_overlapping_hex_and_tet(chamber_hex, chamber_tet, tools, figures):
+    # The hexahedral chamber and the tetrahedral one shifted by a fifth of its length, in one
+    # grid (unconnected, overlapping): with a constant attenuation sigma the picture must be
+    # 1 - exp(-sigma (L1 + L2)) from the parts' own path lengths, whatever their depth order.
+    b = chamber_hex.GetBounds()
+    shifted = _shifted(chamber_tet, 0.2 * (b[1] - b[0]))
+    append = vtkAppendFilter()
+    append.AddInputData(chamber_hex)
+    append.AddInputData(shifted)
+    append.Update()
+    both = append.GetOutput()
+    assert both.GetNumberOfCells() == 43008 + 215040
+    sigma, unit = 0.05, 1.0
+    scalars = chamber_hex.GetPointData().GetScalars().GetRange()
+    prop = tools.constant_property(scalars, sigma, unit)
+    cam = tools.camera(both.GetBounds(), 90.0, 10.0, False)  # looking along x: deep overlap
+    lengths = []
+    for grid in (chamber_hex, shifted, both):
+        m = make_mapper(grid)
+        m.SetMaximumOpacity(1.0)
+        image, length = render(m, prop, cam, size=128, path_length=True)
+        assert m.GetLastLostRayCount() == 0
+        lengths.append((image, length))
+    (_, l1), (_, l2), (image, l12) = lengths
+    overlap = (l1 > 0) & (l2 > 0)
+    assert overlap.sum() > 2000
+    np.testing.assert_allclose(l12, l1 + l2, rtol=1e-5, atol=1e-5)
+    expected = 1.0 - np.exp(-sigma * (l1 + l2) / unit)
+    np.testing.assert_allclose(image[..., 3], expected, rtol=0, atol=2e-6)
+    figures("overlapping hex + tet chambers", f"{int(overlap.sum())} px through both, max "
+            f"|alpha - analytic| {float(np.abs(image[..., 3] - expected).max()):.2e}")
+
+
+def test05_mixed_cells(tools, figures):
+    # Data/mixed_cells.vtu: hexahedra with curved faces, pyramids, wedges and tetrahedra over
+    # [0, 5] x [0, 3] x [0, 3]. Seen along z every covered pixel's path is the box's depth 3.
+    grid = meray.data.mixed_cells()
+    m = make_mapper(grid)
+    counts = [0] * 5
+    assert m.ComputeMeshStatistics(counts) == 1
+    assert [m.GetNumberOfCellsOfType(t) for t in (VTK_HEXAHEDRON, VTK_WEDGE, VTK_PYRAMID,
+                                                  VTK_TETRA)] == [18, 18, 63, 90]
+    assert counts[4] == 189 and counts[3] == 105 and counts[1] == 80 and counts[0] == 114
+    prop = tools.make_property(grid.GetPointData().GetScalars().GetRange(), 1.0, 2.0)
+    cam = tools.camera(grid.GetBounds(), 0.0, 0.0, True, zoom=0.8)
+    images = {}
+    for mode in ("EME", "ME"):
+        for native in (False, True):
+            mm = make_mapper(grid, mode=mode, native=native)
+            image, length = render(mm, prop, cam, size=96, path_length=True)
+            assert mm.GetLastLostRayCount() == 0
+            covered = length > 0
+            assert covered.sum() > 1500
+            np.testing.assert_allclose(length[covered], 3.0, rtol=1e-6)
+            images[(mode, native)] = image
+    for native in (False, True):
+        np.testing.assert_allclose(images[("ME", native)], images[("EME", native)], atol=1e-6)
+    difference = float(np.abs(images[("EME", True)] - images[("EME", False)]).max()) * 255
+    figures("mixed cells", f"faces vs native interpolation max {difference:.2f}/255")
