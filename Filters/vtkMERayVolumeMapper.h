@@ -123,12 +123,12 @@ public:
   /**
    * Native interpolation: largest deviation of the scalar from linear along a piece, as a
    * fraction of the transfer function's scalar range (default 1e-3; 0 always subdivides
-   * CellMaximumSubdivisions times), and the largest number of bisections per cell (default 6,
-   * at most 64 pieces).
+   * CellMaximumSubdivisions times), and how many times an interval may be split in three
+   * (default 3: at most 81 pieces per cell; in [0, 8]).
    */
   vtkSetClampMacro(CellInterpolationTolerance, double, 0.0, 1.0);
   vtkGetMacro(CellInterpolationTolerance, double);
-  vtkSetClampMacro(CellMaximumSubdivisions, int, 1, 12);
+  vtkSetClampMacro(CellMaximumSubdivisions, int, 0, 8);
   vtkGetMacro(CellMaximumSubdivisions, int);
   ///@}
 
@@ -282,7 +282,7 @@ protected:
   double RayOffset = 0.5;
   int CellInterpolation = FACE_INTERPOLATION;
   double CellInterpolationTolerance = 1e-3;
-  int CellMaximumSubdivisions = 6;
+  int CellMaximumSubdivisions = 3;
 
   vtkRayCastImageDisplayHelper* ImageDisplayHelper = nullptr;
 

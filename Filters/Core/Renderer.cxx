@@ -259,9 +259,10 @@ struct Context
   double MaxOpacity;
   Renderer::FaceCache* Cache; // ME only
   Projection Type;
-  bool Tetrahedral;       // every cell a tetrahedron: fixed strides, no shape lookups
-  bool Native;            // native interpolation in non-tetrahedral cells
-  double NativeTolerance; // in scalar units
+  bool Tetrahedral;           // every cell a tetrahedron: fixed strides, no shape lookups
+  const std::uint8_t* Convex; // non-tetrahedral meshes: per cell, convex in this view
+  bool Native;                // native interpolation in non-tetrahedral cells
+  double NativeTolerance;     // in scalar units
   int NativeMaxDepth;
 
   double Scalar(std::int64_t k) const
@@ -285,16 +286,18 @@ struct Context
 
 Context MakeContext(const UnstructuredMesh* mesh, const double* viewPoints, const float* scalarsF,
   const double* scalarsD, bool cellScalars, const TransferFunction* function,
-  const RenderOptions& options, Renderer::FaceCache* cache, Projection type)
+  const RenderOptions& options, Renderer::FaceCache* cache, Projection type,
+  const std::vector<std::uint8_t>& convex)
 {
   const std::vector<double>& breakpoints = function->GetBreakpoints();
   const double range = breakpoints.size() > 1 ? breakpoints.back() - breakpoints.front() : 1.0;
   return Context{ mesh, mesh->GetConnectivity(), mesh->GetNeighbors().data(),
     mesh->GetNumberOfCells(), viewPoints, scalarsF, scalarsD, cellScalars, function,
     options.Integrator, options.MaxOpacity, options.Mode == TraversalMode::ME ? cache : nullptr,
-    type, mesh->IsTetrahedral(), options.Interpolation == CellInterpolation::Native,
+    type, mesh->IsTetrahedral(), convex.empty() ? nullptr : convex.data(),
+    options.Interpolation == CellInterpolation::Native,
     std::max(0.0, options.CellTolerance) * (range > 0.0 ? range : 1.0),
-    std::max(0, std::min(12, options.CellMaxDepth)) };
+    std::max(0, std::min(8, options.CellMaxDepth)) };
 }
 
 // Global point ids of triangle t (2 * face + half) of `cell`, in the face's orientation, and
@@ -791,10 +794,12 @@ public:
 
   // Native interpolation in a non-tetrahedral cell, from w.T0 to `until`: the scalar at a
   // depth comes from the cell's interpolation functions at the parametric point of the ray's
-  // point there (Newton, started from the neighbouring sample's). The interval is bisected
-  // (at least once) until the scalar at each midpoint is within the tolerance of the chord,
-  // and every piece is integrated as linear. Entry and exit values lie on the faces, where
-  // the interpolation depends on the face's vertices only, so neighbours agree on them.
+  // point there (Newton, started from the interpolated parametric points of the neighbouring
+  // samples). Each interval is sampled at its thirds: when both samples are within the
+  // tolerance of the chord (which no cubic, and so no trilinear field along a straight
+  // parametric path, passes with a non-zero deviation) it is integrated as three linear
+  // pieces, otherwise it is split in three. Entry and exit values lie on the faces, where the
+  // interpolation depends on the face's vertices only, so neighbours agree on them.
   void IntegrateNative(
     Walk& w, int shape, double until, double scale, RayAccumulator& acc, double& length)
   {
@@ -807,41 +812,44 @@ public:
       points[k] = this->Ctx.ViewPoint(cp[k]);
       values[k] = this->Ctx.Scalar(cp[k]);
     }
-    auto evaluate = [&](double t, double r[3])
+    struct Node
+    {
+      double T, S, R[3];
+      int Depth; // of the interval ending here
+    };
+    auto evaluate = [&](Node& node)
     {
       double x[3], weights[MaxCellPoints];
-      this->R.Point(t, x);
-      if (!InverseMap(shape, points, n, x, r))
+      this->R.Point(node.T, x);
+      if (!InverseMap(shape, points, n, x, node.R))
       {
         ++this->Stats.InverseMapFailures;
       }
-      ShapeFunctions(shape, r, weights, nullptr);
+      ShapeFunctions(shape, node.R, weights, nullptr);
       double value = 0.0;
       for (int k = 0; k < n; ++k)
       {
         value += weights[k] * values[k];
       }
-      return value;
+      node.S = value;
+    };
+    auto between = [](const Node& a, const Node& b, double f, int depth)
+    {
+      return Node{ a.T + (b.T - a.T) * f, 0.0,
+        { a.R[0] + (b.R[0] - a.R[0]) * f, a.R[1] + (b.R[1] - a.R[1]) * f,
+          a.R[2] + (b.R[2] - a.R[2]) * f },
+        depth };
     };
     const TransferFunction& tf = *this->Ctx.Function;
+    Node a{ w.T0, w.S0, { w.R[0], w.R[1], w.R[2] }, 0 };
     if (!w.RValid)
     {
-      ShapeCenter(shape, w.R);
-      w.S0 = evaluate(w.T0, w.R);
+      ShapeCenter(shape, a.R);
+      evaluate(a);
+      w.S0 = a.S;
       w.RValid = true;
       SampleTransferFunction(tf, w.S0, w.Sample0.Interval, w.Sample0);
     }
-    struct Node
-    {
-      double T, S, R[3];
-      int Depth;
-    };
-    Node stack[16];
-    int top = 0;
-    Node a{ w.T0, w.S0, { w.R[0], w.R[1], w.R[2] }, 0 };
-    Node& last = stack[top++];
-    last = Node{ until, 0.0, { w.R[0], w.R[1], w.R[2] }, 0 };
-    last.S = evaluate(until, last.R);
     const double sBegin = w.S0;
     auto emit = [&](const Node& to)
     {
@@ -849,31 +857,36 @@ public:
       SampleTransferFunction(tf, to.S, w.Sample0.Interval, end);
       IntegrateSamples(this->Ctx.Integrator, tf, w.Sample0, end, (to.T - a.T) * scale, acc);
       w.Sample0 = end;
+      a = to;
       ++this->Stats.CellPieces;
     };
+    // Right ends of the intervals still to integrate, nearest on top.
+    Node stack[2 * 9 + 2];
+    int top = 0;
+    stack[top] = Node{ until, 0.0, { a.R[0], a.R[1], a.R[2] }, 0 };
+    evaluate(stack[top++]);
     const int maxDepth = this->Ctx.NativeMaxDepth;
+    const double tolerance = this->Ctx.NativeTolerance;
     while (top > 0)
     {
-      Node& b = stack[top - 1];
-      if (b.Depth < maxDepth)
+      const Node b = stack[--top];
+      Node p = between(a, b, 1.0 / 3.0, b.Depth + 1), q = between(a, b, 2.0 / 3.0, b.Depth + 1);
+      evaluate(p);
+      evaluate(q);
+      const bool linear = std::fabs(p.S - (2.0 * a.S + b.S) / 3.0) <= tolerance &&
+        std::fabs(q.S - (a.S + 2.0 * b.S) / 3.0) <= tolerance;
+      if (linear || b.Depth >= maxDepth)
       {
-        Node m{ 0.5 * (a.T + b.T), 0.0,
-          { 0.5 * (a.R[0] + b.R[0]), 0.5 * (a.R[1] + b.R[1]), 0.5 * (a.R[2] + b.R[2]) },
-          b.Depth + 1 };
-        m.S = evaluate(m.T, m.R);
-        if (b.Depth == 0 || !(std::fabs(m.S - 0.5 * (a.S + b.S)) <= this->Ctx.NativeTolerance))
-        {
-          ++b.Depth;
-          stack[top++] = m;
-          continue;
-        }
-        // Close enough to linear: the midpoint is known anyway, use it.
-        emit(m);
-        a = m;
+        emit(p);
+        emit(q);
+        emit(b);
+        continue;
       }
-      emit(b);
-      a = b;
-      --top;
+      Node right = b;
+      right.Depth = b.Depth + 1;
+      stack[top++] = right;
+      stack[top++] = q;
+      stack[top++] = p;
     }
     length += (until - w.T0) * scale;
     if (this->Trace)
@@ -1091,100 +1104,68 @@ public:
   // Any other cell: its surface is a closed, consistently oriented set of triangles (quads
   // split by the global diagonal rule). The perturbed line crosses it an even number of times,
   // entering and leaving alternately; the entry triangle's crossing sign in the cell's own
-  // orientation tells the leaving sign. Every edge side is evaluated once per visit with the
-  // canonical predicate, so the cell and its neighbours agree on every crossing. In a convex
-  // cell one triangle is left through; a warped, non-convex cell may offer several, and the
-  // nearest beyond the entry depth is the one the ray meets first.
+  // orientation tells the leaving sign. Every edge side is evaluated at most once per visit,
+  // with the canonical predicate, so the cell and its neighbours agree on every crossing. A
+  // convex cell (Context::Convex, decided exactly per view) is left through exactly one
+  // triangle: the first found. A warped, non-convex cell may offer several; then the nearest
+  // beyond the entry depth not crossed before is the one the ray meets first.
   bool FindExitPolyhedron(Walk& w, int shape)
   {
     const std::int64_t* cp = this->Ctx.CellPoints(w.Cell);
     const ShapeFaces& faces = *GetShapeFaces(shape);
     const int n = faces.Points;
     const double* vp = this->Ctx.ViewPoints;
-    // Local index of each entry vertex.
+    // Local indices of the entry vertices, and the face holding all three.
     int entry[3];
+    unsigned entryMask = 0;
     for (int k = 0; k < 3; ++k)
     {
       entry[k] = -1;
       for (int i = 0; i < n; ++i)
       {
-        if (cp[i] == w.Ids[k])
-        {
-          entry[k] = i;
-        }
+        entry[k] = cp[i] == w.Ids[k] ? i : entry[k];
       }
       if (entry[k] < 0)
       {
         return false; // the entry triangle is not part of this cell: broken topology
       }
+      entryMask |= 1u << entry[k];
     }
-    // Edge sides by local pair (i < j), seeded with the entry triangle's.
-    double value[MaxCellPoints][MaxCellPoints];
-    std::int8_t sign[MaxCellPoints][MaxCellPoints];
-    std::uint8_t known[MaxCellPoints] = { 0, 0, 0, 0, 0, 0, 0, 0 };
-    auto store = [&](int i, int j, int s, double v)
+    int entryFace = -1;
+    for (int f = 0; f < faces.Faces && entryFace < 0; ++f)
     {
-      if (i < j)
+      unsigned faceMask = 0;
+      for (int i = 0; i < faces.Size[f]; ++i)
       {
-        sign[i][j] = static_cast<std::int8_t>(s);
-        value[i][j] = v;
-        known[i] |= static_cast<std::uint8_t>(1u << j);
+        faceMask |= 1u << faces.Vertex[f][i];
       }
-      else
-      {
-        sign[j][i] = static_cast<std::int8_t>(-s);
-        value[j][i] = -v;
-        known[j] |= static_cast<std::uint8_t>(1u << i);
-      }
-    };
-    auto side = [&](int i, int j, double& v) -> int
-    {
-      const int lo = std::min(i, j), hi = std::max(i, j);
-      if (!(known[lo] & (1u << hi)))
-      {
-        double x;
-        const int s =
-          this->R.Side(vp + 3 * cp[lo], vp + 3 * cp[hi], cp[lo], cp[hi], x, this->Counters);
-        sign[lo][hi] = static_cast<std::int8_t>(s);
-        value[lo][hi] = x;
-        known[lo] |= static_cast<std::uint8_t>(1u << hi);
-      }
-      v = i < j ? value[lo][hi] : -value[lo][hi];
-      return i < j ? sign[lo][hi] : -sign[lo][hi];
-    };
-    for (int k = 0; k < 3; ++k)
-    {
-      store(entry[k], entry[(k + 1) % 3], w.Sigma, w.Values[k]);
+      entryFace = (faceMask & entryMask) == entryMask ? f : -1;
     }
-    CellTriangle triangles[MaxCellTriangles];
-    const int count = GetCellTriangles(faces, cp, triangles);
-    // The entry triangle in the cell's orientation: same cyclic order as w.Ids or reversed.
-    int leaving = 0;
-    int entryTriangle = -1;
-    for (int t = 0; t < count && entryTriangle < 0; ++t)
-    {
-      const CellTriangle& tri = triangles[t];
-      for (int r = 0; r < 3; ++r)
-      {
-        if (tri.V[r] == entry[0])
-        {
-          if (tri.V[(r + 1) % 3] == entry[1] && tri.V[(r + 2) % 3] == entry[2])
-          {
-            entryTriangle = t;
-            leaving = -w.Sigma;
-          }
-          else if (tri.V[(r + 1) % 3] == entry[2] && tri.V[(r + 2) % 3] == entry[1])
-          {
-            entryTriangle = t;
-            leaving = w.Sigma;
-          }
-        }
-      }
-    }
-    if (entryTriangle < 0)
+    if (entryFace < 0)
     {
       return false;
     }
+    // Three vertices of a face in its cyclic order form a triangle of the face's orientation.
+    const int size = faces.Size[entryFace];
+    int position[3] = { 0, 0, 0 };
+    for (int k = 0; k < 3; ++k)
+    {
+      for (int i = 0; i < size; ++i)
+      {
+        position[k] = faces.Vertex[entryFace][i] == entry[k] ? i : position[k];
+      }
+    }
+    const bool sameOrder =
+      (position[1] - position[0] + size) % size < (position[2] - position[0] + size) % size;
+    const int leaving = sameOrder ? -w.Sigma : w.Sigma;
+    std::fill(this->SideKnown, this->SideKnown + n, static_cast<std::uint8_t>(0));
+    for (int k = 0; k < 3; ++k)
+    {
+      this->StoreSide(entry[k], entry[(k + 1) % 3], w.Sigma, w.Values[k]);
+    }
+    CellTriangle triangles[MaxCellTriangles];
+    const int count = GetCellTriangles(faces, cp, triangles);
+    const bool convex = this->Ctx.Convex == nullptr || this->Ctx.Convex[w.Cell] != 0;
     struct Candidate
     {
       int Triangle;
@@ -1192,17 +1173,19 @@ public:
       bool Crossed;
     };
     Candidate candidates[MaxCellTriangles];
-    int found = 0, fresh = 0;
+    int found = 0;
     for (int t = 0; t < count; ++t)
     {
-      if (t == entryTriangle)
-      {
-        continue;
-      }
       const CellTriangle& tri = triangles[t];
+      if (tri.Face == entryFace &&
+        ((1u << tri.V[0]) | (1u << tri.V[1]) | (1u << tri.V[2])) == entryMask)
+      {
+        continue; // the entry triangle
+      }
       double v[3];
-      if (side(tri.V[0], tri.V[1], v[0]) != leaving || side(tri.V[1], tri.V[2], v[1]) != leaving ||
-        side(tri.V[2], tri.V[0], v[2]) != leaving)
+      if (this->SideOf(cp, tri.V[0], tri.V[1], v[0]) != leaving ||
+        this->SideOf(cp, tri.V[1], tri.V[2], v[1]) != leaving ||
+        this->SideOf(cp, tri.V[2], tri.V[0], v[2]) != leaving)
       {
         continue;
       }
@@ -1226,15 +1209,20 @@ public:
         c.Values[k] = v[k];
       }
       c.Crossed = false;
+      if (convex)
+      {
+        break;
+      }
     }
+    int fresh = found;
     if (found > 1)
     {
       for (int k = 0; k < found; ++k)
       {
-        const std::int64_t ids[3] = { cp[triangles[candidates[k].Triangle].V[0]],
-          cp[triangles[candidates[k].Triangle].V[1]], cp[triangles[candidates[k].Triangle].V[2]] };
+        const CellTriangle& tri = triangles[candidates[k].Triangle];
+        const std::int64_t ids[3] = { cp[tri.V[0]], cp[tri.V[1]], cp[tri.V[2]] };
         candidates[k].Crossed = this->WasCrossed(w, ids);
-        fresh += candidates[k].Crossed ? 0 : 1;
+        fresh -= candidates[k].Crossed ? 1 : 0;
       }
     }
     // The nearest crossing at or beyond the entry among those not crossed yet; rounding may
@@ -1263,11 +1251,8 @@ public:
     {
       return false;
     }
-    const int chosen = candidates[best].Triangle;
-    const double chosenDepth = candidates[best].Depth;
-    const double* chosenWeights = candidates[best].Weights;
-    const double* chosenValues = candidates[best].Values;
-    const CellTriangle& exit = triangles[chosen];
+    const Candidate& chosen = candidates[best];
+    const CellTriangle& exit = triangles[chosen.Triangle];
     w.ExitFace = exit.Face;
     w.ExitHalf = exit.Half;
     w.Next = this->Ctx.Neighbors[this->Ctx.NeighborBase(w.Cell) + exit.Face];
@@ -1275,7 +1260,7 @@ public:
     for (int k = 0; k < 3; ++k)
     {
       w.NextIds[k] = cp[exit.V[k]];
-      w.NextValues[k] = chosenValues[k];
+      w.NextValues[k] = chosen.Values[k];
     }
     this->RecordCrossing(w);
     w.TMax = -Infinity;
@@ -1283,16 +1268,16 @@ public:
     {
       w.TMax = std::max(w.TMax, vp[3 * cp[k] + 2]);
     }
-    const bool weighted = chosenWeights[0] + chosenWeights[1] + chosenWeights[2] > 0.0;
+    const bool weighted = chosen.Weights[0] + chosen.Weights[1] + chosen.Weights[2] > 0.0;
     if (this->Ctx.CellScalars)
     {
       w.S1 = 0.0;
     }
     else if (weighted)
     {
-      w.S1 = chosenWeights[0] * this->Ctx.Scalar(w.NextIds[0]) +
-        chosenWeights[1] * this->Ctx.Scalar(w.NextIds[1]) +
-        chosenWeights[2] * this->Ctx.Scalar(w.NextIds[2]);
+      w.S1 = chosen.Weights[0] * this->Ctx.Scalar(w.NextIds[0]) +
+        chosen.Weights[1] * this->Ctx.Scalar(w.NextIds[1]) +
+        chosen.Weights[2] * this->Ctx.Scalar(w.NextIds[2]);
     }
     else
     {
@@ -1300,10 +1285,39 @@ public:
     }
     if (!this->Ctx.Cache || !this->CachedExit(w, w.NextIds[0], w.NextIds[1], w.NextIds[2]))
     {
-      w.T1 = weighted ? chosenDepth : w.T0;
+      w.T1 = weighted ? chosen.Depth : w.T0;
     }
     w.T1 = std::min(std::max(w.T1, w.T0), std::max(w.TMax, w.T0));
     return true;
+  }
+
+  // Edge sides of the current non-tetrahedral cell by local vertex pair (i < j), evaluated
+  // on first use.
+  void StoreSide(int i, int j, int sign, double value)
+  {
+    if (i > j)
+    {
+      std::swap(i, j);
+      sign = -sign;
+      value = -value;
+    }
+    this->SideSign[i][j] = static_cast<std::int8_t>(sign);
+    this->SideValue[i][j] = value;
+    this->SideKnown[i] |= static_cast<std::uint8_t>(1u << j);
+  }
+
+  int SideOf(const std::int64_t* cp, int i, int j, double& value)
+  {
+    const int lo = i < j ? i : j, hi = i < j ? j : i;
+    if (!(this->SideKnown[lo] & (1u << hi)))
+    {
+      const double* vp = this->Ctx.ViewPoints;
+      this->SideSign[lo][hi] = static_cast<std::int8_t>(this->R.Side(
+        vp + 3 * cp[lo], vp + 3 * cp[hi], cp[lo], cp[hi], this->SideValue[lo][hi], this->Counters));
+      this->SideKnown[lo] |= static_cast<std::uint8_t>(1u << hi);
+    }
+    value = i < j ? this->SideValue[lo][hi] : -this->SideValue[lo][hi];
+    return i < j ? this->SideSign[lo][hi] : -this->SideSign[lo][hi];
   }
 
   // ME: exit depth from the cached face record (creating it if needed).
@@ -1371,6 +1385,9 @@ public:
 private:
   const Context& Ctx;
   const Ray& R;
+  double SideValue[MaxCellPoints][MaxCellPoints];
+  std::int8_t SideSign[MaxCellPoints][MaxCellPoints];
+  std::uint8_t SideKnown[MaxCellPoints];
   PredicateCounters& Counters;
   FrameStatistics& Stats;
   std::vector<RaySegment>* Trace;
@@ -1452,7 +1469,7 @@ void Renderer::ReleaseFaceCache()
 
 std::size_t Renderer::GetViewPointBytes() const
 {
-  return this->ViewPoints.capacity() * sizeof(double);
+  return this->ViewPoints.capacity() * sizeof(double) + this->Convex.capacity();
 }
 
 std::size_t Renderer::GetFaceCacheBytes() const
@@ -1772,6 +1789,58 @@ void AddStatistics(FrameStatistics& total, const ThreadScratch& s)
 }
 } // namespace
 
+namespace
+{
+// Convexity of every non-tetrahedral cell in the view frame, decided with exact orientations:
+// a cell is convex when no vertex lies strictly outside the plane of any of its triangles
+// (vertices of the same quad included, so a folded quad makes its cell non-convex).
+void ComputeConvexity(
+  const UnstructuredMesh& mesh, const double* vp, int threads, std::vector<std::uint8_t>& convex)
+{
+  const std::int64_t nCells = mesh.GetNumberOfCells();
+  convex.assign(nCells, 1);
+  ParallelForBlocks(nCells, threads,
+    [&](std::int64_t begin, std::int64_t end, int)
+    {
+      for (std::int64_t c = begin; c < end; ++c)
+      {
+        const int shape = mesh.GetCellShape(c);
+        if (shape == ShapeTetra)
+        {
+          continue;
+        }
+        const std::int64_t* cp = mesh.GetCellPoints(c);
+        const ShapeFaces& faces = *GetShapeFaces(shape);
+        CellTriangle triangles[MaxCellTriangles];
+        const int count = GetCellTriangles(faces, cp, triangles);
+        int inner = 0;
+        bool ok = true;
+        for (int t = 0; t < count && ok; ++t)
+        {
+          const CellTriangle& tri = triangles[t];
+          const double* a = vp + 3 * cp[tri.V[0]];
+          const double* b = vp + 3 * cp[tri.V[1]];
+          const double* d = vp + 3 * cp[tri.V[2]];
+          for (int k = 0; k < faces.Points && ok; ++k)
+          {
+            if (k == tri.V[0] || k == tri.V[1] || k == tri.V[2])
+            {
+              continue;
+            }
+            const int sign = Orient3DSign(a, b, d, vp + 3 * cp[k]);
+            if (sign != 0)
+            {
+              ok = inner == 0 || sign == inner;
+              inner = sign;
+            }
+          }
+        }
+        convex[c] = ok ? 1 : 0;
+      }
+    });
+}
+} // namespace
+
 bool Renderer::Prepare(const View& view, const RenderOptions& options)
 {
   this->ErrorMessage.clear();
@@ -1842,6 +1911,14 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
                            "magnitude, where the exact predicates hold: rescale the data";
       return false;
     }
+    if (!this->Mesh->IsTetrahedral())
+    {
+      ComputeConvexity(*this->Mesh, this->ViewPoints.data(), threads, this->Convex);
+    }
+    else
+    {
+      std::vector<std::uint8_t>().swap(this->Convex);
+    }
     this->Statistics.TransformedPoints = true;
     this->ViewValid = true;
     this->LastView = view;
@@ -1870,8 +1947,9 @@ bool Renderer::Render(
     std::fill(pathLength, pathLength + pixels, 0.0f);
   }
 
-  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
-    this->ScalarsD, this->CellScalars, this->Function, options, this->Cache.get(), view.Type);
+  const Context ctx =
+    MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
+      this->CellScalars, this->Function, options, this->Cache.get(), view.Type, this->Convex);
 
   // ME: a new view updates the parameters of the faces already cached, in place (the cache
   // may also have been left behind by EME frames in between).
@@ -2044,9 +2122,9 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
   // The cells that contain the eye (exact orientation tests, boundary included), in id order:
   // the eye is on the inner side of (or on) every triangle of the cell's surface. Exact for
   // tetrahedra and convex cells; in a warped, non-convex cell a point in a fold is missed.
-  const Context ctx =
-    MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
-      this->CellScalars, this->Function, RenderOptions(), nullptr, Projection::Perspective);
+  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
+    this->ScalarsD, this->CellScalars, this->Function, RenderOptions(), nullptr,
+    Projection::Perspective, this->Convex);
   const std::int64_t nCells = this->Mesh->GetNumberOfCells();
   std::vector<std::vector<std::int64_t>> found(threads);
   ParallelForBlocks(nCells, threads,
@@ -2116,8 +2194,9 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     this->ErrorMessage = "pixel outside the image";
     return false;
   }
-  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
-    this->ScalarsD, this->CellScalars, this->Function, options, this->Cache.get(), view.Type);
+  const Context ctx =
+    MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
+      this->CellScalars, this->Function, options, this->Cache.get(), view.Type, this->Convex);
   if (ctx.Cache && !SameView(ctx.Cache->RecordsView, view))
   {
     ctx.Cache->Clear();

@@ -83,7 +83,7 @@ struct RenderOptions
   /// Native interpolation: largest deviation from linearity per piece, as a fraction of the
   /// transfer function's scalar range (0: always subdivide CellMaxDepth times).
   double CellTolerance = 1e-3;
-  int CellMaxDepth = 6; ///< at most 2^CellMaxDepth pieces per cell
+  int CellMaxDepth = 3; ///< trisections per cell, in [0, 8]: at most 3^(depth+1) pieces
   /// Optional per-pixel depth limit (row-major, Width x Height, in t units): rays stop there.
   const double* DepthLimit = nullptr;
 };
@@ -148,7 +148,8 @@ public:
   const FrameStatistics& GetLastFrameStatistics() const { return this->Statistics; }
   const std::string& Error() const { return this->ErrorMessage; }
 
-  /// Bytes held between frames.
+  /// Bytes held between frames: view-space points (and, for meshes that are not all
+  /// tetrahedra, one convexity flag per cell), the ME face cache.
   std::size_t GetViewPointBytes() const;
   std::size_t GetFaceCacheBytes() const;
   /// Faces whose parameters the ME cache holds.
@@ -172,7 +173,8 @@ private:
   bool CellScalars = false;
   const TransferFunction* Function = nullptr;
 
-  std::vector<double> ViewPoints; // 3 per point, in the view frame
+  std::vector<double> ViewPoints;   // 3 per point, in the view frame
+  std::vector<std::uint8_t> Convex; // non-tetrahedral meshes: per cell, convex in this view
   bool ViewValid = false;
   View LastView;
   std::unique_ptr<FaceCache> Cache;

@@ -707,9 +707,9 @@ void test05_overlapping_hex_and_tet()
 void test06_native_interpolation()
 {
   // One hexahedron (a unit cube seen obliquely) with the trilinear scalar s = x y z + x on its
-  // corners. In a thin medium (constant attenuation 1e-7) the colour is tau * int c(s(t)) dt
-  // with c = s: the native mode must integrate the cubic s(t) (Simpson's rule is exact for
-  // it), the face mode the straight line between its entry and exit values.
+  // corners, colour c = s and a constant attenuation tau: the native mode must integrate
+  // C = int tau s(t) exp(-tau (t - t0)) dt for the cubic s(t) (reference: composite Simpson
+  // with 20,000 intervals), the face mode the straight line between its entry and exit values.
   const double identity[12] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0 };
   CellMesh m = SingleCell(ShapeHexahedron, identity);
   for (int k = 0; k < 8; ++k)
@@ -717,7 +717,7 @@ void test06_native_interpolation()
     const double* p = &m.Points[3 * k];
     m.Scalars[k] = p[0] * p[1] * p[2] + p[0];
   }
-  const double tau = 1e-7;
+  const double tau = 0.5;
   TransferFunction tf;
   tf.SetColor({ 0.0, 2.0 }, { 0, 0, 0, 2, 2, 2 }, true);
   tf.SetAttenuation({ 0.0, 2.0 }, { tau, tau }, true);
@@ -760,13 +760,28 @@ void test06_native_interpolation()
     return x * y * z + x;
   };
   const double length = t1 - t0;
-  const double exact = length / 6.0 * (field(t0) + 4 * field(0.5 * (t0 + t1)) + field(t1));
-  const double chord = length * 0.5 * (field(t0) + field(t1));
+  // Emission-absorption of a scalar profile f along the chord, by composite Simpson.
+  auto integrate = [&](auto f)
+  {
+    const int intervals = 20000;
+    const double h = length / intervals;
+    double sum = 0.0;
+    for (int k = 0; k <= intervals; ++k)
+    {
+      const double t = t0 + k * h;
+      const double weight = k == 0 || k == intervals ? 1.0 : (k % 2 ? 4.0 : 2.0);
+      sum += weight * tau * f(t) * std::exp(-tau * (t - t0));
+    }
+    return sum * h / 3.0;
+  };
+  const double exact = integrate(field);
+  const double chord =
+    integrate([&](double t) { return field(t0) + (field(t1) - field(t0)) * (t - t0) / length; });
   MERAY_CHECK(std::fabs(exact - chord) > 1e-3 * std::fabs(exact)); // the test can tell them apart
   RenderOptions native = Options(TraversalMode::EME);
   native.Interpolation = CellInterpolation::Native;
   native.CellTolerance = 1e-9;
-  native.CellMaxDepth = 10;
+  native.CellMaxDepth = 6;
   RenderOptions faces = Options(TraversalMode::EME);
   std::vector<RaySegment> segments;
   double rgba[4], traced = 0.0;
@@ -779,18 +794,19 @@ void test06_native_interpolation()
     MERAY_CHECK_CLOSE(segments[0].S0, field(t0), 1e-10);
     MERAY_CHECK_CLOSE(segments[0].S1, field(t1), 1e-10);
   }
-  // Thin medium: colour = tau * int s dt (1 + O(tau L)); up to 1024 linear pieces leave a
-  // relative error of about 1e-7.
-  MERAY_CHECK_CLOSE(rgba[0] / tau, exact, 1e-6);
-  const double nativeError = std::fabs(rgba[0] / tau - exact);
+  // Up to 2187 linear pieces: chord errors of about 1e-8 relative.
+  MERAY_CHECK_CLOSE(rgba[0], exact, 1e-7);
+  const double nativeError = std::fabs(rgba[0] - exact);
   MERAY_CHECK(cr.Render.TraceRay(view, faces, 0, 0, segments, rgba, traced));
   MERAY_CHECK(segments.size() == 1);
   if (segments.size() == 1)
   {
-    MERAY_CHECK_CLOSE(rgba[0] / tau, length * 0.5 * (segments[0].S0 + segments[0].S1), 1e-6);
+    const double s0 = segments[0].S0, s1 = segments[0].S1;
+    MERAY_CHECK_CLOSE(
+      rgba[0], integrate([&](double t) { return s0 + (s1 - s0) * (t - t0) / length; }), 1e-9);
   }
-  std::printf("test06: native |error| %.3g, faces |error| %.3g (relative to the integral %.6g)\n",
-    nativeError, std::fabs(rgba[0] / tau - exact), exact);
+  std::printf("test06: native |error| %.3g, faces |error| %.3g (the integral is %.6g)\n",
+    nativeError, std::fabs(rgba[0] - exact), exact);
 }
 
 void test07_images_modes_threads()

@@ -118,10 +118,10 @@ def test02_hex_versus_tet_image(chamber_hex, chamber_tet, tools, figures):
 
 
 def test03_interpolation_error(chamber_hex, tools, figures):
-    # Against a reference sub-stepped 64 times per cell with no tolerance: the face
+    # Against a reference sub-stepped 81 times per cell with no tolerance: the face
     # interpolation (the thesis) and the native one at its default tolerance.
     prop, cam = chamber_view(tools, chamber_hex)
-    ref_mapper = make_mapper(chamber_hex, native=True, tolerance=0.0, subdivisions=6)
+    ref_mapper = make_mapper(chamber_hex, native=True, tolerance=0.0, subdivisions=3)
     reference = render(ref_mapper, prop, cam)
     assert ref_mapper.GetLastLostRayCount() == 0
     mask = tools.covered(reference)

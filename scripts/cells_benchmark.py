@@ -1,0 +1,146 @@
+#!/usr/bin/python3
+"""Hexahedra against tetrahedra: the combustion chamber as its 43,008 hexahedra and as its
+215,040 tetrahedra, rendered by vtkMERayVolumeMapper with the same camera and transfer
+function, in one run, alternating the order of the renderers between repeats.
+
+Per renderer and image size: median and min-max of the first frame (a fresh mapper:
+topology included) and of a later frame (camera azimuth +2 degrees), auxiliary bytes per
+cell (the mapper's own count), rays, cell steps, lost rays. Writes docs/cells.md and
+docs/cells.json.
+
+    PYTHONPATH=build/lib/python3/dist-packages:build/lib /usr/bin/python3 \
+        scripts/cells_benchmark.py [--sizes 512 1024] [--repeats 5] [--threads 2]
+"""
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+
+import meray
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+RENDERERS = [
+    # name, grid, mode, native interpolation
+    ("tet EME", "tet", "EME", False),
+    ("hex EME faces", "hex", "EME", False),
+    ("hex EME native", "hex", "EME", True),
+    ("tet ME", "tet", "ME", False),
+    ("hex ME faces", "hex", "ME", False),
+]
+
+
+def measure(grid, mode, native, size, threads, prop, bounds):
+    m = meray.vtkMERayVolumeMapper()
+    m.SetInputData(grid)
+    m.SetMode(m.ME if mode == "ME" else m.EME)
+    if native:
+        m.SetCellInterpolationToNative()
+    m.SetNumberOfThreads(threads)
+    vol = meray.make_volume(m, prop)
+    times = []
+    for azimuth in (-40.0, -38.0):
+        cam = meray.fit_camera(bounds, azimuth=azimuth, elevation=25.0, zoom=1.1)
+        t = time.perf_counter()
+        meray.render_array(m, vol, cam, size, size)
+        times.append(time.perf_counter() - t)
+        if m.GetLastLostRayCount() != 0:
+            raise RuntimeError(f"{mode}: {m.GetLastLostRayCount()} lost rays")
+    cells = grid.GetNumberOfCells()
+    return {
+        "first": times[0], "later": times[1],
+        "aux_bytes_per_cell": m.GetAuxiliaryBytes() / cells,
+        "neighbor_bytes_per_cell": m.GetNeighborBytes() / cells,
+        "face_cache_bytes_per_cell": m.GetFaceCacheBytes() / cells,
+        "rays": m.GetLastRayCount(), "steps": m.GetLastStepCount(),
+        "lost": m.GetLastLostRayCount(),
+    }
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[512, 1024])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--output-dir", default=os.path.join(ROOT, "docs"))
+    args = parser.parse_args()
+
+    grids = {"tet": meray.data.combustion_chamber(),
+             "hex": meray.data.combustion_chamber(tetrahedra=False)}
+    scalars = grids["hex"].GetPointData().GetScalars().GetRange()
+    prop = meray.default_property(scalars)
+    bounds = grids["hex"].GetBounds()
+    results = {}
+    for size in args.sizes:
+        for repeat in range(args.repeats):
+            order = RENDERERS if repeat % 2 == 0 else RENDERERS[::-1]
+            for name, which, mode, native in order:
+                r = measure(grids[which], mode, native, size, args.threads, prop, bounds)
+                results.setdefault(f"{name}@{size}", []).append(r)
+                print(f"[{size}^2 repeat {repeat + 1}/{args.repeats}] {name:16s} first "
+                      f"{r['first']:.3f} s, later {r['later']:.3f} s", flush=True)
+
+    commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
+                            capture_output=True, text=True).stdout.strip()
+    lines = [
+        "# Hexahedra against tetrahedra: the combustion chamber",
+        "",
+        f"Written by `scripts/cells_benchmark.py` on {datetime.date.today()} (commit {commit}), "
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
+        f"{args.threads} render threads, {args.repeats} repeats alternating the renderer order.",
+        "Same camera (perspective, azimuth -40, elevation 25), same transfer function; first "
+        "frame = fresh mapper (topology included), later frame = camera azimuth +2 degrees.",
+        "Times: median (min-max) in seconds. Bytes: the mapper's auxiliary structures per cell.",
+        "",
+        "| renderer | cells | size | first frame | later frame | aux B/cell | neighbour B/cell "
+        "| face cache B/cell | cell steps | lost rays |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    summary = {}
+    for size in args.sizes:
+        for name, which, mode, native in RENDERERS:
+            runs = results[f"{name}@{size}"]
+            first = [r["first"] for r in runs]
+            later = [r["later"] for r in runs]
+            row = {
+                "renderer": name, "size": size, "cells": grids[which].GetNumberOfCells(),
+                "first_median": statistics.median(first), "first_min": min(first),
+                "first_max": max(first), "later_median": statistics.median(later),
+                "later_min": min(later), "later_max": max(later),
+                **{k: runs[-1][k] for k in ("aux_bytes_per_cell", "neighbor_bytes_per_cell",
+                                            "face_cache_bytes_per_cell", "steps", "lost")},
+            }
+            summary[f"{name}@{size}"] = row
+            lines.append(
+                f"| {name} | {row['cells']:,} | {size}² | {row['first_median']:.3f} "
+                f"({row['first_min']:.3f}-{row['first_max']:.3f}) | {row['later_median']:.3f} "
+                f"({row['later_min']:.3f}-{row['later_max']:.3f}) | "
+                f"{row['aux_bytes_per_cell']:.1f} | {row['neighbor_bytes_per_cell']:.1f} | "
+                f"{row['face_cache_bytes_per_cell']:.1f} | {row['steps']:,} | {row['lost']} |")
+    lines.append("")
+    for size in args.sizes:
+        tet = summary[f"tet EME@{size}"]
+        hexa = summary[f"hex EME faces@{size}"]
+        lines.append(f"At {size}²: hex EME (faces) / tet EME later-frame time = "
+                     f"{hexa['later_median'] / tet['later_median']:.2f}, first frame "
+                     f"{hexa['first_median'] / tet['first_median']:.2f}; auxiliary bytes for the "
+                     f"whole mesh {hexa['aux_bytes_per_cell'] * hexa['cells'] / 2**20:.2f} MiB "
+                     f"(hex) vs {tet['aux_bytes_per_cell'] * tet['cells'] / 2**20:.2f} MiB (tet).")
+    lines.append("")
+    os.makedirs(args.output_dir, exist_ok=True)
+    with open(os.path.join(args.output_dir, "cells.md"), "w") as f:
+        f.write("\n".join(lines))
+    with open(os.path.join(args.output_dir, "cells.json"), "w") as f:
+        json.dump({"commit": commit, "threads": args.threads, "repeats": args.repeats,
+                   "rows": list(summary.values())}, f, indent=1)
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
