@@ -32,7 +32,9 @@ inline void TwoProduct(double a, double b, double& x, double& y)
 }
 
 // Adds b to the nonoverlapping, increasing expansion h[0..n) in place (Shewchuk's
-// Grow-Expansion with zero elimination); returns the new length.
+// Grow-Expansion with zero elimination); returns the new length. The running sum is
+// eliminated too when it cancels to zero: the top component must be the largest non-zero one,
+// or the sign read from it would be 0 while the lower components are not.
 inline int GrowExpansion(double* h, int n, double b)
 {
   double q = b;
@@ -47,7 +49,10 @@ inline int GrowExpansion(double* h, int n, double b)
       h[out++] = error;
     }
   }
-  h[out++] = q;
+  if (q != 0.0 || out == 0)
+  {
+    h[out++] = q;
+  }
   return out;
 }
 

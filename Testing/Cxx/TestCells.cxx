@@ -888,6 +888,198 @@ void test07_images_modes_threads()
   }
 }
 
+#ifdef MERAY_HAVE_TETGEN
+// Hexahedra over [0, 2]^3 (2 x 2 x 2), a pyramid on each quad of their x = 2 face (apex half a
+// unit out), and TetGen's tetrahedra filling the rest of [2, 4] x [0, 2]^2 with the pyramids'
+// triangles as constrained facets (-Y: kept as they are), so tets meet pyramids conformingly.
+CellMesh HexPyramidTetGen()
+{
+  CellMesh m;
+  std::map<std::array<int, 3>, std::int64_t> lattice;
+  for (int i = 0; i <= 2; ++i)
+  {
+    for (int j = 0; j <= 2; ++j)
+    {
+      for (int k = 0; k <= 2; ++k)
+      {
+        lattice[{ i, j, k }] = m.AddPoint(i, j, k, i + j * k);
+      }
+    }
+  }
+  for (int j = 0; j < 2; ++j)
+  {
+    for (int k = 0; k < 2; ++k)
+    {
+      for (int i = 0; i < 2; ++i)
+      {
+        auto P = [&](int a, int b, int c) { return lattice[{ i + a, j + b, k + c }]; };
+        m.AddCell(ShapeHexahedron,
+          { P(0, 0, 0), P(1, 0, 0), P(1, 1, 0), P(0, 1, 0), P(0, 0, 1), P(1, 0, 1), P(1, 1, 1),
+            P(0, 1, 1) });
+      }
+    }
+  }
+  // TetGen's input: the x = 2 lattice points, the apexes, the corners of x = 4.
+  std::vector<std::int64_t> ids; // TetGen point -> mesh point
+  for (int j = 0; j <= 2; ++j)
+  {
+    for (int k = 0; k <= 2; ++k)
+    {
+      ids.push_back(lattice[{ 2, j, k }]);
+    }
+  }
+  auto onFace = [](int j, int k) { return 3 * j + k; };
+  int apex[2][2];
+  for (int j = 0; j < 2; ++j)
+  {
+    for (int k = 0; k < 2; ++k)
+    {
+      apex[j][k] = static_cast<int>(ids.size());
+      ids.push_back(m.AddPoint(2.5, j + 0.5, k + 0.5, 2.5 + (j + 0.5) * (k + 0.5)));
+    }
+  }
+  const int far = static_cast<int>(ids.size());
+  for (int c = 0; c < 4; ++c)
+  {
+    const int j = 2 * (c & 1), k = 2 * (c >> 1);
+    ids.push_back(m.AddPoint(4, j, k, 4 + j * k));
+  }
+  std::vector<std::vector<int>> facets;
+  for (int j = 0; j < 2; ++j)
+  {
+    for (int k = 0; k < 2; ++k)
+    {
+      const int c[4] = { onFace(j, k), onFace(j + 1, k), onFace(j + 1, k + 1), onFace(j, k + 1) };
+      m.AddCell(ShapePyramid, { ids[c[0]], ids[c[1]], ids[c[2]], ids[c[3]], ids[apex[j][k]] });
+      for (int e = 0; e < 4; ++e)
+      {
+        facets.push_back({ c[e], c[(e + 1) % 4], apex[j][k] });
+      }
+    }
+  }
+  facets.push_back({ far + 0, far + 1, far + 3, far + 2 });                         // x = 4
+  facets.push_back({ onFace(0, 0), onFace(0, 1), onFace(0, 2), far + 2, far + 0 }); // y = 0
+  facets.push_back({ onFace(2, 0), onFace(2, 1), onFace(2, 2), far + 3, far + 1 }); // y = 2
+  facets.push_back({ onFace(0, 0), onFace(1, 0), onFace(2, 0), far + 1, far + 0 }); // z = 0
+  facets.push_back({ onFace(0, 2), onFace(1, 2), onFace(2, 2), far + 3, far + 2 }); // z = 2
+  tetgenio in, out;
+  in.numberofpoints = static_cast<int>(ids.size());
+  in.pointlist = new REAL[3 * ids.size()];
+  for (std::size_t p = 0; p < ids.size(); ++p)
+  {
+    std::copy(&m.Points[3 * ids[p]], &m.Points[3 * ids[p]] + 3, in.pointlist + 3 * p);
+  }
+  in.numberoffacets = static_cast<int>(facets.size());
+  in.facetlist = new tetgenio::facet[facets.size()];
+  in.facetmarkerlist = new int[facets.size()];
+  for (std::size_t f = 0; f < facets.size(); ++f)
+  {
+    tetgenio::facet& facet = in.facetlist[f];
+    facet.numberofpolygons = 1;
+    facet.polygonlist = new tetgenio::polygon[1];
+    facet.numberofholes = 0;
+    facet.holelist = nullptr;
+    facet.polygonlist[0].numberofvertices = static_cast<int>(facets[f].size());
+    facet.polygonlist[0].vertexlist = new int[facets[f].size()];
+    std::copy(facets[f].begin(), facets[f].end(), facet.polygonlist[0].vertexlist);
+    in.facetmarkerlist[f] = 1;
+  }
+  char switches[] = "pq1.5a0.05YQ";
+  tetrahedralize(switches, &in, &out);
+  for (int p = in.numberofpoints; p < out.numberofpoints; ++p)
+  {
+    const double* q = out.pointlist + 3 * p;
+    ids.push_back(m.AddPoint(q[0], q[1], q[2], q[0] + q[1] * q[2]));
+  }
+  for (int t = 0; t < out.numberoftetrahedra; ++t)
+  {
+    const int* v = out.tetrahedronlist + 4 * t;
+    m.AddCell(ShapeTetra, { ids[v[0]], ids[v[1]], ids[v[2]], ids[v[3]] });
+  }
+  return m;
+}
+
+void test09_tetgen_beside_hexahedra()
+{
+  CellRenderer cr(HexPyramidTetGen(), ConstantAttenuation(0.0, 12.0, 0.2));
+  if (!cr.Built)
+  {
+    return;
+  }
+  const std::int64_t* counts = cr.Mesh.GetShapeCounts();
+  MERAY_CHECK(counts[ShapeHexahedron - ShapeTetra] == 8);
+  MERAY_CHECK(counts[ShapePyramid - ShapeTetra] == 4);
+  MERAY_CHECK(counts[0] > 20);
+  // Conforming: every boundary face lies on the box [0, 4] x [0, 2]^2 (no face inside is
+  // left unmatched between hexahedra, pyramids and tetrahedra).
+  int inside = 0;
+  for (std::int32_t key : cr.Mesh.GetBoundaryFaces())
+  {
+    const std::int64_t cell = key / KeyStride;
+    int v[3];
+    GetCellTriangle(
+      *GetShapeFaces(cr.Mesh.GetCellShape(cell)), cr.Mesh.GetCellPoints(cell), key % KeyStride, v);
+    bool onBox = false;
+    for (int a = 0; a < 3 && !onBox; ++a)
+    {
+      for (double plane : { 0.0, a == 0 ? 4.0 : 2.0 })
+      {
+        bool all = true;
+        for (int k = 0; k < 3; ++k)
+        {
+          all = all && cr.Cells.Points[3 * cr.Mesh.GetCellPoints(cell)[v[k]] + a] == plane;
+        }
+        onBox = onBox || all;
+      }
+    }
+    inside += onBox ? 0 : 1;
+  }
+  MERAY_CHECK(inside == 0);
+  BoxChecker box{ cr, { 0, 0, 0 }, { 4, 2, 2 } };
+  const std::vector<double>& pts = cr.Cells.Points;
+  const std::int64_t nPoints = static_cast<std::int64_t>(pts.size() / 3);
+  for (int trial = 0; trial < 6; ++trial)
+  {
+    View view;
+    if (trial > 0)
+    {
+      double r[9];
+      Rotation(0.3 + 0.9 * trial, 0.5 - 0.2 * trial, r);
+      for (int a = 0; a < 3; ++a)
+      {
+        for (int b = 0; b < 3; ++b)
+        {
+          view.DataToView[4 * a + b] = r[3 * a + b];
+        }
+      }
+      view.DataToView[3] = -2.0;
+      view.DataToView[7] = -1.0;
+      view.DataToView[11] = trial % 2 ? 9.0 : 0.0;
+      view.Type = trial % 2 ? Projection::Perspective : Projection::Parallel;
+    }
+    for (std::int64_t v = 0; v < nPoints; ++v)
+    {
+      double q[3];
+      ToView(view, &pts[3 * v], q);
+      for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+      {
+        if (view.Type == Projection::Parallel)
+        {
+          box.Check(view, q[0], q[1], mode);
+        }
+        else
+        {
+          box.Check(view, q[0] / q[2], q[1] / q[2], mode);
+        }
+      }
+    }
+  }
+  std::printf("test09: %lld tetrahedra from TetGen beside 8 hexahedra and 4 pyramids; %d rays "
+              "through vertices (%d inside), worst |error| %.3g\n",
+    static_cast<long long>(counts[0]), box.Rays, box.Inside, box.Worst);
+}
+#endif
+
 void test08_bad_meshes()
 {
   auto message = [](CellMesh m, bool offsets = true)
@@ -927,5 +1119,8 @@ int main()
   test06_native_interpolation();
   test07_images_modes_threads();
   test08_bad_meshes();
+#ifdef MERAY_HAVE_TETGEN
+  test09_tetgen_beside_hexahedra();
+#endif
   return Finish("TestCells");
 }

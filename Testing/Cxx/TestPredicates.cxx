@@ -150,6 +150,28 @@ void test03_symbolic_ties()
   MERAY_CHECK(s != 0);
   MERAY_CHECK(counters.SymbolicTies == 6);
 }
+
+void test04_cancelling_top_component()
+{
+  // Regression: the expansion sum kept a zero running sum as its top component when it
+  // cancelled exactly (1 + 2^-60 - 1), so its sign read 0 instead of +1 ...
+  const double terms[3][3] = { { 1.0, 1.0, 1.0 }, { 0x1p-60, 1.0, 1.0 }, { -1.0, 1.0, 1.0 } };
+  MERAY_CHECK(ExactSignOfSumOfProducts(terms, 3) == 1);
+  const double negative[3][3] = { { 1.0, 1.0, 1.0 }, { -0x1p-60, 1.0, 1.0 }, { -1.0, 1.0, 1.0 } };
+  MERAY_CHECK(ExactSignOfSumOfProducts(negative, 3) == -1);
+  // ... which lost a perspective ray aimed at the vertex (0, 1, 1) of a hexahedron
+  // (TestCells test09): d . (a x b) = +1.635e-16 exactly, Det3Sign said 0, symbolic
+  // perturbation then -1, and the walk found no exit.
+  const double u = -0x1.64dcb1b7c4e6p-2, v = -0x1.32b2542613489p-7;
+  const double a[3] = { -0x1p+1, -0x1p+0, 0x1.2p+3 };
+  const double b[3] = { -0x1.7f82526830f8p+1, -0x1.49990380e35d8p-4, 0x1.131d97010f07ap+3 };
+  const double d[3] = { u, v, 1.0 };
+  double value;
+  MERAY_CHECK(Det3Sign(d, a, b, value) == 1);
+  PredicateCounters counters;
+  MERAY_CHECK(PerspectiveSide(a, b, 0, 4, u, v, value, counters) == 1);
+  MERAY_CHECK(PerspectiveSide(b, a, 4, 0, u, v, value, counters) == -1);
+}
 } // namespace
 
 int main()
@@ -157,5 +179,6 @@ int main()
   test01_against_cgal();
   test02_sides_antisymmetric_never_zero();
   test03_symbolic_ties();
+  test04_cancelling_top_component();
   return Finish("TestPredicates");
 }
