@@ -1080,6 +1080,124 @@ void test09_tetgen_beside_hexahedra()
 }
 #endif
 
+void test10_cavity_and_components()
+{
+  // Hexahedra only: a 6 x 6 x 6 block with its central 2 x 2 x 2 cells removed (an inner
+  // cavity, rays leave and re-enter) and a second, separate 1 x 2 x 2 block beside it (another
+  // component), interior points of the big block displaced (curved faces). Every ray's path
+  // length is the chord of the block minus the cavity's plus the second block's.
+  CellMesh m;
+  std::map<std::array<int, 4>, std::int64_t> lattice;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+  auto P = [&](int part, int i, int j, int k)
+  {
+    const std::array<int, 4> key{ part, i, j, k };
+    auto it = lattice.find(key);
+    if (it != lattice.end())
+    {
+      return it->second;
+    }
+    double x = i + (part ? 7 : 0), y = j, z = k;
+    // Displace points off the block's and the cavity's boundary planes only.
+    const bool onPlanes = part != 0 || i == 0 || i == 6 || j == 0 || j == 6 || k == 0 || k == 6 ||
+      (i >= 2 && i <= 4 && j >= 2 && j <= 4 && k >= 2 && k <= 4);
+    if (!onPlanes)
+    {
+      x += jitter(rng);
+      y += jitter(rng);
+      z += jitter(rng);
+    }
+    return lattice[key] = m.AddPoint(x, y, z, x + y);
+  };
+  auto block = [&](int part, int ni, int nj, int nk, bool cavity)
+  {
+    for (int i = 0; i < ni; ++i)
+    {
+      for (int j = 0; j < nj; ++j)
+      {
+        for (int k = 0; k < nk; ++k)
+        {
+          if (cavity && i >= 2 && i <= 3 && j >= 2 && j <= 3 && k >= 2 && k <= 3)
+          {
+            continue;
+          }
+          m.AddCell(ShapeHexahedron,
+            { P(part, i, j, k), P(part, i + 1, j, k), P(part, i + 1, j + 1, k),
+              P(part, i, j + 1, k), P(part, i, j, k + 1), P(part, i + 1, j, k + 1),
+              P(part, i + 1, j + 1, k + 1), P(part, i, j + 1, k + 1) });
+        }
+      }
+    }
+  };
+  block(0, 6, 6, 6, true);
+  block(1, 1, 2, 2, false);
+  CellRenderer cr(std::move(m), ConstantAttenuation(0.0, 12.0, 0.2));
+  if (!cr.Built)
+  {
+    return;
+  }
+  MERAY_CHECK(cr.Mesh.GetShapeCounts()[ShapeHexahedron - ShapeTetra] == 216 - 8 + 4);
+  std::mt19937 rays(23);
+  std::uniform_real_distribution<double> u(0.05, 0.95);
+  double worst = 0.0;
+  int count = 0, reentering = 0;
+  for (int trial = 0; trial < 400; ++trial)
+  {
+    View view;
+    double r[9];
+    Rotation(0.2 + 0.05 * trial, 0.1 + 0.02 * trial, r);
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int b = 0; b < 3; ++b)
+      {
+        view.DataToView[4 * a + b] = r[3 * a + b];
+      }
+    }
+    // Through a random point of the cavity or of the second block, or a random lattice point.
+    double target[3];
+    if (trial % 3 == 0)
+    {
+      target[0] = 2 + 2 * u(rng), target[1] = 2 + 2 * u(rng), target[2] = 2 + 2 * u(rng);
+    }
+    else if (trial % 3 == 1)
+    {
+      target[0] = 7 + u(rng), target[1] = 2 * u(rng), target[2] = 2 * u(rng);
+    }
+    else
+    {
+      const std::int64_t v = rays() % (cr.Cells.Points.size() / 3);
+      std::copy(&cr.Cells.Points[3 * v], &cr.Cells.Points[3 * v] + 3, target);
+    }
+    double q[3];
+    ToView(view, target, q);
+    view.Width = view.Height = 1;
+    view.PixelOffset = 0.0;
+    view.X0 = q[0];
+    view.Y0 = q[1];
+    const double d[3] = { r[6], r[7], r[8] };
+    const double p[3] = { target[0] - 20 * d[0], target[1] - 20 * d[1], target[2] - 20 * d[2] };
+    const double lo1[3] = { 0, 0, 0 }, hi1[3] = { 6, 6, 6 }, lo2[3] = { 2, 2, 2 },
+                 hi2[3] = { 4, 4, 4 }, lo3[3] = { 7, 0, 0 }, hi3[3] = { 8, 2, 2 };
+    const double expected =
+      BoxChord(lo1, hi1, p, d) - BoxChord(lo2, hi2, p, d) + BoxChord(lo3, hi3, p, d);
+    for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+    {
+      std::vector<RaySegment> segments;
+      double rgba[4], length = 0.0;
+      MERAY_CHECK(cr.Render.TraceRay(view, Options(mode), 0, 0, segments, rgba, length));
+      MERAY_CHECK_CLOSE(length, expected, 1e-12);
+      worst = std::max(worst, std::fabs(length - expected));
+      reentering += cr.Render.GetLastFrameStatistics().Reentries > 0 ? 1 : 0;
+      ++count;
+    }
+  }
+  MERAY_CHECK(reentering > 100);
+  std::printf("test10: %d rays through a hex block with a cavity and a second block, %d "
+              "re-entering, worst |error| %.3g\n",
+    count, reentering, worst);
+}
+
 void test08_bad_meshes()
 {
   auto message = [](CellMesh m, bool offsets = true)
@@ -1119,6 +1237,7 @@ int main()
   test06_native_interpolation();
   test07_images_modes_threads();
   test08_bad_meshes();
+  test10_cavity_and_components();
 #ifdef MERAY_HAVE_TETGEN
   test09_tetgen_beside_hexahedra();
 #endif

@@ -209,3 +209,83 @@ def test05_mixed_cells(tools, figures):
         np.testing.assert_allclose(images[("ME", native)], images[("EME", native)], atol=1e-6)
     difference = float(np.abs(images[("EME", True)] - images[("EME", False)]).max()) * 255
     figures("mixed cells", f"faces vs native interpolation max {difference:.2f}/255")
+
+
+def test06_2d_cells_left_out(tools, figures):
+    # The mixed mesh with triangles, a quad and vertices appended: they are left out with one
+    # warning, and cell scalars are gathered for the 3D cells, so the picture is the pure
+    # mesh's exactly.
+    from vtkmodules.vtkCommonCore import vtkCommand
+    from vtkmodules.vtkCommonDataModel import VTK_QUAD, VTK_TRIANGLE, VTK_VERTEX
+
+    pure = meray.data.mixed_cells()
+    polluted = vtkUnstructuredGridCopy(pure)
+    region = polluted.GetCellData().GetArray("region")
+    for cell_type, ids in ((VTK_TRIANGLE, [0, 1, 2]), (VTK_VERTEX, [5]), (VTK_QUAD, [0, 1, 4, 3]),
+                           (VTK_TRIANGLE, [3, 4, 5])):
+        polluted.InsertNextCell(cell_type, len(ids), ids)
+        region.InsertNextValue(99)  # would show if the scalars were not gathered
+    assert polluted.GetNumberOfCells() == pure.GetNumberOfCells() + 4
+    images = []
+    warnings = []
+    for grid in (pure, polluted):
+        m = make_mapper(grid)
+        m.SetScalarModeToUseCellFieldData()
+        m.SelectScalarArray("region")
+        m.AddObserver(vtkCommand.WarningEvent, lambda obj, event, calldata=None:
+                      warnings.append(obj.GetClassName()))
+        prop = tools.constant_property((0.0, 3.0), 0.3)
+        prop.GetRGBTransferFunction().AddRGBPoint(3.0, 1.0, 0.2, 0.1)
+        cam = tools.camera(grid.GetBounds(), 30.0, 20.0, False)
+        images.append(render(m, prop, cam, size=96))
+        assert m.GetLastLostRayCount() == 0
+    assert len(warnings) == 1
+    assert float(np.abs(images[0] - images[1]).max()) == 0.0
+    assert tools.covered(images[0]).sum() > 2000
+
+
+def vtkUnstructuredGridCopy(grid):
+    from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
+
+    out = vtkUnstructuredGrid()
+    out.DeepCopy(grid)
+    return out
+
+
+def test07_three_hexahedra(hexahedra, tools):
+    # Data/ugrid.vtk (the 3-hexahedron grid of ../shared/data, cell scalars elem_val): rendered
+    # natively, ME = EME; with a point scalar linear in x added, the face and the native
+    # (trilinear) interpolation agree, the field being linear in these boxes.
+    from vtkmodules.vtkCommonCore import vtkDoubleArray
+
+    assert [hexahedra.GetCellType(c) for c in range(3)] == [VTK_HEXAHEDRON] * 3
+    grid = vtkUnstructuredGridCopy(hexahedra)
+    x = vtkDoubleArray()
+    x.SetName("x")
+    for p in range(grid.GetNumberOfPoints()):
+        x.InsertNextValue(grid.GetPoint(p)[0])
+    grid.GetPointData().AddArray(x)
+    cam = tools.camera(grid.GetBounds(), 30.0, 20.0, False)
+    unit = 0.2 * tools.diagonal(grid.GetBounds())
+    images = {}
+    for array, association in (("elem_val", "cell"), ("x", "point")):
+        prop = tools.make_property((0.0, 13.0) if array == "x" else (1.0, 3.0), 1.0, unit)
+        for mode in ("EME", "ME"):
+            for native in (False, True):
+                m = make_mapper(grid, mode=mode, native=native)
+                if association == "cell":
+                    m.SetScalarModeToUseCellFieldData()
+                else:
+                    m.SetScalarModeToUsePointFieldData()
+                m.SelectScalarArray(array)
+                image, length = render(m, prop, cam, size=64, path_length=True)
+                assert m.GetLastLostRayCount() == 0
+                assert m.GetNumberOfCellsOfType(VTK_HEXAHEDRON) == 3
+                assert (length > 0).sum() > 500
+                assert length.max() <= tools.diagonal(grid.GetBounds()) * (1 + 1e-6)
+                images[(array, mode, native)] = image
+        for native in (False, True):
+            np.testing.assert_allclose(images[(array, "ME", native)],
+                                       images[(array, "EME", native)], atol=1e-6)
+    np.testing.assert_allclose(images[("x", "EME", True)], images[("x", "EME", False)],
+                               atol=1e-5)
