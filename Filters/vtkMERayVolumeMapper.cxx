@@ -1,5 +1,6 @@
 #include "vtkMERayVolumeMapper.h"
 
+#include "CellShapes.h"
 #include "Renderer.h"
 #include "TransferFunction.h"
 #include "UnstructuredMesh.h"
@@ -386,11 +387,40 @@ bool vtkMERayVolumeMapper::BuildCells(vtkUnstructuredGrid* input)
     vtkWarningMacro(<< skipped << " of " << nCells
                     << " cells are vertices, lines or 2D cells; they are not rendered");
   }
+  // Hexahedra with repeated points that are wedges or pyramids are rendered as such.
+  vtkIdType collapsed = 0;
+  for (vtkIdType c = 0; c < nCells; ++c)
+  {
+    if (typeCodes[c] != VTK_HEXAHEDRON)
+    {
+      continue;
+    }
+    vtkIdType npts;
+    const vtkIdType* pts;
+    cells->GetCellAtId(c, npts, pts);
+    std::int64_t ids[8], out[8];
+    std::copy(pts, pts + std::min<vtkIdType>(npts, 8), ids);
+    const int shape = npts == 8 ? meray::CollapseHexahedron(ids, out) : VTK_HEXAHEDRON;
+    if (shape == 0)
+    {
+      std::ostringstream msg;
+      msg << "cell " << c << " is a hexahedron with repeated points that is neither a wedge nor "
+          << "a pyramid: tetrahedralise the grid first (vtkDataSetTriangleFilter)";
+      return this->Fail(msg.str());
+    }
+    collapsed += shape != VTK_HEXAHEDRON ? 1 : 0;
+  }
+  if (collapsed > 0)
+  {
+    vtkWarningMacro(<< collapsed
+                    << " hexahedra with repeated points are rendered as wedges or pyramids");
+  }
   static_assert(sizeof(vtkTypeInt64) == sizeof(std::int64_t), "64-bit ids");
   const std::int64_t* connectivity = nullptr;
   const std::int64_t* offsets = nullptr;
   const std::uint8_t* shapes = typeCodes;
-  if (skipped == 0 && cells->IsStorage64Bit())
+  const bool copyShapes = skipped > 0 || collapsed > 0;
+  if (skipped == 0 && collapsed == 0 && cells->IsStorage64Bit())
   {
     // The grid's own arrays, used in place.
     connectivity =
@@ -401,14 +431,17 @@ bool vtkMERayVolumeMapper::BuildCells(vtkUnstructuredGrid* input)
   {
     in.OffsetsCopy.reserve(nCells - skipped + 1);
     in.OffsetsCopy.push_back(0);
-    if (skipped > 0)
+    if (copyShapes)
     {
       in.ShapesCopy.reserve(nCells - skipped);
+    }
+    if (skipped > 0)
+    {
       in.CellIds.reserve(nCells - skipped);
     }
     for (vtkIdType c = 0; c < nCells; ++c)
     {
-      const int type = typeCodes[c];
+      int type = typeCodes[c];
       if (!(type >= VTK_TETRA && type <= VTK_PYRAMID))
       {
         continue;
@@ -416,18 +449,32 @@ bool vtkMERayVolumeMapper::BuildCells(vtkUnstructuredGrid* input)
       vtkIdType npts;
       const vtkIdType* pts;
       cells->GetCellAtId(c, npts, pts);
-      in.ConnectivityCopy.insert(in.ConnectivityCopy.end(), pts, pts + npts);
+      if (type == VTK_HEXAHEDRON && npts == 8 && collapsed > 0)
+      {
+        std::int64_t ids[8], out[8];
+        std::copy(pts, pts + 8, ids);
+        type = meray::CollapseHexahedron(ids, out);
+        npts = type == VTK_WEDGE ? 6 : (type == VTK_PYRAMID ? 5 : 8);
+        in.ConnectivityCopy.insert(in.ConnectivityCopy.end(), out, out + npts);
+      }
+      else
+      {
+        in.ConnectivityCopy.insert(in.ConnectivityCopy.end(), pts, pts + npts);
+      }
       in.OffsetsCopy.push_back(static_cast<std::int64_t>(in.ConnectivityCopy.size()));
-      if (skipped > 0)
+      if (copyShapes)
       {
         in.ShapesCopy.push_back(static_cast<std::uint8_t>(type));
+      }
+      if (skipped > 0)
+      {
         in.CellIds.push_back(c);
       }
     }
     in.ConnectivityCopy.shrink_to_fit();
     connectivity = in.ConnectivityCopy.data();
     offsets = in.OffsetsCopy.data();
-    if (skipped > 0)
+    if (copyShapes)
     {
       shapes = in.ShapesCopy.data();
     }

@@ -164,6 +164,181 @@ inline int GetCellTriangles(const ShapeFaces& faces, const std::int64_t* ids, Ce
   return n;
 }
 
+/// Edges of a shape's triangulated surface for the ray walk: the boundary edges of its faces,
+/// then both diagonals of every quad (only one is used by a given cell), and for every face,
+/// diagonal choice and triangle the local vertices, the edge indices and whether each edge is
+/// traversed from its lower to its higher local index (+1) or the reverse (-1).
+struct ShapeEdges
+{
+  int Count = 0;
+  std::int8_t A[MaxCellPoints * 3 + 2 * MaxCellFaces], B[MaxCellPoints * 3 + 2 * MaxCellFaces];
+  /// [face][diagonal choice][triangle]: choice 0 splits along face vertices 0-2, 1 along 1-3.
+  std::int8_t V[MaxCellFaces][2][2][3];
+  std::int8_t E[MaxCellFaces][2][2][3];
+  std::int8_t O[MaxCellFaces][2][2][3];
+  std::int8_t Diagonal[MaxCellFaces][2]; ///< edge index of each diagonal (-1: triangle face)
+  int BaseCount = 0;                     ///< boundary edges come first
+};
+
+namespace detail
+{
+inline ShapeEdges BuildShapeEdges(const ShapeFaces& faces)
+{
+  ShapeEdges e;
+  auto edge = [&](int a, int b)
+  {
+    const int lo = a < b ? a : b, hi = a < b ? b : a;
+    for (int k = 0; k < e.Count; ++k)
+    {
+      if (e.A[k] == lo && e.B[k] == hi)
+      {
+        return k;
+      }
+    }
+    e.A[e.Count] = static_cast<std::int8_t>(lo);
+    e.B[e.Count] = static_cast<std::int8_t>(hi);
+    return e.Count++;
+  };
+  for (int f = 0; f < faces.Faces; ++f)
+  {
+    for (int i = 0; i < faces.Size[f]; ++i)
+    {
+      edge(faces.Vertex[f][i], faces.Vertex[f][(i + 1) % faces.Size[f]]);
+    }
+  }
+  e.BaseCount = e.Count;
+  for (int f = 0; f < faces.Faces; ++f)
+  {
+    const int* q = faces.Vertex[f];
+    for (int d = 0; d < 2; ++d)
+    {
+      int tris[2][3];
+      int count = 1;
+      if (faces.Size[f] == 3)
+      {
+        tris[0][0] = q[0], tris[0][1] = q[1], tris[0][2] = q[2];
+        e.Diagonal[f][d] = -1;
+      }
+      else
+      {
+        count = 2;
+        // Around the diagonal q[d] - q[d + 2], in the face's orientation.
+        tris[0][0] = q[d], tris[0][1] = q[d + 1], tris[0][2] = q[(d + 2) % 4];
+        tris[1][0] = q[d], tris[1][1] = q[(d + 2) % 4], tris[1][2] = q[(d + 3) % 4];
+        e.Diagonal[f][d] = static_cast<std::int8_t>(edge(q[d], q[d + 2]));
+      }
+      for (int t = 0; t < 2; ++t)
+      {
+        for (int k = 0; k < 3; ++k)
+        {
+          const int a = tris[t < count ? t : 0][k], b = tris[t < count ? t : 0][(k + 1) % 3];
+          e.V[f][d][t][k] = static_cast<std::int8_t>(a);
+          e.E[f][d][t][k] = static_cast<std::int8_t>(edge(a, b));
+          e.O[f][d][t][k] = static_cast<std::int8_t>(a < b ? 1 : -1);
+        }
+      }
+    }
+  }
+  return e;
+}
+} // namespace detail
+
+/// The edge tables of a shape (built once).
+inline const ShapeEdges& GetShapeEdges(int shape)
+{
+  static const ShapeEdges tables[5] = { detail::BuildShapeEdges(*GetShapeFaces(ShapeTetra)),
+    detail::BuildShapeEdges(*GetShapeFaces(ShapeVoxel)),
+    detail::BuildShapeEdges(*GetShapeFaces(ShapeHexahedron)),
+    detail::BuildShapeEdges(*GetShapeFaces(ShapeWedge)),
+    detail::BuildShapeEdges(*GetShapeFaces(ShapePyramid)) };
+  return tables[shape - ShapeTetra];
+}
+
+/// Which diagonal a quad (local ids q, global ids `ids`) is split along: 0 through q[0] and
+/// q[2], 1 through q[1] and q[3] (the diagonal through the smallest global id).
+inline int QuadDiagonal(const int q[4], const std::int64_t* ids)
+{
+  int m = 0;
+  for (int k = 1; k < 4; ++k)
+  {
+    m = ids[q[k]] < ids[q[m]] ? k : m;
+  }
+  return m & 1;
+}
+
+/// A hexahedron (VTK order) with repeated point ids, as exported meshes use them for other
+/// cells: one face collapsed to a point is a pyramid, one edge collapsed on each of two
+/// opposite faces (the face between them collapsed to a segment) is a wedge. Writes the
+/// cell's ids to `out` and returns its shape, ShapeHexahedron when no id repeats, or 0 for
+/// any other pattern.
+inline int CollapseHexahedron(const std::int64_t in[8], std::int64_t out[8])
+{
+  int distinct = 0;
+  for (int i = 0; i < 8; ++i)
+  {
+    bool repeated = false;
+    for (int j = 0; j < i; ++j)
+    {
+      repeated = repeated || in[j] == in[i];
+    }
+    distinct += repeated ? 0 : 1;
+  }
+  if (distinct == 8)
+  {
+    for (int i = 0; i < 8; ++i)
+    {
+      out[i] = in[i];
+    }
+    return ShapeHexahedron;
+  }
+  // The hexahedron relabelled so that each pair of opposite faces becomes bottom (0-3) and
+  // top (4-7), with vertical edges i -> i + 4.
+  static const int axes[3][8] = { { 0, 1, 2, 3, 4, 5, 6, 7 }, { 0, 4, 7, 3, 1, 5, 6, 2 },
+    { 0, 1, 5, 4, 3, 2, 6, 7 } };
+  for (const auto& axis : axes)
+  {
+    std::int64_t h[8];
+    for (int i = 0; i < 8; ++i)
+    {
+      h[i] = in[axis[i]];
+    }
+    for (int side = 0; side < 2; ++side)
+    {
+      const std::int64_t* base = side == 0 ? h : h + 4;
+      const std::int64_t* apex = side == 0 ? h + 4 : h;
+      const bool apexCollapsed = apex[0] == apex[1] && apex[1] == apex[2] && apex[2] == apex[3];
+      if (apexCollapsed && distinct == 5)
+      {
+        for (int i = 0; i < 4; ++i)
+        {
+          out[i] = base[i];
+        }
+        out[4] = apex[0];
+        return ShapePyramid;
+      }
+    }
+    if (distinct != 6)
+    {
+      continue;
+    }
+    for (int k = 0; k < 4; ++k)
+    {
+      const int k1 = (k + 1) % 4;
+      if (h[k] == h[k1] && h[k + 4] == h[k1 + 4])
+      {
+        // Bottom and top quads lose the same edge: triangles (k1, k1+1, k1+2) and the tops.
+        for (int i = 0; i < 3; ++i)
+        {
+          out[i] = h[(k1 + i) % 4];
+          out[i + 3] = h[(k1 + i) % 4 + 4];
+        }
+        return ShapeWedge;
+      }
+    }
+  }
+  return 0;
+}
+
 /// Interpolation functions of a shape at parametric point r (VTK's conventions) and, when
 /// `derivatives` is given, their derivatives (3 per function, d/dr0, d/dr1, d/dr2).
 inline void ShapeFunctions(int shape, const double r[3], double* weights, double* derivatives)
@@ -281,9 +456,33 @@ inline void ShapeCenter(int shape, double r[3])
   }
 }
 
+/// Moves parametric point r into the shape's domain (the nearest point for boxes, a
+/// projection for the wedge's and tetrahedron's triangles).
+inline void ClampToShape(int shape, double r[3])
+{
+  for (int k = 0; k < 3; ++k)
+  {
+    r[k] = r[k] < 0.0 ? 0.0 : (r[k] > 1.0 ? 1.0 : r[k]);
+  }
+  if (shape == ShapeWedge && r[0] + r[1] > 1.0)
+  {
+    const double s = r[0] + r[1];
+    r[0] /= s;
+    r[1] /= s;
+  }
+  else if (shape == ShapeTetra && r[0] + r[1] + r[2] > 1.0)
+  {
+    const double s = r[0] + r[1] + r[2];
+    r[0] /= s;
+    r[1] /= s;
+    r[2] /= s;
+  }
+}
+
 /// Finds the parametric coordinates r of point x in a cell with vertex positions `points`
 /// (3 per local vertex) by Newton's method from the initial r. Returns false if it does not
-/// converge (r then holds the last iterate, still a usable approximation).
+/// converge; r is then clamped into the shape's domain (a degenerate or inverted cell), so the
+/// interpolated value stays within the cell's vertex values.
 inline bool InverseMap(
   int shape, const double* const* points, int n, const double x[3], double r[3])
 {
@@ -309,8 +508,9 @@ inline bool InverseMap(
     const double c01 = j[1][2] * j[2][0] - j[1][0] * j[2][2];
     const double c02 = j[1][0] * j[2][1] - j[1][1] * j[2][0];
     const double det = j[0][0] * c00 + j[0][1] * c01 + j[0][2] * c02;
-    if (!(det != 0.0))
+    if (!(det != 0.0) || !std::isfinite(det))
     {
+      ClampToShape(shape, r);
       return false;
     }
     const double inv = 1.0 / det;
@@ -331,6 +531,7 @@ inline bool InverseMap(
       return true;
     }
   }
+  ClampToShape(shape, r);
   return false;
 }
 

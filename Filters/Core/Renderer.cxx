@@ -259,10 +259,9 @@ struct Context
   double MaxOpacity;
   Renderer::FaceCache* Cache; // ME only
   Projection Type;
-  bool Tetrahedral;           // every cell a tetrahedron: fixed strides, no shape lookups
-  const std::uint8_t* Convex; // non-tetrahedral meshes: per cell, convex in this view
-  bool Native;                // native interpolation in non-tetrahedral cells
-  double NativeTolerance;     // in scalar units
+  bool Tetrahedral;       // every cell a tetrahedron: fixed strides, no shape lookups
+  bool Native;            // native interpolation in non-tetrahedral cells
+  double NativeTolerance; // in scalar units
   int NativeMaxDepth;
 
   double Scalar(std::int64_t k) const
@@ -286,16 +285,14 @@ struct Context
 
 Context MakeContext(const UnstructuredMesh* mesh, const double* viewPoints, const float* scalarsF,
   const double* scalarsD, bool cellScalars, const TransferFunction* function,
-  const RenderOptions& options, Renderer::FaceCache* cache, Projection type,
-  const std::vector<std::uint8_t>& convex)
+  const RenderOptions& options, Renderer::FaceCache* cache, Projection type)
 {
   const std::vector<double>& breakpoints = function->GetBreakpoints();
   const double range = breakpoints.size() > 1 ? breakpoints.back() - breakpoints.front() : 1.0;
   return Context{ mesh, mesh->GetConnectivity(), mesh->GetNeighbors().data(),
     mesh->GetNumberOfCells(), viewPoints, scalarsF, scalarsD, cellScalars, function,
     options.Integrator, options.MaxOpacity, options.Mode == TraversalMode::ME ? cache : nullptr,
-    type, mesh->IsTetrahedral(), convex.empty() ? nullptr : convex.data(),
-    options.Interpolation == CellInterpolation::Native,
+    type, mesh->IsTetrahedral(), options.Interpolation == CellInterpolation::Native,
     std::max(0.0, options.CellTolerance) * (range > 0.0 ? range : 1.0),
     std::max(0, std::min(8, options.CellMaxDepth)) };
 }
@@ -304,7 +301,8 @@ Context MakeContext(const UnstructuredMesh* mesh, const double* viewPoints, cons
 // the local index of a cell vertex off the face on the cell's inner side (for tetrahedra the
 // opposite vertex): the sign a ray must cross the triangle with to enter the cell is the
 // orientation of (triangle, that vertex). Returns false for a triangle the cell does not have.
-bool CellTriangleIds(const Context& ctx, std::int64_t cell, int t, std::int64_t ids[3], int& inner)
+bool CellTriangleIds(
+  const Context& ctx, std::int64_t cell, int t, std::int64_t ids[3], int* inner = nullptr)
 {
   const std::int64_t* cp = ctx.CellPoints(cell);
   const int shape = ctx.Shape(cell);
@@ -314,7 +312,10 @@ bool CellTriangleIds(const Context& ctx, std::int64_t cell, int t, std::int64_t 
     ids[0] = cp[TetFaceVertices[f][0]];
     ids[1] = cp[TetFaceVertices[f][1]];
     ids[2] = cp[TetFaceVertices[f][2]];
-    inner = f;
+    if (inner)
+    {
+      *inner = f;
+    }
     return (t & 1) == 0 && f < 4;
   }
   const ShapeFaces& faces = *GetShapeFaces(shape);
@@ -327,6 +328,10 @@ bool CellTriangleIds(const Context& ctx, std::int64_t cell, int t, std::int64_t 
   {
     ids[k] = cp[v[k]];
   }
+  if (!inner)
+  {
+    return true;
+  }
   // The vertex off the face farthest from the triangle's plane (by the rounded volume; its
   // exact sign is taken by the caller): robust for warped faces of convex cells.
   const int f = t >> 1;
@@ -337,7 +342,7 @@ bool CellTriangleIds(const Context& ctx, std::int64_t cell, int t, std::int64_t 
   const double wx = c[0] - a[0], wy = c[1] - a[1], wz = c[2] - a[2];
   const double nx = uy * wz - uz * wy, ny = uz * wx - ux * wz, nz = ux * wy - uy * wx;
   double best = -1.0;
-  inner = -1;
+  *inner = -1;
   for (int k = 0; k < faces.Points; ++k)
   {
     bool onFace = false;
@@ -354,10 +359,10 @@ bool CellTriangleIds(const Context& ctx, std::int64_t cell, int t, std::int64_t 
     if (d > best)
     {
       best = d;
-      inner = k;
+      *inner = k;
     }
   }
-  return inner >= 0;
+  return *inner >= 0;
 }
 
 // Computes the record of the face with vertex ids `ids` (any order) for the current view.
@@ -401,6 +406,30 @@ FaceState ComputeFaceRecord(const Context& ctx, const std::int64_t ids[3], FaceR
   record.G[0] = g0;
   record.G[1] = g1;
   return FaceReady;
+}
+
+// Sign a ray crosses the triangles of a non-tetrahedral cell with when it enters the cell:
+// minus the sign of the cell's volume, summed over its consistently oriented triangles (the
+// sum of their edge sides is d . n, which is negative entering through an outward triangle).
+int EnteringSign(const Context& ctx, std::int64_t cell)
+{
+  const std::int64_t* cp = ctx.CellPoints(cell);
+  const ShapeFaces& faces = *GetShapeFaces(ctx.Shape(cell));
+  CellTriangle triangles[MaxCellTriangles];
+  const int count = GetCellTriangles(faces, cp, triangles);
+  const double* o = ctx.ViewPoint(cp[0]);
+  double volume = 0.0;
+  for (int t = 0; t < count; ++t)
+  {
+    const double* a = ctx.ViewPoint(cp[triangles[t].V[0]]);
+    const double* b = ctx.ViewPoint(cp[triangles[t].V[1]]);
+    const double* c = ctx.ViewPoint(cp[triangles[t].V[2]]);
+    const double ax = a[0] - o[0], ay = a[1] - o[1], az = a[2] - o[2];
+    const double bx = b[0] - o[0], by = b[1] - o[1], bz = b[2] - o[2];
+    const double cx = c[0] - o[0], cy = c[1] - o[1], cz = c[2] - o[2];
+    volume += ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx);
+  }
+  return volume > 0.0 ? -1 : (volume < 0.0 ? 1 : 0);
 }
 
 template <class Ray>
@@ -608,8 +637,7 @@ public:
   {
     w.Cell = e.CellFace / KeyStride;
     const int t = static_cast<int>(e.CellFace % KeyStride);
-    int inner;
-    if (!CellTriangleIds(this->Ctx, w.Cell, t, w.Ids, inner))
+    if (!CellTriangleIds(this->Ctx, w.Cell, t, w.Ids))
     {
       return false;
     }
@@ -645,11 +673,15 @@ public:
     const ShapeFaces& faces = *GetShapeFaces(shape);
     const double* vp = this->Ctx.ViewPoints;
     bool found = false;
-    for (int t = 0; t < 2 * faces.Faces && !found; ++t)
+    // Other cells may be non-convex: the entry is the entering crossing behind the eye (or at
+    // it) nearest to it; the line's crossings alternate, so it exists when the eye is inside.
+    const int entering = shape == ShapeTetra ? 0 : EnteringSign(this->Ctx, cell);
+    double nearest = -Infinity;
+    for (int t = 0; t < 2 * faces.Faces && (!found || shape != ShapeTetra); ++t)
     {
       std::int64_t ids[3];
       int inner;
-      if (!CellTriangleIds(this->Ctx, cell, t, ids, inner))
+      if (!CellTriangleIds(this->Ctx, cell, t, ids, shape == ShapeTetra ? &inner : nullptr))
       {
         continue;
       }
@@ -664,15 +696,32 @@ public:
       {
         continue;
       }
-      const int omega =
-        Orient3DSign(vp + 3 * ids[0], vp + 3 * ids[1], vp + 3 * ids[2], vp + 3 * cp[inner]);
-      if (omega != 0 && s[0] == omega)
+      if (shape != ShapeTetra)
       {
-        found = true;
-        std::copy(ids, ids + 3, w.Ids);
-        std::copy(values, values + 3, w.Values);
-        w.Sigma = s[0];
+        // Behind the eye: the crossing's depth det(a, b, c) / (d . n) is not positive.
+        double det;
+        const int detSign = Det3Sign(vp + 3 * ids[0], vp + 3 * ids[1], vp + 3 * ids[2], det);
+        const double sum = values[0] + values[1] + values[2];
+        const double depth = sum != 0.0 ? det / sum : 0.0;
+        if (s[0] != entering || (detSign == s[0] && detSign != 0) || (found && !(depth > nearest)))
+        {
+          continue;
+        }
+        nearest = depth;
       }
+      else
+      {
+        const int omega =
+          Orient3DSign(vp + 3 * ids[0], vp + 3 * ids[1], vp + 3 * ids[2], vp + 3 * cp[inner]);
+        if (omega == 0 || s[0] != omega)
+        {
+          continue;
+        }
+      }
+      found = true;
+      std::copy(ids, ids + 3, w.Ids);
+      std::copy(values, values + 3, w.Values);
+      w.Sigma = s[0];
     }
     if (!found)
     {
@@ -798,8 +847,11 @@ public:
   // samples). Each interval is sampled at its thirds: when both samples are within the
   // tolerance of the chord (which no cubic, and so no trilinear field along a straight
   // parametric path, passes with a non-zero deviation) it is integrated as three linear
-  // pieces, otherwise it is split in three. Entry and exit values lie on the faces, where the
-  // interpolation depends on the face's vertices only, so neighbours agree on them.
+  // pieces, otherwise it is split in three. On a planar face the interpolation depends on the
+  // face's vertices only, so neighbours agree on the entry and exit values; on a warped quad
+  // the ray crosses the split triangles, slightly off the bilinear surface, and the two cells
+  // may differ there by the cell's curvature (a jump of the order of the quad's warp). Where
+  // unconnected parts overlap (IntegrateOverlap) the scalar is linear between entry and exit.
   void IntegrateNative(
     Walk& w, int shape, double until, double scale, RayAccumulator& acc, double& length)
   {
@@ -1104,15 +1156,17 @@ public:
   // Any other cell: its surface is a closed, consistently oriented set of triangles (quads
   // split by the global diagonal rule). The perturbed line crosses it an even number of times,
   // entering and leaving alternately; the entry triangle's crossing sign in the cell's own
-  // orientation tells the leaving sign. Every edge side is evaluated at most once per visit,
-  // with the canonical predicate, so the cell and its neighbours agree on every crossing. A
-  // convex cell (Context::Convex, decided exactly per view) is left through exactly one
-  // triangle: the first found. A warped, non-convex cell may offer several; then the nearest
-  // beyond the entry depth not crossed before is the one the ray meets first.
+  // orientation tells the leaving sign. The sides of all the edges in use are evaluated once
+  // per visit, with the canonical predicate, so the cell and its neighbours agree on every
+  // crossing. Cells with non-planar faces are rarely convex (a quad's fold is convex for one of
+  // its two cells and concave for the other), so every triangle is tested: usually one is
+  // left through; near a fold several, and then the nearest beyond the entry depth not
+  // crossed before is the one the ray meets first.
   bool FindExitPolyhedron(Walk& w, int shape)
   {
     const std::int64_t* cp = this->Ctx.CellPoints(w.Cell);
     const ShapeFaces& faces = *GetShapeFaces(shape);
+    const ShapeEdges& edges = GetShapeEdges(shape);
     const int n = faces.Points;
     const double* vp = this->Ctx.ViewPoints;
     // Local indices of the entry vertices, and the face holding all three.
@@ -1158,60 +1212,75 @@ public:
     const bool sameOrder =
       (position[1] - position[0] + size) % size < (position[2] - position[0] + size) % size;
     const int leaving = sameOrder ? -w.Sigma : w.Sigma;
-    std::fill(this->SideKnown, this->SideKnown + n, static_cast<std::uint8_t>(0));
-    for (int k = 0; k < 3; ++k)
+    // Edge sides: the faces' boundary edges and the diagonal each quad is split along.
+    double value[MaxCellPoints * 3 + 2 * MaxCellFaces];
+    int sign[MaxCellPoints * 3 + 2 * MaxCellFaces];
+    auto evaluate = [&](int e)
     {
-      this->StoreSide(entry[k], entry[(k + 1) % 3], w.Sigma, w.Values[k]);
+      const std::int64_t a = cp[edges.A[e]], b = cp[edges.B[e]];
+      sign[e] = this->R.Side(vp + 3 * a, vp + 3 * b, a, b, value[e], this->Counters);
+    };
+    for (int e = 0; e < edges.BaseCount; ++e)
+    {
+      evaluate(e);
     }
-    CellTriangle triangles[MaxCellTriangles];
-    const int count = GetCellTriangles(faces, cp, triangles);
-    const bool convex = this->Ctx.Convex == nullptr || this->Ctx.Convex[w.Cell] != 0;
+    int diagonal[MaxCellFaces];
+    for (int f = 0; f < faces.Faces; ++f)
+    {
+      diagonal[f] = 0;
+      if (faces.Size[f] == 4)
+      {
+        diagonal[f] = QuadDiagonal(faces.Vertex[f], cp);
+        evaluate(edges.Diagonal[f][diagonal[f]]);
+      }
+    }
     struct Candidate
     {
-      int Triangle;
+      int Face, Triangle;
       double Depth, Weights[3], Values[3];
       bool Crossed;
     };
     Candidate candidates[MaxCellTriangles];
     int found = 0;
-    for (int t = 0; t < count; ++t)
+    for (int f = 0; f < faces.Faces; ++f)
     {
-      const CellTriangle& tri = triangles[t];
-      if (tri.Face == entryFace &&
-        ((1u << tri.V[0]) | (1u << tri.V[1]) | (1u << tri.V[2])) == entryMask)
+      const int d = diagonal[f];
+      for (int t = 0; t < (faces.Size[f] == 4 ? 2 : 1); ++t)
       {
-        continue; // the entry triangle
-      }
-      double v[3];
-      if (this->SideOf(cp, tri.V[0], tri.V[1], v[0]) != leaving ||
-        this->SideOf(cp, tri.V[1], tri.V[2], v[1]) != leaving ||
-        this->SideOf(cp, tri.V[2], tri.V[0], v[2]) != leaving)
-      {
-        continue;
-      }
-      // Barycentric weights: each vertex weighs the side of the opposite edge.
-      Candidate& c = candidates[found++];
-      const double l[3] = { std::max(0.0, leaving * v[1]), std::max(0.0, leaving * v[2]),
-        std::max(0.0, leaving * v[0]) };
-      const double sum = l[0] + l[1] + l[2];
-      const bool weighted = sum > 0.0 && std::isfinite(sum);
-      c.Triangle = t;
-      c.Depth = w.T0;
-      if (weighted)
-      {
-        c.Depth = (l[0] * vp[3 * cp[tri.V[0]] + 2] + l[1] * vp[3 * cp[tri.V[1]] + 2] +
-                    l[2] * vp[3 * cp[tri.V[2]] + 2]) /
-          sum;
-      }
-      for (int k = 0; k < 3; ++k)
-      {
-        c.Weights[k] = weighted ? l[k] / sum : 0.0;
-        c.Values[k] = v[k];
-      }
-      c.Crossed = false;
-      if (convex)
-      {
-        break;
+        const std::int8_t* v = edges.V[f][d][t];
+        const std::int8_t* e = edges.E[f][d][t];
+        const std::int8_t* o = edges.O[f][d][t];
+        if (sign[e[0]] * o[0] != leaving || sign[e[1]] * o[1] != leaving ||
+          sign[e[2]] * o[2] != leaving)
+        {
+          continue;
+        }
+        if (f == entryFace && ((1u << v[0]) | (1u << v[1]) | (1u << v[2])) == entryMask)
+        {
+          continue; // the entry triangle itself (crossed the other way)
+        }
+        // Barycentric weights: each vertex weighs the side of the opposite edge.
+        Candidate& c = candidates[found++];
+        const double vab = value[e[0]] * o[0], vbc = value[e[1]] * o[1], vca = value[e[2]] * o[2];
+        const double l[3] = { std::max(0.0, leaving * vbc), std::max(0.0, leaving * vca),
+          std::max(0.0, leaving * vab) };
+        const double sum = l[0] + l[1] + l[2];
+        const bool weighted = sum > 0.0 && std::isfinite(sum);
+        c.Face = f;
+        c.Triangle = t;
+        c.Depth = weighted ? (l[0] * vp[3 * cp[v[0]] + 2] + l[1] * vp[3 * cp[v[1]] + 2] +
+                               l[2] * vp[3 * cp[v[2]] + 2]) /
+            sum
+                           : w.T0;
+        const double inverse = weighted ? 1.0 / sum : 0.0;
+        for (int k = 0; k < 3; ++k)
+        {
+          c.Weights[k] = l[k] * inverse;
+        }
+        c.Values[0] = vab;
+        c.Values[1] = vbc;
+        c.Values[2] = vca;
+        c.Crossed = false;
       }
     }
     int fresh = found;
@@ -1219,8 +1288,9 @@ public:
     {
       for (int k = 0; k < found; ++k)
       {
-        const CellTriangle& tri = triangles[candidates[k].Triangle];
-        const std::int64_t ids[3] = { cp[tri.V[0]], cp[tri.V[1]], cp[tri.V[2]] };
+        const Candidate& c = candidates[k];
+        const std::int8_t* v = edges.V[c.Face][diagonal[c.Face]][c.Triangle];
+        const std::int64_t ids[3] = { cp[v[0]], cp[v[1]], cp[v[2]] };
         candidates[k].Crossed = this->WasCrossed(w, ids);
         fresh -= candidates[k].Crossed ? 1 : 0;
       }
@@ -1252,14 +1322,22 @@ public:
       return false;
     }
     const Candidate& chosen = candidates[best];
-    const CellTriangle& exit = triangles[chosen.Triangle];
-    w.ExitFace = exit.Face;
-    w.ExitHalf = exit.Half;
-    w.Next = this->Ctx.Neighbors[this->Ctx.NeighborBase(w.Cell) + exit.Face];
+    const std::int8_t* exit = edges.V[chosen.Face][diagonal[chosen.Face]][chosen.Triangle];
+    w.ExitFace = chosen.Face;
+    w.ExitHalf = 0;
+    if (faces.Size[chosen.Face] == 4)
+    {
+      // Half 0 holds the smaller id of the two vertices off the diagonal (CellShapes.h).
+      const int* q = faces.Vertex[chosen.Face];
+      const int d = diagonal[chosen.Face];
+      const std::int64_t first = cp[q[d + 1]], second = cp[q[(d + 3) % 4]];
+      w.ExitHalf = (chosen.Triangle == 0) == (first < second) ? 0 : 1;
+    }
+    w.Next = this->Ctx.Neighbors[this->Ctx.NeighborBase(w.Cell) + chosen.Face];
     w.NextSigma = leaving;
     for (int k = 0; k < 3; ++k)
     {
-      w.NextIds[k] = cp[exit.V[k]];
+      w.NextIds[k] = cp[exit[k]];
       w.NextValues[k] = chosen.Values[k];
     }
     this->RecordCrossing(w);
@@ -1289,35 +1367,6 @@ public:
     }
     w.T1 = std::min(std::max(w.T1, w.T0), std::max(w.TMax, w.T0));
     return true;
-  }
-
-  // Edge sides of the current non-tetrahedral cell by local vertex pair (i < j), evaluated
-  // on first use.
-  void StoreSide(int i, int j, int sign, double value)
-  {
-    if (i > j)
-    {
-      std::swap(i, j);
-      sign = -sign;
-      value = -value;
-    }
-    this->SideSign[i][j] = static_cast<std::int8_t>(sign);
-    this->SideValue[i][j] = value;
-    this->SideKnown[i] |= static_cast<std::uint8_t>(1u << j);
-  }
-
-  int SideOf(const std::int64_t* cp, int i, int j, double& value)
-  {
-    const int lo = i < j ? i : j, hi = i < j ? j : i;
-    if (!(this->SideKnown[lo] & (1u << hi)))
-    {
-      const double* vp = this->Ctx.ViewPoints;
-      this->SideSign[lo][hi] = static_cast<std::int8_t>(this->R.Side(
-        vp + 3 * cp[lo], vp + 3 * cp[hi], cp[lo], cp[hi], this->SideValue[lo][hi], this->Counters));
-      this->SideKnown[lo] |= static_cast<std::uint8_t>(1u << hi);
-    }
-    value = i < j ? this->SideValue[lo][hi] : -this->SideValue[lo][hi];
-    return i < j ? this->SideSign[lo][hi] : -this->SideSign[lo][hi];
   }
 
   // ME: exit depth from the cached face record (creating it if needed).
@@ -1385,9 +1434,6 @@ public:
 private:
   const Context& Ctx;
   const Ray& R;
-  double SideValue[MaxCellPoints][MaxCellPoints];
-  std::int8_t SideSign[MaxCellPoints][MaxCellPoints];
-  std::uint8_t SideKnown[MaxCellPoints];
   PredicateCounters& Counters;
   FrameStatistics& Stats;
   std::vector<RaySegment>* Trace;
@@ -1469,7 +1515,7 @@ void Renderer::ReleaseFaceCache()
 
 std::size_t Renderer::GetViewPointBytes() const
 {
-  return this->ViewPoints.capacity() * sizeof(double) + this->Convex.capacity();
+  return this->ViewPoints.capacity() * sizeof(double);
 }
 
 std::size_t Renderer::GetFaceCacheBytes() const
@@ -1519,8 +1565,7 @@ bool EntryTest(const Context& ctx, const Ray& ray, const FrontFace& ff, Entry& e
   PredicateCounters& counters)
 {
   std::int64_t ids[3];
-  int inner;
-  CellTriangleIds(ctx, ff.CellFace / KeyStride, ff.CellFace % KeyStride, ids, inner);
+  CellTriangleIds(ctx, ff.CellFace / KeyStride, ff.CellFace % KeyStride, ids);
   const double* p[3] = { ctx.ViewPoints + 3 * ids[0], ctx.ViewPoints + 3 * ids[1],
     ctx.ViewPoints + 3 * ids[2] };
   double v[3];
@@ -1571,7 +1616,7 @@ bool MakeFrontFace(
   const std::int64_t cell = cellFace / KeyStride;
   std::int64_t ids[3];
   int inner;
-  if (!CellTriangleIds(ctx, cell, cellFace % KeyStride, ids, inner))
+  if (!CellTriangleIds(ctx, cell, cellFace % KeyStride, ids, &inner))
   {
     return false;
   }
@@ -1789,58 +1834,6 @@ void AddStatistics(FrameStatistics& total, const ThreadScratch& s)
 }
 } // namespace
 
-namespace
-{
-// Convexity of every non-tetrahedral cell in the view frame, decided with exact orientations:
-// a cell is convex when no vertex lies strictly outside the plane of any of its triangles
-// (vertices of the same quad included, so a folded quad makes its cell non-convex).
-void ComputeConvexity(
-  const UnstructuredMesh& mesh, const double* vp, int threads, std::vector<std::uint8_t>& convex)
-{
-  const std::int64_t nCells = mesh.GetNumberOfCells();
-  convex.assign(nCells, 1);
-  ParallelForBlocks(nCells, threads,
-    [&](std::int64_t begin, std::int64_t end, int)
-    {
-      for (std::int64_t c = begin; c < end; ++c)
-      {
-        const int shape = mesh.GetCellShape(c);
-        if (shape == ShapeTetra)
-        {
-          continue;
-        }
-        const std::int64_t* cp = mesh.GetCellPoints(c);
-        const ShapeFaces& faces = *GetShapeFaces(shape);
-        CellTriangle triangles[MaxCellTriangles];
-        const int count = GetCellTriangles(faces, cp, triangles);
-        int inner = 0;
-        bool ok = true;
-        for (int t = 0; t < count && ok; ++t)
-        {
-          const CellTriangle& tri = triangles[t];
-          const double* a = vp + 3 * cp[tri.V[0]];
-          const double* b = vp + 3 * cp[tri.V[1]];
-          const double* d = vp + 3 * cp[tri.V[2]];
-          for (int k = 0; k < faces.Points && ok; ++k)
-          {
-            if (k == tri.V[0] || k == tri.V[1] || k == tri.V[2])
-            {
-              continue;
-            }
-            const int sign = Orient3DSign(a, b, d, vp + 3 * cp[k]);
-            if (sign != 0)
-            {
-              ok = inner == 0 || sign == inner;
-              inner = sign;
-            }
-          }
-        }
-        convex[c] = ok ? 1 : 0;
-      }
-    });
-}
-} // namespace
-
 bool Renderer::Prepare(const View& view, const RenderOptions& options)
 {
   this->ErrorMessage.clear();
@@ -1911,14 +1904,6 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
                            "magnitude, where the exact predicates hold: rescale the data";
       return false;
     }
-    if (!this->Mesh->IsTetrahedral())
-    {
-      ComputeConvexity(*this->Mesh, this->ViewPoints.data(), threads, this->Convex);
-    }
-    else
-    {
-      std::vector<std::uint8_t>().swap(this->Convex);
-    }
     this->Statistics.TransformedPoints = true;
     this->ViewValid = true;
     this->LastView = view;
@@ -1947,9 +1932,8 @@ bool Renderer::Render(
     std::fill(pathLength, pathLength + pixels, 0.0f);
   }
 
-  const Context ctx =
-    MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
-      this->CellScalars, this->Function, options, this->Cache.get(), view.Type, this->Convex);
+  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
+    this->ScalarsD, this->CellScalars, this->Function, options, this->Cache.get(), view.Type);
 
   // ME: a new view updates the parameters of the faces already cached, in place (the cache
   // may also have been left behind by EME frames in between).
@@ -1967,8 +1951,7 @@ bool Renderer::Render(
           for (int t = 0; t < 2 * faces.Faces; ++t)
           {
             std::int64_t ids[3];
-            int inner;
-            if (!cache.Owns(c, t >> 1) || !CellTriangleIds(ctx, c, t, ids, inner))
+            if (!cache.Owns(c, t >> 1) || !CellTriangleIds(ctx, c, t, ids))
             {
               continue;
             }
@@ -2119,22 +2102,26 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
       return {};
     }
   }
-  // The cells that contain the eye (exact orientation tests, boundary included), in id order:
-  // the eye is on the inner side of (or on) every triangle of the cell's surface. Exact for
-  // tetrahedra and convex cells; in a warped, non-convex cell a point in a fold is missed.
-  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
-    this->ScalarsD, this->CellScalars, this->Function, RenderOptions(), nullptr,
-    Projection::Perspective, this->Convex);
+  // The cells that contain the eye (exact tests, boundary included), in id order. A
+  // tetrahedron holds it when it is on the inner side of (or on) each face. Other cells may be
+  // non-convex: the forward ray from the eye (u = v = 0, the walk's predicates) crosses
+  // their surface an odd number of times in front of the eye when it is inside, and meets it
+  // at depth 0 when it is on the surface.
+  const Context ctx =
+    MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
+      this->CellScalars, this->Function, RenderOptions(), nullptr, Projection::Perspective);
   const std::int64_t nCells = this->Mesh->GetNumberOfCells();
   std::vector<std::vector<std::int64_t>> found(threads);
   ParallelForBlocks(nCells, threads,
     [&](std::int64_t begin, std::int64_t end, int thread)
     {
       const double origin[3] = { 0.0, 0.0, 0.0 };
+      PredicateCounters counters;
       for (std::int64_t c = begin; c < end; ++c)
       {
         const std::int64_t* cp = ctx.CellPoints(c);
-        const ShapeFaces& faces = *GetShapeFaces(ctx.Shape(c));
+        const int shape = ctx.Shape(c);
+        const ShapeFaces& faces = *GetShapeFaces(shape);
         bool inside = true;
         for (int a = 0; a < 3 && inside; ++a)
         {
@@ -2146,25 +2133,48 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
           }
           inside = lo <= 0.0 && 0.0 <= hi;
         }
-        for (int t = 0; t < 2 * faces.Faces && inside; ++t)
+        if (inside && shape == ShapeTetra)
         {
-          std::int64_t ids[3];
-          int inner;
-          if (!CellTriangleIds(ctx, c, t, ids, inner))
+          for (int f = 0; f < 4 && inside; ++f)
           {
-            continue;
+            const double* a = ctx.ViewPoint(cp[TetFaceVertices[f][0]]);
+            const double* b = ctx.ViewPoint(cp[TetFaceVertices[f][1]]);
+            const double* d = ctx.ViewPoint(cp[TetFaceVertices[f][2]]);
+            const int orientation = Orient3DSign(a, b, d, ctx.ViewPoint(cp[f]));
+            const int sign = Orient3DSign(a, b, d, origin);
+            inside = orientation != 0 && (sign == 0 || sign == orientation);
           }
-          const double* a = ctx.ViewPoint(ids[0]);
-          const double* b = ctx.ViewPoint(ids[1]);
-          const double* d = ctx.ViewPoint(ids[2]);
-          const int orientation = Orient3DSign(a, b, d, ctx.ViewPoint(cp[inner]));
-          if (orientation == 0)
+        }
+        else if (inside)
+        {
+          int ahead = 0;
+          bool onSurface = false;
+          for (int t = 0; t < 2 * faces.Faces && !onSurface; ++t)
           {
-            inside = false; // a flat cell holds no volume
-            break;
+            std::int64_t ids[3];
+            if (!CellTriangleIds(ctx, c, t, ids))
+            {
+              continue;
+            }
+            int s[3];
+            for (int k = 0; k < 3; ++k)
+            {
+              const std::int64_t a = ids[k], b = ids[(k + 1) % 3];
+              double value;
+              s[k] = PerspectiveRay{ 0.0, 0.0 }.Side(
+                ctx.ViewPoint(a), ctx.ViewPoint(b), a, b, value, counters);
+            }
+            if (s[0] != s[1] || s[1] != s[2])
+            {
+              continue;
+            }
+            double det;
+            const int detSign =
+              Det3Sign(ctx.ViewPoint(ids[0]), ctx.ViewPoint(ids[1]), ctx.ViewPoint(ids[2]), det);
+            onSurface = detSign == 0;
+            ahead += detSign == s[0] ? 1 : 0;
           }
-          const int sign = Orient3DSign(a, b, d, origin);
-          inside = sign == 0 || sign == orientation;
+          inside = onSurface || ahead % 2 == 1;
         }
         if (inside)
         {
@@ -2194,9 +2204,8 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     this->ErrorMessage = "pixel outside the image";
     return false;
   }
-  const Context ctx =
-    MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
-      this->CellScalars, this->Function, options, this->Cache.get(), view.Type, this->Convex);
+  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
+    this->ScalarsD, this->CellScalars, this->Function, options, this->Cache.get(), view.Type);
   if (ctx.Cache && !SameView(ctx.Cache->RecordsView, view))
   {
     ctx.Cache->Clear();

@@ -148,8 +148,7 @@ public:
   const FrameStatistics& GetLastFrameStatistics() const { return this->Statistics; }
   const std::string& Error() const { return this->ErrorMessage; }
 
-  /// Bytes held between frames: view-space points (and, for meshes that are not all
-  /// tetrahedra, one convexity flag per cell), the ME face cache.
+  /// Bytes held between frames: view-space points, the ME face cache.
   std::size_t GetViewPointBytes() const;
   std::size_t GetFaceCacheBytes() const;
   /// Faces whose parameters the ME cache holds.
@@ -173,8 +172,7 @@ private:
   bool CellScalars = false;
   const TransferFunction* Function = nullptr;
 
-  std::vector<double> ViewPoints;   // 3 per point, in the view frame
-  std::vector<std::uint8_t> Convex; // non-tetrahedral meshes: per cell, convex in this view
+  std::vector<double> ViewPoints; // 3 per point, in the view frame
   bool ViewValid = false;
   View LastView;
   std::unique_ptr<FaceCache> Cache;

@@ -116,6 +116,11 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     return false;
   }
 
+  if (this->Offsets && this->Offsets[0] != 0)
+  {
+    this->ErrorMessage = "cell offsets must start at 0";
+    return false;
+  }
   // Shapes: one for all cells (no offsets needed) or mixed (offsets required).
   this->Uniform = true;
   this->UniformShape =
@@ -153,11 +158,6 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     const ShapeFaces* faces = GetShapeFaces(this->UniformShape);
     this->UniformPoints = faces->Points;
     this->UniformFaces = faces->Faces;
-    if (this->Offsets && this->Offsets[0] != 0)
-    {
-      this->ErrorMessage = "cell offsets must start at 0";
-      return false;
-    }
   }
   const std::int64_t connectivitySize =
     this->Uniform ? this->UniformPoints * nCells : this->Offsets[nCells];

@@ -13,8 +13,10 @@
  *
  * Neighbours of cell c are stored from NeighborBase(c): c * (faces of the shape) when every
  * cell has the same shape (tetrahedra: 4 per cell, hexahedra: 6, as in the thesis' Table 2),
- * else the cell's connectivity offset, which is never smaller than its face count, so mixed
- * meshes need no face-offset array (a hexahedron then leaves 2 of its 8 slots unused).
+ * else the cell's connectivity offset: consecutive offsets differ by the cell's point count,
+ * never smaller than its face count, so the slots of two cells never overlap and mixed meshes
+ * need no face-offset array (a hexahedron then leaves 2 of its 8 slots unused). Face keys are
+ * cell * 16 + triangle in 32 bits: at most 134,217,727 cells.
  */
 #ifndef meray_UnstructuredMesh_h
 #define meray_UnstructuredMesh_h

@@ -1198,6 +1198,135 @@ void test10_cavity_and_components()
     count, reentering, worst);
 }
 
+// An n^3 grid of hexahedra over [0, n]^3 with its interior points displaced by up to `warp`
+// and its point ids shuffled (so the quad diagonals go every way).
+CellMesh WarpedHexGrid(int n, double warp, std::uint32_t seed)
+{
+  CellMesh m;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-warp, warp);
+  const int side = n + 1;
+  std::vector<std::int64_t> order(side * side * side);
+  for (std::size_t k = 0; k < order.size(); ++k)
+  {
+    order[k] = static_cast<std::int64_t>(k);
+  }
+  std::shuffle(order.begin(), order.end(), rng);
+  m.Points.resize(3 * order.size());
+  m.Scalars.resize(order.size());
+  for (int i = 0; i < side; ++i)
+  {
+    for (int j = 0; j < side; ++j)
+    {
+      for (int k = 0; k < side; ++k)
+      {
+        const std::int64_t id = order[(i * side + j) * side + k];
+        const bool interior = i > 0 && i < n && j > 0 && j < n && k > 0 && k < n;
+        double x = i, y = j, z = k;
+        if (interior)
+        {
+          x += jitter(rng);
+          y += jitter(rng);
+          z += jitter(rng);
+        }
+        m.Points[3 * id] = x, m.Points[3 * id + 1] = y, m.Points[3 * id + 2] = z;
+        m.Scalars[id] = x + y * z;
+      }
+    }
+  }
+  auto P = [&](int i, int j, int k) { return order[(i * side + j) * side + k]; };
+  for (int i = 0; i < n; ++i)
+  {
+    for (int j = 0; j < n; ++j)
+    {
+      for (int k = 0; k < n; ++k)
+      {
+        m.AddCell(ShapeHexahedron,
+          { P(i, j, k), P(i + 1, j, k), P(i + 1, j + 1, k), P(i, j + 1, k), P(i, j, k + 1),
+            P(i + 1, j, k + 1), P(i + 1, j + 1, k + 1), P(i, j + 1, k + 1) });
+      }
+    }
+  }
+  return m;
+}
+
+void test11_eye_inside_warped_hexahedra()
+{
+  // Perspective eyes inside a grid of warped (non-convex) hexahedra: every pixel's path is the
+  // distance from the eye to the box boundary along its ray. The first eye, at the centre
+  // (1.5, 1.5, 1.5) of a cell warped by 0.45, was found in no cell by a convex-only test and
+  // the image came out empty with no lost ray reported.
+  CellRenderer cr(WarpedHexGrid(3, 0.45, 3), ConstantAttenuation(0.0, 12.0, 0.2));
+  if (!cr.Built)
+  {
+    return;
+  }
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> u(0.1, 2.9);
+  const double lo[3] = { 0, 0, 0 }, hi[3] = { 3, 3, 3 };
+  double worst = 0.0;
+  int images = 0;
+  for (int trial = 0; trial < 12; ++trial)
+  {
+    const double eye[3] = { trial == 0 ? 1.5 : u(rng), trial == 0 ? 1.5 : u(rng),
+      trial == 0 ? 1.5 : u(rng) };
+    double r[9];
+    Rotation(0.4 * trial, 0.3 - 0.05 * trial, r);
+    View view;
+    view.Type = Projection::Perspective;
+    view.Width = view.Height = 33;
+    view.X0 = view.Y0 = -1.0;
+    view.DX = view.DY = 2.0 / 33;
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int b = 0; b < 3; ++b)
+      {
+        view.DataToView[4 * a + b] = r[3 * a + b];
+      }
+      view.DataToView[4 * a + 3] =
+        -(r[3 * a] * eye[0] + r[3 * a + 1] * eye[1] + r[3 * a + 2] * eye[2]);
+    }
+    std::vector<float> rgba(4 * 33 * 33), length(33 * 33);
+    for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+    {
+      MERAY_CHECK(cr.Render.Render(view, Options(mode), rgba.data(), length.data()));
+      MERAY_CHECK(cr.Render.GetLastFrameStatistics().LostRays == 0);
+      MERAY_CHECK(cr.Render.GetLastFrameStatistics().EyeCell >= 0);
+      int wrong = 0;
+      for (int j = 0; j < 33; ++j)
+      {
+        for (int i = 0; i < 33; ++i)
+        {
+          const double pu = view.X0 + (i + 0.5) * view.DX, pv = view.Y0 + (j + 0.5) * view.DY;
+          const double norm = std::sqrt(pu * pu + pv * pv + 1.0);
+          double d[3];
+          for (int a = 0; a < 3; ++a)
+          {
+            d[a] = (r[a] * pu + r[3 + a] * pv + r[6 + a]) / norm;
+          }
+          // Forward distance to the box boundary: the chord of the ray from the eye.
+          double t1 = 1e300;
+          for (int a = 0; a < 3; ++a)
+          {
+            if (d[a] != 0.0)
+            {
+              t1 = std::min(t1, ((d[a] > 0 ? hi[a] : lo[a]) - eye[a]) / d[a]);
+            }
+          }
+          const double error = std::fabs(length[j * 33 + i] - t1) / t1;
+          worst = std::max(worst, error);
+          wrong += error > 1e-5 ? 1 : 0;
+        }
+      }
+      MERAY_CHECK(wrong == 0);
+      ++images;
+    }
+  }
+  std::printf("test11: %d images from eyes inside warped hexahedra, worst relative path error "
+              "%.3g\n",
+    images, worst);
+}
+
 void test08_bad_meshes()
 {
   auto message = [](CellMesh m, bool offsets = true)
@@ -1224,6 +1353,44 @@ void test08_bad_meshes()
   CellMesh range = SingleCell(ShapePyramid, identity);
   range.Connectivity[4] = 99;
   MERAY_CHECK(message(range).find("refers to point 99") != std::string::npos);
+  // Mixed cells whose offsets do not start at 0 (would read unvalidated ids before them).
+  CellMesh shifted = MixedBox(1, 0.0, 1);
+  for (std::int64_t& o : shifted.Offsets)
+  {
+    o += 1;
+  }
+  shifted.Connectivity.insert(shifted.Connectivity.begin(), 1000000);
+  MERAY_CHECK(message(shifted).find("offsets must start at 0") != std::string::npos);
+}
+
+void test12_collapsed_hexahedra()
+{
+  // Hexahedra with repeated points: pyramids and wedges in any of the three directions.
+  std::int64_t out[8];
+  const std::int64_t hex[8] = { 0, 1, 2, 3, 4, 5, 6, 7 };
+  MERAY_CHECK(CollapseHexahedron(hex, out) == ShapeHexahedron && std::equal(out, out + 8, hex));
+  const std::int64_t top[8] = { 0, 1, 2, 3, 4, 4, 4, 4 };
+  MERAY_CHECK(CollapseHexahedron(top, out) == ShapePyramid);
+  MERAY_CHECK(out[0] == 0 && out[1] == 1 && out[2] == 2 && out[3] == 3 && out[4] == 4);
+  const std::int64_t side[8] = { 0, 9, 9, 3, 4, 9, 9, 7 }; // face {1, 2, 6, 5} to one point
+  MERAY_CHECK(CollapseHexahedron(side, out) == ShapePyramid && out[4] == 9);
+  std::int64_t sorted[5];
+  std::copy(out, out + 5, sorted);
+  std::sort(sorted, sorted + 4);
+  MERAY_CHECK(sorted[0] == 0 && sorted[1] == 3 && sorted[2] == 4 && sorted[3] == 7);
+  const std::int64_t wedge[8] = { 0, 1, 2, 2, 4, 5, 6, 6 }; // VTK's wedge-as-hexahedron
+  MERAY_CHECK(CollapseHexahedron(wedge, out) == ShapeWedge);
+  // Bottom triangle {0, 1, 2}, top {4, 5, 6}, matched along the hexahedron's vertical edges.
+  for (int i = 0; i < 3; ++i)
+  {
+    MERAY_CHECK(out[i] < 3 && out[i + 3] == out[i] + 4);
+  }
+  const std::int64_t wedgeX[8] = { 0, 1, 2, 3, 0, 5, 6, 3 }; // edges 0-4 and 3-7 collapsed
+  MERAY_CHECK(CollapseHexahedron(wedgeX, out) == ShapeWedge);
+  const std::int64_t odd[8] = { 0, 0, 0, 3, 4, 5, 6, 7 }; // three points into one
+  MERAY_CHECK(CollapseHexahedron(odd, out) == 0);
+  const std::int64_t twisted[8] = { 0, 1, 2, 2, 4, 4, 6, 7 }; // edges not on opposite faces
+  MERAY_CHECK(CollapseHexahedron(twisted, out) == 0);
 }
 } // namespace
 
@@ -1238,6 +1405,8 @@ int main()
   test07_images_modes_threads();
   test08_bad_meshes();
   test10_cavity_and_components();
+  test11_eye_inside_warped_hexahedra();
+  test12_collapsed_hexahedra();
 #ifdef MERAY_HAVE_TETGEN
   test09_tetgen_beside_hexahedra();
 #endif

@@ -289,3 +289,42 @@ def test07_three_hexahedra(hexahedra, tools):
                                        images[(array, "EME", native)], atol=1e-6)
     np.testing.assert_allclose(images[("x", "EME", True)], images[("x", "EME", False)],
                                atol=1e-5)
+
+
+def test08_collapsed_hexahedra(tools):
+    # The mixed mesh with every wedge and pyramid written as a hexahedron with repeated points
+    # (as exported meshes do): rendered as wedges and pyramids, with one warning, the same
+    # picture and path lengths.
+    from vtkmodules.vtkCommonCore import vtkCommand
+    from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
+
+    pure = meray.data.mixed_cells()
+    collapsed = vtkUnstructuredGrid()
+    collapsed.SetPoints(pure.GetPoints())
+    collapsed.GetPointData().ShallowCopy(pure.GetPointData())
+    collapsed.Allocate(pure.GetNumberOfCells())
+    for c in range(pure.GetNumberOfCells()):
+        ids = [pure.GetCell(c).GetPointId(k) for k in range(pure.GetCell(c).GetNumberOfPoints())]
+        cell_type = pure.GetCellType(c)
+        if cell_type == VTK_WEDGE:
+            a, b, cc, d, e, f = ids
+            cell_type, ids = VTK_HEXAHEDRON, [a, b, cc, cc, d, e, f, f]
+        elif cell_type == VTK_PYRAMID:
+            cell_type, ids = VTK_HEXAHEDRON, ids[:4] + [ids[4]] * 4
+        collapsed.InsertNextCell(cell_type, len(ids), ids)
+    prop = tools.make_property(pure.GetPointData().GetScalars().GetRange(), 1.0, 2.0)
+    cam = tools.camera(pure.GetBounds(), 35.0, 25.0, False)
+    warnings = []
+    results = []
+    for grid in (pure, collapsed):
+        m = make_mapper(grid, native=True)
+        m.AddObserver(vtkCommand.WarningEvent,
+                      lambda obj, event, calldata=None: warnings.append(event))
+        image, length = render(m, prop, cam, size=80, path_length=True)
+        assert m.GetLastLostRayCount() == 0
+        assert m.GetNumberOfCellsOfType(VTK_WEDGE) == 18
+        assert m.GetNumberOfCellsOfType(VTK_PYRAMID) == 63
+        results.append((image, length))
+    assert len(warnings) == 1
+    np.testing.assert_allclose(results[1][1], results[0][1], rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(results[1][0], results[0][0], atol=1e-6)
