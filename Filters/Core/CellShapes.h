@@ -178,6 +178,7 @@ struct ShapeEdges
   std::int8_t O[MaxCellFaces][2][2][3];
   std::int8_t Diagonal[MaxCellFaces][2]; ///< edge index of each diagonal (-1: triangle face)
   int BaseCount = 0;                     ///< boundary edges come first
+  std::int8_t Index[MaxCellPoints][MaxCellPoints]; ///< edge of a local vertex pair, or -1
 };
 
 namespace detail
@@ -185,6 +186,13 @@ namespace detail
 inline ShapeEdges BuildShapeEdges(const ShapeFaces& faces)
 {
   ShapeEdges e;
+  for (auto& row : e.Index)
+  {
+    for (auto& index : row)
+    {
+      index = -1;
+    }
+  }
   auto edge = [&](int a, int b)
   {
     const int lo = a < b ? a : b, hi = a < b ? b : a;
@@ -197,6 +205,7 @@ inline ShapeEdges BuildShapeEdges(const ShapeFaces& faces)
     }
     e.A[e.Count] = static_cast<std::int8_t>(lo);
     e.B[e.Count] = static_cast<std::int8_t>(hi);
+    e.Index[lo][hi] = e.Index[hi][lo] = static_cast<std::int8_t>(e.Count);
     return e.Count++;
   };
   for (int f = 0; f < faces.Faces; ++f)

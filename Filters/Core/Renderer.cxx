@@ -1215,8 +1215,21 @@ public:
     // Edge sides: the faces' boundary edges and the diagonal each quad is split along.
     double value[MaxCellPoints * 3 + 2 * MaxCellFaces];
     int sign[MaxCellPoints * 3 + 2 * MaxCellFaces];
+    // The entry triangle's three edges are known (the same canonical evaluations).
+    std::uint32_t known = 0;
+    for (int k = 0; k < 3; ++k)
+    {
+      const int i = entry[k], j = entry[(k + 1) % 3], e = edges.Index[i][j];
+      sign[e] = i < j ? w.Sigma : -w.Sigma;
+      value[e] = i < j ? w.Values[k] : -w.Values[k];
+      known |= 1u << e;
+    }
     auto evaluate = [&](int e)
     {
+      if (known & (1u << e))
+      {
+        return;
+      }
       const std::int64_t a = cp[edges.A[e]], b = cp[edges.B[e]];
       sign[e] = this->R.Side(vp + 3 * a, vp + 3 * b, a, b, value[e], this->Counters);
     };
