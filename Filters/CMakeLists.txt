@@ -36,6 +36,10 @@ if (meray_core_sources)
   # (explicit std::fma is unaffected); warnings catch common bugs. No -ffast-math: IEEE semantics needed.
   target_compile_options(merayCore PRIVATE
     $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-fno-math-errno -ffp-contract=off -Wall -Wextra>)
+  # GCC stops inlining once a translation unit has grown by its default limit; the ray walk's
+  # small helpers (transfer-function lookups, edge sides) then become calls at every step of
+  # every ray. Measured with callgrind on a 192^2 render of 69k tets: 5.5 % more instructions.
+  target_compile_options(merayCore PRIVATE $<$<CXX_COMPILER_ID:GNU>:--param=inline-unit-growth=400>)
   # Opt-in tuning for the local CPU (off by default: binaries must run on other machines).
   if (MERAY_ENABLE_NATIVE)
     # Only the hot core gets -march=native; the VTK-facing code does not benefit.

@@ -444,6 +444,28 @@ inline void ShapeFunctions(int shape, const double r[3], double* weights, double
   }
 }
 
+/// Parametric coordinates of local vertex k of a shape (the pyramid's apex at the axis).
+inline void ShapeCorner(int shape, int k, double r[3])
+{
+  static const double hexahedron[8][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 1, 1, 0 }, { 0, 1, 0 },
+    { 0, 0, 1 }, { 1, 0, 1 }, { 1, 1, 1 }, { 0, 1, 1 } };
+  static const double voxel[8][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 1, 1, 0 },
+    { 0, 0, 1 }, { 1, 0, 1 }, { 0, 1, 1 }, { 1, 1, 1 } };
+  static const double wedge[6][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 },
+    { 1, 0, 1 }, { 0, 1, 1 } };
+  static const double pyramid[5][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 1, 1, 0 }, { 0, 1, 0 },
+    { 0.5, 0.5, 1 } };
+  static const double tetra[4][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
+  const double* c = shape == ShapeHexahedron ? hexahedron[k]
+    : shape == ShapeVoxel                    ? voxel[k]
+    : shape == ShapeWedge                    ? wedge[k]
+    : shape == ShapePyramid                  ? pyramid[k]
+                                             : tetra[k];
+  r[0] = c[0];
+  r[1] = c[1];
+  r[2] = c[2];
+}
+
 /// Parametric centre of a shape (Newton's starting point).
 inline void ShapeCenter(int shape, double r[3])
 {
@@ -535,7 +557,9 @@ inline bool InverseMap(
     r[0] += dr0;
     r[1] += dr1;
     r[2] += dr2;
-    if (std::fabs(dr0) + std::fabs(dr1) + std::fabs(dr2) < 1e-13)
+    // Newton converges quadratically: after a step of size h the error is of order h^2, so a
+    // step below 1e-7 (in parametric units) leaves about 1e-14.
+    if (std::fabs(dr0) + std::fabs(dr1) + std::fabs(dr2) < 1e-7)
     {
       return true;
     }
@@ -543,6 +567,100 @@ inline bool InverseMap(
   ClampToShape(shape, r);
   return false;
 }
+
+/// A hexahedron's (or voxel's) trilinear map and scalar in monomial form,
+/// f(x, y, z) = c0 + c1 x + c2 y + c3 z + c4 xy + c5 yz + c6 xz + c7 xyz: built once per cell
+/// visit, it makes each Newton iteration a few dozen operations.
+struct Trilinear
+{
+  double C[8][3];
+  double S[8];
+
+  /// `points`/`values` in the shape's local vertex order.
+  void Build(int shape, const double* const* points, const double* values)
+  {
+    // Local vertex of corner (i, j, k) = index [i + 2 j + 4 k].
+    static const int hexahedron[8] = { 0, 1, 3, 2, 4, 5, 7, 6 };
+    static const int voxel[8] = { 0, 1, 2, 3, 4, 5, 6, 7 };
+    const int* v = shape == ShapeVoxel ? voxel : hexahedron;
+    auto monomials = [&](auto corner, double* out, int stride)
+    {
+      const double v000 = corner(v[0]), v100 = corner(v[1]), v010 = corner(v[2]);
+      const double v110 = corner(v[3]), v001 = corner(v[4]), v101 = corner(v[5]);
+      const double v011 = corner(v[6]), v111 = corner(v[7]);
+      out[0 * stride] = v000;
+      out[1 * stride] = v100 - v000;
+      out[2 * stride] = v010 - v000;
+      out[3 * stride] = v001 - v000;
+      out[4 * stride] = v110 - v100 - v010 + v000;
+      out[5 * stride] = v011 - v010 - v001 + v000;
+      out[6 * stride] = v101 - v100 - v001 + v000;
+      out[7 * stride] = v111 - v110 - v101 - v011 + v100 + v010 + v001 - v000;
+    };
+    for (int a = 0; a < 3; ++a)
+    {
+      monomials([&](int k) { return points[k][a]; }, &this->C[0][a], 3);
+    }
+    monomials([&](int k) { return values[k]; }, this->S, 1);
+  }
+
+  double Value(const double r[3]) const
+  {
+    const double x = r[0], y = r[1], z = r[2];
+    const double* c = this->S;
+    return c[0] + c[1] * x + c[2] * y + c[3] * z + c[4] * x * y + c[5] * y * z + c[6] * x * z +
+      c[7] * x * y * z;
+  }
+
+  /// Newton's method for the parametric point of x, from r; as InverseMap.
+  bool Inverse(const double x[3], double r[3]) const
+  {
+    for (int iteration = 0; iteration < 20; ++iteration)
+    {
+      const double p = r[0], q = r[1], t = r[2];
+      double f[3], j[3][3];
+      for (int a = 0; a < 3; ++a)
+      {
+        const double c0 = this->C[0][a], c1 = this->C[1][a], c2 = this->C[2][a];
+        const double c3 = this->C[3][a], c4 = this->C[4][a], c5 = this->C[5][a];
+        const double c6 = this->C[6][a], c7 = this->C[7][a];
+        f[a] = c0 + c1 * p + c2 * q + c3 * t + c4 * p * q + c5 * q * t + c6 * p * t +
+          c7 * p * q * t - x[a];
+        j[a][0] = c1 + c4 * q + c6 * t + c7 * q * t;
+        j[a][1] = c2 + c4 * p + c5 * t + c7 * p * t;
+        j[a][2] = c3 + c5 * q + c6 * p + c7 * p * q;
+      }
+      const double c00 = j[1][1] * j[2][2] - j[1][2] * j[2][1];
+      const double c01 = j[1][2] * j[2][0] - j[1][0] * j[2][2];
+      const double c02 = j[1][0] * j[2][1] - j[1][1] * j[2][0];
+      const double det = j[0][0] * c00 + j[0][1] * c01 + j[0][2] * c02;
+      if (!(det != 0.0) || !std::isfinite(det))
+      {
+        ClampToShape(ShapeHexahedron, r);
+        return false;
+      }
+      const double inv = 1.0 / det;
+      const double d0 = -inv *
+        (f[0] * c00 + f[1] * (j[0][2] * j[2][1] - j[0][1] * j[2][2]) +
+          f[2] * (j[0][1] * j[1][2] - j[0][2] * j[1][1]));
+      const double d1 = -inv *
+        (f[0] * c01 + f[1] * (j[0][0] * j[2][2] - j[0][2] * j[2][0]) +
+          f[2] * (j[0][2] * j[1][0] - j[0][0] * j[1][2]));
+      const double d2 = -inv *
+        (f[0] * c02 + f[1] * (j[0][1] * j[2][0] - j[0][0] * j[2][1]) +
+          f[2] * (j[0][0] * j[1][1] - j[0][1] * j[1][0]));
+      r[0] += d0;
+      r[1] += d1;
+      r[2] += d2;
+      if (std::fabs(d0) + std::fabs(d1) + std::fabs(d2) < 1e-7)
+      {
+        return true;
+      }
+    }
+    ClampToShape(ShapeHexahedron, r);
+    return false;
+  }
+};
 
 } // namespace meray
 

@@ -9,12 +9,29 @@
 #include <limits>
 #include <type_traits>
 
+// Keeps rarely taken paths out of the hot functions, so that these stay small enough to inline.
+#if defined(__GNUC__) || defined(__clang__)
+#define MERAY_NOINLINE __attribute__((noinline))
+#define MERAY_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define MERAY_NOINLINE
+#define MERAY_ALWAYS_INLINE inline
+#endif
+
 namespace meray
 {
 namespace
 {
 constexpr double Infinity = std::numeric_limits<double>::infinity();
 constexpr int MaxActiveWalks = 8;
+
+// SampleTransferFunction, always inlined: it runs at every step of every ray.
+MERAY_ALWAYS_INLINE void Sample(const TransferFunction& tf, double s, int hint, ScalarSample& out)
+{
+  out.S = s;
+  out.Interval = tf.FindInterval(s, hint);
+  tf.EvaluateOn(out.Interval, s, out.Rgb, out.Tau);
+}
 
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point start)
@@ -453,6 +470,7 @@ public:
     ScalarSample Sample0; // transfer function at the current position
     double R[3];          // native interpolation: parametric point at T0, if RValid
     bool RValid;
+    double R1[3]; // native interpolation: estimate of the exit's parametric point
     // Non-tetrahedral meshes: the last triangles crossed (sorted ids, a ring). A line crosses
     // a triangle at most once, so when a warped cell offers several exits at one depth (the
     // ray through a vertex where a quad folds), those already crossed are not candidates.
@@ -811,7 +829,7 @@ public:
       const double cellScalar = this->Ctx.Scalar(w.Cell);
       if (w.Sample0.Interval < 0 || w.Sample0.S != cellScalar)
       {
-        SampleTransferFunction(tf, cellScalar, w.Sample0.Interval, w.Sample0);
+        Sample(tf, cellScalar, w.Sample0.Interval, w.Sample0);
       }
       sEnd = cellScalar;
       end = w.Sample0;
@@ -826,7 +844,7 @@ public:
       {
         sEnd = w.S0 + (w.S1 - w.S0) * ((until - w.T0) / (w.T1 - w.T0));
       }
-      SampleTransferFunction(tf, sEnd, w.Sample0.Interval, end);
+      Sample(tf, sEnd, w.Sample0.Interval, end);
     }
     const double sBegin = w.Sample0.S;
     const double segment = (until - w.T0) * scale;
@@ -852,7 +870,7 @@ public:
   // the ray crosses the split triangles, slightly off the bilinear surface, and the two cells
   // may differ there by the cell's curvature (a jump of the order of the quad's warp). Where
   // unconnected parts overlap (IntegrateOverlap) the scalar is linear between entry and exit.
-  void IntegrateNative(
+  MERAY_NOINLINE void IntegrateNative(
     Walk& w, int shape, double until, double scale, RayAccumulator& acc, double& length)
   {
     const std::int64_t* cp = this->Ctx.CellPoints(w.Cell);
@@ -869,14 +887,31 @@ public:
       double T, S, R[3];
       int Depth; // of the interval ending here
     };
+    // Hexahedra and voxels (most non-tetrahedral cells): the map in monomial form.
+    const bool trilinear = shape == ShapeHexahedron || shape == ShapeVoxel;
+    Trilinear map;
+    if (trilinear)
+    {
+      map.Build(shape, points, values);
+    }
     auto evaluate = [&](Node& node)
     {
-      double x[3], weights[MaxCellPoints];
+      double x[3];
       this->R.Point(node.T, x);
+      if (trilinear)
+      {
+        if (!map.Inverse(x, node.R))
+        {
+          ++this->Stats.InverseMapFailures;
+        }
+        node.S = map.Value(node.R);
+        return;
+      }
       if (!InverseMap(shape, points, n, x, node.R))
       {
         ++this->Stats.InverseMapFailures;
       }
+      double weights[MaxCellPoints];
       ShapeFunctions(shape, node.R, weights, nullptr);
       double value = 0.0;
       for (int k = 0; k < n; ++k)
@@ -896,7 +931,30 @@ public:
     Node a{ w.T0, w.S0, { w.R[0], w.R[1], w.R[2] }, 0 };
     if (!w.RValid)
     {
+      // Newton's start: the entry triangle's corners weighted by the crossing's barycentric
+      // weights (each vertex weighs the side of the opposite edge).
       ShapeCenter(shape, a.R);
+      const double l[3] = { std::max(0.0, w.Sigma * w.Values[1]),
+        std::max(0.0, w.Sigma * w.Values[2]), std::max(0.0, w.Sigma * w.Values[0]) };
+      const double sum = l[0] + l[1] + l[2];
+      if (sum > 0.0 && std::isfinite(sum))
+      {
+        a.R[0] = a.R[1] = a.R[2] = 0.0;
+        for (int k = 0; k < 3; ++k)
+        {
+          int local = 0;
+          while (local < n - 1 && cp[local] != w.Ids[k])
+          {
+            ++local;
+          }
+          double corner[3];
+          ShapeCorner(shape, local, corner);
+          for (int i = 0; i < 3; ++i)
+          {
+            a.R[i] += l[k] / sum * corner[i];
+          }
+        }
+      }
       evaluate(a);
       w.S0 = a.S;
       w.RValid = true;
@@ -915,7 +973,8 @@ public:
     // Right ends of the intervals still to integrate, nearest on top.
     Node stack[2 * 9 + 2];
     int top = 0;
-    stack[top] = Node{ until, 0.0, { a.R[0], a.R[1], a.R[2] }, 0 };
+    stack[top] = until >= w.T1 ? Node{ until, 0.0, { w.R1[0], w.R1[1], w.R1[2] }, 0 }
+                               : Node{ until, 0.0, { a.R[0], a.R[1], a.R[2] }, 0 };
     evaluate(stack[top++]);
     const int maxDepth = this->Ctx.NativeMaxDepth;
     const double tolerance = this->Ctx.NativeTolerance;
@@ -1354,6 +1413,23 @@ public:
       w.NextValues[k] = chosen.Values[k];
     }
     this->RecordCrossing(w);
+    if (this->Ctx.Native)
+    {
+      // The exit's parametric point, interpolated from its triangle's corners: Newton's start.
+      w.R1[0] = w.R1[1] = w.R1[2] = 0.0;
+      for (int k = 0; k < 3; ++k)
+      {
+        double corner[3];
+        ShapeCorner(shape, exit[k], corner);
+        for (int a = 0; a < 3; ++a)
+        {
+          w.R1[a] +=
+            (chosen.Weights[0] + chosen.Weights[1] + chosen.Weights[2] > 0.0 ? chosen.Weights[k]
+                                                                             : 1.0 / 3.0) *
+            corner[a];
+        }
+      }
+    }
     w.TMax = -Infinity;
     for (int k = 0; k < n; ++k)
     {
@@ -1578,7 +1654,16 @@ bool EntryTest(const Context& ctx, const Ray& ray, const FrontFace& ff, Entry& e
   PredicateCounters& counters)
 {
   std::int64_t ids[3];
-  CellTriangleIds(ctx, ff.CellFace / KeyStride, ff.CellFace % KeyStride, ids);
+  if (ctx.Tetrahedral)
+  {
+    const std::int64_t* cp = ctx.Connectivity + 4 * (ff.CellFace / KeyStride);
+    const int* face = TetFaceVertices[(ff.CellFace % KeyStride) >> 1];
+    ids[0] = cp[face[0]], ids[1] = cp[face[1]], ids[2] = cp[face[2]];
+  }
+  else
+  {
+    CellTriangleIds(ctx, ff.CellFace / KeyStride, ff.CellFace % KeyStride, ids);
+  }
   const double* p[3] = { ctx.ViewPoints + 3 * ids[0], ctx.ViewPoints + 3 * ids[1],
     ctx.ViewPoints + 3 * ids[2] };
   double v[3];

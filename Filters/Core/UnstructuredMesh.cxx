@@ -225,12 +225,44 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   this->Neighbors.assign(neighborSize, -1);
   const int threads = ResolveThreadCount(numberOfThreads);
   std::vector<std::int64_t> nonManifold(threads, -1);
+  // All tetrahedra (the common case, and the largest meshes): fixed strides, a face of a
+  // tetrahedron holding a face's three vertices is that face.
+  const bool tetrahedral = this->IsTetrahedral();
   ParallelForBlocks(nCells, threads,
     [&](std::int64_t begin, std::int64_t end, int thread)
     {
       auto size = [&](std::int64_t v)
       { return this->UseSetOffsets[v + 1] - this->UseSetOffsets[v]; };
-      for (std::int64_t c = begin; c < end; ++c)
+      for (std::int64_t c = begin; c < end && tetrahedral; ++c)
+      {
+        const std::int64_t* p = this->Connectivity + 4 * c;
+        for (int f = 0; f < 4; ++f)
+        {
+          const std::int64_t a = p[TetFaceVertices[f][0]];
+          const std::int64_t b = p[TetFaceVertices[f][1]];
+          const std::int64_t d = p[TetFaceVertices[f][2]];
+          std::int64_t scan = a;
+          scan = size(b) < size(scan) ? b : scan;
+          scan = size(d) < size(scan) ? d : scan;
+          int found = 0;
+          for (std::int64_t k = this->UseSetOffsets[scan]; k < this->UseSetOffsets[scan + 1]; ++k)
+          {
+            const std::int32_t other = this->UseSetCells[k];
+            const std::int64_t* q = this->Connectivity + 4 * other;
+            if (other != c && CellHasPoint(q, 4, a) && CellHasPoint(q, 4, b) &&
+              CellHasPoint(q, 4, d))
+            {
+              this->Neighbors[4 * c + f] = other;
+              ++found;
+            }
+          }
+          if (found > 1 && nonManifold[thread] < 0)
+          {
+            nonManifold[thread] = c * KeyStride + f;
+          }
+        }
+      }
+      for (std::int64_t c = begin; c < end && !tetrahedral; ++c)
       {
         const std::int64_t* p = this->GetCellPoints(c);
         const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));

@@ -1327,6 +1327,60 @@ void test11_eye_inside_warped_hexahedra()
     images, worst);
 }
 
+void test13_trilinear_map()
+{
+  // The monomial form of the hexahedron's and voxel's maps agrees with their interpolation
+  // functions, and its Newton inverse recovers the parametric point (warped cells).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.25, 0.25), unit(0.0, 1.0);
+  double worstValue = 0.0, worstInverse = 0.0;
+  for (int shape : { ShapeHexahedron, ShapeVoxel })
+  {
+    for (int trial = 0; trial < 200; ++trial)
+    {
+      double pts[8][3], values[8];
+      const double* points[8];
+      for (int k = 0; k < 8; ++k)
+      {
+        double corner[3];
+        ShapeCorner(shape, k, corner);
+        for (int a = 0; a < 3; ++a)
+        {
+          pts[k][a] = 10.0 + 2.0 * corner[a] + jitter(rng);
+        }
+        points[k] = pts[k];
+        values[k] = unit(rng);
+      }
+      Trilinear map;
+      map.Build(shape, points, values);
+      const double r[3] = { unit(rng), unit(rng), unit(rng) };
+      double weights[8], x[3] = { 0, 0, 0 }, value = 0.0;
+      ShapeFunctions(shape, r, weights, nullptr);
+      for (int k = 0; k < 8; ++k)
+      {
+        value += weights[k] * values[k];
+        for (int a = 0; a < 3; ++a)
+        {
+          x[a] += weights[k] * pts[k][a];
+        }
+      }
+      MERAY_CHECK_CLOSE(map.Value(r), value, 1e-13);
+      double guess[3] = { 0.5, 0.5, 0.5 }, generic[3] = { 0.5, 0.5, 0.5 };
+      MERAY_CHECK(map.Inverse(x, guess));
+      MERAY_CHECK(InverseMap(shape, points, 8, x, generic));
+      for (int a = 0; a < 3; ++a)
+      {
+        MERAY_CHECK_CLOSE(guess[a], r[a], 1e-10);
+        MERAY_CHECK_CLOSE(generic[a], r[a], 1e-10);
+        worstInverse = std::max(worstInverse, std::fabs(guess[a] - r[a]));
+      }
+      worstValue = std::max(worstValue, std::fabs(map.Value(r) - value));
+    }
+  }
+  std::printf("test13: trilinear map vs interpolation functions %.3g, inverse %.3g\n", worstValue,
+    worstInverse);
+}
+
 void test08_bad_meshes()
 {
   auto message = [](CellMesh m, bool offsets = true)
@@ -1407,6 +1461,7 @@ int main()
   test10_cavity_and_components();
   test11_eye_inside_warped_hexahedra();
   test12_collapsed_hexahedra();
+  test13_trilinear_map();
 #ifdef MERAY_HAVE_TETGEN
   test09_tetgen_beside_hexahedra();
 #endif
