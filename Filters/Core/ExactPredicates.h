@@ -16,6 +16,7 @@
 #ifndef meray_ExactPredicates_h
 #define meray_ExactPredicates_h
 
+#include <cmath>
 #include <cstdint>
 
 namespace meray
@@ -68,7 +69,8 @@ inline int OrthoSide(const double* a, const double* b, std::int64_t aId, std::in
   const double left = (a[0] - ox) * (b[1] - oy);
   const double right = (a[1] - oy) * (b[0] - ox);
   value = left - right;
-  const double bound = OrthoSideBound * ((left < 0 ? -left : left) + (right < 0 ? -right : right));
+  // std::fabs compiles to a mask; a `x < 0 ? -x : x` ternary (different on -0) to branches.
+  const double bound = OrthoSideBound * (std::fabs(left) + std::fabs(right));
   if (value > bound)
   {
     return 1;
@@ -92,10 +94,8 @@ inline int PerspectiveSide(const double* a, const double* b, std::int64_t aId, s
   const double p1 = a[1] * b[2], p2 = a[2] * b[1], p3 = a[2] * b[0], p4 = a[0] * b[2];
   const double p5 = a[0] * b[1], p6 = a[1] * b[0];
   value = u * (p1 - p2) + v * (p3 - p4) + (p5 - p6);
-  const double au = u < 0 ? -u : u, av = v < 0 ? -v : v;
-  auto abs = [](double x) { return x < 0 ? -x : x; };
-  const double permanent =
-    au * (abs(p1) + abs(p2)) + av * (abs(p3) + abs(p4)) + (abs(p5) + abs(p6));
+  const double permanent = std::fabs(u) * (std::fabs(p1) + std::fabs(p2)) +
+    std::fabs(v) * (std::fabs(p3) + std::fabs(p4)) + (std::fabs(p5) + std::fabs(p6));
   const double bound = PerspectiveSideBound * permanent;
   if (value > bound)
   {
