@@ -252,17 +252,19 @@ CellMesh MixedBox(int n, double warp, std::uint32_t seed)
   return m;
 }
 
-// Length of the line p + t d inside the box [lo, hi].
-double BoxChord(const double lo[3], const double hi[3], const double p[3], const double d[3])
+// Entry and exit parameters of the line p + t d through the box [lo, hi]; false if it misses.
+bool BoxInterval(const double lo[3], const double hi[3], const double p[3], const double d[3],
+  double& t0, double& t1)
 {
-  double t0 = -1e300, t1 = 1e300;
+  t0 = -1e300;
+  t1 = 1e300;
   for (int a = 0; a < 3; ++a)
   {
     if (d[a] == 0.0)
     {
       if (p[a] < lo[a] || p[a] > hi[a])
       {
-        return 0.0;
+        return false;
       }
       continue;
     }
@@ -274,7 +276,14 @@ double BoxChord(const double lo[3], const double hi[3], const double p[3], const
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
   }
-  return std::max(0.0, t1 - t0);
+  return t1 > t0;
+}
+
+// Length of the line p + t d inside the box [lo, hi].
+double BoxChord(const double lo[3], const double hi[3], const double p[3], const double d[3])
+{
+  double t0, t1;
+  return BoxInterval(lo, hi, p, d, t0, t1) ? t1 - t0 : 0.0;
 }
 
 // A rotation (row-major 3x3) from two angles.
@@ -608,8 +617,10 @@ void test04_mesh_counts()
 
 void test05_overlapping_hex_and_tet()
 {
-  // A hex block and a tetrahedral block overlapping in space in one mesh, unconnected: media
-  // add up, so alpha = 1 - exp(-(s1 L1 + s2 L2)) whatever their depth order.
+  // A hex block (red) and a tetrahedral block (blue) overlapping in space in one mesh,
+  // unconnected: media add up, so alpha = 1 - exp(-(s1 L1 + s2 L2)) whatever their depth
+  // order, and the colour is the closed form of the piecewise-constant medium along the ray
+  // (front part, overlap, back part), which depends on the true depth order.
   CellMesh m;
   const double sigma[2] = { 0.7, 0.3 };
   // Part 1: 2 x 2 x 2 hexahedra over [0, 2]^3 with warped interior point.
@@ -654,7 +665,7 @@ void test05_overlapping_hex_and_tet()
   std::vector<double> cellScalars(m.NumberOfCells(), 2.0);
   std::fill(cellScalars.begin(), cellScalars.begin() + hexCells, 1.0);
   TransferFunction tf;
-  tf.SetColor({ 1.0, 2.0 }, { 1, 1, 1, 1, 1, 1 }, true);
+  tf.SetColor({ 1.0, 2.0 }, { 1, 0, 0, 0, 0, 1 }, true);
   tf.SetAttenuation({ 1.0, 2.0 }, { sigma[0], sigma[1] }, true);
   MERAY_CHECK(tf.Build());
   CellRenderer cr(std::move(m), tf, cellScalars);
@@ -695,13 +706,42 @@ void test05_overlapping_hex_and_tet()
       const double expected = 1.0 - std::exp(-(sigma[0] * l1 + sigma[1] * l2));
       MERAY_CHECK_CLOSE(rgba[3], expected, 1e-9);
       MERAY_CHECK_CLOSE(length, l1 + l2, 1e-12);
+      // Front to back over the sub-intervals between the two boxes' entry and exit depths.
+      double a1, b1, a2, b2;
+      const bool in1 = BoxInterval(lo1, hi1, p, d, a1, b1),
+                 in2 = BoxInterval(lo2, hi2, p, d, a2, b2);
+      std::vector<double> cuts;
+      for (double t : { a1, b1, a2, b2 })
+      {
+        cuts.push_back(t);
+      }
+      std::sort(cuts.begin(), cuts.end());
+      double red = 0.0, blue = 0.0, transmittance = 1.0;
+      for (std::size_t k = 0; k + 1 < cuts.size(); ++k)
+      {
+        const double mid = 0.5 * (cuts[k] + cuts[k + 1]), span = cuts[k + 1] - cuts[k];
+        const double s1 = in1 && mid > a1 && mid < b1 ? sigma[0] : 0.0;
+        const double s2 = in2 && mid > a2 && mid < b2 ? sigma[1] : 0.0;
+        if (s1 + s2 <= 0.0 || span <= 0.0)
+        {
+          continue;
+        }
+        const double absorbed = transmittance * (1.0 - std::exp(-(s1 + s2) * span));
+        red += absorbed * s1 / (s1 + s2);
+        blue += absorbed * s2 / (s1 + s2);
+        transmittance *= std::exp(-(s1 + s2) * span);
+      }
+      MERAY_CHECK_CLOSE(rgba[0], red, 1e-9);
+      MERAY_CHECK_CLOSE(rgba[2], blue, 1e-9);
+      MERAY_CHECK_CLOSE(rgba[1], 0.0, 1e-12);
+      worst = std::max(worst, std::max(std::fabs(rgba[0] - red), std::fabs(rgba[2] - blue)));
       worst = std::max(worst, std::fabs(rgba[3] - expected));
     }
     overlapping += l1 > 0 && l2 > 0 ? 1 : 0;
   }
   MERAY_CHECK(overlapping > 100);
   std::printf(
-    "test05: 300 rays, %d through both parts, worst |alpha error| %.3g\n", overlapping, worst);
+    "test05: 300 rays, %d through both parts, worst |rgba error| %.3g\n", overlapping, worst);
 }
 
 void test06_native_interpolation()
