@@ -5,8 +5,9 @@ function, in one run, alternating the order of the renderers between repeats.
 
 Per renderer and image size: median and min-max of the first frame (a fresh mapper:
 topology included) and of a later frame (camera azimuth +2 degrees), auxiliary bytes per
-cell (the mapper's own count), rays, cell steps, lost rays. Writes docs/cells.md and
-docs/cells.json.
+cell (the mapper's own count), rays, cell steps, lost rays. Writes docs/cells.md,
+docs/cells.json and docs/cells.png (the tetrahedral and hexahedral pictures, face and native
+interpolation, and their differences from a reference sub-stepped 81 times per cell).
 
     PYTHONPATH=build/lib/python3/dist-packages:build/lib /usr/bin/python3 \
         scripts/cells_benchmark.py [--sizes 512 1024] [--repeats 5] [--threads 2]
@@ -61,6 +62,58 @@ def measure(grid, mode, native, size, threads, prop, bounds):
         "rays": m.GetLastRayCount(), "steps": m.GetLastStepCount(),
         "lost": m.GetLastLostRayCount(),
     }
+
+
+def figure(grids, prop, bounds, threads, path, size=512):
+    """Renders the pictures of docs/cells.png; returns the error table against the reference."""
+    import numpy as np
+
+    cam = meray.fit_camera(bounds, azimuth=-40.0, elevation=25.0, zoom=1.6)
+
+    def image(which, native=False, tolerance=None, subdivisions=None):
+        m = meray.vtkMERayVolumeMapper()
+        m.SetInputData(grids[which])
+        m.SetNumberOfThreads(threads)
+        if native:
+            m.SetCellInterpolationToNative()
+        if tolerance is not None:
+            m.SetCellInterpolationTolerance(tolerance)
+            m.SetCellMaximumSubdivisions(subdivisions)
+        return meray.render_array(m, meray.make_volume(m, prop), cam, size, size)
+
+    reference = image("hex", True, 0.0, 3)
+    images = {"tetrahedra (linear per tet)": image("tet"),
+              "hexahedra, face interpolation (thesis)": image("hex"),
+              "hexahedra, native (trilinear)": image("hex", True)}
+    errors = {}
+    mask = reference.max(axis=-1) > 0
+    for name, im in images.items():
+        d = np.abs(im - reference)[mask] * 255
+        errors[name] = (float(np.sqrt(np.mean(d * d))), float(np.percentile(d, 99)),
+                        float(d.max()))
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return errors
+    fig, axes = plt.subplots(2, 3, figsize=(13, 9), constrained_layout=True)
+    for col, (name, im) in enumerate(images.items()):
+        axes[0, col].imshow(meray.composite_over(im))
+        axes[0, col].set_title(name, fontsize=10)
+        diff = np.abs(im - reference)[..., :3].max(axis=-1) * 255
+        shown = axes[1, col].imshow(diff, cmap="magma", vmin=0, vmax=4)
+        axes[1, col].set_title(f"|difference| to the 81-step reference\nRMSE "
+                               f"{errors[name][0]:.2f}/255, max {errors[name][2]:.1f}/255",
+                               fontsize=10)
+    for ax in axes.flat:
+        ax.set_axis_off()
+    fig.colorbar(shown, ax=axes[1, :], shrink=0.7, label="1/255 of full scale (max over RGB)")
+    fig.suptitle("Combustion chamber: 215,040 tetrahedra vs 43,008 hexahedra (meray EME, 512²)")
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return errors
 
 
 def main():
@@ -134,6 +187,14 @@ def main():
                      f"(hex) vs {tet['aux_bytes_per_cell'] * tet['cells'] / 2**20:.2f} MiB (tet).")
     lines.append("")
     os.makedirs(args.output_dir, exist_ok=True)
+    errors = figure(grids, prop, bounds, args.threads, os.path.join(args.output_dir, "cells.png"))
+    lines += ["Interpolation inside the hexahedra against a reference sub-stepped 81 times per "
+              "cell (native, no tolerance), 512², in 1/255 of full scale (RGBA):", "",
+              "| image | RMSE | 99th percentile | max |", "|---|---:|---:|---:|"]
+    for name, (rmse, p99, worst) in errors.items():
+        lines.append(f"| {name} | {rmse:.3f} | {p99:.3f} | {worst:.2f} |")
+    lines += ["", "![tetrahedra, hexahedra with face and native interpolation, differences]"
+              "(cells.png)", ""]
     with open(os.path.join(args.output_dir, "cells.md"), "w") as f:
         f.write("\n".join(lines))
     with open(os.path.join(args.output_dir, "cells.json"), "w") as f:
