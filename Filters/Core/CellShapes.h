@@ -267,12 +267,8 @@ inline const ShapeEdges& GetShapeEdges(int shape)
 /// q[2], 1 through q[1] and q[3] (the diagonal through the smallest global id).
 inline int QuadDiagonal(const int q[4], const std::int64_t* ids)
 {
-  int m = 0;
-  for (int k = 1; k < 4; ++k)
-  {
-    m = ids[q[k]] < ids[q[m]] ? k : m;
-  }
-  return m & 1;
+  const std::int64_t a = ids[q[0]], b = ids[q[1]], c = ids[q[2]], d = ids[q[3]];
+  return (b < d ? b : d) < (a < c ? a : c) ? 1 : 0;
 }
 
 /// A hexahedron (VTK order) with repeated point ids, as exported meshes use them for other

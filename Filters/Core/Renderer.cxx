@@ -1108,7 +1108,18 @@ public:
       return this->FindExitTetra(w);
     }
     const int shape = this->Ctx.Mesh->GetCellShape(w.Cell);
-    return shape == ShapeTetra ? this->FindExitTetra(w) : this->FindExitPolyhedron(w, shape);
+    switch (shape)
+    {
+      case ShapeTetra:
+        return this->FindExitTetra(w);
+      case ShapeHexahedron:
+      case ShapeVoxel:
+        return this->FindExitPolyhedron<8, 6, true>(w, shape);
+      case ShapeWedge:
+        return this->FindExitPolyhedron<6, 5, false>(w, shape);
+      default:
+        return this->FindExitPolyhedron<5, 5, false>(w, shape);
+    }
   }
 
   // A tetrahedron: the entry triangle and the apex P span three candidate faces, and the three
@@ -1221,12 +1232,15 @@ public:
   // its two cells and concave for the other), so every triangle is tested: usually one is
   // left through; near a fold several, and then the nearest beyond the entry depth not
   // crossed before is the one the ray meets first.
+  // Points, faces and whether all faces are quads are template arguments, so the loops over
+  // them unroll (hexahedra and voxels: 8, 6, all quads).
+  template <int Points, int Faces, bool Quads>
   bool FindExitPolyhedron(Walk& w, int shape)
   {
     const std::int64_t* cp = this->Ctx.CellPoints(w.Cell);
     const ShapeFaces& faces = *GetShapeFaces(shape);
     const ShapeEdges& edges = GetShapeEdges(shape);
-    const int n = faces.Points;
+    constexpr int n = Points;
     const double* vp = this->Ctx.ViewPoints;
     // Local indices of the entry vertices, and the face holding all three.
     int entry[3];
@@ -1245,10 +1259,10 @@ public:
       entryMask |= 1u << entry[k];
     }
     int entryFace = -1;
-    for (int f = 0; f < faces.Faces && entryFace < 0; ++f)
+    for (int f = 0; f < Faces && entryFace < 0; ++f)
     {
       unsigned faceMask = 0;
-      for (int i = 0; i < faces.Size[f]; ++i)
+      for (int i = 0; i < (Quads ? 4 : faces.Size[f]); ++i)
       {
         faceMask |= 1u << faces.Vertex[f][i];
       }
@@ -1259,7 +1273,7 @@ public:
       return false;
     }
     // Three vertices of a face in its cyclic order form a triangle of the face's orientation.
-    const int size = faces.Size[entryFace];
+    const int size = Quads ? 4 : faces.Size[entryFace];
     int position[3] = { 0, 0, 0 };
     for (int k = 0; k < 3; ++k)
     {
@@ -1297,10 +1311,10 @@ public:
       evaluate(e);
     }
     int diagonal[MaxCellFaces];
-    for (int f = 0; f < faces.Faces; ++f)
+    for (int f = 0; f < Faces; ++f)
     {
       diagonal[f] = 0;
-      if (faces.Size[f] == 4)
+      if (Quads || faces.Size[f] == 4)
       {
         diagonal[f] = QuadDiagonal(faces.Vertex[f], cp);
         evaluate(edges.Diagonal[f][diagonal[f]]);
@@ -1314,10 +1328,10 @@ public:
     };
     Candidate candidates[MaxCellTriangles];
     int found = 0;
-    for (int f = 0; f < faces.Faces; ++f)
+    for (int f = 0; f < Faces; ++f)
     {
       const int d = diagonal[f];
-      for (int t = 0; t < (faces.Size[f] == 4 ? 2 : 1); ++t)
+      for (int t = 0; t < ((Quads || faces.Size[f] == 4) ? 2 : 1); ++t)
       {
         const std::int8_t* v = edges.V[f][d][t];
         const std::int8_t* e = edges.E[f][d][t];
@@ -1397,7 +1411,7 @@ public:
     const std::int8_t* exit = edges.V[chosen.Face][diagonal[chosen.Face]][chosen.Triangle];
     w.ExitFace = chosen.Face;
     w.ExitHalf = 0;
-    if (faces.Size[chosen.Face] == 4)
+    if (Quads || faces.Size[chosen.Face] == 4)
     {
       // Half 0 holds the smaller id of the two vertices off the diagonal (CellShapes.h).
       const int* q = faces.Vertex[chosen.Face];
