@@ -15,10 +15,21 @@
  * - Thesis: Pina 2005 eqs. (12)-(13), with opacity accumulated additively (O += (o0+o1)L/2)
  *   and colour C += (1-O) (e0+e1)L/2 - (L^2/24)(3 e0 o0 + 5 e1 o0 + e0 o1 + 3 e1 o1), where
  *   e = colour * attenuation is the emission density. Endpoint values only, no splitting.
+ * - PreIntegrated: partial pre-integration (Moreland & Angel 2004): the same optical model and
+ *   splitting as Linear, with F looked up (bilinearly) in a transfer-function-independent table
+ *   over the front and back optical depths (PreIntegrationTable.h); error O(1/N^2) for an
+ *   N x N table.
+ * - Homogeneous: colour and attenuation taken constant on the segment, at the scalar of its
+ *   midpoint: alpha = 1 - exp(-tau L), C = c alpha. Exact for cell scalars (constant per
+ *   cell), an O(L^2)-per-segment approximation for point scalars. No splitting.
+ * - Reference: for measurement. Splits at the breakpoints like Linear, then integrates each
+ *   piece by adaptive Gauss-Kronrod (7-15) quadrature in long double to ~1e-13 absolute per
+ *   channel, with the optical depth and alpha in closed form. Slow.
  */
 #ifndef meray_Integrator_h
 #define meray_Integrator_h
 
+#include "PreIntegrationTable.h"
 #include "TransferFunction.h"
 
 #include <cmath>
@@ -29,7 +40,10 @@ namespace meray
 enum class IntegratorType
 {
   Linear = 0,
-  Thesis = 1
+  Thesis = 1,
+  PreIntegrated = 2,
+  Homogeneous = 3,
+  Reference = 4
 };
 
 /// Premultiplied colour and opacity accumulated along a ray.
@@ -111,9 +125,36 @@ inline void IntegrateLinearPiece(double length, const double c0[3], double tau0,
   }
 }
 
-/// Integrates a segment from scalar s0 to s1 over `length` into `acc`.
+/// The Reference piece: colour and attenuation linear along the piece, the colour integral
+/// by adaptive Gauss-Kronrod quadrature in long double (absolute error ~1e-13 per channel).
+void IntegrateReferencePiece(double length, const double c0[3], double tau0, const double c1[3],
+  double tau1, double color[3], double& alpha);
+
+/// The PreIntegrated piece: IntegrateLinearPiece with F looked up in `table`.
+inline void IntegratePreIntegratedPiece(const PreIntegrationTable& table, double length,
+  const double c0[3], double tau0, const double c1[3], double tau1, double color[3], double& alpha)
+{
+  const double x0 = tau0 * length, x1 = tau1 * length;
+  if (!(x0 + x1 > 0.0))
+  {
+    color[0] = color[1] = color[2] = 0.0;
+    alpha = 0.0;
+    return;
+  }
+  const double transmittance = ExpNegative(0.5 * (x0 + x1));
+  alpha = 1.0 - transmittance;
+  const double f = table.Lookup(x0, x1);
+  for (int k = 0; k < 3; ++k)
+  {
+    const double c = c0[k] - c1[k] * transmittance + (c1[k] - c0[k]) * f;
+    color[k] = c > 0.0 ? c : 0.0;
+  }
+}
+
+/// Integrates a segment from scalar s0 to s1 over `length` into `acc`. PreIntegrated needs
+/// `table` (without one it integrates as Linear).
 void IntegrateSegment(IntegratorType type, const TransferFunction& tf, double s0, double s1,
-  double length, RayAccumulator& acc);
+  double length, RayAccumulator& acc, const PreIntegrationTable* table = nullptr);
 
 /// A transfer-function lookup kept along a ray, so each scalar is looked up once.
 struct ScalarSample
@@ -144,7 +185,8 @@ inline void Composite(RayAccumulator& acc, const double color[3], double alpha)
 /// IntegrateSegment between two samples: one exact piece when both lie on the same linear
 /// piece of the transfer function (the common case), otherwise split at the breakpoints.
 inline void IntegrateSamples(IntegratorType type, const TransferFunction& tf,
-  const ScalarSample& from, const ScalarSample& to, double length, RayAccumulator& acc)
+  const ScalarSample& from, const ScalarSample& to, double length, RayAccumulator& acc,
+  const PreIntegrationTable* table = nullptr)
 {
   if (type == IntegratorType::Linear && from.Interval == to.Interval && length > 0.0)
   {
@@ -153,7 +195,23 @@ inline void IntegrateSamples(IntegratorType type, const TransferFunction& tf,
     Composite(acc, color, alpha);
     return;
   }
-  IntegrateSegment(type, tf, from.S, to.S, length, acc);
+  if (type == IntegratorType::PreIntegrated && table && from.Interval == to.Interval &&
+    length > 0.0)
+  {
+    double color[3], alpha;
+    IntegratePreIntegratedPiece(*table, length, from.Rgb, from.Tau, to.Rgb, to.Tau, color, alpha);
+    Composite(acc, color, alpha);
+    return;
+  }
+  if (type == IntegratorType::Homogeneous && from.S == to.S && length > 0.0)
+  {
+    // Cell scalars: the sample already holds the cell's colour and attenuation.
+    const double alpha = 1.0 - ExpNegative(from.Tau * length);
+    const double color[3] = { from.Rgb[0] * alpha, from.Rgb[1] * alpha, from.Rgb[2] * alpha };
+    Composite(acc, color, alpha);
+    return;
+  }
+  IntegrateSegment(type, tf, from.S, to.S, length, acc, table);
 }
 
 } // namespace meray

@@ -1,10 +1,13 @@
 /**
  * The integrators on single segments with closed forms: constant colour and attenuation,
- * linear attenuation, linear colour, transfer-function kinks, and the thesis update's order.
+ * linear attenuation, linear colour, transfer-function kinks, and the thesis update's order;
+ * the Reference integrator against the closed forms, every integrator against the Reference,
+ * and the pre-integration table's convergence order as its size grows.
  */
 #include "TestHelpers.h"
 
 #include "Integrator.h"
+#include "PreIntegrationTable.h"
 
 #include <cmath>
 
@@ -179,6 +182,231 @@ void test05_transfer_function_edges()
   bad.SetAttenuation({ 0.0 }, { -1.0 }, true);
   MERAY_CHECK(!bad.Build()); // negative attenuation
 }
+
+// Brute force over the transfer function itself (no splitting): composite Simpson in long
+// double of C = int c(s(t)) tau(s(t)) exp(-int_0^t tau) dt with s linear from s0 to s1. The
+// optical depth is accumulated with the same rule on the same grid. At a kink the integrand's
+// derivative jumps: with n = 400000 steps the error is ~1e-11.
+void BruteForce(const TransferFunction& tf, double s0, double s1, double length, double rgba[4])
+{
+  const int n = 400000;
+  const long double h = static_cast<long double>(length) / n;
+  long double depth = 0, sum[3] = { 0, 0, 0 };
+  double cPrev[3], tauPrev;
+  tf.Evaluate(s0, cPrev, tauPrev);
+  for (int i = 0; i + 2 <= n; i += 2)
+  {
+    double c[3][3], tau[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      const double s = s0 + (s1 - s0) * (static_cast<double>(i + k) / n);
+      tf.Evaluate(s, c[k], tau[k]);
+    }
+    // Depth at the mid and end node by Simpson-consistent quadratic interpolation.
+    const long double dMid = depth + h * (5 * tau[0] + 8 * tau[1] - tau[2]) / 12;
+    const long double dEnd = depth + h * (tau[0] + 4 * tau[1] + tau[2]) / 3;
+    const long double d[3] = { depth, dMid, dEnd };
+    for (int ch = 0; ch < 3; ++ch)
+    {
+      sum[ch] += h / 3 *
+        (c[0][ch] * tau[0] * std::exp(-d[0]) + 4 * c[1][ch] * tau[1] * std::exp(-d[1]) +
+          c[2][ch] * tau[2] * std::exp(-d[2]));
+    }
+    depth = dEnd;
+  }
+  for (int ch = 0; ch < 3; ++ch)
+  {
+    rgba[ch] = static_cast<double>(sum[ch]);
+  }
+  rgba[3] = static_cast<double>(1 - std::exp(-depth));
+}
+
+void test06_reference_against_closed_forms()
+{
+  // The Reference piece's quadrature against the closed forms (requirement: 1e-7; checked at
+  // 1e-12, absolute near zero).
+  const double c0[3] = { 0.9, 0.3, 0.0 }, c1[3] = { 0.1, 0.6, 1.0 };
+  for (double length : { 1e-5, 0.05, 1.0, 7.0 })
+  {
+    for (double tau : { 0.0, 1e-8, 0.3, 2.0, 60.0 })
+    {
+      // Constant colour and attenuation: C = c (1 - exp(-tau L)).
+      double color[3], alpha;
+      IntegrateReferencePiece(length, c0, tau, c0, tau, color, alpha);
+      const double expected = -std::expm1(-tau * length);
+      MERAY_CHECK_CLOSE(alpha, expected, 1e-15);
+      for (int k = 0; k < 3; ++k)
+      {
+        MERAY_CHECK_CLOSE(color[k], c0[k] * expected, 1e-12);
+      }
+      // Linear colour, constant attenuation x = tau L:
+      // C = c0 (1 - e^-x) + (c1 - c0) ((1 - e^-x) / x - e^-x).
+      IntegrateReferencePiece(length, c0, tau, c1, tau, color, alpha);
+      const double x = tau * length;
+      for (int k = 0; k < 3; ++k)
+      {
+        const double ramp = x > 1e-6 ? -std::expm1(-x) / x - std::exp(-x) : 0.5 * x;
+        MERAY_CHECK_CLOSE(color[k], c0[k] * expected + (c1[k] - c0[k]) * ramp, 1e-12);
+      }
+      // Linear attenuation, constant colour: C = c alpha, alpha = 1 - exp(-(tau0 + tau1) L / 2).
+      IntegrateReferencePiece(length, c1, tau, c1, 3.0 * tau + 0.5, color, alpha);
+      const double linearAlpha = -std::expm1(-(2.0 * tau + 0.25) * length);
+      MERAY_CHECK_CLOSE(alpha, linearAlpha, 1e-15);
+      for (int k = 0; k < 3; ++k)
+      {
+        MERAY_CHECK_CLOSE(color[k], c1[k] * linearAlpha, 1e-12);
+      }
+      // Linear colour and attenuation: the Gaussian closed form of IntegrateLinearPiece.
+      double closed[3], closedAlpha;
+      IntegrateReferencePiece(length, c0, tau, c1, 0.5 * tau + 1.0, color, alpha);
+      IntegrateLinearPiece(length, c0, tau, c1, 0.5 * tau + 1.0, closed, closedAlpha);
+      MERAY_CHECK_CLOSE(alpha, closedAlpha, 1e-14);
+      for (int k = 0; k < 3; ++k)
+      {
+        MERAY_CHECK_CLOSE(color[k], closed[k], 1e-11);
+      }
+    }
+  }
+}
+
+// A transfer function with kinks: colour nodes at 0, 0.25, 1, attenuation peaking at 0.5.
+TransferFunction KinkedFunction()
+{
+  TransferFunction tf;
+  tf.SetColor({ 0.0, 0.25, 1.0 }, { 1, 0, 0, 0, 1, 0, 0, 0, 1 }, true);
+  tf.SetAttenuation({ 0.0, 0.5, 1.0 }, { 0.2, 4.0, 0.5 }, true);
+  tf.Build();
+  return tf;
+}
+
+void test07_integrators_against_reference()
+{
+  // Single segments through KinkedFunction() and the brute force over the transfer function.
+  // Stated tolerances (absolute per channel): Reference 1e-9 (brute force's own error ~1e-11),
+  // Linear 1e-9 (exact closed form), PreIntegrated with a 1024^2 table 2e-6 (bilinear,
+  // O(1/N^2)), and the non-splitting ones on segments inside one linear piece: Homogeneous
+  // exact for a constant scalar (cell scalars, 1e-12).
+  const TransferFunction tf = KinkedFunction();
+  PreIntegrationTable table;
+  MERAY_CHECK(table.Build(1024));
+  struct Case
+  {
+    double S0, S1, Length;
+  };
+  const Case cases[] = {
+    { 0.6, 0.6, 0.7 },   // constant scalar: constant colour and attenuation
+    { 0.6, 0.9, 0.7 },   // linear attenuation and colour inside one piece
+    { 0.3, 0.45, 2.0 },  // linear colour, linear attenuation
+    { 0.0, 1.0, 0.8 },   // across every kink
+    { 1.0, 0.1, 1.5 },   // across the kinks backwards
+    { 0.45, 0.55, 3.0 }, // straddling the attenuation peak only
+  };
+  for (const Case& c : cases)
+  {
+    double expected[4];
+    BruteForce(tf, c.S0, c.S1, c.Length, expected);
+    const struct
+    {
+      IntegratorType Type;
+      double Tolerance;
+    } exact[] = { { IntegratorType::Reference, 1e-9 }, { IntegratorType::Linear, 1e-9 },
+      { IntegratorType::PreIntegrated, 2e-6 } };
+    for (const auto& e : exact)
+    {
+      RayAccumulator acc;
+      IntegrateSegment(e.Type, tf, c.S0, c.S1, c.Length, acc, &table);
+      MERAY_CHECK_CLOSE(acc.Alpha, expected[3], e.Tolerance);
+      for (int k = 0; k < 3; ++k)
+      {
+        MERAY_CHECK_CLOSE(acc.Color[k], expected[k], e.Tolerance);
+      }
+    }
+    if (c.S0 == c.S1)
+    {
+      ScalarSample sample;
+      SampleTransferFunction(tf, c.S0, -1, sample);
+      RayAccumulator acc;
+      IntegrateSamples(IntegratorType::Homogeneous, tf, sample, sample, c.Length, acc);
+      MERAY_CHECK_CLOSE(acc.Alpha, expected[3], 1e-12);
+      for (int k = 0; k < 3; ++k)
+      {
+        MERAY_CHECK_CLOSE(acc.Color[k], expected[k], 1e-12);
+      }
+    }
+  }
+}
+
+void test08_homogeneous_order()
+{
+  // Point scalars: the midpoint's constant colour and attenuation make an O(L^3) error per
+  // segment against the Reference (halving L divides it by 8, within +-1.2 once asymptotic).
+  const TransferFunction tf = KinkedFunction();
+  double previous = 0.0;
+  for (int level = 0; level < 8; ++level)
+  {
+    const double length = 0.8 / (1 << level);
+    const double s0 = 0.55, s1 = 0.55 + 0.5 * length;
+    RayAccumulator reference, homogeneous;
+    IntegrateSegment(IntegratorType::Reference, tf, s0, s1, length, reference);
+    IntegrateSegment(IntegratorType::Homogeneous, tf, s0, s1, length, homogeneous);
+    double error = std::fabs(reference.Alpha - homogeneous.Alpha);
+    for (int k = 0; k < 3; ++k)
+    {
+      error = std::max(error, std::fabs(reference.Color[k] - homogeneous.Color[k]));
+    }
+    if (level > 0)
+    {
+      const double ratio = previous / error;
+      std::printf("homogeneous: L = %g error %.3e ratio %.3f\n", length, error, ratio);
+      if (level >= 4)
+      {
+        MERAY_CHECK(ratio > 6.8 && ratio < 9.2);
+      }
+    }
+    previous = error;
+  }
+}
+
+void test09_preintegration_table_order()
+{
+  // F looked up in an N x N table against the series/quadrature F, at depths off the grid
+  // nodes in [0, 8]: bilinear interpolation, so the largest error falls as 1/N^2 (ratio 4 per
+  // doubling, within +-0.6). The table is also checked on a few exact nodes (1e-15).
+  double previous = 0.0;
+  for (int size : { 16, 32, 64, 128, 256 })
+  {
+    PreIntegrationTable table;
+    MERAY_CHECK(table.Build(size));
+    MERAY_CHECK(table.GetSize() == size);
+    MERAY_CHECK(table.GetBytes() >= sizeof(double) * size * size);
+    double error = 0.0;
+    for (int i = 0; i <= 200; ++i)
+    {
+      for (int j = 0; j <= 200; ++j)
+      {
+        const double x0 = 8.0 * (i + 0.37) / 200.5, x1 = 8.0 * (j + 0.61) / 200.5;
+        error = std::max(error,
+          std::fabs(table.Lookup(x0, x1) - GaussianTransmittanceIntegral(x0, 0.5 * (x1 - x0))));
+      }
+    }
+    // Node (i0, i1) = (1, 2): gamma = 1 / (N - 1), 2 / (N - 1).
+    const double g0 = 1.0 / (size - 1), g1 = 2.0 / (size - 1);
+    const double n0 = g0 / (1.0 - g0), n1 = g1 / (1.0 - g1);
+    MERAY_CHECK_CLOSE(
+      table.Lookup(n0, n1), GaussianTransmittanceIntegral(n0, 0.5 * (n1 - n0)), 1e-13);
+    if (previous > 0.0)
+    {
+      const double ratio = previous / error;
+      std::printf(
+        "pre-integration table %d^2: max |F error| %.3e ratio %.3f\n", size, error, ratio);
+      MERAY_CHECK(ratio > 3.4 && ratio < 4.6);
+    }
+    previous = error;
+  }
+  PreIntegrationTable bad;
+  MERAY_CHECK(!bad.Build(1));
+  MERAY_CHECK(bad.GetSize() == 0);
+}
 } // namespace
 
 int main()
@@ -188,5 +416,9 @@ int main()
   test03_kinks_split_exactly();
   test04_thesis_update_order();
   test05_transfer_function_edges();
+  test06_reference_against_closed_forms();
+  test07_integrators_against_reference();
+  test08_homogeneous_order();
+  test09_preintegration_table_order();
   return Finish("TestIntegrator");
 }
