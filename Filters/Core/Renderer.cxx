@@ -246,6 +246,7 @@ struct Context
   double MaxOpacity;
   Renderer::FaceCache* Cache; // ME only
   Projection Type;
+  const PreIntegrationTable* PreIntegration; // PreIntegrated only
 
   double Scalar(std::int64_t k) const
   {
@@ -613,7 +614,8 @@ public:
     }
     const double sBegin = w.Sample0.S;
     const double segment = (until - w.T0) * scale;
-    IntegrateSamples(this->Ctx.Integrator, tf, w.Sample0, end, segment, acc);
+    IntegrateSamples(
+      this->Ctx.Integrator, tf, w.Sample0, end, segment, acc, this->Ctx.PreIntegration);
     w.Sample0 = end;
     length += segment;
     if (this->Trace)
@@ -1288,6 +1290,12 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
     this->ErrorMessage = "no transfer function";
     return false;
   }
+  if (options.Integrator == IntegratorType::PreIntegrated &&
+    (!options.PreIntegration || options.PreIntegration->GetSize() < 2))
+  {
+    this->ErrorMessage = "the PreIntegrated integrator needs a built pre-integration table";
+    return false;
+  }
   if (view.Width <= 0 || view.Height <= 0 || view.Width > 65536 || view.Height > 65536 ||
     !(view.DX != 0.0) || !(view.DY != 0.0) || !std::isfinite(view.X0 + view.Y0 + view.DX + view.DY))
   {
@@ -1366,7 +1374,8 @@ bool Renderer::Render(
   Context ctx{ this->Mesh->GetConnectivity(), this->Mesh->GetNeighbors().data(),
     this->Mesh->GetNumberOfCells(), this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
     this->CellScalars, this->Function, options.Integrator, options.MaxOpacity,
-    options.Mode == TraversalMode::ME ? this->Cache.get() : nullptr, view.Type };
+    options.Mode == TraversalMode::ME ? this->Cache.get() : nullptr, view.Type,
+    options.PreIntegration };
 
   // ME: a new view updates the parameters of the faces already cached, in place (the cache
   // may also have been left behind by EME frames in between).
@@ -1592,7 +1601,8 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
   Context ctx{ this->Mesh->GetConnectivity(), this->Mesh->GetNeighbors().data(),
     this->Mesh->GetNumberOfCells(), this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
     this->CellScalars, this->Function, options.Integrator, options.MaxOpacity,
-    options.Mode == TraversalMode::ME ? this->Cache.get() : nullptr, view.Type };
+    options.Mode == TraversalMode::ME ? this->Cache.get() : nullptr, view.Type,
+    options.PreIntegration };
   if (ctx.Cache && !SameView(ctx.Cache->RecordsView, view))
   {
     ctx.Cache->Clear();

@@ -71,6 +71,8 @@ struct RenderOptions
   int TileSize = 16;
   /// Optional per-pixel depth limit (row-major, Width x Height, in t units): rays stop there.
   const double* DepthLimit = nullptr;
+  /// The table IntegratorType::PreIntegrated looks up (required by that integrator only).
+  const PreIntegrationTable* PreIntegration = nullptr;
 };
 
 /// What one frame did and cost.
