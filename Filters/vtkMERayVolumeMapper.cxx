@@ -1,5 +1,6 @@
 #include "vtkMERayVolumeMapper.h"
 
+#include "PreIntegrationTable.h"
 #include "Renderer.h"
 #include "TetMesh.h"
 #include "TransferFunction.h"
@@ -43,6 +44,7 @@ struct vtkMERayVolumeMapper::Internals
   meray::TetMesh Mesh;
   meray::Renderer Renderer;
   meray::TransferFunction Function;
+  meray::PreIntegrationTable PreIntegration;
 
   // Copies, made only when the input's own arrays cannot be read in place.
   std::vector<std::int64_t> ConnectivityCopy;
@@ -99,11 +101,49 @@ const char* vtkMERayVolumeMapper::GetModeAsString()
 //------------------------------------------------------------------------------
 const char* vtkMERayVolumeMapper::GetIntegratorAsString()
 {
-  return this->Integrator == LINEAR_INTEGRATOR ? "Linear" : "Thesis";
+  switch (this->Integrator)
+  {
+    case THESIS_INTEGRATOR:
+      return "Thesis";
+    case PREINTEGRATED_INTEGRATOR:
+      return "PreIntegrated";
+    case HOMOGENEOUS_INTEGRATOR:
+      return "Homogeneous";
+    case REFERENCE_INTEGRATOR:
+      return "Reference";
+    default:
+      return "Linear";
+  }
 }
 
 namespace
 {
+// The core's integrator settings for the mapper's Integrator (the enums share their values);
+// builds the pre-integration table when PreIntegrated needs it, releases it otherwise.
+void FillIntegratorOptions(
+  int integrator, int tableSize, meray::PreIntegrationTable& table, meray::RenderOptions& options)
+{
+  static_assert(
+    static_cast<int>(meray::IntegratorType::Thesis) == vtkMERayVolumeMapper::THESIS_INTEGRATOR &&
+      static_cast<int>(meray::IntegratorType::PreIntegrated) ==
+        vtkMERayVolumeMapper::PREINTEGRATED_INTEGRATOR &&
+      static_cast<int>(meray::IntegratorType::Homogeneous) ==
+        vtkMERayVolumeMapper::HOMOGENEOUS_INTEGRATOR &&
+      static_cast<int>(meray::IntegratorType::Reference) ==
+        vtkMERayVolumeMapper::REFERENCE_INTEGRATOR,
+    "mapper and core integrator values");
+  options.Integrator = static_cast<meray::IntegratorType>(integrator);
+  if (options.Integrator == meray::IntegratorType::PreIntegrated)
+  {
+    table.Build(tableSize);
+    options.PreIntegration = &table;
+  }
+  else if (table.GetSize() > 0)
+  {
+    table.Release();
+  }
+}
+
 // A transfer function seen node by node: `Node(i, values)` returns node i's position and
 // fills its values (followed by midpoint and sharpness), `Value(s, values)` evaluates it.
 struct NodeSource
@@ -608,8 +648,8 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
     camera, vol, w, h, static_cast<double>(width) / height, this->RayOffset, view, projection);
   meray::RenderOptions options;
   options.Mode = this->Mode == ME ? meray::TraversalMode::ME : meray::TraversalMode::EME;
-  options.Integrator = this->Integrator == LINEAR_INTEGRATOR ? meray::IntegratorType::Linear
-                                                             : meray::IntegratorType::Thesis;
+  FillIntegratorOptions(
+    this->Integrator, this->PreIntegrationTableSize, this->Internal->PreIntegration, options);
   options.MaxOpacity = this->MaximumOpacity;
   options.NumberOfThreads = this->NumberOfThreads;
   if (this->Mode == EME)
@@ -733,8 +773,8 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     }
   }
   options.Mode = this->Mode == ME ? meray::TraversalMode::ME : meray::TraversalMode::EME;
-  options.Integrator = this->Integrator == LINEAR_INTEGRATOR ? meray::IntegratorType::Linear
-                                                             : meray::IntegratorType::Thesis;
+  FillIntegratorOptions(
+    this->Integrator, this->PreIntegrationTableSize, this->Internal->PreIntegration, options);
   options.MaxOpacity = this->MaximumOpacity;
   options.NumberOfThreads = this->NumberOfThreads;
   if (this->Mode == EME)
@@ -889,10 +929,14 @@ vtkTypeInt64 vtkMERayVolumeMapper::GetCopiedArrayBytes()
   return static_cast<vtkTypeInt64>(in.ConnectivityCopy.capacity() * sizeof(std::int64_t) +
     in.PointsCopy.capacity() * sizeof(double) + in.ScalarsCopy.capacity() * sizeof(float));
 }
+vtkTypeInt64 vtkMERayVolumeMapper::GetPreIntegrationTableBytes()
+{
+  return static_cast<vtkTypeInt64>(this->Internal->PreIntegration.GetBytes());
+}
 vtkTypeInt64 vtkMERayVolumeMapper::GetAuxiliaryBytes()
 {
   return this->GetNeighborBytes() + this->GetViewPointBytes() + this->GetFaceCacheBytes() +
-    this->GetEntryListBytes() + this->GetCopiedArrayBytes();
+    this->GetEntryListBytes() + this->GetCopiedArrayBytes() + this->GetPreIntegrationTableBytes();
 }
 vtkTypeInt64 vtkMERayVolumeMapper::GetPeakTopologyBytes()
 {
@@ -925,6 +969,7 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Mode: " << this->GetModeAsString() << "\n";
   os << indent << "Integrator: " << this->GetIntegratorAsString() << "\n";
+  os << indent << "PreIntegrationTableSize: " << this->PreIntegrationTableSize << "\n";
   os << indent << "MaximumOpacity: " << this->MaximumOpacity << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";
@@ -938,6 +983,7 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
      << this->GetCachedFaceCount() << " faces)\n";
   os << indent << "EntryListBytes: " << this->GetEntryListBytes() << "\n";
   os << indent << "CopiedArrayBytes: " << this->GetCopiedArrayBytes() << "\n";
+  os << indent << "PreIntegrationTableBytes: " << this->GetPreIntegrationTableBytes() << "\n";
   os << indent << "AuxiliaryBytes: " << this->GetAuxiliaryBytes() << "\n";
   os << indent << "PeakTopologyBytes: " << this->GetPeakTopologyBytes() << "\n";
   os << indent << "ImageBytes: " << this->GetImageBytes() << "\n";

@@ -62,7 +62,10 @@ public:
   enum
   {
     LINEAR_INTEGRATOR = 0,
-    THESIS_INTEGRATOR = 1
+    THESIS_INTEGRATOR = 1,
+    PREINTEGRATED_INTEGRATOR = 2,
+    HOMOGENEOUS_INTEGRATOR = 3,
+    REFERENCE_INTEGRATOR = 4
   };
 
   ///@{
@@ -84,12 +87,31 @@ public:
    * Ray integrator. LINEAR_INTEGRATOR (default): exact emission-absorption for colour and
    * attenuation linear along each piece, segments split at every transfer-function node.
    * THESIS_INTEGRATOR: the thesis' second-order update (Pina 2005, eqs. 12-13).
+   * PREINTEGRATED_INTEGRATOR: partial pre-integration (Moreland & Angel 2004): Linear's model
+   * and splitting with the transmittance integral looked up in a PreIntegrationTableSize^2
+   * table (error O(1/size^2)). HOMOGENEOUS_INTEGRATOR: colour and attenuation constant per
+   * segment (at its midpoint scalar): exact for cell scalars. REFERENCE_INTEGRATOR: split at
+   * the nodes and adaptive long-double quadrature to ~1e-13 per piece; slow, for measuring
+   * the others' error (docs/benchmarks.md).
    */
-  vtkSetClampMacro(Integrator, int, LINEAR_INTEGRATOR, THESIS_INTEGRATOR);
+  vtkSetClampMacro(Integrator, int, LINEAR_INTEGRATOR, REFERENCE_INTEGRATOR);
   vtkGetMacro(Integrator, int);
   void SetIntegratorToLinear() { this->SetIntegrator(LINEAR_INTEGRATOR); }
   void SetIntegratorToThesis() { this->SetIntegrator(THESIS_INTEGRATOR); }
+  void SetIntegratorToPreIntegrated() { this->SetIntegrator(PREINTEGRATED_INTEGRATOR); }
+  void SetIntegratorToHomogeneous() { this->SetIntegrator(HOMOGENEOUS_INTEGRATOR); }
+  void SetIntegratorToReference() { this->SetIntegrator(REFERENCE_INTEGRATOR); }
   const char* GetIntegratorAsString();
+  ///@}
+
+  ///@{
+  /**
+   * Rows (= columns) of the PREINTEGRATED_INTEGRATOR's table, in [2, 8192], default 128
+   * (128 KiB of doubles). The table does not depend on the transfer function: it is built at
+   * the first frame with that integrator and this size, and released with another integrator.
+   */
+  vtkSetClampMacro(PreIntegrationTableSize, int, 2, 8192);
+  vtkGetMacro(PreIntegrationTableSize, int);
   ///@}
 
   ///@{
@@ -200,7 +222,8 @@ public:
    * Bytes held by each auxiliary structure (beyond the input grid): face neighbours and the
    * boundary-face list, view-space points, the ME face cache, per-tile entry lists (peak of
    * the last frame), copies of connectivity or scalars (only when the input's arrays cannot
-   * be used in place), and their sum. GetPeakTopologyBytes() is the peak while building
+   * be used in place), the pre-integration table (PREINTEGRATED_INTEGRATOR only), and their
+   * sum. GetPeakTopologyBytes() is the peak while building
    * topology (use-sets are released afterwards).
    */
   vtkTypeInt64 GetNeighborBytes();
@@ -208,6 +231,7 @@ public:
   vtkTypeInt64 GetFaceCacheBytes();
   vtkTypeInt64 GetEntryListBytes();
   vtkTypeInt64 GetCopiedArrayBytes();
+  vtkTypeInt64 GetPreIntegrationTableBytes();
   vtkTypeInt64 GetAuxiliaryBytes();
   vtkTypeInt64 GetPeakTopologyBytes();
   /// Faces whose parameters the ME cache currently holds.
@@ -225,6 +249,7 @@ protected:
 
   int Mode = EME;
   int Integrator = LINEAR_INTEGRATOR;
+  int PreIntegrationTableSize = 128;
   double MaximumOpacity = 0.99;
   int NumberOfThreads = 0;
   float ImageSampleDistance = 1.0f;
