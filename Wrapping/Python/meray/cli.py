@@ -3,6 +3,8 @@
 ``meray render [FILE]`` renders a tetrahedral unstructured grid (by default the bundled
 combustion chamber) with vtkMERayVolumeMapper.RenderToImage -- no render window, no X server
 -- writes a PNG and reports the render time and the memory the mapper used.
+``meray bench`` measures run time against error of meray's integrators and VTK's mappers
+(meray/bench.py; ``meray bench --help``).
 
 Run it through the ``bin/meray`` launcher, or as ``/usr/bin/python3 -m meray.cli`` with the
 build tree's package on PYTHONPATH. Errors the user can fix (bad options, missing or unreadable
@@ -39,6 +41,15 @@ DEFAULT_OUTPUT = "meray.png"
 FRAME_AZIMUTH_STEP = 2.0
 
 MAX_IMAGE_SIDE = 65536
+
+# --integrator names -> vtkMERayVolumeMapper constants (the names meray bench uses too).
+INTEGRATOR_NAMES = {
+    "linear": "LINEAR_INTEGRATOR",
+    "thesis": "THESIS_INTEGRATOR",
+    "preint": "PREINTEGRATED_INTEGRATOR",
+    "homogeneous": "HOMOGENEOUS_INTEGRATOR",
+    "reference": "REFERENCE_INTEGRATOR",
+}
 
 
 class CLIError(Exception):
@@ -109,12 +120,16 @@ def build_parser():
         prog="meray",
         description="meray: robust, memory-efficient ray casting of tetrahedral unstructured\n"
         "grids (ME-Ray / EME-Ray) for VTK.",
-        epilog=f"example:\n  {EXAMPLE}\n\nRun 'meray render --help' for the render options.",
+        epilog=f"example:\n  {EXAMPLE}\n\nRun 'meray render --help' for the render options, "
+        "'meray bench --help' for the benchmark's.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"meray {_version()}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
     _add_render_parser(commands)
+    commands.add_parser(
+        "bench", add_help=False,
+        help="run time against error: meray's integrators vs VTK's mappers (meray bench --help)")
     return parser
 
 
@@ -229,9 +244,11 @@ def _add_render_parser(commands):
     g.add_argument("--mode", type=str.upper, choices=("ME", "EME"), default="EME",
                    help="EME stores no faces; ME caches face parameters (more memory, no faster "
                    "here); same image (default EME)")
-    g.add_argument("--integrator", type=str.lower, choices=("linear", "thesis"),
+    g.add_argument("--integrator", type=str.lower, choices=tuple(INTEGRATOR_NAMES),
                    default="linear",
-                   help="ray integrator: exact linear (default) or the thesis' 2nd-order update")
+                   help="ray integrator: exact linear (default), the thesis' 2nd-order update, "
+                   "partial pre-integration (preint), homogeneous (exact for cell scalars) or "
+                   "the slow reference")
     g.add_argument("--threads", type=_number(int, 0, 1024, what="thread count"), default=0,
                    metavar="N", help="render threads, 0 = all hardware threads (default 0)")
     g.add_argument("--sample-distance", type=_number(float, 0.1, 100.0, what="sample distance"),
@@ -431,9 +448,7 @@ def _setup_mapper(grid, args, assoc, index, array):
     else:
         mapper.SelectScalarArray(index)
     mapper.SetMode(mapper.ME if args.mode == "ME" else mapper.EME)
-    mapper.SetIntegrator(
-        mapper.LINEAR_INTEGRATOR if args.integrator == "linear" else mapper.THESIS_INTEGRATOR
-    )
+    mapper.SetIntegrator(getattr(mapper, INTEGRATOR_NAMES[args.integrator]))
     mapper.SetNumberOfThreads(args.threads)
     mapper.SetImageSampleDistance(args.sample_distance)
     return mapper
@@ -586,6 +601,16 @@ def run_render(args, out=sys.stdout):
 
 
 def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["bench"]:
+        # The benchmark parses its own options (and re-runs itself under xvfb-run if needed).
+        from meray import bench
+
+        try:
+            return bench.main(argv[1:])
+        except KeyboardInterrupt:
+            print("meray bench: interrupted", file=sys.stderr)
+            return 130
     parser = build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "handler", None) is None:

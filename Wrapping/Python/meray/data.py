@@ -109,3 +109,80 @@ def read_grid(path):
     out = vtkUnstructuredGrid()
     out.ShallowCopy(grid)
     return out
+
+
+# The box with cavities tetgen_holes() meshes: [0, 2] x [0, 1] x [0, 1] minus two cubes.
+_HOLE_BOXES = [(0.3, 0.3, 0.3, 0.7, 0.7, 0.7), (1.2, 0.2, 0.4, 1.7, 0.6, 0.8)]
+
+
+def _box_poly_lines(boxes, holes):
+    """A TetGen .poly file: the outer box and cavity boxes as quad facets, one hole point each."""
+    nodes, facets = [], []
+    order = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+    for x0, y0, z0, x1, y1, z1 in boxes:
+        base = len(nodes)
+        for c in range(8):
+            nodes.append((x1 if c & 1 else x0, y1 if c & 2 else y0, z1 if c & 4 else z0))
+        facets.extend(tuple(base + k for k in f) for f in order)
+    lines = [f"{len(nodes)} 3 0 0"]
+    lines += [f"{i} {x!r} {y!r} {z!r}" for i, (x, y, z) in enumerate(nodes)]
+    lines.append(f"{len(facets)} 0")
+    for f in facets:
+        lines += ["1 0", "4 " + " ".join(map(str, f))]
+    lines.append(str(len(holes)))
+    lines += [f"{i} {x!r} {y!r} {z!r}" for i, (x, y, z) in enumerate(holes)]
+    lines.append("0")
+    return lines
+
+
+def tetgen_holes(max_volume=2e-5, cache_dir=None):
+    """A TetGen mesh of the box [0,2]x[0,1]x[0,1] with two cube cavities (rays leave and
+    re-enter the mesh), point scalar ``f = x + y z``: ~2/max_volume tetrahedra (2e-5: ~150k).
+
+    Runs the ``tetgen`` command-line tool with fixed switches (``-pq1.5a<max_volume>Q``; TetGen
+    is deterministic for a given input) in ``cache_dir`` (default a temporary folder) and reads
+    its .node/.ele output. Raises FileNotFoundError without the tool."""
+    import shutil
+    import subprocess
+    import tempfile
+
+    import numpy as np
+    from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray
+    from vtkmodules.vtkCommonCore import vtkPoints
+    from vtkmodules.vtkCommonDataModel import VTK_TETRA, vtkCellArray
+
+    tool = shutil.which("tetgen")
+    if not tool:
+        raise FileNotFoundError("the tetgen command-line tool was not found (apt install tetgen)")
+    if not max_volume > 0:
+        raise ValueError("max_volume must be positive")
+    holes = [((b[0] + b[3]) / 2, (b[1] + b[4]) / 2, (b[2] + b[5]) / 2) for b in _HOLE_BOXES]
+    boxes = [(0.0, 0.0, 0.0, 2.0, 1.0, 1.0)] + _HOLE_BOXES
+    folder = cache_dir or tempfile.mkdtemp(prefix="meray-tetgen-")
+    os.makedirs(folder, exist_ok=True)
+    stem = os.path.join(folder, f"holes_{max_volume:g}")
+    if not os.path.isfile(stem + ".1.ele"):
+        with open(stem + ".poly", "w") as f:
+            f.write("\n".join(_box_poly_lines(boxes, holes)) + "\n")
+        subprocess.run([tool, f"-pq1.5a{max_volume:g}Q", stem + ".poly"], check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    node = np.loadtxt(stem + ".1.node", skiprows=1, comments="#", ndmin=2)
+    ele = np.loadtxt(stem + ".1.ele", skiprows=1, comments="#", dtype=np.int64, ndmin=2)
+    xyz = np.ascontiguousarray(node[:, 1:4])
+    first = int(node[0, 0])  # .node numbering starts at 0 or 1
+    tets = ele[:, 1:5] - first
+    points = vtkPoints()
+    points.SetData(numpy_to_vtk(xyz, deep=True))
+    cells = vtkCellArray()
+    offsets = np.arange(0, 4 * len(tets) + 1, 4, dtype=np.int64)
+    cells.SetData(numpy_to_vtkIdTypeArray(offsets, deep=True),
+                  numpy_to_vtkIdTypeArray(np.ascontiguousarray(tets.reshape(-1)), deep=True))
+    grid = vtkUnstructuredGrid()
+    grid.SetPoints(points)
+    grid.SetCells(VTK_TETRA, cells)
+    scalars = numpy_to_vtk(np.ascontiguousarray(xyz[:, 0] + xyz[:, 1] * xyz[:, 2]), deep=True)
+    scalars.SetName("f")
+    grid.GetPointData().SetScalars(scalars)
+    if cache_dir is None:
+        shutil.rmtree(folder, ignore_errors=True)
+    return grid
