@@ -115,6 +115,28 @@ def _cpu_seconds():
     return ru.ru_utime + ru.ru_stime
 
 
+def _x_display():
+    """An X display connection opened with retries (XOpenDisplay fails now and then on Xvfb and
+    vtkXOpenGLRenderWindow would abort the worker), as a VTK void-pointer string, or None."""
+    if not os.environ.get("DISPLAY"):
+        return None
+    try:
+        import ctypes
+        import ctypes.util
+
+        xlib = ctypes.CDLL(ctypes.util.find_library("X11") or "libX11.so.6")
+        xlib.XOpenDisplay.restype = ctypes.c_void_p
+        xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
+        for _ in range(200):
+            display = xlib.XOpenDisplay(None)
+            if display:
+                return "_%x_p_void" % display
+            time.sleep(0.05)
+    except OSError:
+        pass
+    return None
+
+
 def _site_dir():
     """The folder holding the imported meray package (a build's dist-packages)."""
     import meray
@@ -203,6 +225,9 @@ def run_worker(spec):
     camera = meray.fit_camera(bounds, azimuth=CAMERA_AZIMUTH, elevation=CAMERA_ELEVATION, view_angle=VIEW_ANGLE)
     if windowed:
         window = vtkRenderWindow()
+        display = _x_display() if window.IsA("vtkXOpenGLRenderWindow") else None
+        if display is not None:
+            window.SetDisplayId(display)
         window.SetOffScreenRendering(1)
         window.SetSize(size, size)
         ren = vtkRenderer()
@@ -781,7 +806,11 @@ def write_plot(path, doc):
 
 
 def build_parser():
-    parser = argparse.ArgumentParser(
+    try:  # the CLI's parser: a usage error is one line on stderr, exit status 2
+        from meray.cli import _Parser as Parser
+    except ImportError:  # pragma: no cover
+        Parser = argparse.ArgumentParser
+    parser = Parser(
         prog="meray bench", description=__doc__.split("\n")[0],
         epilog="The full run of docs/benchmarks.md: see its 'Regenerate with' command.",
     )
@@ -849,9 +878,9 @@ def main(argv=None):
         return subprocess.call(["xvfb-run", "-a", sys.executable, "-m", "meray.bench"] + argv, env=env)
 
     quick = args.quick
-    repeats = args.repeats or (1 if quick else 3)
-    n = args.n or (4 if quick else 60)
-    sizes = args.sizes or ([32] if quick else [128, 256, 512, 1024])
+    repeats = args.repeats if args.repeats is not None else (1 if quick else 3)
+    n = args.n if args.n is not None else (4 if quick else 60)
+    sizes = args.sizes if args.sizes is not None else ([32] if quick else [128, 256, 512, 1024])
     scenes = args.scenes or (["rt"] if quick else SCENES)
     for value, what in ((repeats, "--repeats"), (n, "--n"), (args.threads, "--threads"), (args.reference_repeats, "--reference-repeats")):
         if value < 1:
