@@ -644,7 +644,8 @@ def write_markdown(path, doc):
     lines.append("- Scenes: " + "; ".join(s["label"] for s in cfg["scenes"]) + ".")
     lines.append(
         "- Image sizes: " + "; ".join(f"{scene_short(doc, k)} {', '.join(f'{z}²' for z in v)}" for k, v in cfg["sizes"].items())
-        + f". Repeats: {cfg['repeats']} (the Reference integrator: {cfg['reference_repeats']}), renderer order rotated every repeat."
+        + ". Repeats: " + ", ".join(f"{scene_short(doc, k)} {v}" for k, v in cfg.get("scene_repeats", {}).items())
+        + f" (the Reference integrator: {cfg['reference_repeats']}), renderer order rotated every repeat."
     )
     lines.append(
         f"- Transfer functions: **dense** — `meray.default_property`, 3-node colour ramp, opacity 0 → 1 over the "
@@ -818,6 +819,8 @@ def build_parser():
     parser.add_argument("--from-json", metavar="JSON", help="rewrite benchmarks.md/.png from a previous benchmarks.json without measuring")
     parser.add_argument("--quick", action="store_true", help="smoke test: rt n=4, 32², 1 repeat, output in a temporary folder")
     parser.add_argument("--repeats", type=int, default=None, help="repeats per measurement (default 3; quick: 1)")
+    parser.add_argument("--scene-repeats", nargs="+", default=[], metavar="SCENE=N",
+                        help="repeats of one scene instead of --repeats, e.g. rt=3")
     parser.add_argument("--reference-repeats", type=int, default=1, help="repeats of the slow Reference integrator (default 1)")
     parser.add_argument("--n", type=int, default=None, help="vtkRTAnalyticSource cells per axis (default 60: 1.08M tets; quick: 4)")
     parser.add_argument("--holes-max-volume", type=float, default=2e-5, help="TetGen's -a for the mesh with cavities (default 2e-5)")
@@ -919,22 +922,31 @@ def main(argv=None):
     if REFERENCE not in renderers:
         print(f"meray bench: warning: {REFERENCE} not among the renderers: no error figures", flush=True)
 
+    scene_repeats = {s: repeats for s in scenes}
+    for item in args.scene_repeats:
+        name, _, value = item.partition("=")
+        if name not in scene_repeats or not value.isdigit() or int(value) < 1:
+            parser.error(f"--scene-repeats: expected SCENE=N with a scene of --scenes and N >= 1, got '{item}'")
+        scene_repeats[name] = int(value)
+    # Scene by scene (the first scene is complete first), repeats inside a scene.
     plan = []
-    for rep in range(repeats):
-        for g in groups:
-            order = renderers[rep % len(renderers):] + renderers[: rep % len(renderers)]
-            if rep == 0 and REFERENCE in order:  # the reference image first: errors are computed as we go
-                order.remove(REFERENCE)
-                order.insert(0, REFERENCE)
-            for renderer in order:
-                if renderer.endswith("-reference") and rep >= args.reference_repeats:
-                    continue
-                if renderer == "vtk-zsweep" and g[2] > args.zsweep_max_size:
-                    continue
-                plan.append((rep, g, renderer))
+    for scene in scenes:
+        for rep in range(scene_repeats[scene]):
+            for g in [g for g in groups if g[0] == scene]:
+                order = renderers[rep % len(renderers):] + renderers[: rep % len(renderers)]
+                if rep == 0 and REFERENCE in order:  # the reference image first: errors as we go
+                    order.remove(REFERENCE)
+                    order.insert(0, REFERENCE)
+                for renderer in order:
+                    if renderer.endswith("-reference") and rep >= args.reference_repeats:
+                        continue
+                    if renderer == "vtk-zsweep" and g[2] > args.zsweep_max_size:
+                        continue
+                    plan.append((rep, g, renderer))
 
     command = "bin/meray bench" + (" " + " ".join(shlex.quote(a) for a in argv) if argv else "")
-    print(f"meray bench: {len(plan)} measurements in {len(groups)} groups, {repeats} repeat(s), "
+    print(f"meray bench: {len(plan)} measurements in {len(groups)} groups, repeats "
+          f"{', '.join(f'{k} {v}' for k, v in scene_repeats.items())}, "
           f"{args.threads} thread(s), output in {out_dir}", flush=True)
     machine = machine_description()
     build = build_description(build_dir) if build_dir else {}
@@ -942,10 +954,33 @@ def main(argv=None):
     start = time.perf_counter()
     load_start = os.getloadavg()[0]
     results, notes, skipped, references = [], list(args.note), set(), {}
+
+    def make_doc(results, notes, seconds):
+        return {
+            "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+            "command": command,
+            "machine": machine,
+            "build": build,
+            "loadavg_start": load_start,
+            "loadavg_end": os.getloadavg()[0],
+            "vtk_default_threads": next((r.get("vtk_default_threads") for r in results if "vtk_default_threads" in r), None),
+            "config": {
+                "quick": quick, "repeats": repeats, "scene_repeats": scene_repeats,
+                "reference_repeats": args.reference_repeats, "n": n,
+                "sizes": scene_sizes, "scenes": [scene_defs[s] for s in scenes], "functions": args.functions,
+                "groups": groups, "renderers": renderers, "threads": args.threads, "preint_size": args.preint_size,
+                "zsweep_max_size": args.zsweep_max_size,
+                "camera": {"azimuth": CAMERA_AZIMUTH, "elevation": CAMERA_ELEVATION, "view_angle": VIEW_ANGLE,
+                           "later_azimuth_step": LATER_AZIMUTH_STEP},
+            },
+            "notes": notes,
+            "total_seconds": seconds,
+            "runs": results,
+        }
     partial_path = os.path.join(out_dir, "benchmarks.partial.json")
     for i, (rep, g, renderer) in enumerate(plan):
         scene, function, size = g
-        tag = f"rep {rep + 1}/{repeats} {scene_defs[scene]['short']} {function} {size}² {renderer}"
+        tag = f"rep {rep + 1}/{scene_repeats[scene]} {scene_defs[scene]['short']} {function} {size}² {renderer}"
         elapsed = time.perf_counter() - start
         eta = f", ETA {fmt_duration(elapsed / i * (len(plan) - i))}" if i else ""
         prefix = f"[{i + 1:3d}/{len(plan)} {fmt_duration(elapsed)}{eta}]"
@@ -959,8 +994,8 @@ def main(argv=None):
         result = run_one(spec, args.timeout, env)
         del result["spec"]["image_out"]
         results.append(result)
-        with open(partial_path, "w") as f:  # a crash of the driver loses no measurement
-            json.dump({"runs": results}, f)
+        with open(partial_path, "w") as f:  # a crash or a stop loses no measurement:
+            json.dump(make_doc(results, notes, time.perf_counter() - start), f)  # --from-json reads it
         if "error" in result:
             print(f"{prefix} {tag}: FAILED: {result['error']}", flush=True)
             if result.get("stderr"):
@@ -993,26 +1028,7 @@ def main(argv=None):
     if "vtk-zsweep" in renderers and any(z > args.zsweep_max_size for z in sizes + (args.rt_sizes or [])):
         notes.append(f"ZSweep ran only at image sizes up to {args.zsweep_max_size}² (--zsweep-max-size).")
 
-    doc = {
-        "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
-        "command": command,
-        "machine": machine,
-        "build": build,
-        "loadavg_start": load_start,
-        "loadavg_end": os.getloadavg()[0],
-        "vtk_default_threads": next((r.get("vtk_default_threads") for r in results if "vtk_default_threads" in r), None),
-        "config": {
-            "quick": quick, "repeats": repeats, "reference_repeats": args.reference_repeats, "n": n,
-            "sizes": scene_sizes, "scenes": [scene_defs[s] for s in scenes], "functions": args.functions,
-            "groups": groups, "renderers": renderers, "threads": args.threads, "preint_size": args.preint_size,
-            "zsweep_max_size": args.zsweep_max_size,
-            "camera": {"azimuth": CAMERA_AZIMUTH, "elevation": CAMERA_ELEVATION, "view_angle": VIEW_ANGLE,
-                       "later_azimuth_step": LATER_AZIMUTH_STEP},
-        },
-        "notes": notes,
-        "total_seconds": time.perf_counter() - start,
-        "runs": results,
-    }
+    doc = make_doc(results, notes, time.perf_counter() - start)
     finish_doc(doc, out_dir)
     os.remove(partial_path)
     failures = [r for r in results if "error" in r]
