@@ -1,7 +1,8 @@
 /**
  * Whole images from the core: covered-pixel counts on a grid viewed along an axis with pixel
  * centres on vertices and edges, determinism across thread counts (bit-identical), ME = EME,
- * depth limits (opaque geometry), and the face cache's update on a view change.
+ * depth limits (opaque geometry), the face cache's update on a view change, and every
+ * integrator through the renderer against the Reference.
  */
 #include "TestHelpers.h"
 
@@ -323,6 +324,61 @@ void test07_coordinate_range()
   MERAY_CHECK(!rt.Render(tv, options, rgba.data(), lengths.data()));
   MERAY_CHECK(rt.Error().find("rescale") != std::string::npos);
 }
+
+void test08_integrators()
+{
+  // Every integrator through the renderer: PreIntegrated without a table is a clear error;
+  // against the Reference, Linear agrees to 1e-6 (float output) and PreIntegrated with a 256^2
+  // table to 1e-4; the non-thesis integrators walk the same rays (identical path lengths).
+  Scene scene(4, true, 1.5);
+  const View v = AxisView(0.5, 0.3);
+  std::vector<float> reference(4 * 32 * 32), referenceLengths(32 * 32);
+  RenderOptions options;
+  options.Integrator = IntegratorType::Reference;
+  MERAY_CHECK(scene.Render.Render(v, options, reference.data(), referenceLengths.data()));
+  float maxAlpha = 0.0f;
+  for (int p = 0; p < 32 * 32; ++p)
+  {
+    maxAlpha = std::max(maxAlpha, reference[4 * p + 3]);
+  }
+  MERAY_CHECK(maxAlpha > 0.5f); // a real, partly opaque picture
+
+  options.Integrator = IntegratorType::PreIntegrated;
+  std::vector<float> rgba(4 * 32 * 32), lengths(32 * 32);
+  MERAY_CHECK(!scene.Render.Render(v, options, rgba.data(), lengths.data()));
+  MERAY_CHECK(scene.Render.Error().find("pre-integration table") != std::string::npos);
+  PreIntegrationTable table;
+  MERAY_CHECK(table.Build(256));
+  options.PreIntegration = &table;
+
+  const struct
+  {
+    IntegratorType Type;
+    double Tolerance;
+  } cases[] = { { IntegratorType::Linear, 1e-6 }, { IntegratorType::PreIntegrated, 1e-4 },
+    { IntegratorType::Homogeneous, -1.0 } };
+  for (const auto& c : cases)
+  {
+    options.Integrator = c.Type;
+    MERAY_CHECK(scene.Render.Render(v, options, rgba.data(), lengths.data()));
+    double error = 0.0;
+    bool sameLengths = true;
+    for (int p = 0; p < 32 * 32; ++p)
+    {
+      for (int k = 0; k < 4; ++k)
+      {
+        error = std::max(error, std::fabs(double(rgba[4 * p + k]) - reference[4 * p + k]));
+      }
+      sameLengths = sameLengths && lengths[p] == referenceLengths[p];
+    }
+    std::printf("integrator %d: max error against the Reference %.3e\n", int(c.Type), error);
+    MERAY_CHECK(sameLengths);
+    if (c.Tolerance > 0.0)
+    {
+      MERAY_CHECK(error <= c.Tolerance);
+    }
+  }
+}
 } // namespace
 
 int main()
@@ -334,5 +390,6 @@ int main()
   test05_eye_inside();
   test06_eye_on_boundary_regressions();
   test07_coordinate_range();
+  test08_integrators();
   return Finish("TestRenderer");
 }
