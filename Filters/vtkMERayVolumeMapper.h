@@ -84,15 +84,16 @@ public:
 
   ///@{
   /**
-   * Ray integrator. LINEAR_INTEGRATOR (default): exact emission-absorption for colour and
-   * attenuation linear along each piece, segments split at every transfer-function node.
+   * Ray integrator. LINEAR_INTEGRATOR: exact emission-absorption for colour and attenuation
+   * linear along each piece, segments split at every transfer-function node.
    * THESIS_INTEGRATOR: the thesis' second-order update (Pina 2005, eqs. 12-13).
-   * PREINTEGRATED_INTEGRATOR: partial pre-integration (Moreland & Angel 2004): Linear's model
-   * and splitting with the transmittance integral looked up in a PreIntegrationTableSize^2
-   * table (error O(1/size^2)). HOMOGENEOUS_INTEGRATOR: colour and attenuation constant per
-   * segment (at its midpoint scalar): exact for cell scalars. REFERENCE_INTEGRATOR: split at
-   * the nodes and adaptive long-double quadrature to ~1e-13 per piece; slow, for measuring
-   * the others' error (docs/benchmarks.md).
+   * PREINTEGRATED_INTEGRATOR (default): partial pre-integration (Moreland & Angel 2004):
+   * Linear's model and splitting with the transmittance integral looked up in a
+   * PreIntegrationTableSize^2 table (error O(1/size^2)); the default because it measured 5-8 %
+   * faster than Linear with a largest image error of 0.0012/255 (docs/benchmarks.md).
+   * HOMOGENEOUS_INTEGRATOR: colour and attenuation constant per segment (at its midpoint scalar):
+   * exact for cell scalars. REFERENCE_INTEGRATOR: split at the nodes and adaptive long-double
+   * quadrature to ~1e-13 per piece; slow, for measuring the others' error (docs/benchmarks.md).
    */
   vtkSetClampMacro(Integrator, int, LINEAR_INTEGRATOR, REFERENCE_INTEGRATOR);
   vtkGetMacro(Integrator, int);
@@ -248,7 +249,7 @@ protected:
   ~vtkMERayVolumeMapper() override;
 
   int Mode = EME;
-  int Integrator = LINEAR_INTEGRATOR;
+  int Integrator = PREINTEGRATED_INTEGRATOR;
   int PreIntegrationTableSize = 128;
   double MaximumOpacity = 0.99;
   int NumberOfThreads = 0;

@@ -42,7 +42,9 @@ def scene(tools, grid, array=None, fraction=0.1):
 
 def test01_settings_and_print_self():
     m = meray.vtkMERayVolumeMapper()
-    assert m.GetIntegrator() == m.LINEAR_INTEGRATOR and m.GetIntegratorAsString() == "Linear"
+    # The default: the fastest integrator within 1/255 of the Reference on every benchmark scene.
+    assert m.GetIntegrator() == m.PREINTEGRATED_INTEGRATOR
+    assert m.GetIntegratorAsString() == "PreIntegrated"
     expected = {"Linear": m.LINEAR_INTEGRATOR, "Thesis": m.THESIS_INTEGRATOR,
                 "PreIntegrated": m.PREINTEGRATED_INTEGRATOR,
                 "Homogeneous": m.HOMOGENEOUS_INTEGRATOR, "Reference": m.REFERENCE_INTEGRATOR}

@@ -451,7 +451,8 @@ def test09_state_reuse_after_input_change(small_grid, tools):
 @pytest.mark.parametrize("projection", PROJECTIONS)
 def test10_auxiliary_bytes_per_tet(combustion, tools, figures, projection):
     """Auxiliary memory (everything beyond the input grid) of a 512 x 512 frame of the whole
-    combustion chamber (fit_camera framing, oblique view): EME <= 24 B/tet, ME <= 64 B/tet."""
+    combustion chamber (fit_camera framing, oblique view): EME <= 24 B/tet, ME <= 64 B/tet, per
+    cell, i.e. without the default integrator's pre-integration table (a fixed 128 KiB)."""
     n = combustion.GetNumberOfCells()
     prop = scene_property(tools, combustion)
     cam = tools.camera(combustion.GetBounds(), *VIEWS[projection], projection == "parallel")
@@ -465,7 +466,9 @@ def test10_auxiliary_bytes_per_tet(combustion, tools, figures, projection):
         render(m, prop, cam, 512)
         again = time.perf_counter() - t0
         assert m.GetLastLostRayCount() == 0, f"lost rays {m.GetLastLostRayCount()}; tolerance 0"
-        per_tet[mode] = m.GetAuxiliaryBytes() / n
+        table = m.GetPreIntegrationTableBytes()
+        assert table == 8 * 128 * 128, f"pre-integration table {table} B; expected 128^2 doubles"
+        per_tet[mode] = (m.GetAuxiliaryBytes() - table) / n
         figures(f"F bytes/tet {mode} combustion 512^2 {projection}",
                 f"{per_tet[mode]:.2f} B/tet = neighbours {m.GetNeighborBytes() / n:.2f} + view points "
                 f"{m.GetViewPointBytes() / n:.2f} + face cache {m.GetFaceCacheBytes() / n:.2f} "

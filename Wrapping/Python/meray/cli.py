@@ -245,10 +245,10 @@ def _add_render_parser(commands):
                    help="EME stores no faces; ME caches face parameters (more memory, no faster "
                    "here); same image (default EME)")
     g.add_argument("--integrator", type=str.lower, choices=tuple(INTEGRATOR_NAMES),
-                   default="linear",
-                   help="ray integrator: exact linear (default), the thesis' 2nd-order update, "
-                   "partial pre-integration (preint), homogeneous (exact for cell scalars) or "
-                   "the slow reference")
+                   default="preint",
+                   help="ray integrator: partial pre-integration (preint, the mapper's default), "
+                   "exact linear, the thesis' 2nd-order update, homogeneous (exact for cell "
+                   "scalars) or the slow reference (default preint)")
     g.add_argument("--threads", type=_number(int, 0, 1024, what="thread count"), default=0,
                    metavar="N", help="render threads, 0 = all hardware threads (default 0)")
     g.add_argument("--sample-distance", type=_number(float, 0.1, 100.0, what="sample distance"),
@@ -572,6 +572,9 @@ def run_render(args, out=sys.stdout):
             ("face cache", mapper.GetFaceCacheBytes(), f", {mapper.GetCachedFaceCount():,} faces"),
             ("entry lists", mapper.GetEntryListBytes(), ", peak of the last frame"),
             ("copies", mapper.GetCopiedArrayBytes(), ""),
+            ("preint table", mapper.GetPreIntegrationTableBytes(),
+             f", {mapper.GetPreIntegrationTableSize()}^2, fixed size"
+             if mapper.GetPreIntegrationTableBytes() else ""),
         ]
         for label, nbytes, extra in parts:
             say(f"          {label + ':':13s}{_fmt_bytes(nbytes):>11s}  "
