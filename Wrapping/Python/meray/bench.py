@@ -545,7 +545,10 @@ def integrator_choice(summary):
         rows = [g[name] for g in groups.values() if name in g]
         errors = [r["metrics"]["max_error"] for r in rows if "metrics" in r]
         total = sum(g[name]["later"]["median"] for g in complete)
-        linear = sum(g["meray-EME-linear"]["later"]["median"] for g in complete) if "meray-EME-linear" in names else None
+        cpu = sum(g[name]["later_cpu"]["median"] for g in complete)
+        has_linear = "meray-EME-linear" in names
+        linear = sum(g["meray-EME-linear"]["later"]["median"] for g in complete) if has_linear else None
+        linear_cpu = sum(g["meray-EME-linear"]["later_cpu"]["median"] for g in complete) if has_linear else None
         worst = max(errors) if errors else None
         worst_group = None
         if errors:
@@ -558,6 +561,8 @@ def integrator_choice(summary):
             "worst_rmse": max((r["metrics"]["rmse"] for r in rows if "metrics" in r), default=None),
             "later_seconds_total": total,
             "relative_to_linear": total / linear if linear else None,
+            "later_cpu_seconds_total": cpu,
+            "cpu_relative_to_linear": cpu / linear_cpu if linear_cpu else None,
             "qualifies": worst is not None and worst <= 1.0,
             "groups": len(rows),
         })
@@ -597,21 +602,21 @@ def scene_short(doc, key):
 def results_table(doc, rows):
     lines = [
         "| scene | TF | size | renderer | first frame s, median (min–max) | later frame s, median (min–max) "
-        "| aux B/tet | peak ΔRSS MB | covered px | defective px | RMSE | p99 | max |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| CPU s first / later | aux B/tet | peak ΔRSS MB | covered px | defective px | RMSE | p99 | max |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for row in rows:
         name = row["renderer"] + (f" ({len(row['failures'])} failed)" if row.get("failures") else "")
         if "first" not in row:
             lines.append(f"| {scene_short(doc, row['scene'])} | {row['function']} | {row['size']}² | {name} | failed: "
-                         f"{'; '.join(str(f) for f in row['failures'])} | | | | | | | | |")
+                         f"{'; '.join(str(f) for f in row['failures'])} | | | | | | | | | |")
             continue
         m = row.get("metrics", {})
         aux = f"{row['aux_bytes_per_tet']:.1f}" if "aux_bytes_per_tet" in row else "—"
         q = "†" if m.get("quantised") else ""
         lines.append(
             f"| {scene_short(doc, row['scene'])} | {row['function']} | {row['size']}² | {name} | {fmt_time(row['first'])} | "
-            f"{fmt_time(row['later'])} | {aux} | {row['peak_delta_bytes']['median'] / 1e6:.1f} | "
+            f"{fmt_time(row['later'])} | {row['first_cpu']['median']:.2f} / {row['later_cpu']['median']:.2f} | {aux} | {row['peak_delta_bytes']['median'] / 1e6:.1f} | "
             f"{m.get('covered_pixels', '—')} | {m.get('defective_pixels', '—')} | {fmt_err(m.get('rmse'))}{q} | "
             f"{fmt_err(m.get('p99_error'))}{q} | {fmt_err(m.get('max_error'))}{q} |"
         )
@@ -671,7 +676,9 @@ def write_markdown(path, doc):
         "GL context exists already."
     )
     lines.append(
-        "- **aux B/tet**: meray's own count (`GetAuxiliaryBytes()`, which includes the pre-integration "
+        "- **CPU s**: user + system seconds of the worker process during the frame, all threads "
+        "(less sensitive to the other jobs on the machine than wall time; 2 threads: ideally 2 × wall). "
+        "**aux B/tet**: meray's own count (`GetAuxiliaryBytes()`, which includes the pre-integration "
         "table) per tetrahedron. **peak ΔRSS**: the worker process' peak RSS after both frames minus its "
         "RSS before creating the mapper (each renderer in its own process; the only memory figure for VTK)."
     )
@@ -694,11 +701,12 @@ def write_markdown(path, doc):
             "the later-frame median time summed over those groups relative to Linear. The default must "
             "be the fastest integrator whose maximum error stays ≤ 1/255 everywhere."
         )
-        lines += ["", "| integrator | worst max error (1/255) | where | worst RMSE | Σ later-frame time ÷ Linear | ≤ 1/255 everywhere |", "|---|---|---|---|---|---|"]
+        lines += ["", "| integrator | worst max error (1/255) | where | worst RMSE | Σ later-frame wall time ÷ Linear | Σ later-frame CPU time ÷ Linear | ≤ 1/255 everywhere |", "|---|---|---|---|---|---|---|"]
         for c in choice["integrators"]:
             rel = f"{c['relative_to_linear']:.2f}" if c["relative_to_linear"] else "—"
+            rel_cpu = f"{c['cpu_relative_to_linear']:.2f}" if c.get("cpu_relative_to_linear") else "—"
             lines.append(
-                f"| {c['renderer']} | {fmt_err(c['worst_max_error'])} | {c['worst_group'] or '—'} | {fmt_err(c['worst_rmse'])} | {rel} | {'yes' if c['qualifies'] else 'no'} |"
+                f"| {c['renderer']} | {fmt_err(c['worst_max_error'])} | {c['worst_group'] or '—'} | {fmt_err(c['worst_rmse'])} | {rel} | {rel_cpu} | {'yes' if c['qualifies'] else 'no'} |"
             )
         lines += ["", f"Fastest qualifying (Reference excluded): **{choice['fastest_qualifying']}**."]
     summary = [r for r in doc["summary"]]
@@ -734,7 +742,8 @@ def write_markdown(path, doc):
     if doc.get("plot"):
         lines += ["", "## Run time against error", ""]
         lines.append("Later-frame median time against the maximum error (1/255, log scale; 0 is drawn at the "
-                     "bottom edge) per scene and transfer function at its largest size; the line is the Pareto "
+                     "bottom edge, 1e-6) per scene and transfer function (the first scene at every size, the others "
+                     "at their largest); the line is the Pareto "
                      "front (no renderer both faster and more accurate).")
         lines += ["", f"![run time against error]({doc['plot']})"]
     lines.append("")
@@ -762,10 +771,15 @@ def write_plot(path, doc):
     except ImportError:
         return False
     summary = [r for r in doc["summary"] if "later" in r and "metrics" in r]
+    # Every size of the first scene (the large one), the largest size of the others.
+    first_scene = doc["config"]["scenes"][0]["key"] if doc["config"]["scenes"] else None
     panels = []
     for r in summary:
         k = (r["scene"], r["function"])
-        if k not in [p[:2] for p in panels]:
+        if r["scene"] == first_scene:
+            if (r["scene"], r["function"], r["size"]) not in panels:
+                panels.append((r["scene"], r["function"], r["size"]))
+        elif k not in [p[:2] for p in panels]:
             size = max(x["size"] for x in summary if (x["scene"], x["function"]) == k)
             panels.append((k[0], k[1], size))
     if not panels:
@@ -775,7 +789,7 @@ def write_plot(path, doc):
     fig, axes = plt.subplots(rows_n, cols, figsize=(4.6 * cols, 4.2 * rows_n), squeeze=False)
     colors = {"meray-ME": "tab:blue", "meray-EME": "tab:green", "vtk-bunyk": "tab:orange", "vtk-zsweep": "tab:red"}
     markers = {"linear": "o", "thesis": "v", "preint": "s", "homogeneous": "D", "reference": "*"}
-    floor = 1e-3
+    floor = 1e-6  # errors below (the Reference: 0) are drawn here
     for ax, (scene, function, size) in zip(axes.flat, panels):
         rows = [r for r in summary if (r["scene"], r["function"], r["size"]) == (scene, function, size)]
         pts = []
