@@ -280,6 +280,7 @@ struct Context
   bool Native;            // native interpolation in non-tetrahedral cells
   double NativeTolerance; // in scalar units
   int NativeMaxDepth;
+  const PreIntegrationTable* PreIntegration; // PreIntegrated only
 
   double Scalar(std::int64_t k) const
   {
@@ -311,7 +312,7 @@ Context MakeContext(const UnstructuredMesh* mesh, const double* viewPoints, cons
     options.Integrator, options.MaxOpacity, options.Mode == TraversalMode::ME ? cache : nullptr,
     type, mesh->IsTetrahedral(), options.Interpolation == CellInterpolation::Native,
     std::max(0.0, options.CellTolerance) * (range > 0.0 ? range : 1.0),
-    std::max(0, std::min(8, options.CellMaxDepth)) };
+    std::max(0, std::min(8, options.CellMaxDepth)), options.PreIntegration };
 }
 
 // Global point ids of triangle t (2 * face + half) of `cell`, in the face's orientation, and
@@ -848,7 +849,8 @@ public:
     }
     const double sBegin = w.Sample0.S;
     const double segment = (until - w.T0) * scale;
-    IntegrateSamples(this->Ctx.Integrator, tf, w.Sample0, end, segment, acc);
+    IntegrateSamples(
+      this->Ctx.Integrator, tf, w.Sample0, end, segment, acc, this->Ctx.PreIntegration);
     w.Sample0 = end;
     length += segment;
     if (this->Trace)
@@ -965,7 +967,8 @@ public:
     {
       ScalarSample end;
       SampleTransferFunction(tf, to.S, w.Sample0.Interval, end);
-      IntegrateSamples(this->Ctx.Integrator, tf, w.Sample0, end, (to.T - a.T) * scale, acc);
+      IntegrateSamples(this->Ctx.Integrator, tf, w.Sample0, end, (to.T - a.T) * scale, acc,
+        this->Ctx.PreIntegration);
       w.Sample0 = end;
       a = to;
       ++this->Stats.CellPieces;
@@ -1967,6 +1970,12 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
   if (!this->Function)
   {
     this->ErrorMessage = "no transfer function";
+    return false;
+  }
+  if (options.Integrator == IntegratorType::PreIntegrated &&
+    (!options.PreIntegration || options.PreIntegration->GetSize() < 2))
+  {
+    this->ErrorMessage = "the PreIntegrated integrator needs a built pre-integration table";
     return false;
   }
   if (view.Width <= 0 || view.Height <= 0 || view.Width > 65536 || view.Height > 65536 ||

@@ -86,6 +86,8 @@ struct RenderOptions
   int CellMaxDepth = 3; ///< trisections per cell, in [0, 8]: at most 3^(depth+1) pieces
   /// Optional per-pixel depth limit (row-major, Width x Height, in t units): rays stop there.
   const double* DepthLimit = nullptr;
+  /// The table IntegratorType::PreIntegrated looks up (required by that integrator only).
+  const PreIntegrationTable* PreIntegration = nullptr;
 };
 
 /// What one frame did and cost.
