@@ -77,6 +77,8 @@ struct vtkMERayVolumeMapper::Internals
   std::string Error;
   bool RebuiltTopology = false, RebuiltFunction = false;
   double PreprocessSeconds = 0.0, RenderSeconds = 0.0;
+  float WindowSampleDistance = 0.0f; // of the last window render (0: none yet)
+  double WindowSeconds = 0.0;        // time of the last window render
   std::vector<float> ImageF;
   std::vector<unsigned char> Image;
   std::vector<double> DepthLimit;
@@ -103,6 +105,12 @@ vtkMERayVolumeMapper::~vtkMERayVolumeMapper()
 const char* vtkMERayVolumeMapper::GetModeAsString()
 {
   return this->Mode == ME ? "ME" : "EME";
+}
+
+//------------------------------------------------------------------------------
+float vtkMERayVolumeMapper::GetLastImageSampleDistance()
+{
+  return this->Internal->WindowSampleDistance;
 }
 
 //------------------------------------------------------------------------------
@@ -887,8 +895,26 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   }
   int width, height, originX, originY;
   ren->GetTiledSizeAndOrigin(&width, &height, &originX, &originY);
-  const int w = std::max(1, static_cast<int>(width / this->ImageSampleDistance));
-  const int h = std::max(1, static_cast<int>(height / this->ImageSampleDistance));
+  // The distance between rays: fixed, or adjusted to the time the volume was allocated.
+  float sampleDistance = this->ImageSampleDistance;
+  if (this->AutoAdjustSampleDistances)
+  {
+    const float lo = std::min(this->MinimumImageSampleDistance, this->MaximumImageSampleDistance);
+    const float hi = std::max(this->MinimumImageSampleDistance, this->MaximumImageSampleDistance);
+    const double allocated = vol->GetAllocatedRenderTime();
+    sampleDistance = lo;
+    if (allocated > 0.0 && allocated < 1.0 && in.WindowSeconds > 0.0 &&
+      in.WindowSampleDistance > 0.0f)
+    {
+      // Render time scales with the number of rays, 1 / distance^2.
+      sampleDistance =
+        static_cast<float>(in.WindowSampleDistance * std::sqrt(in.WindowSeconds / allocated));
+      sampleDistance = std::min(hi, std::max(lo, sampleDistance));
+    }
+  }
+  in.WindowSampleDistance = sampleDistance;
+  const int w = std::max(1, static_cast<int>(width / sampleDistance));
+  const int h = std::max(1, static_cast<int>(height / sampleDistance));
   meray::View view;
   vtkNew<vtkMatrix4x4> projection;
   BuildView(ren->GetActiveCamera(), vol, w, h, static_cast<double>(width) / height, this->RayOffset,
@@ -908,11 +934,11 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
       for (int j = 0; j < h; ++j)
       {
         const int y =
-          std::min(height - 1, static_cast<int>((j + this->RayOffset) * this->ImageSampleDistance));
+          std::min(height - 1, static_cast<int>((j + this->RayOffset) * sampleDistance));
         for (int i = 0; i < w; ++i)
         {
-          const int x = std::min(
-            width - 1, static_cast<int>((i + this->RayOffset) * this->ImageSampleDistance));
+          const int x =
+            std::min(width - 1, static_cast<int>((i + this->RayOffset) * sampleDistance));
           in.DepthLimit[static_cast<std::size_t>(j) * w + i] =
             WindowDepthToT(zbuffer[static_cast<std::size_t>(y) * width + x], p,
               view.Type == meray::Projection::Parallel);
@@ -998,6 +1024,7 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   this->ImageDisplayHelper->RenderTexture(
     vol, ren, memory, viewportSize, inUse, origin, depth, in.Image.data());
   in.RenderSeconds = vtkTimerLog::GetUniversalTime() - start;
+  in.WindowSeconds = in.RenderSeconds;
 }
 
 //------------------------------------------------------------------------------
@@ -1145,6 +1172,9 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
      << "IntermixIntersectingGeometry: " << (this->IntermixIntersectingGeometry ? "On" : "Off")
      << "\n";
   os << indent << "RayOffset: " << this->RayOffset << "\n";
+  os << indent << "AutoAdjustSampleDistances: " << this->AutoAdjustSampleDistances << "\n";
+  os << indent << "MinimumImageSampleDistance: " << this->MinimumImageSampleDistance << "\n";
+  os << indent << "MaximumImageSampleDistance: " << this->MaximumImageSampleDistance << "\n";
   os << indent << "CellInterpolation: " << this->GetCellInterpolationAsString() << "\n";
   os << indent << "CellInterpolationTolerance: " << this->CellInterpolationTolerance << "\n";
   os << indent << "CellMaximumSubdivisions: " << this->CellMaximumSubdivisions << "\n";

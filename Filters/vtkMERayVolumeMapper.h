@@ -184,6 +184,27 @@ public:
 
   ///@{
   /**
+   * Interactive use, as vtkUnstructuredGridVolumeRayCastMapper's option of the same name (off
+   * by default here, so that ImageSampleDistance is what you set): when on, a window render
+   * whose volume was allocated less than a second (an interactor moving the camera asks for
+   * about 1/DesiredUpdateRate) scales the distance between rays by the square root of the last
+   * render time over the allocated time, within [MinimumImageSampleDistance,
+   * MaximumImageSampleDistance] (defaults 1 and 10); a still render (a longer allocation)
+   * returns to MinimumImageSampleDistance, full quality. RenderToImage() is not affected.
+   */
+  vtkSetMacro(AutoAdjustSampleDistances, vtkTypeBool);
+  vtkGetMacro(AutoAdjustSampleDistances, vtkTypeBool);
+  vtkBooleanMacro(AutoAdjustSampleDistances, vtkTypeBool);
+  vtkSetClampMacro(MinimumImageSampleDistance, float, 0.1f, 100.0f);
+  vtkGetMacro(MinimumImageSampleDistance, float);
+  vtkSetClampMacro(MaximumImageSampleDistance, float, 0.1f, 100.0f);
+  vtkGetMacro(MaximumImageSampleDistance, float);
+  /// The distance between rays the last window render used.
+  float GetLastImageSampleDistance();
+  ///@}
+
+  ///@{
+  /**
    * Stop rays at the depth of opaque geometry already in the z-buffer (default on), as
    * vtkUnstructuredGridVolumeRayCastMapper does.
    */
@@ -305,6 +326,9 @@ protected:
   int NumberOfThreads = 0;
   float ImageSampleDistance = 1.0f;
   vtkTypeBool IntermixIntersectingGeometry = 1;
+  vtkTypeBool AutoAdjustSampleDistances = 0;
+  float MinimumImageSampleDistance = 1.0f;
+  float MaximumImageSampleDistance = 10.0f;
   double RayOffset = 0.5;
   int CellInterpolation = FACE_INTERPOLATION;
   double CellInterpolationTolerance = 1e-3;

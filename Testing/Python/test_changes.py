@@ -94,3 +94,44 @@ def test02_sample_distance_keeps_the_aspect_ratio():
         lengths = render(mapper, volume, camera, 400, 100)
         centre = (lengths.sum(axis=0) * columns).sum() / lengths.sum()
         assert abs(centre - 350.0) <= tolerance, (distance, centre)
+
+
+def test03_auto_adjust_sample_distances(rt20, tools):
+    # Interactive use: with a render window asking for 1000 frames per second (what an
+    # interactor asks while the camera moves, scaled up so that even this small mesh is too
+    # slow) the mapper casts fewer rays, within [min, max]; asked for a still frame it returns
+    # to the minimum distance, every pixel.
+    mapper = meray.vtkMERayVolumeMapper()
+    mapper.SetInputData(rt20)
+    mapper.AutoAdjustSampleDistancesOn()
+    mapper.SetMaximumImageSampleDistance(6.0)
+    prop = tools.make_property(rt20.GetPointData().GetScalars().GetRange(), 1.0, 5.0)
+    win = tools.Window(200, 200)
+    try:
+        win.add_volume(mapper, prop)
+        camera = tools.camera(rt20.GetBounds(), 30.0, 20.0, False)
+        win.render(camera)
+        assert mapper.GetLastImageSampleDistance() == 1.0
+        full_rays = mapper.GetLastRayCount()
+        win.window.SetDesiredUpdateRate(1000.0)
+        distances, rays = [], []
+        for step in range(4):
+            camera.Azimuth(2.0)
+            win.render(camera)
+            distances.append(mapper.GetLastImageSampleDistance())
+            rays.append(mapper.GetLastRayCount())
+        assert all(1.0 < d <= 6.0 for d in distances[1:]), distances
+        assert rays[-1] < full_rays / 2, (rays, full_rays)
+        assert mapper.GetLastLostRayCount() == 0
+        win.window.SetDesiredUpdateRate(0.0001)
+        win.render(camera)
+        assert mapper.GetLastImageSampleDistance() == 1.0
+        assert mapper.GetLastRayCount() >= full_rays * 0.9
+        # Off, the set distance is used whatever the update rate.
+        mapper.AutoAdjustSampleDistancesOff()
+        mapper.SetImageSampleDistance(2.0)
+        win.window.SetDesiredUpdateRate(1000.0)
+        win.render(camera)
+        assert mapper.GetLastImageSampleDistance() == 2.0
+    finally:
+        win.close()
