@@ -42,6 +42,13 @@ if (meray_core_sources)
     target_compile_options(merayCore PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-march=native>)
   endif ()
 endif ()
+# Measurement-only build (issue 4): the walk's side tests trust the double sign (no exact fallback),
+# to measure what the exact predicates cost and which pixels they save. Never for real use.
+option(MERAY_FILTERED_ONLY "Float-only side tests (for measurements; not robust)" OFF)
+if (MERAY_FILTERED_ONLY)
+  # PUBLIC: the predicates are inline in ExactPredicates.h, so every includer must agree.
+  target_compile_definitions(merayCore ${meray_core_scope} MERAY_FILTERED_ONLY=1)
+endif ()
 # Lets other directories (Testing/) refer to the core with a namespaced, typo-safe name.
 add_library(meray::Core ALIAS merayCore)
 

@@ -69,6 +69,14 @@ inline int OrthoSide(const double* a, const double* b, std::int64_t aId, std::in
   const double right = (a[1] - oy) * (b[0] - ox);
   value = left - right;
   const double bound = OrthoSideBound * ((left < 0 ? -left : left) + (right < 0 ? -right : right));
+#ifdef MERAY_FILTERED_ONLY
+  // Measurement build only (what exactness costs and buys): trust the double sign; exact
+  // arithmetic and symbolic ties only when the double value is exactly zero.
+  if (value != 0.0)
+  {
+    return value > 0.0 ? 1 : -1;
+  }
+#endif
   if (value > bound)
   {
     return 1;
@@ -97,6 +105,12 @@ inline int PerspectiveSide(const double* a, const double* b, std::int64_t aId, s
   const double permanent =
     au * (abs(p1) + abs(p2)) + av * (abs(p3) + abs(p4)) + (abs(p5) + abs(p6));
   const double bound = PerspectiveSideBound * permanent;
+#ifdef MERAY_FILTERED_ONLY
+  if (value != 0.0)
+  {
+    return value > 0.0 ? 1 : -1;
+  }
+#endif
   if (value > bound)
   {
     return 1;
