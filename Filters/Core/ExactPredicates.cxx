@@ -47,7 +47,12 @@ inline int GrowExpansion(double* h, int n, double b)
       h[out++] = error;
     }
   }
-  h[out++] = q;
+  // A zero sum is eliminated too (Shewchuk's zero elimination): the sign is read from the
+  // last component, which must not be a cancelled-out zero above nonzero low parts.
+  if (q != 0.0 || out == 0)
+  {
+    h[out++] = q;
+  }
   return out;
 }
 
