@@ -281,7 +281,10 @@ FaceState ComputeFaceRecord(const Context& ctx, const std::int64_t ids[3], FaceR
   }
   const double e1x = x[1] - x[0], e1y = y[1] - y[0], e2x = x[2] - x[0], e2y = y[2] - y[0];
   const double det = e1x * e2y - e1y * e2x;
-  if (!(std::fabs(det) > 0.0))
+  // Nearly edge-on faces (needles, slivers): the slopes' relative error is about eps times
+  // |e1x e2y| + |e1y e2x| over |det|; beyond 1e6 x eps the depths come from the barycentric
+  // weights instead (TestRobustness: a 1e-10-wide column was 3.9e-8 too long in ME).
+  if (!(std::fabs(det) * 1e6 > std::fabs(e1x * e2y) + std::fabs(e1y * e2x)))
   {
     return FaceDegenerate;
   }
