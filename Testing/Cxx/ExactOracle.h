@@ -99,14 +99,18 @@ class Scene
 {
 public:
   /// View-frame points (3 per point) and tetrahedra (4 ids per cell). Kept by reference.
-  Scene(const std::vector<double>& viewPoints, const std::vector<std::int64_t>& cells)
+  /// Without `cellIndex` only BoundaryLength* may be used (no per-cell bins are built).
+  Scene(const std::vector<double>& viewPoints, const std::vector<std::int64_t>& cells,
+    bool cellIndex = true)
     : P(viewPoints)
     , C(cells)
+    , HasCellIndex(cellIndex)
   {
     const std::int64_t n = static_cast<std::int64_t>(cells.size() / 4);
-    // Boundary faces from scratch: a sorted vertex triple seen once.
+    // Boundary faces from scratch: a sorted vertex triple seen once (sorted list of keys).
     static const int faces[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
-    std::map<std::array<std::int64_t, 3>, std::vector<std::int64_t>> seen;
+    std::vector<std::pair<std::array<std::int64_t, 3>, std::int64_t>> keys;
+    keys.reserve(4 * n);
     for (std::int64_t c = 0; c < n; ++c)
     {
       // Flat (zero-volume) cells hold no inside: the faces they cover are boundary faces of
@@ -122,14 +126,22 @@ public:
         std::array<std::int64_t, 3> key = { cells[4 * c + faces[f][0]], cells[4 * c + faces[f][1]],
           cells[4 * c + faces[f][2]] };
         std::sort(key.begin(), key.end());
-        seen[key].push_back(4 * c + f);
+        keys.emplace_back(key, 4 * c + f);
       }
     }
-    for (const auto& kv : seen)
+    std::sort(keys.begin(), keys.end());
+    for (std::size_t a = 0; a < keys.size();)
     {
-      if (kv.second.size() == 1)
+      std::size_t b = a + 1;
+      while (b < keys.size() && keys[b].first == keys[a].first)
       {
-        const std::int64_t cf = kv.second[0];
+        ++b;
+      }
+      const bool single = b == a + 1;
+      const std::int64_t cf = keys[a].second;
+      a = b;
+      if (single)
+      {
         const std::int64_t c = cf / 4;
         const int f = static_cast<int>(cf % 4);
         Face face;
@@ -155,6 +167,7 @@ public:
    */
   double BoundaryLength(const Ray& ray, int perturbation, bool* closed = nullptr) const
   {
+    ZeroSides = 0;
     Q sum = 0;
     int entries = 0, exits = 0;
     for (std::int64_t b : this->Candidates(ray, true))
@@ -189,6 +202,10 @@ public:
     return CGAL::to_double(sum) * ray.LengthScale();
   }
 
+  /// Whether the last BoundaryLength() call (in this thread) met an exact tie: only then can
+  /// other perturbations give other answers.
+  bool LastRayHadTies() const { return ZeroSides > 0; }
+
   /// The smallest and largest inside lengths over all perturbation choices.
   void BoundaryLengthRange(const Ray& ray, double& lo, double& hi, bool* closed = nullptr) const
   {
@@ -217,8 +234,13 @@ public:
   double CellIntervals(const Ray& ray, int perturbation, std::vector<CellInterval>& crossed,
     std::vector<CellInterval>& touched, bool* eyeOnEdge = nullptr) const
   {
-    this->NullSides = 0;
+    NullSides = 0;
     crossed.clear();
+    touched.clear();
+    if (!this->HasCellIndex)
+    {
+      return -1.0; // built without the cell index
+    }
     touched.clear();
     static const int faces[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
     Q total = 0;
@@ -275,7 +297,7 @@ public:
     // only: the cells around it are never "crossed" and the sum misses the first piece.
     if (eyeOnEdge)
     {
-      *eyeOnEdge = ray.Perspective && this->NullSides > 0;
+      *eyeOnEdge = ray.Perspective && NullSides > 0;
     }
     return CGAL::to_double(total) * ray.LengthScale();
   }
@@ -330,6 +352,7 @@ private:
       g1 = Qd(a[2]) * Qd(b[0]) - Qd(a[0]) * Qd(b[2]);
     }
     zero = true;
+    ++ZeroSides;
     if (CGAL::sign(g0) == 0 && CGAL::sign(g1) == 0)
     {
       ++this->NullSides;
@@ -490,7 +513,7 @@ private:
   {
     const std::int64_t cells = static_cast<std::int64_t>(this->C.size() / 4);
     const std::int64_t items[2] = { cells, static_cast<std::int64_t>(this->Boundary.size()) };
-    for (int kind = 0; kind < 2; ++kind)
+    for (int kind = this->HasCellIndex ? 0 : 1; kind < 2; ++kind)
     {
       Bins& bins = kind == 0 ? this->CellBins : this->FaceBins;
       bins.Boxes.resize(items[kind]);
@@ -613,9 +636,12 @@ private:
 
   const std::vector<double>& P;
   const std::vector<std::int64_t>& C;
+  bool HasCellIndex = true;
   std::vector<Face> Boundary;
   Bins CellBins, FaceBins;
-  mutable long long NullSides = 0;
+  // Per-thread tallies of the last query (the scene itself is shared read-only).
+  static inline thread_local long long NullSides = 0; // perspective: edges through the eye
+  static inline thread_local long long ZeroSides = 0; // side tests that were exact ties
 };
 
 } // namespace oracle

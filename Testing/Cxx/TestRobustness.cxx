@@ -600,7 +600,32 @@ bool test12_known_defect_flat_boundary_layer()
     r.Y = 0.049997919152010781;
     Judge1(judge, r, "known defect: 1e-13 layer x 1e-8 needle", t);
   }
-  std::printf("known defects (flat boundary layer, needles): %lld of %lld rays defective\n",
+  // KNOWN DEFECT 4 (long fuzz run, seed 7 scene 35): the same family inside a 1e-13-thin
+  // interior layer: this parallel ray's length is 2.0479041551177621 (both modes) instead of
+  // 2.0479088030594594 (2.3e-6 relative); the perspective ray (eye outside, grazing a corner)
+  // gets 1.1852143114311635e-4 instead of 8.6928340746635294e-17.
+  {
+    Judge judge(MakeSquashedGrid(3, false, 2, 1e-13, 0, 0.0));
+    const double m[16] = { -0.040742385877803988, 0.44495805090534196, 0.89462416182858784, 0,
+      -0.57966131614164307, -0.73981595811358969, 0.34156274195147485, 0, 0.81383832335539619,
+      -0.50466293806360574, 0.28806683665963162, 0, 0, 0, 0, 1 };
+    judge.SetView(m);
+    oracle::Ray r;
+    r.X = 2.1751751333742679;
+    r.Y = -2.6507668872447958;
+    Judge1(judge, r, "known defect: 1e-13 interior layer", t);
+    const double mp[16] = { -0.75993272017076641, -0.12766443809540756, -0.63734139364993658,
+      3.3079785737999465, -0.11267168182467914, -0.93980733919701609, 0.32259457110469625,
+      0.2125312436322353, -0.64016197397897501, 0.31696049665093684, 0.69980618076302648,
+      1.3000031637502292, 0, 0, 0, 1 };
+    judge.SetView(mp);
+    r.Perspective = true;
+    r.X = 0.0076156745673313393;
+    r.Y = -2.5454268528873638;
+    Judge1(judge, r, "known defect: 1e-13 interior layer, perspective", t);
+  }
+  std::printf(
+    "known defects (flat boundary layer, needles, thin layers): %lld of %lld rays defective\n",
     t.Defects, t.Rays);
   return t.Defects == 0;
 }
@@ -616,6 +641,7 @@ long long Fuzz(long long rays, std::uint64_t seed)
   while (done < rays)
   {
     const int kind = static_cast<int>(rng() % 6);
+    char mesh[160] = "";
     GridMesh g;
     const int n = 2 + static_cast<int>(rng() % 3);
     switch (kind)
@@ -637,10 +663,15 @@ long long Fuzz(long long rays, std::uint64_t seed)
         if (rng() & 1)
         {
           g = MakeSquashedGrid(n, five, flatK, flat ? 0.0 : 1e-13, 0, 0.0);
+          std::snprintf(mesh, sizeof mesh, "MakeSquashedGrid(%d, %d, %d, %g, 0, 0.0)", n,
+            five ? 1 : 0, flatK, flat ? 0.0 : 1e-13);
         }
         else
         {
-          g = MakeSquashedGrid(n, five, 0, 0.0, 1 + static_cast<int>(rng() % n), 1e-8);
+          const int needleI = 1 + static_cast<int>(rng() % n);
+          g = MakeSquashedGrid(n, five, 0, 0.0, needleI, 1e-8);
+          std::snprintf(mesh, sizeof mesh, "MakeSquashedGrid(%d, %d, 0, 0.0, %d, 1e-8)", n,
+            five ? 1 : 0, needleI);
         }
         break;
       }
@@ -767,9 +798,9 @@ long long Fuzz(long long rays, std::uint64_t seed)
           ray.X = target[0];
           ray.Y = target[1];
         }
-        char what[64];
-        std::snprintf(
-          what, sizeof what, "fuzz seed %" PRIu64 " scene %d kind %d", seed, sceneIndex, kind);
+        char what[256];
+        std::snprintf(what, sizeof what, "fuzz seed %" PRIu64 " scene %d kind %d %s", seed,
+          sceneIndex, kind, mesh);
         Judge1(judge, ray, what, t, true);
       }
     }

@@ -1,0 +1,250 @@
+/**
+ * The exact oracle as a tool for scripts/defects.py, and its self-test.
+ *
+ * Tool: `TestDefectOracle --scene SCENE --out OUT [--threads N]` reads a scene written by
+ * defects.py and writes, per pixel of its view (row-major from the bottom row), three doubles:
+ * the exact inside length of the pixel's ray for perturbation 0 and the smallest and largest
+ * over all perturbations (they differ only for rays within boundary face planes), from the
+ * boundary-face crossings (ExactOracle.h), in the units of the renderer's path lengths.
+ *
+ * SCENE (little-endian): "MRSC", int32 version 1, int32 type (0 parallel, 1 perspective),
+ * int32 width, int32 height, float64 X0 DX Y0 DY PixelOffset, float64 DataToView[16],
+ * int64 points, int64 cells, float64 xyz[3 * points] (data coordinates), int64 ids[4 * cells].
+ * OUT: "MROR", int32 version 1, int32 width, int32 height, int64 unbalanced rays,
+ * float64 [height][width][3].
+ *
+ * Self-test (no arguments): writes a scene of a 4^3 grid seen along z with pixel corners on
+ * the vertex lattice, runs the tool on it in-process and checks the lengths against the
+ * exact chords (4 inside the square, 0 outside, {0, 4} on its border).
+ */
+#ifdef MERAY_HAVE_CGAL
+#include "ExactOracle.h"
+#include "TestHelpers.h"
+
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <thread>
+
+using namespace meraytest;
+
+namespace
+{
+template <typename T>
+bool ReadPod(std::ifstream& in, T& value)
+{
+  return static_cast<bool>(in.read(reinterpret_cast<char*>(&value), sizeof(T)));
+}
+template <typename T>
+void WritePod(std::ofstream& out, const T& value)
+{
+  out.write(reinterpret_cast<const char*>(&value), sizeof(T));
+}
+
+struct SceneFile
+{
+  meray::View View;
+  std::vector<double> Points;
+  std::vector<std::int64_t> Cells;
+};
+
+bool ReadScene(const std::string& path, SceneFile& s)
+{
+  std::ifstream in(path, std::ios::binary);
+  char magic[4];
+  std::int32_t version, type, width, height;
+  if (!in.read(magic, 4) || std::memcmp(magic, "MRSC", 4) != 0 || !ReadPod(in, version) ||
+    version != 1 || !ReadPod(in, type) || !ReadPod(in, width) || !ReadPod(in, height))
+  {
+    return false;
+  }
+  s.View.Type = type == 1 ? meray::Projection::Perspective : meray::Projection::Parallel;
+  s.View.Width = width;
+  s.View.Height = height;
+  ReadPod(in, s.View.X0);
+  ReadPod(in, s.View.DX);
+  ReadPod(in, s.View.Y0);
+  ReadPod(in, s.View.DY);
+  ReadPod(in, s.View.PixelOffset);
+  for (double& m : s.View.DataToView)
+  {
+    ReadPod(in, m);
+  }
+  std::int64_t np, nc;
+  if (!ReadPod(in, np) || !ReadPod(in, nc) || np < 0 || nc < 0)
+  {
+    return false;
+  }
+  s.Points.resize(3 * np);
+  s.Cells.resize(4 * nc);
+  in.read(reinterpret_cast<char*>(s.Points.data()), 8 * s.Points.size());
+  in.read(reinterpret_cast<char*>(s.Cells.data()), 8 * s.Cells.size());
+  return static_cast<bool>(in);
+}
+
+void WriteScene(const std::string& path, const SceneFile& s)
+{
+  std::ofstream out(path, std::ios::binary);
+  out.write("MRSC", 4);
+  WritePod(out, std::int32_t(1));
+  WritePod(out, std::int32_t(s.View.Type == meray::Projection::Perspective ? 1 : 0));
+  WritePod(out, std::int32_t(s.View.Width));
+  WritePod(out, std::int32_t(s.View.Height));
+  for (double v : { s.View.X0, s.View.DX, s.View.Y0, s.View.DY, s.View.PixelOffset })
+  {
+    WritePod(out, v);
+  }
+  for (double m : s.View.DataToView)
+  {
+    WritePod(out, m);
+  }
+  WritePod(out, std::int64_t(s.Points.size() / 3));
+  WritePod(out, std::int64_t(s.Cells.size() / 4));
+  out.write(reinterpret_cast<const char*>(s.Points.data()), 8 * s.Points.size());
+  out.write(reinterpret_cast<const char*>(s.Cells.data()), 8 * s.Cells.size());
+}
+
+// Exact lengths for every pixel (3 doubles each); returns the number of unbalanced rays.
+long long Solve(const SceneFile& s, std::vector<double>& result, int threads)
+{
+  const std::vector<double> viewPoints = oracle::ToViewFrame(s.Points, s.View);
+  const oracle::Scene scene(viewPoints, s.Cells, false);
+  const int w = s.View.Width, h = s.View.Height;
+  result.assign(3 * static_cast<std::size_t>(w) * h, 0.0);
+  std::atomic<int> nextRow(0);
+  std::atomic<long long> unbalanced(0);
+  auto work = [&]()
+  {
+    for (int j = nextRow++; j < h; j = nextRow++)
+    {
+      for (int i = 0; i < w; ++i)
+      {
+        const oracle::Ray ray = oracle::PixelRay(s.View, i, j);
+        bool closed = true;
+        double* r = &result[3 * (static_cast<std::size_t>(j) * w + i)];
+        r[0] = scene.BoundaryLength(ray, 0, &closed);
+        if (scene.LastRayHadTies())
+        {
+          bool all = true;
+          scene.BoundaryLengthRange(ray, r[1], r[2], &all);
+          closed = closed && all;
+        }
+        else
+        {
+          r[1] = r[2] = r[0];
+        }
+        unbalanced += closed ? 0 : 1;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, threads); ++t)
+  {
+    pool.emplace_back(work);
+  }
+  for (std::thread& t : pool)
+  {
+    t.join();
+  }
+  return unbalanced;
+}
+
+int Tool(const std::string& scenePath, const std::string& outPath, int threads)
+{
+  SceneFile s;
+  if (!ReadScene(scenePath, s))
+  {
+    std::fprintf(stderr, "cannot read scene %s\n", scenePath.c_str());
+    return 2;
+  }
+  std::vector<double> result;
+  const long long unbalanced = Solve(s, result, threads);
+  std::ofstream out(outPath, std::ios::binary);
+  out.write("MROR", 4);
+  WritePod(out, std::int32_t(1));
+  WritePod(out, std::int32_t(s.View.Width));
+  WritePod(out, std::int32_t(s.View.Height));
+  WritePod(out, std::int64_t(unbalanced));
+  out.write(reinterpret_cast<const char*>(result.data()), 8 * result.size());
+  std::printf("oracle: %d x %d rays, %zu cells, %lld unbalanced\n", s.View.Width, s.View.Height,
+    s.Cells.size() / 4, unbalanced);
+  return out ? 0 : 2;
+}
+
+void test01_round_trip()
+{
+  const int n = 4;
+  for (bool five : { true, false })
+  {
+    const GridMesh g = MakeGrid(n, five);
+    SceneFile s;
+    s.Points = g.Points;
+    s.Cells = g.Cells;
+    s.View.Width = s.View.Height = 4 * n + 5;
+    s.View.X0 = s.View.Y0 = -0.5;
+    s.View.DX = s.View.DY = 0.25;
+    s.View.PixelOffset = 0.0;
+    const std::string path = std::string(MERAY_TEST_OUTPUT_DIR) + "/oracle_scene.bin";
+    WriteScene(path, s);
+    SceneFile back;
+    MERAY_CHECK(ReadScene(path, back));
+    MERAY_CHECK(back.Points == s.Points && back.Cells == s.Cells);
+    std::vector<double> r;
+    MERAY_CHECK(Solve(back, r, 2) == 0);
+    long long bad = 0;
+    for (int j = 0; j < s.View.Height; ++j)
+    {
+      for (int i = 0; i < s.View.Width; ++i)
+      {
+        const double x = -0.5 + 0.25 * i, y = -0.5 + 0.25 * j;
+        const double* v = &r[3 * (j * s.View.Width + i)];
+        const bool inside = x > 0 && x < n && y > 0 && y < n;
+        const bool border = !inside && x >= 0 && x <= n && y >= 0 && y <= n;
+        // Exact: lengths are integers here, compared with tolerance 0.
+        bad += inside ? (v[0] != n || v[1] != n || v[2] != n)
+          : border    ? (v[1] != 0 || v[2] != n)
+                      : (v[0] != 0 || v[2] != 0);
+      }
+    }
+    std::printf("oracle tool on the %d-tet grid: %lld wrong pixels\n", five ? 5 : 6, bad);
+    MERAY_CHECK(bad == 0);
+  }
+}
+} // namespace
+
+int main(int argc, char** argv)
+{
+  std::string scene, out;
+  int threads = 2;
+  for (int a = 1; a + 1 < argc; a += 2)
+  {
+    if (std::strcmp(argv[a], "--scene") == 0)
+    {
+      scene = argv[a + 1];
+    }
+    else if (std::strcmp(argv[a], "--out") == 0)
+    {
+      out = argv[a + 1];
+    }
+    else if (std::strcmp(argv[a], "--threads") == 0)
+    {
+      threads = std::atoi(argv[a + 1]);
+    }
+  }
+  if (!scene.empty() && !out.empty())
+  {
+    return Tool(scene, out, threads);
+  }
+  test01_round_trip();
+  return Finish("TestDefectOracle");
+}
+#else
+#include <cstdio>
+int main()
+{
+  std::printf("CGAL not found at configure time: no exact oracle\n");
+  return 1;
+}
+#endif
