@@ -1,0 +1,583 @@
+#!/usr/bin/env python3
+"""Defective pixels per scene for meray ME / EME, VTK Bunyk and VTK ZSweep, judged by the exact
+oracle, plus what exactness costs and buys (a float-only build of the same traversal).
+
+Every renderer draws the same mesh from the same vtkCamera with a homogeneous transfer function
+(constant attenuation sigma, constant white colour), so a pixel's opacity is alpha = 1 -
+exp(-sigma L) for its path length L inside the mesh. The exact L of every pixel's ray comes
+from the CGAL oracle (build/bin/TestDefectOracle, Testing/Cxx/ExactOracle.h), computed on the
+view-frame coordinates meray itself walks on (the mapper's camera transform is rebuilt here
+with the same double operations). A pixel is defective when
+
+- path (meray only): the mapper's path length (float32 output of RenderToImage) differs from
+  the exact one by more than float32 rounding (2^-24 relative) + 1e-9 relative (the 1e-9
+  test on the double lengths of the walk itself is in ctest: TestRobustness);
+- image (every renderer): its 8-bit opacity differs from 1 - exp(-sigma L) by more than one
+  8-bit step (1/255). For VTK, whose rays need not pass through exactly the same sub-pixel
+  positions, a relaxed count also accepts any exact value of the 3x3 pixel neighbourhood.
+
+Rays that lie within a boundary face plane have several correct answers (one per consistent
+perturbation); any of them is accepted. meray renders with RayOffset 0, i.e. rays through pixel
+corners like VTK's Bunyk, so the axis views put rays exactly on grid vertices, edges and faces.
+
+Usage (VTK's Python, under Xvfb for the VTK mappers):
+
+  xvfb-run -a /usr/bin/python3 scripts/defects.py            # writes docs/defects.{md,json}
+  ... --sizes 512 --scenes rt-axis --repeats 3 --out /tmp/d   # a subset
+
+The float-only build is build-float/ (cmake -DMERAY_FILTERED_ONLY=ON); without it the float
+columns are left out. Progress goes to stdout (one line per render).
+"""
+
+import argparse
+import json
+import math
+import os
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SIGMA_FRACTION = 1.0  # sigma = SIGMA_FRACTION / (longest chord estimate): alpha stays <~ 0.7
+
+SCENES = [
+    {
+        "name": "rt-axis",
+        "mesh": ["rt", 32],
+        "camera": "axis",
+        "what": "RTAnalytic 32^3, 5 tets/cube (163,840), parallel along z, pixel corners on the "
+        "vertex lattice (every 8 px at 512^2, 16 at 1024^2), edges and face diagonals",
+    },
+    {
+        "name": "grid6-axis",
+        "mesh": ["grid6", 24],
+        "camera": "axis",
+        "what": "24^3 cubes, 6 tets/cube (82,944), parallel along z, pixel corners on vertices, "
+        "edges and face diagonals",
+    },
+    {
+        "name": "rt-edge111",
+        "mesh": ["rt", 32],
+        "camera": "edge111",
+        "what": "RTAnalytic 32^3, parallel along the (1,1,1) cube diagonals (the 5-tet split's "
+        "inner edges), rays on the projected lattice up to the camera's rounding",
+    },
+    {
+        "name": "grid6-edge110",
+        "mesh": ["grid6", 24],
+        "camera": "edge110",
+        "what": "6 tets/cube 24^3, parallel along the (1,1,0) face diagonals",
+    },
+    {
+        "name": "rt-oblique",
+        "mesh": ["rt", 32],
+        "camera": "oblique",
+        "what": "RTAnalytic 32^3, perspective, azimuth 30, elevation 20 (the benchmark view)",
+    },
+    {
+        "name": "rt-inside",
+        "mesh": ["rt", 32],
+        "camera": "inside",
+        "what": "RTAnalytic 32^3, perspective eye inside the mesh at a grid vertex, 70 deg",
+    },
+]
+RENDERERS = ["meray-ME", "meray-EME", "vtk-bunyk", "vtk-zsweep"]
+if os.environ.get("MERAY_DEFECTS_RENDERERS"):
+    RENDERERS = os.environ["MERAY_DEFECTS_RENDERERS"].split(",")
+FLOAT_RENDERERS = ["float-ME", "float-EME"]
+
+
+# --------------------------------------------------------------------------------------------
+# Scenes (also used by the workers)
+# --------------------------------------------------------------------------------------------
+def import_meray(build):
+    sys.path.insert(0, os.path.join(build, "lib", "python3", "dist-packages"))
+    import meray
+
+    return meray
+
+
+def grid6(n):
+    """n^3 unit cubes centred on the origin, each split into the 6 tets around its diagonal."""
+    import numpy as np
+    from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray
+    from vtkmodules.vtkCommonCore import vtkPoints
+    from vtkmodules.vtkCommonDataModel import VTK_TETRA, vtkCellArray, vtkUnstructuredGrid
+
+    half = n // 2
+    r = np.arange(n + 1, dtype=np.float64) - half
+    z, y, x = np.meshgrid(r, r, r, indexing="ij")
+    pts = np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1).astype(np.float32)
+    idx = lambda i, j, k: (k * (n + 1) + j) * (n + 1) + i  # noqa: E731
+    i, j, k = np.meshgrid(np.arange(n), np.arange(n), np.arange(n), indexing="ij")
+    i, j, k = i.ravel(), j.ravel(), k.ravel()
+    corner = [idx(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)) for c in range(8)]
+    paths = [(0, 1, 3, 7), (0, 1, 5, 7), (0, 2, 3, 7), (0, 2, 6, 7), (0, 4, 5, 7), (0, 4, 6, 7)]
+    cells = np.stack([np.stack([corner[c] for c in p], axis=1) for p in paths], axis=1)
+    cells = cells.reshape(-1, 4).astype(np.int64)
+    grid = vtkUnstructuredGrid()
+    points = vtkPoints()
+    points.SetData(numpy_to_vtk(pts, deep=True))
+    grid.SetPoints(points)
+    conn = np.hstack([np.full((len(cells), 1), 4, dtype=np.int64), cells]).ravel()
+    ca = vtkCellArray()
+    ca.SetCells(len(cells), numpy_to_vtkIdTypeArray(conn, deep=True))
+    grid.SetCells(VTK_TETRA, ca)
+    scalars = numpy_to_vtk((pts[:, 0] + 2 * pts[:, 1] + 3 * pts[:, 2]).astype(np.float32), deep=True)
+    scalars.SetName("s")
+    grid.GetPointData().SetScalars(scalars)
+    return grid
+
+
+def load_mesh(meray, spec):
+    kind, n = spec
+    if kind == "rt":
+        return meray.data.rt_analytic(n)
+    if kind == "grid6":
+        return grid6(n)
+    raise ValueError(kind)
+
+
+def make_camera(kind, bounds):
+    from vtkmodules.vtkRenderingCore import vtkCamera, vtkRenderer
+
+    c = [0.5 * (bounds[2 * a] + bounds[2 * a + 1]) for a in range(3)]
+    size = max(bounds[2 * a + 1] - bounds[2 * a] for a in range(3))
+    cam = vtkCamera()
+    if kind == "axis":
+        # Exact: identity rotation, translation by the centre, parallel scale a power of two.
+        cam.SetParallelProjection(1)
+        cam.SetFocalPoint(*c)
+        cam.SetPosition(c[0], c[1], c[2] + 4 * size)
+        cam.SetViewUp(0, 1, 0)
+        cam.SetParallelScale(2.0 ** math.ceil(math.log2(0.8 * size)))
+    elif kind in ("edge111", "edge110"):
+        d = (1, 1, 1) if kind == "edge111" else (1, 1, 0)
+        cam.SetParallelProjection(1)
+        cam.SetFocalPoint(*c)
+        cam.SetPosition(*[c[a] + 4 * size * d[a] for a in range(3)])
+        cam.SetViewUp(0, 0, 1) if kind == "edge110" else cam.SetViewUp(0, 1, 0)
+        cam.OrthogonalizeViewUp()
+        cam.SetParallelScale(2.0 ** math.ceil(math.log2(0.8 * size)))
+    elif kind == "oblique":
+        ren = vtkRenderer()
+        cam.SetViewAngle(30.0)
+        ren.SetActiveCamera(cam)
+        ren.ResetCamera(bounds)
+        cam.Azimuth(30.0)
+        cam.Elevation(20.0)
+        cam.OrthogonalizeViewUp()
+        ren.ResetCamera(bounds)
+    elif kind == "inside":
+        cam.SetViewAngle(70.0)
+        eye = [c[0] + 3.0, c[1] + 2.0, c[2] + 5.0]
+        cam.SetPosition(*eye)
+        cam.SetFocalPoint(bounds[0], bounds[2], bounds[4])
+        cam.SetViewUp(0, 1, 0)
+        cam.OrthogonalizeViewUp()
+    else:
+        raise ValueError(kind)
+    ren = vtkRenderer()
+    ren.SetActiveCamera(cam)
+    ren.ResetCameraClippingRange(bounds)
+    if kind == "inside":
+        cam.SetClippingRange(1e-3, 10 * size)
+    return cam
+
+
+def view_of(camera, size):
+    """The mapper's meray::View for `camera` at size x size, RayOffset 0 (BuildView's doubles)."""
+    v = camera.GetViewTransformMatrix()
+    m = [(-1.0 if r == 2 else 1.0) * v.GetElement(r, c) for r in range(4) for c in range(4)]
+    p = camera.GetProjectionTransformMatrix(1.0, -1.0, 1.0)
+    p = [p.GetElement(r, c) for r in range(4) for c in range(4)]
+    if camera.GetParallelProjection():
+        x0, dx = (-1.0 - p[3]) / p[0], 2.0 / (size * p[0])
+        y0, dy = (-1.0 - p[7]) / p[5], 2.0 / (size * p[5])
+        kind = 0
+    else:
+        x0, dx = (-1.0 + p[2]) / p[0], 2.0 / (size * p[0])
+        y0, dy = (-1.0 + p[6]) / p[5], 2.0 / (size * p[5])
+        kind = 1
+    return kind, x0, dx, y0, dy, m
+
+
+def scene_property(meray, sigma, srange):
+    # VTK convention: attenuation = opacity value / unit distance (here 1); colour white.
+    lo, hi = srange
+    return meray.transfer_property(
+        [(lo, (1.0, 1.0, 1.0)), (hi, (1.0, 1.0, 1.0))], [(lo, sigma), (hi, sigma)], 1.0
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# Worker: one renderer, one scene, one size
+# --------------------------------------------------------------------------------------------
+def worker(spec):
+    import numpy as np
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkCommonCore import vtkFloatArray
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+    from vtkmodules.vtkRenderingCore import (
+        vtkRenderer,
+        vtkRenderWindow,
+        vtkVolume,
+        vtkWindowToImageFilter,
+    )
+    from vtkmodules.vtkRenderingVolume import (
+        vtkUnstructuredGridHomogeneousRayIntegrator,
+        vtkUnstructuredGridLinearRayIntegrator,
+        vtkUnstructuredGridVolumeRayCastMapper,
+        vtkUnstructuredGridVolumeZSweepMapper,
+    )
+
+    meray = import_meray(spec["build"])
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(spec["vtu"])
+    reader.Update()
+    grid = reader.GetOutput()
+    bounds = grid.GetBounds()
+    camera = make_camera(spec["camera"], bounds)
+    size = spec["size"]
+    prop = scene_property(meray, spec["sigma"], grid.GetPointData().GetScalars().GetRange())
+    r = spec["renderer"]
+    out = {"renderer": r, "frames": []}
+    if r.startswith("meray") or r.startswith("float"):
+        mapper = meray.vtkMERayVolumeMapper()
+        mapper.SetMode(mapper.ME if r.endswith("-ME") else mapper.EME)
+        mapper.SetRayOffset(0.0)
+        mapper.SetInputData(grid)
+        volume = vtkVolume()
+        volume.SetMapper(mapper)
+        volume.SetProperty(prop)
+        rgba, length = vtkFloatArray(), vtkFloatArray()
+        for f in range(spec["repeats"] + 1):
+            if not mapper.RenderToImage(volume, camera, size, size, rgba, length):
+                raise RuntimeError(mapper.GetLastErrorMessage())
+            out["frames"].append(
+                {
+                    "seconds": mapper.GetLastRenderSeconds(),
+                    "ray_seconds": mapper.GetLastRaySeconds(),
+                    "predicates": mapper.GetLastPredicateCount(),
+                    "exact": mapper.GetLastExactPredicateCount(),
+                    "lost": mapper.GetLastLostRayCount(),
+                }
+            )
+        alpha = vtk_to_numpy(rgba).reshape(size, size, 4)[:, :, 3].astype(np.float64)
+        np.save(spec["prefix"] + "-alpha.npy", alpha)
+        np.save(spec["prefix"] + "-length.npy", vtk_to_numpy(length).reshape(size, size))
+    else:
+        window = vtkRenderWindow()
+        window.SetOffScreenRendering(1)
+        window.SetMultiSamples(0)
+        window.SetSize(size, size)
+        ren = vtkRenderer()
+        ren.SetBackground(0.0, 0.0, 0.0)
+        window.AddRenderer(ren)
+        window.Render()
+        ren.SetActiveCamera(camera)
+        if r == "vtk-bunyk":
+            mapper = vtkUnstructuredGridVolumeRayCastMapper()
+            mapper.SetAutoAdjustSampleDistances(0)
+            mapper.SetImageSampleDistance(1.0)
+            # The linear integrator, as in test_image_agreement (with the homogeneous one
+            # every pixel saturated here; the default pre-integration table is approximate).
+            mapper.SetRayIntegrator(vtkUnstructuredGridLinearRayIntegrator())
+        else:
+            mapper = vtkUnstructuredGridVolumeZSweepMapper()
+            mapper.SetRayIntegrator(vtkUnstructuredGridHomogeneousRayIntegrator())
+        mapper.SetInputData(grid)
+        volume = vtkVolume()
+        volume.SetMapper(mapper)
+        volume.SetProperty(prop)
+        ren.AddVolume(volume)
+        for f in range(spec["repeats"] + 1):
+            t = time.perf_counter()
+            window.Render()
+            window.WaitForCompletion()
+            out["frames"].append({"seconds": time.perf_counter() - t})
+        grab = vtkWindowToImageFilter()
+        grab.SetInput(window)
+        grab.SetInputBufferTypeToRGB()
+        grab.ReadFrontBufferOff()
+        grab.Update()
+        rgb = vtk_to_numpy(grab.GetOutput().GetPointData().GetScalars()).reshape(size, size, 3)
+        # White emission over black: red = alpha (premultiplied), 8 bits.
+        np.save(spec["prefix"] + "-alpha.npy", rgb[:, :, 0].astype(np.float64) / 255.0)
+    json.dump(out, open(spec["prefix"] + ".json", "w"))
+
+
+# --------------------------------------------------------------------------------------------
+# Driver
+# --------------------------------------------------------------------------------------------
+def write_scene(path, grid, camera, size):
+    import numpy as np
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    kind, x0, dx, y0, dy, m = view_of(camera, size)
+    pts = vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64)
+    conn = vtk_to_numpy(grid.GetCells().GetConnectivityArray()).astype(np.int64)
+    with open(path, "wb") as f:
+        f.write(b"MRSC")
+        f.write(struct.pack("<iiii", 1, kind, size, size))
+        f.write(struct.pack("<5d", x0, dx, y0, dy, 0.0))
+        f.write(struct.pack("<16d", *m))
+        f.write(struct.pack("<qq", len(pts), len(conn) // 4))
+        f.write(pts.astype("<f8").tobytes())
+        f.write(conn.astype("<i8").tobytes())
+
+
+def read_oracle(path):
+    import numpy as np
+
+    with open(path, "rb") as f:
+        data = f.read()
+    assert data[:4] == b"MROR"
+    _, w, h, unbalanced = struct.unpack("<iiiq", data[4:24])
+    exact = np.frombuffer(data[24:], dtype="<f8").reshape(h, w, 3)
+    return exact, unbalanced
+
+
+def neighbourhood(a, fn):
+    import numpy as np
+
+    p = np.pad(a, 1, mode="edge")
+    stack = [p[1 + dj : 1 + dj + a.shape[0], 1 + di : 1 + di + a.shape[1]] for dj in (-1, 0, 1) for di in (-1, 0, 1)]
+    return fn(np.stack(stack), axis=0)
+
+
+def judge(exact, sigma, alpha, length=None):
+    """Defect counts of one image against the exact lengths (h x w x 3: L0, Lmin, Lmax)."""
+    import numpy as np
+
+    lo, hi = exact[:, :, 1], exact[:, :, 2]
+    a_lo, a_hi = 1.0 - np.exp(-sigma * lo), 1.0 - np.exp(-sigma * hi)
+    step = 1.0 / 255.0
+    a8 = np.round(alpha * 255.0) / 255.0
+    image = (a8 < a_lo - step) | (a8 > a_hi + step)
+    relaxed = (a8 < neighbourhood(a_lo, np.min) - step) | (a8 > neighbourhood(a_hi, np.max) + step)
+    res = {
+        "image_defects": int(image.sum()),
+        "image_defects_relaxed": int(relaxed.sum()),
+        "covered_pixels": int((hi > 0).sum()),
+        "ambiguous_pixels": int((hi > lo).sum()),
+    }
+    if length is not None:
+        L = length.astype(np.float64)
+        tol = (2.0**-24 + 1e-9) * np.maximum(hi, 1e-300) + 1e-30
+        path = (L < lo - tol) | (L > hi + tol)
+        # Ambiguous rays: one of the answers, not just inside their range.
+        amb = hi > lo + tol
+        near = (np.abs(L - lo) <= tol) | (np.abs(L - hi) <= tol) | (np.abs(L - exact[:, :, 0]) <= tol)
+        path |= amb & ~near
+        res["path_defects"] = int(path.sum())
+        res["max_path_error"] = float(np.max(np.abs(L - np.clip(L, lo, hi)))) if L.size else 0.0
+    return res
+
+
+def run(args):
+    import numpy as np
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
+
+    build = os.path.abspath(args.build)
+    float_build = os.path.abspath(args.float_build)
+    have_float = os.path.isdir(os.path.join(float_build, "lib", "python3", "dist-packages", "meray"))
+    meray = import_meray(build)
+    oracle = os.path.join(build, "bin", "TestDefectOracle")
+    work = tempfile.mkdtemp(prefix="meray-defects-")
+    renderers = RENDERERS + (FLOAT_RENDERERS if have_float else [])
+    doc = {
+        "sizes": args.sizes,
+        "repeats": args.repeats,
+        "float_build": have_float,
+        "scenes": [],
+        "started": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
+        "meray_commit": subprocess.run(
+            ["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True
+        ).stdout.strip(),
+    }
+    t_start = time.perf_counter()
+    for scene in SCENES:
+        if args.scenes and scene["name"] not in args.scenes:
+            continue
+        grid = load_mesh(meray, scene["mesh"])
+        vtu = os.path.join(work, scene["name"] + ".vtu")
+        writer = vtkXMLUnstructuredGridWriter()
+        writer.SetFileName(vtu)
+        writer.SetInputData(grid)
+        writer.SetDataModeToAppended()
+        writer.Write()
+        b = grid.GetBounds()
+        diag = math.sqrt(sum((b[2 * a + 1] - b[2 * a]) ** 2 for a in range(3)))
+        sigma = SIGMA_FRACTION / diag
+        entry = {**scene, "cells": grid.GetNumberOfCells(), "sigma": sigma, "results": {}}
+        for size in args.sizes:
+            camera = make_camera(scene["camera"], b)
+            scene_path = os.path.join(work, f"{scene['name']}-{size}.scene")
+            out_path = os.path.join(work, f"{scene['name']}-{size}.oracle")
+            write_scene(scene_path, grid, camera, size)
+            t = time.perf_counter()
+            subprocess.run([oracle, "--scene", scene_path, "--out", out_path, "--threads", "2"], check=True, stdout=subprocess.DEVNULL)
+            exact, unbalanced = read_oracle(out_path)
+            print(f"[{time.perf_counter() - t_start:7.0f} s] {scene['name']} {size}: oracle {time.perf_counter() - t:.0f} s, "
+                  f"{int((exact[:, :, 2] > 0).sum())} covered, {int((exact[:, :, 2] > exact[:, :, 1]).sum())} ambiguous, "
+                  f"{unbalanced} unbalanced", flush=True)
+            per = {"oracle_unbalanced": int(unbalanced)}
+            for r in renderers:
+                if r == "vtk-zsweep" and (size > args.zsweep_max_size or scene["camera"] == "inside"):
+                    continue  # ZSweep with the eye inside the mesh ran > 10 min at 128^2: left out
+                prefix = os.path.join(work, f"{scene['name']}-{size}-{r}")
+                spec = {
+                    "renderer": r,
+                    "build": float_build if r.startswith("float") else build,
+                    "vtu": vtu,
+                    "camera": scene["camera"],
+                    "size": size,
+                    "sigma": sigma,
+                    "repeats": args.repeats if not r.startswith("vtk") else (0 if r == "vtk-zsweep" else 1),
+                    "prefix": prefix,
+                }
+                t = time.perf_counter()
+                proc = subprocess.run([sys.executable, __file__, "--worker", json.dumps(spec)], capture_output=True, text=True, timeout=3600)
+                if proc.returncode != 0:
+                    print(proc.stderr[-2000:], flush=True)
+                    per[r] = {"error": proc.stderr[-500:]}
+                    continue
+                info = json.load(open(prefix + ".json"))
+                alpha = np.load(prefix + "-alpha.npy")
+                length = np.load(prefix + "-length.npy") if os.path.exists(prefix + "-length.npy") else None
+                res = judge(exact, sigma, alpha, length)
+                frames = info["frames"][1:] or info["frames"]
+                res["median_seconds"] = float(np.median([f["seconds"] for f in frames]))
+                if "predicates" in frames[0]:
+                    res["predicates"] = int(frames[-1]["predicates"])
+                    res["exact_predicates"] = int(frames[-1]["exact"])
+                    res["lost_rays"] = int(frames[-1]["lost"])
+                    res["median_ray_seconds"] = float(np.median([f["ray_seconds"] for f in frames]))
+                per[r] = res
+                print(f"[{time.perf_counter() - t_start:7.0f} s] {scene['name']} {size} {r}: "
+                      f"{res.get('path_defects', '-')} path / {res['image_defects']} image "
+                      f"({res['image_defects_relaxed']} relaxed) defects, {res['median_seconds']:.3f} s "
+                      f"(worker {time.perf_counter() - t:.0f} s)", flush=True)
+            entry["results"][str(size)] = per
+        doc["scenes"].append(entry)
+        doc["seconds"] = time.perf_counter() - t_start
+        json.dump(doc, open(args.out + ".json", "w"), indent=1)
+        write_markdown(args.out + ".md", doc)
+    doc["seconds"] = time.perf_counter() - t_start
+    json.dump(doc, open(args.out + ".json", "w"), indent=1)
+    write_markdown(args.out + ".md", doc)
+
+
+def write_markdown(path, doc):
+    L = []
+    L.append("# Defective pixels: meray vs VTK, judged by the exact oracle\n")
+    L.append(
+        f"Written by `scripts/defects.py` (meray {doc['meray_commit']}, {doc['started']}, "
+        f"{doc.get('seconds', 0) / 60:.0f} min). Homogeneous transfer function (constant "
+        "attenuation sigma = 1 / mesh diagonal, white), so alpha = 1 - exp(-sigma L); the exact L "
+        "of each pixel's ray comes from the CGAL oracle (`TestDefectOracle`, "
+        "`Testing/Cxx/ExactOracle.h`) on the view-frame coordinates meray walks on.\n"
+    )
+    L.append(
+        "- **path**: meray's path length (float32 from `RenderToImage`) differs from the exact "
+        "one by more than float32 rounding + 1e-9 relative. (The 1e-9 test on the walk's double "
+        "lengths is ctest's `TestRobustness`.)\n"
+        "- **image**: 8-bit opacity differs from 1 - exp(-sigma L) by more than one 8-bit step; "
+        "*relaxed* (in parentheses) also accepts the exact values of the 3x3 neighbourhood, for "
+        "renderers whose rays may sit at other sub-pixel positions (VTK).\n"
+        "- Rays within a boundary face plane accept every consistent answer ('ambiguous').\n"
+        "- meray renders with `RayOffset` 0 (rays through pixel corners, as VTK's Bunyk).\n"
+    )
+    sizes = doc["sizes"]
+    L.append("## Defective pixels\n")
+    head = "| scene | cells | size | covered px | meray ME path / image | meray EME path / image | VTK Bunyk image (relaxed) | VTK ZSweep image (relaxed) |"
+    if doc["float_build"]:
+        head += " float-only ME path / image | float-only EME path / image |"
+    L.append(head)
+    L.append("|" + "---|" * (head.count("|") - 1))
+    for s in doc["scenes"]:
+        for size in sizes:
+            per = s["results"].get(str(size))
+            if not per:
+                continue
+            any_r = next((v for v in per.values() if isinstance(v, dict) and "covered_pixels" in v), {})
+
+            def m(r):
+                v = per.get(r)
+                if not v:
+                    return "—"
+                if "error" in v:
+                    return "error"
+                return f"{v['path_defects']} / {v['image_defects']}"
+
+            def vt(r):
+                v = per.get(r)
+                if not v:
+                    return "—"
+                if "error" in v:
+                    return "error"
+                return f"{v['image_defects']} ({v['image_defects_relaxed']})"
+
+            row = f"| {s['name']} | {s['cells']:,} | {size}² | {any_r.get('covered_pixels', 0):,} | {m('meray-ME')} | {m('meray-EME')} | {vt('vtk-bunyk')} | {vt('vtk-zsweep')} |"
+            if doc["float_build"]:
+                row += f" {m('float-ME')} | {m('float-EME')} |"
+            L.append(row)
+    L.append("")
+    L.append("Scenes:\n")
+    for s in doc["scenes"]:
+        L.append(f"- **{s['name']}**: {s['what']}.")
+    L.append("")
+    L.append("## The price of robustness\n")
+    L.append(
+        "Exact-path fraction: side tests whose double result was within the error bound, so that "
+        "the exact expansion decided (`GetLastExactPredicateCount` / `GetLastPredicateCount`). "
+        "Time: median `GetLastRenderSeconds` over the repeats after a first frame, exact build "
+        "vs the float-only build (`-DMERAY_FILTERED_ONLY=ON`, `build-float/`: the side tests "
+        "trust the double sign), same machine, same scenes, run one after the other.\n"
+    )
+    head = "| scene | size | mode | side tests | exact path | fraction | exact s | float-only s | float ÷ exact |"
+    L.append(head)
+    L.append("|" + "---|" * (head.count("|") - 1))
+    for s in doc["scenes"]:
+        for size in sizes:
+            per = s["results"].get(str(size))
+            if not per:
+                continue
+            for mode in ("ME", "EME"):
+                v = per.get(f"meray-{mode}")
+                if not v or "predicates" not in v:
+                    continue
+                fv = per.get(f"float-{mode}") or {}
+                frac = v["exact_predicates"] / max(1, v["predicates"])
+                fs = fv.get("median_seconds")
+                ratio = f"{fs / v['median_seconds']:.3f}" if fs else "—"
+                fs_txt = f"{fs:.3f}" if fs else "—"
+                L.append(
+                    f"| {s['name']} | {size}² | {mode} | {v['predicates']:,} | {v['exact_predicates']:,} | "
+                    f"{frac:.2e} | {v['median_seconds']:.3f} | {fs_txt} | {ratio} |"
+                )
+    L.append("")
+    open(path, "w").write("\n".join(L) + "\n")
+
+
+def main():
+    if len(sys.argv) > 2 and sys.argv[1] == "--worker":
+        worker(json.loads(sys.argv[2]))
+        return
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--build", default=os.path.join(ROOT, "build"))
+    parser.add_argument("--float-build", default=os.path.join(ROOT, "build-float"))
+    parser.add_argument("--sizes", type=int, nargs="+", default=[512, 1024])
+    parser.add_argument("--scenes", nargs="*", default=None)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--zsweep-max-size", type=int, default=1024)
+    parser.add_argument("--out", default=os.path.join(ROOT, "docs", "defects"))
+    args = parser.parse_args()
+    run(args)
+
+
+if __name__ == "__main__":
+    main()
