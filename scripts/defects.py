@@ -58,6 +58,13 @@ SCENES = [
         "edges and face diagonals",
     },
     {
+        "name": "grid6o-axis",
+        "mesh": ["grid6o", 24],
+        "camera": "axis",
+        "what": "as grid6-axis, with every tet positively oriented (VTK's convention); grid6 "
+        "keeps the split's mixed orientations (a stress scene of its own)",
+    },
+    {
         "name": "rt-edge111",
         "mesh": ["rt", 32],
         "camera": "edge111",
@@ -99,8 +106,9 @@ def import_meray(build):
     return meray
 
 
-def grid6(n):
-    """n^3 unit cubes centred on the origin, each split into the 6 tets around its diagonal."""
+def grid6(n, oriented=False):
+    """n^3 unit cubes centred on the origin, each split into the 6 tets around its diagonal
+    (half of them negatively oriented, unless `oriented`: then all follow VTK's convention)."""
     import numpy as np
     from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray
     from vtkmodules.vtkCommonCore import vtkPoints
@@ -117,6 +125,11 @@ def grid6(n):
     paths = [(0, 1, 3, 7), (0, 1, 5, 7), (0, 2, 3, 7), (0, 2, 6, 7), (0, 4, 5, 7), (0, 4, 6, 7)]
     cells = np.stack([np.stack([corner[c] for c in p], axis=1) for p in paths], axis=1)
     cells = cells.reshape(-1, 4).astype(np.int64)
+    if oriented:
+        p = pts.astype(np.float64)[cells]
+        det = np.einsum("ij,ij->i", np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), p[:, 3] - p[:, 0])
+        flip = det < 0
+        cells[flip, 1], cells[flip, 2] = cells[flip, 2].copy(), cells[flip, 1].copy()
     grid = vtkUnstructuredGrid()
     points = vtkPoints()
     points.SetData(numpy_to_vtk(pts, deep=True))
@@ -137,6 +150,8 @@ def load_mesh(meray, spec):
         return meray.data.rt_analytic(n)
     if kind == "grid6":
         return grid6(n)
+    if kind == "grid6o":
+        return grid6(n, oriented=True)
     raise ValueError(kind)
 
 
@@ -398,6 +413,13 @@ def run(args):
             ["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True
         ).stdout.strip(),
     }
+    if args.append and os.path.exists(args.out + ".json"):
+        # Re-run some scenes into an existing table: keep the others (and their notes).
+        old = json.load(open(args.out + ".json"))
+        keep = [s for s in old["scenes"] if s["name"] not in (args.scenes or [])]
+        doc["scenes"] = keep
+        doc["appended"] = old.get("appended", []) + [{"scenes": args.scenes, "at": doc["started"], "commit": doc["meray_commit"]}]
+        doc["started"], doc["meray_commit"] = old["started"], old["meray_commit"]
     t_start = time.perf_counter()
     for scene in SCENES:
         if args.scenes and scene["name"] not in args.scenes:
@@ -462,13 +484,75 @@ def run(args):
                       f"({res['image_defects_relaxed']} relaxed) defects, {res['median_seconds']:.3f} s "
                       f"(worker {time.perf_counter() - t:.0f} s)", flush=True)
             entry["results"][str(size)] = per
-        doc["scenes"].append(entry)
+        doc["scenes"] = [x for x in doc["scenes"] if x["name"] != entry["name"]] + [entry]
+        order = [x["name"] for x in SCENES]
+        doc["scenes"].sort(key=lambda x: order.index(x["name"]) if x["name"] in order else 99)
         doc["seconds"] = time.perf_counter() - t_start
         json.dump(doc, open(args.out + ".json", "w"), indent=1)
         write_markdown(args.out + ".md", doc)
     doc["seconds"] = time.perf_counter() - t_start
     json.dump(doc, open(args.out + ".json", "w"), indent=1)
     write_markdown(args.out + ".md", doc)
+
+
+def timing(args):
+    """Exact vs float-only render times, interleaved (exact, float, exact, float, ...) so that
+    load from other processes on the machine hits both builds alike."""
+    import numpy as np
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
+
+    build, float_build = os.path.abspath(args.build), os.path.abspath(args.float_build)
+    meray = import_meray(build)
+    work = tempfile.mkdtemp(prefix="meray-timing-")
+    rows = []
+    for scene in SCENES:
+        if args.scenes and scene["name"] not in args.scenes:
+            continue
+        grid = load_mesh(meray, scene["mesh"])
+        vtu = os.path.join(work, scene["name"] + ".vtu")
+        writer = vtkXMLUnstructuredGridWriter()
+        writer.SetFileName(vtu)
+        writer.SetInputData(grid)
+        writer.Write()
+        b = grid.GetBounds()
+        sigma = SIGMA_FRACTION / math.sqrt(sum((b[2 * a + 1] - b[2 * a]) ** 2 for a in range(3)))
+        for size in args.sizes:
+            for mode in ("EME", "ME"):
+                times = {"meray": [], "float": []}
+                fractions = []
+                for _ in range(args.timing_rounds):
+                    for kind in ("meray", "float"):
+                        prefix = os.path.join(work, f"{scene['name']}-{size}-{kind}-{mode}")
+                        spec = {"renderer": f"{kind}-{mode}", "build": build if kind == "meray" else float_build,
+                                "vtu": vtu, "camera": scene["camera"], "size": size, "sigma": sigma,
+                                "repeats": args.repeats, "prefix": prefix}
+                        subprocess.run([sys.executable, __file__, "--worker", json.dumps(spec)], check=True)
+                        frames = json.load(open(prefix + ".json"))["frames"][1:]
+                        times[kind].append(float(np.median([f["seconds"] for f in frames])))
+                        if kind == "meray":
+                            fractions.append(frames[-1]["exact"] / max(1, frames[-1]["predicates"]))
+                row = {"scene": scene["name"], "size": size, "mode": mode,
+                       "exact_seconds": float(np.median(times["meray"])),
+                       "float_seconds": float(np.median(times["float"])),
+                       "exact_all": times["meray"], "float_all": times["float"],
+                       "exact_path_fraction": fractions[-1]}
+                rows.append(row)
+                print(f"timing {scene['name']} {size} {mode}: exact {row['exact_seconds']:.3f} s, float-only "
+                      f"{row['float_seconds']:.3f} s, exact/float {row['exact_seconds'] / row['float_seconds']:.3f}", flush=True)
+    doc = {"rounds": args.timing_rounds, "repeats": args.repeats, "rows": rows,
+           "started": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())}
+    json.dump(doc, open(args.out + "-timing.json", "w"), indent=1)
+    L = ["# Exact vs float-only render time (interleaved)\n",
+         f"Written by `scripts/defects.py --timing` ({doc['started']}): per row {args.timing_rounds} rounds of "
+         f"(exact build, float-only build), each the median of {args.repeats} frames after a first one "
+         "(`GetLastRenderSeconds`); the row shows the medians over rounds. 2 shared cores: other "
+         "processes may run; interleaving spreads their load over both builds.\n",
+         "| scene | size | mode | exact-path fraction | exact s | float-only s | exact ÷ float |",
+         "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        L.append(f"| {r['scene']} | {r['size']}² | {r['mode']} | {r['exact_path_fraction']:.2e} | {r['exact_seconds']:.3f} | "
+                 f"{r['float_seconds']:.3f} | {r['exact_seconds'] / r['float_seconds']:.3f} |")
+    open(args.out + "-timing.md", "w").write("\n".join(L) + "\n")
 
 
 def write_markdown(path, doc):
@@ -491,6 +575,8 @@ def write_markdown(path, doc):
         "- Rays within a boundary face plane accept every consistent answer ('ambiguous').\n"
         "- meray renders with `RayOffset` 0 (rays through pixel corners, as VTK's Bunyk).\n"
     )
+    for a in doc.get("appended", []):
+        L.append(f"Scenes {', '.join(a['scenes'] or [])} re-run at {a['at']} (meray {a['commit']}).\n")
     sizes = doc["sizes"]
     L.append("## Defective pixels\n")
     head = "| scene | cells | size | covered px | meray ME path / image | meray EME path / image | VTK Bunyk image (relaxed) | VTK ZSweep image (relaxed) |"
@@ -575,8 +661,14 @@ def main():
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--zsweep-max-size", type=int, default=1024)
     parser.add_argument("--out", default=os.path.join(ROOT, "docs", "defects"))
+    parser.add_argument("--append", action="store_true", help="replace/add --scenes in an existing --out table")
+    parser.add_argument("--timing", action="store_true", help="only the interleaved exact vs float-only timing")
+    parser.add_argument("--timing-rounds", type=int, default=3)
     args = parser.parse_args()
-    run(args)
+    if args.timing:
+        timing(args)
+    else:
+        run(args)
 
 
 if __name__ == "__main__":

@@ -570,19 +570,35 @@ private:
   static void FillGrid(typename Bins::Grid& g, const std::vector<std::array<double, 4>>& boxes,
     const std::vector<bool>* everywhere)
   {
-    double lo[2] = { 1e300, 1e300 }, hi[2] = { -1e300, -1e300 };
-    std::size_t count = 0;
+    // The binned range: the 1st to 99th percentile of the box bounds, so that a few huge
+    // boxes (perspective: faces close to the eye plane) do not stretch every bin. Items and
+    // rays beyond it land in the edge bins (indices are clamped on both sides).
+    std::vector<double> xs, ys;
     for (std::size_t it = 0; it < boxes.size(); ++it)
     {
       if (everywhere && (*everywhere)[it])
       {
         continue;
       }
-      ++count;
-      lo[0] = std::min(lo[0], boxes[it][0]);
-      hi[0] = std::max(hi[0], boxes[it][1]);
-      lo[1] = std::min(lo[1], boxes[it][2]);
-      hi[1] = std::max(hi[1], boxes[it][3]);
+      xs.push_back(boxes[it][0]);
+      xs.push_back(boxes[it][1]);
+      ys.push_back(boxes[it][2]);
+      ys.push_back(boxes[it][3]);
+    }
+    const std::size_t count = xs.size() / 2;
+    double lo[2] = { 0.0, 0.0 }, hi[2] = { 1.0, 1.0 };
+    if (count > 0)
+    {
+      auto quantile = [](std::vector<double>& v, double q)
+      {
+        const std::size_t k = static_cast<std::size_t>(q * (v.size() - 1));
+        std::nth_element(v.begin(), v.begin() + k, v.end());
+        return v[k];
+      };
+      lo[0] = quantile(xs, 0.01);
+      hi[0] = quantile(xs, 0.99);
+      lo[1] = quantile(ys, 0.01);
+      hi[1] = quantile(ys, 0.99);
     }
     g.N = std::max(1, std::min(512, static_cast<int>(std::sqrt(static_cast<double>(count)))));
     // Padded so that rounding of the bin index can never drop an item (the exact tests decide).
@@ -625,7 +641,7 @@ private:
     const typename Bins::Grid& g = ray.Perspective ? bins.Persp : bins.Parallel;
     std::vector<std::int64_t> out = g.All;
     const double fi = (ray.X - g.X0) / g.DX, fj = (ray.Y - g.Y0) / g.DY;
-    if (fi >= -1.0 && fj >= -1.0 && fi <= g.N + 1.0 && fj <= g.N + 1.0)
+    if (std::isfinite(fi) && std::isfinite(fj))
     {
       const auto& list = g.Cells[static_cast<std::size_t>(Clamp(std::floor(fj), g.N)) * g.N +
         Clamp(std::floor(fi), g.N)];
