@@ -352,10 +352,13 @@ private:
       g1 = Qd(a[2]) * Qd(b[0]) - Qd(a[0]) * Qd(b[2]);
     }
     zero = true;
-    ++ZeroSides;
     if (CGAL::sign(g0) == 0 && CGAL::sign(g1) == 0)
     {
-      ++this->NullSides;
+      ++this->NullSides; // parallel to the ray (or through the eye): no perturbation crosses it
+    }
+    else
+    {
+      ++ZeroSides; // a true tie: other perturbations may decide it otherwise
     }
     // Perturbation p: first-order axis (p & 1), signs (p >> 1) & 1 and (p >> 2) & 1.
     const bool xFirst = (perturbation & 1) == 0;
@@ -570,9 +573,9 @@ private:
   static void FillGrid(typename Bins::Grid& g, const std::vector<std::array<double, 4>>& boxes,
     const std::vector<bool>* everywhere)
   {
-    // The binned range: the 1st to 99th percentile of the box bounds, so that a few huge
-    // boxes (perspective: faces close to the eye plane) do not stretch every bin. Items and
-    // rays beyond it land in the edge bins (indices are clamped on both sides).
+    // The binned range: all boxes (parallel), or, in perspective, the 1st to 99th percentile
+    // of the box bounds, so that a few huge boxes (faces close to the eye plane) do not
+    // stretch every bin. Items and rays beyond it land in the edge bins (indices are clamped).
     std::vector<double> xs, ys;
     for (std::size_t it = 0; it < boxes.size(); ++it)
     {
@@ -587,7 +590,14 @@ private:
     }
     const std::size_t count = xs.size() / 2;
     double lo[2] = { 0.0, 0.0 }, hi[2] = { 1.0, 1.0 };
-    if (count > 0)
+    if (count > 0 && !everywhere)
+    {
+      lo[0] = *std::min_element(xs.begin(), xs.end());
+      hi[0] = *std::max_element(xs.begin(), xs.end());
+      lo[1] = *std::min_element(ys.begin(), ys.end());
+      hi[1] = *std::max_element(ys.begin(), ys.end());
+    }
+    else if (count > 0)
     {
       auto quantile = [](std::vector<double>& v, double q)
       {
@@ -641,7 +651,10 @@ private:
     const typename Bins::Grid& g = ray.Perspective ? bins.Persp : bins.Parallel;
     std::vector<std::int64_t> out = g.All;
     const double fi = (ray.X - g.X0) / g.DX, fj = (ray.Y - g.Y0) / g.DY;
-    if (std::isfinite(fi) && std::isfinite(fj))
+    // Parallel grids span every box: rays beyond them meet none. Perspective grids span the
+    // bulk only: rays beyond them use the (clamped) edge bins.
+    const bool inRange = fi >= -1.0 && fj >= -1.0 && fi <= g.N + 1.0 && fj <= g.N + 1.0;
+    if (std::isfinite(fi) && std::isfinite(fj) && (ray.Perspective || inRange))
     {
       const auto& list = g.Cells[static_cast<std::size_t>(Clamp(std::floor(fj), g.N)) * g.N +
         Clamp(std::floor(fi), g.N)];
