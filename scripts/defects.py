@@ -612,6 +612,11 @@ def write_markdown(path, doc):
                 row += f" {m('float-ME')} | {m('float-EME')} |"
             L.append(row)
     L.append("")
+    L.append(
+        "— : not run. ZSweep is left out at 1024² (20-60 s per 512² frame here; the table's time "
+        "budget) and with the eye inside the mesh (a 128² frame had not finished after 10 min). "
+        "VTK's mappers do not handle an eye inside the mesh: those rows show it.\n"
+    )
     L.append("Scenes:\n")
     for s in doc["scenes"]:
         L.append(f"- **{s['name']}**: {s['what']}.")
@@ -622,7 +627,9 @@ def write_markdown(path, doc):
         "the exact expansion decided (`GetLastExactPredicateCount` / `GetLastPredicateCount`). "
         "Time: median `GetLastRenderSeconds` over the repeats after a first frame, exact build "
         "vs the float-only build (`-DMERAY_FILTERED_ONLY=ON`, `build-float/`: the side tests "
-        "trust the double sign), same machine, same scenes, run one after the other.\n"
+        "trust the double sign), same machine, same scenes, run one after the other while "
+        "other processes shared the 2 cores: see `defects-timing.md` for an interleaved "
+        "comparison.\n"
     )
     head = "| scene | size | mode | side tests | exact path | fraction | exact s | float-only s | float ÷ exact |"
     L.append(head)
