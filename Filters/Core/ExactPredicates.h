@@ -71,6 +71,14 @@ inline int OrthoSide(const double* a, const double* b, std::int64_t aId, std::in
   value = left - right;
   // std::fabs compiles to a mask; a `x < 0 ? -x : x` ternary (different on -0) to branches.
   const double bound = OrthoSideBound * (std::fabs(left) + std::fabs(right));
+#ifdef MERAY_FILTERED_ONLY
+  // Measurement build only (what exactness costs and buys): trust the double sign; exact
+  // arithmetic and symbolic ties only when the double value is exactly zero.
+  if (value != 0.0)
+  {
+    return value > 0.0 ? 1 : -1;
+  }
+#endif
   if (value > bound)
   {
     return 1;
@@ -97,6 +105,12 @@ inline int PerspectiveSide(const double* a, const double* b, std::int64_t aId, s
   const double permanent = std::fabs(u) * (std::fabs(p1) + std::fabs(p2)) +
     std::fabs(v) * (std::fabs(p3) + std::fabs(p4)) + (std::fabs(p5) + std::fabs(p6));
   const double bound = PerspectiveSideBound * permanent;
+#ifdef MERAY_FILTERED_ONLY
+  if (value != 0.0)
+  {
+    return value > 0.0 ? 1 : -1;
+  }
+#endif
   if (value > bound)
   {
     return 1;
