@@ -1742,11 +1742,7 @@ bool MakeFrontFace(
   const double* b = ctx.ViewPoint(ids[1]);
   const double* c = ctx.ViewPoint(ids[2]);
   const double* d = ctx.ViewPoint(ctx.CellPoints(cell)[inner]);
-  const int omega = Orient3DSign(a, b, c, d);
-  if (omega == 0)
-  {
-    return false; // a flat boundary cell: rays enter through its neighbours
-  }
+  int omega = Orient3DSign(a, b, c, d);
   // Rays cross the face with the sign of its projected orientation; back faces go.
   double unused;
   int projected;
@@ -1757,6 +1753,18 @@ bool MakeFrontFace(
   else
   {
     projected = Det3Sign(a, b, c, unused);
+  }
+  if (omega == 0)
+  {
+    // A flat (zero-volume) boundary cell has no inside: a ray crossing its face passes at
+    // once through its other face covering that point, into what lies behind (or out again).
+    // Every ray crossing the face enters it; the walk then leaves it at the same depth.
+    // Skipping it instead hid the mesh behind a flat boundary layer.
+    if (projected == 0)
+    {
+      return false;
+    }
+    omega = projected;
   }
   if (projected != 0 && projected != omega)
   {

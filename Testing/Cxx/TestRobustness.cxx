@@ -548,16 +548,14 @@ void test11_bad_cases()
 #endif
 }
 
-bool test12_known_defect_flat_boundary_layer()
+void test12_flat_boundary_layer()
 {
-  // KNOWN DEFECT (found by the fuzzer, seed 2026 scene 13; not fixed here): when the mesh's
-  // boundary is covered by zero-volume cells, the rays that should enter through them get no
-  // entry at all (a flat boundary cell is skipped in the entry-face setup, and the solid cells
-  // under it have no boundary face there), so they silently miss the mesh: path length 0
-  // instead of 1, and no lost ray is counted. Literal case: the 2 x 2 x 2 grid whose top
-  // layer (z planes 1 and 2) has zero thickness, seen from above (view = diag(1, -1, -1)),
-  // ray x = 0.625, y = -0.375. Seen from below the same ray is right (length 1).
-  // Runs (and fails) only with MERAY_KNOWN_DEFECTS=1, so ctest stays green until it is fixed.
+  // Regression (found by the fuzzer, seed 2026 scene 13): when the mesh's boundary is covered
+  // by zero-volume cells, the rays that should enter through them got no entry at all (a flat
+  // boundary cell was skipped in the entry-face setup, and the solid cells under it have no
+  // boundary face there), so they silently missed the mesh: path length 0 instead of 1, and
+  // no lost ray counted. Literal case: the 2 x 2 x 2 grid whose top layer (z planes 1 and 2)
+  // has zero thickness, seen from above (view = diag(1, -1, -1)), ray x = 0.625, y = -0.375.
   Tally t;
   for (bool five : { true, false })
   {
@@ -567,8 +565,16 @@ bool test12_known_defect_flat_boundary_layer()
     oracle::Ray r;
     r.X = 0.625;
     r.Y = -0.375;
-    Judge1(judge, r, "known defect: flat boundary layer", t);
+    Judge1(judge, r, "bad case: flat boundary layer", t);
   }
+  Report("flat boundary layer (literal coordinates)", t);
+  MERAY_CHECK(t.Defects == 0);
+}
+
+bool test13_known_defects_thin_cells()
+{
+  // Runs (and fails) only with MERAY_KNOWN_DEFECTS=1, so ctest stays green until fixed.
+  Tally t;
   // KNOWN DEFECT 2 (fuzzer, seed 2026 scene 14): in a 1e-10-wide needle column (aspect
   // 1e10) on the boundary the depth of a crossing comes from barycentric weights of double
   // side values, whose relative error is ~eps * 1e10 there: the path length of this ray is
@@ -625,8 +631,7 @@ bool test12_known_defect_flat_boundary_layer()
     Judge1(judge, r, "known defect: 1e-13 interior layer, perspective", t);
   }
   std::printf(
-    "known defects (flat boundary layer, needles, thin layers): %lld of %lld rays defective\n",
-    t.Defects, t.Rays);
+    "known defects (needles, thin layers): %lld of %lld rays defective\n", t.Defects, t.Rays);
   return t.Defects == 0;
 }
 
@@ -854,12 +859,13 @@ int main(int argc, char** argv)
     test09_duplicate_points();
     test10_threads_and_render_equals_trace();
     test11_bad_cases();
+    test12_flat_boundary_layer();
   }
   if (const char* known = std::getenv("MERAY_KNOWN_DEFECTS"))
   {
     if (std::strcmp(known, "1") == 0)
     {
-      MERAY_CHECK(test12_known_defect_flat_boundary_layer());
+      MERAY_CHECK(test13_known_defects_thin_cells());
     }
   }
   Fuzz(fuzzRays, fuzzSeed);
