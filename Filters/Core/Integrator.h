@@ -18,7 +18,7 @@
  * - PreIntegrated: partial pre-integration (Moreland & Angel 2004): the same optical model and
  *   splitting as Linear, with F looked up (bilinearly) in a transfer-function-independent table
  *   over the front and back optical depths (PreIntegrationTable.h); error O(1/N^2) for an
- *   N x N table.
+ *   N x N table; pieces thicker than optical depth 4 take the exact integral.
  * - Homogeneous: colour and attenuation taken constant on the segment, at the scalar of its
  *   midpoint: alpha = 1 - exp(-tau L), C = c alpha. Exact for cell scalars (constant per
  *   cell), an O(L^2)-per-segment approximation for point scalars. No splitting.
@@ -108,6 +108,15 @@ inline void IntegrateLinearPiece(double length, const double c0[3], double tau0,
 {
   const double a = tau0 * length;
   const double b = 0.5 * (tau1 - tau0) * length;
+  if (!(a + b < 1e300) && (a > 1e300 || tau1 * length > 1e300))
+  {
+    // An overflowing optical depth (inf - inf is NaN): opaque at once, the front colour.
+    color[0] = c0[0];
+    color[1] = c0[1];
+    color[2] = c0[2];
+    alpha = 1.0;
+    return;
+  }
   if (!(a + b > 0.0))
   {
     color[0] = color[1] = color[2] = 0.0;
@@ -143,7 +152,11 @@ inline void IntegratePreIntegratedPiece(const PreIntegrationTable& table, double
   }
   const double transmittance = ExpNegative(0.5 * (x0 + x1));
   alpha = 1.0 - transmittance;
-  const double f = table.Lookup(x0, x1);
+  // The table's F behaves like sqrt(1 - gamma) towards infinite depth, where bilinear
+  // interpolation is poor (an error of ~0.03 in F at depth 500 with 128^2): thick pieces, whose
+  // exp() dominates the cost anyway, take the exact integral.
+  const double f = x0 > 4.0 || x1 > 4.0 ? GaussianTransmittanceIntegral(x0, 0.5 * (x1 - x0))
+                                        : table.Lookup(x0, x1);
   for (int k = 0; k < 3; ++k)
   {
     const double c = c0[k] - c1[k] * transmittance + (c1[k] - c0[k]) * f;

@@ -16,8 +16,10 @@ bool PreIntegrationTable::Build(int size)
   {
     return true;
   }
-  this->Size = size;
+  // The size is recorded only once the table holds it (an allocation failure leaves none).
+  this->Release();
   this->Values.assign(static_cast<std::size_t>(size) * size, 0.0);
+  this->Size = size;
   for (int i0 = 0; i0 < size - 1; ++i0)
   {
     const double g0 = static_cast<double>(i0) / (size - 1);

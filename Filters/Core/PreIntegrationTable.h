@@ -8,7 +8,9 @@
  * function of the two depths only: independent of the transfer function, so the table is built
  * once per size, not when the transfer function changes. It is sampled on a uniform N x N grid
  * of gamma = x / (1 + x) in [0, 1] (gamma = 1 is infinite depth, where F = 0) and interpolated
- * bilinearly: the error is O(1/N^2).
+ * bilinearly: the error is O(1/N^2) for moderate depths, but F ~ sqrt(1 - gamma) near infinite
+ * depth, where it is O(1/sqrt(N)); IntegratePreIntegratedPiece therefore uses the exact
+ * integral for pieces thicker than 4.
  */
 #ifndef meray_PreIntegrationTable_h
 #define meray_PreIntegrationTable_h
@@ -36,7 +38,14 @@ public:
   double Lookup(double x0, double x1) const
   {
     const double scale = this->Size - 1;
-    const double f0 = x0 / (1.0 + x0) * scale, f1 = x1 / (1.0 + x1) * scale;
+    // gamma = x / (1 + x), 1 for infinite depths; NaN (and anything outside) clamped into the
+    // table, so a lookup never leaves it.
+    auto gamma = [scale](double x)
+    {
+      const double g = x < 1e300 ? x / (1.0 + x) * scale : scale;
+      return g >= 0.0 ? (g <= scale ? g : scale) : 0.0;
+    };
+    const double f0 = gamma(x0), f1 = gamma(x1);
     int i0 = static_cast<int>(f0), i1 = static_cast<int>(f1);
     i0 = i0 < this->Size - 2 ? i0 : this->Size - 2;
     i1 = i1 < this->Size - 2 ? i1 : this->Size - 2;

@@ -10,6 +10,7 @@
 #include "PreIntegrationTable.h"
 
 #include <cmath>
+#include <limits>
 
 using namespace meray;
 using namespace meraytest;
@@ -409,6 +410,39 @@ void test09_preintegration_table_order()
 }
 } // namespace
 
+void test10_overflowing_and_thick_pieces()
+{
+  // Regression (review): an infinite optical depth made the table index NaN -> INT_MIN (a
+  // read 16 GB away), and inf - inf made an overflowing piece transparent.
+  PreIntegrationTable table;
+  MERAY_CHECK(table.Build(128));
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (double x : { inf, nan, 1e308, -1.0 })
+  {
+    const double f = table.Lookup(x, 1.0), g = table.Lookup(1.0, x);
+    MERAY_CHECK(f >= 0.0 && f <= 1.0 && g >= 0.0 && g <= 1.0);
+  }
+  const double c0[3] = { 1.0, 0.5, 0.25 }, c1[3] = { 0.0, 0.0, 1.0 };
+  double color[3], alpha;
+  IntegrateLinearPiece(1.0, c0, 1e308, c1, 1e308, color, alpha);
+  MERAY_CHECK_CLOSE(alpha, 1.0, 0.0);
+  MERAY_CHECK_CLOSE(color[0], 1.0, 0.0);
+  IntegratePreIntegratedPiece(table, 1.0, c0, inf, c1, 2.0, color, alpha);
+  MERAY_CHECK_CLOSE(alpha, 1.0, 0.0);
+  MERAY_CHECK(std::isfinite(color[0]) && std::isfinite(color[2]));
+  // A thick piece (opacity ramping from 0 to depth 500): the table's F is worst there
+  // (~0.03 at 128^2); the pre-integrated piece now matches the exact linear one.
+  double exact[3], exactAlpha;
+  IntegrateLinearPiece(1.0, c0, 0.0, c1, 500.0, exact, exactAlpha);
+  IntegratePreIntegratedPiece(table, 1.0, c0, 0.0, c1, 500.0, color, alpha);
+  for (int k = 0; k < 3; ++k)
+  {
+    MERAY_CHECK_CLOSE(color[k], exact[k], 1e-9);
+  }
+  MERAY_CHECK_CLOSE(alpha, exactAlpha, 1e-12);
+}
+
 int main()
 {
   test01_constant();
@@ -420,5 +454,6 @@ int main()
   test07_integrators_against_reference();
   test08_homogeneous_order();
   test09_preintegration_table_order();
+  test10_overflowing_and_thick_pieces();
   return Finish("TestIntegrator");
 }
