@@ -1754,54 +1754,19 @@ bool MakeFrontFace(
   {
     projected = Det3Sign(a, b, c, unused);
   }
-  if (omega == 0 && ctx.Shape(cell) == ShapeTetra)
+  if (omega == 0)
   {
-    // A flat (zero-volume) boundary cell: skipping it hid the mesh behind a flat boundary
-    // layer (the solid cells under it have no boundary face there). The mesh lies on the side
-    // of the apex of the nearest solid tetrahedron across the flat region (searched through
-    // flat neighbours, a few cells deep): rays crossing the face towards that side enter (the
-    // walk crosses the flat cells at one depth), rays crossing it the other way leave. With no
-    // solid cell near, every crossing ray enters (spurious walks add no length).
-    std::int64_t queue[32];
-    int head = 0, tail = 0;
-    queue[tail++] = cell;
-    while (head < tail && omega == 0)
+    // A flat (zero-volume) boundary cell has no inside: a ray crossing its face passes at
+    // once through its other face covering that point, into what lies behind (or out again).
+    // Every ray crossing the face enters it; the walk then leaves it at the same depth
+    // (spurious walks of rays leaving the mesh there add no length). Skipping it instead hid
+    // the mesh behind a flat boundary layer. Not yet right for every flat cell: see
+    // docs/robustness.md.
+    if (projected == 0)
     {
-      const std::int64_t flat = queue[head++];
-      const std::int64_t nbase = ctx.NeighborBase(flat);
-      for (int f = 0; f < 4 && omega == 0; ++f)
-      {
-        const std::int32_t n = ctx.Neighbors[nbase + f];
-        if (n < 0 || ctx.Shape(n) != ShapeTetra ||
-          std::find(queue, queue + tail, n) != queue + tail)
-        {
-          continue;
-        }
-        const std::int64_t* np = ctx.CellPoints(n);
-        if (Orient3DSign(ctx.ViewPoint(np[0]), ctx.ViewPoint(np[1]), ctx.ViewPoint(np[2]),
-              ctx.ViewPoint(np[3])) == 0)
-        {
-          if (tail < 32)
-          {
-            queue[tail++] = n;
-          }
-          continue;
-        }
-        const int g = ctx.Mesh->FindSharedFace(flat, n);
-        if (g >= 0)
-        {
-          omega = Orient3DSign(a, b, c, ctx.ViewPoint(np[g]));
-        }
-      }
+      return false;
     }
-    if (omega == 0)
-    {
-      if (projected == 0)
-      {
-        return false;
-      }
-      omega = projected;
-    }
+    omega = projected;
   }
   if (projected != 0 && projected != omega)
   {
