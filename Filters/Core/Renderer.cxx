@@ -281,6 +281,8 @@ struct Context
   double NativeTolerance; // in scalar units
   int NativeMaxDepth;
   const PreIntegrationTable* PreIntegration; // PreIntegrated only
+  const float* DataF;  // the input coordinates (float or double), for exact tests that the
+  const double* DataD; // view transform's rounding must not decide (flat cells)
 
   double Scalar(std::int64_t k) const
   {
@@ -303,7 +305,8 @@ struct Context
 
 Context MakeContext(const UnstructuredMesh* mesh, const double* viewPoints, const float* scalarsF,
   const double* scalarsD, bool cellScalars, const TransferFunction* function,
-  const RenderOptions& options, Renderer::FaceCache* cache, Projection type)
+  const RenderOptions& options, Renderer::FaceCache* cache, Projection type, const float* dataF,
+  const double* dataD)
 {
   const std::vector<double>& breakpoints = function->GetBreakpoints();
   const double range = breakpoints.size() > 1 ? breakpoints.back() - breakpoints.front() : 1.0;
@@ -312,7 +315,7 @@ Context MakeContext(const UnstructuredMesh* mesh, const double* viewPoints, cons
     options.Integrator, options.MaxOpacity, options.Mode == TraversalMode::ME ? cache : nullptr,
     type, mesh->IsTetrahedral(), options.Interpolation == CellInterpolation::Native,
     std::max(0.0, options.CellTolerance) * (range > 0.0 ? range : 1.0),
-    std::max(0, std::min(8, options.CellMaxDepth)), options.PreIntegration };
+    std::max(0, std::min(8, options.CellMaxDepth)), options.PreIntegration, dataF, dataD };
 }
 
 // Global point ids of triangle t (2 * face + half) of `cell`, in the face's orientation, and
@@ -1754,6 +1757,23 @@ bool MakeFrontFace(
   {
     projected = Det3Sign(a, b, c, unused);
   }
+  // Flatness is decided on the input coordinates: the view transform's rounding turns a flat
+  // cell into a sliver of arbitrary orientation, whose "front" faces may then be the ones it
+  // shares with the mesh below it (no entry: the mesh behind it was missed).
+  if (omega != 0 && ctx.Shape(cell) == ShapeTetra && (ctx.DataF || ctx.DataD))
+  {
+    const std::int64_t* cp = ctx.CellPoints(cell);
+    double q[4][3];
+    for (int k = 0; k < 4; ++k)
+    {
+      for (int i = 0; i < 3; ++i)
+      {
+        q[k][i] =
+          ctx.DataF ? static_cast<double>(ctx.DataF[3 * cp[k] + i]) : ctx.DataD[3 * cp[k] + i];
+      }
+    }
+    omega = Orient3DSign(q[0], q[1], q[2], q[3]) == 0 ? 0 : omega;
+  }
   if (omega == 0)
   {
     // A flat (zero-volume) boundary cell has no inside: a ray crossing its face passes at
@@ -2067,7 +2087,8 @@ bool Renderer::Render(
   }
 
   const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
-    this->ScalarsD, this->CellScalars, this->Function, options, this->Cache.get(), view.Type);
+    this->ScalarsD, this->CellScalars, this->Function, options, this->Cache.get(), view.Type,
+    this->PointsF, this->PointsD);
 
   // ME: a new view updates the parameters of the faces already cached, in place (the cache
   // may also have been left behind by EME frames in between).
@@ -2241,9 +2262,9 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
   // non-convex: the forward ray from the eye (u = v = 0, the walk's predicates) crosses
   // their surface an odd number of times in front of the eye when it is inside, and meets it
   // at depth 0 when it is on the surface.
-  const Context ctx =
-    MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
-      this->CellScalars, this->Function, RenderOptions(), nullptr, Projection::Perspective);
+  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
+    this->ScalarsD, this->CellScalars, this->Function, RenderOptions(), nullptr,
+    Projection::Perspective, this->PointsF, this->PointsD);
   const std::int64_t nCells = this->Mesh->GetNumberOfCells();
   std::vector<std::vector<std::int64_t>> found(threads);
   ParallelForBlocks(nCells, threads,
@@ -2339,7 +2360,8 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     return false;
   }
   const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
-    this->ScalarsD, this->CellScalars, this->Function, options, this->Cache.get(), view.Type);
+    this->ScalarsD, this->CellScalars, this->Function, options, this->Cache.get(), view.Type,
+    this->PointsF, this->PointsD);
   if (ctx.Cache && !SameView(ctx.Cache->RecordsView, view))
   {
     ctx.Cache->Clear();

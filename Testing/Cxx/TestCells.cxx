@@ -1421,6 +1421,70 @@ void test13_trilinear_map()
     worstInverse);
 }
 
+void test14_flat_cap_on_a_solid()
+{
+  // Regression (final review): a flat tet {0,1,2,4} lying on the face 012 of a solid tet, its
+  // 4th point coplanar. In view space the rotation's rounding makes it a sliver of arbitrary
+  // orientation, whose "front" faces could be the one it shares with the solid: seen from the
+  // flat side about 10 % of the rays that hit the solid got no entry (length 0). Flatness is
+  // now decided on the input coordinates. Every path must be the solid's exact chord.
+  const double caps[3][3] = { { 1, 1, 0 }, { 0.3, 0.3, 0 }, { -0.7, -0.7, 0 } };
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> angle(0.0, 6.283), u(-1.5, 1.5);
+  int rays = 0, hits = 0, wrong = 0;
+  for (const auto& cap : caps)
+  {
+    CellMesh m;
+    m.AddPoint(0, 0, 0, 0);
+    m.AddPoint(1, 0, 0, 1);
+    m.AddPoint(0, 1, 0, 2);
+    m.AddPoint(0.2, 0.2, -1, 3);
+    m.AddPoint(cap[0], cap[1], cap[2], 4);
+    m.AddCell(ShapeTetra, { 0, 1, 2, 3 });
+    m.AddCell(ShapeTetra, { 0, 1, 2, 4 });
+    CellRenderer cr(m, ConstantAttenuation(0.0, 5.0, 0.1));
+    for (int v = 0; v < 40; ++v)
+    {
+      double r[9];
+      Rotation(angle(rng), angle(rng) / 2 - 1.5, r);
+      for (int k = 0; k < 100; ++k)
+      {
+        View view;
+        for (int a = 0; a < 3; ++a)
+        {
+          for (int b = 0; b < 3; ++b)
+          {
+            view.DataToView[4 * a + b] = r[3 * a + b];
+          }
+        }
+        view.Width = view.Height = 1;
+        view.PixelOffset = 0.0;
+        view.X0 = u(rng);
+        view.Y0 = u(rng);
+        double p[3], d[3];
+        for (int a = 0; a < 3; ++a)
+        {
+          p[a] = r[a] * view.X0 + r[3 + a] * view.Y0;
+          d[a] = r[6 + a];
+        }
+        const double expected = ConvexChord(m, ShapeTetra, p, d);
+        for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+        {
+          std::vector<RaySegment> segments;
+          double rgba[4], length = 0.0;
+          MERAY_CHECK(cr.Render.TraceRay(view, Options(mode), 0, 0, segments, rgba, length));
+          MERAY_CHECK_CLOSE(length, expected, 1e-9);
+          wrong += std::fabs(length - expected) > 1e-9 * std::max(1.0, expected) ? 1 : 0;
+          ++rays;
+          hits += expected > 0 ? 1 : 0;
+        }
+      }
+    }
+  }
+  std::printf("test14: %d rays past a flat cap on a solid tet (%d hitting it), %d wrong\n", rays,
+    hits, wrong);
+}
+
 void test08_bad_meshes()
 {
   auto message = [](CellMesh m, bool offsets = true)
@@ -1502,6 +1566,7 @@ int main()
   test11_eye_inside_warped_hexahedra();
   test12_collapsed_hexahedra();
   test13_trilinear_map();
+  test14_flat_cap_on_a_solid();
 #ifdef MERAY_HAVE_TETGEN
   test09_tetgen_beside_hexahedra();
 #endif
