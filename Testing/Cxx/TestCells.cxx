@@ -79,31 +79,19 @@ struct CellRenderer
   }
 };
 
-// Reference geometry of every shape (VTK's vertex order).
+// Reference geometry of every shape: its parametric corners (VTK's vertex order), mapped.
 CellMesh SingleCell(int shape, const double transform[12])
 {
-  static const double hexahedron[8][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 1, 1, 0 }, { 0, 1, 0 },
-    { 0, 0, 1 }, { 1, 0, 1 }, { 1, 1, 1 }, { 0, 1, 1 } };
-  static const double voxel[8][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 1, 1, 0 },
-    { 0, 0, 1 }, { 1, 0, 1 }, { 0, 1, 1 }, { 1, 1, 1 } };
-  static const double wedge[6][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 },
-    { 1, 0, 1 }, { 0, 1, 1 } };
-  static const double pyramid[5][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 1, 1, 0 }, { 0, 1, 0 },
-    { 0.5, 0.5, 1 } };
-  static const double tetra[4][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
-  const double(*p)[3] = shape == ShapeHexahedron ? hexahedron
-    : shape == ShapeVoxel                        ? voxel
-    : shape == ShapeWedge                        ? wedge
-    : shape == ShapePyramid                      ? pyramid
-                                                 : tetra;
   const int n = GetShapeFaces(shape)->Points;
   CellMesh m;
   for (int k = 0; k < n; ++k)
   {
     const double* t = transform;
-    m.AddPoint(t[0] * p[k][0] + t[1] * p[k][1] + t[2] * p[k][2] + t[3],
-      t[4] * p[k][0] + t[5] * p[k][1] + t[6] * p[k][2] + t[7],
-      t[8] * p[k][0] + t[9] * p[k][1] + t[10] * p[k][2] + t[11], p[k][0] + 2 * p[k][1]);
+    double p[3];
+    ShapeCorner(shape, k, p);
+    m.AddPoint(t[0] * p[0] + t[1] * p[1] + t[2] * p[2] + t[3],
+      t[4] * p[0] + t[5] * p[1] + t[6] * p[2] + t[7],
+      t[8] * p[0] + t[9] * p[1] + t[10] * p[2] + t[11], p[0] + 2 * p[1]);
   }
   m.Connectivity.resize(n);
   for (int k = 0; k < n; ++k)
@@ -294,6 +282,18 @@ void Rotation(double yaw, double pitch, double r[9])
   std::copy(m, m + 9, r);
 }
 
+// Sets the rotation part of a view's data-to-view transform (row-major 3x3 r).
+void SetRotation(View& view, const double r[9])
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int b = 0; b < 3; ++b)
+    {
+      view.DataToView[4 * a + b] = r[3 * a + b];
+    }
+  }
+}
+
 // View-space position of data point q, computed exactly as the renderer does.
 void ToView(const View& v, const double* q, double out[3])
 {
@@ -442,6 +442,22 @@ struct BoxChecker
   int Rays = 0, Inside = 0;
   double Worst = 0.0;
 
+  // The ray of `view` exactly through the data point `point` (its view-space position
+  // computed as the renderer computes it).
+  void CheckThrough(const View& view, const double* point, TraversalMode mode)
+  {
+    double q[3];
+    ToView(view, point, q);
+    if (view.Type == Projection::Parallel)
+    {
+      this->Check(view, q[0], q[1], mode);
+    }
+    else
+    {
+      this->Check(view, q[0] / q[2], q[1] / q[2], mode);
+    }
+  }
+
   void Check(View view, double x0, double y0, TraversalMode mode)
   {
     view.X0 = x0;
@@ -531,9 +547,7 @@ void test03_mixed_box_watertight()
       }
       for (std::int64_t v = 0; v < nPoints; ++v)
       {
-        double q[3];
-        ToView(view, &pts[3 * v], q);
-        box.Check(view, q[0], q[1], mode);
+        box.CheckThrough(view, &pts[3 * v], mode);
       }
       for (std::int64_t c = 0; c < cr.Cells.NumberOfCells(); c += 3)
       {
@@ -556,29 +570,14 @@ void test03_mixed_box_watertight()
       View view;
       double r[9];
       Rotation(0.4 + 0.7 * trial, 0.3 - 0.25 * trial, r);
-      for (int a = 0; a < 3; ++a)
-      {
-        for (int b = 0; b < 3; ++b)
-        {
-          view.DataToView[4 * a + b] = r[3 * a + b];
-        }
-      }
+      SetRotation(view, r);
       view.DataToView[3] = -2.5;
       view.DataToView[7] = -1.5;
       view.DataToView[11] = trial % 2 ? 12.0 : 0.0;
       view.Type = trial % 2 ? Projection::Perspective : Projection::Parallel;
       for (std::int64_t v = 0; v < nPoints; v += 2)
       {
-        double q[3];
-        ToView(view, &pts[3 * v], q);
-        if (view.Type == Projection::Parallel)
-        {
-          box.Check(view, q[0], q[1], mode);
-        }
-        else
-        {
-          box.Check(view, q[0] / q[2], q[1] / q[2], mode);
-        }
+        box.CheckThrough(view, &pts[3 * v], mode);
       }
     }
   }
@@ -678,13 +677,7 @@ void test05_overlapping_hex_and_tet()
     View view;
     double r[9];
     Rotation(0.3 * trial, 0.2 + 0.01 * trial, r);
-    for (int a = 0; a < 3; ++a)
-    {
-      for (int b = 0; b < 3; ++b)
-      {
-        view.DataToView[4 * a + b] = r[3 * a + b];
-      }
-    }
+    SetRotation(view, r);
     const double centre[3] = { u(rng), u(rng), u(rng) };
     double q[3];
     ToView(view, centre, q);
@@ -766,13 +759,7 @@ void test06_native_interpolation()
   double r[9];
   Rotation(0.5, 0.6, r);
   View view;
-  for (int a = 0; a < 3; ++a)
-  {
-    for (int b = 0; b < 3; ++b)
-    {
-      view.DataToView[4 * a + b] = r[3 * a + b];
-    }
-  }
+  SetRotation(view, r);
   const double centre[3] = { 0.55, 0.45, 0.5 };
   double q[3];
   ToView(view, centre, q);
@@ -861,13 +848,7 @@ void test07_images_modes_threads()
   view.Height = 48;
   double r[9];
   Rotation(0.7, 0.35, r);
-  for (int a = 0; a < 3; ++a)
-  {
-    for (int b = 0; b < 3; ++b)
-    {
-      view.DataToView[4 * a + b] = r[3 * a + b];
-    }
-  }
+  SetRotation(view, r);
   double c[3];
   const double centre[3] = { 2.5, 1.5, 1.5 };
   ToView(view, centre, c);
@@ -1085,13 +1066,7 @@ void test09_tetgen_beside_hexahedra()
     {
       double r[9];
       Rotation(0.3 + 0.9 * trial, 0.5 - 0.2 * trial, r);
-      for (int a = 0; a < 3; ++a)
-      {
-        for (int b = 0; b < 3; ++b)
-        {
-          view.DataToView[4 * a + b] = r[3 * a + b];
-        }
-      }
+      SetRotation(view, r);
       view.DataToView[3] = -2.0;
       view.DataToView[7] = -1.0;
       view.DataToView[11] = trial % 2 ? 9.0 : 0.0;
@@ -1099,18 +1074,9 @@ void test09_tetgen_beside_hexahedra()
     }
     for (std::int64_t v = 0; v < nPoints; ++v)
     {
-      double q[3];
-      ToView(view, &pts[3 * v], q);
       for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
       {
-        if (view.Type == Projection::Parallel)
-        {
-          box.Check(view, q[0], q[1], mode);
-        }
-        else
-        {
-          box.Check(view, q[0] / q[2], q[1] / q[2], mode);
-        }
+        box.CheckThrough(view, &pts[3 * v], mode);
       }
     }
   }
@@ -1187,13 +1153,7 @@ void test10_cavity_and_components()
     View view;
     double r[9];
     Rotation(0.2 + 0.05 * trial, 0.1 + 0.02 * trial, r);
-    for (int a = 0; a < 3; ++a)
-    {
-      for (int b = 0; b < 3; ++b)
-      {
-        view.DataToView[4 * a + b] = r[3 * a + b];
-      }
-    }
+    SetRotation(view, r);
     // Through a random point of the cavity or of the second block, or a random lattice point.
     double target[3];
     if (trial % 3 == 0)
@@ -1450,13 +1410,7 @@ void test14_flat_cap_on_a_solid()
       for (int k = 0; k < 100; ++k)
       {
         View view;
-        for (int a = 0; a < 3; ++a)
-        {
-          for (int b = 0; b < 3; ++b)
-          {
-            view.DataToView[4 * a + b] = r[3 * a + b];
-          }
-        }
+        SetRotation(view, r);
         view.Width = view.Height = 1;
         view.PixelOffset = 0.0;
         view.X0 = u(rng);
