@@ -506,30 +506,17 @@ inline void ClampToShape(int shape, double r[3])
   }
 }
 
-/// Finds the parametric coordinates r of point x in a cell with vertex positions `points`
-/// (3 per local vertex) by Newton's method from the initial r. Returns false if it does not
-/// converge; r is then clamped into the shape's domain (a degenerate or inverted cell), so the
-/// interpolated value stays within the cell's vertex values.
-inline bool InverseMap(
-  int shape, const double* const* points, int n, const double x[3], double r[3])
+/// Newton's method for F(r) = 0 from the initial r: `residual(r, f, jacobian)` fills F(r) and
+/// its 3x3 Jacobian. Converged when a step is below 1e-7 in parametric units (quadratic
+/// convergence: about 1e-14 left); otherwise, or with a singular Jacobian, r is clamped into
+/// the shape's domain and false returned.
+template <class Residual>
+bool SolveNewton(int shape, Residual residual, double r[3])
 {
-  double w[MaxCellPoints], d[3 * MaxCellPoints];
   for (int iteration = 0; iteration < 20; ++iteration)
   {
-    ShapeFunctions(shape, r, w, d);
-    double f[3] = { -x[0], -x[1], -x[2] };
-    double j[3][3] = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
-    for (int k = 0; k < n; ++k)
-    {
-      for (int a = 0; a < 3; ++a)
-      {
-        f[a] += w[k] * points[k][a];
-        for (int b = 0; b < 3; ++b)
-        {
-          j[a][b] += points[k][a] * d[3 * k + b];
-        }
-      }
-    }
+    double f[3], j[3][3];
+    residual(r, f, j);
     // Solve J dr = -f by Cramer's rule.
     const double c00 = j[1][1] * j[2][2] - j[1][2] * j[2][1];
     const double c01 = j[1][2] * j[2][0] - j[1][0] * j[2][2];
@@ -553,8 +540,6 @@ inline bool InverseMap(
     r[0] += dr0;
     r[1] += dr1;
     r[2] += dr2;
-    // Newton converges quadratically: after a step of size h the error is of order h^2, so a
-    // step below 1e-7 (in parametric units) leaves about 1e-14.
     if (std::fabs(dr0) + std::fabs(dr1) + std::fabs(dr2) < 1e-7)
     {
       return true;
@@ -562,6 +547,37 @@ inline bool InverseMap(
   }
   ClampToShape(shape, r);
   return false;
+}
+
+/// Finds the parametric coordinates r of point x in a cell with vertex positions `points`
+/// (3 per local vertex) by Newton's method from the initial r. Returns false if it does not
+/// converge; r is then clamped into the shape's domain (a degenerate or inverted cell), so the
+/// interpolated value stays within the cell's vertex values.
+inline bool InverseMap(
+  int shape, const double* const* points, int n, const double x[3], double r[3])
+{
+  auto residual = [&](const double* q, double f[3], double j[3][3])
+  {
+    double w[MaxCellPoints], d[3 * MaxCellPoints];
+    ShapeFunctions(shape, q, w, d);
+    for (int a = 0; a < 3; ++a)
+    {
+      f[a] = -x[a];
+      j[a][0] = j[a][1] = j[a][2] = 0.0;
+    }
+    for (int k = 0; k < n; ++k)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        f[a] += w[k] * points[k][a];
+        for (int b = 0; b < 3; ++b)
+        {
+          j[a][b] += points[k][a] * d[3 * k + b];
+        }
+      }
+    }
+  };
+  return SolveNewton(shape, residual, r);
 }
 
 /// A hexahedron's (or voxel's) trilinear map and scalar in monomial form,
@@ -611,50 +627,22 @@ struct Trilinear
   /// Newton's method for the parametric point of x, from r; as InverseMap.
   bool Inverse(const double x[3], double r[3]) const
   {
-    for (int iteration = 0; iteration < 20; ++iteration)
+    auto residual = [&](const double* q, double f[3], double j[3][3])
     {
-      const double p = r[0], q = r[1], t = r[2];
-      double f[3], j[3][3];
+      const double p = q[0], s = q[1], t = q[2];
       for (int a = 0; a < 3; ++a)
       {
         const double c0 = this->C[0][a], c1 = this->C[1][a], c2 = this->C[2][a];
         const double c3 = this->C[3][a], c4 = this->C[4][a], c5 = this->C[5][a];
         const double c6 = this->C[6][a], c7 = this->C[7][a];
-        f[a] = c0 + c1 * p + c2 * q + c3 * t + c4 * p * q + c5 * q * t + c6 * p * t +
-          c7 * p * q * t - x[a];
-        j[a][0] = c1 + c4 * q + c6 * t + c7 * q * t;
+        f[a] = c0 + c1 * p + c2 * s + c3 * t + c4 * p * s + c5 * s * t + c6 * p * t +
+          c7 * p * s * t - x[a];
+        j[a][0] = c1 + c4 * s + c6 * t + c7 * s * t;
         j[a][1] = c2 + c4 * p + c5 * t + c7 * p * t;
-        j[a][2] = c3 + c5 * q + c6 * p + c7 * p * q;
+        j[a][2] = c3 + c5 * s + c6 * p + c7 * p * s;
       }
-      const double c00 = j[1][1] * j[2][2] - j[1][2] * j[2][1];
-      const double c01 = j[1][2] * j[2][0] - j[1][0] * j[2][2];
-      const double c02 = j[1][0] * j[2][1] - j[1][1] * j[2][0];
-      const double det = j[0][0] * c00 + j[0][1] * c01 + j[0][2] * c02;
-      if (!(det != 0.0) || !std::isfinite(det))
-      {
-        ClampToShape(ShapeHexahedron, r);
-        return false;
-      }
-      const double inv = 1.0 / det;
-      const double d0 = -inv *
-        (f[0] * c00 + f[1] * (j[0][2] * j[2][1] - j[0][1] * j[2][2]) +
-          f[2] * (j[0][1] * j[1][2] - j[0][2] * j[1][1]));
-      const double d1 = -inv *
-        (f[0] * c01 + f[1] * (j[0][0] * j[2][2] - j[0][2] * j[2][0]) +
-          f[2] * (j[0][2] * j[1][0] - j[0][0] * j[1][2]));
-      const double d2 = -inv *
-        (f[0] * c02 + f[1] * (j[0][1] * j[2][0] - j[0][0] * j[2][1]) +
-          f[2] * (j[0][0] * j[1][1] - j[0][1] * j[1][0]));
-      r[0] += d0;
-      r[1] += d1;
-      r[2] += d2;
-      if (std::fabs(d0) + std::fabs(d1) + std::fabs(d2) < 1e-7)
-      {
-        return true;
-      }
-    }
-    ClampToShape(ShapeHexahedron, r);
-    return false;
+    };
+    return SolveNewton(ShapeHexahedron, residual, r);
   }
 };
 
