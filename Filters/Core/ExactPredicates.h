@@ -56,6 +56,17 @@ int PerspectiveSideExact(const double* a, const double* b, std::int64_t aId, std
 constexpr double OrthoSideBound = (3.0 + 16.0 * 1.1102230246251565e-16) * 1.1102230246251565e-16;
 constexpr double PerspectiveSideBound = 8.0 * 1.1102230246251565e-16;
 
+/// The sign of a double `value` whose error is at most `bound`, or 0 when that is uncertain.
+inline int FilteredSign(double value, double bound)
+{
+#ifdef MERAY_FILTERED_ONLY
+  // Measurement build only (what exactness costs and buys): trust the double sign; exact
+  // arithmetic and symbolic ties only when the double value is exactly zero.
+  bound = 0.0;
+#endif
+  return value > bound ? 1 : (-value > bound ? -1 : 0);
+}
+
 /**
  * Side of a ray against the directed edge a->b for a parallel projection in view space: the
  * ray is the line x = ox, y = oy, travelling towards +z. Returns +1 or -1, never 0 (ties are
@@ -71,21 +82,9 @@ inline int OrthoSide(const double* a, const double* b, std::int64_t aId, std::in
   value = left - right;
   // std::fabs compiles to a mask; a `x < 0 ? -x : x` ternary (different on -0) to branches.
   const double bound = OrthoSideBound * (std::fabs(left) + std::fabs(right));
-#ifdef MERAY_FILTERED_ONLY
-  // Measurement build only (what exactness costs and buys): trust the double sign; exact
-  // arithmetic and symbolic ties only when the double value is exactly zero.
-  if (value != 0.0)
+  if (const int sign = FilteredSign(value, bound))
   {
-    return value > 0.0 ? 1 : -1;
-  }
-#endif
-  if (value > bound)
-  {
-    return 1;
-  }
-  if (-value > bound)
-  {
-    return -1;
+    return sign;
   }
   return OrthoSideExact(a, b, aId, bId, ox, oy, value, counters);
 }
@@ -105,19 +104,9 @@ inline int PerspectiveSide(const double* a, const double* b, std::int64_t aId, s
   const double permanent = std::fabs(u) * (std::fabs(p1) + std::fabs(p2)) +
     std::fabs(v) * (std::fabs(p3) + std::fabs(p4)) + (std::fabs(p5) + std::fabs(p6));
   const double bound = PerspectiveSideBound * permanent;
-#ifdef MERAY_FILTERED_ONLY
-  if (value != 0.0)
+  if (const int sign = FilteredSign(value, bound))
   {
-    return value > 0.0 ? 1 : -1;
-  }
-#endif
-  if (value > bound)
-  {
-    return 1;
-  }
-  if (-value > bound)
-  {
-    return -1;
+    return sign;
   }
   return PerspectiveSideExact(a, b, aId, bId, u, v, value, counters);
 }
