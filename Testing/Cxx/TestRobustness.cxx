@@ -401,6 +401,23 @@ void test07_eyes_inside()
 }
 #endif
 
+// Lattice rays of an n^3 grid along the three axes and along the shear direction d.
+void AxesAndShear(
+  Judge& judge, int n, const int d[3], const char* axes, const char* shear, Tally& t)
+{
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    double m[16];
+    AxisMatrix(axis, m);
+    judge.SetView(m);
+    LatticeRays(judge, -0.25, n + 0.25, 0.25, axes, t);
+  }
+  double m[16];
+  ShearAlong(d, m);
+  judge.SetView(m);
+  LatticeRays(judge, -2.0 * n, 2.0 * n, 0.5, shear, t);
+}
+
 void test08_inconsistent_orientation()
 {
   for (bool five : { true, false })
@@ -408,18 +425,8 @@ void test08_inconsistent_orientation()
     Tally t;
     const int n = 3;
     Judge judge(Misorient(MakeGrid(n, five), five ? 5 : 6));
-    for (int axis = 0; axis < 3; ++axis)
-    {
-      double m[16];
-      AxisMatrix(axis, m);
-      judge.SetView(m);
-      LatticeRays(judge, -0.25, n + 0.25, 0.25, "misoriented", t);
-    }
-    double m[16];
     const int d[3] = { 1, 1, 1 };
-    ShearAlong(d, m);
-    judge.SetView(m);
-    LatticeRays(judge, -2.0 * n, 2.0 * n, 0.5, "misoriented shear", t);
+    AxesAndShear(judge, n, d, "misoriented", "misoriented shear", t);
     Report(five ? "inconsistently oriented cells, 5 tets/cube"
                 : "inconsistently oriented cells, 6 tets/cube",
       t);
@@ -434,18 +441,8 @@ void test09_duplicate_points()
     const int n = 4;
     Judge judge(DuplicatePoints(MakeGrid(n, five), 2.0, 10, 9));
     MERAY_CHECK(judge.Built);
-    for (int axis = 0; axis < 3; ++axis)
-    {
-      double m[16];
-      AxisMatrix(axis, m);
-      judge.SetView(m);
-      LatticeRays(judge, -0.25, n + 0.25, 0.25, "duplicate points", t);
-    }
-    double m[16];
     const int d[3] = { 1, 1, 0 };
-    ShearAlong(d, m);
-    judge.SetView(m);
-    LatticeRays(judge, -2.0 * n, 2.0 * n, 0.5, "duplicate points shear", t);
+    AxesAndShear(judge, n, d, "duplicate points", "duplicate points shear", t);
     Report(five ? "duplicated points (two parts), 5 tets/cube"
                 : "duplicated points (two parts), 6 tets/cube",
       t);
