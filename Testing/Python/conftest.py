@@ -16,7 +16,6 @@ Run: ``xvfb-run -a /usr/bin/python3 -m pytest Testing/Python`` (VTK's Python is
 import math
 import os
 import sys
-import time
 import types
 
 import pytest
@@ -165,23 +164,7 @@ def shared_x_display():
     Returns the Display* as a VTK void-pointer string, or None (no X, or no libX11)."""
     if _X_DISPLAY:
         return _X_DISPLAY[0]
-    pointer = None
-    if os.environ.get("DISPLAY"):
-        try:
-            import ctypes
-            import ctypes.util
-
-            xlib = ctypes.CDLL(ctypes.util.find_library("X11") or "libX11.so.6")
-            xlib.XOpenDisplay.restype = ctypes.c_void_p
-            xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
-            for _ in range(200):
-                display = xlib.XOpenDisplay(None)
-                if display:
-                    pointer = "_%x_p_void" % display
-                    break
-                time.sleep(0.05)
-        except OSError:
-            pointer = None
+    pointer = meray.render.open_x_display()
     _X_DISPLAY.append(pointer)
     return pointer
 

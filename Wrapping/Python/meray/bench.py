@@ -115,28 +115,6 @@ def _cpu_seconds():
     return ru.ru_utime + ru.ru_stime
 
 
-def _x_display():
-    """An X display connection opened with retries (XOpenDisplay fails now and then on Xvfb and
-    vtkXOpenGLRenderWindow would abort the worker), as a VTK void-pointer string, or None."""
-    if not os.environ.get("DISPLAY"):
-        return None
-    try:
-        import ctypes
-        import ctypes.util
-
-        xlib = ctypes.CDLL(ctypes.util.find_library("X11") or "libX11.so.6")
-        xlib.XOpenDisplay.restype = ctypes.c_void_p
-        xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
-        for _ in range(200):
-            display = xlib.XOpenDisplay(None)
-            if display:
-                return "_%x_p_void" % display
-            time.sleep(0.05)
-    except OSError:
-        pass
-    return None
-
-
 def _site_dir():
     """The folder holding the imported meray package (a build's dist-packages)."""
     import meray
@@ -225,7 +203,7 @@ def run_worker(spec):
     camera = meray.fit_camera(bounds, azimuth=CAMERA_AZIMUTH, elevation=CAMERA_ELEVATION, view_angle=VIEW_ANGLE)
     if windowed:
         window = vtkRenderWindow()
-        display = _x_display() if window.IsA("vtkXOpenGLRenderWindow") else None
+        display = meray.render.open_x_display() if window.IsA("vtkXOpenGLRenderWindow") else None
         if display is not None:
             window.SetDisplayId(display)
         window.SetOffScreenRendering(1)

@@ -121,3 +121,32 @@ def write_png(path, rgb):
     writer.Write()
     if writer.GetErrorCode():
         raise OSError(f"could not write {path}")
+
+
+def open_x_display():
+    """An X display connection opened with retries, as a VTK void-pointer string for
+    vtkRenderWindow.SetDisplayId, or None (no DISPLAY, or no libX11).
+
+    On Xvfb here XOpenDisplay fails now and then (63 of 2000 attempts on an idle server) and
+    vtkXOpenGLRenderWindow aborts the process when it cannot connect; a window given this
+    connection neither opens nor closes one."""
+    import os
+    import time
+
+    if not os.environ.get("DISPLAY"):
+        return None
+    try:
+        import ctypes
+        import ctypes.util
+
+        xlib = ctypes.CDLL(ctypes.util.find_library("X11") or "libX11.so.6")
+        xlib.XOpenDisplay.restype = ctypes.c_void_p
+        xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
+        for _ in range(200):
+            display = xlib.XOpenDisplay(None)
+            if display:
+                return "_%x_p_void" % display
+            time.sleep(0.05)
+    except OSError:
+        pass
+    return None
