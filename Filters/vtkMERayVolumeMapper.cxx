@@ -775,6 +775,26 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
 }
 
 //------------------------------------------------------------------------------
+void vtkMERayVolumeMapper::FillRenderOptions(meray::RenderOptions& options)
+{
+  options.Mode = this->Mode == ME ? meray::TraversalMode::ME : meray::TraversalMode::EME;
+  FillIntegratorOptions(
+    this->Integrator, this->PreIntegrationTableSize, this->Internal->PreIntegration, options);
+  options.MaxOpacity = this->MaximumOpacity;
+  options.NumberOfThreads = this->NumberOfThreads;
+  options.Interpolation = this->CellInterpolation == NATIVE_INTERPOLATION
+    ? meray::CellInterpolation::Native
+    : meray::CellInterpolation::Faces;
+  options.CellTolerance = this->CellInterpolationTolerance;
+  options.CellMaxDepth = this->CellMaximumSubdivisions;
+  options.SkipEmptyCells = this->SkipEmptyCells != 0;
+  if (this->Mode == EME)
+  {
+    this->Internal->Renderer.ReleaseFaceCache();
+  }
+}
+
+//------------------------------------------------------------------------------
 int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int width, int height,
   vtkFloatArray* rgba, vtkFloatArray* pathLength)
 {
@@ -800,20 +820,7 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
   BuildView(
     camera, vol, w, h, static_cast<double>(width) / height, this->RayOffset, view, projection);
   meray::RenderOptions options;
-  options.Mode = this->Mode == ME ? meray::TraversalMode::ME : meray::TraversalMode::EME;
-  FillIntegratorOptions(
-    this->Integrator, this->PreIntegrationTableSize, this->Internal->PreIntegration, options);
-  options.MaxOpacity = this->MaximumOpacity;
-  options.NumberOfThreads = this->NumberOfThreads;
-  options.Interpolation = this->CellInterpolation == NATIVE_INTERPOLATION
-    ? meray::CellInterpolation::Native
-    : meray::CellInterpolation::Faces;
-  options.CellTolerance = this->CellInterpolationTolerance;
-  options.CellMaxDepth = this->CellMaximumSubdivisions;
-  if (this->Mode == EME)
-  {
-    in.Renderer.ReleaseFaceCache();
-  }
+  this->FillRenderOptions(options);
   rgba->SetNumberOfComponents(4);
   rgba->SetNumberOfTuples(static_cast<vtkIdType>(width) * height);
   if (pathLength)
@@ -948,20 +955,7 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
       options.DepthLimit = in.DepthLimit.data();
     }
   }
-  options.Mode = this->Mode == ME ? meray::TraversalMode::ME : meray::TraversalMode::EME;
-  FillIntegratorOptions(
-    this->Integrator, this->PreIntegrationTableSize, this->Internal->PreIntegration, options);
-  options.MaxOpacity = this->MaximumOpacity;
-  options.NumberOfThreads = this->NumberOfThreads;
-  options.Interpolation = this->CellInterpolation == NATIVE_INTERPOLATION
-    ? meray::CellInterpolation::Native
-    : meray::CellInterpolation::Faces;
-  options.CellTolerance = this->CellInterpolationTolerance;
-  options.CellMaxDepth = this->CellMaximumSubdivisions;
-  if (this->Mode == EME)
-  {
-    in.Renderer.ReleaseFaceCache();
-  }
+  this->FillRenderOptions(options);
   in.ImageF.resize(4 * static_cast<std::size_t>(w) * h);
   if (!in.Renderer.Render(view, options, in.ImageF.data(), nullptr))
   {
@@ -1082,6 +1076,14 @@ bool vtkMERayVolumeMapper::GetLastFrameRebuiltTransferFunction()
 {
   return this->Internal->RebuiltFunction;
 }
+bool vtkMERayVolumeMapper::GetLastFrameRebuiltVisibleCells()
+{
+  return this->Internal->Renderer.GetLastFrameStatistics().RebuiltVisibility;
+}
+vtkIdType vtkMERayVolumeMapper::GetLastVisibleCellCount()
+{
+  return static_cast<vtkIdType>(this->Internal->Renderer.GetLastFrameStatistics().VisibleCells);
+}
 double vtkMERayVolumeMapper::GetLastPreprocessSeconds()
 {
   return this->Internal->PreprocessSeconds;
@@ -1128,10 +1130,15 @@ vtkTypeInt64 vtkMERayVolumeMapper::GetPreIntegrationTableBytes()
 {
   return static_cast<vtkTypeInt64>(this->Internal->PreIntegration.GetBytes());
 }
+vtkTypeInt64 vtkMERayVolumeMapper::GetVisibilityBytes()
+{
+  return static_cast<vtkTypeInt64>(this->Internal->Renderer.GetVisibilityBytes());
+}
 vtkTypeInt64 vtkMERayVolumeMapper::GetAuxiliaryBytes()
 {
   return this->GetNeighborBytes() + this->GetViewPointBytes() + this->GetFaceCacheBytes() +
-    this->GetEntryListBytes() + this->GetCopiedArrayBytes() + this->GetPreIntegrationTableBytes();
+    this->GetEntryListBytes() + this->GetCopiedArrayBytes() + this->GetPreIntegrationTableBytes() +
+    this->GetVisibilityBytes();
 }
 vtkTypeInt64 vtkMERayVolumeMapper::GetPeakTopologyBytes()
 {

@@ -53,6 +53,12 @@ class vtkCamera;
 class vtkFloatArray;
 class vtkRayCastImageDisplayHelper;
 class vtkUnstructuredGrid;
+#ifndef __VTK_WRAP__
+namespace meray
+{
+struct RenderOptions;
+}
+#endif
 
 class MERAYFILTERS_EXPORT vtkMERayVolumeMapper : public vtkUnstructuredGridVolumeMapper
 {
@@ -162,6 +168,21 @@ public:
    */
   vtkSetClampMacro(MaximumOpacity, double, 0.0, 1.0);
   vtkGetMacro(MaximumOpacity, double);
+  ///@}
+
+  ///@{
+  /**
+   * Empty-space skipping (default on): cells whose scalars all lie where the scalar opacity
+   * is zero are neither walked nor integrated; rays enter the visible cells at their faces
+   * shared with skipped cells, as at the boundary of a non-convex mesh, so the image is the
+   * same (those cells add nothing) and no ray is lost. The visible cells are recomputed when
+   * the transfer function, the scalars or the mesh change (GetLastFrameRebuiltVisibleCells()),
+   * in one pass over the cells. RenderToImage() with a path-length array walks every cell
+   * (path lengths are geometric).
+   */
+  vtkSetMacro(SkipEmptyCells, vtkTypeBool);
+  vtkGetMacro(SkipEmptyCells, vtkTypeBool);
+  vtkBooleanMacro(SkipEmptyCells, vtkTypeBool);
   ///@}
 
   ///@{
@@ -279,6 +300,10 @@ public:
   bool GetLastFrameRebuiltTopology();
   bool GetLastFrameTransformedPoints();
   bool GetLastFrameRebuiltTransferFunction();
+  /// Empty-space skipping: whether the last frame recomputed the visible cells, and how many
+  /// cells it walked (-1: skipping off or path lengths asked for, so every cell).
+  bool GetLastFrameRebuiltVisibleCells();
+  vtkIdType GetLastVisibleCellCount();
   ///@}
 
   ///@{
@@ -294,8 +319,9 @@ public:
    * Bytes held by each auxiliary structure (beyond the input grid): face neighbours and the
    * boundary-face list, view-space points, the ME face cache, per-tile entry lists (peak of
    * the last frame), copies of connectivity or scalars (only when the input's arrays cannot
-   * be used in place), the pre-integration table (PREINTEGRATED_INTEGRATOR only), and their
-   * sum. GetPeakTopologyBytes() is the peak while building
+   * be used in place), the pre-integration table (PREINTEGRATED_INTEGRATOR only), the
+   * visible-cell mask and its entry faces (empty-space skipping, when some cells are skipped),
+   * and their sum. GetPeakTopologyBytes() is the peak while building
    * topology (use-sets are released afterwards).
    */
   vtkTypeInt64 GetNeighborBytes();
@@ -304,6 +330,7 @@ public:
   vtkTypeInt64 GetEntryListBytes();
   vtkTypeInt64 GetCopiedArrayBytes();
   vtkTypeInt64 GetPreIntegrationTableBytes();
+  vtkTypeInt64 GetVisibilityBytes();
   vtkTypeInt64 GetAuxiliaryBytes();
   vtkTypeInt64 GetPeakTopologyBytes();
   /// Faces whose parameters the ME cache currently holds.
@@ -333,6 +360,7 @@ protected:
   int CellInterpolation = FACE_INTERPOLATION;
   double CellInterpolationTolerance = 1e-3;
   int CellMaximumSubdivisions = 3;
+  vtkTypeBool SkipEmptyCells = 1;
 
   vtkRayCastImageDisplayHelper* ImageDisplayHelper = nullptr;
 
@@ -350,6 +378,10 @@ private:
   bool BuildCells(vtkUnstructuredGrid* input);
   // Records and reports an error; returns 0.
   int Fail(const std::string& message);
+#ifndef __VTK_WRAP__
+  // The core's options from this mapper's settings (both render paths).
+  void FillRenderOptions(meray::RenderOptions& options);
+#endif
 };
 
 #endif

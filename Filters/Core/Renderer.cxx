@@ -283,6 +283,12 @@ struct Context
   const PreIntegrationTable* PreIntegration; // PreIntegrated only
   const float* DataF;  // the input coordinates (float or double), for exact tests that the
   const double* DataD; // view transform's rounding must not decide (flat cells)
+  const std::uint64_t* Visible = nullptr; // empty-space skipping: bit per cell, or all visible
+
+  bool IsVisible(std::int64_t cell) const
+  {
+    return !this->Visible || ((this->Visible[cell >> 6] >> (cell & 63)) & 1u);
+  }
 
   double Scalar(std::int64_t k) const
   {
@@ -315,7 +321,7 @@ Context MakeContext(const UnstructuredMesh* mesh, const double* viewPoints, cons
     options.Integrator, options.MaxOpacity, options.Mode == TraversalMode::ME ? cache : nullptr,
     type, mesh->IsTetrahedral(), options.Interpolation == CellInterpolation::Native,
     std::max(0.0, options.CellTolerance) * (range > 0.0 ? range : 1.0),
-    std::max(0, std::min(8, options.CellMaxDepth)), options.PreIntegration, dataF, dataD };
+    std::max(0, std::min(8, options.CellMaxDepth)), options.PreIntegration, dataF, dataD, nullptr };
 }
 
 // Global point ids of triangle t (2 * face + half) of `cell`, in the face's orientation, and
@@ -788,7 +794,8 @@ public:
   bool Step(Walk& w, bool& ok)
   {
     ++this->Stats.Steps;
-    if (w.Next < 0)
+    // Leaving the mesh, or its visible cells: the ray goes on at its next entry.
+    if (w.Next < 0 || !this->Ctx.IsVisible(w.Next))
     {
       return false;
     }
@@ -1553,6 +1560,21 @@ private:
 } // namespace
 
 // ---------------------------------------------------------------------------------------------
+struct Renderer::Visibility
+{
+  bool Valid = false;
+  std::uint64_t FunctionVersion = 0;
+  const TransferFunction* Function = nullptr;
+  std::vector<std::uint64_t> Mask; // bit c: cell c is walked
+  std::vector<std::int32_t> Faces; // triangles of visible cells facing skipped cells or none
+  std::int64_t Count = 0;          // visible cells
+  std::size_t Bytes() const
+  {
+    return this->Mask.capacity() * sizeof(std::uint64_t) +
+      this->Faces.capacity() * sizeof(std::int32_t);
+  }
+};
+
 struct Renderer::FrameSetup
 {
   std::vector<FrontFace> Faces;
@@ -1563,6 +1585,7 @@ struct Renderer::FrameSetup
 
 Renderer::Renderer()
   : Setup(new FrameSetup)
+  , Visible(new Visibility)
 {
 }
 
@@ -1573,6 +1596,7 @@ void Renderer::SetMesh(const UnstructuredMesh* mesh)
   this->Mesh = mesh;
   this->ViewValid = false;
   this->Cache.reset();
+  this->Visible->Valid = false;
 }
 
 void Renderer::SetPoints(const float* xyz)
@@ -1608,6 +1632,7 @@ void Renderer::SetScalars(const double* values, bool perCell)
 void Renderer::PointsModified()
 {
   this->ViewValid = false;
+  this->Visible->Valid = false; // flat cells are skipped
   if (this->Cache)
   {
     this->Cache->Clear();
@@ -1617,7 +1642,8 @@ void Renderer::PointsModified()
 void Renderer::ScalarsModified()
 {
   // Face records hold geometry only (exit scalars come from the barycentric weights), so a
-  // new scalar array or transfer function keeps them.
+  // new scalar array or transfer function keeps them. Visible cells depend on the scalars.
+  this->Visible->Valid = false;
 }
 
 void Renderer::ReleaseFaceCache()
@@ -1633,6 +1659,11 @@ std::size_t Renderer::GetViewPointBytes() const
 std::size_t Renderer::GetFaceCacheBytes() const
 {
   return this->Cache ? this->Cache->Bytes() : 0;
+}
+
+std::size_t Renderer::GetVisibilityBytes() const
+{
+  return this->Visible->Bytes();
 }
 
 std::int64_t Renderer::GetCachedFaceCount() const
@@ -1760,7 +1791,8 @@ bool MakeFrontFace(
   // Flatness is decided on the input coordinates: the view transform's rounding turns a flat
   // cell into a sliver of arbitrary orientation, whose "front" faces may then be the ones it
   // shares with the mesh below it (no entry: the mesh behind it was missed).
-  if (omega != 0 && ctx.Shape(cell) == ShapeTetra && (ctx.DataF || ctx.DataD))
+  // (With empty-space skipping flat tetrahedra are skipped cells: none is asked about.)
+  if (omega != 0 && ctx.Shape(cell) == ShapeTetra && !ctx.Visible && (ctx.DataF || ctx.DataD))
   {
     const std::int64_t* cp = ctx.CellPoints(cell);
     double q[4][3];
@@ -2086,9 +2118,10 @@ bool Renderer::Render(
     std::fill(pathLength, pathLength + pixels, 0.0f);
   }
 
-  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
-    this->ScalarsD, this->CellScalars, this->Function, options, this->Cache.get(), view.Type,
-    this->PointsF, this->PointsD);
+  Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
+    this->CellScalars, this->Function, options, this->Cache.get(), view.Type, this->PointsF,
+    this->PointsD);
+  ctx.Visible = this->UpdateVisibility(options.SkipEmptyCells && !pathLength, threads);
 
   // ME: a new view updates the parameters of the faces already cached, in place (the cache
   // may also have been left behind by EME frames in between).
@@ -2138,7 +2171,7 @@ bool Renderer::Render(
   // Entry faces: boundary faces some ray may enter, with their pixel bounds.
   FrameSetup& setup = *this->Setup;
   setup.Faces.clear();
-  const std::vector<std::int32_t>& boundary = this->Mesh->GetBoundaryFaces();
+  const std::vector<std::int32_t>& boundary = this->EntryFaces(ctx.Visible);
   {
     std::vector<std::vector<FrontFace>> perThread(threads);
     ParallelForBlocks(static_cast<std::int64_t>(boundary.size()), threads,
@@ -2201,8 +2234,9 @@ bool Renderer::Render(
   this->Statistics.SetupSeconds = SecondsSince(setupStart);
 
   // A perspective eye inside the mesh: every ray starts in the cell holding it.
-  const std::vector<std::int64_t> eyeCells =
-    view.Type == Projection::Perspective ? this->LocateEye(threads) : std::vector<std::int64_t>();
+  const std::vector<std::int64_t> eyeCells = view.Type == Projection::Perspective
+    ? this->LocateEye(threads, ctx.Visible)
+    : std::vector<std::int64_t>();
   this->Statistics.EyeCell = eyeCells.empty() ? -1 : eyeCells.front();
 
   // The tiles, in parallel; each pixel is written by exactly one thread.
@@ -2237,7 +2271,150 @@ bool Renderer::Render(
   return true;
 }
 
-std::vector<std::int64_t> Renderer::LocateEye(int threads) const
+const std::vector<std::int32_t>& Renderer::EntryFaces(const std::uint64_t* visible) const
+{
+  return visible ? this->Visible->Faces : this->Mesh->GetBoundaryFaces();
+}
+
+const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
+{
+  Visibility& v = *this->Visible;
+  if (!skip)
+  {
+    return nullptr;
+  }
+  if (v.Valid && v.Function == this->Function && v.FunctionVersion == this->Function->GetVersion())
+  {
+    this->Statistics.VisibleCells = v.Count;
+    return v.Mask.empty() ? nullptr : v.Mask.data();
+  }
+  const std::int64_t nCells = this->Mesh->GetNumberOfCells();
+  const std::int64_t words = (nCells + 63) / 64;
+  v.Mask.assign(words, 0);
+  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
+    this->ScalarsD, this->CellScalars, this->Function, RenderOptions(), nullptr,
+    Projection::Parallel, this->PointsF, this->PointsD);
+  const TransferFunction& tf = *this->Function;
+  // A cell adds nothing when the attenuation is zero over its scalar range: every
+  // interpolation used (barycentric, linear between faces, trilinear) stays within the range
+  // of its vertices' values. Flat tetrahedra (zero volume on the input coordinates) add no
+  // length either, and skipping them keeps their faces out of the entry faces (their
+  // orientation is not defined).
+  std::vector<std::int64_t> counts(threads, 0);
+  ParallelForBlocks(words, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
+    {
+      for (std::int64_t word = begin; word < end; ++word)
+      {
+        std::uint64_t bits = 0;
+        const std::int64_t last = std::min(nCells, 64 * word + 64);
+        for (std::int64_t c = 64 * word; c < last; ++c)
+        {
+          double lo, hi;
+          const std::int64_t* cp = ctx.CellPoints(c);
+          const int points = ctx.Tetrahedral ? 4 : GetShapeFaces(ctx.Shape(c))->Points;
+          if (ctx.CellScalars)
+          {
+            lo = hi = ctx.Scalar(c);
+          }
+          else
+          {
+            lo = hi = ctx.Scalar(cp[0]);
+            for (int k = 1; k < points; ++k)
+            {
+              const double x = ctx.Scalar(cp[k]);
+              lo = std::min(lo, x);
+              hi = std::max(hi, x);
+              if (x != x)
+              {
+                lo = hi = x; // NaN: never skipped
+                break;
+              }
+            }
+          }
+          if (tf.IsTransparentOn(lo, hi))
+          {
+            continue;
+          }
+          if (points == 4 && ctx.Shape(c) == ShapeTetra)
+          {
+            double q[4][3];
+            for (int k = 0; k < 4; ++k)
+            {
+              for (int i = 0; i < 3; ++i)
+              {
+                q[k][i] = ctx.DataF ? static_cast<double>(ctx.DataF[3 * cp[k] + i])
+                                    : ctx.DataD[3 * cp[k] + i];
+              }
+            }
+            if (Orient3DSign(q[0], q[1], q[2], q[3]) == 0)
+            {
+              continue;
+            }
+          }
+          bits |= std::uint64_t(1) << (c & 63);
+        }
+        v.Mask[word] = bits;
+        counts[thread] += __builtin_popcountll(bits);
+      }
+    });
+  v.Count = 0;
+  for (std::int64_t n : counts)
+  {
+    v.Count += n;
+  }
+  // The faces rays enter the visible cells through: theirs that are on the mesh's boundary or
+  // shared with a skipped cell (both triangles of a quadrilateral), in increasing order.
+  std::vector<std::vector<std::int32_t>> perThread(threads);
+  const std::uint64_t* mask = v.Mask.data();
+  Context visibleCtx = ctx;
+  visibleCtx.Visible = mask;
+  ParallelForBlocks(nCells, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
+    {
+      std::vector<std::int32_t>& faces = perThread[thread];
+      for (std::int64_t c = begin; c < end; ++c)
+      {
+        if (!visibleCtx.IsVisible(c))
+        {
+          continue;
+        }
+        const std::int32_t* n = ctx.Neighbors + ctx.NeighborBase(c);
+        const ShapeFaces& shape = *GetShapeFaces(ctx.Shape(c));
+        for (int f = 0; f < shape.Faces; ++f)
+        {
+          if (n[f] < 0 || !visibleCtx.IsVisible(n[f]))
+          {
+            faces.push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f));
+            if (shape.Size[f] == 4)
+            {
+              faces.push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f + 1));
+            }
+          }
+        }
+      }
+    });
+  v.Faces.clear();
+  for (const auto& list : perThread)
+  {
+    v.Faces.insert(v.Faces.end(), list.begin(), list.end());
+  }
+  v.Faces.shrink_to_fit();
+  if (v.Count == nCells)
+  {
+    // Nothing to skip: walk with the mesh's own boundary and no mask test.
+    v.Mask = std::vector<std::uint64_t>();
+    v.Faces = std::vector<std::int32_t>();
+  }
+  v.Valid = true;
+  v.Function = this->Function;
+  v.FunctionVersion = this->Function->GetVersion();
+  this->Statistics.RebuiltVisibility = true;
+  this->Statistics.VisibleCells = v.Count;
+  return v.Mask.empty() ? nullptr : v.Mask.data();
+}
+
+std::vector<std::int64_t> Renderer::LocateEye(int threads, const std::uint64_t* visible) const
 {
   // Cheap rejection first: outside the points' bounding box the eye is in no cell.
   const std::int64_t nPoints = this->Mesh->GetNumberOfPoints();
@@ -2262,9 +2439,10 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
   // non-convex: the forward ray from the eye (u = v = 0, the walk's predicates) crosses
   // their surface an odd number of times in front of the eye when it is inside, and meets it
   // at depth 0 when it is on the surface.
-  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
-    this->ScalarsD, this->CellScalars, this->Function, RenderOptions(), nullptr,
-    Projection::Perspective, this->PointsF, this->PointsD);
+  Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
+    this->CellScalars, this->Function, RenderOptions(), nullptr, Projection::Perspective,
+    this->PointsF, this->PointsD);
+  ctx.Visible = visible;
   const std::int64_t nCells = this->Mesh->GetNumberOfCells();
   std::vector<std::vector<std::int64_t>> found(threads);
   ParallelForBlocks(nCells, threads,
@@ -2331,7 +2509,7 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
           }
           inside = onSurface || ahead % 2 == 1;
         }
-        if (inside)
+        if (inside && ctx.IsVisible(c))
         {
           found[thread].push_back(c);
         }
@@ -2359,9 +2537,10 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     this->ErrorMessage = "pixel outside the image";
     return false;
   }
-  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
-    this->ScalarsD, this->CellScalars, this->Function, options, this->Cache.get(), view.Type,
-    this->PointsF, this->PointsD);
+  Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
+    this->CellScalars, this->Function, options, this->Cache.get(), view.Type, this->PointsF,
+    this->PointsD);
+  ctx.Visible = this->UpdateVisibility(options.SkipEmptyCells, 1);
   if (ctx.Cache && !SameView(ctx.Cache->RecordsView, view))
   {
     ctx.Cache->Clear();
@@ -2375,7 +2554,7 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     using Ray = decltype(rayTag);
     const Ray ray = MakeRay<Ray>(view, i, j);
     std::vector<Entry> entries;
-    for (std::int32_t cellFace : this->Mesh->GetBoundaryFaces())
+    for (std::int32_t cellFace : this->EntryFaces(ctx.Visible))
     {
       FrontFace ff;
       Entry entry;
@@ -2392,8 +2571,9 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
       ? options.DepthLimit[static_cast<std::int64_t>(j) * view.Width + i]
       : Infinity;
     RayWalker<Ray> walker(ctx, ray, scratch.Counters, scratch.Stats, &segments);
-    const std::vector<std::int64_t> eyeCells =
-      view.Type == Projection::Perspective ? this->LocateEye(1) : std::vector<std::int64_t>();
+    const std::vector<std::int64_t> eyeCells = view.Type == Projection::Perspective
+      ? this->LocateEye(1, ctx.Visible)
+      : std::vector<std::int64_t>();
     ok = walker.Run(
       entries.data(), static_cast<int>(entries.size()), tLimit, acc, pathLength, &eyeCells);
   };

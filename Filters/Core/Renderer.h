@@ -88,6 +88,13 @@ struct RenderOptions
   const double* DepthLimit = nullptr;
   /// The table IntegratorType::PreIntegrated looks up (required by that integrator only).
   const PreIntegrationTable* PreIntegration = nullptr;
+  /// Empty-space skipping: cells whose scalars all lie where the attenuation is zero (and
+  /// flat tetrahedra) are neither walked nor integrated; rays enter and re-enter the visible
+  /// cells at their faces shared with the others, as at the boundary of a non-convex mesh.
+  /// Exact: those cells add nothing. Render() walks every cell when it is asked for path
+  /// lengths (they are geometric); TraceRay() lists the visible cells only. Off by default in
+  /// the core (path-length studies see every cell); vtkMERayVolumeMapper turns it on.
+  bool SkipEmptyCells = false;
 };
 
 /// What one frame did and cost.
@@ -102,6 +109,11 @@ struct FrameStatistics
   std::uint64_t Reentries = 0;          ///< walks started after the first on the same ray
   std::uint64_t Overlaps = 0;           ///< entries met while another walk was active
   std::uint64_t FrontFaces = 0;         ///< boundary faces rays may enter this frame
+  /// Empty-space skipping: cells walked and integrated (-1: skipping off or path lengths
+  /// asked for, every cell is), and whether this frame recomputed them (new transfer
+  /// function, scalars, points or mesh).
+  std::int64_t VisibleCells = -1;
+  bool RebuiltVisibility = false;
   PredicateCounters Predicates;
   bool TransformedPoints = false; ///< the view changed and the points were re-projected
   bool UpdatedFaceCache = false;  ///< ME face records were updated for a new view
@@ -153,6 +165,8 @@ public:
   /// Bytes held between frames: view-space points, the ME face cache.
   std::size_t GetViewPointBytes() const;
   std::size_t GetFaceCacheBytes() const;
+  /// Empty-space skipping: the visible-cell mask and the faces where rays enter them.
+  std::size_t GetVisibilityBytes() const;
   /// Faces whose parameters the ME cache holds.
   std::int64_t GetCachedFaceCount() const;
   /// Releases the ME face cache (e.g. when switching to EME).
@@ -160,11 +174,19 @@ public:
 
   struct FaceCache;
   struct FrameSetup;
+  struct Visibility;
 
 private:
   bool Prepare(const View& view, const RenderOptions& options);
   // The cells containing the perspective eye (the view frame's origin); empty if outside.
-  std::vector<std::int64_t> LocateEye(int threads) const;
+  // With `visible`, only the visible ones (a ray from an eye in skipped cells starts at its
+  // entries into the visible ones).
+  std::vector<std::int64_t> LocateEye(int threads, const std::uint64_t* visible) const;
+  // Empty-space skipping: brings the visible-cell mask up to date; returns it, or nullptr
+  // when every cell is walked (skipping off, or every cell visible).
+  const std::uint64_t* UpdateVisibility(bool skip, int threads);
+  // The faces rays enter: the mesh's boundary, or that of the visible cells.
+  const std::vector<std::int32_t>& EntryFaces(const std::uint64_t* visible) const;
 
   const UnstructuredMesh* Mesh = nullptr;
   const float* PointsF = nullptr;
@@ -179,6 +201,7 @@ private:
   View LastView;
   std::unique_ptr<FaceCache> Cache;
   std::unique_ptr<FrameSetup> Setup;
+  std::unique_ptr<Visibility> Visible;
   FrameStatistics Statistics;
   std::string ErrorMessage;
 };

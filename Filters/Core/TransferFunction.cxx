@@ -1,6 +1,7 @@
 #include "TransferFunction.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 namespace meray
@@ -98,7 +99,42 @@ bool TransferFunction::Build()
     this->Below[c] = clamp ? this->Values[c] : 0.0;
     this->Above[c] = clamp ? this->Values[4 * (this->Breakpoints.size() - 1) + c] : 0.0;
   }
+  const int n = this->Size();
+  this->ZeroPieces.assign(n + 2, 0);
+  for (int p = 0; p <= n; ++p)
+  {
+    const bool zero = p == 0
+      ? this->Below[3] <= 0.0
+      : (p == n ? this->Above[3] <= 0.0
+                : this->Values[4 * (p - 1) + 3] <= 0.0 && this->Values[4 * p + 3] <= 0.0);
+    this->ZeroPieces[p + 1] = this->ZeroPieces[p] + (zero ? 1 : 0);
+  }
+  static std::atomic<std::uint64_t> builds(0);
+  this->Version = ++builds;
   return true;
+}
+
+bool TransferFunction::IsTransparentOn(double lo, double hi) const
+{
+  if (!(lo <= hi) || this->ZeroPieces.empty())
+  {
+    return false;
+  }
+  // Each piece is linear (the outer ones constant): its largest value on the part of [lo, hi]
+  // it covers is at one of that part's ends. Pieces covered whole are looked up.
+  const int a = this->FindInterval(lo), b = this->FindInterval(hi);
+  auto zeroAt = [this](int piece, double s)
+  {
+    double rgb[3], tau;
+    this->EvaluateOn(piece, s, rgb, tau);
+    return !(tau > 0.0);
+  };
+  if (a == b)
+  {
+    return zeroAt(a, lo) && zeroAt(a, hi);
+  }
+  return zeroAt(a, lo) && zeroAt(a, this->Breakpoints[a]) && zeroAt(b, this->Breakpoints[b - 1]) &&
+    zeroAt(b, hi) && this->ZeroPieces[b] - this->ZeroPieces[a + 1] == b - a - 1;
 }
 
 int TransferFunction::FindInterval(double s) const

@@ -12,6 +12,7 @@
 #ifndef meray_TransferFunction_h
 #define meray_TransferFunction_h
 
+#include <cstdint>
 #include <vector>
 
 namespace meray
@@ -76,6 +77,13 @@ public:
   int Size() const { return static_cast<int>(this->Breakpoints.size()); }
   /// True when the attenuation is zero everywhere (nothing to integrate).
   bool IsTransparent() const { return this->MaxAttenuation <= 0.0; }
+  /// True when the attenuation, as EvaluateOn() gives it on each piece, is zero on all of
+  /// [lo, hi]; false for NaN or reversed bounds. Emission is colour times attenuation: a cell
+  /// whose scalars lie in such a range adds nothing to any ray, with any integrator.
+  bool IsTransparentOn(double lo, double hi) const;
+  /// Changes at every successful Build() (unique across all functions): lets derived state
+  /// (e.g. the renderer's visible cells) know whether the function changed in place.
+  std::uint64_t GetVersion() const { return this->Version; }
 
 private:
   std::vector<double> ColorX, ColorRGB, OpacityX, OpacityTau;
@@ -84,6 +92,10 @@ private:
   std::vector<double> Breakpoints, Values;
   double Below[4] = { 0, 0, 0, 0 }, Above[4] = { 0, 0, 0, 0 };
   double MaxAttenuation = 0.0;
+  // ZeroPieces[p]: how many of the pieces 0 .. p-1 (FindInterval's numbering, Size() + 1
+  // pieces) have zero attenuation throughout (at both ends: they are linear).
+  std::vector<int> ZeroPieces;
+  std::uint64_t Version = 0;
 };
 
 } // namespace meray
