@@ -64,6 +64,7 @@ struct vtkMERayVolumeMapper::Internals
   vtkMTimeType TopologyTime = 0;
   vtkIdType TopologyPoints = -1;
   bool TopologyValid = false;
+  bool TopologyPacked = true; // the PackNeighbors setting the topology was built with
   vtkDataArray* PointsArray = nullptr;
   vtkMTimeType PointsTime = 0;
   vtkDataArray* ScalarArray = nullptr;
@@ -572,7 +573,8 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
     cellTime = std::max(cellTime, cells->GetOffsetsArray()->GetMTime());
   }
   if (!in.TopologyValid || in.TopologyInput != input || in.TopologyTime != cellTime ||
-    in.TopologyPoints != nPoints || !std::equal(cellArrays, cellArrays + 3, in.TopologyArrays))
+    in.TopologyPoints != nPoints || !std::equal(cellArrays, cellArrays + 3, in.TopologyArrays) ||
+    in.TopologyPacked != (this->PackNeighbors != 0))
   {
     in.TopologyValid = false;
     if (!this->BuildCells(input))
@@ -580,6 +582,8 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
       return false;
     }
     in.Mesh.SetNumberOfPoints(nPoints);
+    in.Mesh.SetPackNeighbors(this->PackNeighbors != 0);
+    in.TopologyPacked = this->PackNeighbors != 0;
     if (!in.Mesh.Build(false, threads))
     {
       return this->Fail("bad mesh: " + in.Mesh.Error());
@@ -1105,6 +1109,10 @@ vtkTypeInt64 vtkMERayVolumeMapper::GetNeighborBytes()
 {
   return static_cast<vtkTypeInt64>(
     this->Internal->Mesh.GetNeighborBytes() + this->Internal->Mesh.GetBoundaryFaceBytes());
+}
+int vtkMERayVolumeMapper::GetNeighborBytesPerFace()
+{
+  return this->Internal->TopologyValid ? this->Internal->Mesh.GetPackedNeighborWidth() : 0;
 }
 vtkTypeInt64 vtkMERayVolumeMapper::GetViewPointBytes()
 {

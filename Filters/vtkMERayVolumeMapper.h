@@ -187,6 +187,20 @@ public:
 
   ///@{
   /**
+   * Store face neighbours packed (default on): as differences between neighbour and cell ids
+   * in 2 or 3 bytes each when all but 1/1000 of them fit (the rest looked up), else 4 bytes.
+   * Meshes whose cell order follows space (from structured data, TetGen, most FEM codes) pack
+   * into 2 bytes: 8 instead of 16 bytes per tetrahedron. Off: always 4 bytes (for
+   * measurements). GetNeighborBytesPerFace() tells what the topology uses.
+   */
+  vtkSetMacro(PackNeighbors, vtkTypeBool);
+  vtkGetMacro(PackNeighbors, vtkTypeBool);
+  vtkBooleanMacro(PackNeighbors, vtkTypeBool);
+  int GetNeighborBytesPerFace();
+  ///@}
+
+  ///@{
+  /**
    * Number of threads rendering tiles; 0 (default) uses all hardware threads. The image does
    * not depend on it.
    */
@@ -361,6 +375,7 @@ protected:
   double CellInterpolationTolerance = 1e-3;
   int CellMaximumSubdivisions = 3;
   vtkTypeBool SkipEmptyCells = 1;
+  vtkTypeBool PackNeighbors = 1;
 
   vtkRayCastImageDisplayHelper* ImageDisplayHelper = nullptr;
 

@@ -13,9 +13,11 @@
 #if defined(__GNUC__) || defined(__clang__)
 #define MERAY_NOINLINE __attribute__((noinline))
 #define MERAY_ALWAYS_INLINE inline __attribute__((always_inline))
+#define MERAY_UNLIKELY(x) __builtin_expect(!!(x), 0)
 #else
 #define MERAY_NOINLINE
 #define MERAY_ALWAYS_INLINE inline
+#define MERAY_UNLIKELY(x) (x)
 #endif
 
 namespace meray
@@ -265,7 +267,9 @@ struct Context
 {
   const UnstructuredMesh* Mesh;
   const std::int64_t* Connectivity;
-  const std::int32_t* Neighbors;
+  const std::uint8_t* PackedNeighbors; // UnstructuredMesh::NeighborAt, inlined
+  int NeighborWidth, NeighborShift;
+  std::int32_t NeighborEscape;
   std::int64_t NumberOfCells;
   const double* ViewPoints;
   const float* ScalarsF;
@@ -307,6 +311,21 @@ struct Context
     return this->Tetrahedral ? 4 * cell : this->Mesh->GetNeighborBase(cell);
   }
   const double* ViewPoint(std::int64_t id) const { return this->ViewPoints + 3 * id; }
+  /// Neighbour of `cell` across its local face `face`, or -1.
+  std::int64_t Neighbor(std::int64_t cell, int face) const
+  {
+    const std::int64_t slot = this->NeighborBase(cell) + face;
+    std::int32_t raw;
+    std::memcpy(&raw, this->PackedNeighbors + this->NeighborWidth * slot, sizeof(raw));
+    const std::int32_t delta =
+      static_cast<std::int32_t>(static_cast<std::uint32_t>(raw) << this->NeighborShift) >>
+      this->NeighborShift;
+    if (MERAY_UNLIKELY(delta == this->NeighborEscape))
+    {
+      return this->Mesh->EscapedNeighbor(slot);
+    }
+    return delta == 0 ? -1 : cell + delta;
+  }
 };
 
 Context MakeContext(const UnstructuredMesh* mesh, const double* viewPoints, const float* scalarsF,
@@ -316,7 +335,8 @@ Context MakeContext(const UnstructuredMesh* mesh, const double* viewPoints, cons
 {
   const std::vector<double>& breakpoints = function->GetBreakpoints();
   const double range = breakpoints.size() > 1 ? breakpoints.back() - breakpoints.front() : 1.0;
-  return Context{ mesh, mesh->GetConnectivity(), mesh->GetNeighbors().data(),
+  return Context{ mesh, mesh->GetConnectivity(), mesh->GetPackedNeighbors(),
+    mesh->GetPackedNeighborWidth(), mesh->GetPackedNeighborShift(), mesh->GetPackedNeighborEscape(),
     mesh->GetNumberOfCells(), viewPoints, scalarsF, scalarsD, cellScalars, function,
     options.Integrator, options.MaxOpacity, options.Mode == TraversalMode::ME ? cache : nullptr,
     type, mesh->IsTetrahedral(), options.Interpolation == CellInterpolation::Native,
@@ -1195,7 +1215,7 @@ public:
     }
     w.ExitFace = exitFace;
     w.ExitHalf = 0;
-    w.Next = this->Ctx.Neighbors[this->Ctx.NeighborBase(w.Cell) + exitFace];
+    w.Next = this->Ctx.Neighbor(w.Cell, exitFace);
     w.NextSigma = sigma;
     w.NextIds[0] = a;
     w.NextIds[1] = b;
@@ -1435,7 +1455,7 @@ public:
       const std::int64_t first = cp[q[d + 1]], second = cp[q[(d + 3) % 4]];
       w.ExitHalf = (chosen.Triangle == 0) == (first < second) ? 0 : 1;
     }
-    w.Next = this->Ctx.Neighbors[this->Ctx.NeighborBase(w.Cell) + chosen.Face];
+    w.Next = this->Ctx.Neighbor(w.Cell, chosen.Face);
     w.NextSigma = leaving;
     for (int k = 0; k < 3; ++k)
     {
@@ -2017,7 +2037,7 @@ void AddStatistics(FrameStatistics& total, const ThreadScratch& s)
 bool Renderer::Prepare(const View& view, const RenderOptions& options)
 {
   this->ErrorMessage.clear();
-  if (!this->Mesh || this->Mesh->GetNeighbors().empty())
+  if (!this->Mesh || !this->Mesh->HasTopology())
   {
     this->ErrorMessage = "no mesh (or its topology was not built)";
     return false;
@@ -2379,11 +2399,11 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
         {
           continue;
         }
-        const std::int32_t* n = ctx.Neighbors + ctx.NeighborBase(c);
         const ShapeFaces& shape = *GetShapeFaces(ctx.Shape(c));
         for (int f = 0; f < shape.Faces; ++f)
         {
-          if (n[f] < 0 || !visibleCtx.IsVisible(n[f]))
+          const std::int64_t n = ctx.Neighbor(c, f);
+          if (n < 0 || !visibleCtx.IsVisible(n))
           {
             faces.push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f));
             if (shape.Size[f] == 4)

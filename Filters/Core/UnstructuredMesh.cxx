@@ -83,10 +83,9 @@ const char* ShapeName(int shape)
 int UnstructuredMesh::FindSharedFace(std::int64_t cell, std::int64_t neighbor) const
 {
   const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(neighbor));
-  const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(neighbor);
   for (int g = 0; g < faces.Faces; ++g)
   {
-    if (n[g] == cell)
+    if (this->GetNeighbor(neighbor, g) == cell)
     {
       return g;
     }
@@ -98,6 +97,9 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
 {
   this->ErrorMessage.clear();
   this->Neighbors.clear();
+  std::vector<std::uint8_t>().swap(this->Packed);
+  std::vector<std::int64_t>().swap(this->EscapeSlots);
+  std::vector<std::int32_t>().swap(this->EscapeValues);
   this->BoundaryFaces.clear();
   this->UseSetOffsets.clear();
   this->UseSetCells.clear();
@@ -383,7 +385,93 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     std::vector<std::int64_t>().swap(this->UseSetOffsets);
     std::vector<std::int32_t>().swap(this->UseSetCells);
   }
+  // While packing, both tables are held.
+  const std::size_t unpacked = this->Neighbors.capacity() * sizeof(std::int32_t);
+  this->PackNeighbors();
+  this->PeakBuildBytes = std::max(this->PeakBuildBytes,
+    unpacked + this->GetNeighborBytes() + this->GetBoundaryFaceBytes() + this->GetUseSetBytes());
   return true;
+}
+
+void UnstructuredMesh::PackNeighbors()
+{
+  // Little-endian hosts read a width-w value as the low w bytes of a 4-byte load; elsewhere
+  // every value keeps 4 bytes.
+  const std::uint32_t probe = 1;
+  std::uint8_t first;
+  std::memcpy(&first, &probe, 1);
+  const bool littleEndian = first == 1;
+  const std::int64_t slots = static_cast<std::int64_t>(this->Neighbors.size());
+  // Differences to the cell itself: how many need more than 2 or 3 bytes (the most negative
+  // value of a width is its escape code, 0 the boundary).
+  std::int64_t over[2] = { 0, 0 };
+  const std::int64_t nCells = this->NumberOfCells;
+  std::int64_t slot = 0;
+  for (std::int64_t c = 0; c < nCells; ++c)
+  {
+    const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
+    slot = this->GetNeighborBase(c);
+    for (int f = 0; f < faces; ++f)
+    {
+      const std::int32_t n = this->Neighbors[slot + f];
+      if (n >= 0)
+      {
+        const std::int64_t d = n - c;
+        over[0] += (d <= -32768 || d > 32767) ? 1 : 0;
+        over[1] += (d <= -8388608 || d > 8388607) ? 1 : 0;
+      }
+    }
+  }
+  int width = 4;
+  if (this->PackNeighborsEnabled && littleEndian)
+  {
+    width = over[0] * 1000 <= slots ? 2 : (over[1] * 1000 <= slots ? 3 : 4);
+  }
+  this->PackedWidth = width;
+  this->PackedShift = 32 - 8 * width;
+  this->PackedEscape =
+    width == 4 ? std::numeric_limits<std::int32_t>::min() : -(std::int32_t(1) << (8 * width - 1));
+  const std::int64_t limit = -static_cast<std::int64_t>(this->PackedEscape);
+  // 3 padding bytes: the last value is read with a 4-byte load too.
+  this->Packed.assign(static_cast<std::size_t>(width * slots + 3), 0);
+  this->EscapeSlots.clear();
+  this->EscapeValues.clear();
+  for (std::int64_t c = 0; c < nCells; ++c)
+  {
+    const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
+    const std::int64_t base = this->GetNeighborBase(c);
+    for (int f = 0; f < faces; ++f)
+    {
+      const std::int32_t n = this->Neighbors[base + f];
+      std::int32_t code = 0;
+      if (n >= 0)
+      {
+        const std::int64_t d = n - c;
+        if (d <= -limit || d >= limit)
+        {
+          code = this->PackedEscape;
+          this->EscapeSlots.push_back(base + f);
+          this->EscapeValues.push_back(n);
+        }
+        else
+        {
+          code = static_cast<std::int32_t>(d);
+        }
+      }
+      std::memcpy(this->Packed.data() + width * (base + f), &code, width);
+    }
+  }
+  this->EscapeSlots.shrink_to_fit();
+  this->EscapeValues.shrink_to_fit();
+  std::vector<std::int32_t>().swap(this->Neighbors);
+}
+
+std::int32_t UnstructuredMesh::EscapedNeighbor(std::int64_t slot) const
+{
+  const auto it = std::lower_bound(this->EscapeSlots.begin(), this->EscapeSlots.end(), slot);
+  return it != this->EscapeSlots.end() && *it == slot
+    ? this->EscapeValues[it - this->EscapeSlots.begin()]
+    : -1;
 }
 
 MeshStatistics UnstructuredMesh::ComputeStatistics() const
@@ -398,7 +486,6 @@ MeshStatistics UnstructuredMesh::ComputeStatistics() const
   {
     const std::int64_t* p = this->GetCellPoints(c);
     const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
-    const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
     for (int k = 0; k < faces.Points; ++k)
     {
       used[p[k]] = 1;
@@ -406,7 +493,7 @@ MeshStatistics UnstructuredMesh::ComputeStatistics() const
     faceSlots += faces.Faces;
     for (int f = 0; f < faces.Faces; ++f)
     {
-      if (n[f] < 0)
+      if (this->GetNeighbor(c, f) < 0)
       {
         ++stats.BoundaryFaces;
         for (int k = 0; k < faces.Size[f]; ++k)

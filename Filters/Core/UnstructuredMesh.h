@@ -24,6 +24,7 @@
 #include "CellShapes.h"
 
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -88,9 +89,48 @@ public:
   /// Neighbour across face f of `cell`, or -1 on the boundary.
   std::int32_t GetNeighbor(std::int64_t cell, int face) const
   {
-    return this->Neighbors[this->GetNeighborBase(cell) + face];
+    return this->NeighborAt(this->GetNeighborBase(cell) + face, cell);
   }
-  const std::vector<std::int32_t>& GetNeighbors() const { return this->Neighbors; }
+  /// The neighbour in slot `slot` (= GetNeighborBase(cell) + face) of `cell`.
+  ///
+  /// Neighbours are stored packed, as differences `neighbour - cell` in the fewest bytes (2, 3
+  /// or 4, little-endian) that hold all but at most 1/1000 of them; 0 means the boundary (no
+  /// cell neighbours itself) and the most negative value of the width an escape, whose
+  /// neighbour is found in a short sorted list. Meshes whose cell order follows space (those
+  /// built from structured data, TetGen's) fit in 2 or 3 bytes per face instead of 4.
+  std::int32_t NeighborAt(std::int64_t slot, std::int64_t cell) const
+  {
+    std::int32_t raw;
+    std::memcpy(&raw, this->Packed.data() + this->PackedWidth * slot, sizeof(raw));
+    const std::int32_t delta =
+      static_cast<std::int32_t>(static_cast<std::uint32_t>(raw) << this->PackedShift) >>
+      this->PackedShift;
+    if (delta == 0)
+    {
+      return -1;
+    }
+    if (delta == this->PackedEscape)
+    {
+      return this->EscapedNeighbor(slot);
+    }
+    return static_cast<std::int32_t>(cell + delta);
+  }
+  /// The packed layout, for code that inlines NeighborAt (see there).
+  const std::uint8_t* GetPackedNeighbors() const { return this->Packed.data(); }
+  int GetPackedNeighborWidth() const { return this->PackedWidth; }
+  int GetPackedNeighborShift() const { return this->PackedShift; }
+  std::int32_t GetPackedNeighborEscape() const { return this->PackedEscape; }
+  std::int32_t EscapedNeighbor(std::int64_t slot) const;
+  /// Neighbour differences that did not fit the packed width.
+  std::int64_t GetNumberOfEscapedNeighbors() const
+  {
+    return static_cast<std::int64_t>(this->EscapeSlots.size());
+  }
+  /// Pack neighbours in 2 or 3 bytes when they fit (default true; false: always 4 bytes, for
+  /// measurements). Set before Build().
+  void SetPackNeighbors(bool pack) { this->PackNeighborsEnabled = pack; }
+  /// True once Build() succeeded (the topology exists).
+  bool HasTopology() const { return !this->Packed.empty(); }
   /// The face of `neighbor` shared with `cell`, or -1.
   int FindSharedFace(std::int64_t cell, std::int64_t neighbor) const;
 
@@ -108,7 +148,12 @@ public:
   MeshStatistics ComputeStatistics() const;
 
   /// Bytes held by the neighbour table, the boundary-face list and the use-sets (if kept).
-  std::size_t GetNeighborBytes() const { return this->Neighbors.capacity() * sizeof(std::int32_t); }
+  std::size_t GetNeighborBytes() const
+  {
+    return this->Neighbors.capacity() * sizeof(std::int32_t) + this->Packed.capacity() +
+      this->EscapeSlots.capacity() * sizeof(std::int64_t) +
+      this->EscapeValues.capacity() * sizeof(std::int32_t);
+  }
   std::size_t GetBoundaryFaceBytes() const
   {
     return this->BoundaryFaces.capacity() * sizeof(std::int32_t);
@@ -132,7 +177,15 @@ private:
   int UniformPoints = 4;
   int UniformFaces = 4;
   std::int64_t ShapeCounts[5] = { 0, 0, 0, 0, 0 };
+  // Build() fills Neighbors (one int32 per face slot), then packs them and releases it.
   std::vector<std::int32_t> Neighbors;
+  std::vector<std::uint8_t> Packed;
+  int PackedWidth = 4, PackedShift = 0;
+  bool PackNeighborsEnabled = true;
+  std::int32_t PackedEscape = 0;
+  std::vector<std::int64_t> EscapeSlots; // sorted
+  std::vector<std::int32_t> EscapeValues;
+  void PackNeighbors();
   std::vector<std::int32_t> BoundaryFaces;
   std::vector<std::int64_t> UseSetOffsets;
   std::vector<std::int32_t> UseSetCells;

@@ -14,9 +14,12 @@ using namespace meraytest;
 
 namespace
 {
-void CheckAgainstBruteForce(const TetGenMesh& input, std::int64_t expectedHoles)
+// `width`: the packed neighbour width Build() must choose (0: any); `pack`: packing enabled.
+void CheckAgainstBruteForce(
+  const TetGenMesh& input, std::int64_t expectedHoles, int width = 0, bool pack = true)
 {
   UnstructuredMesh mesh;
+  mesh.SetPackNeighbors(pack);
   const std::int64_t nCells = static_cast<std::int64_t>(input.Cells.size() / 4);
   const std::int64_t nPoints = static_cast<std::int64_t>(input.Points.size() / 3);
   mesh.SetCells(input.Cells.data(), nCells);
@@ -97,10 +100,46 @@ void CheckAgainstBruteForce(const TetGenMesh& input, std::int64_t expectedHoles)
     static_cast<long long>(stats.Faces), static_cast<long long>(stats.BoundaryFaces),
     static_cast<long long>(stats.Cells));
 
-  // Use-sets are released unless kept; neighbours survive.
+  // Use-sets are released unless kept; neighbours survive, packed: `width` bytes per face
+  // (+ 3 bytes of padding), and a (slot, neighbour) pair per escaped difference.
   MERAY_CHECK(mesh.Build(false, 1));
   MERAY_CHECK(mesh.GetUseSetBytes() == 0);
-  MERAY_CHECK(mesh.GetNeighborBytes() == static_cast<std::size_t>(16 * nCells));
+  const int chosen = mesh.GetPackedNeighborWidth();
+  MERAY_CHECK(width == 0 || chosen == width);
+  MERAY_CHECK(pack || chosen == 4);
+  const std::int64_t escaped = mesh.GetNumberOfEscapedNeighbors();
+  MERAY_CHECK(escaped * 1000 <= 4 * nCells);
+  MERAY_CHECK(
+    mesh.GetNeighborBytes() == static_cast<std::size_t>(chosen * 4 * nCells + 3 + 12 * escaped));
+  std::printf(
+    "neighbours: %d bytes per face, %lld escaped\n", chosen, static_cast<long long>(escaped));
+}
+
+// Packed neighbours of every width: a 20^3 grid (40,000 tets) in its own order (2 bytes),
+// with 6 cells swapped across 35,000 ids (2 bytes with escapes), randomly permuted (3 bytes:
+// over 1/1000 of the differences exceed 2 bytes), and with packing off (4 bytes).
+void test_packed_neighbours()
+{
+  GridMesh g = MakeGrid(20, true);
+  const std::int64_t nCells = static_cast<std::int64_t>(g.Cells.size() / 4);
+  auto swapCells = [&g](std::int64_t a, std::int64_t b)
+  {
+    std::swap_ranges(g.Cells.begin() + 4 * a, g.Cells.begin() + 4 * a + 4, g.Cells.begin() + 4 * b);
+  };
+  CheckAgainstBruteForce(TetGenMesh{ g.Points, g.Cells, {} }, 0, 2);
+  for (std::int64_t c : { 10, 2000, 4321 })
+  {
+    swapCells(c, c + 35000);
+  }
+  CheckAgainstBruteForce(TetGenMesh{ g.Points, g.Cells, {} }, 0, 2);
+  std::uint64_t state = 7;
+  for (std::int64_t c = nCells - 1; c > 0; --c)
+  {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    swapCells(c, static_cast<std::int64_t>((state >> 33) % static_cast<std::uint64_t>(c + 1)));
+  }
+  CheckAgainstBruteForce(TetGenMesh{ g.Points, g.Cells, {} }, 0, 3);
+  CheckAgainstBruteForce(TetGenMesh{ g.Points, g.Cells, {} }, 0, 4, false);
 }
 } // namespace
 
@@ -127,5 +166,6 @@ int main()
     // Each boundary square is split into 2 triangles: 6 n^2 squares.
     MERAY_CHECK(mesh.ComputeStatistics().BoundaryFaces == 12 * n * n);
   }
+  test_packed_neighbours();
   return Finish("TestTopology");
 }

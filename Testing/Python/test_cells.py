@@ -83,9 +83,18 @@ def test01_statistics(chamber_hex, chamber_tet, figures):
     assert tet_counts == [47025, 7810, 437888, 15616, 215040]
     assert tet_counts[4] == 5 * cells and tet_counts[3] == 2 * boundary_faces
     assert t.GetNumberOfCellsOfType(VTK_TETRA) == 215040
-    # Neighbours: 6 int32 per hexahedron plus the boundary triangles; 4 per tetrahedron.
-    assert hex_neighbors == 4 * (6 * cells + 2 * boundary_faces)
-    assert t.GetNeighborBytes() == 4 * (4 * 215040 + 15616)
+    # Neighbours: 6 per hexahedron (4 per tetrahedron), packed in 2 bytes each (the block's
+    # cell order keeps neighbour ids within 32,767 of each other), 3 bytes of padding, plus
+    # the boundary triangles' int32 keys. Unpacked: 4 bytes each.
+    w = m.GetNeighborBytesPerFace()
+    assert w == 2 and t.GetNeighborBytesPerFace() == 2
+    assert hex_neighbors == w * 6 * cells + 3 + 4 * 2 * boundary_faces
+    assert t.GetNeighborBytes() == w * 4 * 215040 + 3 + 4 * 15616
+    unpacked = make_mapper(chamber_tet)
+    unpacked.SetPackNeighbors(0)
+    assert unpacked.ComputeMeshStatistics(tet_counts) == 1
+    assert unpacked.GetNeighborBytesPerFace() == 4
+    assert unpacked.GetNeighborBytes() == 4 * 4 * 215040 + 3 + 4 * 15616
     figures("hex/tet neighbour bytes", f"{hex_neighbors / cells:.1f} B/hex, "
             f"{t.GetNeighborBytes() / 215040:.1f} B/tet")
 

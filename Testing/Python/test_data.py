@@ -20,7 +20,7 @@ def test01_combustion_chamber_table3():
     # Pina 2005, Table 3: vertices / boundary vertices / faces / boundary faces / cells.
     assert counts == [47025, 7810, 437888, 15616, 215040], counts
     # Use-sets are released after the neighbours are built: the peak is transient.
-    assert mapper.GetNeighborBytes() >= 16 * 215040
+    assert mapper.GetNeighborBytes() >= 2 * 4 * 215040
     assert mapper.GetPeakTopologyBytes() > mapper.GetNeighborBytes()
 
 

@@ -48,6 +48,8 @@ import time
 
 INTEGRATORS = {"linear": 0, "thesis": 1, "preint": 2, "homogeneous": 3, "reference": 4}
 MERAY_RENDERERS = [f"meray-{m}-{i}" for m in ("ME", "EME") for i in INTEGRATORS]
+# Empty-space skipping off (SetSkipEmptyCells(0)): the "before" of that optimisation.
+MERAY_RENDERERS += [f"meray-{m}-preint-noskip" for m in ("ME", "EME")]
 VTK_BUNYK = {
     "vtk-bunyk": None,
     "vtk-bunyk-linear": "vtkUnstructuredGridLinearRayIntegrator",
@@ -58,7 +60,7 @@ VTK_RENDERERS = list(VTK_BUNYK) + ["vtk-zsweep"]
 ALL_RENDERERS = MERAY_RENDERERS + VTK_RENDERERS
 REFERENCE = "meray-EME-reference"
 SCENES = ["rt", "combustion", "limb", "holes"]
-FUNCTIONS = ["dense", "sparse"]
+FUNCTIONS = ["dense", "sparse", "sparse10"]
 
 CAMERA_AZIMUTH = 30.0  # oblique view: azimuth and elevation applied to a +z view, then refit
 CAMERA_ELEVATION = 20.0
@@ -69,6 +71,9 @@ DENSE_UNIT_FRACTION = 0.25
 # Sparse: three narrow opacity tents (centre, half-width as fractions of the range, peak).
 SPARSE_TENTS = [(0.3, 0.03, 1.0), (0.55, 0.02, 0.8), (0.8, 0.03, 1.0)]
 SPARSE_UNIT_FRACTION = 0.02
+# Sparse10: one opacity tent placed (from the mesh's own cell scalar ranges) so that this
+# fraction of the cells has a non-zero opacity somewhere: the rest is empty space.
+SPARSE10_VISIBLE = 0.10
 RAY_OFFSET = 0.0  # meray's rays through pixel corners, as VTK's
 MAXIMUM_OPACITY = 1.0  # meray: no early ray termination (VTK's Bunyk stops at 0.99, hard-coded)
 PATH_TOLERANCE = 1e-4  # defective pixel: path length off the reference by > this x diagonal
@@ -167,8 +172,60 @@ def scene_property(meray, grid, function):
     opacity = [(lo, 0.0)]
     for centre, half, peak in SPARSE_TENTS:
         opacity += [(lo + (centre - half) * span, 0.0), (lo + centre * span, peak), (lo + (centre + half) * span, 0.0)]
+    if function == "sparse10":
+        centre, half = sparse10_tent(grid)
+        opacity = [(lo, 0.0), (centre - half, 0.0), (centre, 1.0), (centre + half, 0.0), (hi, 0.0)]
+        return meray.transfer_property(colors, opacity, SPARSE_UNIT_FRACTION * diag), diag
     opacity.append((hi, 0.0))
     return meray.transfer_property(colors, opacity, SPARSE_UNIT_FRACTION * diag), diag
+
+
+def cell_scalar_ranges(grid):
+    """Per-cell (min, max) of the active scalars (point scalars over each cell's points)."""
+    import numpy as np
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    array, where = scene_scalars(grid)
+    values = vtk_to_numpy(array).astype(np.float64).reshape(-1)
+    if where == "cell":
+        return values, values
+    cells = grid.GetCells()
+    conn = vtk_to_numpy(cells.GetConnectivityArray())
+    offsets = vtk_to_numpy(cells.GetOffsetsArray())[:-1]
+    point_values = values[conn]
+    return np.minimum.reduceat(point_values, offsets), np.maximum.reduceat(point_values, offsets)
+
+
+def sparse10_tent(grid, fraction=SPARSE10_VISIBLE):
+    """(centre, half-width) of an opacity tent that SPARSE10_VISIBLE of the cells meet.
+
+    A cell meets the tent when its scalar range overlaps the open interval (centre - half,
+    centre + half): the cells meray's empty-space skipping keeps. The centre is the highest
+    scalar quantile whose level set few cells straddle, the half-width found by bisection."""
+    import numpy as np
+
+    lo, hi = cell_scalar_ranges(grid)
+    s_lo, s_hi = float(lo.min()), float(hi.max())
+
+    def visible(centre, half):
+        return float(np.mean((hi > centre - half) & (lo < centre + half)))
+
+    centre = None
+    for q in (0.7, 0.6, 0.8, 0.5, 0.9):
+        c = float(np.quantile(0.5 * (lo + hi), q))
+        if visible(c, 0.0) < 0.5 * fraction:
+            centre = c
+            break
+    if centre is None:
+        centre = float(np.quantile(0.5 * (lo + hi), 0.7))
+    a, b = 0.0, s_hi - s_lo
+    for _ in range(60):
+        m = 0.5 * (a + b)
+        if visible(centre, m) < fraction:
+            a = m
+        else:
+            b = m
+    return centre, b
 
 
 def run_worker(spec):
@@ -231,8 +288,9 @@ def run_worker(spec):
     out["peak_reset"] = _reset_peak_rss()
 
     if is_meray:
-        _, mode, integrator = renderer.split("-")
+        _, mode, integrator = renderer.split("-")[:3]
         mapper = meray.vtkMERayVolumeMapper()
+        mapper.SetSkipEmptyCells(0 if renderer.endswith("-noskip") else 1)
         mapper.SetMode(mapper.ME if mode == "ME" else mapper.EME)
         mapper.SetIntegrator(INTEGRATORS[integrator])
         mapper.SetPreIntegrationTableSize(spec["preint_size"])
@@ -271,7 +329,8 @@ def run_worker(spec):
             window.WaitForCompletion()
             ok = True
         else:
-            ok = mapper.RenderToImage(volume, camera, size, size, rgba, lengths)
+            # No path lengths in timed frames: asked for, they make meray walk every cell.
+            ok = mapper.RenderToImage(volume, camera, size, size, rgba)
         wall, cpu = time.perf_counter() - t0, _cpu_seconds() - c0
         rec = {"seconds": wall, "cpu_seconds": cpu, "loadavg": os.getloadavg()[0]}
         if is_meray:
@@ -283,6 +342,8 @@ def run_worker(spec):
                 rays=mapper.GetLastRayCount(),
                 steps=mapper.GetLastStepCount(),
                 lost_rays=mapper.GetLastLostRayCount(),
+                visible_cells=mapper.GetLastVisibleCellCount(),
+                rebuilt_visible_cells=mapper.GetLastFrameRebuiltVisibleCells(),
             )
         return rec
 
@@ -321,7 +382,11 @@ def run_worker(spec):
         path = None
     else:
         img = vtk_to_numpy(rgba).reshape(-1, 4)
-        rgb = np.clip(img[:, :3], 0.0, 1.0).astype(np.float32)
+        rgb = np.clip(img[:, :3], 0.0, 1.0).astype(np.float32).copy()
+        # The path lengths of the later view, for the defect count: one more (untimed) frame.
+        if not mapper.RenderToImage(volume, camera, size, size, rgba, lengths):
+            raise RuntimeError("RenderToImage failed: " + mapper.GetLastErrorMessage())
+        out["path_frame_lost_rays"] = mapper.GetLastLostRayCount()
         path = vtk_to_numpy(lengths).astype(np.float32).copy()
     if spec.get("image_out"):
         np.savez(spec["image_out"], rgb=rgb.reshape(-1, 3), path=path if path is not None else np.zeros(0))
@@ -494,6 +559,8 @@ def summarise(results, groups, renderers):
                     row["aux_bytes_per_tet"] = row["aux_bytes"] / cells
                     row["meray_bytes"] = ok[-1]["meray_bytes"]
                     row["lost_rays"] = max(max(r["first"]["lost_rays"], r["later"]["lost_rays"]) for r in ok)
+                    visible = ok[-1]["later"].get("visible_cells", -1)
+                    row["visible_cells"] = cells if visible is None or visible < 0 else visible
                 measured = [r["metrics"] for r in ok if "metrics" in r]
                 if measured:
                     row["metrics"] = {
@@ -512,7 +579,8 @@ def summarise(results, groups, renderers):
 def integrator_choice(summary):
     """Per meray integrator (EME): the worst errors over all groups and the later-frame time
     summed over the groups where every integrator was measured, relative to Linear."""
-    eme = [r for r in summary if r["renderer"].startswith("meray-EME-") and "later" in r]
+    eme = [r for r in summary if r["renderer"].startswith("meray-EME-") and "later" in r
+           and not r["renderer"].endswith("-noskip")]
     groups = {}
     for r in eme:
         groups.setdefault((r["scene"], r["function"], r["size"]), {})[r["renderer"]] = r
@@ -635,8 +703,21 @@ def write_markdown(path, doc):
         f"scalar range, ScalarOpacityUnitDistance = {DENSE_UNIT_FRACTION:g} × bounding-box diagonal (the whole mesh "
         f"contributes); **sparse** — the same colours, opacity 0 except three narrow tents "
         + ", ".join(f"at {c:g} ± {h:g} of the range (peak {p:g})" for c, h, p in SPARSE_TENTS)
-        + f", unit distance {SPARSE_UNIT_FRACTION:g} × diagonal (thin opaque iso-layers, 11 opacity nodes)."
+        + f", unit distance {SPARSE_UNIT_FRACTION:g} × diagonal (thin opaque iso-layers, 11 opacity nodes); "
+        f"**sparse10** — the same colours and unit distance, one opacity tent (peak 1) placed on each mesh so that "
+        f"{SPARSE10_VISIBLE:.0%} of its cells have a non-zero opacity somewhere (`meray.bench.sparse10_tent`), "
+        "the rest empty space."
     )
+    visible = {}
+    for r in doc.get("summary", []):
+        if r["renderer"].startswith("meray") and not r["renderer"].endswith("-noskip") and "visible_cells" in r:
+            visible.setdefault((r["scene"], r["function"]), r["visible_cells"] / r["cells"])
+    if visible:
+        lines.append(
+            "- Cells meray walks (empty-space skipping, `GetLastVisibleCellCount()`): "
+            + "; ".join(f"{scene_short(doc, k[0])} {k[1]} {v:.1%}" for k, v in sorted(visible.items()))
+            + ". `-noskip` rows: `SetSkipEmptyCells(0)`, every cell walked (the same image)."
+        )
     lines.append(
         f"- Camera: perspective (view angle {VIEW_ANGLE:g}°), azimuth {CAMERA_AZIMUTH:g}°, elevation "
         f"{CAMERA_ELEVATION:g}°, fitted to the bounds. **First frame**: a fresh process and mapper "
@@ -904,10 +985,10 @@ def main(argv=None):
         zs = (args.rt_sizes or sizes) if scene == "rt" else sizes
         scene_sizes[scene] = zs
         for function in args.functions:
-            if function == "sparse" and scene not in sparse_scenes:
+            if function != "dense" and scene not in sparse_scenes:
                 continue
             for z in zs:
-                if function == "sparse" and args.sparse_sizes and z not in args.sparse_sizes:
+                if function != "dense" and args.sparse_sizes and z not in args.sparse_sizes:
                     continue
                 groups.append((scene, function, z))
     renderers = list(args.renderers)
