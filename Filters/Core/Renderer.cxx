@@ -104,32 +104,34 @@ struct FaceRecord
 
 enum FaceState : std::uint8_t
 {
-  FaceEmpty = 0,
-  FaceWriting = 1,
-  FaceReady = 2,
-  FaceDegenerate = 3 // parallel to the rays or behind the eye: use barycentric weights
+  FaceReady = 0,
+  FaceDegenerate = 1 // parallel to the rays or behind the eye: use barycentric weights
 };
 } // namespace
 
 // ---------------------------------------------------------------------------------------------
 // ME face cache: a triangle is numbered by its owner (the lower id of its two cells, or its
-// only cell), through a per-cell prefix count of owned triangles (a quad owns two). Records
-// live in chunks allocated the first time a triangle of the chunk is needed; a one-byte state
-// per triangle publishes each record.
+// only cell), through a prefix count of owned triangles (a quad owns two): an int64 per block
+// of cells plus a byte per cell within its block. Records live in chunks allocated the first
+// time a triangle of the chunk is needed, each component an atomic double: NaN = not
+// computed, +inf in G[0] = degenerate (use the barycentric weights), finite = ready. A record
+// depends only on the view and the face, so threads that compute the same one write the same
+// values: a reader that sees a NaN in either component computes it (again); any non-NaN value
+// it sees is the right one. No per-triangle state byte, no locks.
 struct Renderer::FaceCache
 {
   static constexpr std::int64_t ChunkSize = 1024;
+  using Component = std::atomic<double>;
 
   const UnstructuredMesh* Mesh = nullptr;
-  std::vector<std::int32_t> FaceBase;
+  int BlockShift = 6;                    // 64 cells per block for tetrahedra, 16 otherwise:
+  std::vector<std::int64_t> BlockBase;   // owned triangles before the block
+  std::vector<std::uint8_t> BlockOffset; // ... and before the cell within its block (< 256)
   std::int64_t NumberOfFaces = 0;
-  std::unique_ptr<std::atomic<std::uint8_t>[]> State;
-  std::unique_ptr<std::atomic<FaceRecord*>[]> Chunks;
+  std::unique_ptr<std::atomic<Component*>[]> Chunks; // 2 * ChunkSize components each
   std::int64_t NumberOfChunks = 0;
   std::atomic<std::int64_t> AllocatedChunks{ 0 };
-  std::atomic<std::int64_t> Filled{ 0 };  // triangles with a record
-  std::atomic<std::int64_t> Touched{ 0 }; // triangles with a record or found degenerate
-  View RecordsView;                       // the view the stored records were computed for
+  View RecordsView; // the view the stored records were computed for
 
   ~FaceCache() { this->FreeChunks(); }
 
@@ -151,25 +153,33 @@ struct Renderer::FaceCache
     return count;
   }
 
+  std::int64_t FaceBase(std::int64_t cell) const
+  {
+    return this->BlockBase[cell >> this->BlockShift] + this->BlockOffset[cell];
+  }
+
   void Build(const UnstructuredMesh* mesh)
   {
     this->Mesh = mesh;
     const std::int64_t nCells = mesh->GetNumberOfCells();
-    this->FaceBase.resize(nCells);
+    // At most 4 triangles per tetrahedron, 12 per other cell: 63 * 4 and 15 * 12 fit a byte.
+    this->BlockShift = mesh->IsTetrahedral() ? 6 : 4;
+    this->BlockBase.assign(((nCells - 1) >> this->BlockShift) + 1, 0);
+    this->BlockOffset.resize(nCells);
     std::int64_t count = 0;
     for (std::int64_t c = 0; c < nCells; ++c)
     {
-      this->FaceBase[c] = static_cast<std::int32_t>(count);
+      if ((c & ((std::int64_t(1) << this->BlockShift) - 1)) == 0)
+      {
+        this->BlockBase[c >> this->BlockShift] = count;
+      }
+      this->BlockOffset[c] =
+        static_cast<std::uint8_t>(count - this->BlockBase[c >> this->BlockShift]);
       count += this->OwnedBefore(c, GetShapeFaces(mesh->GetCellShape(c))->Faces);
     }
     this->NumberOfFaces = count;
-    this->State.reset(new std::atomic<std::uint8_t>[count]);
-    for (std::int64_t k = 0; k < count; ++k)
-    {
-      this->State[k].store(FaceEmpty, std::memory_order_relaxed);
-    }
     this->NumberOfChunks = (count + ChunkSize - 1) / ChunkSize;
-    this->Chunks.reset(new std::atomic<FaceRecord*>[this->NumberOfChunks]);
+    this->Chunks.reset(new std::atomic<Component*>[this->NumberOfChunks]);
     for (std::int64_t k = 0; k < this->NumberOfChunks; ++k)
     {
       this->Chunks[k].store(nullptr, std::memory_order_relaxed);
@@ -185,16 +195,7 @@ struct Renderer::FaceCache
     this->AllocatedChunks = 0;
   }
 
-  void Clear()
-  {
-    this->FreeChunks();
-    for (std::int64_t k = 0; k < this->NumberOfFaces; ++k)
-    {
-      this->State[k].store(FaceEmpty, std::memory_order_relaxed);
-    }
-    this->Filled = 0;
-    this->Touched = 0;
-  }
+  void Clear() { this->FreeChunks(); }
 
   // The slot of triangle `half` of face `face` of `cell`. Halves are numbered independently of
   // the face's orientation (CellShapes.h), so both cells of a quad name its triangles alike.
@@ -208,16 +209,28 @@ struct Renderer::FaceCache
       owner = n;
       ownerFace = this->Mesh->FindSharedFace(cell, n);
     }
-    return this->FaceBase[owner] + this->OwnedBefore(owner, ownerFace) + half;
+    return this->FaceBase(owner) + this->OwnedBefore(owner, ownerFace) + half;
   }
 
-  FaceRecord* Record(std::int64_t slot)
+  // The record's two components, or nullptr while its chunk does not exist.
+  Component* Find(std::int64_t slot) const
   {
-    std::atomic<FaceRecord*>& chunk = this->Chunks[slot / ChunkSize];
-    FaceRecord* records = chunk.load(std::memory_order_acquire);
+    Component* chunk = this->Chunks[slot / ChunkSize].load(std::memory_order_acquire);
+    return chunk ? chunk + 2 * (slot % ChunkSize) : nullptr;
+  }
+
+  // The record's components, allocating its chunk (all NaN) if needed.
+  Component* Record(std::int64_t slot)
+  {
+    std::atomic<Component*>& chunk = this->Chunks[slot / ChunkSize];
+    Component* records = chunk.load(std::memory_order_acquire);
     if (records == nullptr)
     {
-      auto* fresh = new FaceRecord[ChunkSize];
+      auto* fresh = new Component[2 * ChunkSize];
+      for (std::int64_t k = 0; k < 2 * ChunkSize; ++k)
+      {
+        fresh[k].store(std::numeric_limits<double>::quiet_NaN(), std::memory_order_relaxed);
+      }
       if (chunk.compare_exchange_strong(records, fresh, std::memory_order_acq_rel))
       {
         records = fresh;
@@ -228,15 +241,38 @@ struct Renderer::FaceCache
         delete[] fresh; // another thread allocated it first; `records` now holds its chunk
       }
     }
-    return records + slot % ChunkSize;
+    return records + 2 * (slot % ChunkSize);
+  }
+
+  static void Store(Component* record, FaceState state, const FaceRecord& values)
+  {
+    const bool ready = state == FaceReady;
+    record[1].store(ready ? values.G[1] : 0.0, std::memory_order_relaxed);
+    record[0].store(ready ? values.G[0] : Infinity, std::memory_order_relaxed);
+  }
+
+  // Records computed (ready or degenerate), and those ready.
+  void Count(std::int64_t& touched, std::int64_t& ready) const
+  {
+    touched = ready = 0;
+    for (std::int64_t slot = 0; slot < this->NumberOfFaces; ++slot)
+    {
+      const Component* record = this->Find(slot);
+      if (record)
+      {
+        const double g0 = record[0].load(std::memory_order_relaxed);
+        const double g1 = record[1].load(std::memory_order_relaxed);
+        touched += (g0 == g0 && g1 == g1) ? 1 : 0;
+        ready += (std::isfinite(g0) && g1 == g1) ? 1 : 0;
+      }
+    }
   }
 
   std::size_t Bytes() const
   {
-    return this->FaceBase.capacity() * sizeof(std::int32_t) +
-      static_cast<std::size_t>(this->NumberOfFaces) +
+    return this->BlockBase.capacity() * sizeof(std::int64_t) + this->BlockOffset.capacity() +
       static_cast<std::size_t>(this->NumberOfChunks) * sizeof(void*) +
-      static_cast<std::size_t>(this->AllocatedChunks.load()) * ChunkSize * sizeof(FaceRecord);
+      static_cast<std::size_t>(this->AllocatedChunks.load()) * 2 * ChunkSize * sizeof(Component);
   }
 };
 
@@ -1513,54 +1549,41 @@ public:
   {
     Renderer::FaceCache& cache = *this->Ctx.Cache;
     const std::int64_t slot = cache.Slot(w.Cell, w.ExitFace, w.ExitHalf);
-    std::atomic<std::uint8_t>& state = cache.State[slot];
-    std::uint8_t current = state.load(std::memory_order_acquire);
-    FaceRecord local;
-    const FaceRecord* record = nullptr;
-    const std::int64_t ids[3] = { a, b, c };
-    if (current == FaceReady)
+    FaceRecord record;
+    const Renderer::FaceCache::Component* stored = cache.Find(slot);
+    if (stored)
     {
-      record = cache.Record(slot);
+      record.G[0] = stored[0].load(std::memory_order_relaxed);
+      record.G[1] = stored[1].load(std::memory_order_relaxed);
     }
-    else if (current == FaceDegenerate)
+    if (!stored || record.G[0] != record.G[0] || record.G[1] != record.G[1])
     {
-      return false;
-    }
-    else
-    {
-      // Compute it here; publish it unless another thread is already doing so. The values do
-      // not depend on which thread computes them, so images are thread-count independent.
-      const FaceState computed = ComputeFaceRecord(this->Ctx, ids, local);
-      std::uint8_t expected = FaceEmpty;
-      if (current == FaceEmpty &&
-        state.compare_exchange_strong(expected, FaceWriting, std::memory_order_acq_rel))
-      {
-        if (computed == FaceReady)
-        {
-          *cache.Record(slot) = local;
-          ++cache.Filled;
-        }
-        ++cache.Touched;
-        state.store(computed, std::memory_order_release);
-      }
+      // Not computed yet (or being written): compute and publish it. The values do not
+      // depend on which thread computes them, so images are thread-count independent.
+      const std::int64_t ids[3] = { a, b, c };
+      const FaceState computed = ComputeFaceRecord(this->Ctx, ids, record);
+      Renderer::FaceCache::Store(cache.Record(slot), computed, record);
       if (computed != FaceReady)
       {
         return false;
       }
-      record = &local;
+    }
+    else if (record.G[0] == Infinity)
+    {
+      return false; // degenerate
     }
     const std::int64_t anchor = std::min(a, std::min(b, c));
     const double* q = this->Ctx.ViewPoints + 3 * anchor;
     if constexpr (std::is_same<Ray, OrthoRay>::value)
     {
       const OrthoRay& ray = this->R;
-      w.T1 = q[2] + record->G[0] * (ray.Ox - q[0]) + record->G[1] * (ray.Oy - q[1]);
+      w.T1 = q[2] + record.G[0] * (ray.Ox - q[0]) + record.G[1] * (ray.Oy - q[1]);
     }
     else
     {
       const PerspectiveRay& ray = this->R;
       const double inverse =
-        1.0 / q[2] + record->G[0] * (ray.U - q[0] / q[2]) + record->G[1] * (ray.V - q[1] / q[2]);
+        1.0 / q[2] + record.G[0] * (ray.U - q[0] / q[2]) + record.G[1] * (ray.V - q[1] / q[2]);
       if (!(inverse > 0.0))
       {
         return false;
@@ -1688,7 +1711,12 @@ std::size_t Renderer::GetVisibilityBytes() const
 
 std::int64_t Renderer::GetCachedFaceCount() const
 {
-  return this->Cache ? this->Cache->Filled.load() : 0;
+  std::int64_t touched = 0, ready = 0;
+  if (this->Cache)
+  {
+    this->Cache->Count(touched, ready);
+  }
+  return ready;
 }
 
 namespace
@@ -2145,7 +2173,7 @@ bool Renderer::Render(
 
   // ME: a new view updates the parameters of the faces already cached, in place (the cache
   // may also have been left behind by EME frames in between).
-  if (ctx.Cache && ctx.Cache->Touched > 0 && !SameView(ctx.Cache->RecordsView, view))
+  if (ctx.Cache && ctx.Cache->AllocatedChunks > 0 && !SameView(ctx.Cache->RecordsView, view))
   {
     this->Statistics.UpdatedFaceCache = true;
     FaceCache& cache = *ctx.Cache;
@@ -2155,7 +2183,7 @@ bool Renderer::Render(
         for (std::int64_t c = begin; c < end; ++c)
         {
           const ShapeFaces& faces = *GetShapeFaces(ctx.Shape(c));
-          std::int64_t slot = cache.FaceBase[c];
+          std::int64_t slot = cache.FaceBase(c);
           for (int t = 0; t < 2 * faces.Faces; ++t)
           {
             std::int64_t ids[3];
@@ -2163,20 +2191,13 @@ bool Renderer::Render(
             {
               continue;
             }
-            const std::uint8_t state = cache.State[slot].load(std::memory_order_relaxed);
-            if (state == FaceReady || state == FaceDegenerate)
+            FaceCache::Component* record = cache.Find(slot);
+            if (record &&
+              record[0].load(std::memory_order_relaxed) ==
+                record[0].load(std::memory_order_relaxed))
             {
-              FaceRecord record;
-              const FaceState computed = ComputeFaceRecord(ctx, ids, record);
-              if (computed == FaceReady)
-              {
-                *cache.Record(slot) = record;
-              }
-              if (computed != state)
-              {
-                cache.Filled += computed == FaceReady ? 1 : -1;
-              }
-              cache.State[slot].store(computed, std::memory_order_relaxed);
+              FaceRecord values;
+              FaceCache::Store(record, ComputeFaceRecord(ctx, ids, values), values);
             }
             ++slot;
           }
