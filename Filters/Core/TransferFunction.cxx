@@ -74,31 +74,44 @@ bool TransferFunction::Build()
   std::sort(this->Breakpoints.begin(), this->Breakpoints.end());
   this->Breakpoints.erase(
     std::unique(this->Breakpoints.begin(), this->Breakpoints.end()), this->Breakpoints.end());
-  this->Values.resize(4 * this->Breakpoints.size());
+  const std::size_t nodes = this->Breakpoints.size();
+  this->Values.assign(8 * (nodes > 1 ? nodes - 1 : 0), 0.0);
   this->MaxAttenuation = 0.0;
-  for (std::size_t k = 0; k < this->Breakpoints.size(); ++k)
+  // Channel c (0-2 colour, 3 attenuation) just inside a piece [lo, hi], at its end s: pieces
+  // lie entirely inside or outside a function's node range (its ends are breakpoints).
+  auto channel = [this](int c, double lo, double hi, double s)
   {
-    const double s = this->Breakpoints[k];
-    // Inside the merged range a function that has ended is held (clamp) or zero.
-    for (int c = 0; c < 3; ++c)
-    {
-      const bool inside = s >= this->ColorX.front() && s <= this->ColorX.back();
-      this->Values[4 * k + c] = (inside || this->ClampColor)
-        ? Interpolate(this->ColorX, this->ColorRGB.data() + c, 3, s)
-        : 0.0;
-    }
-    const bool inside = s >= this->OpacityX.front() && s <= this->OpacityX.back();
-    this->Values[4 * k + 3] = (inside || this->ClampOpacity)
-      ? Interpolate(this->OpacityX, this->OpacityTau.data(), 1, s)
+    const std::vector<double>& x = c < 3 ? this->ColorX : this->OpacityX;
+    const double* y = c < 3 ? this->ColorRGB.data() + c : this->OpacityTau.data();
+    const int stride = c < 3 ? 3 : 1;
+    const bool inside = lo >= x.front() && hi <= x.back();
+    return (inside || (c < 3 ? this->ClampColor : this->ClampOpacity))
+      ? Interpolate(x, y, stride, s)
       : 0.0;
-    this->MaxAttenuation = std::max(this->MaxAttenuation, this->Values[4 * k + 3]);
+  };
+  for (std::size_t k = 0; k + 1 < nodes; ++k)
+  {
+    const double lo = this->Breakpoints[k], hi = this->Breakpoints[k + 1];
+    for (int c = 0; c < 4; ++c)
+    {
+      this->Values[8 * k + c] = channel(c, lo, hi, lo);
+      this->Values[8 * k + 4 + c] = channel(c, lo, hi, hi);
+    }
+    this->MaxAttenuation =
+      std::max(this->MaxAttenuation, std::max(this->Values[8 * k + 3], this->Values[8 * k + 7]));
   }
   for (int c = 0; c < 4; ++c)
   {
     const bool clamp = c < 3 ? this->ClampColor : this->ClampOpacity;
-    this->Below[c] = clamp ? this->Values[c] : 0.0;
-    this->Above[c] = clamp ? this->Values[4 * (this->Breakpoints.size() - 1) + c] : 0.0;
+    const std::vector<double>& x = c < 3 ? this->ColorX : this->OpacityX;
+    const double* y = c < 3 ? this->ColorRGB.data() + c : this->OpacityTau.data();
+    const int stride = c < 3 ? 3 : 1;
+    // Below the first breakpoint / above the last: held only by a clamped function whose
+    // node range reaches that far.
+    this->Below[c] = clamp ? Interpolate(x, y, stride, this->Breakpoints.front()) : 0.0;
+    this->Above[c] = clamp ? Interpolate(x, y, stride, this->Breakpoints.back()) : 0.0;
   }
+  this->MaxAttenuation = std::max(this->MaxAttenuation, std::max(this->Below[3], this->Above[3]));
   const int n = this->Size();
   this->ZeroPieces.assign(n + 2, 0);
   for (int p = 0; p <= n; ++p)
@@ -106,7 +119,7 @@ bool TransferFunction::Build()
     const bool zero = p == 0
       ? this->Below[3] <= 0.0
       : (p == n ? this->Above[3] <= 0.0
-                : this->Values[4 * (p - 1) + 3] <= 0.0 && this->Values[4 * p + 3] <= 0.0);
+                : this->Values[8 * (p - 1) + 3] <= 0.0 && this->Values[8 * (p - 1) + 7] <= 0.0);
     this->ZeroPieces[p + 1] = this->ZeroPieces[p] + (zero ? 1 : 0);
   }
   static std::atomic<std::uint64_t> builds(0);

@@ -7,7 +7,9 @@
  * attenuation, colours front to back and premultiplied. Colour and attenuation nodes are
  * merged, so between two consecutive breakpoints both are linear in the scalar: an
  * integrator that splits a segment at the breakpoints it crosses integrates exactly linear
- * colour and attenuation on each piece.
+ * colour and attenuation on each piece. Outside its nodes a function is held at its end value
+ * (clamped) or zero (not clamped, as vtkPiecewiseFunction::ClampingOff): then it steps to zero
+ * at its end node, and the pieces beyond are zero.
  */
 #ifndef meray_TransferFunction_h
 #define meray_TransferFunction_h
@@ -60,7 +62,7 @@ public:
     }
     const double x0 = this->Breakpoints[interval - 1], x1 = this->Breakpoints[interval];
     const double w = (s - x0) / (x1 - x0);
-    const double* a = this->Values.data() + 4 * (interval - 1);
+    const double* a = this->Values.data() + 8 * (interval - 1);
     const double* b = a + 4;
     rgb[0] = a[0] + (b[0] - a[0]) * w;
     rgb[1] = a[1] + (b[1] - a[1]) * w;
@@ -88,7 +90,9 @@ public:
 private:
   std::vector<double> ColorX, ColorRGB, OpacityX, OpacityTau;
   bool ClampColor = true, ClampOpacity = true;
-  // Merged table: at breakpoint k, Values[4 k .. 4 k + 3] = r, g, b, tau.
+  // Merged table: piece k (between breakpoints k-1 and k) is linear from Values[8 (k-1) ..
+  // 8 (k-1) + 3] (r, g, b, tau at its left end) to the next four (at its right end). Ends are
+  // per piece: a function that is not clamped drops to zero at its end node (a step).
   std::vector<double> Breakpoints, Values;
   double Below[4] = { 0, 0, 0, 0 }, Above[4] = { 0, 0, 0, 0 };
   double MaxAttenuation = 0.0;

@@ -62,12 +62,25 @@ void test01_transparent_ranges()
   MERAY_CHECK(!tf.IsTransparentOn(std::nan(""), 1.0));
   MERAY_CHECK(!tf.IsTransparentOn(1.0, 0.5));
   // Against the function itself: a piecewise-linear attenuation is zero on [lo, hi] exactly
-  // when it is zero at lo, hi and the breakpoints in between (unclamped and clamped ends,
-  // several bands, random ranges including ones that end on breakpoints).
+  // when it is zero at lo, hi and on both sides of the breakpoints in between (unclamped and
+  // clamped ends, several bands, random ranges including ones that end on breakpoints).
   TransferFunction open;
   open.SetColor({ 0.0, 10.0 }, { 1, 1, 1, 1, 1, 1 }, true);
   open.SetAttenuation({ 2.0, 3.0, 5.0 }, { 1.0, 0.0, 1.0 }, false);
   MERAY_CHECK(open.Build());
+  {
+    // Regression: unclamped, the attenuation is zero outside [2, 5] (it used to ramp from the
+    // colour nodes at 0 and 10 to the end nodes' values: 0.5 at 1, 0.8 at 6).
+    double rgb[3], tau;
+    open.Evaluate(1.0, rgb, tau);
+    MERAY_CHECK(tau == 0.0);
+    open.Evaluate(6.0, rgb, tau);
+    MERAY_CHECK(tau == 0.0);
+    open.Evaluate(4.0, rgb, tau);
+    MERAY_CHECK_CLOSE(tau, 0.5, 1e-15);
+    MERAY_CHECK(open.IsTransparentOn(0.0, 1.9) && !open.IsTransparentOn(0.0, 2.0));
+    MERAY_CHECK(!open.IsTransparentOn(4.9, 5.0));
+  }
   const TransferFunction two = Bands({ { 1.0, 2.0 }, { 6.0, 6.5 } }, 10.0, 2.0);
   std::uint64_t state = 12345;
   auto uniform = [&state]()
@@ -104,9 +117,17 @@ void test01_transparent_ranges()
       bool zero = true;
       for (double x : samples)
       {
+        // The value at x, and the left limit where x is a breakpoint past lo (unclamped
+        // functions step down to zero at their end nodes).
         double rgb[3], tau;
-        f->Evaluate(x, rgb, tau);
+        const int piece = f->FindInterval(x);
+        f->EvaluateOn(piece, x, rgb, tau);
         zero = zero && !(tau > 0.0);
+        if (x > lo && piece > 0 && nodes[piece - 1] == x)
+        {
+          f->EvaluateOn(piece - 1, x, rgb, tau);
+          zero = zero && !(tau > 0.0);
+        }
       }
       transparent += zero ? 1 : 0;
       disagreements += f->IsTransparentOn(lo, hi) == zero ? 0 : 1;

@@ -200,8 +200,9 @@ def sparse10_tent(grid, fraction=SPARSE10_VISIBLE):
     """(centre, half-width) of an opacity tent that SPARSE10_VISIBLE of the cells meet.
 
     A cell meets the tent when its scalar range overlaps the open interval (centre - half,
-    centre + half): the cells meray's empty-space skipping keeps. The centre is the highest
-    scalar quantile whose level set few cells straddle, the half-width found by bisection."""
+    centre + half): the cells meray's empty-space skipping keeps. The centre is the quantile
+    of the cells' mid values whose level set the fewest cells straddle, the half-width found
+    by bisection (0 when that level set alone holds more than `fraction` of the cells)."""
     import numpy as np
 
     lo, hi = cell_scalar_ranges(grid)
@@ -210,14 +211,11 @@ def sparse10_tent(grid, fraction=SPARSE10_VISIBLE):
     def visible(centre, half):
         return float(np.mean((hi > centre - half) & (lo < centre + half)))
 
-    centre = None
-    for q in (0.7, 0.6, 0.8, 0.5, 0.9):
-        c = float(np.quantile(0.5 * (lo + hi), q))
-        if visible(c, 0.0) < 0.5 * fraction:
-            centre = c
-            break
-    if centre is None:
-        centre = float(np.quantile(0.5 * (lo + hi), 0.7))
+    # The centre: among quantiles of the cells' mid values, the one whose level set the fewest
+    # cells straddle (the tent then covers cells spread over the mesh, not one region).
+    mids = 0.5 * (lo + hi)
+    candidates = [float(np.quantile(mids, q)) for q in np.linspace(0.05, 0.95, 37)]
+    centre = min(candidates, key=lambda c: visible(c, 0.0))
     a, b = 0.0, s_hi - s_lo
     for _ in range(60):
         m = 0.5 * (a + b)
