@@ -28,11 +28,16 @@ struct PredicateCounters
   std::uint64_t Evaluations = 0;  ///< side tests evaluated
   std::uint64_t ExactCalls = 0;   ///< side tests whose double result was uncertain
   std::uint64_t SymbolicTies = 0; ///< side tests that were exactly zero (broken symbolically)
+  /// Side tests whose sign was certain but whose value, within SideRefineFactor error bounds of
+  /// zero, was recomputed exactly (ill-conditioned: needles, thin layers; see OrthoSide).
+  std::uint64_t RefinedValues = 0;
 };
 
 /// Exact sign (-1, 0, +1) of a sum of terms; each term is the product of up to three doubles.
 /// `factors[i]` holds term i's factors; unused factors must be 1.0.
-int ExactSignOfSumOfProducts(const double (*factors)[3], int numberOfTerms);
+/// With `value`, also its exact sum rounded to about a unit in the last place.
+int ExactSignOfSumOfProducts(
+  const double (*factors)[3], int numberOfTerms, double* value = nullptr);
 
 /// Exact sign of orient2d(a, b, c) = (a - c) x (b - c): positive when a, b, c turn
 /// counter-clockwise. `value` receives the double approximation.
@@ -45,7 +50,8 @@ int Orient3DSign(const double* a, const double* b, const double* c, const double
 /// Exact sign of det[p, q, r] = p . (q x r) for points given relative to the origin.
 int Det3Sign(const double* p, const double* q, const double* r, double& value);
 
-/// Slow paths of OrthoSide / PerspectiveSide: exact evaluation and symbolic ties.
+/// Slow paths of OrthoSide / PerspectiveSide: exact evaluation (sign and a value accurate to
+/// about an ulp) and symbolic ties.
 int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId, double ox,
   double oy, double& value, PredicateCounters& counters);
 int PerspectiveSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
@@ -55,6 +61,12 @@ int PerspectiveSideExact(const double* a, const double* b, std::int64_t aId, std
 /// the permanent for the 3x3 determinant without differences).
 constexpr double OrthoSideBound = (3.0 + 16.0 * 1.1102230246251565e-16) * 1.1102230246251565e-16;
 constexpr double PerspectiveSideBound = 8.0 * 1.1102230246251565e-16;
+
+/// Side values are barycentric weights of the crossing points: where a value is within this
+/// many error bounds of zero (relative error above ~1e-12; cells of aspect ratio beyond ~1e4
+/// seen edge-on), it is recomputed exactly, so that crossing depths keep their accuracy in
+/// needles and thin layers (it was ~eps x aspect).
+constexpr double SideRefineFactor = 1073741824.0; // 2^30
 
 /// The sign of a double `value` whose error is at most `bound`, or 0 when that is uncertain.
 inline int FilteredSign(double value, double bound)
@@ -70,7 +82,8 @@ inline int FilteredSign(double value, double bound)
 /**
  * Side of a ray against the directed edge a->b for a parallel projection in view space: the
  * ray is the line x = ox, y = oy, travelling towards +z. Returns +1 or -1, never 0 (ties are
- * broken symbolically, see file comment), and `value` = orient2d(a, b, o) in double.
+ * broken symbolically, see file comment), and `value` = orient2d(a, b, o) in double (exact
+ * to about an ulp when it is close to zero).
  * `aId`/`bId` are global vertex ids, used only when a and b are the same point.
  */
 inline int OrthoSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
@@ -82,7 +95,7 @@ inline int OrthoSide(const double* a, const double* b, std::int64_t aId, std::in
   value = left - right;
   // std::fabs compiles to a mask; a `x < 0 ? -x : x` ternary (different on -0) to branches.
   const double bound = OrthoSideBound * (std::fabs(left) + std::fabs(right));
-  if (const int sign = FilteredSign(value, bound))
+  if (const int sign = FilteredSign(value, SideRefineFactor * bound))
   {
     return sign;
   }
@@ -92,7 +105,7 @@ inline int OrthoSide(const double* a, const double* b, std::int64_t aId, std::in
 /**
  * Side of a ray against the directed edge a->b for a perspective projection in eye space: the
  * ray starts at the eye (origin) with direction d = (u, v, 1). Returns +1 or -1, never 0, and
- * `value` = d . (a x b) in double.
+ * `value` = d . (a x b) in double (exact to about an ulp when it is close to zero).
  */
 inline int PerspectiveSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
   double u, double v, double& value, PredicateCounters& counters)
@@ -104,7 +117,7 @@ inline int PerspectiveSide(const double* a, const double* b, std::int64_t aId, s
   const double permanent = std::fabs(u) * (std::fabs(p1) + std::fabs(p2)) +
     std::fabs(v) * (std::fabs(p3) + std::fabs(p4)) + (std::fabs(p5) + std::fabs(p6));
   const double bound = PerspectiveSideBound * permanent;
-  if (const int sign = FilteredSign(value, bound))
+  if (const int sign = FilteredSign(value, SideRefineFactor * bound))
   {
     return sign;
   }

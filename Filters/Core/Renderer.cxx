@@ -2058,6 +2058,7 @@ void AddStatistics(FrameStatistics& total, const ThreadScratch& s)
   total.Predicates.Evaluations += s.Counters.Evaluations;
   total.Predicates.ExactCalls += s.Counters.ExactCalls;
   total.Predicates.SymbolicTies += s.Counters.SymbolicTies;
+  total.Predicates.RefinedValues += s.Counters.RefinedValues;
   total.EntryBytes += s.PeakEntryBytes;
 }
 } // namespace
