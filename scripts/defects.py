@@ -403,6 +403,8 @@ def run(args):
     oracle = os.path.join(build, "bin", "TestDefectOracle")
     work = tempfile.mkdtemp(prefix="meray-defects-")
     renderers = RENDERERS + (FLOAT_RENDERERS if have_float else [])
+    if args.renderers:
+        renderers = [r for r in args.renderers if have_float or not r.startswith("float")]
     doc = {
         "sizes": args.sizes,
         "repeats": args.repeats,
@@ -415,11 +417,19 @@ def run(args):
     }
     if args.append and os.path.exists(args.out + ".json"):
         # Re-run some scenes into an existing table: keep the others (and their notes).
+        # With --renderers only those renderers' cells are replaced: the others are merged in.
         old = json.load(open(args.out + ".json"))
-        keep = [s for s in old["scenes"] if s["name"] not in (args.scenes or [])]
+        keep = [s for s in old["scenes"] if args.renderers or s["name"] not in (args.scenes or [])]
         doc["scenes"] = keep
-        doc["appended"] = old.get("appended", []) + [{"scenes": args.scenes, "at": doc["started"], "commit": doc["meray_commit"]}]
+        note = {"scenes": args.scenes, "at": doc["started"], "commit": doc["meray_commit"]}
+        if args.renderers:
+            note["renderers"] = renderers
+            note["sizes"] = args.sizes
+        doc["appended"] = old.get("appended", []) + [note]
         doc["started"], doc["meray_commit"] = old["started"], old["meray_commit"]
+        doc["sizes"] = sorted(set(old["sizes"]) | set(args.sizes))
+        doc["float_build"] = old["float_build"] or have_float
+        doc["seconds"] = old.get("seconds", 0)
     t_start = time.perf_counter()
     for scene in SCENES:
         if args.scenes and scene["name"] not in args.scenes:
@@ -435,6 +445,9 @@ def run(args):
         diag = math.sqrt(sum((b[2 * a + 1] - b[2 * a]) ** 2 for a in range(3)))
         sigma = SIGMA_FRACTION / diag
         entry = {**scene, "cells": grid.GetNumberOfCells(), "sigma": sigma, "results": {}}
+        previous = next((x for x in doc["scenes"] if x["name"] == scene["name"]), None)
+        if args.renderers and previous:
+            entry["results"] = previous["results"]
         for size in args.sizes:
             camera = make_camera(scene["camera"], b)
             scene_path = os.path.join(work, f"{scene['name']}-{size}.scene")
@@ -446,10 +459,13 @@ def run(args):
             print(f"[{time.perf_counter() - t_start:7.0f} s] {scene['name']} {size}: oracle {time.perf_counter() - t:.0f} s, "
                   f"{int((exact[:, :, 2] > 0).sum())} covered, {int((exact[:, :, 2] > exact[:, :, 1]).sum())} ambiguous, "
                   f"{unbalanced} unbalanced", flush=True)
-            per = {"oracle_unbalanced": int(unbalanced)}
+            per = entry["results"].get(str(size), {})
+            per["oracle_unbalanced"] = int(unbalanced)
             for r in renderers:
-                if r == "vtk-zsweep" and (size > args.zsweep_max_size or scene["camera"] == "inside"):
-                    continue  # ZSweep with the eye inside the mesh ran > 10 min at 128^2: left out
+                if r == "vtk-zsweep" and (
+                    size > args.zsweep_max_size or (scene["camera"] == "inside" and not args.zsweep_inside)
+                ):
+                    continue  # ZSweep with the eye inside the mesh ran > 10 min at 128^2: opt in
                 prefix = os.path.join(work, f"{scene['name']}-{size}-{r}")
                 spec = {
                     "renderer": r,
@@ -462,7 +478,15 @@ def run(args):
                     "prefix": prefix,
                 }
                 t = time.perf_counter()
-                proc = subprocess.run([sys.executable, __file__, "--worker", json.dumps(spec)], capture_output=True, text=True, timeout=3600)
+                limit = args.zsweep_timeout if r == "vtk-zsweep" else 3600
+                try:
+                    proc = subprocess.run([sys.executable, __file__, "--worker", json.dumps(spec)], capture_output=True, text=True, timeout=limit)
+                except subprocess.TimeoutExpired:
+                    # The worker is killed; its cell says so (not "not run").
+                    per[r] = {"timeout": limit}
+                    print(f"[{time.perf_counter() - t_start:7.0f} s] {scene['name']} {size} {r}: "
+                          f"did not finish in {limit} s (killed)", flush=True)
+                    continue
                 if proc.returncode != 0:
                     print(proc.stderr[-2000:], flush=True)
                     per[r] = {"error": proc.stderr[-500:]}
@@ -487,10 +511,10 @@ def run(args):
         doc["scenes"] = [x for x in doc["scenes"] if x["name"] != entry["name"]] + [entry]
         order = [x["name"] for x in SCENES]
         doc["scenes"].sort(key=lambda x: order.index(x["name"]) if x["name"] in order else 99)
-        doc["seconds"] = time.perf_counter() - t_start
         json.dump(doc, open(args.out + ".json", "w"), indent=1)
         write_markdown(args.out + ".md", doc)
-    doc["seconds"] = time.perf_counter() - t_start
+    if not args.append:
+        doc["seconds"] = time.perf_counter() - t_start
     json.dump(doc, open(args.out + ".json", "w"), indent=1)
     write_markdown(args.out + ".md", doc)
 
@@ -576,7 +600,12 @@ def write_markdown(path, doc):
         "- meray renders with `RayOffset` 0 (rays through pixel corners, as VTK's Bunyk).\n"
     )
     for a in doc.get("appended", []):
-        L.append(f"Scenes {', '.join(a['scenes'] or [])} re-run at {a['at']} (meray {a['commit']}).\n")
+        scenes = ", ".join(a["scenes"] or ["all"])
+        if a.get("renderers"):
+            sizes = ", ".join(f"{z}²" for z in a["sizes"])
+            L.append(f"Scenes {scenes}: {', '.join(a['renderers'])} at {sizes} run at {a['at']} (meray {a['commit']}), merged into the table.\n")
+        else:
+            L.append(f"Scenes {scenes} re-run at {a['at']} (meray {a['commit']}).\n")
     sizes = doc["sizes"]
     L.append("## Defective pixels\n")
     head = "| scene | cells | size | covered px | meray ME path / image | meray EME path / image | VTK Bunyk image (relaxed) | VTK ZSweep image (relaxed) |"
@@ -605,6 +634,8 @@ def write_markdown(path, doc):
                     return "—"
                 if "error" in v:
                     return "error"
+                if "timeout" in v:
+                    return f"did not finish in {v['timeout'] / 60:.0f} min"
                 return f"{v['image_defects']} ({v['image_defects_relaxed']})"
 
             row = f"| {s['name']} | {s['cells']:,} | {size}² | {any_r.get('covered_pixels', 0):,} | {m('meray-ME')} | {m('meray-EME')} | {vt('vtk-bunyk')} | {vt('vtk-zsweep')} |"
@@ -669,6 +700,12 @@ def main():
     parser.add_argument("--zsweep-max-size", type=int, default=1024)
     parser.add_argument("--out", default=os.path.join(ROOT, "docs", "defects"))
     parser.add_argument("--append", action="store_true", help="replace/add --scenes in an existing --out table")
+    parser.add_argument("--renderers", nargs="+", default=None,
+                        help="only these renderers (with --append: merged into the existing cells)")
+    parser.add_argument("--zsweep-timeout", type=float, default=3600.0,
+                        help="seconds before a ZSweep worker is killed (its cell then says so)")
+    parser.add_argument("--zsweep-inside", action="store_true",
+                        help="also run ZSweep with the eye inside the mesh (use --zsweep-timeout)")
     parser.add_argument("--timing", action="store_true", help="only the interleaved exact vs float-only timing")
     parser.add_argument("--timing-rounds", type=int, default=3)
     args = parser.parse_args()
