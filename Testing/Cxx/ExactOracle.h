@@ -1,7 +1,7 @@
 /**
  * @file ExactOracle.h
- * @brief Exact reference for ray walks (test side, CGAL): where a ray is inside a tetrahedral
- * mesh, the length it travels there and the cells it crosses, decided in exact arithmetic.
+ * @brief Exact reference for ray walks (test side, CGAL): where a ray is inside a mesh, the
+ * length it travels there and (tetrahedral meshes) the cells it crosses, in exact arithmetic.
  *
  * Everything is computed on the view-frame coordinates the renderer itself walks on (the
  * doubles `ToViewFrame` produces with the renderer's own operation order), so "exact" means
@@ -21,9 +21,14 @@
  * boundary face plane may get two (0 or the chord, say): the renderer must give one of them.
  *
  * Two independent computations of the inside length, cross-checked by the tests:
- * - `BoundaryCrossings`: the signed crossings of the (perturbed) line with the boundary
- *   faces (faces with one incident cell, found here from scratch): length = sum of exit
+ * - `BoundaryLength`: the signed crossings of the (perturbed) line with the boundary
+ *   triangles (triangles of one cell only, found here from scratch): length = sum of exit
  *   depths - sum of entry depths. Cheap (only boundary faces): the image defect tool uses it.
+ *   Any linear cells: a quadrilateral face is taken as the two triangles meray crosses, split
+ *   along the diagonal through its smallest global point id (CellShapes.h, the core's own
+ *   functions), so the exact answer is that of the surface meray renders, also for warped
+ *   (non-planar) quads. The side of a boundary triangle its cell lies on is the sign of the
+ *   volume the cell's triangulated surface encloses (exact, divergence theorem).
  * - `CellIntervals`: the (perturbed) line's interval in every cell, and, without any
  *   perturbation, each cell's exact closed interval and whether the line meets the cell's
  *   open interior for a positive length (those cells every correct walk must cross).
@@ -31,10 +36,12 @@
 #ifndef meray_ExactOracle_h
 #define meray_ExactOracle_h
 
+#include "CellShapes.h"
 #include "Renderer.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Exact_rational.h>
+#include <CGAL/Interval_nt.h>
 
 #include <algorithm>
 #include <array>
@@ -106,55 +113,25 @@ public:
     , C(cells)
     , HasCellIndex(cellIndex)
   {
-    const std::int64_t n = static_cast<std::int64_t>(cells.size() / 4);
-    // Boundary faces from scratch: a sorted vertex triple seen once (sorted list of keys).
-    static const int faces[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
-    std::vector<std::pair<std::array<std::int64_t, 3>, std::int64_t>> keys;
-    keys.reserve(4 * n);
-    for (std::int64_t c = 0; c < n; ++c)
-    {
-      // Flat (zero-volume) cells hold no inside: the faces they cover are boundary faces of
-      // the solid cells around them (a flat layer on top of a mesh leaves its top open).
-      const std::int64_t* v = &cells[4 * c];
-      if (CGAL::orientation(
-            this->Point3(v[0]), this->Point3(v[1]), this->Point3(v[2]), this->Point3(v[3])) == 0)
-      {
-        continue;
-      }
-      for (int f = 0; f < 4; ++f)
-      {
-        std::array<std::int64_t, 3> key = { cells[4 * c + faces[f][0]], cells[4 * c + faces[f][1]],
-          cells[4 * c + faces[f][2]] };
-        std::sort(key.begin(), key.end());
-        keys.emplace_back(key, 4 * c + f);
-      }
-    }
-    std::sort(keys.begin(), keys.end());
-    for (std::size_t a = 0; a < keys.size();)
-    {
-      std::size_t b = a + 1;
-      while (b < keys.size() && keys[b].first == keys[a].first)
-      {
-        ++b;
-      }
-      const bool single = b == a + 1;
-      const std::int64_t cf = keys[a].second;
-      a = b;
-      if (single)
-      {
-        const std::int64_t c = cf / 4;
-        const int f = static_cast<int>(cf % 4);
-        Face face;
-        for (int k = 0; k < 3; ++k)
-        {
-          face.V[k] = cells[4 * c + faces[f][k]];
-        }
-        face.Opposite = cells[4 * c + f];
-        face.Cell = c;
-        this->Boundary.push_back(face);
-      }
-    }
-    // Bins over the projected bounding boxes of cells and boundary faces.
+    this->FindBoundary(
+      static_cast<std::int64_t>(cells.size() / 4), [&](std::int64_t c) { return &cells[4 * c]; },
+      [](std::int64_t) { return static_cast<int>(meray::ShapeTetra); });
+    this->BuildBins();
+  }
+
+  /// View-frame points and any linear cells (VTK's type numbers, `offsets` with one entry per
+  /// cell and a final one, as UnstructuredMesh::SetCells). Kept by reference. Boundary
+  /// lengths only (the cell oracle needs tetrahedra).
+  Scene(const std::vector<double>& viewPoints, const std::vector<std::int64_t>& connectivity,
+    const std::vector<std::int64_t>& offsets, const std::vector<std::uint8_t>& shapes)
+    : P(viewPoints)
+    , C(connectivity)
+    , HasCellIndex(false)
+  {
+    this->FindBoundary(
+      static_cast<std::int64_t>(shapes.size()),
+      [&](std::int64_t c) { return &connectivity[offsets[c]]; },
+      [&](std::int64_t c) { return static_cast<int>(shapes[c]); });
     this->BuildBins();
   }
 
@@ -179,19 +156,12 @@ public:
       {
         continue;
       }
-      // The cell lies on the side of the face its opposite vertex is on; the ray enters when
-      // it moves towards that side.
-      const int cellSide = CGAL::orientation(
-        this->Point3(f.V[0]), this->Point3(f.V[1]), this->Point3(f.V[2]), this->Point3(f.Opposite));
-      if (cellSide == 0)
-      {
-        continue; // a flat boundary cell has no inside
-      }
       if (ray.Perspective && t < 0)
       {
         continue;
       }
-      const bool entering = sign == cellSide;
+      // The ray enters when it moves towards the side of the face its cell lies on.
+      const bool entering = sign == f.CellSide;
       (entering ? entries : exits) += 1;
       sum += entering ? Q(-t) : t;
     }
@@ -242,7 +212,7 @@ public:
       return -1.0; // built without the cell index
     }
     touched.clear();
-    static const int faces[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
+    const auto& faces = meray::TetFaceVertices;
     Q total = 0;
     for (std::int64_t c : this->Candidates(ray, false))
     {
@@ -305,10 +275,115 @@ public:
 private:
   struct Face
   {
-    std::int64_t V[3];
-    std::int64_t Opposite;
+    std::int64_t V[3]; ///< global ids, in the orientation of the cell's face
+    int CellSide;      ///< the side of the triangle's plane the cell lies on (+1 or -1)
     std::int64_t Cell;
   };
+
+  // 6 x the volume enclosed by a cell's triangulated surface (faces as listed, each quad as
+  // its two triangles): the sum of det(a - p, b - p, c - p) over the triangles, p its first
+  // vertex. Positive when the faces point outwards (VTK's positive orientation).
+  template <class NT>
+  NT SurfaceVolume(const meray::ShapeFaces& faces, const std::int64_t* ids) const
+  {
+    const double* p = &this->P[3 * ids[0]];
+    NT sum = 0;
+    for (int t = 0; t < 2 * faces.Faces; ++t)
+    {
+      int v[3];
+      if (!meray::GetCellTriangle(faces, ids, t, v))
+      {
+        continue;
+      }
+      NT d[3][3];
+      for (int k = 0; k < 3; ++k)
+      {
+        for (int a = 0; a < 3; ++a)
+        {
+          d[k][a] = NT(this->P[3 * ids[v[k]] + a]) - NT(p[a]);
+        }
+      }
+      sum += d[0][0] * (d[1][1] * d[2][2] - d[1][2] * d[2][1]) -
+        d[0][1] * (d[1][0] * d[2][2] - d[1][2] * d[2][0]) +
+        d[0][2] * (d[1][0] * d[2][1] - d[1][1] * d[2][0]);
+    }
+    return sum;
+  }
+
+  // Exact sign of SurfaceVolume: interval arithmetic, rationals when the interval holds 0.
+  int CellOrientation(const meray::ShapeFaces& faces, const std::int64_t* ids) const
+  {
+    {
+      CGAL::Protect_FPU_rounding<true> rounding;
+      const CGAL::Interval_nt<false> v = this->SurfaceVolume<CGAL::Interval_nt<false>>(faces, ids);
+      if (v.inf() > 0)
+      {
+        return 1;
+      }
+      if (v.sup() < 0)
+      {
+        return -1;
+      }
+    }
+    return CGAL::sign(this->SurfaceVolume<Q>(faces, ids));
+  }
+
+  // Boundary triangles from scratch: every cell's surface triangles (CellShapes.h's split),
+  // keyed by their sorted global ids; a key seen once is a boundary triangle. Flat
+  // (zero-volume) cells hold no inside and are left out: the faces they cover are boundary
+  // faces of the solid cells around them (a flat layer on top of a mesh leaves its top open).
+  template <class Ids, class Shape>
+  void FindBoundary(std::int64_t n, Ids cellIds, Shape cellShape)
+  {
+    std::vector<Face> triangles;
+    std::vector<std::pair<std::array<std::int64_t, 3>, std::size_t>> keys;
+    triangles.reserve(4 * n);
+    keys.reserve(4 * n);
+    for (std::int64_t c = 0; c < n; ++c)
+    {
+      const std::int64_t* ids = cellIds(c);
+      const meray::ShapeFaces& faces = *meray::GetShapeFaces(cellShape(c));
+      const int orientation = this->CellOrientation(faces, ids);
+      if (orientation == 0)
+      {
+        continue;
+      }
+      for (int t = 0; t < 2 * faces.Faces; ++t)
+      {
+        int v[3];
+        if (!meray::GetCellTriangle(faces, ids, t, v))
+        {
+          continue;
+        }
+        Face face;
+        for (int k = 0; k < 3; ++k)
+        {
+          face.V[k] = ids[v[k]];
+        }
+        // Outward faces (positive volume) have the cell on their negative side.
+        face.CellSide = -orientation;
+        face.Cell = c;
+        std::array<std::int64_t, 3> key = { face.V[0], face.V[1], face.V[2] };
+        std::sort(key.begin(), key.end());
+        keys.emplace_back(key, triangles.size());
+        triangles.push_back(face);
+      }
+    }
+    std::sort(keys.begin(), keys.end());
+    for (std::size_t a = 0; a < keys.size();)
+    {
+      std::size_t b = a + 1;
+      while (b < keys.size() && keys[b].first == keys[a].first)
+      {
+        ++b;
+      }
+      if (b == a + 1)
+      {
+        this->Boundary.push_back(triangles[keys[a].second]);
+      }
+      a = b;
+    }
+  }
 
   K::Point_3 Point3(std::int64_t i) const
   {
@@ -428,7 +503,7 @@ private:
   // cell is flat).
   bool ClosedInterval(const Ray& ray, std::int64_t c, CellInterval& out) const
   {
-    static const int faces[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
+    const auto& faces = meray::TetFaceVertices;
     const std::int64_t* v = &this->C[4 * c];
     const int orientation = CGAL::orientation(
       this->Point3(v[0]), this->Point3(v[1]), this->Point3(v[2]), this->Point3(v[3]));

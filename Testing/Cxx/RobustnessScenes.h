@@ -199,15 +199,31 @@ struct Verdict
   }
 };
 
-/// A mesh with its topology, a renderer, and the oracle for the current view.
+/// A mesh with its topology, a renderer, and the oracle for the current view. Tetrahedral
+/// meshes get the cell oracle too (segments against exact cell intervals); meshes of other
+/// cells are judged by path length, lost rays, depth order, adjacency and watertightness.
 class Judge
 {
 public:
-  explicit Judge(GridMesh grid)
-    : Grid(std::move(grid))
+  explicit Judge(const GridMesh& grid)
+    : Judge(TetrahedralCellMesh(grid))
+  {
+  }
+  explicit Judge(CellMesh cells)
+    : Grid(std::move(cells))
     , Function(ConstantAttenuation(-1e9, 1e9, 0.0))
   {
-    this->Mesh.SetCells(this->Grid.Cells.data(), this->Grid.Cells.size() / 4);
+    this->Tetrahedral = std::all_of(this->Grid.Shapes.begin(), this->Grid.Shapes.end(),
+      [](std::uint8_t s) { return s == meray::ShapeTetra; });
+    if (this->Tetrahedral)
+    {
+      this->Mesh.SetCells(this->Grid.Connectivity.data(), this->Grid.NumberOfCells());
+    }
+    else
+    {
+      this->Mesh.SetCells(this->Grid.Connectivity.data(), this->Grid.Offsets.data(),
+        this->Grid.Shapes.data(), this->Grid.NumberOfCells());
+    }
     this->Mesh.SetNumberOfPoints(this->Grid.Points.size() / 3);
     this->Built = this->Mesh.Build();
     this->Render.SetMesh(&this->Mesh);
@@ -231,10 +247,12 @@ public:
   {
     for (std::int32_t cf : this->Mesh.GetBoundaryFaces())
     {
-      for (int k = 0; k < 3; ++k)
+      const std::int64_t cell = cf / meray::KeyStride;
+      const int face = (cf % meray::KeyStride) >> 1;
+      const meray::ShapeFaces& faces = *meray::GetShapeFaces(this->Mesh.GetCellShape(cell));
+      for (int k = 0; k < faces.Size[face]; ++k)
       {
-        if (this->Grid.Cells[4 * (cf / meray::KeyStride) +
-              meray::TetFaceVertices[(cf % meray::KeyStride) >> 1][k]] == p)
+        if (this->Mesh.GetCellPoints(cell)[faces.Vertex[face][k]] == p)
         {
           return true;
         }
@@ -250,7 +268,10 @@ public:
     meray::View v;
     std::copy(dataToView, dataToView + 16, v.DataToView);
     this->ViewPoints = oracle::ToViewFrame(this->Grid.Points, v);
-    this->Oracle.reset(new oracle::Scene(this->ViewPoints, this->Grid.Cells));
+    this->Oracle.reset(this->Tetrahedral
+        ? new oracle::Scene(this->ViewPoints, this->Grid.Connectivity)
+        : new oracle::Scene(
+            this->ViewPoints, this->Grid.Connectivity, this->Grid.Offsets, this->Grid.Shapes));
     double lo[3] = { 1e300, 1e300, 1e300 }, hi[3] = { -1e300, -1e300, -1e300 };
     for (std::size_t p = 0; p < this->ViewPoints.size(); p += 3)
     {
@@ -279,7 +300,8 @@ public:
   }
 
   /// Traces the ray of a 1x1 view (parallel: x = X, y = Y; perspective: direction (X, Y, 1))
-  /// in both modes and judges it against the oracle. `cells` also runs the cell oracle.
+  /// in both modes and judges it against the oracle. `cells` also runs the cell oracle (only
+  /// on tetrahedral meshes).
   Verdict Check(const oracle::Ray& ray, bool cells = true)
   {
     Verdict verdict;
@@ -308,7 +330,7 @@ public:
       if (m == 0)
       {
         this->Overlapping = this->Render.GetLastFrameStatistics().Overlaps > 0;
-        this->CheckSegments(ray, cells, verdict);
+        this->CheckSegments(ray, cells && this->Tetrahedral, verdict);
       }
     }
     verdict.Length = lengths[0];
@@ -365,7 +387,7 @@ private:
       {
         verdict.OrderDefect = true;
       }
-      const bool shared = a.Cell == b.Cell || SharedVertices(this->Mesh, a.Cell, b.Cell) == 3;
+      const bool shared = a.Cell == b.Cell || this->Mesh.FindSharedFace(a.Cell, b.Cell) >= 0;
       const bool reentry = this->HasBoundaryFace[a.Cell] && this->HasBoundaryFace[b.Cell];
       // Overlapping walks (parts touching or overlapping) interleave their segments in depth
       // order, so consecutive segments may belong to different walks: not checked then.
@@ -445,7 +467,8 @@ public:
   double AttributionMax = 0.0;    ///< largest such deviation, in units of the extent
 
 private:
-  GridMesh Grid;
+  CellMesh Grid;
+  bool Tetrahedral = true;
   meray::TransferFunction Function;
   meray::UnstructuredMesh Mesh;
   meray::Renderer Render;
@@ -457,6 +480,101 @@ private:
   std::vector<meray::RaySegment> Segments;
   bool Overlapping = false;
 };
+
+/// Rays judged and defects found (per test, and in Totals() for the whole program).
+struct Tally
+{
+  long long Rays = 0, Defects = 0;
+  long long Attribution = 0; // rays whose per-cell depths deviate by 1e-9 .. 1e-6 of the extent
+  double AttributionMax = 0.0;
+  /// Largest distance of a path length (either mode) from the exact answers' range, relative
+  /// to the exact length or the mesh extent, whichever is larger (Judge::Tolerance's scale).
+  double WorstRelative = 0.0;
+};
+inline Tally& Totals()
+{
+  static Tally t;
+  return t;
+}
+
+/// Judges one ray, prints it if defective, counts it.
+inline Verdict Judge1(
+  Judge& judge, const oracle::Ray& ray, const char* what, Tally& tally, bool cells = true)
+{
+  const Verdict v = judge.Check(ray, cells);
+  ++tally.Rays;
+  ++Totals().Rays;
+  const double scale = std::max(v.ExactHi, judge.GetExtent() * ray.LengthScale());
+  for (double length : { v.Length, v.LengthME })
+  {
+    const double off = std::max({ 0.0, v.ExactLo - length, length - v.ExactHi }) / scale;
+    for (Tally* t : { &tally, &Totals() })
+    {
+      t->WorstRelative = std::max(t->WorstRelative, off);
+    }
+  }
+  if (v.Attribution > 1e-9)
+  {
+    for (Tally* t : { &tally, &Totals() })
+    {
+      ++t->Attribution;
+      t->AttributionMax = std::max(t->AttributionMax, v.Attribution);
+    }
+  }
+  if (v.Any())
+  {
+    ++tally.Defects;
+    ++Totals().Defects;
+    if (tally.Defects <= 5)
+    {
+      judge.Print(what, ray, v);
+    }
+  }
+  return v;
+}
+
+inline void Report(const char* what, const Tally& t)
+{
+  std::printf("%-52s %7lld rays, %lld defective, worst relative length error %.1e", what, t.Rays,
+    t.Defects, t.WorstRelative);
+  if (t.Attribution)
+  {
+    std::printf(" (%lld with per-cell depths off by up to %.1e of the extent)", t.Attribution,
+      t.AttributionMax);
+  }
+  std::printf("\n");
+  MERAY_CHECK(t.Defects == 0);
+  MERAY_CHECK(t.Rays > 0);
+}
+
+/// A view matrix that looks along data axis `axis` (a cyclic permutation: exact).
+inline void AxisMatrix(int axis, double m[16], double depthShift = 0.0)
+{
+  for (int k = 0; k < 16; ++k)
+  {
+    m[k] = 0.0;
+  }
+  m[0 * 4 + (axis + 1) % 3] = 1.0;
+  m[1 * 4 + (axis + 2) % 3] = 1.0;
+  m[2 * 4 + axis] = 1.0;
+  m[11] = depthShift;
+  m[15] = 1.0;
+}
+
+/// Parallel rays on the lattice of step `step` over [lo, hi]^2 in view x, y.
+inline void LatticeRays(Judge& judge, double lo, double hi, double step, const char* what, Tally& t)
+{
+  for (double y = lo; y <= hi; y += step)
+  {
+    for (double x = lo; x <= hi; x += step)
+    {
+      oracle::Ray r;
+      r.X = x;
+      r.Y = y;
+      Judge1(judge, r, what, t);
+    }
+  }
+}
 
 } // namespace meraytest
 

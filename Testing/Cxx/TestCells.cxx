@@ -18,30 +18,6 @@ using namespace meraytest;
 
 namespace
 {
-// A mesh of any linear cells, built in place.
-struct CellMesh
-{
-  std::vector<double> Points;
-  std::vector<std::int64_t> Connectivity;
-  std::vector<std::int64_t> Offsets{ 0 };
-  std::vector<std::uint8_t> Shapes;
-  std::vector<double> Scalars;
-
-  std::int64_t AddPoint(double x, double y, double z, double s = 0.0)
-  {
-    this->Points.insert(this->Points.end(), { x, y, z });
-    this->Scalars.push_back(s);
-    return static_cast<std::int64_t>(this->Points.size() / 3 - 1);
-  }
-  void AddCell(int shape, std::initializer_list<std::int64_t> ids)
-  {
-    this->Connectivity.insert(this->Connectivity.end(), ids);
-    this->Offsets.push_back(static_cast<std::int64_t>(this->Connectivity.size()));
-    this->Shapes.push_back(static_cast<std::uint8_t>(shape));
-  }
-  std::int64_t NumberOfCells() const { return static_cast<std::int64_t>(this->Shapes.size()); }
-};
-
 struct CellRenderer
 {
   CellMesh Cells;
@@ -152,92 +128,6 @@ double ConvexChord(const CellMesh& m, int shape, const double p[3], const double
     }
   }
   return std::max(0.0, t1 - t0);
-}
-
-// The mixed box: five slabs of n x n unit cubes along x. x in [0, 2]: hexahedra (interior
-// points of the plane x = 1 displaced: curved, non-planar quads); [2, 3]: each cube as 6
-// pyramids around its centre; [3, 4]: each cube as 2 wedges; [4, 5]: each cube as 6 pyramids
-// of which the one on x = 4 stays a pyramid and the other five are split into 2 tetrahedra
-// along their base's global diagonal. The interface x = 4 (wedge quads against pyramid
-// quads) is conforming. The outer boundary is the planar box [0,5] x [0,n] x [0,n].
-CellMesh MixedBox(int n, double warp, std::uint32_t seed)
-{
-  CellMesh m;
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> jitter(-warp, warp);
-  std::map<std::array<int, 3>, std::int64_t> lattice;
-  auto P = [&](int i, int j, int k)
-  {
-    const std::array<int, 3> key{ i, j, k };
-    auto it = lattice.find(key);
-    if (it != lattice.end())
-    {
-      return it->second;
-    }
-    double x = i, y = j, z = k;
-    if (i == 1 && j > 0 && j < n && k > 0 && k < n)
-    {
-      x += jitter(rng);
-      y += jitter(rng);
-      z += jitter(rng);
-    }
-    const std::int64_t id = m.AddPoint(x, y, z, x * y + z);
-    lattice[key] = id;
-    return id;
-  };
-  for (int j = 0; j < n; ++j)
-  {
-    for (int k = 0; k < n; ++k)
-    {
-      for (int i = 0; i < 5; ++i)
-      {
-        std::int64_t v[8];
-        for (int c = 0; c < 8; ++c)
-        {
-          v[c] = P(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
-        }
-        // VTK hexahedron order from the bit-pattern corners (x = 1, y = 2, z = 4).
-        const std::int64_t h[8] = { v[0], v[1], v[3], v[2], v[4], v[5], v[7], v[6] };
-        if (i < 2)
-        {
-          m.AddCell(ShapeHexahedron, { h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7] });
-        }
-        else if (i == 3)
-        {
-          // Split by the plane through the cube's vertical edges 0-4 and 2-6 (hex order).
-          m.AddCell(ShapeWedge, { h[0], h[1], h[2], h[4], h[5], h[6] });
-          m.AddCell(ShapeWedge, { h[0], h[2], h[3], h[4], h[6], h[7] });
-        }
-        else
-        {
-          const std::int64_t centre =
-            m.AddPoint(i + 0.5, j + 0.5, k + 0.5, (i + 0.5) * (j + 0.5) + k + 0.5);
-          const ShapeFaces& hf = *GetShapeFaces(ShapeHexahedron);
-          for (int f = 0; f < 6; ++f)
-          {
-            // Pyramid base = the hex face reversed (so the apex is on its inner side).
-            const std::int64_t q[4] = { h[hf.Vertex[f][3]], h[hf.Vertex[f][2]], h[hf.Vertex[f][1]],
-              h[hf.Vertex[f][0]] };
-            if (i == 2 || f == 0)
-            {
-              m.AddCell(ShapePyramid, { q[0], q[1], q[2], q[3], centre });
-              continue;
-            }
-            int corner = 0;
-            for (int c = 1; c < 4; ++c)
-            {
-              corner = q[c] < q[corner] ? c : corner;
-            }
-            const std::int64_t a = q[corner], b = q[(corner + 1) % 4], c = q[(corner + 2) % 4],
-                               d = q[(corner + 3) % 4];
-            m.AddCell(ShapeTetra, { a, b, c, centre });
-            m.AddCell(ShapeTetra, { a, c, d, centre });
-          }
-        }
-      }
-    }
-  }
-  return m;
 }
 
 // Entry and exit parameters of the line p + t d through the box [lo, hi]; false if it misses.
@@ -1196,58 +1086,6 @@ void test10_cavity_and_components()
   std::printf("test10: %d rays through a hex block with a cavity and a second block, %d "
               "re-entering, worst |error| %.3g\n",
     count, reentering, worst);
-}
-
-// An n^3 grid of hexahedra over [0, n]^3 with its interior points displaced by up to `warp`
-// and its point ids shuffled (so the quad diagonals go every way).
-CellMesh WarpedHexGrid(int n, double warp, std::uint32_t seed)
-{
-  CellMesh m;
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> jitter(-warp, warp);
-  const int side = n + 1;
-  std::vector<std::int64_t> order(side * side * side);
-  for (std::size_t k = 0; k < order.size(); ++k)
-  {
-    order[k] = static_cast<std::int64_t>(k);
-  }
-  std::shuffle(order.begin(), order.end(), rng);
-  m.Points.resize(3 * order.size());
-  m.Scalars.resize(order.size());
-  for (int i = 0; i < side; ++i)
-  {
-    for (int j = 0; j < side; ++j)
-    {
-      for (int k = 0; k < side; ++k)
-      {
-        const std::int64_t id = order[(i * side + j) * side + k];
-        const bool interior = i > 0 && i < n && j > 0 && j < n && k > 0 && k < n;
-        double x = i, y = j, z = k;
-        if (interior)
-        {
-          x += jitter(rng);
-          y += jitter(rng);
-          z += jitter(rng);
-        }
-        m.Points[3 * id] = x, m.Points[3 * id + 1] = y, m.Points[3 * id + 2] = z;
-        m.Scalars[id] = x + y * z;
-      }
-    }
-  }
-  auto P = [&](int i, int j, int k) { return order[(i * side + j) * side + k]; };
-  for (int i = 0; i < n; ++i)
-  {
-    for (int j = 0; j < n; ++j)
-    {
-      for (int k = 0; k < n; ++k)
-      {
-        m.AddCell(ShapeHexahedron,
-          { P(i, j, k), P(i + 1, j, k), P(i + 1, j + 1, k), P(i, j + 1, k), P(i, j, k + 1),
-            P(i + 1, j, k + 1), P(i + 1, j + 1, k + 1), P(i, j + 1, k + 1) });
-      }
-    }
-  }
-  return m;
 }
 
 void test11_eye_inside_warped_hexahedra()
