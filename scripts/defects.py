@@ -89,6 +89,21 @@ SCENES = [
         "camera": "inside",
         "what": "RTAnalytic 32^3, perspective eye inside the mesh at a grid vertex, 70 deg",
     },
+    {
+        "name": "rt-hex-axis",
+        "mesh": ["rt-hex", 32],
+        "camera": "axis",
+        "what": "RTAnalytic 32^3 as its 32,768 voxels (not tetrahedralised), parallel along z, "
+        "pixel corners on the vertex lattice, edges and quad diagonals; meray only (VTK's Bunyk "
+        "and ZSweep render tetrahedra only)",
+    },
+    {
+        "name": "chamber-hex-oblique",
+        "mesh": ["chamber-hex", 0],
+        "camera": "oblique",
+        "what": "the combustion chamber as its 43,008 curvilinear hexahedra (warped quads, the "
+        "oracle splits them as meray does), perspective, azimuth 30, elevation 20; meray only",
+    },
 ]
 RENDERERS = ["meray-ME", "meray-EME", "vtk-bunyk", "vtk-zsweep"]
 if os.environ.get("MERAY_DEFECTS_RENDERERS"):
@@ -152,7 +167,19 @@ def load_mesh(meray, spec):
         return grid6(n)
     if kind == "grid6o":
         return grid6(n, oriented=True)
+    if kind == "rt-hex":
+        return meray.data.rt_analytic(n, tetrahedra=False)
+    if kind == "chamber-hex":
+        return meray.data.combustion_chamber(tetrahedra=False)
     raise ValueError(kind)
+
+
+def is_tetrahedral(grid):
+    import numpy as np
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkCommonDataModel import VTK_TETRA
+
+    return bool(np.all(vtk_to_numpy(grid.GetCellTypesArray()) == VTK_TETRA))
 
 
 def make_camera(kind, bounds):
@@ -334,14 +361,22 @@ def write_scene(path, grid, camera, size):
     kind, x0, dx, y0, dy, m = view_of(camera, size)
     pts = vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64)
     conn = vtk_to_numpy(grid.GetCells().GetConnectivityArray()).astype(np.int64)
+    # Version 1: tetrahedra; version 2: any linear cells (offsets and VTK cell types follow).
+    tets = is_tetrahedral(grid)
     with open(path, "wb") as f:
         f.write(b"MRSC")
-        f.write(struct.pack("<iiii", 1, kind, size, size))
+        f.write(struct.pack("<iiii", 1 if tets else 2, kind, size, size))
         f.write(struct.pack("<5d", x0, dx, y0, dy, 0.0))
         f.write(struct.pack("<16d", *m))
-        f.write(struct.pack("<qq", len(pts), len(conn) // 4))
+        f.write(struct.pack("<qq", len(pts), len(conn) // 4 if tets else grid.GetNumberOfCells()))
         f.write(pts.astype("<f8").tobytes())
+        if not tets:
+            f.write(struct.pack("<q", len(conn)))
         f.write(conn.astype("<i8").tobytes())
+        if not tets:
+            offsets = vtk_to_numpy(grid.GetCells().GetOffsetsArray()).astype(np.int64)
+            f.write(offsets.astype("<i8").tobytes())
+            f.write(vtk_to_numpy(grid.GetCellTypesArray()).astype(np.uint8).tobytes())
 
 
 def read_oracle(path):
@@ -462,6 +497,9 @@ def run(args):
             per = entry["results"].get(str(size), {})
             per["oracle_unbalanced"] = int(unbalanced)
             for r in renderers:
+                if r.startswith("vtk") and not is_tetrahedral(grid):
+                    per[r] = {"skipped": "tetrahedra only"}
+                    continue
                 if r == "vtk-zsweep" and (
                     size > args.zsweep_max_size or (scene["camera"] == "inside" and not args.zsweep_inside)
                 ):
@@ -636,6 +674,8 @@ def write_markdown(path, doc):
                     return "error"
                 if "timeout" in v:
                     return f"did not finish in {v['timeout'] / 60:.0f} min"
+                if "skipped" in v:
+                    return "n/a (tetrahedra only)"
                 return f"{v['image_defects']} ({v['image_defects_relaxed']})"
 
             row = f"| {s['name']} | {s['cells']:,} | {size}² | {any_r.get('covered_pixels', 0):,} | {m('meray-ME')} | {m('meray-EME')} | {vt('vtk-bunyk')} | {vt('vtk-zsweep')} |"
@@ -644,9 +684,13 @@ def write_markdown(path, doc):
             L.append(row)
     L.append("")
     L.append(
-        "— : not run. ZSweep is left out at 1024² (20-60 s per 512² frame here; the table's time "
-        "budget) and with the eye inside the mesh (a 128² frame had not finished after 10 min). "
-        "VTK's mappers do not handle an eye inside the mesh: those rows show it.\n"
+        "— : not run. *did not finish in N min*: the ZSweep worker was killed after N minutes "
+        "(`--zsweep-timeout`; ZSweep with the eye inside the mesh runs only with "
+        "`--zsweep-inside`). *n/a (tetrahedra only)*: VTK's Bunyk and ZSweep render tetrahedra "
+        "only, and the hexahedral scenes are rendered by meray as they are (not "
+        "tetrahedralised; a tetrahedralisation has another boundary surface, hence other exact "
+        "lengths). VTK's mappers do not handle an eye inside the mesh: those rows show it. ZSweep "
+        "times are single frames.\n"
     )
     L.append("Scenes:\n")
     for s in doc["scenes"]:

@@ -7,9 +7,12 @@
  * over all perturbations (they differ only for rays within boundary face planes), from the
  * boundary-face crossings (ExactOracle.h), in the units of the renderer's path lengths.
  *
- * SCENE (little-endian): "MRSC", int32 version 1, int32 type (0 parallel, 1 perspective),
- * int32 width, int32 height, float64 X0 DX Y0 DY PixelOffset, float64 DataToView[16],
- * int64 points, int64 cells, float64 xyz[3 * points] (data coordinates), int64 ids[4 * cells].
+ * SCENE (little-endian): "MRSC", int32 version (1: tetrahedra, 2: any linear cells), int32
+ * type (0 parallel, 1 perspective), int32 width, int32 height, float64 X0 DX Y0 DY
+ * PixelOffset, float64 DataToView[16], int64 points, int64 cells, float64 xyz[3 * points]
+ * (data coordinates), then version 1: int64 ids[4 * cells]; version 2: int64 connectivity
+ * size, int64 ids[size], int64 offsets[cells + 1], uint8 VTK cell types[cells] (boundary
+ * quads are split as meray splits them, ExactOracle.h).
  * OUT: "MROR", int32 version 1, int32 width, int32 height, int64 unbalanced rays,
  * float64 [height][width][3].
  *
@@ -47,7 +50,9 @@ struct SceneFile
 {
   meray::View View;
   std::vector<double> Points;
-  std::vector<std::int64_t> Cells;
+  std::vector<std::int64_t> Cells;   ///< tetrahedra (4 ids each), or the connectivity
+  std::vector<std::int64_t> Offsets; ///< version 2 only: cells + 1 offsets into Cells
+  std::vector<std::uint8_t> Shapes;  ///< version 2 only: VTK cell types (empty: tetrahedra)
 };
 
 bool ReadScene(const std::string& path, SceneFile& s)
@@ -56,7 +61,8 @@ bool ReadScene(const std::string& path, SceneFile& s)
   char magic[4];
   std::int32_t version, type, width, height;
   if (!in.read(magic, 4) || std::memcmp(magic, "MRSC", 4) != 0 || !ReadPod(in, version) ||
-    version != 1 || !ReadPod(in, type) || !ReadPod(in, width) || !ReadPod(in, height))
+    (version != 1 && version != 2) || !ReadPod(in, type) || !ReadPod(in, width) ||
+    !ReadPod(in, height))
   {
     return false;
   }
@@ -78,9 +84,21 @@ bool ReadScene(const std::string& path, SceneFile& s)
     return false;
   }
   s.Points.resize(3 * np);
-  s.Cells.resize(4 * nc);
   in.read(reinterpret_cast<char*>(s.Points.data()), 8 * s.Points.size());
+  std::int64_t size = 4 * nc;
+  if (version == 2 && (!ReadPod(in, size) || size < 0))
+  {
+    return false;
+  }
+  s.Cells.resize(size);
   in.read(reinterpret_cast<char*>(s.Cells.data()), 8 * s.Cells.size());
+  if (version == 2)
+  {
+    s.Offsets.resize(nc + 1);
+    s.Shapes.resize(nc);
+    in.read(reinterpret_cast<char*>(s.Offsets.data()), 8 * s.Offsets.size());
+    in.read(reinterpret_cast<char*>(s.Shapes.data()), s.Shapes.size());
+  }
   return static_cast<bool>(in);
 }
 
@@ -88,7 +106,8 @@ void WriteScene(const std::string& path, const SceneFile& s)
 {
   std::ofstream out(path, std::ios::binary);
   out.write("MRSC", 4);
-  WritePod(out, std::int32_t(1));
+  const bool mixed = !s.Shapes.empty();
+  WritePod(out, std::int32_t(mixed ? 2 : 1));
   WritePod(out, std::int32_t(s.View.Type == meray::Projection::Perspective ? 1 : 0));
   WritePod(out, std::int32_t(s.View.Width));
   WritePod(out, std::int32_t(s.View.Height));
@@ -101,16 +120,32 @@ void WriteScene(const std::string& path, const SceneFile& s)
     WritePod(out, m);
   }
   WritePod(out, std::int64_t(s.Points.size() / 3));
-  WritePod(out, std::int64_t(s.Cells.size() / 4));
+  WritePod(out, std::int64_t(mixed ? s.Shapes.size() : s.Cells.size() / 4));
   out.write(reinterpret_cast<const char*>(s.Points.data()), 8 * s.Points.size());
+  if (mixed)
+  {
+    WritePod(out, std::int64_t(s.Cells.size()));
+  }
   out.write(reinterpret_cast<const char*>(s.Cells.data()), 8 * s.Cells.size());
+  if (mixed)
+  {
+    out.write(reinterpret_cast<const char*>(s.Offsets.data()), 8 * s.Offsets.size());
+    out.write(reinterpret_cast<const char*>(s.Shapes.data()), s.Shapes.size());
+  }
+}
+
+std::int64_t NumberOfCells(const SceneFile& s)
+{
+  return static_cast<std::int64_t>(s.Shapes.empty() ? s.Cells.size() / 4 : s.Shapes.size());
 }
 
 // Exact lengths for every pixel (3 doubles each); returns the number of unbalanced rays.
 long long Solve(const SceneFile& s, std::vector<double>& result, int threads)
 {
   const std::vector<double> viewPoints = oracle::ToViewFrame(s.Points, s.View);
-  const oracle::Scene scene(viewPoints, s.Cells, false);
+  const oracle::Scene scene = s.Shapes.empty()
+    ? oracle::Scene(viewPoints, s.Cells, false)
+    : oracle::Scene(viewPoints, s.Cells, s.Offsets, s.Shapes);
   const int w = s.View.Width, h = s.View.Height;
   result.assign(3 * static_cast<std::size_t>(w) * h, 0.0);
   std::atomic<int> nextRow(0);
@@ -168,20 +203,33 @@ int Tool(const std::string& scenePath, const std::string& outPath, int threads)
   WritePod(out, std::int32_t(s.View.Height));
   WritePod(out, std::int64_t(unbalanced));
   out.write(reinterpret_cast<const char*>(result.data()), 8 * result.size());
-  std::printf("oracle: %d x %d rays, %zu cells, %lld unbalanced\n", s.View.Width, s.View.Height,
-    s.Cells.size() / 4, unbalanced);
+  std::printf("oracle: %d x %d rays, %lld cells, %lld unbalanced\n", s.View.Width, s.View.Height,
+    static_cast<long long>(NumberOfCells(s)), unbalanced);
   return out ? 0 : 2;
 }
 
 void test01_round_trip()
 {
+  // The 5- and 6-tet grids (version 1) and a hexahedral grid with a warped interior and the
+  // same planar boundary (version 2).
   const int n = 4;
-  for (bool five : { true, false })
+  for (int kind = 0; kind < 3; ++kind)
   {
-    const GridMesh g = MakeGrid(n, five);
     SceneFile s;
-    s.Points = g.Points;
-    s.Cells = g.Cells;
+    if (kind < 2)
+    {
+      const GridMesh g = MakeGrid(n, kind == 0);
+      s.Points = g.Points;
+      s.Cells = g.Cells;
+    }
+    else
+    {
+      const CellMesh h = WarpedHexGrid(n, 0.3, 7);
+      s.Points = h.Points;
+      s.Cells = h.Connectivity;
+      s.Offsets = h.Offsets;
+      s.Shapes = h.Shapes;
+    }
     s.View.Width = s.View.Height = 4 * n + 5;
     s.View.X0 = s.View.Y0 = -0.5;
     s.View.DX = s.View.DY = 0.25;
@@ -190,7 +238,8 @@ void test01_round_trip()
     WriteScene(path, s);
     SceneFile back;
     MERAY_CHECK(ReadScene(path, back));
-    MERAY_CHECK(back.Points == s.Points && back.Cells == s.Cells);
+    MERAY_CHECK(back.Points == s.Points && back.Cells == s.Cells && back.Offsets == s.Offsets &&
+      back.Shapes == s.Shapes);
     std::vector<double> r;
     MERAY_CHECK(Solve(back, r, 2) == 0);
     long long bad = 0;
@@ -208,7 +257,8 @@ void test01_round_trip()
                       : (v[0] != 0 || v[2] != 0);
       }
     }
-    std::printf("oracle tool on the %d-tet grid: %lld wrong pixels\n", five ? 5 : 6, bad);
+    const char* names[3] = { "5-tet grid", "6-tet grid", "warped hexahedral grid" };
+    std::printf("oracle tool on the %s: %lld wrong pixels\n", names[kind], bad);
     MERAY_CHECK(bad == 0);
   }
 }
