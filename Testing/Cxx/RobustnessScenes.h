@@ -10,6 +10,8 @@
 #include "TestHelpers.h"
 
 #include <cinttypes>
+#include <cstdlib>
+#include <cstring>
 #include <random>
 #include <string>
 
@@ -574,6 +576,118 @@ inline void LatticeRays(Judge& judge, double lo, double hi, double step, const c
       Judge1(judge, r, what, t);
     }
   }
+}
+
+/// The oracle on a mesh filling the box [0, n]^3 of the view frame (parallel views): rays
+/// every quarter unit must have inside length n strictly inside the square, 0 or n (two
+/// perturbations differ) on its border and 0 outside, with balanced crossings; with `cells`
+/// the cell oracle's sum must equal the boundary answer too. Returns the wrong answers; adds
+/// the rays to `rays`.
+inline long long CheckBoxLattice(const Judge& judge, int n, bool cells, long long& rays)
+{
+  long long bad = 0;
+  for (int j = -1; j <= 4 * n + 1; ++j)
+  {
+    for (int i = -1; i <= 4 * n + 1; ++i)
+    {
+      oracle::Ray r;
+      r.X = 0.25 * i;
+      r.Y = 0.25 * j;
+      double lo, hi;
+      bool closed;
+      judge.GetOracle().BoundaryLengthRange(r, lo, hi, &closed);
+      const bool inside = r.X > 0 && r.X < n && r.Y > 0 && r.Y < n;
+      const bool onEdge = !inside && r.X >= 0 && r.X <= n && r.Y >= 0 && r.Y <= n;
+      bad += !closed;
+      if (inside)
+      {
+        bad += lo != n || hi != n;
+      }
+      else if (onEdge)
+      {
+        bad += lo != 0 || hi != n;
+      }
+      else
+      {
+        bad += lo != 0 || hi != 0;
+      }
+      if (cells)
+      {
+        std::vector<oracle::CellInterval> crossed, touched;
+        const double cl = judge.GetOracle().CellIntervals(r, 0, crossed, touched);
+        bad += cl != judge.GetOracle().BoundaryLength(r, 0);
+      }
+      ++rays;
+    }
+  }
+  return bad;
+}
+
+/// A random view for the fuzzers: along a data axis, an exact shear along a random integer
+/// direction (components -2 .. 2), or a random rotation; no translation.
+inline void RandomView(std::mt19937_64& rng, double m[16])
+{
+  const int viewKind = static_cast<int>(rng() % 3);
+  if (viewKind == 0)
+  {
+    AxisMatrix(static_cast<int>(rng() % 3), m);
+  }
+  else if (viewKind == 1)
+  {
+    int d[3];
+    do
+    {
+      for (int& c : d)
+      {
+        c = static_cast<int>(rng() % 5) - 2;
+      }
+    } while (d[0] == 0 && d[1] == 0 && d[2] == 0);
+    ShearAlong(d, m);
+  }
+  else
+  {
+    const double zero[3] = { 0.0, 0.0, 0.0 };
+    RandomRotation(rng, m, zero);
+  }
+}
+
+/// The fuzzers' command line: MERAY_FUZZ_RAYS / `envDivisor` rays (else `defaultRays`),
+/// `--fuzz-rays N` (then only the fuzzer runs) and `--fuzz-seed S` (2026).
+struct FuzzOptions
+{
+  long long Rays;
+  std::uint64_t Seed = 2026;
+  bool Only = false;
+};
+inline FuzzOptions ParseFuzzOptions(
+  int argc, char** argv, long long defaultRays, long long envDivisor)
+{
+  FuzzOptions o;
+  o.Rays = defaultRays;
+  if (const char* env = std::getenv("MERAY_FUZZ_RAYS"))
+  {
+    o.Rays = std::atoll(env) / envDivisor;
+  }
+  for (int a = 1; a + 1 < argc; ++a)
+  {
+    if (std::strcmp(argv[a], "--fuzz-rays") == 0)
+    {
+      o.Rays = std::atoll(argv[++a]);
+      o.Only = true;
+    }
+    else if (std::strcmp(argv[a], "--fuzz-seed") == 0)
+    {
+      o.Seed = std::strtoull(argv[++a], nullptr, 10);
+    }
+  }
+  return o;
+}
+
+/// Whether MERAY_KNOWN_DEFECTS=1: run the known, unfixed defects (which then fail).
+inline bool KnownDefects()
+{
+  const char* known = std::getenv("MERAY_KNOWN_DEFECTS");
+  return known && std::strcmp(known, "1") == 0;
 }
 
 } // namespace meraytest

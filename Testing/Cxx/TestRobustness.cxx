@@ -42,38 +42,7 @@ void test01_oracle_on_boxes()
     double m[16];
     AxisMatrix(2, m);
     judge.SetView(m);
-    long long bad = 0;
-    for (int j = -1; j <= 4 * n + 1; ++j)
-    {
-      for (int i = -1; i <= 4 * n + 1; ++i)
-      {
-        oracle::Ray r;
-        r.X = 0.25 * i;
-        r.Y = 0.25 * j;
-        double lo, hi;
-        bool closed;
-        judge.GetOracle().BoundaryLengthRange(r, lo, hi, &closed);
-        const bool inside = r.X > 0 && r.X < n && r.Y > 0 && r.Y < n;
-        const bool onEdge = !inside && r.X >= 0 && r.X <= n && r.Y >= 0 && r.Y <= n;
-        bad += !closed;
-        if (inside)
-        {
-          bad += lo != n || hi != n;
-        }
-        else if (onEdge)
-        {
-          bad += lo != 0 || hi != n;
-        }
-        else
-        {
-          bad += lo != 0 || hi != 0;
-        }
-        std::vector<oracle::CellInterval> crossed, touched;
-        const double cl = judge.GetOracle().CellIntervals(r, 0, crossed, touched);
-        bad += cl != judge.GetOracle().BoundaryLength(r, 0);
-        ++t.Rays;
-      }
-    }
+    const long long bad = CheckBoxLattice(judge, n, true, t.Rays);
     std::printf("oracle on the %s grid: %lld wrong answers\n", five ? "5-tet" : "6-tet", bad);
     MERAY_CHECK(bad == 0);
   }
@@ -622,28 +591,7 @@ long long Fuzz(long long rays, std::uint64_t seed)
     for (int v = 0; v < 4 && done < rays; ++v)
     {
       double m[16];
-      const int viewKind = static_cast<int>(rng() % 3);
-      if (viewKind == 0)
-      {
-        AxisMatrix(static_cast<int>(rng() % 3), m);
-      }
-      else if (viewKind == 1)
-      {
-        int d[3];
-        do
-        {
-          for (int& c : d)
-          {
-            c = static_cast<int>(rng() % 5) - 2;
-          }
-        } while (d[0] == 0 && d[1] == 0 && d[2] == 0);
-        ShearAlong(d, m);
-      }
-      else
-      {
-        const double shift[3] = { 0.0, 0.0, 0.0 };
-        RandomRotation(rng, m, shift);
-      }
+      RandomView(rng, m);
       // Perspective eyes: outside (depth shift) or inside (at a random vertex or point).
       const bool perspective = rng() % 3 == 0;
       if (perspective)
@@ -741,26 +689,8 @@ long long Fuzz(long long rays, std::uint64_t seed)
 
 int main(int argc, char** argv)
 {
-  long long fuzzRays = 6000;
-  std::uint64_t fuzzSeed = 2026;
-  if (const char* env = std::getenv("MERAY_FUZZ_RAYS"))
-  {
-    fuzzRays = std::atoll(env);
-  }
-  bool fuzzOnly = false;
-  for (int a = 1; a + 1 < argc; ++a)
-  {
-    if (std::strcmp(argv[a], "--fuzz-rays") == 0)
-    {
-      fuzzRays = std::atoll(argv[++a]);
-      fuzzOnly = true;
-    }
-    else if (std::strcmp(argv[a], "--fuzz-seed") == 0)
-    {
-      fuzzSeed = std::strtoull(argv[++a], nullptr, 10);
-    }
-  }
-  if (!fuzzOnly)
+  const FuzzOptions fuzz = ParseFuzzOptions(argc, argv, 6000, 1);
+  if (!fuzz.Only)
   {
     test01_oracle_on_boxes();
     test02_axis_lattice();
@@ -779,14 +709,11 @@ int main(int argc, char** argv)
     test11_bad_cases();
     test12_flat_boundary_layer();
   }
-  if (const char* known = std::getenv("MERAY_KNOWN_DEFECTS"))
+  if (KnownDefects())
   {
-    if (std::strcmp(known, "1") == 0)
-    {
-      MERAY_CHECK(test13_known_defects_thin_cells());
-    }
+    MERAY_CHECK(test13_known_defects_thin_cells());
   }
-  Fuzz(fuzzRays, fuzzSeed);
+  Fuzz(fuzz.Rays, fuzz.Seed);
   std::printf("judged %lld rays, %lld defective, %lld with per-cell depths off by 1e-9 .. %.1e "
               "of the extent (path lengths exact)\n",
     Totals().Rays, Totals().Defects, Totals().Attribution, Totals().AttributionMax);

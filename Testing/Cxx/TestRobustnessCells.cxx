@@ -159,12 +159,6 @@ struct NamedMesh
   bool FoldedBoundary; ///< warped boundary quads: the known defect's rays (see the top)
 };
 
-bool KnownDefects()
-{
-  const char* known = std::getenv("MERAY_KNOWN_DEFECTS");
-  return known && std::strcmp(known, "1") == 0;
-}
-
 std::vector<NamedMesh> SuiteMeshes()
 {
   std::vector<NamedMesh> meshes;
@@ -180,7 +174,7 @@ void test01_oracle_on_hexahedra()
   // The oracle itself on hexahedra: axis rays through the grid [0, n]^3 (planar boundary,
   // warped interior) have inside length n strictly inside the square, 0 or n on its border
   // (two perturbations differ) and 0 outside, from the split boundary quads; and the
-  // crossings balance. The same for the tetrahedral oracle on the 6-tet grid gives the same.
+  // crossings balance (TestRobustness test01 does the same for the tetrahedral grids).
   const int n = 3;
   Judge judge(WarpedHexGrid(n, 0.3, 11));
   MERAY_CHECK(judge.Built);
@@ -191,34 +185,7 @@ void test01_oracle_on_hexahedra()
     AxisMatrix(axis, m);
     judge.SetView(m);
     MERAY_CHECK(judge.GetOracle().NumberOfBoundaryFaces() == 6 * 2 * n * n);
-    for (int j = -1; j <= 4 * n + 1; ++j)
-    {
-      for (int i = -1; i <= 4 * n + 1; ++i)
-      {
-        oracle::Ray r;
-        r.X = 0.25 * i;
-        r.Y = 0.25 * j;
-        double lo, hi;
-        bool closed;
-        judge.GetOracle().BoundaryLengthRange(r, lo, hi, &closed);
-        const bool inside = r.X > 0 && r.X < n && r.Y > 0 && r.Y < n;
-        const bool onEdge = !inside && r.X >= 0 && r.X <= n && r.Y >= 0 && r.Y <= n;
-        bad += !closed;
-        if (inside)
-        {
-          bad += lo != n || hi != n;
-        }
-        else if (onEdge)
-        {
-          bad += lo != 0 || hi != n;
-        }
-        else
-        {
-          bad += lo != 0 || hi != 0;
-        }
-        ++rays;
-      }
-    }
+    bad += CheckBoxLattice(judge, n, false, rays);
   }
   std::printf(
     "oracle on a warped hexahedral grid: %lld axis rays, %lld wrong answers\n", rays, bad);
@@ -475,28 +442,7 @@ long long Fuzz(long long rays, std::uint64_t seed)
     for (int v = 0; v < 4 && done < rays; ++v)
     {
       double m[16];
-      const int viewKind = static_cast<int>(rng() % 3);
-      if (viewKind == 0)
-      {
-        AxisMatrix(static_cast<int>(rng() % 3), m);
-      }
-      else if (viewKind == 1)
-      {
-        int d[3];
-        do
-        {
-          for (int& c : d)
-          {
-            c = static_cast<int>(rng() % 5) - 2;
-          }
-        } while (d[0] == 0 && d[1] == 0 && d[2] == 0);
-        ShearAlong(d, m);
-      }
-      else
-      {
-        const double zero[3] = { 0.0, 0.0, 0.0 };
-        RandomRotation(rng, m, zero);
-      }
+      RandomView(rng, m);
       // Perspective: the eye outside in front of the centre, or inside the mesh at a point
       // off every lattice plane (an eye on a boundary face has no unique inside).
       const int eye = static_cast<int>(rng() % 3);
@@ -543,26 +489,8 @@ long long Fuzz(long long rays, std::uint64_t seed)
 
 int main(int argc, char** argv)
 {
-  long long fuzzRays = 2000;
-  std::uint64_t fuzzSeed = 2026;
-  if (const char* env = std::getenv("MERAY_FUZZ_RAYS"))
-  {
-    fuzzRays = std::atoll(env) / 3;
-  }
-  bool fuzzOnly = false;
-  for (int a = 1; a + 1 < argc; ++a)
-  {
-    if (std::strcmp(argv[a], "--fuzz-rays") == 0)
-    {
-      fuzzRays = std::atoll(argv[++a]);
-      fuzzOnly = true;
-    }
-    else if (std::strcmp(argv[a], "--fuzz-seed") == 0)
-    {
-      fuzzSeed = std::strtoull(argv[++a], nullptr, 10);
-    }
-  }
-  if (!fuzzOnly)
+  const FuzzOptions fuzz = ParseFuzzOptions(argc, argv, 2000, 3);
+  if (!fuzz.Only)
   {
     test01_oracle_on_hexahedra();
     test02_aimed_rays();
@@ -572,7 +500,7 @@ int main(int argc, char** argv)
   {
     MERAY_CHECK(test04_known_defects_folded_boundary());
   }
-  Fuzz(fuzzRays, fuzzSeed);
+  Fuzz(fuzz.Rays, fuzz.Seed);
   std::printf("judged %lld rays, %lld defective, worst relative length error %.1e\n", Totals().Rays,
     Totals().Defects, Totals().WorstRelative);
   return Finish("TestRobustnessCells");
