@@ -669,6 +669,11 @@ def write_markdown(path, doc):
             def vt(r):
                 v = per.get(r)
                 if not v:
+                    # Not run at this size because a smaller size already timed out: say so.
+                    for z in sizes:
+                        w = s["results"].get(str(z), {}).get(r) or {}
+                        if z < size and "timeout" in w:
+                            return f"not run ({z}² did not finish in {w['timeout'] / 60:.0f} min)"
                     return "—"
                 if "error" in v:
                     return "error"
@@ -752,8 +757,11 @@ def main():
                         help="also run ZSweep with the eye inside the mesh (use --zsweep-timeout)")
     parser.add_argument("--timing", action="store_true", help="only the interleaved exact vs float-only timing")
     parser.add_argument("--timing-rounds", type=int, default=3)
+    parser.add_argument("--markdown-only", action="store_true", help="rewrite --out .md from its .json")
     args = parser.parse_args()
-    if args.timing:
+    if args.markdown_only:
+        write_markdown(args.out + ".md", json.load(open(args.out + ".json")))
+    elif args.timing:
         timing(args)
     else:
         run(args)
