@@ -98,6 +98,14 @@ SCENES = [
         "and ZSweep render tetrahedra only)",
     },
     {
+        "name": "chamber-tet-oblique",
+        "mesh": ["chamber-tet", 0],
+        "camera": "oblique",
+        "what": "the combustion chamber tetrahedralised (vtkDataSetTriangleFilter, 215,040 tets: "
+        "the bundled mesh of `meray render`), perspective, azimuth 30, elevation 20: the VTK "
+        "comparison for chamber-hex-oblique (another boundary split, so other exact lengths)",
+    },
+    {
         "name": "chamber-hex-oblique",
         "mesh": ["chamber-hex", 0],
         "camera": "oblique",
@@ -169,6 +177,8 @@ def load_mesh(meray, spec):
         return grid6(n, oriented=True)
     if kind == "rt-hex":
         return meray.data.rt_analytic(n, tetrahedra=False)
+    if kind == "chamber-tet":
+        return meray.data.combustion_chamber(tetrahedra=True)
     if kind == "chamber-hex":
         return meray.data.combustion_chamber(tetrahedra=False)
     raise ValueError(kind)
@@ -643,7 +653,7 @@ def write_markdown(path, doc):
             sizes = ", ".join(f"{z}²" for z in a["sizes"])
             L.append(f"Scenes {scenes}: {', '.join(a['renderers'])} at {sizes} run at {a['at']} (meray {a['commit']}), merged into the table.\n")
         else:
-            L.append(f"Scenes {scenes} re-run at {a['at']} (meray {a['commit']}).\n")
+            L.append(f"Scenes {scenes} (re-)run at {a['at']} (meray {a['commit']}).\n")
     sizes = doc["sizes"]
     L.append("## Defective pixels\n")
     head = "| scene | cells | size | covered px | meray ME path / image | meray EME path / image | VTK Bunyk image (relaxed) | VTK ZSweep image (relaxed) |"
