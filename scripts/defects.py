@@ -103,7 +103,12 @@ SCENES = [
         "camera": "oblique",
         "what": "the combustion chamber tetrahedralised (vtkDataSetTriangleFilter, 215,040 tets: "
         "the bundled mesh of `meray render`), perspective, azimuth 30, elevation 20: the VTK "
-        "comparison for chamber-hex-oblique (another boundary split, so other exact lengths)",
+        "comparison for chamber-hex-oblique (another boundary split, so other exact lengths). "
+        "2 of its tets are inverted (vtkDataSetTriangleFilter on strongly warped hexahedra): the "
+        "mesh overlaps itself there, the oracle's crossings do not balance on the rays through "
+        "the fold (left out, below), and the one path defect at 1024² (5e-6 relative, ME, EME and "
+        "float-only alike, image exact) is a pixel next to them, where the exact length is as "
+        "ill-defined",
     },
     {
         "name": "chamber-hex-oblique",
@@ -412,6 +417,8 @@ def judge(exact, sigma, alpha, length=None):
     """Defect counts of one image against the exact lengths (h x w x 3: L0, Lmin, Lmax)."""
     import numpy as np
 
+    # NaN: the oracle's crossings did not balance there (no exact length); every comparison
+    # with it is False, so such pixels count neither as covered nor as defective.
     lo, hi = exact[:, :, 1], exact[:, :, 2]
     a_lo, a_hi = 1.0 - np.exp(-sigma * lo), 1.0 - np.exp(-sigma * hi)
     step = 1.0 / 255.0
@@ -433,7 +440,7 @@ def judge(exact, sigma, alpha, length=None):
         near = (np.abs(L - lo) <= tol) | (np.abs(L - hi) <= tol) | (np.abs(L - exact[:, :, 0]) <= tol)
         path |= amb & ~near
         res["path_defects"] = int(path.sum())
-        res["max_path_error"] = float(np.max(np.abs(L - np.clip(L, lo, hi)))) if L.size else 0.0
+        res["max_path_error"] = float(np.nanmax(np.abs(L - np.clip(L, lo, hi)))) if L.size else 0.0
     return res
 
 
@@ -697,6 +704,16 @@ def write_markdown(path, doc):
             if doc["float_build"]:
                 row += f" {m('float-ME')} | {m('float-EME')} |"
             L.append(row)
+    for s in doc["scenes"]:
+        for size in sizes:
+            n = (s["results"].get(str(size)) or {}).get("oracle_unbalanced", 0)
+            if n:
+                L.append("")
+                L.append(
+                    f"{s['name']} {size}²: {n:,} pixels left out (not counted as covered or defective): "
+                    "the oracle's boundary crossings do not balance on their rays, so they have no "
+                    "exact length."
+                )
     L.append("")
     L.append(
         "— : not run. *did not finish in N min*: the ZSweep worker was killed after N minutes "

@@ -5,7 +5,8 @@
  * defects.py and writes, per pixel of its view (row-major from the bottom row), three doubles:
  * the exact inside length of the pixel's ray for perturbation 0 and the smallest and largest
  * over all perturbations (they differ only for rays within boundary face planes), from the
- * boundary-face crossings (ExactOracle.h), in the units of the renderer's path lengths.
+ * boundary-face crossings (ExactOracle.h), in the units of the renderer's path lengths; NaN
+ * for a ray whose boundary crossings do not balance (counted as unbalanced).
  *
  * SCENE (little-endian): "MRSC", int32 version (1: tetrahedra, 2: any linear cells), int32
  * type (0 parallel, 1 perspective), int32 width, int32 height, float64 X0 DX Y0 DY
@@ -28,6 +29,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <string>
 #include <thread>
 
@@ -170,7 +172,13 @@ long long Solve(const SceneFile& s, std::vector<double>& result, int threads)
         {
           r[1] = r[2] = r[0];
         }
-        unbalanced += closed ? 0 : 1;
+        if (!closed)
+        {
+          // Entries and exits do not pair up (a mesh that overlaps itself or is open): there
+          // is no exact inside length. NaN marks the pixel; defects.py leaves it out.
+          r[0] = r[1] = r[2] = std::numeric_limits<double>::quiet_NaN();
+          ++unbalanced;
+        }
       }
     }
   };
