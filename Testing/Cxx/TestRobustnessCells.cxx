@@ -329,9 +329,10 @@ bool test04_known_defects_folded_boundary()
   // rays; the ray passes exactly through the fold (an edge of the split) of a warped quad on
   // the mesh boundary, where it leaves and re-enters the mesh at the same depth.
   const LiteralCase cases[] = {
-    // A: one hexahedron, the ray through its top quad's diagonal 0-7 (the split, a reflex
-    // fold seen from inside): it leaves and re-enters the cell at depth 2.4658014945376427;
-    // both modes stop there: 0.5212677710136977 instead of the exact 1.0448134808419405.
+    // A: one hexahedron, the ray through the diagonal of its top quad (local 4-5-6-7, point
+    // ids 5, 2, 3, 7, split along 2-7; a reflex fold seen from inside): it leaves and
+    // re-enters the cell at depth 2.4658014945376427; both modes stop there:
+    // 0.5212677710136977 instead of the exact 1.0448134808419405.
     { "A: one hexahedron, ray through a folded boundary quad's diagonal",
       { 0x1.12f9224f667e7p+0, 0x1.7b911dc47a54fp+1, 0x1.f464fee898eb2p+0, 0x1.168d48b83a6b1p+1,
         0x1.04b30eeccadfap+1, 0x1.0925d19894469p+1, 0x1.1a6c117fcf795p+1, 0x1.0669f7c11f6bdp+1,
