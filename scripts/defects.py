@@ -89,6 +89,34 @@ SCENES = [
         "camera": "inside",
         "what": "RTAnalytic 32^3, perspective eye inside the mesh at a grid vertex, 70 deg",
     },
+    {
+        "name": "rt-hex-axis",
+        "mesh": ["rt-hex", 32],
+        "camera": "axis",
+        "what": "RTAnalytic 32^3 as its 32,768 voxels (not tetrahedralised), parallel along z, "
+        "pixel corners on the vertex lattice, edges and quad diagonals; meray only (VTK's Bunyk "
+        "and ZSweep render tetrahedra only)",
+    },
+    {
+        "name": "chamber-tet-oblique",
+        "mesh": ["chamber-tet", 0],
+        "camera": "oblique",
+        "what": "the combustion chamber tetrahedralised (vtkDataSetTriangleFilter, 215,040 tets: "
+        "the bundled mesh of `meray render`), perspective, azimuth 30, elevation 20: the VTK "
+        "comparison for chamber-hex-oblique (another boundary split, so other exact lengths). "
+        "2 of its tets are inverted (vtkDataSetTriangleFilter on strongly warped hexahedra): the "
+        "mesh overlaps itself there, the oracle's crossings do not balance on the rays through "
+        "the fold (left out, below), and the one path defect at 1024² (5e-6 relative, ME, EME and "
+        "float-only alike, image exact) is a pixel next to them, where the exact length is as "
+        "ill-defined",
+    },
+    {
+        "name": "chamber-hex-oblique",
+        "mesh": ["chamber-hex", 0],
+        "camera": "oblique",
+        "what": "the combustion chamber as its 43,008 curvilinear hexahedra (warped quads, the "
+        "oracle splits them as meray does), perspective, azimuth 30, elevation 20; meray only",
+    },
 ]
 RENDERERS = ["meray-ME", "meray-EME", "vtk-bunyk", "vtk-zsweep"]
 if os.environ.get("MERAY_DEFECTS_RENDERERS"):
@@ -152,7 +180,21 @@ def load_mesh(meray, spec):
         return grid6(n)
     if kind == "grid6o":
         return grid6(n, oriented=True)
+    if kind == "rt-hex":
+        return meray.data.rt_analytic(n, tetrahedra=False)
+    if kind == "chamber-tet":
+        return meray.data.combustion_chamber(tetrahedra=True)
+    if kind == "chamber-hex":
+        return meray.data.combustion_chamber(tetrahedra=False)
     raise ValueError(kind)
+
+
+def is_tetrahedral(grid):
+    import numpy as np
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkCommonDataModel import VTK_TETRA
+
+    return bool(np.all(vtk_to_numpy(grid.GetCellTypesArray()) == VTK_TETRA))
 
 
 def make_camera(kind, bounds):
@@ -334,14 +376,22 @@ def write_scene(path, grid, camera, size):
     kind, x0, dx, y0, dy, m = view_of(camera, size)
     pts = vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64)
     conn = vtk_to_numpy(grid.GetCells().GetConnectivityArray()).astype(np.int64)
+    # Version 1: tetrahedra; version 2: any linear cells (offsets and VTK cell types follow).
+    tets = is_tetrahedral(grid)
     with open(path, "wb") as f:
         f.write(b"MRSC")
-        f.write(struct.pack("<iiii", 1, kind, size, size))
+        f.write(struct.pack("<iiii", 1 if tets else 2, kind, size, size))
         f.write(struct.pack("<5d", x0, dx, y0, dy, 0.0))
         f.write(struct.pack("<16d", *m))
-        f.write(struct.pack("<qq", len(pts), len(conn) // 4))
+        f.write(struct.pack("<qq", len(pts), len(conn) // 4 if tets else grid.GetNumberOfCells()))
         f.write(pts.astype("<f8").tobytes())
+        if not tets:
+            f.write(struct.pack("<q", len(conn)))
         f.write(conn.astype("<i8").tobytes())
+        if not tets:
+            offsets = vtk_to_numpy(grid.GetCells().GetOffsetsArray()).astype(np.int64)
+            f.write(offsets.astype("<i8").tobytes())
+            f.write(vtk_to_numpy(grid.GetCellTypesArray()).astype(np.uint8).tobytes())
 
 
 def read_oracle(path):
@@ -367,6 +417,8 @@ def judge(exact, sigma, alpha, length=None):
     """Defect counts of one image against the exact lengths (h x w x 3: L0, Lmin, Lmax)."""
     import numpy as np
 
+    # NaN: the oracle's crossings did not balance there (no exact length); every comparison
+    # with it is False, so such pixels count neither as covered nor as defective.
     lo, hi = exact[:, :, 1], exact[:, :, 2]
     a_lo, a_hi = 1.0 - np.exp(-sigma * lo), 1.0 - np.exp(-sigma * hi)
     step = 1.0 / 255.0
@@ -388,7 +440,7 @@ def judge(exact, sigma, alpha, length=None):
         near = (np.abs(L - lo) <= tol) | (np.abs(L - hi) <= tol) | (np.abs(L - exact[:, :, 0]) <= tol)
         path |= amb & ~near
         res["path_defects"] = int(path.sum())
-        res["max_path_error"] = float(np.max(np.abs(L - np.clip(L, lo, hi)))) if L.size else 0.0
+        res["max_path_error"] = float(np.nanmax(np.abs(L - np.clip(L, lo, hi)))) if L.size else 0.0
     return res
 
 
@@ -403,6 +455,8 @@ def run(args):
     oracle = os.path.join(build, "bin", "TestDefectOracle")
     work = tempfile.mkdtemp(prefix="meray-defects-")
     renderers = RENDERERS + (FLOAT_RENDERERS if have_float else [])
+    if args.renderers:
+        renderers = [r for r in args.renderers if have_float or not r.startswith("float")]
     doc = {
         "sizes": args.sizes,
         "repeats": args.repeats,
@@ -415,11 +469,19 @@ def run(args):
     }
     if args.append and os.path.exists(args.out + ".json"):
         # Re-run some scenes into an existing table: keep the others (and their notes).
+        # With --renderers only those renderers' cells are replaced: the others are merged in.
         old = json.load(open(args.out + ".json"))
-        keep = [s for s in old["scenes"] if s["name"] not in (args.scenes or [])]
+        keep = [s for s in old["scenes"] if args.renderers or s["name"] not in (args.scenes or [])]
         doc["scenes"] = keep
-        doc["appended"] = old.get("appended", []) + [{"scenes": args.scenes, "at": doc["started"], "commit": doc["meray_commit"]}]
+        note = {"scenes": args.scenes, "at": doc["started"], "commit": doc["meray_commit"]}
+        if args.renderers:
+            note["renderers"] = renderers
+            note["sizes"] = args.sizes
+        doc["appended"] = old.get("appended", []) + [note]
         doc["started"], doc["meray_commit"] = old["started"], old["meray_commit"]
+        doc["sizes"] = sorted(set(old["sizes"]) | set(args.sizes))
+        doc["float_build"] = old["float_build"] or have_float
+        doc["seconds"] = old.get("seconds", 0)
     t_start = time.perf_counter()
     for scene in SCENES:
         if args.scenes and scene["name"] not in args.scenes:
@@ -435,6 +497,9 @@ def run(args):
         diag = math.sqrt(sum((b[2 * a + 1] - b[2 * a]) ** 2 for a in range(3)))
         sigma = SIGMA_FRACTION / diag
         entry = {**scene, "cells": grid.GetNumberOfCells(), "sigma": sigma, "results": {}}
+        previous = next((x for x in doc["scenes"] if x["name"] == scene["name"]), None)
+        if args.renderers and previous:
+            entry["results"] = previous["results"]
         for size in args.sizes:
             camera = make_camera(scene["camera"], b)
             scene_path = os.path.join(work, f"{scene['name']}-{size}.scene")
@@ -446,10 +511,16 @@ def run(args):
             print(f"[{time.perf_counter() - t_start:7.0f} s] {scene['name']} {size}: oracle {time.perf_counter() - t:.0f} s, "
                   f"{int((exact[:, :, 2] > 0).sum())} covered, {int((exact[:, :, 2] > exact[:, :, 1]).sum())} ambiguous, "
                   f"{unbalanced} unbalanced", flush=True)
-            per = {"oracle_unbalanced": int(unbalanced)}
+            per = entry["results"].get(str(size), {})
+            per["oracle_unbalanced"] = int(unbalanced)
             for r in renderers:
-                if r == "vtk-zsweep" and (size > args.zsweep_max_size or scene["camera"] == "inside"):
-                    continue  # ZSweep with the eye inside the mesh ran > 10 min at 128^2: left out
+                if r.startswith("vtk") and not is_tetrahedral(grid):
+                    per[r] = {"skipped": "tetrahedra only"}
+                    continue
+                if r == "vtk-zsweep" and (
+                    size > args.zsweep_max_size or (scene["camera"] == "inside" and not args.zsweep_inside)
+                ):
+                    continue  # ZSweep with the eye inside the mesh ran > 10 min at 128^2: opt in
                 prefix = os.path.join(work, f"{scene['name']}-{size}-{r}")
                 spec = {
                     "renderer": r,
@@ -462,7 +533,15 @@ def run(args):
                     "prefix": prefix,
                 }
                 t = time.perf_counter()
-                proc = subprocess.run([sys.executable, __file__, "--worker", json.dumps(spec)], capture_output=True, text=True, timeout=3600)
+                limit = args.zsweep_timeout if r == "vtk-zsweep" else 3600
+                try:
+                    proc = subprocess.run([sys.executable, __file__, "--worker", json.dumps(spec)], capture_output=True, text=True, timeout=limit)
+                except subprocess.TimeoutExpired:
+                    # The worker is killed; its cell says so (not "not run").
+                    per[r] = {"timeout": limit}
+                    print(f"[{time.perf_counter() - t_start:7.0f} s] {scene['name']} {size} {r}: "
+                          f"did not finish in {limit} s (killed)", flush=True)
+                    continue
                 if proc.returncode != 0:
                     print(proc.stderr[-2000:], flush=True)
                     per[r] = {"error": proc.stderr[-500:]}
@@ -487,10 +566,10 @@ def run(args):
         doc["scenes"] = [x for x in doc["scenes"] if x["name"] != entry["name"]] + [entry]
         order = [x["name"] for x in SCENES]
         doc["scenes"].sort(key=lambda x: order.index(x["name"]) if x["name"] in order else 99)
-        doc["seconds"] = time.perf_counter() - t_start
         json.dump(doc, open(args.out + ".json", "w"), indent=1)
         write_markdown(args.out + ".md", doc)
-    doc["seconds"] = time.perf_counter() - t_start
+    if not args.append:
+        doc["seconds"] = time.perf_counter() - t_start
     json.dump(doc, open(args.out + ".json", "w"), indent=1)
     write_markdown(args.out + ".md", doc)
 
@@ -576,7 +655,12 @@ def write_markdown(path, doc):
         "- meray renders with `RayOffset` 0 (rays through pixel corners, as VTK's Bunyk).\n"
     )
     for a in doc.get("appended", []):
-        L.append(f"Scenes {', '.join(a['scenes'] or [])} re-run at {a['at']} (meray {a['commit']}).\n")
+        scenes = ", ".join(a["scenes"] or ["all"])
+        if a.get("renderers"):
+            sizes = ", ".join(f"{z}²" for z in a["sizes"])
+            L.append(f"Scenes {scenes}: {', '.join(a['renderers'])} at {sizes} run at {a['at']} (meray {a['commit']}), merged into the table.\n")
+        else:
+            L.append(f"Scenes {scenes} (re-)run at {a['at']} (meray {a['commit']}).\n")
     sizes = doc["sizes"]
     L.append("## Defective pixels\n")
     head = "| scene | cells | size | covered px | meray ME path / image | meray EME path / image | VTK Bunyk image (relaxed) | VTK ZSweep image (relaxed) |"
@@ -602,20 +686,43 @@ def write_markdown(path, doc):
             def vt(r):
                 v = per.get(r)
                 if not v:
+                    # Not run at this size because a smaller size already timed out: say so.
+                    for z in sizes:
+                        w = s["results"].get(str(z), {}).get(r) or {}
+                        if z < size and "timeout" in w:
+                            return f"not run ({z}² did not finish in {w['timeout'] / 60:.0f} min)"
                     return "—"
                 if "error" in v:
                     return "error"
+                if "timeout" in v:
+                    return f"did not finish in {v['timeout'] / 60:.0f} min"
+                if "skipped" in v:
+                    return "n/a (tetrahedra only)"
                 return f"{v['image_defects']} ({v['image_defects_relaxed']})"
 
             row = f"| {s['name']} | {s['cells']:,} | {size}² | {any_r.get('covered_pixels', 0):,} | {m('meray-ME')} | {m('meray-EME')} | {vt('vtk-bunyk')} | {vt('vtk-zsweep')} |"
             if doc["float_build"]:
                 row += f" {m('float-ME')} | {m('float-EME')} |"
             L.append(row)
+    for s in doc["scenes"]:
+        for size in sizes:
+            n = (s["results"].get(str(size)) or {}).get("oracle_unbalanced", 0)
+            if n:
+                L.append("")
+                L.append(
+                    f"{s['name']} {size}²: {n:,} pixels left out (not counted as covered or defective): "
+                    "the oracle's boundary crossings do not balance on their rays, so they have no "
+                    "exact length."
+                )
     L.append("")
     L.append(
-        "— : not run. ZSweep is left out at 1024² (20-60 s per 512² frame here; the table's time "
-        "budget) and with the eye inside the mesh (a 128² frame had not finished after 10 min). "
-        "VTK's mappers do not handle an eye inside the mesh: those rows show it.\n"
+        "— : not run. *did not finish in N min*: the ZSweep worker was killed after N minutes "
+        "(`--zsweep-timeout`; ZSweep with the eye inside the mesh runs only with "
+        "`--zsweep-inside`). *n/a (tetrahedra only)*: VTK's Bunyk and ZSweep render tetrahedra "
+        "only, and the hexahedral scenes are rendered by meray as they are (not "
+        "tetrahedralised; a tetrahedralisation has another boundary surface, hence other exact "
+        "lengths). VTK's mappers do not handle an eye inside the mesh: those rows show it. ZSweep "
+        "times are single frames.\n"
     )
     L.append("Scenes:\n")
     for s in doc["scenes"]:
@@ -669,10 +776,19 @@ def main():
     parser.add_argument("--zsweep-max-size", type=int, default=1024)
     parser.add_argument("--out", default=os.path.join(ROOT, "docs", "defects"))
     parser.add_argument("--append", action="store_true", help="replace/add --scenes in an existing --out table")
+    parser.add_argument("--renderers", nargs="+", default=None,
+                        help="only these renderers (with --append: merged into the existing cells)")
+    parser.add_argument("--zsweep-timeout", type=float, default=3600.0,
+                        help="seconds before a ZSweep worker is killed (its cell then says so)")
+    parser.add_argument("--zsweep-inside", action="store_true",
+                        help="also run ZSweep with the eye inside the mesh (use --zsweep-timeout)")
     parser.add_argument("--timing", action="store_true", help="only the interleaved exact vs float-only timing")
     parser.add_argument("--timing-rounds", type=int, default=3)
+    parser.add_argument("--markdown-only", action="store_true", help="rewrite --out .md from its .json")
     args = parser.parse_args()
-    if args.timing:
+    if args.markdown_only:
+        write_markdown(args.out + ".md", json.load(open(args.out + ".json")))
+    elif args.timing:
         timing(args)
     else:
         run(args)
