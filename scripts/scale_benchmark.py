@@ -332,7 +332,8 @@ def scaling_lines(doc):
         lines.append(
             f"| {LABELS.get(renderer, renderer)} | {a['later']['seconds']:.2f} → "
             f"{b['later']['seconds']:.2f} | {b['later']['seconds'] / a['later']['seconds']:.1f} | "
-            f"{a['later']['seconds'] / small * 1e9:.0f} → {b['later']['seconds'] / big * 1e9:.0f} | "
+            f"{a['later']['seconds'] / small * 1e9:.0f} → "
+            f"{b['later']['seconds'] / big * 1e9:.0f} | "
             f"{a['first']['seconds']:.2f} → {b['first']['seconds']:.2f} | "
             f"{b['first']['seconds'] / a['first']['seconds']:.1f} | "
             f"{a['peak_delta_bytes'] / small:.0f} → {b['peak_delta_bytes'] / big:.0f} |")
@@ -365,14 +366,16 @@ def write_report(doc, out_dir):
         "scene (perspective 30°, azimuth 30°, elevation 20°, fitted to the bounds; opacity ramp "
         "0 → 1 over the scalar range, unit distance 0.25 × the bounding-box diagonal), meray with "
         "`SetRayOffset(0)` and `SetMaximumOpacity(1)` as in the bench, VTK Bunyk with "
-        "`AutoAdjustSampleDistances` off and its default integrator (vtkUnstructuredGridPreIntegration).")
+        "`AutoAdjustSampleDistances` off and its default integrator "
+        "(vtkUnstructuredGridPreIntegration).")
     lines.append(
-        "- Each measurement is one worker process of `meray bench` (`python -m meray.bench --worker`): "
-        "it builds the mesh, opens its window (VTK) or allocates its output arrays (meray), records "
-        "its RSS (**RSS with mesh**), resets the peak-RSS counter, times the **first frame** (fresh "
-        "mapper, all preprocessing included) and a **later frame** after `Azimuth(2)`, and reports "
-        "**peak ΔRSS** = peak RSS − RSS with mesh. **CPU s**: user + system seconds of the frame, all "
-        "threads. **aux B/tet**: meray's `GetAuxiliaryBytes()` per tetrahedron. **lost rays**: "
+        "- Each measurement is one worker process of `meray bench` (`python -m meray.bench "
+        "--worker`): it builds the mesh, opens its window (VTK) or allocates its output arrays "
+        "(meray), records its RSS (**RSS with mesh**), resets the peak-RSS counter, times the "
+        "**first frame** (fresh mapper, all preprocessing included) and a **later frame** after "
+        "`Azimuth(2)`, and reports **peak ΔRSS** = peak RSS − RSS with mesh. **CPU s**: user + "
+        "system seconds of the frame, all threads. **aux B/tet**: meray's `GetAuxiliaryBytes()` "
+        "per tetrahedron. **lost rays**: "
         "`GetLastLostRayCount()`, the larger of the two frames. **covered px**: meray, rays with a "
         "non-zero path length; VTK, non-zero pixels of the 8-bit window.")
     lines.append(
@@ -380,16 +383,18 @@ def write_report(doc, out_dir):
         "Reference integrator; in `docs/benchmarks.md` preint is within 0.0012/255 of it), as "
         "`meray bench` counts them: coverage differs where the brighter pixel is ≥ 2/255 (VTK), or "
         "path length off by more than 1e-4 × diagonal (meray); max error in 1/255 over the covered "
-        "pixels (VTK's include 0.5/255 of 8-bit quantisation, and Bunyk stops rays at opacity 0.99).")
+        "pixels (VTK's include 0.5/255 of 8-bit quantisation, and Bunyk stops rays at opacity "
+        "0.99).")
     lines.append(
-        f"- The script polls each worker's RSS every {POLL_SECONDS:g} s (**watched peak**) and kills "
-        f"it beyond {cfg['memory_limit_gib']:g} GiB (or less, when the machine had less available "
-        f"at its start) or after its timeout (meray {cfg['timeouts_min']['meray']:g} min, Bunyk "
-        f"{cfg['timeouts_min']['vtk']:g} min, ZSweep {cfg['timeouts_min']['zsweep']:g} min, "
-        "everything in the worker included); one worker at a time.")
+        f"- The script polls each worker's RSS every {POLL_SECONDS:g} s (**watched peak**) and "
+        f"kills it beyond {cfg['memory_limit_gib']:g} GiB (or less, when the machine had less "
+        f"available at its start) or after its timeout (meray "
+        f"{cfg['timeouts_min']['meray']:g} min, Bunyk {cfg['timeouts_min']['vtk']:g} min, "
+        f"ZSweep {cfg['timeouts_min']['zsweep']:g} min, everything in the worker included); one "
+        "worker at a time.")
     lines += ["", "## Meshes", "",
-              "| n | points | tetrahedra | VTK arrays MiB | B/tet | points | connectivity | offsets "
-              "| types | scalars | build s | GetActualMemorySize MiB |",
+              "| n | points | tetrahedra | VTK arrays MiB | B/tet | points MiB | connectivity MiB "
+              "| offsets MiB | types MiB | scalars MiB | build s | GetActualMemorySize MiB |",
               "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for mesh in doc["meshes"]:
         if "error" in mesh:
@@ -397,7 +402,8 @@ def write_report(doc, out_dir):
             continue
         a = mesh["arrays"]
         lines.append(
-            f"| {mesh['n']} | {mesh['points']:,} | {mesh['cells']:,} | {mib(mesh['array_bytes'])} | "
+            f"| {mesh['n']} | {mesh['points']:,} | {mesh['cells']:,} | "
+            f"{mib(mesh['array_bytes'])} | "
             f"{mesh['array_bytes'] / mesh['cells']:.1f} | {mib(a['points'])} | "
             f"{mib(a['connectivity'])} | {mib(a['offsets'])} | {mib(a['cell_types'])} | "
             f"{mib(a['point_scalars'])} | {mesh['build_seconds']:.1f} | "
