@@ -458,15 +458,16 @@ void test12_flat_boundary_layer()
   MERAY_CHECK(t.Defects == 0);
 }
 
-bool test13_known_defects_thin_cells()
+bool test13_thin_cells_regressions()
 {
-  // Runs (and fails) only with MERAY_KNOWN_DEFECTS=1, so ctest stays green until fixed.
+  // Former known defects (run only with MERAY_KNOWN_DEFECTS=1 until fixed): crossing depths
+  // come from barycentric weights of side values, whose relative error was ~eps * aspect in
+  // cells of aspect 1e10 .. 1e13 seen edge-on. Side values near zero are now recomputed
+  // exactly (SideRefineFactor, ExactPredicates.h); these rays are exact.
   Tally t;
-  // KNOWN DEFECT 2 (fuzzer, seed 2026 scene 14): in a 1e-10-wide needle column (aspect
-  // 1e10) on the boundary the depth of a crossing comes from barycentric weights of double
-  // side values, whose relative error is ~eps * 1e10 there: the path length of this ray is
-  // 3.03e-8 (EME; ME 1.58e-10 here, but also 3.03e-8 with 5 tets per cube) instead of the
-  // exact 1.5792875635480457e-10. Widths 1e-9 and above are within the 1e-9 tolerance.
+  // Fuzzer, seed 2026 scene 14: in a 1e-10-wide needle column (aspect 1e10) on the boundary
+  // the path length of this ray was 3.03e-8 (EME; ME 1.58e-10 here, but also 3.03e-8 with 5
+  // tets per cube) instead of the exact 1.5792875635480457e-10.
   {
     Judge judge(MakeSquashedGrid(3, false, 0, 0.0, 1, 1e-10));
     const double m[16] = { -0.91655112262337624, 0.37581789946418842, 0.13672946302883532, 0,
@@ -476,11 +477,11 @@ bool test13_known_defects_thin_cells()
     oracle::Ray r;
     r.X = 1.1958184298611552;
     r.Y = -2.1144317105702095;
-    Judge1(judge, r, "known defect: 1e-10 needle", t);
+    Judge1(judge, r, "1e-10 needle", t);
   }
-  // KNOWN DEFECT 3 (fuzzer, seed 2026 scene 14, before the fuzzer stopped combining them):
-  // a 1e-13 top layer and a 1e-8 needle column meet in cells of aspect ~1e13; perspective EME
-  // gives 2.3047574380436289 instead of 2.3023999928836982 (1e-3 relative), ME is right.
+  // Fuzzer, seed 2026 scene 14: a 1e-13 top layer and a 1e-8 needle column meet in cells of
+  // aspect ~1e13; perspective EME gave 2.3047574380436289 instead of 2.3023999928836982 (1e-3
+  // relative), ME was right.
   {
     Judge judge(MakeSquashedGrid(3, true, 3, 1e-13, 1, 1e-8));
     const double m[16] = { 0.20856441574977458, -0.95817917587841406, 0.19594272478435792, -1.5,
@@ -491,12 +492,12 @@ bool test13_known_defects_thin_cells()
     r.Perspective = true;
     r.X = -0.24619397395231452;
     r.Y = 0.049997919152010781;
-    Judge1(judge, r, "known defect: 1e-13 layer x 1e-8 needle", t);
+    Judge1(judge, r, "1e-13 layer x 1e-8 needle", t);
   }
-  // KNOWN DEFECT 4 (long fuzz run, seed 7 scene 35): the same family inside a 1e-13-thin
-  // interior layer: this parallel ray's length is 2.0479041551177621 (both modes) instead of
-  // 2.0479088030594594 (2.3e-6 relative); the perspective ray (eye outside, grazing a corner)
-  // gets 1.1852143114311635e-4 instead of 8.6928340746635294e-17.
+  // Long fuzz run, seed 7 scene 35: the same family inside a 1e-13-thin interior layer: this
+  // parallel ray's length was 2.0479041551177621 (both modes) instead of 2.0479088030594594
+  // (2.3e-6 relative); the perspective ray (eye outside, grazing a corner) got
+  // 1.1852143114311635e-4 instead of 8.6928340746635294e-17.
   {
     Judge judge(MakeSquashedGrid(3, false, 2, 1e-13, 0, 0.0));
     const double m[16] = { -0.040742385877803988, 0.44495805090534196, 0.89462416182858784, 0,
@@ -506,7 +507,7 @@ bool test13_known_defects_thin_cells()
     oracle::Ray r;
     r.X = 2.1751751333742679;
     r.Y = -2.6507668872447958;
-    Judge1(judge, r, "known defect: 1e-13 interior layer", t);
+    Judge1(judge, r, "1e-13 interior layer", t);
     const double mp[16] = { -0.75993272017076641, -0.12766443809540756, -0.63734139364993658,
       3.3079785737999465, -0.11267168182467914, -0.93980733919701609, 0.32259457110469625,
       0.2125312436322353, -0.64016197397897501, 0.31696049665093684, 0.69980618076302648,
@@ -515,10 +516,10 @@ bool test13_known_defects_thin_cells()
     r.Perspective = true;
     r.X = 0.0076156745673313393;
     r.Y = -2.5454268528873638;
-    Judge1(judge, r, "known defect: 1e-13 interior layer, perspective", t);
+    Judge1(judge, r, "1e-13 interior layer, perspective", t);
   }
-  std::printf(
-    "known defects (needles, thin layers): %lld of %lld rays defective\n", t.Defects, t.Rays);
+  std::printf("thin-cell regressions (needles, thin layers): %lld of %lld rays defective\n",
+    t.Defects, t.Rays);
   return t.Defects == 0;
 }
 
@@ -550,8 +551,7 @@ long long Fuzz(long long rays, std::uint64_t seed)
         const int flatK =
           flat ? 2 + static_cast<int>(rng() % (n - 2)) : 1 + static_cast<int>(rng() % n);
         const bool five = rng() & 1;
-        // Either a layer or a needle column 1e-8 wide (aspect 1e8): at 1e-10, or combined
-        // with a 1e-13 layer (aspect 1e13), the crossing depths are off (test12).
+        // A layer, or a needle column (below).
         if (rng() & 1)
         {
           g = MakeSquashedGrid(n, five, flatK, flat ? 0.0 : 1e-13, 0, 0.0);
@@ -560,10 +560,15 @@ long long Fuzz(long long rays, std::uint64_t seed)
         }
         else
         {
+          // A needle column 1e-8 or 1e-10 wide, alone or meeting a 1e-13 layer (aspect up to
+          // 1e13: test13's cases, exact since side values near zero are refined).
           const int needleI = 1 + static_cast<int>(rng() % n);
-          g = MakeSquashedGrid(n, five, 0, 0.0, needleI, 1e-8);
-          std::snprintf(mesh, sizeof mesh, "MakeSquashedGrid(%d, %d, 0, 0.0, %d, 1e-8)", n,
-            five ? 1 : 0, needleI);
+          const double width = (rng() & 1) ? 1e-8 : 1e-10;
+          const int layerK = (rng() & 1) ? 1 + static_cast<int>(rng() % n) : 0;
+          const double thickness = layerK ? 1e-13 : 0.0;
+          g = MakeSquashedGrid(n, five, layerK, thickness, needleI, width);
+          std::snprintf(mesh, sizeof mesh, "MakeSquashedGrid(%d, %d, %d, %g, %d, %g)", n,
+            five ? 1 : 0, layerK, thickness, needleI, width);
         }
         break;
       }
@@ -708,10 +713,7 @@ int main(int argc, char** argv)
     test10_threads_and_render_equals_trace();
     test11_bad_cases();
     test12_flat_boundary_layer();
-  }
-  if (KnownDefects())
-  {
-    MERAY_CHECK(test13_known_defects_thin_cells());
+    MERAY_CHECK(test13_thin_cells_regressions());
   }
   Fuzz(fuzz.Rays, fuzz.Seed);
   std::printf("judged %lld rays, %lld defective, %lld with per-cell depths off by 1e-9 .. %.1e "
