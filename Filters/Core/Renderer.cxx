@@ -477,9 +477,10 @@ FaceState ComputeFaceRecord(const Context& ctx, const std::int64_t ids[3], FaceR
   const double e1x = x[1] - x[0], e1y = y[1] - y[0], e2x = x[2] - x[0], e2y = y[2] - y[0];
   const double det = e1x * e2y - e1y * e2x;
   // Nearly edge-on faces (needles, slivers): the slopes' relative error is about eps times
-  // |e1x e2y| + |e1y e2x| over |det|; beyond 1e6 x eps the depths come from the barycentric
-  // weights instead (TestRobustness: a 1e-10-wide column was 3.9e-8 too long in ME).
-  if (!(std::fabs(det) * 1e6 > std::fabs(e1x * e2y) + std::fabs(e1y * e2x)))
+  // |e1x e2y| + |e1y e2x| over |det|; beyond 1e3 x eps the depths come from the barycentric
+  // weights instead (TestRobustness: a 1e-10-wide column was 3.9e-8 too long in ME; at 1e6 a
+  // perspective face of condition ~1e4 was still 1e-5 off, TestRobustnessCells test05).
+  if (!(std::fabs(det) * 1e3 > std::fabs(e1x * e2y) + std::fabs(e1y * e2x)))
   {
     return FaceDegenerate;
   }
@@ -540,11 +541,6 @@ public:
     double R[3];          // native interpolation: parametric point at T0, if RValid
     bool RValid;
     double R1[3]; // native interpolation: estimate of the exit's parametric point
-    // Non-tetrahedral meshes: the last triangles crossed (sorted ids, a ring). A line crosses
-    // a triangle at most once, so when a warped cell offers several exits at one depth (the
-    // ray through a vertex where a quad folds), those already crossed are not candidates.
-    std::int64_t Crossed[8][3];
-    int CrossedCount;
   };
 
   static void SortedIds(const std::int64_t in[3], std::int64_t out[3])
@@ -566,20 +562,25 @@ public:
     }
   }
 
-  void RecordCrossing(Walk& w) const
+  // Non-tetrahedral meshes: the ray's last triangles crossed (sorted ids, a ring), over all
+  // its walks. A line crosses a triangle at most once, so when a warped cell offers several
+  // exits at one depth (the ray through a vertex where a quad folds), or the ray leaves a
+  // cell through a fold of its boundary and re-enters it at once, those already crossed are
+  // not candidates.
+  void RecordCrossing(const std::int64_t ids[3])
   {
-    SortedIds(w.NextIds, w.Crossed[w.CrossedCount % 8]);
-    ++w.CrossedCount;
+    SortedIds(ids, this->Crossed[this->CrossedCount % 8]);
+    ++this->CrossedCount;
   }
 
-  bool WasCrossed(const Walk& w, const std::int64_t ids[3]) const
+  bool WasCrossed(const std::int64_t ids[3]) const
   {
     std::int64_t key[3];
     SortedIds(ids, key);
-    const int n = std::min(w.CrossedCount, 8);
+    const int n = std::min(this->CrossedCount, 8);
     for (int k = 0; k < n; ++k)
     {
-      if (std::equal(key, key + 3, w.Crossed[k]))
+      if (std::equal(key, key + 3, this->Crossed[k]))
       {
         return true;
       }
@@ -738,7 +739,10 @@ public:
     w.T0 = e.T;
     w.S0 = e.S;
     w.RValid = false;
-    w.CrossedCount = 0;
+    if (!this->Ctx.Tetrahedral)
+    {
+      this->RecordCrossing(w.Ids);
+    }
     w.Sample0.Interval = -1;
     if (!this->Ctx.CellScalars)
     {
@@ -818,7 +822,10 @@ public:
     w.T0 = 0.0;
     w.S0 = 0.0;
     w.RValid = false;
-    w.CrossedCount = 0;
+    if (!this->Ctx.Tetrahedral)
+    {
+      this->RecordCrossing(w.Ids);
+    }
     w.Sample0.Interval = -1;
     if (!this->Ctx.CellScalars)
     {
@@ -1261,7 +1268,7 @@ public:
     w.NextValues[2] = -ve[k];
     if (!this->Ctx.Tetrahedral)
     {
-      this->RecordCrossing(w);
+      this->RecordCrossing(w.NextIds);
     }
     const double* pa = vp + 3 * a;
     const double* pb = vp + 3 * b;
@@ -1449,12 +1456,21 @@ public:
         const Candidate& c = candidates[k];
         const std::int8_t* v = edges.V[c.Face][diagonal[c.Face]][c.Triangle];
         const std::int64_t ids[3] = { cp[v[0]], cp[v[1]], cp[v[2]] };
-        candidates[k].Crossed = this->WasCrossed(w, ids);
+        candidates[k].Crossed = this->WasCrossed(ids);
         fresh -= candidates[k].Crossed ? 1 : 0;
       }
     }
     // The nearest crossing at or beyond the entry among those not crossed yet; rounding may
-    // put all behind the entry, then the farthest.
+    // put all behind the entry, then the farthest. "At" the entry within rounding: a ray
+    // entering through a fold of the cell's surface leaves it through the fold's other
+    // triangle at the entry's depth, computed from another triangle's weights (or, in ME, the
+    // cache), and must take that exit, not a farther one (it re-enters through its entries).
+    double scale = std::fabs(w.T0);
+    for (int k = 0; k < found; ++k)
+    {
+      scale = std::max(scale, std::fabs(candidates[k].Depth));
+    }
+    const double slack = 1e-12 * scale;
     int best = -1;
     for (int k = 0; k < found; ++k)
     {
@@ -1469,7 +1485,7 @@ public:
         continue;
       }
       const double d = c.Depth, b = candidates[best].Depth;
-      const bool ahead = d >= w.T0, bestAhead = b >= w.T0;
+      const bool ahead = d >= w.T0 - slack, bestAhead = b >= w.T0 - slack;
       if ((ahead && !bestAhead) || (ahead == bestAhead && (ahead ? d < b : d > b)))
       {
         best = k;
@@ -1498,7 +1514,7 @@ public:
       w.NextIds[k] = cp[exit[k]];
       w.NextValues[k] = chosen.Values[k];
     }
-    this->RecordCrossing(w);
+    this->RecordCrossing(w.NextIds);
     if (this->Ctx.Native)
     {
       // The exit's parametric point, interpolated from its triangle's corners: Newton's start.
@@ -1594,6 +1610,8 @@ public:
   }
 
 private:
+  std::int64_t Crossed[8][3];
+  int CrossedCount = 0;
   const Context& Ctx;
   const Ray& R;
   PredicateCounters& Counters;
@@ -1823,8 +1841,13 @@ bool MakeFrontFace(
   const double* a = ctx.ViewPoint(ids[0]);
   const double* b = ctx.ViewPoint(ids[1]);
   const double* c = ctx.ViewPoint(ids[2]);
-  const double* d = ctx.ViewPoint(ctx.CellPoints(cell)[inner]);
-  int omega = Orient3DSign(a, b, c, d);
+  // The sign a ray crosses the triangle with when it enters the cell. A tetrahedron's inner
+  // vertex tells; other cells may be non-convex (a warped quad folds towards its cell), so
+  // one vertex off the face can lie on its outer side: their triangles are consistently
+  // oriented, and the cell's volume tells for all of them (as for StartInside).
+  int omega = ctx.Shape(cell) == ShapeTetra
+    ? Orient3DSign(a, b, c, ctx.ViewPoint(ctx.CellPoints(cell)[inner]))
+    : EnteringSign(ctx, cell);
   // Rays cross the face with the sign of its projected orientation; back faces go.
   double unused;
   int projected;

@@ -683,12 +683,6 @@ inline FuzzOptions ParseFuzzOptions(
   return o;
 }
 
-/// Whether MERAY_KNOWN_DEFECTS=1: run the known, unfixed defects (which then fail).
-inline bool KnownDefects()
-{
-  const char* known = std::getenv("MERAY_KNOWN_DEFECTS");
-  return known && std::strcmp(known, "1") == 0;
-}
 
 } // namespace meraytest
 

@@ -272,6 +272,32 @@ inline CellMesh MixedBox(int n, double warp, std::uint32_t seed)
   return m;
 }
 
+/// Hexahedra of `m` with an inverted or flat corner (the three edges at a vertex not
+/// right-handed, VTK order): invalid cells, whose triangulated surface may fold through itself.
+inline int InvertedHexahedra(const CellMesh& m)
+{
+  static const int adjacent[8][3] = { { 1, 3, 4 }, { 2, 0, 5 }, { 3, 1, 6 }, { 0, 2, 7 },
+    { 7, 5, 0 }, { 4, 6, 1 }, { 5, 7, 2 }, { 6, 4, 3 } };
+  int inverted = 0;
+  for (std::size_t c = 0; c < m.Shapes.size(); ++c)
+  {
+    if (m.Shapes[c] != meray::ShapeHexahedron)
+    {
+      continue;
+    }
+    const std::int64_t* v = m.Connectivity.data() + m.Offsets[c];
+    bool bad = false;
+    for (int k = 0; k < 8 && !bad; ++k)
+    {
+      const double* p = &m.Points[3 * v[k]];
+      bad = meray::Orient3DSign(p, &m.Points[3 * v[adjacent[k][0]]],
+              &m.Points[3 * v[adjacent[k][1]]], &m.Points[3 * v[adjacent[k][2]]]) <= 0;
+    }
+    inverted += bad ? 1 : 0;
+  }
+  return inverted;
+}
+
 /// An n^3 grid of hexahedra over [0, n]^3 with its interior points (with `boundary`, all its
 /// points: non-planar boundary quads) displaced by up to `warp` and its point ids shuffled (so
 /// the quad diagonals go every way).

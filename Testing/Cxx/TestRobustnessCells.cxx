@@ -19,13 +19,12 @@
  * seeded fuzz over random meshes, views (eyes inside the mesh too) and aims: MERAY_FUZZ_RAYS
  * / 3 rays (default 2000); `--fuzz-rays N` (and `--fuzz-seed S`) runs only the fuzzer.
  *
- * KNOWN DEFECT (test04, run with MERAY_KNOWN_DEFECTS=1): rays through an edge where a cell's
- * triangulated surface folds and that lies on the mesh boundary (the diagonal of a warped
- * boundary quad, or an edge between such a quad and the cell's other faces) leave and
- * re-enter the mesh at the same depth; meray then stops the walk there, walks on across the
- * gap outside, or counts a segment twice. With warped boundary quads the default suite
- * therefore aims only at vertices and quad centres, and the fuzzer uses boundary-warped
- * grids only in the known-defect mode.
+ * Former known defect (test04, literal cases): rays through an edge where a cell's
+ * triangulated surface folds on the mesh boundary (the diagonal of a warped boundary quad, or
+ * an edge between such a quad and the cell's other faces) leave and re-enter the mesh at the
+ * same depth; meray stopped the walk there, walked on across the gap outside, or (ME) counted
+ * a segment twice. Fixed: the crossed-triangle history is the ray's (over all its walks), and
+ * an exit at the entry's depth within rounding counts as ahead of it.
  */
 #ifdef MERAY_HAVE_CGAL
 #include "RobustnessScenes.h"
@@ -156,7 +155,7 @@ struct NamedMesh
 {
   const char* Name;
   CellMesh Mesh;
-  bool FoldedBoundary; ///< warped boundary quads: the known defect's rays (see the top)
+  bool FoldedBoundary; ///< warped boundary quads (folds on the mesh boundary, see the top)
 };
 
 std::vector<NamedMesh> SuiteMeshes()
@@ -194,19 +193,13 @@ void test01_oracle_on_hexahedra()
 
 // Per mesh: 3 axis views, 2 exact shear views (rays along the (1,1,0) and (1,1,1) lines of
 // the lattice), 3 random rotations and 3 perspective views (eye outside), each with rays at up
-// to `perView` targets of every kind (a seeded sample), both modes. `folded`: only the meshes
-// with warped boundary quads, all aims (the known defect); otherwise their edge and diagonal
-// aims are left out.
-void AimedRays(bool folded)
+// to `perView` targets of every kind (a seeded sample), both modes.
+void AimedRays()
 {
   const int perView = 40;
   Tally all;
   for (NamedMesh& nm : SuiteMeshes())
   {
-    if (folded && !nm.FoldedBoundary)
-    {
-      continue;
-    }
     Judge judge(nm.Mesh);
     MERAY_CHECK(judge.Built);
     const std::vector<Target> targets = MeshTargets(nm.Mesh);
@@ -242,10 +235,6 @@ void AimedRays(bool folded)
       judge.SetView(m);
       for (int k = 0; k < TargetKinds; ++k)
       {
-        if (nm.FoldedBoundary && !folded && (k == TargetEdge || k == TargetDiagonal))
-        {
-          continue;
-        }
         std::vector<const Target*> sample = byKind[k];
         std::shuffle(sample.begin(), sample.end(), rng);
         sample.resize(std::min<std::size_t>(sample.size(), perView));
@@ -272,14 +261,12 @@ void AimedRays(bool folded)
       Report(label, kinds[k]);
     }
   }
-  Report(folded ? "known defect: warped boundary quads, aimed rays"
-                : "hexahedral and mixed meshes, aimed rays (all)",
-    all);
+  Report("hexahedral and mixed meshes, aimed rays (all)", all);
 }
 
 void test02_aimed_rays()
 {
-  AimedRays(false);
+  AimedRays();
 }
 
 void test03_lattice_rays()
@@ -290,10 +277,6 @@ void test03_lattice_rays()
   Tally t;
   for (NamedMesh& nm : SuiteMeshes())
   {
-    if (nm.FoldedBoundary)
-    {
-      continue; // lattice rays run along its boundary quads' edges and diagonals
-    }
     Judge judge(nm.Mesh);
     for (int axis = 0; axis < 3; ++axis)
     {
@@ -321,9 +304,8 @@ struct LiteralCase
   double X, Y;
 };
 
-bool test04_known_defects_folded_boundary()
+bool test04_folded_boundary_regressions()
 {
-  // Runs (and fails) only with MERAY_KNOWN_DEFECTS=1, so ctest stays green until fixed.
   // Found by test02 (WarpedHexGrid(3, 0.25, 12, true)); each reduced to the cells of that grid
   // the ray crosses, ids renumbered in the same order (so every quad splits alike). Parallel
   // rays; the ray passes exactly through the fold (an edge of the split) of a warped quad on
@@ -394,10 +376,79 @@ bool test04_known_defects_folded_boundary()
     r.Y = c.Y;
     Judge1(judge, r, c.What, t);
   }
-  std::printf("known defects (literal, folded boundary quads): %lld of %lld rays defective\n",
+  std::printf("folded boundary quads (literal, former defects): %lld of %lld rays defective\n",
     t.Defects, t.Rays);
-  AimedRays(true);
   return t.Defects == 0;
+}
+
+void test05_fuzz_regressions()
+{
+  // Found by long fuzz runs (seeds 7 and 11, 150,000 and 60,000 rays); the fuzzer's meshes
+  // rebuilt from their parameters. Boundary-warped grids: a warped hexahedron is not convex,
+  // and the vertex MakeFrontFace took as its inner side could lie beyond a folded boundary
+  // triangle, which then lost its entry (lengths 0 or too short); now the cell's volume gives
+  // the entering sign. Scene 281: an ME face record of a nearly edge-on face (condition ~1e4)
+  // gave a depth 1e-5 off; records are now kept only below condition 1e3.
+  struct FuzzCase
+  {
+    int N;
+    double Warp;
+    std::uint32_t Seed;
+    bool Boundary, Perspective;
+    double DataToView[16];
+    double X, Y;
+  };
+  const FuzzCase cases[] = {
+    // seed 7 scene 281 view 0: EME 1.4335724937929806, ME 1.4335869348301169,
+    // exact 1.4335724937929804.
+    { 2, 0.094099999999999989, 2328428738u, false, true,
+      { 0.56663689129729633, 0.81665286770083956, -0.10954783017901784, -0.95446681967864466,
+        0.70762056547689944, -0.5504191550286992, -0.44307097523043137, -0.11017682656206884,
+        -0.42213240663930196, 0.17354206249058909, -0.88976816295674621, 1.7795376245028494, 0, 0,
+        0, 1 },
+      -1.3131846322449368, -3.1260023997945443 },
+    // seed 7 scene 293 view 1: EME 0.18610888884209287, ME 0.18610888884209298, exact
+    // 0.23825067174223502.
+    { 2, 0.31424999999999997, 1987864375u, true, false,
+      { -0.10462803837934342, -0.10593519738560453, 0.9888532285125855, 0, -0.99148544665538363,
+        -0.066394790765410328, -0.11201937702822579, 0, 0.077521498021291269, -0.99215395262735817,
+        -0.098086449780000251, 0, 0, 0, 0, 1 },
+      0.35384137634954005, -0.025089717394686004 },
+    // seed 7 scene 293 view 1: EME 0.68405962271343168, ME 0.68405962271343179, exact
+    // 0.81438222265746596.
+    { 2, 0.31424999999999997, 1987864375u, true, false,
+      { -0.10462803837934342, -0.10593519738560453, 0.9888532285125855, 0, -0.99148544665538363,
+        -0.066394790765410328, -0.11201937702822579, 0, 0.077521498021291269, -0.99215395262735817,
+        -0.098086449780000251, 0, 0, 0, 0, 1 },
+      0.21213346325147611, -0.11535220163637647 },
+    // seed 7 scene 293 view 2: EME 0, ME 0, exact 0.26306197622962701.
+    { 2, 0.31424999999999997, 1987864375u, true, false,
+      { 1, 0, 0.5, 0, 0, 1, 1, 0, 0, 0, 1, 0, 0, 0, 0, 1 }, -0.15980076799785956,
+      0.47081605005446603 },
+    // seed 11 scene 73 view 2: EME 0, ME 0, exact 2.1228047710694038.
+    { 2, 0.36114999999999997, 3790587331u, true, true,
+      { 1, 0, 0, -0.98371456932716494, 0, 1, 0, -0.99310861236659553, 0, 0, 1, 5.934047228158903, 0,
+        0, 0, 1 },
+      -0.026246856849393534, 0.04910652657205819 },
+    // seed 11 scene 73 view 3: EME 0, ME 0, exact 0.64101606939748035.
+    { 2, 0.36114999999999997, 3790587331u, true, false,
+      { 1, 0, -1, 0, 0, 1, -1, 0, 0, 0, 1, 0, 0, 0, 0, 1 }, 1.0477680051708236,
+      1.5841082556125343 },
+  };
+  Tally t;
+  for (const FuzzCase& c : cases)
+  {
+    Judge judge(WarpedHexGrid(c.N, c.Warp, c.Seed, c.Boundary));
+    MERAY_CHECK(judge.Built);
+    judge.SetView(c.DataToView);
+    oracle::Ray r;
+    r.Perspective = c.Perspective;
+    r.X = c.X;
+    r.Y = c.Y;
+    Judge1(judge, r, "fuzz regression", t);
+  }
+  Report("fuzz regressions (literal, warped hexahedra)", t);
+  MERAY_CHECK(t.Defects == 0);
 }
 
 // Random seeded meshes, views and aims; returns the number of rays judged.
@@ -406,16 +457,11 @@ long long Fuzz(long long rays, std::uint64_t seed)
   std::mt19937_64 rng(seed);
   Tally t;
   long long done = 0;
-  int sceneIndex = 0;
+  int sceneIndex = 0, invalid = 0;
   const auto start = std::chrono::steady_clock::now();
   while (done < rays)
   {
-    // Boundary-warped grids (kind 1) only in the known-defect mode.
     const int kind = static_cast<int>(rng() % 3);
-    if (kind == 1 && !KnownDefects())
-    {
-      continue;
-    }
     const int n = 2 + static_cast<int>(rng() % 2);
     const std::uint32_t meshSeed = static_cast<std::uint32_t>(rng());
     const double warp = 0.05 + 0.35 * static_cast<double>(rng() % 1000) / 1000.0;
@@ -431,6 +477,13 @@ long long Fuzz(long long rays, std::uint64_t seed)
       cells = WarpedHexGrid(n, warp, meshSeed, kind == 1);
       std::snprintf(mesh, sizeof mesh, "WarpedHexGrid(%d, %.17g, %u, %s)", n, warp, meshSeed,
         kind == 1 ? "true" : "false");
+      // Large warps can invert a corner (seed 7 scene 124: 7 of 27 hexahedra): an invalid
+      // mesh, whose cells' surfaces may fold through themselves; not a traversal question.
+      if (InvertedHexahedra(cells) > 0)
+      {
+        ++invalid;
+        continue;
+      }
     }
     Judge judge(cells);
     if (!judge.Built)
@@ -480,9 +533,10 @@ long long Fuzz(long long rays, std::uint64_t seed)
   }
   const double seconds =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("fuzz (hexahedra, mixed): seed %" PRIu64 ", %d scenes, %lld rays, %lld defective, "
-              "worst relative length error %.1e (%.1f s)\n",
-    seed, sceneIndex, t.Rays, t.Defects, t.WorstRelative, seconds);
+  std::printf("fuzz (hexahedra, mixed): seed %" PRIu64 ", %d scenes (%d with inverted "
+              "hexahedra left out), %lld rays, %lld defective, worst relative length error %.1e "
+              "(%.1f s)\n",
+    seed, sceneIndex, invalid, t.Rays, t.Defects, t.WorstRelative, seconds);
   MERAY_CHECK(t.Defects == 0);
   return t.Rays;
 }
@@ -496,10 +550,8 @@ int main(int argc, char** argv)
     test01_oracle_on_hexahedra();
     test02_aimed_rays();
     test03_lattice_rays();
-  }
-  if (KnownDefects())
-  {
-    MERAY_CHECK(test04_known_defects_folded_boundary());
+    MERAY_CHECK(test04_folded_boundary_regressions());
+    test05_fuzz_regressions();
   }
   Fuzz(fuzz.Rays, fuzz.Seed);
   std::printf("judged %lld rays, %lld defective, worst relative length error %.1e\n", Totals().Rays,
