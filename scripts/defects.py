@@ -440,6 +440,11 @@ def judge(exact, sigma, alpha, length=None):
         near = (np.abs(L - lo) <= tol) | (np.abs(L - hi) <= tol) | (np.abs(L - exact[:, :, 0]) <= tol)
         path |= amb & ~near
         res["path_defects"] = int(path.sum())
+        if os.environ.get("MERAY_DEFECTS_DEBUG"):
+            for j, i in zip(*np.nonzero(path)):
+                window = exact[max(0, j - 1):j + 2, max(0, i - 1):i + 2, 0]
+                print(f"  path defect at pixel ({i}, {j}): meray {L[j, i]!r}, exact [{lo[j, i]!r}, "
+                      f"{hi[j, i]!r}], {int(np.isnan(window).sum())} unbalanced neighbours", flush=True)
         res["max_path_error"] = float(np.nanmax(np.abs(L - np.clip(L, lo, hi)))) if L.size else 0.0
     return res
 
