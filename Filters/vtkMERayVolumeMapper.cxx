@@ -1,6 +1,7 @@
 #include "vtkMERayVolumeMapper.h"
 
 #include "CellShapes.h"
+#include "ExactPredicates.h"
 #include "PreIntegrationTable.h"
 #include "Renderer.h"
 #include "TransferFunction.h"
@@ -65,6 +66,7 @@ struct vtkMERayVolumeMapper::Internals
   vtkIdType TopologyPoints = -1;
   bool TopologyValid = false;
   bool TopologyPacked = true; // the PackNeighbors setting the topology was built with
+  vtkIdType TangledCells = 0; // hexahedra and voxels of the current points that are tangled
   vtkDataArray* PointsArray = nullptr;
   vtkMTimeType PointsTime = 0;
   vtkDataArray* ScalarArray = nullptr;
@@ -633,6 +635,15 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
     }
     in.PointsArray = points;
     in.PointsTime = points->GetMTime();
+    in.TangledCells = this->CountTangledCells(points);
+    if (in.TangledCells > 0)
+    {
+      vtkWarningMacro(<< in.TangledCells
+                      << " hexahedra or voxels are tangled (the edges at their corners are not "
+                         "all oriented alike: the cell folds through itself and has no "
+                         "well-defined inside); rays through them may be integrated wrongly. "
+                         "Untangle the mesh.");
+    }
   }
   if (!vol)
   {
@@ -1110,6 +1121,44 @@ vtkTypeInt64 vtkMERayVolumeMapper::GetNeighborBytes()
   return static_cast<vtkTypeInt64>(
     this->Internal->Mesh.GetNeighborBytes() + this->Internal->Mesh.GetBoundaryFaceBytes());
 }
+vtkIdType vtkMERayVolumeMapper::CountTangledCells(vtkDataArray* points)
+{
+  Internals& in = *this->Internal;
+  const std::int64_t* counts = in.Mesh.GetShapeCounts();
+  if (counts[meray::ShapeHexahedron - meray::ShapeTetra] +
+      counts[meray::ShapeVoxel - meray::ShapeTetra] ==
+    0)
+  {
+    return 0;
+  }
+  auto orient = [](const double* a, const double* b, const double* c, const double* d)
+  { return meray::Orient3DSign(a, b, c, d); };
+  vtkIdType tangled = 0;
+  for (std::int64_t c = 0; c < in.Mesh.GetNumberOfCells(); ++c)
+  {
+    const int shape = in.Mesh.GetCellShape(c);
+    if (shape != meray::ShapeHexahedron && shape != meray::ShapeVoxel)
+    {
+      continue;
+    }
+    const std::int64_t* ids = in.Mesh.GetCellPoints(c);
+    double xyz[8][3];
+    const double* corners[8];
+    for (int k = 0; k < 8; ++k)
+    {
+      points->GetTuple(ids[k], xyz[k]);
+      corners[k] = xyz[k];
+    }
+    tangled += meray::IsTangledCell(shape, corners, orient) ? 1 : 0;
+  }
+  return tangled;
+}
+
+vtkIdType vtkMERayVolumeMapper::GetNumberOfTangledCells()
+{
+  return this->Internal->TangledCells;
+}
+
 int vtkMERayVolumeMapper::GetNeighborBytesPerFace()
 {
   return this->Internal->TopologyValid ? this->Internal->Mesh.GetPackedNeighborWidth() : 0;

@@ -50,6 +50,7 @@
 #include <string> // for std::string
 
 class vtkCamera;
+class vtkDataArray;
 class vtkFloatArray;
 class vtkRayCastImageDisplayHelper;
 class vtkUnstructuredGrid;
@@ -282,6 +283,13 @@ public:
   int ComputeMeshStatistics(vtkIdType counts[5]);
 
   /**
+   * Hexahedra and voxels of the current input whose corners are not all oriented alike
+   * (tangled: the cell folds through itself), counted with exact predicates whenever the
+   * points or cells change; a warning says so when there are any.
+   */
+  vtkIdType GetNumberOfTangledCells();
+
+  /**
    * Number of rendered cells of a VTK cell type (VTK_TETRA, VTK_VOXEL, VTK_HEXAHEDRON,
    * VTK_WEDGE, VTK_PYRAMID) in the current topology, after ComputeMeshStatistics() or a render.
    */
@@ -393,6 +401,8 @@ private:
   bool BuildCells(vtkUnstructuredGrid* input);
   // Records and reports an error; returns 0.
   int Fail(const std::string& message);
+  // Tangled hexahedra and voxels (IsTangledCell) of the current topology at `points`.
+  vtkIdType CountTangledCells(vtkDataArray* points);
 #ifndef __VTK_WRAP__
   // The core's options from this mapper's settings (both render paths).
   void FillRenderOptions(meray::RenderOptions& options);

@@ -462,6 +462,57 @@ inline void ShapeCorner(int shape, int k, double r[3])
   r[2] = c[2];
 }
 
+/// Whether a hexahedron or voxel (`points`: its 8 vertices in VTK order) is tangled: the three
+/// edges at its corners are not all oriented alike (some corner right-handed, another
+/// left-handed or flat), so its surface folds through itself and the cell has no well-defined
+/// inside. A mirrored cell (every corner left-handed) is not tangled. Other shapes: false.
+/// `orient(a, b, c, d)` is the sign of det[b - a, c - a, d - a] (exact: Orient3DSign).
+template <class Orient>
+bool IsTangledCell(int shape, const double* const* points, Orient orient)
+{
+  if (shape != ShapeHexahedron && shape != ShapeVoxel)
+  {
+    return false;
+  }
+  int handedness = 0;
+  for (int k = 0; k < 8; ++k)
+  {
+    double r[3];
+    ShapeCorner(shape, k, r);
+    // The corners one parametric step away along x, y and z, and the parametric orientation
+    // of those three edges.
+    int along[3] = { -1, -1, -1 };
+    int parametric = 1;
+    for (int j = 0; j < 8; ++j)
+    {
+      double q[3];
+      ShapeCorner(shape, j, q);
+      int axis = -1, differing = 0;
+      for (int a = 0; a < 3; ++a)
+      {
+        if (q[a] != r[a])
+        {
+          axis = a;
+          ++differing;
+        }
+      }
+      if (differing == 1)
+      {
+        along[axis] = j;
+        parametric *= q[axis] > r[axis] ? 1 : -1;
+      }
+    }
+    const int sign =
+      parametric * orient(points[k], points[along[0]], points[along[1]], points[along[2]]);
+    if (sign == 0 || (handedness != 0 && sign != handedness))
+    {
+      return true;
+    }
+    handedness = sign;
+  }
+  return false;
+}
+
 /// Parametric centre of a shape (Newton's starting point).
 inline void ShapeCenter(int shape, double r[3])
 {

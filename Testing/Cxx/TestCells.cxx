@@ -5,6 +5,7 @@
  * quad diagonals), mesh counts, overlapping hex + tet parts, native interpolation, ME = EME.
  */
 #include "CellShapes.h"
+#include "ExactPredicates.h"
 #include "TestHelpers.h"
 
 #include <algorithm>
@@ -1344,6 +1345,67 @@ void test12_collapsed_hexahedra()
 }
 } // namespace
 
+void test15_tangled_hexahedra()
+{
+  // IsTangledCell: the unit hexahedron and voxel, mirrored, sheared and randomly warped
+  // (within 0.2) are not tangled; a vertex pushed through the opposite face, two vertices
+  // swapped (a bow tie) or a corner made flat are.
+  auto orient = [](const double* a, const double* b, const double* c, const double* d)
+  { return meray::Orient3DSign(a, b, c, d); };
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+  int wrong = 0, cases = 0;
+  for (int shape : { static_cast<int>(ShapeHexahedron), static_cast<int>(ShapeVoxel) })
+  {
+    for (int variant = 0; variant < 7; ++variant)
+    {
+      double p[8][3];
+      for (int k = 0; k < 8; ++k)
+      {
+        ShapeCorner(shape, k, p[k]);
+        if (variant == 1)
+        {
+          p[k][0] = -p[k][0]; // mirrored
+        }
+        else if (variant == 2)
+        {
+          p[k][0] += 0.7 * p[k][2]; // sheared
+        }
+        else if (variant == 3)
+        {
+          for (double& x : p[k])
+          {
+            x += jitter(rng);
+          }
+        }
+      }
+      if (variant == 4)
+      {
+        p[6][2] = -0.5; // through the bottom face
+      }
+      else if (variant == 5)
+      {
+        std::swap(p[0], p[1]); // bow tie
+      }
+      else if (variant == 6)
+      {
+        p[0][2] = 1.0; // corner 0 on the top face's plane: the corner at 3 is flat
+        p[0][0] = p[0][1] = 0.5;
+      }
+      const double* points[8];
+      for (int k = 0; k < 8; ++k)
+      {
+        points[k] = p[k];
+      }
+      const bool expected = variant >= 4;
+      wrong += IsTangledCell(shape, points, orient) == expected ? 0 : 1;
+      ++cases;
+    }
+  }
+  std::printf("tangled hexahedra: %d cases, %d wrong\n", cases, wrong);
+  MERAY_CHECK(wrong == 0);
+}
+
 int main()
 {
   test01_face_tables();
@@ -1359,6 +1421,7 @@ int main()
   test12_collapsed_hexahedra();
   test13_trilinear_map();
   test14_flat_cap_on_a_solid();
+  test15_tangled_hexahedra();
 #ifdef MERAY_HAVE_TETGEN
   test09_tetgen_beside_hexahedra();
 #endif

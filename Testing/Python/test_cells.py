@@ -337,3 +337,33 @@ def test08_collapsed_hexahedra(tools):
     assert len(warnings) == 1
     np.testing.assert_allclose(results[1][1], results[0][1], rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(results[1][0], results[0][0], atol=1e-6)
+
+
+def test09_tangled_hexahedra_warned(chamber_hex, hexahedra, tools):
+    # A hexahedron folding through itself (two vertex ids swapped: a bow tie) has no inside:
+    # the mapper counts such cells with exact predicates and warns. The bundled combustion
+    # chamber has 2 of them (the same cells become the 2 inverted tetrahedra of its
+    # tetrahedralised version); the 3-hexahedron grid and the mixed mesh none.
+    from vtkmodules.vtkCommonCore import vtkCommand
+    from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
+
+    def count(grid):
+        warnings = []
+        m = make_mapper(grid)
+        m.AddObserver(vtkCommand.WarningEvent, lambda obj, event, calldata=None: warnings.append(event))
+        assert m.ComputeMeshStatistics([0] * 5) == 1
+        return m.GetNumberOfTangledCells(), len(warnings)
+
+    assert count(hexahedra) == (0, 0)
+    assert count(meray.data.mixed_cells()) == (0, 0)
+    assert count(chamber_hex) == (2, 1)
+    tangled = vtkUnstructuredGrid()
+    tangled.SetPoints(hexahedra.GetPoints())
+    tangled.GetPointData().ShallowCopy(hexahedra.GetPointData())
+    tangled.Allocate(hexahedra.GetNumberOfCells())
+    for c in range(hexahedra.GetNumberOfCells()):
+        ids = [hexahedra.GetCell(c).GetPointId(k) for k in range(8)]
+        if c == 1:
+            ids[0], ids[1] = ids[1], ids[0]
+        tangled.InsertNextCell(VTK_HEXAHEDRON, 8, ids)
+    assert count(tangled) == (1, 1)
