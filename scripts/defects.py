@@ -513,11 +513,25 @@ def run(args):
             t = time.perf_counter()
             subprocess.run([oracle, "--scene", scene_path, "--out", out_path, "--threads", "2"], check=True, stdout=subprocess.DEVNULL)
             exact, unbalanced = read_oracle(out_path)
+            exact = exact.copy()  # writable
+            # Rays within one pixel of an unbalanced one pass by the fold where the mesh overlaps
+            # itself: there the boundary's inside length and the sum of the cells' chords differ
+            # (an invalid mesh has no single exact answer). Left out too, for every renderer.
+            fold = np.isnan(exact[:, :, 0])
+            near = np.zeros_like(fold)
+            if fold.any():
+                padded = np.pad(fold, 1)
+                for dj in (0, 1, 2):
+                    for di in (0, 1, 2):
+                        near |= padded[dj:dj + fold.shape[0], di:di + fold.shape[1]]
+                near &= ~fold
+                exact[near] = np.nan
             print(f"[{time.perf_counter() - t_start:7.0f} s] {scene['name']} {size}: oracle {time.perf_counter() - t:.0f} s, "
                   f"{int((exact[:, :, 2] > 0).sum())} covered, {int((exact[:, :, 2] > exact[:, :, 1]).sum())} ambiguous, "
                   f"{unbalanced} unbalanced", flush=True)
             per = entry["results"].get(str(size), {})
             per["oracle_unbalanced"] = int(unbalanced)
+            per["oracle_near_unbalanced"] = int(near.sum())
             for r in renderers:
                 if r.startswith("vtk") and not is_tetrahedral(grid):
                     per[r] = {"skipped": "tetrahedra only"}
@@ -712,12 +726,16 @@ def write_markdown(path, doc):
     for s in doc["scenes"]:
         for size in sizes:
             n = (s["results"].get(str(size)) or {}).get("oracle_unbalanced", 0)
+            m = (s["results"].get(str(size)) or {}).get("oracle_near_unbalanced", 0)
             if n:
                 L.append("")
                 L.append(
                     f"{s['name']} {size}²: {n:,} pixels left out (not counted as covered or defective): "
                     "the oracle's boundary crossings do not balance on their rays, so they have no "
-                    "exact length."
+                    f"exact length; and {m:,} pixels next to them (within one pixel), whose rays pass by "
+                    "the fold where the mesh overlaps itself: there the boundary's inside length and "
+                    "the sum of the cells' chords differ, so they have no single exact length either "
+                    "(all renderers alike)."
                 )
     L.append("")
     L.append(
