@@ -104,11 +104,10 @@ SCENES = [
         "what": "the combustion chamber tetrahedralised (vtkDataSetTriangleFilter, 215,040 tets: "
         "the bundled mesh of `meray render`), perspective, azimuth 30, elevation 20: the VTK "
         "comparison for chamber-hex-oblique (another boundary split, so other exact lengths). "
-        "2 of its tets are inverted (vtkDataSetTriangleFilter on strongly warped hexahedra): the "
+        "2 of its tets are inverted (vtkDataSetTriangleFilter on 2 tangled hexahedra): the "
         "mesh overlaps itself there, the oracle's crossings do not balance on the rays through "
-        "the fold (left out, below), and the one path defect at 1024² (5e-6 relative, ME, EME and "
-        "float-only alike, image exact) is a pixel next to them, where the exact length is as "
-        "ill-defined",
+        "the fold and on those within one pixel of them (no single exact length: left out, "
+        "below; the chamber's 2 tangled hexahedra, which the mapper warns about)",
     },
     {
         "name": "chamber-hex-oblique",
