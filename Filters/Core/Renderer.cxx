@@ -2194,6 +2194,9 @@ bool Renderer::Render(
     this->CellScalars, this->Function, options, this->Cache.get(), view.Type, this->PointsF,
     this->PointsD);
   ctx.Visible = this->UpdateVisibility(options.SkipEmptyCells && !pathLength, threads);
+  // A perspective eye inside the mesh: every ray starts in the cell holding it (located
+  // before the entry faces: an eye in a skipped cell suspends skipping for the frame).
+  const std::vector<std::int64_t> eyeCells = this->LocateEyeFor(view, threads, ctx.Visible);
 
   // ME: a new view updates the parameters of the faces already cached, in place (the cache
   // may also have been left behind by EME frames in between).
@@ -2297,12 +2300,6 @@ bool Renderer::Render(
     }
   }
   this->Statistics.SetupSeconds = SecondsSince(setupStart);
-
-  // A perspective eye inside the mesh: every ray starts in the cell holding it.
-  const std::vector<std::int64_t> eyeCells = view.Type == Projection::Perspective
-    ? this->LocateEye(threads, ctx.Visible)
-    : std::vector<std::int64_t>();
-  this->Statistics.EyeCell = eyeCells.empty() ? -1 : eyeCells.front();
 
   // The tiles, in parallel; each pixel is written by exactly one thread.
   const auto rayStart = Clock::now();
@@ -2479,7 +2476,32 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
   return v.Mask.empty() ? nullptr : v.Mask.data();
 }
 
-std::vector<std::int64_t> Renderer::LocateEye(int threads, const std::uint64_t* visible) const
+std::vector<std::int64_t> Renderer::LocateEyeFor(
+  const View& view, int threads, const std::uint64_t*& visible)
+{
+  if (view.Type != Projection::Perspective)
+  {
+    this->Statistics.EyeCell = -1;
+    return {};
+  }
+  std::vector<std::int64_t> cells = this->LocateEye(threads);
+  this->Statistics.EyeCell = cells.empty() ? -1 : cells.front();
+  // An eye in (or on the boundary of) a skipped cell: the rays start there, in cells the walk
+  // may not enter, and reach the visible ones through faces through the eye, which are never
+  // entries. Skip nothing this frame (the image is the same).
+  for (std::int64_t c : cells)
+  {
+    if (visible && !((visible[c >> 6] >> (c & 63)) & 1u))
+    {
+      visible = nullptr;
+      this->Statistics.VisibleCells = -1;
+      break;
+    }
+  }
+  return cells;
+}
+
+std::vector<std::int64_t> Renderer::LocateEye(int threads) const
 {
   // Cheap rejection first: outside the points' bounding box the eye is in no cell.
   const std::int64_t nPoints = this->Mesh->GetNumberOfPoints();
@@ -2504,10 +2526,9 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads, const std::uint64_t* 
   // non-convex: the forward ray from the eye (u = v = 0, the walk's predicates) crosses
   // their surface an odd number of times in front of the eye when it is inside, and meets it
   // at depth 0 when it is on the surface.
-  Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF, this->ScalarsD,
-    this->CellScalars, this->Function, RenderOptions(), nullptr, Projection::Perspective,
-    this->PointsF, this->PointsD);
-  ctx.Visible = visible;
+  const Context ctx = MakeContext(this->Mesh, this->ViewPoints.data(), this->ScalarsF,
+    this->ScalarsD, this->CellScalars, this->Function, RenderOptions(), nullptr,
+    Projection::Perspective, this->PointsF, this->PointsD);
   const std::int64_t nCells = this->Mesh->GetNumberOfCells();
   std::vector<std::vector<std::int64_t>> found(threads);
   ParallelForBlocks(nCells, threads,
@@ -2574,7 +2595,7 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads, const std::uint64_t* 
           }
           inside = onSurface || ahead % 2 == 1;
         }
-        if (inside && ctx.IsVisible(c))
+        if (inside)
         {
           found[thread].push_back(c);
         }
@@ -2606,6 +2627,7 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     this->CellScalars, this->Function, options, this->Cache.get(), view.Type, this->PointsF,
     this->PointsD);
   ctx.Visible = this->UpdateVisibility(options.SkipEmptyCells, 1);
+  const std::vector<std::int64_t> eyeCells = this->LocateEyeFor(view, 1, ctx.Visible);
   if (ctx.Cache && !SameView(ctx.Cache->RecordsView, view))
   {
     ctx.Cache->Clear();
@@ -2636,9 +2658,6 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
       ? options.DepthLimit[static_cast<std::int64_t>(j) * view.Width + i]
       : Infinity;
     RayWalker<Ray> walker(ctx, ray, scratch.Counters, scratch.Stats, &segments);
-    const std::vector<std::int64_t> eyeCells = view.Type == Projection::Perspective
-      ? this->LocateEye(1, ctx.Visible)
-      : std::vector<std::int64_t>();
     ok = walker.Run(
       entries.data(), static_cast<int>(entries.size()), tLimit, acc, pathLength, &eyeCells);
   };

@@ -179,9 +179,11 @@ public:
 private:
   bool Prepare(const View& view, const RenderOptions& options);
   // The cells containing the perspective eye (the view frame's origin); empty if outside.
-  // With `visible`, only the visible ones (a ray from an eye in skipped cells starts at its
-  // entries into the visible ones).
-  std::vector<std::int64_t> LocateEye(int threads, const std::uint64_t* visible) const;
+  std::vector<std::int64_t> LocateEye(int threads) const;
+  // LocateEye for a frame (none for parallel views), recorded in the statistics. An eye in a
+  // skipped cell turns skipping off for the frame (`visible` = nullptr).
+  std::vector<std::int64_t> LocateEyeFor(
+    const View& view, int threads, const std::uint64_t*& visible);
   // Empty-space skipping: brings the visible-cell mask up to date; returns it, or nullptr
   // when every cell is walked (skipping off, or every cell visible).
   const std::uint64_t* UpdateVisibility(bool skip, int threads);

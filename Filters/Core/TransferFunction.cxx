@@ -152,8 +152,14 @@ bool TransferFunction::IsTransparentOn(double lo, double hi) const
 
 int TransferFunction::FindInterval(double s) const
 {
-  return static_cast<int>(std::upper_bound(this->Breakpoints.begin(), this->Breakpoints.end(), s) -
-    this->Breakpoints.begin());
+  const int n = this->Size();
+  const int k =
+    static_cast<int>(std::upper_bound(this->Breakpoints.begin(), this->Breakpoints.end(), s) -
+      this->Breakpoints.begin());
+  // The last node belongs to the piece below it, as the first to the piece above: both ends
+  // of the node range are closed (an unclamped function has its node values there, as
+  // vtkPiecewiseFunction, and is zero only beyond).
+  return (k == n && n > 1 && s == this->Breakpoints[n - 1]) ? n - 1 : k;
 }
 
 } // namespace meray

@@ -34,14 +34,16 @@ public:
   bool Build();
 
   /// Index of the linear piece holding scalar s: 0 below the first breakpoint, Size() above
-  /// the last, k in between breakpoints k-1 and k.
+  /// the last, k in between breakpoints k-1 and k (the last breakpoint itself: Size() - 1).
   int FindInterval(double s) const;
   /// FindInterval, starting from a nearby interval (the previous sample of the same ray).
   int FindInterval(double s, int hint) const
   {
     const int n = this->Size();
     if (hint >= 0 && hint <= n && (hint == 0 || this->Breakpoints[hint - 1] <= s) &&
-      (hint == n || s < this->Breakpoints[hint]))
+      (hint == n
+          ? (n == 1 || s > this->Breakpoints[n - 1])
+          : (s < this->Breakpoints[hint] || (hint == n - 1 && s == this->Breakpoints[hint]))))
     {
       return hint;
     }

@@ -78,6 +78,21 @@ void test01_transparent_ranges()
     MERAY_CHECK(tau == 0.0);
     open.Evaluate(4.0, rgb, tau);
     MERAY_CHECK_CLOSE(tau, 0.5, 1e-15);
+    // At the end of the node range an unclamped function has its node value (as
+    // vtkPiecewiseFunction): review regression, the top node read 0, so a cell scalar equal
+    // to the range's maximum (the usual set-up) was drawn transparent.
+    TransferFunction top;
+    top.SetColor({ 0.0, 10.0 }, { 1, 1, 1, 1, 1, 1 }, true);
+    top.SetAttenuation({ 2.0, 10.0 }, { 1.0, 3.0 }, false);
+    MERAY_CHECK(top.Build());
+    top.Evaluate(10.0, rgb, tau);
+    MERAY_CHECK(tau == 3.0);
+    top.Evaluate(2.0, rgb, tau);
+    MERAY_CHECK(tau == 1.0);
+    top.Evaluate(10.5, rgb, tau);
+    MERAY_CHECK(tau == 0.0);
+    MERAY_CHECK(top.FindInterval(10.0, top.Size()) == top.FindInterval(10.0));
+    MERAY_CHECK(!top.IsTransparentOn(10.0, 10.0) && top.IsTransparentOn(10.5, 11.0));
     MERAY_CHECK(open.IsTransparentOn(0.0, 1.9) && !open.IsTransparentOn(0.0, 2.0));
     MERAY_CHECK(!open.IsTransparentOn(4.9, 5.0));
   }
@@ -307,9 +322,68 @@ void test04_eye_in_visible_and_skipped_cells()
     v.DataToView[7] = -eye[1];
     v.DataToView[11] = -eye[2];
     const std::int64_t visible = CompareSkipping(scene, v, "eye inside");
-    MERAY_CHECK(visible > 0);
-    // The eye is located among the visible cells only.
-    MERAY_CHECK((scene.Render.GetLastFrameStatistics().EyeCell >= 0) == (e == 1));
+    // An eye in a skipped cell suspends skipping for the frame (every cell walked: -1).
+    MERAY_CHECK(e == 1 ? visible > 0 : visible == -1);
+    MERAY_CHECK(scene.Render.GetLastFrameStatistics().EyeCell >= 0);
+  }
+  // Regression (review): the eye exactly on a vertex shared by visible and skipped cells of a
+  // checkerboard (cell scalars (i + j + k) % 2 on a 2^3 grid of cubes, 5 tets each, the eye at
+  // the central vertex (1, 1, 1), looking along (1.3, 0.7, 1.1), 80 degrees). The perturbed
+  // eye lies in one cell for every ray; when that cell was skipped, the rays reached no
+  // visible cell (faces through the eye are never entries) and 1,673 of 1,681 pixels came out
+  // transparent with no ray counted as lost.
+  {
+    GridMesh grid = MakeGrid(2, true);
+    std::vector<double> values(grid.Cells.size() / 4);
+    for (std::size_t c = 0; c < values.size(); ++c)
+    {
+      const int cube = static_cast<int>(c / 5), i = cube % 2, j = (cube / 2) % 2, k = cube / 4;
+      values[c] = (i + j + k) % 2;
+    }
+    TransferFunction tf;
+    tf.SetColor({ 0.0, 1.0 }, { 1, 1, 1, 1, 0.5, 0 }, true);
+    tf.SetAttenuation({ 0.0, 0.5, 1.0 }, { 0.0, 0.0, 1.0 }, true);
+    MERAY_CHECK(tf.Build());
+    MeshRenderer board(std::move(grid), tf, values);
+    View w;
+    w.Type = Projection::Perspective;
+    w.Width = w.Height = 41;
+    const double half = std::tan(40.0 * 3.14159265358979323846 / 180.0);
+    w.X0 = w.Y0 = -half;
+    w.DX = w.DY = 2.0 * half / 41;
+    // Rows of the rotation taking the view direction (1.3, 0.7, 1.1) to +z, then the eye at
+    // the vertex (1, 1, 1) moved to the origin.
+    const double d[3] = { 1.3, 0.7, 1.1 };
+    const double ln = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    const double z[3] = { d[0] / ln, d[1] / ln, d[2] / ln };
+    double x[3] = { z[2], 0.0, -z[0] };
+    const double lx = std::sqrt(x[0] * x[0] + x[2] * x[2]);
+    x[0] /= lx;
+    x[2] /= lx;
+    const double y[3] = { z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2],
+      z[0] * x[1] - z[1] * x[0] };
+    const double* rows[3] = { x, y, z };
+    for (int r = 0; r < 3; ++r)
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        w.DataToView[4 * r + c] = rows[r][c];
+      }
+      w.DataToView[4 * r + 3] = -(rows[r][0] + rows[r][1] + rows[r][2]);
+    }
+    CompareSkipping(board, w, "eye on a vertex of visible and skipped cells");
+    std::vector<float> rgba(4 * 41 * 41);
+    RenderOptions options;
+    options.SkipEmptyCells = true;
+    MERAY_CHECK(board.Render.Render(w, options, rgba.data(), nullptr));
+    int opaque = 0;
+    for (int p = 0; p < 41 * 41; ++p)
+    {
+      opaque += rgba[4 * p + 3] > 0.1f ? 1 : 0;
+    }
+    std::printf(
+      "eye on a checkerboard vertex: %d of %d pixels with alpha > 0.1\n", opaque, 41 * 41);
+    MERAY_CHECK(opaque > 41 * 41 / 2);
   }
 }
 
