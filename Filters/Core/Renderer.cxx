@@ -614,14 +614,23 @@ public:
     bool ok = true;
     if (eyeCells && !eyeCells->empty())
     {
-      // The perturbed ray passes through one of them (any, on a shared face or vertex).
+      // Per group of face-connected eye cells (one per part of the mesh holding the eye, -1
+      // between groups) the perturbed ray passes through one of them (any, on a shared face
+      // or vertex); the eye on a part's boundary, looking out: that part starts at entries.
       bool started = false;
-      for (std::size_t k = 0; k < eyeCells->size() && !started; ++k)
+      for (std::size_t k = 0; k <= eyeCells->size(); ++k)
       {
-        started = this->StartInside((*eyeCells)[k], walks[0]);
+        if (k == eyeCells->size() || (*eyeCells)[k] < 0)
+        {
+          active += started ? 1 : 0;
+          started = false;
+          continue;
+        }
+        if (!started && active < MaxActiveWalks)
+        {
+          started = this->StartInside((*eyeCells)[k], walks[active]);
+        }
       }
-      // The eye on the boundary, looking out: this ray starts outside, at its entries.
-      active = started ? 1 : 0;
     }
     while (acc.Alpha < this->Ctx.MaxOpacity)
     {
@@ -2484,14 +2493,63 @@ std::vector<std::int64_t> Renderer::LocateEyeFor(
     this->Statistics.EyeCell = -1;
     return {};
   }
-  std::vector<std::int64_t> cells = this->LocateEye(threads);
-  this->Statistics.EyeCell = cells.empty() ? -1 : cells.front();
+  std::vector<std::int64_t> found = this->LocateEye(threads);
+  this->Statistics.EyeCell = found.empty() ? -1 : found.front();
+  // Group them by face adjacency: cells of one part around the eye (on a face, edge or
+  // vertex) are face-connected through cells holding it; unconnected parts overlapping at the
+  // eye form separate groups, and each gets its walk. Groups are separated by -1.
+  const std::size_t n = found.size();
+  std::vector<std::size_t> root(n);
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    root[k] = k;
+  }
+  auto find = [&root](std::size_t k)
+  {
+    while (root[k] != k)
+    {
+      k = root[k] = root[root[k]];
+    }
+    return k;
+  };
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const int faces = GetShapeFaces(this->Mesh->GetCellShape(found[k]))->Faces;
+    for (int f = 0; f < faces; ++f)
+    {
+      const std::int64_t other = this->Mesh->GetNeighbor(found[k], f);
+      const auto it = std::lower_bound(found.begin(), found.end(), other);
+      if (other >= 0 && it != found.end() && *it == other)
+      {
+        root[find(k)] = find(static_cast<std::size_t>(it - found.begin()));
+      }
+    }
+  }
+  std::vector<std::int64_t> cells;
+  for (std::size_t g = 0; g < n; ++g)
+  {
+    if (find(g) != g)
+    {
+      continue;
+    }
+    if (!cells.empty())
+    {
+      cells.push_back(-1);
+    }
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      if (find(k) == g)
+      {
+        cells.push_back(found[k]);
+      }
+    }
+  }
   // An eye in (or on the boundary of) a skipped cell: the rays start there, in cells the walk
   // may not enter, and reach the visible ones through faces through the eye, which are never
   // entries. Skip nothing this frame (the image is the same).
   for (std::int64_t c : cells)
   {
-    if (visible && !((visible[c >> 6] >> (c & 63)) & 1u))
+    if (visible && c >= 0 && !((visible[c >> 6] >> (c & 63)) & 1u))
     {
       visible = nullptr;
       this->Statistics.VisibleCells = -1;

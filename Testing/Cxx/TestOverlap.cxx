@@ -161,10 +161,69 @@ void test03_box_with_cavity()
 }
 } // namespace
 
+void test04_eye_inside_overlapping_parts()
+{
+  // Regression (review): a perspective eye inside two unconnected, overlapping parts (a 4^3
+  // grid of 5-tet cubes and a copy shifted by (0.37, 0.21, 0.5), the eye at (2.1, 2.2, 2.3)):
+  // only the part of the first eye cell found was drawn. Every ray must travel the sum of
+  // its lengths in the parts rendered alone.
+  const GridMesh part = MakeGrid(4, true);
+  const double shift[3] = { 0.37, 0.21, 0.5 };
+  GridMesh both = part;
+  const std::int64_t base = static_cast<std::int64_t>(part.Points.size() / 3);
+  for (std::size_t k = 0; k < part.Points.size(); ++k)
+  {
+    both.Points.push_back(part.Points[k] + shift[k % 3]);
+  }
+  both.Scalars.insert(both.Scalars.end(), part.Scalars.begin(), part.Scalars.end());
+  for (std::int64_t id : part.Cells)
+  {
+    both.Cells.push_back(base + id);
+  }
+  GridMesh second = part;
+  for (std::size_t k = 0; k < second.Points.size(); ++k)
+  {
+    second.Points[k] += shift[k % 3];
+  }
+  View v;
+  v.Type = Projection::Perspective;
+  v.Width = v.Height = 24;
+  v.X0 = v.Y0 = -1.0;
+  v.DX = v.DY = 2.0 / 24;
+  v.DataToView[3] = -2.1;
+  v.DataToView[7] = -2.2;
+  v.DataToView[11] = -2.3;
+  const TransferFunction tf = ConstantAttenuation(0.0, 30.0, 0.2);
+  std::vector<float> lengths[3], rgba(4 * 24 * 24);
+  const GridMesh* meshes[3] = { &part, &second, &both };
+  for (int m = 0; m < 3; ++m)
+  {
+    MeshRenderer scene(*meshes[m], tf);
+    lengths[m].resize(24 * 24);
+    for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+    {
+      RenderOptions options;
+      options.Mode = mode;
+      MERAY_CHECK(scene.Render.Render(v, options, rgba.data(), lengths[m].data()));
+      MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+      MERAY_CHECK(scene.Render.GetLastFrameStatistics().EyeCell >= 0);
+    }
+  }
+  int wrong = 0;
+  for (int p = 0; p < 24 * 24; ++p)
+  {
+    const double expected = lengths[0][p] + lengths[1][p];
+    wrong += std::fabs(lengths[2][p] - expected) <= 1e-5 * expected ? 0 : 1;
+  }
+  std::printf("eye inside two overlapping parts: %d of %d rays wrong\n", wrong, 24 * 24);
+  MERAY_CHECK(wrong == 0);
+}
+
 int main()
 {
   test01_reentry_disjoint_cubes();
   test02_overlapping_cubes();
   test03_box_with_cavity();
+  test04_eye_inside_overlapping_parts();
   return Finish("TestOverlap");
 }
