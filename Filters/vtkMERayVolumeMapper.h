@@ -176,8 +176,10 @@ public:
    * Empty-space skipping (default on): cells whose scalars all lie where the scalar opacity
    * is zero are neither walked nor integrated; rays enter the visible cells at their faces
    * shared with skipped cells, as at the boundary of a non-convex mesh, so the image is the
-   * same (those cells add nothing) and no ray is lost. The visible cells are recomputed when
-   * the transfer function, the scalars or the mesh change (GetLastFrameRebuiltVisibleCells()),
+   * same (those cells add nothing; with early ray termination, MaximumOpacity < 1, a ray may
+   * stop at another point of its last cells: up to 1 - MaximumOpacity) and no ray is lost. An
+   * eye inside a skipped cell turns skipping off for that frame. The visible cells are recomputed
+   * when the transfer function, the scalars or the mesh change (GetLastFrameRebuiltVisibleCells()),
    * in one pass over the cells. RenderToImage() with a path-length array walks every cell
    * (path lengths are geometric).
    */
