@@ -113,6 +113,14 @@ bool TransferFunction::Build()
   }
   this->MaxAttenuation = std::max(this->MaxAttenuation, std::max(this->Below[3], this->Above[3]));
   const int n = this->Size();
+  this->ClosesBelow.assign(n, 0);
+  for (int k = 0; k < n; ++k)
+  {
+    const double x = this->Breakpoints[k];
+    this->ClosesBelow[k] = k > 0 &&
+      ((!this->ClampColor && x == this->ColorX.back()) ||
+        (!this->ClampOpacity && x == this->OpacityX.back()));
+  }
   this->ZeroPieces.assign(n + 2, 0);
   for (int p = 0; p <= n; ++p)
   {
@@ -152,14 +160,13 @@ bool TransferFunction::IsTransparentOn(double lo, double hi) const
 
 int TransferFunction::FindInterval(double s) const
 {
-  const int n = this->Size();
   const int k =
     static_cast<int>(std::upper_bound(this->Breakpoints.begin(), this->Breakpoints.end(), s) -
       this->Breakpoints.begin());
-  // The last node belongs to the piece below it, as the first to the piece above: both ends
-  // of the node range are closed (an unclamped function has its node values there, as
-  // vtkPiecewiseFunction, and is zero only beyond).
-  return (k == n && n > 1 && s == this->Breakpoints[n - 1]) ? n - 1 : k;
+  // The last node of an unclamped function closes the piece below it: the function has its
+  // node value there and is zero only beyond (its first node is the lower end of the piece
+  // above, as every breakpoint).
+  return (k > 0 && s == this->Breakpoints[k - 1] && this->ClosesBelow[k - 1]) ? k - 1 : k;
 }
 
 } // namespace meray

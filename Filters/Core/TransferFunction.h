@@ -34,16 +34,21 @@ public:
   bool Build();
 
   /// Index of the linear piece holding scalar s: 0 below the first breakpoint, Size() above
-  /// the last, k in between breakpoints k-1 and k (the last breakpoint itself: Size() - 1).
+  /// the last, k in between breakpoints k-1 and k. A breakpoint belongs to the piece above it,
+  /// except the last node of a function that is not clamped (zero beyond it): that one closes
+  /// the piece below, so the node has its value (as in vtkPiecewiseFunction).
   int FindInterval(double s) const;
   /// FindInterval, starting from a nearby interval (the previous sample of the same ray).
   int FindInterval(double s, int hint) const
   {
     const int n = this->Size();
-    if (hint >= 0 && hint <= n && (hint == 0 || this->Breakpoints[hint - 1] <= s) &&
-      (hint == n
-          ? (n == 1 || s > this->Breakpoints[n - 1])
-          : (s < this->Breakpoints[hint] || (hint == n - 1 && s == this->Breakpoints[hint]))))
+    // Valid when FindInterval(s) would return it: s within the piece, its ends assigned as
+    // there (a breakpoint belongs to the piece above it unless it closes the one below).
+    if (hint >= 0 && hint <= n &&
+      (hint == 0 || this->Breakpoints[hint - 1] < s ||
+        (this->Breakpoints[hint - 1] == s && !this->ClosesBelow[hint - 1])) &&
+      (hint == n || s < this->Breakpoints[hint] ||
+        (s == this->Breakpoints[hint] && this->ClosesBelow[hint])))
     {
       return hint;
     }
@@ -101,6 +106,8 @@ private:
   // ZeroPieces[p]: how many of the pieces 0 .. p-1 (FindInterval's numbering, Size() + 1
   // pieces) have zero attenuation throughout (at both ends: they are linear).
   std::vector<int> ZeroPieces;
+  // ClosesBelow[k]: breakpoint k belongs to piece k (below it), not k + 1.
+  std::vector<char> ClosesBelow;
   std::uint64_t Version = 0;
 };
 

@@ -93,6 +93,14 @@ void test01_transparent_ranges()
     MERAY_CHECK(tau == 0.0);
     MERAY_CHECK(top.FindInterval(10.0, top.Size()) == top.FindInterval(10.0));
     MERAY_CHECK(!top.IsTransparentOn(10.0, 10.0) && top.IsTransparentOn(10.5, 11.0));
+    // The same at an unclamped opacity's last node inside the colour range (at 5 here).
+    open.Evaluate(5.0, rgb, tau);
+    MERAY_CHECK(tau == 1.0);
+    open.Evaluate(5.0 + 1e-12, rgb, tau);
+    MERAY_CHECK(tau == 0.0);
+    MERAY_CHECK(open.FindInterval(5.0, open.FindInterval(5.0)) == open.FindInterval(5.0));
+    MERAY_CHECK(open.FindInterval(5.0, open.FindInterval(5.0) + 1) == open.FindInterval(5.0));
+    MERAY_CHECK(!open.IsTransparentOn(5.0, 10.0) && open.IsTransparentOn(5.5, 10.0));
     MERAY_CHECK(open.IsTransparentOn(0.0, 1.9) && !open.IsTransparentOn(0.0, 2.0));
     MERAY_CHECK(!open.IsTransparentOn(4.9, 5.0));
   }
