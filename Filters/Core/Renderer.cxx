@@ -562,25 +562,38 @@ public:
     }
   }
 
-  // Non-tetrahedral meshes: the ray's last triangles crossed (sorted ids, a ring), over all
-  // its walks. A line crosses a triangle at most once, so when a warped cell offers several
-  // exits at one depth (the ray through a vertex where a quad folds), or the ray leaves a
-  // cell through a fold of its boundary and re-enters it at once, those already crossed are
-  // not candidates.
-  void RecordCrossing(const std::int64_t ids[3])
+  // Non-tetrahedral meshes: the ray's last triangles crossed (sorted ids and the cell they
+  // were crossed into or out of, a ring), over all its walks. A line crosses a triangle at
+  // most once, so when a warped cell offers several exits at one depth (the ray through a
+  // vertex where a quad folds), or the ray leaves a cell through a fold of its boundary and
+  // re-enters it at once, those it already crossed are not candidates. Keyed by cell too:
+  // unconnected parts sharing point ids each have their own crossing of such a triangle.
+  static constexpr int CrossedRing = 16;
+  void RecordCrossing(const std::int64_t ids[3], std::int64_t cell)
   {
-    SortedIds(ids, this->Crossed[this->CrossedCount % 8]);
+    std::int64_t* record = this->Crossed[this->CrossedCount % CrossedRing];
+    SortedIds(ids, record);
+    record[3] = cell;
     ++this->CrossedCount;
   }
+  // An exit from `from` into `to` (-1: out of the mesh): crossed for both cells.
+  void RecordExit(const std::int64_t ids[3], std::int64_t from, std::int64_t to)
+  {
+    this->RecordCrossing(ids, from);
+    if (to >= 0)
+    {
+      this->RecordCrossing(ids, to);
+    }
+  }
 
-  bool WasCrossed(const std::int64_t ids[3]) const
+  bool WasCrossed(const std::int64_t ids[3], std::int64_t cell) const
   {
     std::int64_t key[3];
     SortedIds(ids, key);
-    const int n = std::min(this->CrossedCount, 8);
+    const int n = std::min(this->CrossedCount, CrossedRing);
     for (int k = 0; k < n; ++k)
     {
-      if (std::equal(key, key + 3, this->Crossed[k]))
+      if (this->Crossed[k][3] == cell && std::equal(key, key + 3, this->Crossed[k]))
       {
         return true;
       }
@@ -750,7 +763,7 @@ public:
     w.RValid = false;
     if (!this->Ctx.Tetrahedral)
     {
-      this->RecordCrossing(w.Ids);
+      this->RecordCrossing(w.Ids, w.Cell);
     }
     w.Sample0.Interval = -1;
     if (!this->Ctx.CellScalars)
@@ -833,7 +846,7 @@ public:
     w.RValid = false;
     if (!this->Ctx.Tetrahedral)
     {
-      this->RecordCrossing(w.Ids);
+      this->RecordCrossing(w.Ids, w.Cell);
     }
     w.Sample0.Interval = -1;
     if (!this->Ctx.CellScalars)
@@ -1277,7 +1290,7 @@ public:
     w.NextValues[2] = -ve[k];
     if (!this->Ctx.Tetrahedral)
     {
-      this->RecordCrossing(w.NextIds);
+      this->RecordExit(w.NextIds, w.Cell, w.Next);
     }
     const double* pa = vp + 3 * a;
     const double* pb = vp + 3 * b;
@@ -1465,7 +1478,7 @@ public:
         const Candidate& c = candidates[k];
         const std::int8_t* v = edges.V[c.Face][diagonal[c.Face]][c.Triangle];
         const std::int64_t ids[3] = { cp[v[0]], cp[v[1]], cp[v[2]] };
-        candidates[k].Crossed = this->WasCrossed(ids);
+        candidates[k].Crossed = this->WasCrossed(ids, w.Cell);
         fresh -= candidates[k].Crossed ? 1 : 0;
       }
     }
@@ -1523,7 +1536,7 @@ public:
       w.NextIds[k] = cp[exit[k]];
       w.NextValues[k] = chosen.Values[k];
     }
-    this->RecordCrossing(w.NextIds);
+    this->RecordExit(w.NextIds, w.Cell, w.Next);
     if (this->Ctx.Native)
     {
       // The exit's parametric point, interpolated from its triangle's corners: Newton's start.
@@ -1619,7 +1632,7 @@ public:
   }
 
 private:
-  std::int64_t Crossed[8][3];
+  std::int64_t Crossed[CrossedRing][4];
   int CrossedCount = 0;
   const Context& Ctx;
   const Ray& R;
