@@ -298,6 +298,12 @@ struct Entry
   std::int64_t CellFace; // cell * KeyStride + triangle
 };
 
+// Bit `cell` of a per-cell bit mask.
+inline bool MaskBit(const std::uint64_t* mask, std::int64_t cell)
+{
+  return (mask[cell >> 6] >> (cell & 63)) & 1u;
+}
+
 // Everything a ray needs, shared read-only by all threads of a frame.
 struct Context
 {
@@ -325,9 +331,22 @@ struct Context
   const double* DataD; // view transform's rounding must not decide (flat cells)
   const std::uint64_t* Visible = nullptr; // empty-space skipping: bit per cell, or all visible
 
-  bool IsVisible(std::int64_t cell) const
+  bool IsVisible(std::int64_t cell) const { return !this->Visible || MaskBit(this->Visible, cell); }
+  /// A tetrahedron of zero volume on the input coordinates (the view transform's rounding must
+  /// not decide flatness).
+  bool IsFlatTetra(std::int64_t cell) const
   {
-    return !this->Visible || ((this->Visible[cell >> 6] >> (cell & 63)) & 1u);
+    const std::int64_t* cp = this->CellPoints(cell);
+    double q[4][3];
+    for (int k = 0; k < 4; ++k)
+    {
+      for (int i = 0; i < 3; ++i)
+      {
+        q[k][i] = this->DataF ? static_cast<double>(this->DataF[3 * cp[k] + i])
+                              : this->DataD[3 * cp[k] + i];
+      }
+    }
+    return Orient3DSign(q[0], q[1], q[2], q[3]) == 0;
   }
 
   double Scalar(std::int64_t k) const
@@ -1885,19 +1904,10 @@ bool MakeFrontFace(
   // cell into a sliver of arbitrary orientation, whose "front" faces may then be the ones it
   // shares with the mesh below it (no entry: the mesh behind it was missed).
   // (With empty-space skipping flat tetrahedra are skipped cells: none is asked about.)
-  if (omega != 0 && ctx.Shape(cell) == ShapeTetra && !ctx.Visible && (ctx.DataF || ctx.DataD))
+  if (omega != 0 && ctx.Shape(cell) == ShapeTetra && !ctx.Visible && (ctx.DataF || ctx.DataD) &&
+    ctx.IsFlatTetra(cell))
   {
-    const std::int64_t* cp = ctx.CellPoints(cell);
-    double q[4][3];
-    for (int k = 0; k < 4; ++k)
-    {
-      for (int i = 0; i < 3; ++i)
-      {
-        q[k][i] =
-          ctx.DataF ? static_cast<double>(ctx.DataF[3 * cp[k] + i]) : ctx.DataD[3 * cp[k] + i];
-      }
-    }
-    omega = Orient3DSign(q[0], q[1], q[2], q[3]) == 0 ? 0 : omega;
+    omega = 0;
   }
   if (omega == 0)
   {
@@ -2420,21 +2430,9 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
           {
             continue;
           }
-          if (points == 4 && ctx.Shape(c) == ShapeTetra)
+          if (points == 4 && ctx.Shape(c) == ShapeTetra && ctx.IsFlatTetra(c))
           {
-            double q[4][3];
-            for (int k = 0; k < 4; ++k)
-            {
-              for (int i = 0; i < 3; ++i)
-              {
-                q[k][i] = ctx.DataF ? static_cast<double>(ctx.DataF[3 * cp[k] + i])
-                                    : ctx.DataD[3 * cp[k] + i];
-              }
-            }
-            if (Orient3DSign(q[0], q[1], q[2], q[3]) == 0)
-            {
-              continue;
-            }
+            continue;
           }
           bits |= std::uint64_t(1) << (c & 63);
         }
@@ -2562,7 +2560,7 @@ std::vector<std::int64_t> Renderer::LocateEyeFor(
   // entries. Skip nothing this frame (the image is the same).
   for (std::int64_t c : cells)
   {
-    if (visible && c >= 0 && !((visible[c >> 6] >> (c & 63)) & 1u))
+    if (visible && c >= 0 && !MaskBit(visible, c))
     {
       visible = nullptr;
       this->Statistics.VisibleCells = -1;

@@ -194,6 +194,17 @@ void ToView(const View& v, const double* q, double out[3])
   out[2] = m[8] * q[0] + m[9] * q[1] + m[10] * q[2] + m[11];
 }
 
+// Makes `view` (a parallel view) a single pixel whose ray passes through data point `target`.
+void AimParallelPixel(View& view, const double* target)
+{
+  double q[3];
+  ToView(view, target, q);
+  view.Width = view.Height = 1;
+  view.PixelOffset = 0.0;
+  view.X0 = q[0];
+  view.Y0 = q[1];
+}
+
 RenderOptions Options(TraversalMode mode)
 {
   RenderOptions o;
@@ -570,18 +581,13 @@ void test05_overlapping_hex_and_tet()
     Rotation(0.3 * trial, 0.2 + 0.01 * trial, r);
     SetRotation(view, r);
     const double centre[3] = { u(rng), u(rng), u(rng) };
-    double q[3];
-    ToView(view, centre, q);
     const double p[3] = { centre[0] - 10 * r[6], centre[1] - 10 * r[7], centre[2] - 10 * r[8] };
     const double d[3] = { r[6], r[7], r[8] };
     const double lo1[3] = { 0, 0, 0 }, hi1[3] = { 2, 2, 2 };
     const double lo2[3] = { 1, 0.5, 0.75 }, hi2[3] = { 2.5, 2, 2.25 };
     const double l1 = BoxChord(lo1, hi1, p, d), l2 = BoxChord(lo2, hi2, p, d);
     View one = view;
-    one.Width = one.Height = 1;
-    one.PixelOffset = 0.0;
-    one.X0 = q[0];
-    one.Y0 = q[1];
+    AimParallelPixel(one, centre);
     std::vector<RaySegment> segments;
     double rgba[4], length = 0.0;
     for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
@@ -652,12 +658,7 @@ void test06_native_interpolation()
   View view;
   SetRotation(view, r);
   const double centre[3] = { 0.55, 0.45, 0.5 };
-  double q[3];
-  ToView(view, centre, q);
-  view.Width = view.Height = 1;
-  view.PixelOffset = 0.0;
-  view.X0 = q[0];
-  view.Y0 = q[1];
+  AimParallelPixel(view, centre);
   // The ray in data space and its chord through the cube.
   const double d[3] = { r[6], r[7], r[8] };
   const double p[3] = { centre[0] - 5 * d[0], centre[1] - 5 * d[1], centre[2] - 5 * d[2] };
@@ -1060,12 +1061,7 @@ void test10_cavity_and_components()
       const std::int64_t v = rays() % (cr.Cells.Points.size() / 3);
       std::copy(&cr.Cells.Points[3 * v], &cr.Cells.Points[3 * v] + 3, target);
     }
-    double q[3];
-    ToView(view, target, q);
-    view.Width = view.Height = 1;
-    view.PixelOffset = 0.0;
-    view.X0 = q[0];
-    view.Y0 = q[1];
+    AimParallelPixel(view, target);
     const double d[3] = { r[6], r[7], r[8] };
     const double p[3] = { target[0] - 20 * d[0], target[1] - 20 * d[1], target[2] - 20 * d[2] };
     const double lo1[3] = { 0, 0, 0 }, hi1[3] = { 6, 6, 6 }, lo2[3] = { 2, 2, 2 },
