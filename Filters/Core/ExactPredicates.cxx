@@ -195,15 +195,13 @@ inline int IdOrder(std::int64_t aId, std::int64_t bId)
 } // namespace
 
 int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId, double ox,
-  double oy, double& value, PredicateCounters& counters)
+  double oy, double bound, double& value, PredicateCounters& counters)
 {
   // (a - o) x (b - o) expanded into six exact products (the ox oy terms cancel).
   const double terms[6][3] = { { a[0], b[1], 1.0 }, { -a[0], oy, 1.0 }, { -ox, b[1], 1.0 },
     { -a[1], b[0], 1.0 }, { a[1], ox, 1.0 }, { oy, b[0], 1.0 } };
   // Reached when the double value is within SideRefineFactor bounds of zero: the sign needed
   // exact arithmetic only within one bound.
-  const double bound =
-    OrthoSideBound * (std::fabs((a[0] - ox) * (b[1] - oy)) + std::fabs((a[1] - oy) * (b[0] - ox)));
   ++(FilteredSign(value, bound) == 0 ? counters.ExactCalls : counters.RefinedValues);
   int sign = ExactSignOfSumOfProducts(terms, 6, &value);
   if (sign != 0)
@@ -236,15 +234,10 @@ int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int6
 }
 
 int PerspectiveSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
-  double u, double v, double& value, PredicateCounters& counters)
+  double u, double v, double bound, double& value, PredicateCounters& counters)
 {
   const double d[3] = { u, v, 1.0 };
-  const double p1 = a[1] * b[2], p2 = a[2] * b[1], p3 = a[2] * b[0], p4 = a[0] * b[2];
-  const double p5 = a[0] * b[1], p6 = a[1] * b[0];
-  const double permanent = std::fabs(u) * (std::fabs(p1) + std::fabs(p2)) +
-    std::fabs(v) * (std::fabs(p3) + std::fabs(p4)) + (std::fabs(p5) + std::fabs(p6));
-  ++(FilteredSign(value, PerspectiveSideBound * permanent) == 0 ? counters.ExactCalls
-                                                                : counters.RefinedValues);
+  ++(FilteredSign(value, bound) == 0 ? counters.ExactCalls : counters.RefinedValues);
   double terms[6][3];
   AppendDet3Terms(terms, 0, d, a, b, 1.0);
   int sign = ExactSignOfSumOfProducts(terms, 6, &value);

@@ -51,14 +51,17 @@ int Orient3DSign(const double* a, const double* b, const double* c, const double
 int Det3Sign(const double* p, const double* q, const double* r, double& value);
 
 /// Slow paths of OrthoSide / PerspectiveSide: exact evaluation (sign and a value accurate to
-/// about an ulp) and symbolic ties.
+/// about an ulp) and symbolic ties. `bound` is the filtered evaluation's error bound (only
+/// counted: whether the sign, or only the value, needed exact arithmetic).
 int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId, double ox,
-  double oy, double& value, PredicateCounters& counters);
+  double oy, double bound, double& value, PredicateCounters& counters);
 int PerspectiveSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
-  double u, double v, double& value, PredicateCounters& counters);
+  double u, double v, double bound, double& value, PredicateCounters& counters);
 
-/// Forward error bounds of the filtered evaluations (Shewchuk's orient2d bound; 8 eps over
-/// the permanent for the 3x3 determinant without differences).
+/// Forward error bounds of the filtered evaluations, per unit of RaySideMagnitude: Shewchuk's
+/// orient2d bound for parallel rays; for perspective rays 8 eps (the ray coordinates of a point
+/// carry two roundings each: 6 eps (1 + O(eps)) over the magnitudes of the exact terms, which
+/// the computed magnitudes underestimate by at most 7 eps).
 constexpr double OrthoSideBound = (3.0 + 16.0 * 1.1102230246251565e-16) * 1.1102230246251565e-16;
 constexpr double PerspectiveSideBound = 8.0 * 1.1102230246251565e-16;
 
@@ -80,26 +83,75 @@ inline int FilteredSign(double value, double bound)
 }
 
 /**
+ * A point in the frame of one ray, for its side tests: the ray is the z axis there, and the
+ * side of the ray against the edge a->b is the 2D cross product a x b of the points' (X, Y).
+ * Parallel rays x = ox, y = oy: (X, Y) = (a_x - ox, a_y - oy). Perspective rays from the eye
+ * (origin) along d = (u, v, 1): (X, Y) = (a_x - u a_z, a_y - v a_z), since
+ * d . (a x b) = det[d, a - a_z d, b - b_z d]. MX, MY bound |X|, |Y| and their rounding.
+ * A walk computes a vertex's RayPoint once and uses it for all the edges at that vertex.
+ */
+struct RayPoint
+{
+  double X, Y, MX, MY;
+};
+
+inline RayPoint OrthoRayPoint(const double* a, double ox, double oy)
+{
+  const double x = a[0] - ox, y = a[1] - oy;
+  return RayPoint{ x, y, std::fabs(x), std::fabs(y) };
+}
+
+inline RayPoint PerspectiveRayPoint(const double* a, double u, double v)
+{
+  const double ux = u * a[2], vy = v * a[2];
+  return RayPoint{ a[0] - ux, a[1] - vy, std::fabs(a[0]) + std::fabs(ux),
+    std::fabs(a[1]) + std::fabs(vy) };
+}
+
+/// The filtered side a x b of two RayPoints and its magnitude (error bound = the projection's
+/// constant times it). Antisymmetric bit for bit: exchanging a and b exchanges the two rounded
+/// products, and rounding a difference is symmetric, so both cells sharing an edge compute
+/// the same value up to its sign whatever their order.
+inline double RaySideValue(const RayPoint& a, const RayPoint& b, double& magnitude)
+{
+  magnitude = a.MX * b.MY + a.MY * b.MX;
+  return a.X * b.Y - a.Y * b.X;
+}
+
+/**
  * Side of a ray against the directed edge a->b for a parallel projection in view space: the
  * ray is the line x = ox, y = oy, travelling towards +z. Returns +1 or -1, never 0 (ties are
  * broken symbolically, see file comment), and `value` = orient2d(a, b, o) in double (exact
  * to about an ulp when it is close to zero).
  * `aId`/`bId` are global vertex ids, used only when a and b are the same point.
  */
-inline int OrthoSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
-  double ox, double oy, double& value, PredicateCounters& counters)
+inline int OrthoSide(const RayPoint& pa, const RayPoint& pb, const double* a, const double* b,
+  std::int64_t aId, std::int64_t bId, double ox, double oy, double& value,
+  PredicateCounters& counters)
 {
   ++counters.Evaluations;
-  const double left = (a[0] - ox) * (b[1] - oy);
-  const double right = (a[1] - oy) * (b[0] - ox);
-  value = left - right;
-  // std::fabs compiles to a mask; a `x < 0 ? -x : x` ternary (different on -0) to branches.
-  const double bound = OrthoSideBound * (std::fabs(left) + std::fabs(right));
+  double magnitude;
+  value = RaySideValue(pa, pb, magnitude);
+  const double bound = OrthoSideBound * magnitude;
   if (const int sign = FilteredSign(value, SideRefineFactor * bound))
   {
     return sign;
   }
-  return OrthoSideExact(a, b, aId, bId, ox, oy, value, counters);
+  // The exact path and its symbolic perturbation are defined from the lower vertex id.
+  if (aId < bId)
+  {
+    return OrthoSideExact(a, b, aId, bId, ox, oy, bound, value, counters);
+  }
+  const int sign = OrthoSideExact(b, a, bId, aId, ox, oy, bound, value, counters);
+  value = -value;
+  return -sign;
+}
+
+inline int OrthoSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
+  double ox, double oy, double& value, PredicateCounters& counters)
+{
+  return OrthoSide(
+    OrthoRayPoint(a, ox, oy), OrthoRayPoint(b, ox, oy), a, b, aId, bId, ox, oy, value, counters);
 }
 
 /**
@@ -107,21 +159,32 @@ inline int OrthoSide(const double* a, const double* b, std::int64_t aId, std::in
  * ray starts at the eye (origin) with direction d = (u, v, 1). Returns +1 or -1, never 0, and
  * `value` = d . (a x b) in double (exact to about an ulp when it is close to zero).
  */
-inline int PerspectiveSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
-  double u, double v, double& value, PredicateCounters& counters)
+inline int PerspectiveSide(const RayPoint& pa, const RayPoint& pb, const double* a, const double* b,
+  std::int64_t aId, std::int64_t bId, double u, double v, double& value,
+  PredicateCounters& counters)
 {
   ++counters.Evaluations;
-  const double p1 = a[1] * b[2], p2 = a[2] * b[1], p3 = a[2] * b[0], p4 = a[0] * b[2];
-  const double p5 = a[0] * b[1], p6 = a[1] * b[0];
-  value = u * (p1 - p2) + v * (p3 - p4) + (p5 - p6);
-  const double permanent = std::fabs(u) * (std::fabs(p1) + std::fabs(p2)) +
-    std::fabs(v) * (std::fabs(p3) + std::fabs(p4)) + (std::fabs(p5) + std::fabs(p6));
-  const double bound = PerspectiveSideBound * permanent;
+  double magnitude;
+  value = RaySideValue(pa, pb, magnitude);
+  const double bound = PerspectiveSideBound * magnitude;
   if (const int sign = FilteredSign(value, SideRefineFactor * bound))
   {
     return sign;
   }
-  return PerspectiveSideExact(a, b, aId, bId, u, v, value, counters);
+  if (aId < bId)
+  {
+    return PerspectiveSideExact(a, b, aId, bId, u, v, bound, value, counters);
+  }
+  const int sign = PerspectiveSideExact(b, a, bId, aId, u, v, bound, value, counters);
+  value = -value;
+  return -sign;
+}
+
+inline int PerspectiveSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
+  double u, double v, double& value, PredicateCounters& counters)
+{
+  return PerspectiveSide(PerspectiveRayPoint(a, u, v), PerspectiveRayPoint(b, u, v), a, b, aId, bId,
+    u, v, value, counters);
 }
 
 } // namespace meray

@@ -155,8 +155,10 @@ inline void IntegratePreIntegratedPiece(const PreIntegrationTable& table, double
   // The table's F behaves like sqrt(1 - gamma) towards infinite depth, where bilinear
   // interpolation is poor (an error of ~0.03 in F at depth 500 with 128^2): thick pieces, whose
   // exp() dominates the cost anyway, take the exact integral.
-  const double f = x0 > 4.0 || x1 > 4.0 ? GaussianTransmittanceIntegral(x0, 0.5 * (x1 - x0))
-                                        : table.Lookup(x0, x1);
+  // (A NaN depth is not <= 4 either: it takes the integral, whose result is NaN, not a read
+  // outside the table.)
+  const double f = x0 <= 4.0 && x1 <= 4.0 ? table.LookupModerate(x0, x1)
+                                          : GaussianTransmittanceIntegral(x0, 0.5 * (x1 - x0));
   for (int k = 0; k < 3; ++k)
   {
     const double c = c0[k] - c1[k] * transmittance + (c1[k] - c0[k]) * f;

@@ -56,6 +56,20 @@ public:
       w0 * ((1.0 - w1) * next[0] + w1 * next[1]);
   }
 
+  /// Lookup for depths known to lie in [0, 4] (the only ones IntegratePreIntegratedPiece asks
+  /// for): no clamping needed, gamma <= 0.8.
+  double LookupModerate(double x0, double x1) const
+  {
+    const double scale = this->Size - 1;
+    const double f0 = x0 / (1.0 + x0) * scale, f1 = x1 / (1.0 + x1) * scale;
+    const int i0 = static_cast<int>(f0), i1 = static_cast<int>(f1);
+    const double w0 = f0 - i0, w1 = f1 - i1;
+    const double* row = this->Values.data() + static_cast<std::size_t>(i0) * this->Size + i1;
+    const double* next = row + this->Size;
+    return (1.0 - w0) * ((1.0 - w1) * row[0] + w1 * row[1]) +
+      w0 * ((1.0 - w1) * next[0] + w1 * next[1]);
+  }
+
 private:
   int Size = 0;
   std::vector<double> Values; // Values[i0 * Size + i1] = F at gamma0 = i0/(N-1), gamma1 = i1/(N-1)

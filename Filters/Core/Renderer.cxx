@@ -53,18 +53,18 @@ struct OrthoRay
     x[1] = this->Oy;
     x[2] = t;
   }
-  // Edge sides are always evaluated from the lower vertex id, so both cells sharing an edge
-  // compute bit-identical values, not just identical signs.
+  RayPoint Project(const double* a) const { return OrthoRayPoint(a, this->Ox, this->Oy); }
+  // Edge sides are bit-identical in both cells sharing an edge (up to their sign), however
+  // the edge is directed; the exact path evaluates from the lower vertex id.
+  int Side(const RayPoint& pa, const RayPoint& pb, const double* a, const double* b,
+    std::int64_t ia, std::int64_t ib, double& value, PredicateCounters& counters) const
+  {
+    return OrthoSide(pa, pb, a, b, ia, ib, this->Ox, this->Oy, value, counters);
+  }
   int Side(const double* a, const double* b, std::int64_t ia, std::int64_t ib, double& value,
     PredicateCounters& counters) const
   {
-    if (ia < ib)
-    {
-      return OrthoSide(a, b, ia, ib, this->Ox, this->Oy, value, counters);
-    }
-    const int sign = OrthoSide(b, a, ib, ia, this->Ox, this->Oy, value, counters);
-    value = -value;
-    return -sign;
+    return OrthoSide(a, b, ia, ib, this->Ox, this->Oy, value, counters);
   }
 };
 
@@ -80,16 +80,16 @@ struct PerspectiveRay
     x[1] = this->V * t;
     x[2] = t;
   }
+  RayPoint Project(const double* a) const { return PerspectiveRayPoint(a, this->U, this->V); }
+  int Side(const RayPoint& pa, const RayPoint& pb, const double* a, const double* b,
+    std::int64_t ia, std::int64_t ib, double& value, PredicateCounters& counters) const
+  {
+    return PerspectiveSide(pa, pb, a, b, ia, ib, this->U, this->V, value, counters);
+  }
   int Side(const double* a, const double* b, std::int64_t ia, std::int64_t ib, double& value,
     PredicateCounters& counters) const
   {
-    if (ia < ib)
-    {
-      return PerspectiveSide(a, b, ia, ib, this->U, this->V, value, counters);
-    }
-    const int sign = PerspectiveSide(b, a, ib, ia, this->U, this->V, value, counters);
-    value = -value;
-    return -sign;
+    return PerspectiveSide(a, b, ia, ib, this->U, this->V, value, counters);
   }
 };
 
@@ -560,6 +560,10 @@ public:
     double R[3];          // native interpolation: parametric point at T0, if RValid
     bool RValid;
     double R1[3]; // native interpolation: estimate of the exit's parametric point
+    // Tetrahedra: the ray frame coordinates of Ids (and NextIds), if PValid (NextPValid), so
+    // that each step projects only the apex.
+    RayPoint P[3], NextP[3];
+    bool PValid, NextPValid;
   };
 
   static void SortedIds(const std::int64_t in[3], std::int64_t out[3])
@@ -699,10 +703,14 @@ public:
           this->Integrate(w, tLimit, scale, acc, length);
           break;
         }
-        this->Integrate(w, w.T1, scale, acc, length);
-        if (!this->Step(w, ok))
+        if (this->Ctx.Tetrahedral && !this->Ctx.CellScalars && !this->Trace)
         {
-          active = 0;
+          active = this->RunTetra(w, tEntry, tLimit, scale, acc, length, budget, ok) ? 1 : 0;
+        }
+        else
+        {
+          this->Integrate(w, w.T1, scale, acc, length);
+          active = this->Step(w, ok) ? 1 : 0;
         }
         if (!ok)
         {
@@ -762,6 +770,85 @@ public:
     return ok;
   }
 
+  // Run's common case in a tetrahedral mesh with point scalars (no trace): one walk and no
+  // entry before its exit. Integrates each cell and steps on for as long as that holds, the
+  // entry updated in place (FindExitTetra<true>); returns at the first loop head where it does
+  // not, with the walk as Run's loop would have it there (the next entry in Next*): false when
+  // the walk left the visible cells (with ok = false: lost). Decrements the budget for every
+  // loop head it passes.
+  bool RunTetra(Walk& w, double tEntry, double tLimit, double scale, RayAccumulator& acc,
+    double& length, std::int64_t& budget, bool& ok)
+  {
+    const TransferFunction& tf = *this->Ctx.Function;
+    const IntegratorType integrator = this->Ctx.Integrator;
+    const PreIntegrationTable* table = this->Ctx.PreIntegration;
+    const bool preIntegrated = integrator == IntegratorType::PreIntegrated && table;
+    const double maxOpacity = this->Ctx.MaxOpacity;
+    const std::uint64_t* visible = this->Ctx.Visible;
+    std::uint64_t steps = 0;
+    bool inside = true;
+    // The first cell's exit was found by FindExit: its next entry is in Next*.
+    std::copy(w.NextIds, w.NextIds + 3, w.Ids);
+    std::copy(w.NextValues, w.NextValues + 3, w.Values);
+    std::copy(w.NextP, w.NextP + 3, w.P);
+    w.PValid = w.NextPValid;
+    w.Sigma = w.NextSigma;
+    for (;;)
+    {
+      // Integrate(w, w.T1, ...) for a tetrahedron: the scalar is linear up to the exit.
+      if (w.T1 > w.T0)
+      {
+        ScalarSample end;
+        Sample(tf, w.S1, w.Sample0.Interval, end);
+        const double segment = (w.T1 - w.T0) * scale;
+        if (preIntegrated && w.Sample0.Interval == end.Interval)
+        {
+          // IntegrateSamples' first case, without its dispatch.
+          double color[3], alpha;
+          IntegratePreIntegratedPiece(
+            *table, segment, w.Sample0.Rgb, w.Sample0.Tau, end.Rgb, end.Tau, color, alpha);
+          Composite(acc, color, alpha);
+        }
+        else
+        {
+          IntegrateSamples(integrator, tf, w.Sample0, end, segment, acc, table);
+        }
+        w.Sample0 = end;
+        length += segment;
+      }
+      // Step(w, ok), the entry already in place.
+      ++steps;
+      if (w.Next < 0 || (visible && !MaskBit(visible, w.Next)))
+      {
+        inside = false;
+        break;
+      }
+      w.Cell = w.Next;
+      w.T0 = w.T1;
+      w.S0 = w.S1;
+      w.RValid = false;
+      if (!this->FindExitTetra<true>(w))
+      {
+        ok = false;
+        inside = false;
+        break;
+      }
+      // Run's loop head: leave whatever is not the common case to it.
+      if (!(acc.Alpha < maxOpacity) || budget < 1 || tEntry < w.T1 || w.T1 >= tLimit)
+      {
+        std::copy(w.Ids, w.Ids + 3, w.NextIds);
+        std::copy(w.Values, w.Values + 3, w.NextValues);
+        std::copy(w.P, w.P + 3, w.NextP);
+        w.NextPValid = w.PValid;
+        w.NextSigma = w.Sigma;
+        break;
+      }
+      --budget;
+    }
+    this->Stats.Steps += steps;
+    return inside;
+  }
+
   bool Start(const Entry& e, Walk& w)
   {
     w.Cell = e.CellFace / KeyStride;
@@ -773,8 +860,14 @@ public:
     const double* vp = this->Ctx.ViewPoints;
     for (int k = 0; k < 3; ++k)
     {
-      const std::int64_t a = w.Ids[k], b = w.Ids[(k + 1) % 3];
-      this->R.Side(vp + 3 * a, vp + 3 * b, a, b, w.Values[k], this->Counters);
+      w.P[k] = this->R.Project(vp + 3 * w.Ids[k]);
+    }
+    w.PValid = true;
+    for (int k = 0; k < 3; ++k)
+    {
+      const int k1 = (k + 1) % 3;
+      const std::int64_t a = w.Ids[k], b = w.Ids[k1];
+      this->R.Side(w.P[k], w.P[k1], vp + 3 * a, vp + 3 * b, a, b, w.Values[k], this->Counters);
     }
     w.Sigma = e.Sigma;
     w.T0 = e.T;
@@ -863,6 +956,7 @@ public:
     w.T0 = 0.0;
     w.S0 = 0.0;
     w.RValid = false;
+    w.PValid = false;
     if (!this->Ctx.Tetrahedral)
     {
       this->RecordCrossing(w.Ids, w.Cell);
@@ -910,6 +1004,11 @@ public:
     w.T0 = w.T1;
     w.S0 = w.S1;
     w.RValid = false;
+    w.PValid = w.NextPValid;
+    if (w.PValid)
+    {
+      std::copy(w.NextP, w.NextP + 3, w.P);
+    }
     if (!this->FindExit(w))
     {
       ok = false;
@@ -1030,7 +1129,7 @@ public:
       {
         ++this->Stats.InverseMapFailures;
       }
-      double weights[MaxCellPoints];
+      double weights[MaxCellPoints] = {};
       ShapeFunctions(shape, node.R, weights, nullptr);
       double value = 0.0;
       for (int k = 0; k < n; ++k)
@@ -1243,81 +1342,96 @@ public:
   }
 
   // A tetrahedron: the entry triangle and the apex P span three candidate faces, and the three
-  // sides of the edges X_k -> P decide which one the ray leaves through.
-  bool FindExitTetra(Walk& w)
+  // sides of the edges X_k -> P decide which one the ray leaves through. The next cell's entry
+  // goes to Next* or, InPlace (RunTetra), replaces the entry: the exit face (X_k, X_k+1, P) is
+  // the entry with P in the slot of X_k+2, a rotation of the same oriented triangle, so the
+  // crossing sign and the two kept edges' sides stay where they are.
+  template <bool InPlace = false>
+  MERAY_ALWAYS_INLINE bool FindExitTetra(Walk& w)
   {
     const std::int64_t* cell = this->Ctx.CellPoints(w.Cell);
-    int apex = -1;
-    for (int a = 0; a < 4; ++a)
+    const std::int64_t c0 = cell[0], c1 = cell[1], c2 = cell[2], c3 = cell[3];
+    // The apex: a cell's four ids are distinct and its faces are its neighbours' faces
+    // (UnstructuredMesh::Build rejects anything else), so the exclusive or of the cell's ids and
+    // the entry's is the fourth. Checked only so that a broken invariant cannot read out of
+    // bounds (as the exit face's vertex below).
+    const std::int64_t p = c0 ^ c1 ^ c2 ^ c3 ^ w.Ids[0] ^ w.Ids[1] ^ w.Ids[2];
+    if (p != c0 && p != c1 && p != c2 && p != c3)
     {
-      if (cell[a] != w.Ids[0] && cell[a] != w.Ids[1] && cell[a] != w.Ids[2])
-      {
-        apex = a;
-        break;
-      }
+      return false; // the entry face is not a face of this cell: broken topology
     }
-    if (apex < 0)
-    {
-      return false;
-    }
-    const std::int64_t p = cell[apex];
     const double* vp = this->Ctx.ViewPoints;
     const double* pp = vp + 3 * p;
+    if (!w.PValid)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        w.P[k] = this->R.Project(vp + 3 * w.Ids[k]);
+      }
+      w.PValid = true;
+    }
+    const RayPoint rp = this->R.Project(pp);
     int e[3];
     double ve[3];
     for (int k = 0; k < 3; ++k)
     {
-      e[k] = this->R.Side(vp + 3 * w.Ids[k], pp, w.Ids[k], p, ve[k], this->Counters);
+      e[k] = this->R.Side(w.P[k], rp, vp + 3 * w.Ids[k], pp, w.Ids[k], p, ve[k], this->Counters);
     }
     // Candidate face k is (X_k, X_k+1, P); its edges X_k->X_k+1 (sign sigma), X_k+1->P and
     // P->X_k. The line crosses it iff all three signs agree: e[k+1] == sigma, e[k] != sigma.
+    // Around a cycle of three signs that are not all equal exactly one k has that pattern:
+    // looked up from the bits e[c] == sigma (all equal: no exit, a lost walk).
+    static constexpr int ExitOfPattern[8] = { -1, 2, 0, 2, 1, 1, 0, -1 };
+    static constexpr int Next1[3] = { 1, 2, 0 }, Next2[3] = { 2, 0, 1 };
     const int sigma = w.Sigma;
-    int k = -1;
-    for (int c = 0; c < 3; ++c)
-    {
-      if (e[(c + 1) % 3] == sigma && e[c] != sigma)
-      {
-        k = c;
-        break;
-      }
-    }
+    const int k = ExitOfPattern[(e[0] == sigma) | ((e[1] == sigma) << 1) | ((e[2] == sigma) << 2)];
     if (k < 0)
     {
       return false;
     }
-    const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-    const std::int64_t a = w.Ids[k], b = w.Ids[k1];
+    const int k1 = Next1[k], k2 = Next2[k];
+    const std::int64_t a = w.Ids[k], b = w.Ids[k1], x = w.Ids[k2];
     // The exit face is opposite the entry vertex left out, X_k+2.
-    int exitFace = 0;
-    while (exitFace < 4 && cell[exitFace] != w.Ids[k2])
+    const int exitFace = x == c0 ? 0 : (x == c1 ? 1 : (x == c2 ? 2 : (x == c3 ? 3 : -1)));
+    if (exitFace < 0)
     {
-      ++exitFace;
-    }
-    if (exitFace == 4)
-    {
-      return false; // the entry face is not a face of this cell: broken topology
+      return false;
     }
     w.ExitFace = exitFace;
     w.ExitHalf = 0;
     w.Next = this->Ctx.Neighbor(w.Cell, exitFace);
-    w.NextSigma = sigma;
-    w.NextIds[0] = a;
-    w.NextIds[1] = b;
-    w.NextIds[2] = p;
-    w.NextValues[0] = w.Values[k];
-    w.NextValues[1] = ve[k1];
-    w.NextValues[2] = -ve[k];
-    if (!this->Ctx.Tetrahedral)
-    {
-      this->RecordExit(w.NextIds, w.Cell, w.Next);
-    }
     const double* pa = vp + 3 * a;
     const double* pb = vp + 3 * b;
-    w.TMax = std::max(std::max(pa[2], pb[2]), std::max(pp[2], vp[3 * w.Ids[k2] + 2]));
+    w.TMax = std::max(std::max(pa[2], pb[2]), std::max(pp[2], vp[3 * x + 2]));
     // Barycentric weights of the exit point: each vertex weighs the opposite edge's side.
     const double la = std::max(0.0, sigma * ve[k1]);
     const double lb = std::max(0.0, -sigma * ve[k]);
     const double lc = std::max(0.0, sigma * w.Values[k]);
+    if constexpr (InPlace)
+    {
+      w.Ids[k2] = p;
+      w.Values[k1] = ve[k1];
+      w.Values[k2] = -ve[k];
+      w.P[k2] = rp;
+    }
+    else
+    {
+      w.NextSigma = sigma;
+      w.NextIds[0] = a;
+      w.NextIds[1] = b;
+      w.NextIds[2] = p;
+      w.NextValues[0] = w.Values[k];
+      w.NextValues[1] = ve[k1];
+      w.NextValues[2] = -ve[k];
+      w.NextP[0] = w.P[k];
+      w.NextP[1] = w.P[k1];
+      w.NextP[2] = rp;
+      w.NextPValid = true;
+      if (!this->Ctx.Tetrahedral)
+      {
+        this->RecordExit(w.NextIds, w.Cell, w.Next);
+      }
+    }
     const double sum = la + lb + lc;
     const bool weighted = sum > 0.0 && std::isfinite(sum);
     const double inverse = weighted ? 1.0 / sum : 0.0;
@@ -1550,6 +1664,7 @@ public:
     }
     w.Next = this->Ctx.Neighbor(w.Cell, chosen.Face);
     w.NextSigma = leaving;
+    w.NextPValid = false;
     for (int k = 0; k < 3; ++k)
     {
       w.NextIds[k] = cp[exit[k]];

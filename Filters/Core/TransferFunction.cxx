@@ -89,9 +89,13 @@ bool TransferFunction::Build()
       ? Interpolate(x, y, stride, s)
       : 0.0;
   };
+  this->InverseWidths.assign(nodes > 1 ? nodes - 1 : 0, 0.0);
+  this->NarrowPieces = false;
   for (std::size_t k = 0; k + 1 < nodes; ++k)
   {
     const double lo = this->Breakpoints[k], hi = this->Breakpoints[k + 1];
+    this->InverseWidths[k] = 1.0 / (hi - lo);
+    this->NarrowPieces = this->NarrowPieces || !std::isfinite(this->InverseWidths[k]);
     for (int c = 0; c < 4; ++c)
     {
       this->Values[8 * k + c] = channel(c, lo, hi, lo);

@@ -42,6 +42,11 @@ public:
   int FindInterval(double s, int hint) const
   {
     const int n = this->Size();
+    // The common case first: s strictly inside the hint's inner piece.
+    if (hint > 0 && hint < n && this->Breakpoints[hint - 1] < s && s < this->Breakpoints[hint])
+    {
+      return hint;
+    }
     // Valid when FindInterval(s) would return it: s within the piece, its ends assigned as
     // there (a breakpoint belongs to the piece above it unless it closes the one below).
     if (hint >= 0 && hint <= n &&
@@ -67,8 +72,12 @@ public:
       tau = v[3];
       return;
     }
-    const double x0 = this->Breakpoints[interval - 1], x1 = this->Breakpoints[interval];
-    const double w = (s - x0) / (x1 - x0);
+    // (s - x0) / (x1 - x0), the reciprocal width precomputed: monotone in s like the quotient,
+    // so each piece's largest attenuation on an interval is still at one of its ends. (Pieces
+    // narrower than 1 / DBL_MAX, whose reciprocal overflows, divide.)
+    const double x0 = this->Breakpoints[interval - 1];
+    const double w = this->NarrowPieces ? (s - x0) / (this->Breakpoints[interval] - x0)
+                                        : (s - x0) * this->InverseWidths[interval - 1];
     const double* a = this->Values.data() + 8 * (interval - 1);
     const double* b = a + 4;
     rgb[0] = a[0] + (b[0] - a[0]) * w;
@@ -101,6 +110,8 @@ private:
   // 8 (k-1) + 3] (r, g, b, tau at its left end) to the next four (at its right end). Ends are
   // per piece: a function that is not clamped drops to zero at its end node (a step).
   std::vector<double> Breakpoints, Values;
+  std::vector<double> InverseWidths; // 1 / (Breakpoints[k + 1] - Breakpoints[k])
+  bool NarrowPieces = false;         // some reciprocal width overflows: divide instead
   double Below[4] = { 0, 0, 0, 0 }, Above[4] = { 0, 0, 0, 0 };
   double MaxAttenuation = 0.0;
   // ZeroPieces[p]: how many of the pieces 0 .. p-1 (FindInterval's numbering, Size() + 1

@@ -182,6 +182,20 @@ void test05_transfer_function_edges()
   bad.SetColor({ 0.0 }, { 0, 0, 0 }, true);
   bad.SetAttenuation({ 0.0 }, { -1.0 }, true);
   MERAY_CHECK(!bad.Build()); // negative attenuation
+  // Pieces are evaluated with precomputed reciprocal widths, except when one overflows (nodes
+  // a denormal apart): then every piece divides, and values stay between the nodes'.
+  TransferFunction narrow;
+  const double x1 = 0x1p-1070; // 1 / x1 overflows
+  narrow.SetColor({ 0.0, x1, 1.0 }, { 0, 0, 0, 1, 1, 1, 0, 0, 0 }, true);
+  narrow.SetAttenuation({ 0.0, x1, 1.0 }, { 0.0, 2.0, 0.0 }, true);
+  MERAY_CHECK(narrow.Build());
+  narrow.Evaluate(x1, rgb, tau);
+  MERAY_CHECK(tau == 2.0 && rgb[0] == 1.0);
+  narrow.Evaluate(0x1p-1072, rgb, tau);
+  MERAY_CHECK_CLOSE(tau, 0.5, 0.0); // exactly a quarter of the way: 2 x 1/4
+  narrow.Evaluate(0.5, rgb, tau);
+  MERAY_CHECK_CLOSE(tau, 1.0, 1e-15);
+  MERAY_CHECK(!narrow.IsTransparentOn(0.0, x1) && narrow.IsTransparentOn(-1.0, 0.0));
 }
 
 // Brute force over the transfer function itself (no splitting): composite Simpson in long

@@ -7,6 +7,7 @@
 
 #include "ExactPredicates.h"
 
+#include <cmath>
 #include <random>
 
 #ifdef MERAY_HAVE_CGAL
@@ -172,6 +173,102 @@ void test04_cancelling_top_component()
   MERAY_CHECK(PerspectiveSide(a, b, 0, 4, u, v, value, counters) == 1);
   MERAY_CHECK(PerspectiveSide(b, a, 4, 0, u, v, value, counters) == -1);
 }
+
+void test05_ray_frame_sides_near_edges()
+{
+  // The walk evaluates edge sides in the ray's frame (RayPoint: a_x - u a_z, a_y - v a_z for
+  // perspective rays, a - o for parallel ones), a vertex's RayPoint reused for all its edges,
+  // with the bounds of ExactPredicates.h. Rays aimed at a point of an edge and moved by 0-64
+  // ulps, edges near and far from the eye (z up to 1e6) and off-centre: the sign must be
+  // CGAL's; the value antisymmetric bit for bit, the same through cached RayPoints, and
+  // within 2^-29 (relative) of the exact value (SideRefineFactor recomputes the closer ones).
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), fraction(0.0, 1.0);
+  std::uniform_int_distribution<int> ulps(0, 64), decade(0, 6);
+  PredicateCounters counters;
+  long long wrongSigns = 0, asymmetric = 0, uncached = 0, inaccurate = 0, checked = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 100000; ++trial)
+  {
+    const double z = std::pow(10.0, decade(rng)), shift = 10.0 * unit(rng) * z;
+    double a[3], b[3];
+    for (int i = 0; i < 2; ++i)
+    {
+      a[i] = shift * (i + 1) * 0.3 + unit(rng) * z;
+      b[i] = a[i] + unit(rng) * (trial % 3 == 0 ? 1e-6 : 1.0) * z;
+    }
+    a[2] = z * (2.0 + fraction(rng));
+    b[2] = a[2] + unit(rng) * z;
+    const double t = fraction(rng);
+    const double q[3] = { a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]),
+      a[2] + t * (b[2] - a[2]) };
+    const bool perspective = trial % 2 == 0;
+    double u = perspective ? q[0] / q[2] : q[0], v = perspective ? q[1] / q[2] : q[1];
+    const double towards = unit(rng) > 0.0 ? 1e300 : -1e300;
+    for (int k = ulps(rng); k > 0; --k)
+    {
+      u = std::nextafter(u, towards);
+    }
+    double value, reversed, cached;
+    int sign, back, viaPoints;
+    if (perspective)
+    {
+      sign = PerspectiveSide(a, b, 1, 2, u, v, value, counters);
+      back = PerspectiveSide(b, a, 2, 1, u, v, reversed, counters);
+      viaPoints = PerspectiveSide(PerspectiveRayPoint(a, u, v), PerspectiveRayPoint(b, u, v), a, b,
+        1, 2, u, v, cached, counters);
+    }
+    else
+    {
+      sign = OrthoSide(a, b, 1, 2, u, v, value, counters);
+      back = OrthoSide(b, a, 2, 1, u, v, reversed, counters);
+      viaPoints = OrthoSide(
+        OrthoRayPoint(a, u, v), OrthoRayPoint(b, u, v), a, b, 1, 2, u, v, cached, counters);
+    }
+    asymmetric += back != -sign || reversed != -value;
+    uncached += viaPoints != sign || cached != value;
+    // The exact value: d . (a x b) with d = (u, v, 1), or (a - o) x (b - o).
+    double exact = 0.0;
+    int exactSign;
+    if (perspective)
+    {
+      const double terms[6][3] = { { u, a[1], b[2] }, { -u, a[2], b[1] }, { v, a[2], b[0] },
+        { -v, a[0], b[2] }, { a[0], b[1], 1.0 }, { -a[1], b[0], 1.0 } };
+      exactSign = ExactSignOfSumOfProducts(terms, 6, &exact);
+    }
+    else
+    {
+      const double terms[6][3] = { { a[0], b[1], 1.0 }, { -a[0], v, 1.0 }, { -u, b[1], 1.0 },
+        { -a[1], b[0], 1.0 }, { a[1], u, 1.0 }, { v, b[0], 1.0 } };
+      exactSign = ExactSignOfSumOfProducts(terms, 6, &exact);
+    }
+#ifdef MERAY_HAVE_CGAL
+    const int cgal = perspective
+      ? static_cast<int>(CGAL::orientation(Kernel::Point_3(0, 0, 0), Kernel::Point_3(u, v, 1.0),
+          Kernel::Point_3(a[0], a[1], a[2]), Kernel::Point_3(b[0], b[1], b[2])))
+      : static_cast<int>(CGAL::orientation(
+          Kernel::Point_2(a[0], a[1]), Kernel::Point_2(b[0], b[1]), Kernel::Point_2(u, v)));
+    wrongSigns += exactSign != cgal;
+#endif
+    if (exactSign != 0)
+    {
+      ++checked;
+      wrongSigns += sign != exactSign;
+      const double error = std::fabs(value - exact) / std::fabs(exact);
+      worst = std::max(worst, error);
+      inaccurate += error > 0x1p-29;
+    }
+  }
+  std::printf("ray-frame sides near edges: %lld checked, %lld wrong signs, %lld asymmetric, "
+              "%lld differ through RayPoints, %lld above 2^-29 (worst relative error %.2e); "
+              "%llu exact, %llu refined\n",
+    checked, wrongSigns, asymmetric, uncached, inaccurate, worst,
+    static_cast<unsigned long long>(counters.ExactCalls),
+    static_cast<unsigned long long>(counters.RefinedValues));
+  MERAY_CHECK(checked > 90000);
+  MERAY_CHECK(wrongSigns == 0 && asymmetric == 0 && uncached == 0 && inaccurate == 0);
+  MERAY_CHECK(counters.ExactCalls > 1000 && counters.RefinedValues > 1000);
+}
 } // namespace
 
 int main()
@@ -180,5 +277,6 @@ int main()
   test02_sides_antisymmetric_never_zero();
   test03_symbolic_ties();
   test04_cancelling_top_component();
+  test05_ray_frame_sides_near_edges();
   return Finish("TestPredicates");
 }
