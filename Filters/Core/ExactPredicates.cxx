@@ -192,17 +192,81 @@ inline int IdOrder(std::int64_t aId, std::int64_t bId)
 {
   return aId < bId ? 1 : -1;
 }
+
+// Double-double arithmetic (a value as an unevaluated sum hi + lo, |lo| <= ulp(hi) / 2) for
+// side values whose sign is already certain but whose double value is not accurate enough
+// (SideRefineFactor): each operation below is accurate to a few eps^2 of its operands'
+// magnitude, far below the filter bound that |value| exceeds there, so the rounded result is
+// within about an ulp of the exact value, at a small fraction of the expansions' cost.
+struct DoubleDouble
+{
+  double Hi, Lo;
+};
+
+inline DoubleDouble Renormalized(double hi, double lo)
+{
+  const double sum = hi + lo;
+  return DoubleDouble{ sum, lo - (sum - hi) };
+}
+
+inline DoubleDouble Product(double a, double b)
+{
+  DoubleDouble p;
+  TwoProduct(a, b, p.Hi, p.Lo);
+  return p;
+}
+
+inline DoubleDouble Difference(double a, double b)
+{
+  DoubleDouble d;
+  TwoSum(a, -b, d.Hi, d.Lo);
+  return d;
+}
+
+inline DoubleDouble Sum(const DoubleDouble& a, const DoubleDouble& b)
+{
+  double hi, lo;
+  TwoSum(a.Hi, b.Hi, hi, lo);
+  return Renormalized(hi, lo + (a.Lo + b.Lo));
+}
+
+inline DoubleDouble Negated(const DoubleDouble& a)
+{
+  return DoubleDouble{ -a.Hi, -a.Lo };
+}
+
+inline DoubleDouble Product(const DoubleDouble& a, const DoubleDouble& b)
+{
+  double hi, lo;
+  TwoProduct(a.Hi, b.Hi, hi, lo);
+  return Renormalized(hi, lo + (a.Hi * b.Lo + a.Lo * b.Hi));
+}
+
+inline DoubleDouble Product(const DoubleDouble& a, double b)
+{
+  double hi, lo;
+  TwoProduct(a.Hi, b, hi, lo);
+  return Renormalized(hi, lo + a.Lo * b);
+}
 } // namespace
 
 int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId, double ox,
   double oy, double bound, double& value, PredicateCounters& counters)
 {
+  if (const int sign = FilteredSign(value, bound))
+  {
+    // Only the value needs refining: (a - o) x (b - o) in double-double.
+    ++counters.RefinedValues;
+    const DoubleDouble ax = Difference(a[0], ox), ay = Difference(a[1], oy);
+    const DoubleDouble bx = Difference(b[0], ox), by = Difference(b[1], oy);
+    const DoubleDouble refined = Sum(Product(ax, by), Negated(Product(ay, bx)));
+    value = refined.Hi + refined.Lo;
+    return sign;
+  }
+  ++counters.ExactCalls;
   // (a - o) x (b - o) expanded into six exact products (the ox oy terms cancel).
   const double terms[6][3] = { { a[0], b[1], 1.0 }, { -a[0], oy, 1.0 }, { -ox, b[1], 1.0 },
     { -a[1], b[0], 1.0 }, { a[1], ox, 1.0 }, { oy, b[0], 1.0 } };
-  // Reached when the double value is within SideRefineFactor bounds of zero: the sign needed
-  // exact arithmetic only within one bound.
-  ++(FilteredSign(value, bound) == 0 ? counters.ExactCalls : counters.RefinedValues);
   int sign = ExactSignOfSumOfProducts(terms, 6, &value);
   if (sign != 0)
   {
@@ -236,8 +300,19 @@ int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int6
 int PerspectiveSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
   double u, double v, double bound, double& value, PredicateCounters& counters)
 {
+  if (const int sign = FilteredSign(value, bound))
+  {
+    // Only the value needs refining: u (a x b)_x + v (a x b)_y + (a x b)_z in double-double.
+    ++counters.RefinedValues;
+    const DoubleDouble cx = Sum(Product(a[1], b[2]), Negated(Product(a[2], b[1])));
+    const DoubleDouble cy = Sum(Product(a[2], b[0]), Negated(Product(a[0], b[2])));
+    const DoubleDouble cz = Sum(Product(a[0], b[1]), Negated(Product(a[1], b[0])));
+    const DoubleDouble refined = Sum(Sum(Product(cx, u), Product(cy, v)), cz);
+    value = refined.Hi + refined.Lo;
+    return sign;
+  }
+  ++counters.ExactCalls;
   const double d[3] = { u, v, 1.0 };
-  ++(FilteredSign(value, bound) == 0 ? counters.ExactCalls : counters.RefinedValues);
   double terms[6][3];
   AppendDet3Terms(terms, 0, d, a, b, 1.0);
   int sign = ExactSignOfSumOfProducts(terms, 6, &value);

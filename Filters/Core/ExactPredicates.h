@@ -50,9 +50,10 @@ int Orient3DSign(const double* a, const double* b, const double* c, const double
 /// Exact sign of det[p, q, r] = p . (q x r) for points given relative to the origin.
 int Det3Sign(const double* p, const double* q, const double* r, double& value);
 
-/// Slow paths of OrthoSide / PerspectiveSide: exact evaluation (sign and a value accurate to
-/// about an ulp) and symbolic ties. `bound` is the filtered evaluation's error bound (only
-/// counted: whether the sign, or only the value, needed exact arithmetic).
+/// Slow paths of OrthoSide / PerspectiveSide, called with the filtered `value` of a -> b and its
+/// error `bound`: a value whose sign is certain is only refined (double-double, to about an
+/// ulp); otherwise exact evaluation (sign and a value accurate to about an ulp) and symbolic
+/// ties.
 int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId, double ox,
   double oy, double bound, double& value, PredicateCounters& counters);
 int PerspectiveSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
@@ -142,6 +143,7 @@ inline int OrthoSide(const RayPoint& pa, const RayPoint& pb, const double* a, co
   {
     return OrthoSideExact(a, b, aId, bId, ox, oy, bound, value, counters);
   }
+  value = -value; // the value of b -> a, bit for bit
   const int sign = OrthoSideExact(b, a, bId, aId, ox, oy, bound, value, counters);
   value = -value;
   return -sign;
@@ -175,6 +177,7 @@ inline int PerspectiveSide(const RayPoint& pa, const RayPoint& pb, const double*
   {
     return PerspectiveSideExact(a, b, aId, bId, u, v, bound, value, counters);
   }
+  value = -value; // the value of b -> a, bit for bit
   const int sign = PerspectiveSideExact(b, a, bId, aId, u, v, bound, value, counters);
   value = -value;
   return -sign;

@@ -369,7 +369,15 @@ struct Context
   /// Neighbour of `cell` across its local face `face`, or -1.
   std::int64_t Neighbor(std::int64_t cell, int face) const
   {
-    const std::int64_t slot = this->NeighborBase(cell) + face;
+    return this->NeighborInSlot(this->NeighborBase(cell) + face, cell);
+  }
+  /// Neighbor() in a tetrahedral mesh.
+  std::int64_t TetraNeighbor(std::int64_t cell, int face) const
+  {
+    return this->NeighborInSlot(4 * cell + face, cell);
+  }
+  std::int64_t NeighborInSlot(std::int64_t slot, std::int64_t cell) const
+  {
     std::int32_t raw;
     std::memcpy(&raw, this->PackedNeighbors + this->NeighborWidth * slot, sizeof(raw));
     const std::int32_t delta =
@@ -1349,7 +1357,9 @@ public:
   template <bool InPlace = false>
   MERAY_ALWAYS_INLINE bool FindExitTetra(Walk& w)
   {
-    const std::int64_t* cell = this->Ctx.CellPoints(w.Cell);
+    // (InPlace: a tetrahedral mesh.)
+    const std::int64_t* cell =
+      InPlace ? this->Ctx.Connectivity + 4 * w.Cell : this->Ctx.CellPoints(w.Cell);
     const std::int64_t c0 = cell[0], c1 = cell[1], c2 = cell[2], c3 = cell[3];
     // The apex: a cell's four ids are distinct and its faces are its neighbours' faces
     // (UnstructuredMesh::Build rejects anything else), so the exclusive or of the cell's ids and
@@ -1399,7 +1409,8 @@ public:
     }
     w.ExitFace = exitFace;
     w.ExitHalf = 0;
-    w.Next = this->Ctx.Neighbor(w.Cell, exitFace);
+    w.Next =
+      InPlace ? this->Ctx.TetraNeighbor(w.Cell, exitFace) : this->Ctx.Neighbor(w.Cell, exitFace);
     const double* pa = vp + 3 * a;
     const double* pb = vp + 3 * b;
     w.TMax = std::max(std::max(pa[2], pb[2]), std::max(pp[2], vp[3 * x + 2]));

@@ -181,13 +181,13 @@ void test05_ray_frame_sides_near_edges()
   // with the bounds of ExactPredicates.h. Rays aimed at a point of an edge and moved by 0-64
   // ulps, edges near and far from the eye (z up to 1e6) and off-centre: the sign must be
   // CGAL's; the value antisymmetric bit for bit, the same through cached RayPoints, and
-  // within 2^-29 (relative) of the exact value (SideRefineFactor recomputes the closer ones).
+  // within 2^-29 (relative) of the exact value; within 4 eps where it was refined.
   std::mt19937_64 rng(77);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), fraction(0.0, 1.0);
   std::uniform_int_distribution<int> ulps(0, 64), decade(0, 6);
   PredicateCounters counters;
   long long wrongSigns = 0, asymmetric = 0, uncached = 0, inaccurate = 0, checked = 0;
-  double worst = 0.0;
+  double worst = 0.0, worstRefined = 0.0;
   for (int trial = 0; trial < 100000; ++trial)
   {
     const double z = std::pow(10.0, decade(rng)), shift = 10.0 * unit(rng) * z;
@@ -257,17 +257,28 @@ void test05_ray_frame_sides_near_edges()
       const double error = std::fabs(value - exact) / std::fabs(exact);
       worst = std::max(worst, error);
       inaccurate += error > 0x1p-29;
+      // Values the filter left within SideRefineFactor bounds are refined to about an ulp.
+      double magnitude;
+      const RayPoint pa = perspective ? PerspectiveRayPoint(a, u, v) : OrthoRayPoint(a, u, v);
+      const RayPoint pb = perspective ? PerspectiveRayPoint(b, u, v) : OrthoRayPoint(b, u, v);
+      const double filtered = RaySideValue(pa, pb, magnitude);
+      if (std::fabs(filtered) <=
+        SideRefineFactor * (perspective ? PerspectiveSideBound : OrthoSideBound) * magnitude)
+      {
+        worstRefined = std::max(worstRefined, error);
+      }
     }
   }
   std::printf("ray-frame sides near edges: %lld checked, %lld wrong signs, %lld asymmetric, "
-              "%lld differ through RayPoints, %lld above 2^-29 (worst relative error %.2e); "
-              "%llu exact, %llu refined\n",
-    checked, wrongSigns, asymmetric, uncached, inaccurate, worst,
+              "%lld differ through RayPoints, %lld above 2^-29 (worst relative error %.2e, "
+              "%.2e where refined); %llu exact, %llu refined\n",
+    checked, wrongSigns, asymmetric, uncached, inaccurate, worst, worstRefined,
     static_cast<unsigned long long>(counters.ExactCalls),
     static_cast<unsigned long long>(counters.RefinedValues));
   MERAY_CHECK(checked > 90000);
   MERAY_CHECK(wrongSigns == 0 && asymmetric == 0 && uncached == 0 && inaccurate == 0);
   MERAY_CHECK(counters.ExactCalls > 1000 && counters.RefinedValues > 1000);
+  MERAY_CHECK(worstRefined <= 4.0 * 1.1102230246251565e-16);
 }
 } // namespace
 
