@@ -779,11 +779,14 @@ public:
   }
 
   // Run's common case in a tetrahedral mesh with point scalars (no trace): one walk and no
-  // entry before its exit. Integrates each cell and steps on for as long as that holds, the
-  // entry updated in place (FindExitTetra<true>); returns at the first loop head where it does
-  // not, with the walk as Run's loop would have it there (the next entry in Next*): false when
-  // the walk left the visible cells (with ok = false: lost). Decrements the budget for every
-  // loop head it passes.
+  // entry before its exit. Integrates each cell and steps on for as long as that holds, with
+  // the walk's state in locals (they alias nothing, so they stay in registers) and the entry
+  // updated in place: the exit face (X_k, X_k+1, P) is the entry with P in the slot of X_k+2,
+  // a rotation of the same oriented triangle, so the crossing sign and the two kept edges'
+  // sides stay where they are. Returns at the first loop head where the common case does not
+  // hold, with the walk written back as Run's loop would have it there: false when the walk
+  // left the visible cells (with ok = false: lost). Decrements the budget for every loop head
+  // it passes.
   bool RunTetra(Walk& w, double tEntry, double tLimit, double scale, RayAccumulator& acc,
     double& length, std::int64_t& budget, bool& ok)
   {
@@ -793,67 +796,106 @@ public:
     const bool preIntegrated = integrator == IntegratorType::PreIntegrated && table;
     const double maxOpacity = this->Ctx.MaxOpacity;
     const std::uint64_t* visible = this->Ctx.Visible;
+    const std::int64_t* connectivity = this->Ctx.Connectivity;
+    // The current cell's exit, the next cell's entry, the transfer function where the ray is.
+    std::int64_t cell = w.Cell, next = w.Next;
+    double t0 = w.T0, s0 = w.S0, t1 = w.T1, s1 = w.S1, tMax = w.TMax;
+    int face = w.ExitFace;
+    std::int64_t ids[3] = { w.NextIds[0], w.NextIds[1], w.NextIds[2] };
+    double values[3] = { w.NextValues[0], w.NextValues[1], w.NextValues[2] };
+    RayPoint points[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      points[k] = w.NextPValid ? w.NextP[k] : this->R.Project(this->Ctx.ViewPoints + 3 * ids[k]);
+    }
+    const int sigma = w.NextSigma;
+    ScalarSample sample = w.Sample0;
+    RayAccumulator accumulated = acc;
+    double walked = length;
     std::uint64_t steps = 0;
     bool inside = true;
-    // The first cell's exit was found by FindExit: its next entry is in Next*.
-    std::copy(w.NextIds, w.NextIds + 3, w.Ids);
-    std::copy(w.NextValues, w.NextValues + 3, w.Values);
-    std::copy(w.NextP, w.NextP + 3, w.P);
-    w.PValid = w.NextPValid;
-    w.Sigma = w.NextSigma;
     for (;;)
     {
       // Integrate(w, w.T1, ...) for a tetrahedron: the scalar is linear up to the exit.
-      if (w.T1 > w.T0)
+      if (t1 > t0)
       {
         ScalarSample end;
-        Sample(tf, w.S1, w.Sample0.Interval, end);
-        const double segment = (w.T1 - w.T0) * scale;
-        if (preIntegrated && w.Sample0.Interval == end.Interval)
+        Sample(tf, s1, sample.Interval, end);
+        const double segment = (t1 - t0) * scale;
+        if (preIntegrated && sample.Interval == end.Interval)
         {
           // IntegrateSamples' first case, without its dispatch.
           double color[3], alpha;
           IntegratePreIntegratedPiece(
-            *table, segment, w.Sample0.Rgb, w.Sample0.Tau, end.Rgb, end.Tau, color, alpha);
-          Composite(acc, color, alpha);
+            *table, segment, sample.Rgb, sample.Tau, end.Rgb, end.Tau, color, alpha);
+          Composite(accumulated, color, alpha);
         }
         else
         {
-          IntegrateSamples(integrator, tf, w.Sample0, end, segment, acc, table);
+          IntegrateSamples(integrator, tf, sample, end, segment, accumulated, table);
         }
-        w.Sample0 = end;
-        length += segment;
+        sample = end;
+        walked += segment;
       }
-      // Step(w, ok), the entry already in place.
+      // Step(w, ok).
       ++steps;
-      if (w.Next < 0 || (visible && !MaskBit(visible, w.Next)))
+      if (next < 0 || (visible && !MaskBit(visible, next)))
       {
         inside = false;
         break;
       }
-      w.Cell = w.Next;
-      w.T0 = w.T1;
-      w.S0 = w.S1;
-      w.RValid = false;
-      if (!this->FindExitTetra<true>(w))
+      cell = next;
+      t0 = t1;
+      s0 = s1;
+      TetraExit exit;
+      if (!this->ChooseTetraExit(connectivity + 4 * cell, ids, points, sigma, exit))
       {
         ok = false;
         inside = false;
         break;
       }
+      static constexpr int Next1[3] = { 1, 2, 0 }, Next2[3] = { 2, 0, 1 };
+      const int k = exit.K, k1 = Next1[k], k2 = Next2[k];
+      face = exit.Face;
+      next = this->Ctx.TetraNeighbor(cell, face);
+      const double la = std::max(0.0, sigma * exit.SideK1);
+      const double lb = std::max(0.0, -sigma * exit.SideK);
+      const double lc = std::max(0.0, sigma * values[k]);
+      this->TetraExitPoint(
+        cell, face, ids[k], ids[k1], exit.Apex, ids[k2], la, lb, lc, t0, s0, t1, s1, tMax);
+      ids[k2] = exit.Apex;
+      values[k1] = exit.SideK1;
+      values[k2] = -exit.SideK;
+      points[k2] = exit.ApexPoint;
       // Run's loop head: leave whatever is not the common case to it.
-      if (!(acc.Alpha < maxOpacity) || budget < 1 || tEntry < w.T1 || w.T1 >= tLimit)
+      if (!(accumulated.Alpha < maxOpacity) || budget < 1 || tEntry < t1 || t1 >= tLimit)
       {
-        std::copy(w.Ids, w.Ids + 3, w.NextIds);
-        std::copy(w.Values, w.Values + 3, w.NextValues);
-        std::copy(w.P, w.P + 3, w.NextP);
-        w.NextPValid = w.PValid;
-        w.NextSigma = w.Sigma;
         break;
       }
       --budget;
     }
     this->Stats.Steps += steps;
+    acc = accumulated;
+    length = walked;
+    w.Sample0 = sample;
+    if (inside)
+    {
+      w.Cell = cell;
+      w.T0 = t0;
+      w.S0 = s0;
+      w.T1 = t1;
+      w.S1 = s1;
+      w.TMax = tMax;
+      w.Next = next;
+      w.ExitFace = face;
+      w.ExitHalf = 0;
+      w.RValid = false;
+      std::copy(ids, ids + 3, w.NextIds);
+      std::copy(values, values + 3, w.NextValues);
+      std::copy(points, points + 3, w.NextP);
+      w.NextPValid = true;
+      w.NextSigma = sigma;
+    }
     return inside;
   }
 
@@ -1350,42 +1392,39 @@ public:
   }
 
   // A tetrahedron: the entry triangle and the apex P span three candidate faces, and the three
-  // sides of the edges X_k -> P decide which one the ray leaves through. The next cell's entry
-  // goes to Next* or, InPlace (RunTetra), replaces the entry: the exit face (X_k, X_k+1, P) is
-  // the entry with P in the slot of X_k+2, a rotation of the same oriented triangle, so the
-  // crossing sign and the two kept edges' sides stay where they are.
-  template <bool InPlace = false>
-  MERAY_ALWAYS_INLINE bool FindExitTetra(Walk& w)
+  // sides of the edges X_k -> P decide which one the ray leaves through.
+  struct TetraExit
   {
-    // (InPlace: a tetrahedral mesh.)
-    const std::int64_t* cell =
-      InPlace ? this->Ctx.Connectivity + 4 * w.Cell : this->Ctx.CellPoints(w.Cell);
+    std::int64_t Apex;    // P
+    RayPoint ApexPoint;   // its ray point
+    int K;                // the exit face is (X_k, X_k+1, P), opposite X_k+2 ...
+    int Face;             // ... its local index in the cell
+    double SideK1, SideK; // sides of X_k+1 -> P and X_k -> P
+  };
+
+  // The exit of tetrahedron `cell` (its four point ids) for a ray that entered through `ids`
+  // (crossed with sign `sigma`, vertices' ray points `points`); false: no exit (a lost walk).
+  MERAY_ALWAYS_INLINE bool ChooseTetraExit(const std::int64_t* cell, const std::int64_t ids[3],
+    const RayPoint points[3], int sigma, TetraExit& out)
+  {
     const std::int64_t c0 = cell[0], c1 = cell[1], c2 = cell[2], c3 = cell[3];
     // The apex: a cell's four ids are distinct and its faces are its neighbours' faces
     // (UnstructuredMesh::Build rejects anything else), so the exclusive or of the cell's ids and
     // the entry's is the fourth. Checked only so that a broken invariant cannot read out of
     // bounds (as the exit face's vertex below).
-    const std::int64_t p = c0 ^ c1 ^ c2 ^ c3 ^ w.Ids[0] ^ w.Ids[1] ^ w.Ids[2];
+    const std::int64_t p = c0 ^ c1 ^ c2 ^ c3 ^ ids[0] ^ ids[1] ^ ids[2];
     if (p != c0 && p != c1 && p != c2 && p != c3)
     {
       return false; // the entry face is not a face of this cell: broken topology
     }
     const double* vp = this->Ctx.ViewPoints;
     const double* pp = vp + 3 * p;
-    if (!w.PValid)
-    {
-      for (int k = 0; k < 3; ++k)
-      {
-        w.P[k] = this->R.Project(vp + 3 * w.Ids[k]);
-      }
-      w.PValid = true;
-    }
     const RayPoint rp = this->R.Project(pp);
     int e[3];
     double ve[3];
     for (int k = 0; k < 3; ++k)
     {
-      e[k] = this->R.Side(w.P[k], rp, vp + 3 * w.Ids[k], pp, w.Ids[k], p, ve[k], this->Counters);
+      e[k] = this->R.Side(points[k], rp, vp + 3 * ids[k], pp, ids[k], p, ve[k], this->Counters);
     }
     // Candidate face k is (X_k, X_k+1, P); its edges X_k->X_k+1 (sign sigma), X_k+1->P and
     // P->X_k. The line crosses it iff all three signs agree: e[k+1] == sigma, e[k] != sigma.
@@ -1393,78 +1432,96 @@ public:
     // looked up from the bits e[c] == sigma (all equal: no exit, a lost walk).
     static constexpr int ExitOfPattern[8] = { -1, 2, 0, 2, 1, 1, 0, -1 };
     static constexpr int Next1[3] = { 1, 2, 0 }, Next2[3] = { 2, 0, 1 };
-    const int sigma = w.Sigma;
     const int k = ExitOfPattern[(e[0] == sigma) | ((e[1] == sigma) << 1) | ((e[2] == sigma) << 2)];
     if (k < 0)
     {
       return false;
     }
-    const int k1 = Next1[k], k2 = Next2[k];
-    const std::int64_t a = w.Ids[k], b = w.Ids[k1], x = w.Ids[k2];
-    // The exit face is opposite the entry vertex left out, X_k+2.
-    const int exitFace = x == c0 ? 0 : (x == c1 ? 1 : (x == c2 ? 2 : (x == c3 ? 3 : -1)));
-    if (exitFace < 0)
-    {
-      return false;
-    }
-    w.ExitFace = exitFace;
-    w.ExitHalf = 0;
-    w.Next =
-      InPlace ? this->Ctx.TetraNeighbor(w.Cell, exitFace) : this->Ctx.Neighbor(w.Cell, exitFace);
-    const double* pa = vp + 3 * a;
-    const double* pb = vp + 3 * b;
-    w.TMax = std::max(std::max(pa[2], pb[2]), std::max(pp[2], vp[3 * x + 2]));
-    // Barycentric weights of the exit point: each vertex weighs the opposite edge's side.
-    const double la = std::max(0.0, sigma * ve[k1]);
-    const double lb = std::max(0.0, -sigma * ve[k]);
-    const double lc = std::max(0.0, sigma * w.Values[k]);
-    if constexpr (InPlace)
-    {
-      w.Ids[k2] = p;
-      w.Values[k1] = ve[k1];
-      w.Values[k2] = -ve[k];
-      w.P[k2] = rp;
-    }
-    else
-    {
-      w.NextSigma = sigma;
-      w.NextIds[0] = a;
-      w.NextIds[1] = b;
-      w.NextIds[2] = p;
-      w.NextValues[0] = w.Values[k];
-      w.NextValues[1] = ve[k1];
-      w.NextValues[2] = -ve[k];
-      w.NextP[0] = w.P[k];
-      w.NextP[1] = w.P[k1];
-      w.NextP[2] = rp;
-      w.NextPValid = true;
-      if (!this->Ctx.Tetrahedral)
-      {
-        this->RecordExit(w.NextIds, w.Cell, w.Next);
-      }
-    }
+    const std::int64_t x = ids[Next2[k]];
+    out.Face = x == c0 ? 0 : (x == c1 ? 1 : (x == c2 ? 2 : (x == c3 ? 3 : -1)));
+    out.Apex = p;
+    out.ApexPoint = rp;
+    out.K = k;
+    out.SideK1 = ve[Next1[k]];
+    out.SideK = ve[k];
+    return out.Face >= 0;
+  }
+
+  // Where the ray leaves a tetrahedron through (a, b, p): the barycentric weights of the exit
+  // point are the sides of the opposite edges (la: b -> p, lb: p -> a, lc: a -> b, each times
+  // the crossing sign); depth and scalar interpolate the vertices'. ME: the depth from the
+  // face's cached record where there is one. Depths never go back nor beyond the cell's deepest
+  // vertex (`x` the fourth).
+  MERAY_ALWAYS_INLINE void TetraExitPoint(std::int64_t cell, int face, std::int64_t a,
+    std::int64_t b, std::int64_t p, std::int64_t x, double la, double lb, double lc, double t0,
+    double s0, double& t1, double& s1, double& tMax)
+  {
+    const double* vp = this->Ctx.ViewPoints;
+    const double za = vp[3 * a + 2], zb = vp[3 * b + 2], zp = vp[3 * p + 2];
+    tMax = std::max(std::max(za, zb), std::max(zp, vp[3 * x + 2]));
     const double sum = la + lb + lc;
     const bool weighted = sum > 0.0 && std::isfinite(sum);
     const double inverse = weighted ? 1.0 / sum : 0.0;
     if (this->Ctx.CellScalars)
     {
-      w.S1 = 0.0;
+      s1 = 0.0;
     }
     else if (weighted)
     {
-      w.S1 =
+      s1 =
         (la * this->Ctx.Scalar(a) + lb * this->Ctx.Scalar(b) + lc * this->Ctx.Scalar(p)) * inverse;
     }
     else
     {
-      w.S1 = w.S0;
+      s1 = s0;
     }
-    if (!this->Ctx.Cache || !this->CachedExit(w, a, b, p))
+    if (!this->Ctx.Cache || !this->CachedExit(cell, face, 0, a, b, p, t1))
     {
       // A face parallel to the ray (crossed only symbolically) adds no length in this cell.
-      w.T1 = weighted ? (la * pa[2] + lb * pb[2] + lc * pp[2]) * inverse : w.T0;
+      t1 = weighted ? (la * za + lb * zb + lc * zp) * inverse : t0;
     }
-    w.T1 = std::min(std::max(w.T1, w.T0), std::max(w.TMax, w.T0));
+    t1 = std::min(std::max(t1, t0), std::max(tMax, t0));
+  }
+
+  bool FindExitTetra(Walk& w)
+  {
+    if (!w.PValid)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        w.P[k] = this->R.Project(this->Ctx.ViewPoints + 3 * w.Ids[k]);
+      }
+      w.PValid = true;
+    }
+    TetraExit exit;
+    if (!this->ChooseTetraExit(this->Ctx.CellPoints(w.Cell), w.Ids, w.P, w.Sigma, exit))
+    {
+      return false;
+    }
+    const int k = exit.K, k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+    const std::int64_t a = w.Ids[k], b = w.Ids[k1], p = exit.Apex;
+    w.ExitFace = exit.Face;
+    w.ExitHalf = 0;
+    w.Next = this->Ctx.Neighbor(w.Cell, exit.Face);
+    w.NextSigma = w.Sigma;
+    w.NextIds[0] = a;
+    w.NextIds[1] = b;
+    w.NextIds[2] = p;
+    w.NextValues[0] = w.Values[k];
+    w.NextValues[1] = exit.SideK1;
+    w.NextValues[2] = -exit.SideK;
+    w.NextP[0] = w.P[k];
+    w.NextP[1] = w.P[k1];
+    w.NextP[2] = exit.ApexPoint;
+    w.NextPValid = true;
+    if (!this->Ctx.Tetrahedral)
+    {
+      this->RecordExit(w.NextIds, w.Cell, w.Next);
+    }
+    const int sigma = w.Sigma;
+    this->TetraExitPoint(w.Cell, exit.Face, a, b, p, w.Ids[k2], std::max(0.0, sigma * exit.SideK1),
+      std::max(0.0, -sigma * exit.SideK), std::max(0.0, sigma * w.Values[k]), w.T0, w.S0, w.T1,
+      w.S1, w.TMax);
     return true;
   }
 
@@ -1719,7 +1776,9 @@ public:
     {
       w.S1 = w.S0;
     }
-    if (!this->Ctx.Cache || !this->CachedExit(w, w.NextIds[0], w.NextIds[1], w.NextIds[2]))
+    if (!this->Ctx.Cache ||
+      !this->CachedExit(
+        w.Cell, w.ExitFace, w.ExitHalf, w.NextIds[0], w.NextIds[1], w.NextIds[2], w.T1))
     {
       w.T1 = weighted ? chosen.Depth : w.T0;
     }
@@ -1728,10 +1787,11 @@ public:
   }
 
   // ME: exit depth from the cached face record (creating it if needed).
-  bool CachedExit(Walk& w, std::int64_t a, std::int64_t b, std::int64_t c)
+  bool CachedExit(std::int64_t cell, int face, int half, std::int64_t a, std::int64_t b,
+    std::int64_t c, double& t1)
   {
     Renderer::FaceCache& cache = *this->Ctx.Cache;
-    const std::int64_t slot = cache.Slot(w.Cell, w.ExitFace, w.ExitHalf);
+    const std::int64_t slot = cache.Slot(cell, face, half);
     FaceRecord record;
     const Renderer::FaceCache::Component* stored = cache.Find(slot);
     if (stored)
@@ -1760,7 +1820,7 @@ public:
     if constexpr (std::is_same<Ray, OrthoRay>::value)
     {
       const OrthoRay& ray = this->R;
-      w.T1 = q[2] + record.G[0] * (ray.Ox - q[0]) + record.G[1] * (ray.Oy - q[1]);
+      t1 = q[2] + record.G[0] * (ray.Ox - q[0]) + record.G[1] * (ray.Oy - q[1]);
     }
     else
     {
@@ -1771,9 +1831,9 @@ public:
       {
         return false;
       }
-      w.T1 = 1.0 / inverse;
+      t1 = 1.0 / inverse;
     }
-    return std::isfinite(w.T1);
+    return std::isfinite(t1);
   }
 
 private:
