@@ -29,7 +29,7 @@ struct PredicateCounters
   std::uint64_t ExactCalls = 0;   ///< side tests whose double result was uncertain
   std::uint64_t SymbolicTies = 0; ///< side tests that were exactly zero (broken symbolically)
   /// Side tests whose sign was certain but whose value, within SideRefineFactor error bounds of
-  /// zero, was recomputed exactly (ill-conditioned: needles, thin layers; see OrthoSide).
+  /// zero, was refined to about an ulp (ill-conditioned: needles, thin layers; see OrthoSide).
   std::uint64_t RefinedValues = 0;
 };
 
@@ -59,7 +59,8 @@ int OrthoSideExact(const double* a, const double* b, std::int64_t aId, std::int6
 int PerspectiveSideExact(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
   double u, double v, double bound, double& value, PredicateCounters& counters);
 
-/// Forward error bounds of the filtered evaluations, per unit of RaySideMagnitude: Shewchuk's
+/// Forward error bounds of the filtered evaluations, per unit of the magnitude RaySideValue
+/// returns: Shewchuk's
 /// orient2d bound for parallel rays; for perspective rays 8 eps (the ray coordinates of a point
 /// carry two roundings each: 6 eps (1 + O(eps)) over the magnitudes of the exact terms, which
 /// the computed magnitudes underestimate by at most 7 eps).
@@ -67,9 +68,10 @@ constexpr double OrthoSideBound = (3.0 + 16.0 * 1.1102230246251565e-16) * 1.1102
 constexpr double PerspectiveSideBound = 8.0 * 1.1102230246251565e-16;
 
 /// Side values are barycentric weights of the crossing points: where a value is within this
-/// many error bounds of zero (relative error above ~1e-12; cells of aspect ratio beyond ~1e4
-/// seen edge-on), it is recomputed exactly, so that crossing depths keep their accuracy in
-/// needles and thin layers (it was ~eps x aspect).
+/// many error bounds of zero (relative error above ~1e-9; cells of aspect ratio beyond ~1e4
+/// seen edge-on), it is refined to about an ulp (double-double where its sign is certain,
+/// exactly otherwise), so that crossing depths keep their accuracy in needles and thin layers
+/// (it was ~eps x aspect).
 constexpr double SideRefineFactor = 1073741824.0; // 2^30
 
 /// The sign of a double `value` whose error is at most `bound`, or 0 when that is uncertain.
@@ -124,7 +126,8 @@ inline double RaySideValue(const RayPoint& a, const RayPoint& b, double& magnitu
  * ray is the line x = ox, y = oy, travelling towards +z. Returns +1 or -1, never 0 (ties are
  * broken symbolically, see file comment), and `value` = orient2d(a, b, o) in double (exact
  * to about an ulp when it is close to zero).
- * `aId`/`bId` are global vertex ids, used only when a and b are the same point.
+ * `aId`/`bId` are global vertex ids: the exact path evaluates from the lower one (its symbolic
+ * perturbation is defined that way) and orders coincident points by them.
  */
 inline int OrthoSide(const RayPoint& pa, const RayPoint& pb, const double* a, const double* b,
   std::int64_t aId, std::int64_t bId, double ox, double oy, double& value,

@@ -784,9 +784,10 @@ public:
   // updated in place: the exit face (X_k, X_k+1, P) is the entry with P in the slot of X_k+2,
   // a rotation of the same oriented triangle, so the crossing sign and the two kept edges'
   // sides stay where they are. Returns at the first loop head where the common case does not
-  // hold, with the walk written back as Run's loop would have it there: false when the walk
-  // left the visible cells (with ok = false: lost). Decrements the budget for every loop head
-  // it passes.
+  // hold, with what Run's loop reads written back (cell, depths, scalars, sample, next cell and
+  // its entry in Next*; not Ids / Values / P / Sigma, the current cell's entry, which only the
+  // next FindExit would read, and Step replaces from Next*): false when the walk left the
+  // visible cells (with ok = false: lost). Decrements the budget for every loop head it passes.
   bool RunTetra(Walk& w, double tEntry, double tLimit, double scale, RayAccumulator& acc,
     double& length, std::int64_t& budget, bool& ok)
   {
@@ -836,6 +837,10 @@ public:
         }
         sample = end;
         walked += segment;
+      }
+      else if (sample.S != s1)
+      {
+        Sample(tf, s1, sample.Interval, sample); // a zero-length cell: see Integrate
       }
       // Step(w, ok).
       ++steps;
@@ -1072,10 +1077,16 @@ public:
   {
     if (!(until > w.T0))
     {
+      if (until >= w.T1 && !this->Ctx.CellScalars && w.Sample0.S != w.S1)
+      {
+        // A cell of zero length along the ray (flat, or crossed at a vertex or an edge) adds
+        // nothing, but the scalar jumps across it to its exit's: the next cell starts there.
+        Sample(*this->Ctx.Function, w.S1, w.Sample0.Interval, w.Sample0);
+      }
       if (this->Trace && until >= w.T1)
       {
         // Zero-length cells are part of the walk too (adjacency checks need every cell).
-        this->Trace->push_back(RaySegment{ w.Cell, w.T0, w.T0, w.S0, w.S0 });
+        this->Trace->push_back(RaySegment{ w.Cell, w.T0, w.T0, w.S0, w.S1 });
       }
       return;
     }

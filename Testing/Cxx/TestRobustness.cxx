@@ -692,6 +692,75 @@ long long Fuzz(long long rays, std::uint64_t seed)
 }
 } // namespace
 
+void test14_zero_length_cells_keep_the_scalar()
+{
+  // Review finding (regression): a cell of zero length along the ray (here the flat layer of a
+  // squashed grid, across which the point scalars i + 2j + 3k jump by 3) did not move the
+  // walk's transfer-function sample to its exit, so the next cell was integrated from the
+  // scalar before the layer: 0.12 in alpha at a pixel of MakeSquashedGrid(6, true, 3, 0, 3,
+  // 1e-7) in perspective. Each traced segment must start at the scalar its predecessor ended
+  // with, and Render() (the fused tetrahedral loop) must give TraceRay's colour and opacity.
+  TransferFunction tf;
+  tf.SetColor({ 0.0, 18.0, 36.0 }, { 0.1, 0.2, 0.9, 0.9, 0.9, 0.9, 0.9, 0.4, 0.1 }, true);
+  tf.SetAttenuation({ 0.0, 36.0 }, { 0.02, 0.6 }, true);
+  MERAY_CHECK(tf.Build());
+  MeshRenderer scene(MakeSquashedGrid(6, true, 3, 0.0, 3, 1e-7), tf);
+  View view;
+  view.Type = Projection::Perspective;
+  view.Width = view.Height = 48;
+  view.X0 = view.Y0 = -0.3;
+  view.DX = view.DY = 0.6 / 48;
+  const double r[9] = { 0.8, 0.0, 0.6, 0.36, 0.8, -0.48, -0.48, 0.6, 0.64 };
+  const double centre[3] = { 3.0, 3.0, 2.5 };
+  for (int a = 0; a < 3; ++a)
+  {
+    double shift = 0.0;
+    for (int b = 0; b < 3; ++b)
+    {
+      view.DataToView[4 * a + b] = r[3 * a + b];
+      shift -= r[3 * a + b] * centre[b];
+    }
+    view.DataToView[4 * a + 3] = shift + (a == 2 ? 16.0 : 0.0);
+  }
+  for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+  {
+    RenderOptions options;
+    options.Mode = mode;
+    options.Integrator = IntegratorType::Linear;
+    std::vector<float> rgba(4 * view.Width * view.Height);
+    MERAY_CHECK(scene.Render.Render(view, options, rgba.data(), nullptr));
+    MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+    long long rays = 0, zeroLength = 0, broken = 0, differ = 0;
+    double worst = 0.0;
+    for (int j = 0; j < view.Height; ++j)
+    {
+      for (int i = 0; i < view.Width; ++i)
+      {
+        std::vector<RaySegment> segments;
+        double c[4], l;
+        MERAY_CHECK(scene.Render.TraceRay(view, options, i, j, segments, c, l));
+        rays += !segments.empty();
+        for (std::size_t k = 0; k < segments.size(); ++k)
+        {
+          zeroLength += segments[k].T1 == segments[k].T0 && segments[k].S1 != segments[k].S0;
+          broken += k > 0 && segments[k].S0 != segments[k - 1].S1;
+        }
+        for (int ch = 0; ch < 4; ++ch)
+        {
+          const double d = std::fabs(c[ch] - rgba[4 * (j * view.Width + i) + ch]);
+          worst = std::max(worst, d);
+          differ += d > 1e-6;
+        }
+      }
+    }
+    std::printf("zero-length cells (%s): %lld rays, %lld zero-length cells with a scalar jump, "
+                "%lld broken scalar chains, %lld channels Render != TraceRay (worst %.2e)\n",
+      mode == TraversalMode::EME ? "EME" : "ME", rays, zeroLength, broken, differ, worst);
+    MERAY_CHECK(rays > 1000 && zeroLength > 100);
+    MERAY_CHECK(broken == 0 && differ == 0);
+  }
+}
+
 int main(int argc, char** argv)
 {
   const FuzzOptions fuzz = ParseFuzzOptions(argc, argv, 6000, 1);
@@ -714,6 +783,7 @@ int main(int argc, char** argv)
     test11_bad_cases();
     test12_flat_boundary_layer();
     MERAY_CHECK(test13_thin_cells_regressions());
+    test14_zero_length_cells_keep_the_scalar();
   }
   Fuzz(fuzz.Rays, fuzz.Seed);
   std::printf("judged %lld rays, %lld defective, %lld with per-cell depths off by 1e-9 .. %.1e "
