@@ -511,6 +511,23 @@ FaceState ComputeFaceRecord(const Context& ctx, const std::int64_t ids[3], FaceR
   {
     return FaceDegenerate;
   }
+  if (ctx.Type == Projection::Perspective)
+  {
+    // The projected coordinates carry a rounding each (eps |x|), which the differences above
+    // do not show: a face whose plane passes through the eye projects onto a line, its edge
+    // vectors' cross components are rounding noise, and the test above may pass on noise alone
+    // (TestRobustness test15: ME 1.91 instead of 1.26 for a ray through such a face). The
+    // slopes' error is about eps times this over |det|; up to 1e6 x eps (depths ~1e-10
+    // relative) they are used.
+    const double ex1 = std::fabs(x[0]) + std::fabs(x[1]), ey1 = std::fabs(y[0]) + std::fabs(y[1]);
+    const double ex2 = std::fabs(x[0]) + std::fabs(x[2]), ey2 = std::fabs(y[0]) + std::fabs(y[2]);
+    const double noise =
+      ex1 * std::fabs(e2y) + std::fabs(e1x) * ey2 + ey1 * std::fabs(e2x) + std::fabs(e1y) * ex2;
+    if (!(std::fabs(det) * 1e6 > noise))
+    {
+      return FaceDegenerate;
+    }
+  }
   const double e1z = z[1] - z[0], e2z = z[2] - z[0];
   const double g0 = (e1z * e2y - e1y * e2z) / det, g1 = (e1x * e2z - e2x * e1z) / det;
   if (!std::isfinite(g0) || !std::isfinite(g1))

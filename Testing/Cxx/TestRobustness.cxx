@@ -692,6 +692,36 @@ long long Fuzz(long long rays, std::uint64_t seed)
 }
 } // namespace
 
+void test15_face_plane_through_the_eye()
+{
+  // Review finding (fuzz seed 4242 scene 171, a TetGen box seen from inside): ME took the exit
+  // depth of a face whose plane passes (within rounding) through the eye from its cached
+  // record, whose slopes were rounding noise: the face projects onto the line v = -1, and the
+  // ray along it got 1.91 instead of 1.26 (EME was right). The two tets of that walk, in the
+  // view frame (eye at the origin), and the two fuzz rays.
+  Tally t;
+  GridMesh g;
+  g.Points = { -0.95999999999999996, 0.12, 0.87999999999999989, -0.70999999999999996, -0.13,
+    0.12999999999999989, -0.20999999999999996, -0.13, 0.12999999999999989, -0.95999999999999996,
+    -0.88, 0.87999999999999989, -0.70999999999999996, -0.63, 0.12999999999999989 };
+  g.Cells = { 0, 1, 2, 3, 1, 2, 3, 4 };
+  g.Scalars = { 0.0, 1.0, 2.0, 3.0, 4.0 };
+  Judge judge(g);
+  MERAY_CHECK(judge.Built);
+  const double identity[16] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1 };
+  judge.SetView(identity);
+  for (double x : { -1.6534653465346538, -1.1584158415841586 })
+  {
+    oracle::Ray r;
+    r.Perspective = true;
+    r.X = x;
+    r.Y = -1.0000000000000002;
+    Judge1(judge, r, "face plane through the eye", t);
+  }
+  std::printf("face plane through the eye: %lld rays, %lld defective\n", t.Rays, t.Defects);
+  MERAY_CHECK(t.Rays == 2 && t.Defects == 0);
+}
+
 void test14_zero_length_cells_keep_the_scalar()
 {
   // Review finding (regression): a cell of zero length along the ray (here the flat layer of a
@@ -784,6 +814,7 @@ int main(int argc, char** argv)
     test12_flat_boundary_layer();
     MERAY_CHECK(test13_thin_cells_regressions());
     test14_zero_length_cells_keep_the_scalar();
+    test15_face_plane_through_the_eye();
   }
   Fuzz(fuzz.Rays, fuzz.Seed);
   std::printf("judged %lld rays, %lld defective, %lld with per-cell depths off by 1e-9 .. %.1e "
