@@ -517,13 +517,16 @@ FaceState ComputeFaceRecord(const Context& ctx, const std::int64_t ids[3], FaceR
     // do not show: a face whose plane passes through the eye projects onto a line, its edge
     // vectors' cross components are rounding noise, and the test above may pass on noise alone
     // (TestRobustness test15: ME 1.91 instead of 1.26 for a ray through such a face). The
-    // slopes' error is about eps times this over |det|; up to 1e6 x eps (depths ~1e-10
-    // relative) they are used.
+    // slopes' relative error is about eps times `noise` over |det|, and 1/t = z_anchor + G . d
+    // inherits it on its variation across the face, at most z_max - z_min against 1/t >= z_min:
+    // the record is used while that keeps depths within ~1e-10 (relative).
     const double ex1 = std::fabs(x[0]) + std::fabs(x[1]), ey1 = std::fabs(y[0]) + std::fabs(y[1]);
     const double ex2 = std::fabs(x[0]) + std::fabs(x[2]), ey2 = std::fabs(y[0]) + std::fabs(y[2]);
     const double noise =
       ex1 * std::fabs(e2y) + std::fabs(e1x) * ey2 + ey1 * std::fabs(e2x) + std::fabs(e1y) * ex2;
-    if (!(std::fabs(det) * 1e6 > noise))
+    const double zMin = std::min(z[0], std::min(z[1], z[2]));
+    const double zMax = std::max(z[0], std::max(z[1], z[2]));
+    if (!(std::fabs(det) * 1e6 * zMin >= noise * (zMax - zMin)))
     {
       return FaceDegenerate;
     }

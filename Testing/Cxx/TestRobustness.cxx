@@ -728,13 +728,18 @@ void test14_zero_length_cells_keep_the_scalar()
   // squashed grid, across which the point scalars i + 2j + 3k jump by 3) did not move the
   // walk's transfer-function sample to its exit, so the next cell was integrated from the
   // scalar before the layer: 0.12 in alpha at a pixel of MakeSquashedGrid(6, true, 3, 0, 3,
-  // 1e-7) in perspective. Each traced segment must start at the scalar its predecessor ended
-  // with, and Render() (the fused tetrahedral loop) must give TraceRay's colour and opacity.
+  // 1e-7) in perspective. The image must be the limit of a thin layer's (the same grid with a
+  // 1e-12-thick layer: ordinary cells; the old code differed by 1.5e-2), each traced segment
+  // must start at the scalar its predecessor ended with (an invariant: Sample0 is at S0), and
+  // Render() (the fused tetrahedral loop) must give TraceRay's colour and opacity (both halves
+  // of the fix are caught separately: 595 broken chains without Integrate's, 1,699 differing
+  // channels without RunTetra's).
   TransferFunction tf;
   tf.SetColor({ 0.0, 18.0, 36.0 }, { 0.1, 0.2, 0.9, 0.9, 0.9, 0.9, 0.9, 0.4, 0.1 }, true);
   tf.SetAttenuation({ 0.0, 36.0 }, { 0.02, 0.6 }, true);
   MERAY_CHECK(tf.Build());
   MeshRenderer scene(MakeSquashedGrid(6, true, 3, 0.0, 3, 1e-7), tf);
+  MeshRenderer thin(MakeSquashedGrid(6, true, 3, 1e-12, 3, 1e-7), tf);
   View view;
   view.Type = Projection::Perspective;
   view.Width = view.Height = 48;
@@ -760,6 +765,14 @@ void test14_zero_length_cells_keep_the_scalar()
     std::vector<float> rgba(4 * view.Width * view.Height);
     MERAY_CHECK(scene.Render.Render(view, options, rgba.data(), nullptr));
     MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+    std::vector<float> limit(rgba.size());
+    MERAY_CHECK(thin.Render.Render(view, options, limit.data(), nullptr));
+    MERAY_CHECK(thin.Render.GetLastFrameStatistics().LostRays == 0);
+    double worstLimit = 0.0;
+    for (std::size_t k = 0; k < rgba.size(); ++k)
+    {
+      worstLimit = std::max(worstLimit, static_cast<double>(std::fabs(rgba[k] - limit[k])));
+    }
     long long rays = 0, zeroLength = 0, broken = 0, differ = 0;
     double worst = 0.0;
     for (int j = 0; j < view.Height; ++j)
@@ -784,9 +797,12 @@ void test14_zero_length_cells_keep_the_scalar()
       }
     }
     std::printf("zero-length cells (%s): %lld rays, %lld zero-length cells with a scalar jump, "
-                "%lld broken scalar chains, %lld channels Render != TraceRay (worst %.2e)\n",
-      mode == TraversalMode::EME ? "EME" : "ME", rays, zeroLength, broken, differ, worst);
+                "image - 1e-12 layer's %.2e, %lld broken scalar chains, %lld channels Render != "
+                "TraceRay (worst %.2e)\n",
+      mode == TraversalMode::EME ? "EME" : "ME", rays, zeroLength, worstLimit, broken, differ,
+      worst);
     MERAY_CHECK(rays > 1000 && zeroLength > 100);
+    MERAY_CHECK(worstLimit <= 1e-5);
     MERAY_CHECK(broken == 0 && differ == 0);
   }
 }
