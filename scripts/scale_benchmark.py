@@ -62,13 +62,7 @@ def log(message):
 
 def meminfo():
     """/proc/meminfo's MemTotal and MemAvailable in bytes."""
-    out = {}
-    with open("/proc/meminfo") as f:
-        for line in f:
-            key, _, rest = line.partition(":")
-            if key in ("MemTotal", "MemAvailable"):
-                out[key] = int(rest.split()[0]) * 1024
-    return out
+    return bench.proc_fields("/proc/meminfo", ("MemTotal", "MemAvailable"))
 
 
 def rss_of(pid):

@@ -121,6 +121,36 @@ inline double RaySideValue(const RayPoint& a, const RayPoint& b, double& magnitu
   return a.X * b.Y - a.Y * b.X;
 }
 
+/// Signature of OrthoSideExact / PerspectiveSideExact (the ray's two parameters after the ids).
+using RaySideExact = int (*)(const double*, const double*, std::int64_t, std::int64_t, double,
+  double, double, double&, PredicateCounters&);
+
+/// The filtered side of two RayPoints with its slow path `Exact` (the projection's bound per
+/// unit magnitude `boundFactor`; `p`, `q` the ray's parameters), shared by both projections.
+template <RaySideExact Exact>
+inline int FilteredRaySide(const RayPoint& pa, const RayPoint& pb, const double* a, const double* b,
+  std::int64_t aId, std::int64_t bId, double p, double q, double boundFactor, double& value,
+  PredicateCounters& counters)
+{
+  ++counters.Evaluations;
+  double magnitude;
+  value = RaySideValue(pa, pb, magnitude);
+  const double bound = boundFactor * magnitude;
+  if (const int sign = FilteredSign(value, SideRefineFactor * bound))
+  {
+    return sign;
+  }
+  // The exact path and its symbolic perturbation are defined from the lower vertex id.
+  if (aId < bId)
+  {
+    return Exact(a, b, aId, bId, p, q, bound, value, counters);
+  }
+  value = -value; // the value of b -> a, bit for bit
+  const int sign = Exact(b, a, bId, aId, p, q, bound, value, counters);
+  value = -value;
+  return -sign;
+}
+
 /**
  * Side of a ray against the directed edge a->b for a parallel projection in view space: the
  * ray is the line x = ox, y = oy, travelling towards +z. Returns +1 or -1, never 0 (ties are
@@ -133,23 +163,8 @@ inline int OrthoSide(const RayPoint& pa, const RayPoint& pb, const double* a, co
   std::int64_t aId, std::int64_t bId, double ox, double oy, double& value,
   PredicateCounters& counters)
 {
-  ++counters.Evaluations;
-  double magnitude;
-  value = RaySideValue(pa, pb, magnitude);
-  const double bound = OrthoSideBound * magnitude;
-  if (const int sign = FilteredSign(value, SideRefineFactor * bound))
-  {
-    return sign;
-  }
-  // The exact path and its symbolic perturbation are defined from the lower vertex id.
-  if (aId < bId)
-  {
-    return OrthoSideExact(a, b, aId, bId, ox, oy, bound, value, counters);
-  }
-  value = -value; // the value of b -> a, bit for bit
-  const int sign = OrthoSideExact(b, a, bId, aId, ox, oy, bound, value, counters);
-  value = -value;
-  return -sign;
+  return FilteredRaySide<OrthoSideExact>(
+    pa, pb, a, b, aId, bId, ox, oy, OrthoSideBound, value, counters);
 }
 
 inline int OrthoSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,
@@ -168,22 +183,8 @@ inline int PerspectiveSide(const RayPoint& pa, const RayPoint& pb, const double*
   std::int64_t aId, std::int64_t bId, double u, double v, double& value,
   PredicateCounters& counters)
 {
-  ++counters.Evaluations;
-  double magnitude;
-  value = RaySideValue(pa, pb, magnitude);
-  const double bound = PerspectiveSideBound * magnitude;
-  if (const int sign = FilteredSign(value, SideRefineFactor * bound))
-  {
-    return sign;
-  }
-  if (aId < bId)
-  {
-    return PerspectiveSideExact(a, b, aId, bId, u, v, bound, value, counters);
-  }
-  value = -value; // the value of b -> a, bit for bit
-  const int sign = PerspectiveSideExact(b, a, bId, aId, u, v, bound, value, counters);
-  value = -value;
-  return -sign;
+  return FilteredRaySide<PerspectiveSideExact>(
+    pa, pb, a, b, aId, bId, u, v, PerspectiveSideBound, value, counters);
 }
 
 inline int PerspectiveSide(const double* a, const double* b, std::int64_t aId, std::int64_t bId,

@@ -26,6 +26,8 @@ namespace
 {
 constexpr double Infinity = std::numeric_limits<double>::infinity();
 constexpr int MaxActiveWalks = 8;
+// The next two corners of a triangle's corner k, cyclically.
+constexpr int Next1[3] = { 1, 2, 0 }, Next2[3] = { 2, 0, 1 };
 
 // SampleTransferFunction, always inlined: it runs at every step of every ray.
 MERAY_ALWAYS_INLINE void Sample(const TransferFunction& tf, double s, int hint, ScalarSample& out)
@@ -879,7 +881,6 @@ public:
         inside = false;
         break;
       }
-      static constexpr int Next1[3] = { 1, 2, 0 }, Next2[3] = { 2, 0, 1 };
       const int k = exit.K, k1 = Next1[k], k2 = Next2[k];
       face = exit.Face;
       next = this->Ctx.TetraNeighbor(cell, face);
@@ -1462,7 +1463,6 @@ public:
     // Around a cycle of three signs that are not all equal exactly one k has that pattern:
     // looked up from the bits e[c] == sigma (all equal: no exit, a lost walk).
     static constexpr int ExitOfPattern[8] = { -1, 2, 0, 2, 1, 1, 0, -1 };
-    static constexpr int Next1[3] = { 1, 2, 0 }, Next2[3] = { 2, 0, 1 };
     const int k = ExitOfPattern[(e[0] == sigma) | ((e[1] == sigma) << 1) | ((e[2] == sigma) << 2)];
     if (k < 0)
     {
@@ -1529,7 +1529,7 @@ public:
     {
       return false;
     }
-    const int k = exit.K, k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+    const int k = exit.K, k1 = Next1[k], k2 = Next2[k];
     const std::int64_t a = w.Ids[k], b = w.Ids[k1], p = exit.Apex;
     w.ExitFace = exit.Face;
     w.ExitHalf = 0;

@@ -84,14 +84,19 @@ COVER_THRESHOLD = 2.0  # ... or coverage differs where the brighter image is >= 
 # Worker: one (scene, function, size, renderer) measurement in its own process.
 # --------------------------------------------------------------------------------------------
 
-def _proc_status():
+def proc_fields(path, keys):
+    """The given "Key: N kB" fields of a /proc file (status, meminfo), in bytes."""
     values = {}
-    with open("/proc/self/status") as f:
+    with open(path) as f:
         for line in f:
             key, _, rest = line.partition(":")
-            if key in ("VmRSS", "VmHWM"):
+            if key in keys:
                 values[key] = int(rest.split()[0]) * 1024
     return values
+
+
+def _proc_status():
+    return proc_fields("/proc/self/status", ("VmRSS", "VmHWM"))
 
 
 def _reset_peak_rss():
