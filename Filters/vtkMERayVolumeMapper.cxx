@@ -12,9 +12,11 @@
 #include "vtkCommand.h"
 #include "vtkFloatArray.h"
 #include "vtkObjectFactory.h"
+#include "vtkOpenGLRenderWindow.h"
 #include "vtkRayCastImageDisplayHelper.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
+#include "vtkTextureObject.h"
 #include "vtkTimerLog.h"
 #include "vtkUnstructuredGrid.h"
 #include "vtkVolume.h"
@@ -45,6 +47,7 @@ struct vtkMERayVolumeMapper::Internals
   float WindowSampleDistance = 0.0f; // of the last window render (0: none yet)
   double WindowSeconds = 0.0;        // time of the last window render
   std::vector<float> ImageF;
+  std::vector<float> ImageScaled; // ImageF scaled up to the viewport (rays > 1 pixel apart)
   std::vector<unsigned char> Image;
   std::vector<double> DepthLimit;
 
@@ -144,31 +147,43 @@ void FillIntegratorOptions(
   }
 }
 
-// The display helper wants 8-bit RGBA in a power-of-two texture (at least 32 x 32): `size`
-// receives its dimensions, the w x h image is its lower-left corner.
-void PackTexture(
-  const std::vector<float>& rgba, int w, int h, std::vector<unsigned char>& texture, int size[2])
+// VTK 9.1's display helper draws the texture on a viewport-sized quad with linear filtering and
+// texture coordinates inset by half a texel, so that the centres of the first and last texels
+// in use sit on the viewport's edges: window pixel i (of n) samples the texture at texel-centre
+// coordinate (t - 1)(i + 0.5) / n for t texels in use. With t = n that stretches the image by
+// n / (n - 1) about its centre and blends neighbours (a homogeneous box at 96^2 came out up to
+// 10.9/255 brighter at its silhouette, 2.8/255 on average; docs/robustness.md). Each pixel is
+// stored as a 2 x 2 block of texels instead: with t = 2n, pixel i samples 2i + 1 - (i + 0.5) / n,
+// inside [2i, 2i + 1], where both filter taps are texels of its own block, so the window shows
+// the byte-rounded pixel exactly whatever the filter weights (and without the inset too).
+// `size` receives the texture's dimensions (2w x 2h); when they exceed the largest texture
+// the context takes, each pixel is one texel (the helper's resampling then remains).
+void PackTexture(const std::vector<float>& rgba, int w, int h, int maxTextureSize,
+  std::vector<unsigned char>& texture, int size[2])
 {
-  size[0] = size[1] = 32;
-  while (size[0] < w)
-  {
-    size[0] *= 2;
-  }
-  while (size[1] < h)
-  {
-    size[1] *= 2;
-  }
-  texture.assign(4 * static_cast<std::size_t>(size[0]) * size[1], 0);
+  const int block = 2 * std::max(w, h) <= maxTextureSize ? 2 : 1;
+  size[0] = block * w;
+  size[1] = block * h;
+  texture.resize(4 * static_cast<std::size_t>(size[0]) * size[1]);
   for (int j = 0; j < h; ++j)
   {
     for (int i = 0; i < w; ++i)
     {
       const float* src = rgba.data() + 4 * (static_cast<std::size_t>(j) * w + i);
-      unsigned char* dst = texture.data() + 4 * (static_cast<std::size_t>(j) * size[0] + i);
+      unsigned char texel[4];
       for (int c = 0; c < 4; ++c)
       {
-        dst[c] =
+        texel[c] =
           static_cast<unsigned char>(std::min(255.0f, std::max(0.0f, src[c] * 255.0f + 0.5f)));
+      }
+      for (int dy = 0; dy < block; ++dy)
+      {
+        unsigned char* dst =
+          texture.data() + 4 * ((static_cast<std::size_t>(block) * j + dy) * size[0] + block * i);
+        for (int dx = 0; dx < block; ++dx)
+        {
+          std::copy(texel, texel + 4, dst + 4 * dx);
+        }
       }
     }
   }
@@ -441,10 +456,26 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     return;
   }
 
+  // Scaled up as RenderToImage() does, not by the display's filter, so that the window shows the
+  // same picture.
+  const std::vector<float>* image = &in.ImageF;
+  if (w != width || h != height)
+  {
+    in.ImageScaled.resize(4 * static_cast<std::size_t>(width) * height);
+    vtkMERayImageScaling::Bilinear(
+      in.ImageF.data(), w, h, 4, this->RayOffset, in.ImageScaled.data(), width, height);
+    image = &in.ImageScaled;
+  }
+  else
+  {
+    std::vector<float>().swap(in.ImageScaled);
+  }
+  auto* glWindow = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
+  const int maxTextureSize = glWindow ? vtkTextureObject::GetMaximumTextureSize(glWindow) : 0;
   int textureSize[2];
-  PackTexture(in.ImageF, w, h, in.Image, textureSize);
-  int viewportSize[2] = { w, h };
-  int inUse[2] = { w, h };
+  PackTexture(*image, width, height, maxTextureSize, in.Image, textureSize);
+  int viewportSize[2] = { textureSize[0], textureSize[1] };
+  int inUse[2] = { textureSize[0], textureSize[1] };
   int origin[2] = { 0, 0 };
   // Like VTK's ray-cast mapper: with geometry, draw the image at the volume's nearest depth.
   const float depth =
@@ -587,7 +618,8 @@ vtkTypeInt64 vtkMERayVolumeMapper::GetPeakTopologyBytes()
 vtkTypeInt64 vtkMERayVolumeMapper::GetImageBytes()
 {
   const Internals& in = *this->Internal;
-  return static_cast<vtkTypeInt64>(in.ImageF.capacity() * sizeof(float) + in.Image.capacity() +
+  return static_cast<vtkTypeInt64>(
+    (in.ImageF.capacity() + in.ImageScaled.capacity()) * sizeof(float) + in.Image.capacity() +
     in.DepthLimit.capacity() * sizeof(double));
 }
 

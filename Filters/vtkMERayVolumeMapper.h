@@ -28,8 +28,8 @@
  * Two modes: ME caches, lazily, the ray-intersection parameters of every face some ray exits
  * through and updates them in place when the camera moves; EME stores no faces. Both produce
  * the same image. The mapper renders inside a render window (through VTK's ray-cast image
- * display helper, honouring the z-buffer of opaque geometry) or, with RenderToImage(), with no
- * window or display at all.
+ * display helper, honouring the z-buffer of opaque geometry; the window shows RenderToImage()'s
+ * image rounded to bytes) or, with RenderToImage(), with no window or display at all.
  *
  * Work is redone only when its input changed, judged by modification times: the topology when
  * the cell array, its connectivity or offsets, or the cell types change; the view-space points
@@ -228,8 +228,7 @@ public:
   ///@{
   /**
    * Distance between rays in screen pixels, in [0.1, 100] (default 1). Values above 1 render a
-   * coarser image that is scaled up: by the display for a window render, bilinearly by
-   * RenderToImage().
+   * coarser image that is scaled up bilinearly, the same way in a window and by RenderToImage().
    */
   vtkSetClampMacro(ImageSampleDistance, float, 0.1f, 100.0f);
   vtkGetMacro(ImageSampleDistance, float);
@@ -375,8 +374,9 @@ public:
   vtkTypeInt64 GetPeakTopologyBytes();
   /// Faces whose parameters the ME cache currently holds.
   vtkIdType GetCachedFaceCount();
-  /// Bytes of the image buffers Render() keeps between frames (float RGBA, the 8-bit texture
-  /// and the depth limits): per pixel, not per cell, so not part of GetAuxiliaryBytes().
+  /// Bytes of the image buffers Render() keeps between frames (float RGBA, scaled up to the
+  /// viewport when rays are more than a pixel apart, the 8-bit texture of 2 x 2 texels per
+  /// pixel, the depth limits): per pixel, not per cell, so not part of GetAuxiliaryBytes().
   vtkTypeInt64 GetImageBytes();
   ///@}
 

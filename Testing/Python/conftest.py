@@ -223,14 +223,15 @@ def render_in_window(mapper, prop, camera, width, height=None):
     return image, win
 
 
-def display_resample(rgba):
-    """Models what vtkRayCastImageDisplayHelper does to a mapper image the size of the
-    viewport: it is quantised to bytes (the mapper rounds), uploaded as a texture whose first
-    and last texel centres are pinned to the quad's edges (a half-texel inset) and drawn with
-    linear filtering, so window pixel i samples texel (n - 1) (i + 0.5) / n. Input and output:
+def display_resample(rgba, truncate=False):
+    """Models what vtkRayCastImageDisplayHelper does to an image of one texel per viewport pixel
+    (VTK's ray-cast mappers; meray's mapper avoids it, see ``window_bytes``): it is quantised to
+    bytes (rounded, or truncated as VTK's mappers do), uploaded as a texture whose first and last
+    texel centres are pinned to the quad's edges (a half-texel inset) and drawn with linear
+    filtering, so window pixel i samples texel (n - 1) (i + 0.5) / n. Input and output:
     (h, w, 4) floats in [0, 1], rows top first; the output is in byte units / 255 (unrounded).
     """
-    tex = np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5)[::-1]  # bottom row first, as GL
+    tex = np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + (0.0 if truncate else 0.5))[::-1]  # GL rows
 
     def taps(n):
         t = (n - 1) * (np.arange(n) + 0.5) / n
@@ -243,6 +244,13 @@ def display_resample(rgba):
     rows = tex[:, x0] * (1 - fx)[None, :, None] + tex[:, x1] * fx[None, :, None]
     out = rows[y0] * (1 - fy)[:, None, None] + rows[y1] * fy[:, None, None]
     return out[::-1] / 255.0
+
+
+def window_bytes(rgba):
+    """What vtkMERayVolumeMapper's window shows of its float image (the same (h, w, 4) layout):
+    each value rounded to the nearest byte. The mapper uploads every pixel as 2 x 2 texels, so the
+    display helper's filter returns the pixel's own byte (test_window_display)."""
+    return np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5) / 255.0
 
 
 def covered(*images):
@@ -278,6 +286,7 @@ _TOOLS = types.SimpleNamespace(
     shared_x_display=shared_x_display,
     render_in_window=render_in_window,
     display_resample=display_resample,
+    window_bytes=window_bytes,
     covered=covered,
     rmse=rmse,
     luminance=luminance,

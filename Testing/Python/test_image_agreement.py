@@ -1,9 +1,11 @@
 """Image agreement of vtkMERayVolumeMapper with VTK's vtkUnstructuredGridVolumeRayCastMapper.
 
 Both mappers render the same scene (same grid, property, camera, 256 x 256 image) in the same
-kind of off-screen render window, and the window is grabbed with vtkWindowToImageFilter, so
-both images go through identical display code (vtkRayCastImageDisplayHelper). The scene is
-set up so that the two should agree up to 8-bit rounding:
+kind of off-screen render window, grabbed with vtkWindowToImageFilter. VTK's image goes through
+vtkRayCastImageDisplayHelper's half-pixel resampling (test_window_display) and ours does not, so
+VTK's window is compared with our float image put through VTK's modelled display
+(``display_resample``: truncated to bytes as VTK's mapper does, resampled, rounded to bytes as
+the framebuffer does). The scene is set up so that the two should agree up to 8-bit rounding:
 
 * VTK's mapper uses vtkUnstructuredGridLinearRayIntegrator, set explicitly (its default for
   point data is pre-integration), with AutoAdjustSampleDistances off and ImageSampleDistance 1.
@@ -98,7 +100,10 @@ def rendered(request, tools):
         ours.SetRayOffset(SHIFT)
         our_shifted = meray.render_array(ours, volume, cam, SIZE, SIZE)
         shifted_lost = ours.GetLastLostRayCount()
+        vtk_display = tools.display_resample(our_float, truncate=True)
+        vtk_display = np.floor(vtk_display * 255.0 + 0.5) / 255.0
         cache[key] = dict(vtk=vtk_image, ours=our_image, float=our_float, shifted=our_shifted,
+                          vtk_display=vtk_display,
                           lost=(window_lost, float_lost, shifted_lost),
                           seconds=(vtk_seconds, our_seconds))
         return cache[key]
@@ -109,8 +114,8 @@ def rendered(request, tools):
 def vtk_failures(vtk, ours):
     """Pixels where VTK's ray went wrong: some RGBA channel differs by more than 8/255.
 
-    Legitimate differences are far smaller: VTK truncates its image to bytes and we round (up
-    to 1/255), both then go through the same display filter; VTK works in float32 and
+    Legitimate differences are far smaller: both images are truncated to bytes and go through
+    the same display filter (ours modelled, the GPU's weights quantised); VTK works in float32 and
     un-projects with a slightly different pixel mapping (a few tenths of a byte). Failures of
     Bunyk's traversal are much larger and come in two kinds, both along lines of pixels whose
     rays graze mesh faces or edges: VTK darker (it dropped cells: a lost ray) or VTK brighter
@@ -126,7 +131,8 @@ def vtk_failures(vtk, ours):
 @pytest.mark.parametrize("scene_name,projection", CASES, ids=CASE_IDS)
 def test01_agreement_with_vtk_ray_cast_mapper(rendered, tools, figures, scene_name, projection):
     r = rendered(scene_name, projection)
-    vtk, ours, ours_float, shifted = r["vtk"], r["ours"], r["float"], r["shifted"]
+    # Ours as VTK's display helper would show it, to compare like with like.
+    vtk, ours, ours_float, shifted = r["vtk"], r["vtk_display"], r["float"], r["shifted"]
     assert r["lost"] == (0, 0, 0), f"our mapper lost rays (window, window-less, shifted): {r['lost']}"
     # No ray reaches VTK's termination at 0.99: our (unterminated) opacity stays well below it.
     assert ours_float[..., 3].max() < 0.95, (
@@ -168,36 +174,31 @@ def test01_agreement_with_vtk_ray_cast_mapper(rendered, tools, figures, scene_na
         "pixel ray shift; tolerance 1/255 (else the discrepancy could be ours)")
     assert err <= 1.0, (
         f"RMSE ours vs VTK over covered non-failure pixels {err:.3f}/255; tolerance 1/255 "
-        "(8-bit truncation by VTK vs rounding by us alone gives ~0.71/255)")
+        "(both truncated to bytes: measured 0.33-0.36/255)")
     assert all(e <= 1.0 for e in per_channel), (
         f"per-channel RMSE {per_channel} /255; tolerance 1/255 each")
     assert within_one >= 0.995, (
         f"{100 * within_one:.2f} % of covered non-failure pixels agree within 1/255 in every "
-        "channel; tolerance >= 99.5 % (measured >= 99.92 %)")
+        "channel; tolerance >= 99.5 % (measured >= 99.94 %)")
 
 
 @pytest.mark.parametrize("scene_name,projection", CASES, ids=CASE_IDS)
 def test02_window_less_matches_window(rendered, tools, figures, scene_name, projection):
-    """RenderToImage (meray.render_array) and Render() in a window cast the same rays.
-
-    The window image is the float image rounded to bytes and drawn by the display helper as a
-    linearly filtered texture whose edge texel centres sit on the viewport's edges (pixel i
-    samples texel (n-1)(i+0.5)/n): a resampling by up to half a pixel. Modelled exactly by
-    ``display_resample``, the two agree to the GPU's filtering and final rounding: at most
-    2/255 (measured 1.02/255). Unmodelled, the raw difference is the resampling itself
-    (RMSE tolerance 3/255; it is largest at sharp edges)."""
+    """RenderToImage (meray.render_array) and Render() in a window cast the same rays, and the
+    window shows them: the float image rounded to bytes (``window_bytes``), at most 0.5/255 off
+    at every pixel (before: up to half a pixel of resampling, raw RMSE up to 3/255) (the display helper's own filter is bypassed: test_window_display)."""
     r = rendered(scene_name, projection)
     ours, ours_float = r["ours"], r["float"]
-    model = tools.display_resample(ours_float)
-    model_max = float(np.abs(ours - model).max() * 255)
+    model_max = float(np.abs(ours - tools.window_bytes(ours_float)).max() * 255)
     raw_rmse = tools.rmse(ours, ours_float) * 255
     raw_max = float(np.abs(ours - ours_float).max() * 255)
     figures(f"A window vs window-less {scene_name} {projection}",
-            f"max {model_max:.3f}/255 against the display-filter model; raw RMSE "
-            f"{raw_rmse:.3f}/255, raw max {raw_max:.1f}/255")
-    assert model_max <= 2.0, (
-        f"window vs modelled window-less image: max {model_max:.3f}/255; tolerance 2/255")
-    assert raw_rmse <= 3.0, f"window vs window-less raw RMSE {raw_rmse:.3f}/255; tolerance 3/255"
+            f"max {model_max:.3f}/255 against the float image in bytes; raw RMSE "
+            f"{raw_rmse:.3f}/255, raw max {raw_max:.3f}/255")
+    # Values within float32 rounding of a half byte may round either way (the mapper rounds
+    # value * 255 + 0.5 in float32): hence max |window - float| rather than byte equality.
+    assert raw_max <= 0.5 + 1e-3, (
+        f"window vs window-less max {raw_max:.4f}/255; tolerance 0.5/255 (rounding)")
 
 
 @pytest.mark.parametrize("scene_name,projection", CASES, ids=CASE_IDS)

@@ -593,17 +593,16 @@ def render_with_plane(tools, grid, cam, plane_z, intermix):
 
 def window_model(tools, cam, plane_z):
     """The window image the analytic alphas give: rays through pixel centres (the mapper's
-    default RayOffset 0.5), rounded to bytes and drawn by the display helper (modelled by
-    ``display_resample``). Returns (modelled window alpha, analytic alpha of each ray)."""
+    default RayOffset 0.5), rounded to bytes (``window_bytes``: the window shows the mapper's
+    image). Returns (modelled window alpha, analytic alpha of each ray)."""
     rays = expected_alpha(cam, GEO_SIZE, plane_z)
-    model = tools.display_resample(np.repeat(rays[..., None], 4, axis=-1))[..., 0]
+    model = tools.window_bytes(np.repeat(rays[..., None], 4, axis=-1))[..., 0]
     return model, rays
 
 
 # Tolerance against the modelled window, over every pixel: the model rounds to bytes like the
-# mapper; the GPU's texture filter has quantised weights and the framebuffer is rounded (about
-# 0.5/255 each; measured max 0.95/255).
-GEO_TOL = 1.5 / 255
+# mapper; a value within the integrator's error of a half byte may round the other way (1/255).
+GEO_TOL = 1.0 / 255
 
 
 @pytest.mark.parametrize("parallel", [True, False], ids=["parallel", "perspective"])
@@ -627,7 +626,7 @@ def test11_opaque_geometry_stops_rays(box, tools, figures, parallel):
             f"{err.max() * 255:.2f}/255 ({err[cut].max() * 255:.2f}/255 on cut pixels)")
     assert cut.sum() > 1000, f"{int(cut.sum())} > 1000 pixels where the plane cuts the rays"
     assert err.max() <= GEO_TOL, (
-        f"max |window red - analytic alpha| {err.max() * 255:.2f}/255; tolerance 1.5/255")
+        f"max |window red - analytic alpha| {err.max() * 255:.2f}/255; tolerance 1/255")
 
 
 def test12_intermix_on_gives_less_volume_behind_plane_than_off(box, tools, figures):
@@ -658,8 +657,8 @@ def test12_intermix_on_gives_less_volume_behind_plane_than_off(box, tools, figur
     assert gain.min() >= 10.0 / 255, (
         f"intermix on must show less volume behind the plane: min(off - on) = {gain.min() * 255:.2f}"
         "/255 >= 10/255 (analytic 12.5/255, 8-bit rounding of both)")
-    assert err_on <= GEO_TOL, f"on: max |window - analytic| {err_on * 255:.2f}/255; tolerance 1.5/255"
-    assert err_off <= GEO_TOL, f"off: max |window - analytic| {err_off * 255:.2f}/255; tolerance 1.5/255"
+    assert err_on <= GEO_TOL, f"on: max |window - analytic| {err_on * 255:.2f}/255; tolerance 1/255"
+    assert err_off <= GEO_TOL, f"off: max |window - analytic| {err_off * 255:.2f}/255; tolerance 1/255"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -687,7 +686,7 @@ def test13_image_sample_distance_two(request, tools, figures, mesh):
     assert half.shape == full.shape, "ImageSampleDistance 2 still returns the requested size"
     err = tools.rmse(half, full, tools.covered(half, full)) * 255
     ratio = rays_half / rays_full
-    # Window path too: the display helper scales the coarse image up.
+    # Window path too: the mapper scales the coarse image up, as RenderToImage does.
     win_full, w1 = tools.render_in_window(mapper_for(grid), prop, cam, SIZE)
     w1.close()
     coarse = mapper_for(grid)

@@ -479,15 +479,18 @@ WINDOW_SCENES = {
                                                              elevation=20, parallel=True), 0.5),
 }
 WINDOW_SIZE = 64
-# The window shows the float image rounded to bytes and drawn as a linearly filtered texture
-# (tools.display_resample models it; test_image_agreement measured <= 1.02/255 against it).
-WINDOW_TOLERANCE = 2.0 / 255.0
+# meray's window shows the float image rounded to bytes (tools.window_bytes; test_window_display
+# holds it to 0.5/255): a value within the walk's rounding of a half byte may round the other
+# way, 1/255. (VTK's mappers' windows are resampled by the display helper: tools.display_resample.)
+WINDOW_TOLERANCE = 1.0 / 255.0
 
 
-def window_models(tools, exact, sigma):
+def window_models(tools, exact, sigma, display=None):
     """The exact window image for the oracle's smallest and largest lengths (they differ for
-    rays within boundary face planes): per pixel and channel, the range a right image is in."""
-    models = [tools.display_resample(np.repeat(
+    rays within boundary face planes): per pixel and channel, the range a right image is in.
+    ``display``: what the window does to an image (default meray's, ``tools.window_bytes``)."""
+    display = display or tools.window_bytes
+    models = [display(np.repeat(
         oracle_scenes.homogeneous_alpha(exact[..., k], sigma)[..., None], 4, axis=-1))
         for k in (1, 2)]
     return np.minimum(models[0], models[1]), np.maximum(models[0], models[1])
@@ -524,7 +527,7 @@ def test03_render_window_matches_oracle(tools, figures, name):
     wrong = diff > WINDOW_TOLERANCE
     covered = int((model_lo.max(axis=-1) > WINDOW_TOLERANCE).sum())
     figures(f"oracle window {name}",
-            f"{size}^2: covered {covered}, MISSING {int(missing.sum())}, off by > 2/255 "
+            f"{size}^2: covered {covered}, MISSING {int(missing.sum())}, off by > 1/255 "
             f"{int(wrong.sum())}, max {diff.max() * 255:.2f}/255; meray rays "
             f"{m.GetLastRayCount()}, lost {m.GetLastLostRayCount()}")
     assert covered > 0, "scene framing: the oracle must see covered pixels"
@@ -533,7 +536,7 @@ def test03_render_window_matches_oracle(tools, figures, name):
         f"the exact image is not; meray counted {m.GetLastLostRayCount()} lost); tolerance 0")
     assert int(wrong.sum()) == 0, (
         f"window {name}: {int(wrong.sum())} pixels differ from the exact image by more than "
-        f"2/255 (max {diff.max() * 255:.2f}/255)")
+        f"1/255 (max {diff.max() * 255:.2f}/255)")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -572,8 +575,8 @@ def test04_cli_huge_coordinates_one_line_error(tmp_path, scale):
 # ---------------------------------------------------------------------------------------------
 
 BUNYK_SIZE = 256
-# VTK truncates its image to bytes (up to 1/255 below the exact value), then both mappers'
-# images go through the same display filter (<= 1.02/255 measured for meray), and VTK works in
+# VTK truncates its image to bytes (up to 1/255 below the exact value), then its image goes
+# through the display helper's filter (modelled: <= 1.02/255 measured), and VTK works in
 # float32 and un-projects pixels a little differently (a few tenths of a byte): 3/255. Beyond
 # it a VTK pixel is wrong (its ray lost its way). The counts barely depend on the threshold
 # there (measured at 2, 3, 4/255: parallel 113, 108, 104; perspective 128, 123, 120).
@@ -588,10 +591,11 @@ BUNYK_RANGE = (0.8, 1.25)
 def test05_bunyk_failures_decided_by_oracle(rt20, tools, figures, projection):
     """rt20 (40,000 tets), homogeneous, oblique views of test_image_agreement at 256^2 in a
     window: VTK's Bunyk ray caster (linear integrator, as test_image_agreement) and meray
-    (RayOffset 0: VTK's rays pass through pixel corners) against the exact window image,
-    display_resample of 1 - exp(-sigma L) for the oracle's L (any of its answers for rays in
-    boundary face planes). A pixel is VTK's fault when VTK is off the exact image by more than
-    VTK_TOLERANCE, meray's when meray is off by more than 2/255: there must be VTK faults
+    (RayOffset 0: VTK's rays pass through pixel corners) against the exact window image of each,
+    1 - exp(-sigma L) for the oracle's L (any of its answers for rays in boundary face planes)
+    as the display helper shows VTK's image (display_resample) and as meray's window shows its
+    own (window_bytes). A pixel is VTK's fault when VTK is off the exact image by more than
+    VTK_TOLERANCE, meray's when meray is off by more than 1/255: there must be VTK faults
     (its known count) and no meray fault at all."""
     from vtkmodules.vtkRenderingVolume import (
         vtkUnstructuredGridLinearRayIntegrator,
@@ -610,7 +614,8 @@ def test05_bunyk_failures_decided_by_oracle(rt20, tools, figures, projection):
     with tempfile.TemporaryDirectory(prefix="meray-oracle-") as work:
         exact, unbalanced = oracle_scenes.exact_lengths(grid, camera, size, size, 0.0, work)
     assert unbalanced == 0
-    model_lo, model_hi = window_models(tools, exact, sigma)
+    model_lo, model_hi = window_models(tools, exact, sigma, tools.display_resample)
+    our_lo, our_hi = window_models(tools, exact, sigma)
 
     vtk_mapper = vtkUnstructuredGridVolumeRayCastMapper()
     vtk_mapper.SetInputData(grid)
@@ -627,7 +632,7 @@ def test05_bunyk_failures_decided_by_oracle(rt20, tools, figures, projection):
 
     covered = model_hi.max(axis=-1) > 0
     vtk_dev = deviation(vtk_image, model_lo, model_hi)
-    our_dev = deviation(our_image, model_lo, model_hi)
+    our_dev = deviation(our_image, our_lo, our_hi)
     vtk_fault = vtk_dev > VTK_TOLERANCE
     our_fault = our_dev > WINDOW_TOLERANCE
     vtk_darker = vtk_fault & ((vtk_image - model_lo).max(axis=-1) < 0)
@@ -640,7 +645,7 @@ def test05_bunyk_failures_decided_by_oracle(rt20, tools, figures, projection):
             f"{ours.GetLastLostRayCount()}")
     assert int(covered.sum()) > 15000, "scene framing"
     assert n_ours == 0, (
-        f"{n_ours} meray window pixels off the exact image by more than 2/255 (max "
+        f"{n_ours} meray window pixels off the exact image by more than 1/255 (max "
         f"{our_dev.max() * 255:.2f}/255); tolerance 0")
     known = BUNYK_MEASURED[projection]
     assert BUNYK_RANGE[0] * known <= n_vtk <= BUNYK_RANGE[1] * known, (

@@ -64,22 +64,12 @@ def read_png(path):
     return pixels[..., :3].astype(np.float64)
 
 
-def display_resample(rgba):
-    """What vtkRayCastImageDisplayHelper makes of a viewport-sized mapper image (as
-    Testing/Python/conftest.py): bytes, a texture with half-texel insets, linear filtering.
-    (h, w, 4) floats in [0, 1], rows top first -> byte units, unrounded."""
-    tex = np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5)[::-1]
-
-    def taps(n):
-        t = (n - 1) * (np.arange(n) + 0.5) / n
-        i0 = np.floor(t).astype(int)
-        return i0, np.minimum(i0 + 1, n - 1), t - i0
-
-    h, w = tex.shape[:2]
-    x0, x1, fx = taps(w)
-    y0, y1, fy = taps(h)
-    rows = tex[:, x0] * (1 - fx)[None, :, None] + tex[:, x1] * fx[None, :, None]
-    return (rows[y0] * (1 - fy)[:, None, None] + rows[y1] * fy[:, None, None])[::-1]
+def window_bytes(rgba):
+    """What the mapper's window shows of a viewport-sized image (as Testing/Python/conftest.py):
+    every value rounded to the nearest byte (the mapper uploads each pixel as 2 x 2 texels, so the
+    display helper's linear filter returns the pixel's own byte). (h, w, 4) floats in [0, 1]
+    -> byte units."""
+    return np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5)
 
 
 def vtk_module_render(grid_path, record, integrator=meray.vtkMERayVolumeMapper.PREINTEGRATED_INTEGRATOR):
@@ -119,7 +109,7 @@ def vtk_module_render(grid_path, record, integrator=meray.vtkMERayVolumeMapper.P
     assert mapper.RenderToImage(volume, cam, w, h, rgba), mapper.GetLastErrorMessage()
     assert mapper.GetLastLostRayCount() == 0, "lost rays (tolerance 0)"
     image = vtk_to_numpy(rgba).reshape(h, w, 4)[::-1]
-    return display_resample(image)[..., :3]  # over the black background
+    return window_bytes(image)[..., :3]  # over the black background
 
 
 @pytest.fixture(scope="module")
