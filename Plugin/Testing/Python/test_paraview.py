@@ -23,9 +23,10 @@ OUT = Path(os.environ.get("MERAY_TEST_OUTPUT", BUILD / "paraview" / "Testing" / 
 HERE = Path(__file__).resolve().parent
 SCENE = HERE / "paraview_scene.py"
 
-# Window images against the modelled VTK-module image: the display helper's byte rounding and
-# texture filter (as Testing/Python's GEO_TOL; measured max 1.01/255 here).
-WINDOW_TOL = 1.5
+# Window images against the VTK-module image in bytes (window_bytes): a value within float
+# rounding of a half byte may round the other way (measured max 0/255 here; 1.01/255 when the
+# display helper still resampled the image).
+WINDOW_TOL = 1.0
 # Parallel against serial (bytes): each rank's image is composited in bytes by ParaView.
 MPI_TOL_MAX = 6.0
 MPI_TOL_MEAN = 0.5
@@ -141,8 +142,9 @@ def test01_plugin_offers_me_ray(serial):
 
 
 def test02_image_equals_vtk_module_render(serial):
-    """The pvbatch image equals the VTK module's RenderToImage of the same grid and camera, after
-    modelling the display helper: max difference within WINDOW_TOL bytes, every pixel."""
+    """The pvbatch image equals the VTK module's RenderToImage of the same grid and camera
+    in bytes (the window shows the mapper's image): max difference within WINDOW_TOL bytes, every
+    pixel."""
     image, record = serial
     reference = vtk_module_render(OUT / "serial.vtu", record)
     assert reference.max() > 100, "the scene must be visible"
