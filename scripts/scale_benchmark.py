@@ -335,7 +335,8 @@ def write_report(doc, out_dir):
         "Reference integrator; in `docs/benchmarks.md` preint is within 0.0012/255 of it), as "
         "`meray bench` counts them: coverage differs where the brighter pixel is ≥ 2/255 (VTK), or "
         "path length off by more than 1e-4 × diagonal (meray); max error in 1/255 over the covered "
-        "pixels (VTK's include 0.5/255 of 8-bit quantisation, and Bunyk stops rays at opacity "
+        "pixels (VTK's include 8-bit quantisation and its display helper's resampling by up to half "
+        "a pixel, docs/robustness.md bug 9, and Bunyk stops rays at opacity "
         "0.99).")
     lines.append(
         f"- The script polls each worker's RSS every {benchtools.POLL_SECONDS:g} s "
