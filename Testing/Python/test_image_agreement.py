@@ -186,7 +186,8 @@ def test01_agreement_with_vtk_ray_cast_mapper(rendered, tools, figures, scene_na
 def test02_window_less_matches_window(rendered, tools, figures, scene_name, projection):
     """RenderToImage (meray.render_array) and Render() in a window cast the same rays, and the
     window shows them: the float image rounded to bytes (``window_bytes``), at most 0.5/255 off
-    at every pixel (before: up to half a pixel of resampling, raw RMSE up to 3/255) (the display helper's own filter is bypassed: test_window_display)."""
+    at every pixel: the display helper's own half-pixel resampling is bypassed
+    (test_window_display; this test allowed a raw RMSE of 3/255 for it before)."""
     r = rendered(scene_name, projection)
     ours, ours_float = r["ours"], r["float"]
     model_max = float(np.abs(ours - tools.window_bytes(ours_float)).max() * 255)

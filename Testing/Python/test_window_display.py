@@ -196,4 +196,5 @@ def test05_bunyk_window_keeps_vtk_display_bias(box, tools, figures):
     assert bias[covered].mean() >= 1.0 / 255, (
         f"Bunyk's window bias {bias[covered].mean() * 255:+.2f}/255 on average: VTK's display "
         "helper no longer stretches the image? (measured +2.3/255)")
-    assert bias.max() >= 6.0 / 255, f"Bunyk's largest excess {bias.max() * 255:.2f}/255 (measured 10.1)"
+    assert bias.max() >= 6.0 / 255, (
+        f"Bunyk's largest excess {bias.max() * 255:.2f}/255 (measured 10.1/255)")
