@@ -44,6 +44,7 @@ set(meray_cxx_tests
   TestRobustness
   TestRobustnessCells
   TestSkipping
+  TestThinCells
   TestTopology
   TestTraversal
   TestVolumeFile)

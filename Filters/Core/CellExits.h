@@ -324,6 +324,8 @@ private:
     {
       int Face, Triangle;
       double Depth, Weights[3], Values[3];
+      double Error; // bound on Depth's rounding (RoundOff.h, CrossingWeightBound)
+      const double* Corners[3];
       bool Crossed;
     };
     Candidate candidates[MaxCellTriangles];
@@ -367,6 +369,11 @@ private:
         c.Values[1] = vbc;
         c.Values[2] = vca;
         c.Crossed = false;
+        for (int k = 0; k < 3; ++k)
+        {
+          c.Corners[k] = vp + 3 * cp[v[k]];
+        }
+        c.Error = weighted ? DepthError(c.Corners) : Infinity;
       }
     }
     int fresh = found;
@@ -382,35 +389,102 @@ private:
       }
     }
     // The nearest crossing at or beyond the entry among those not crossed yet; rounding may
-    // put all behind the entry, then the farthest. "At" the entry within rounding: a ray
-    // entering through a fold of the cell's surface leaves it through the fold's other
-    // triangle at the entry's depth, computed from another triangle's weights (or, in ME, the
-    // cache), and must take that exit, not a farther one (it re-enters through its entries).
-    double scale = std::fabs(w.T0);
-    for (int k = 0; k < found; ++k)
-    {
-      scale = std::max(scale, std::fabs(candidates[k].Depth));
-    }
-    const double slack = ExitDepthSlack * scale;
+    // put all behind the entry, then the farthest. "At" the entry: a ray entering through a
+    // fold of the cell's surface leaves it through the fold's other triangle at the entry's
+    // depth, and must take that exit, not a farther one (it re-enters through its entries).
+    // Depths are compared in double where they differ by more than their error bounds, and
+    // exactly (the crossings of the triangles' planes, CompareCrossingDepths) otherwise; the
+    // entry's depth is recomputed from its own weights for that (w.T0 may come from the ME
+    // cache, or have been clamped). Only a triangle containing the ray (no crossing depth)
+    // falls back to the depths with a slack.
     int best = -1;
-    for (int k = 0; k < found; ++k)
+    if (found > 1)
     {
-      const Candidate& c = candidates[k];
-      if (fresh > 0 && c.Crossed)
+      const double* entryCorners[3] = { vp + 3 * w.Ids[0], vp + 3 * w.Ids[1], vp + 3 * w.Ids[2] };
+      double entryDepth = w.T0, entryError = Infinity;
       {
-        continue;
+        const double l[3] = { std::max(0.0, w.Sigma * w.Values[1]),
+          std::max(0.0, w.Sigma * w.Values[2]), std::max(0.0, w.Sigma * w.Values[0]) };
+        const double sum = l[0] + l[1] + l[2];
+        if (sum > 0.0 && std::isfinite(sum))
+        {
+          entryDepth =
+            (l[0] * entryCorners[0][2] + l[1] * entryCorners[1][2] + l[2] * entryCorners[2][2]) /
+            sum;
+          entryError = DepthError(entryCorners);
+        }
       }
-      if (best < 0)
+      double scale = std::fabs(w.T0);
+      for (int k = 0; k < found; ++k)
       {
-        best = k;
-        continue;
+        scale = std::max(scale, std::fabs(candidates[k].Depth));
       }
-      const double d = c.Depth, b = candidates[best].Depth;
-      const bool ahead = d >= w.T0 - slack, bestAhead = b >= w.T0 - slack;
-      if ((ahead && !bestAhead) || (ahead == bestAhead && (ahead ? d < b : d > b)))
+      const double slack = ExitDepthSlack * scale;
+      // Sign of depth(a) - depth(b) (b < 0: the entry), or 2 where it has no exact answer.
+      auto order = [&](int a, int b) -> int
       {
-        best = k;
+        const Candidate& ca = candidates[a];
+        const double db = b < 0 ? entryDepth : candidates[b].Depth;
+        const double eb = b < 0 ? entryError : candidates[b].Error;
+        const double difference = ca.Depth - db, bound = ca.Error + eb;
+        if (difference > bound)
+        {
+          return 1;
+        }
+        if (-difference > bound)
+        {
+          return -1;
+        }
+        if (ca.Error == Infinity || eb == Infinity)
+        {
+          return 2;
+        }
+        return this->R.CompareCrossings(ca.Corners, b < 0 ? entryCorners : candidates[b].Corners);
+      };
+      auto ahead = [&](int k)
+      {
+        const int o = order(k, -1);
+        return o == 2 ? candidates[k].Depth >= w.T0 - slack : o >= 0;
+      };
+      bool bestAhead = false;
+      for (int k = 0; k < found; ++k)
+      {
+        const Candidate& c = candidates[k];
+        if (fresh > 0 && c.Crossed)
+        {
+          continue;
+        }
+        const bool isAhead = ahead(k);
+        if (best < 0)
+        {
+          best = k;
+          bestAhead = isAhead;
+          continue;
+        }
+        if (isAhead != bestAhead)
+        {
+          if (isAhead)
+          {
+            best = k;
+            bestAhead = true;
+          }
+          continue;
+        }
+        int o = order(k, best);
+        if (o == 2)
+        {
+          const double d = c.Depth, b = candidates[best].Depth;
+          o = d < b ? -1 : (d > b ? 1 : 0);
+        }
+        if (isAhead ? o < 0 : o > 0)
+        {
+          best = k;
+        }
       }
+    }
+    else if (found == 1)
+    {
+      best = 0;
     }
     if (best < 0)
     {
@@ -482,6 +556,16 @@ private:
     }
     w.T1 = std::min(std::max(w.T1, w.T0), std::max(w.TMax, w.T0));
     return true;
+  }
+
+  // Bound on the rounding of a crossing depth computed from a triangle's side values as the
+  // weighted mean of its corners' depths (RoundOff.h: CrossingWeightBound).
+  static double DepthError(const double* const corners[3])
+  {
+    const double z0 = corners[0][2], z1 = corners[1][2], z2 = corners[2][2];
+    const double spread = std::max(z0, std::max(z1, z2)) - std::min(z0, std::min(z1, z2));
+    const double largest = std::max(std::fabs(z0), std::max(std::fabs(z1), std::fabs(z2)));
+    return CrossingWeightBound * spread + CrossingRoundOff * largest;
   }
 
   static void SortedIds(const std::int64_t in[3], std::int64_t out[3])

@@ -177,6 +177,216 @@ int Det3Sign(const double* p, const double* q, const double* r, double& value)
 
 namespace
 {
+// Error-free a + b = x + y for |a| >= |b| (or a == 0).
+inline void FastTwoSum(double a, double b, double& x, double& y)
+{
+  x = a + b;
+  y = b - (x - a);
+}
+
+// A nonoverlapping, increasing expansion of bounded length, for the predicates whose terms are
+// too many (a cell's volume) or of too high a degree (crossing depths: products of five
+// coordinates) for ExactSignOfSumOfProducts. Compressed whenever it fills up (Shewchuk's
+// Compress: the exact value is kept, the length bounded by the exponent range, ~40).
+struct Expansion
+{
+  static constexpr int Capacity = 512;
+  double C[Capacity];
+  int N = 0;
+  bool Full = false; // could not hold its value: the sign is unknown
+
+  void Add(double x)
+  {
+    if (x == 0.0)
+    {
+      return;
+    }
+    if (this->N >= Capacity - 1)
+    {
+      this->Compress();
+      if (this->N >= Capacity - 1)
+      {
+        this->Full = true;
+        return;
+      }
+    }
+    this->N = GrowExpansion(this->C, this->N, x);
+  }
+  void AddProduct(double a, double b)
+  {
+    double x, y;
+    TwoProduct(a, b, x, y);
+    this->Add(y);
+    this->Add(x);
+  }
+  void AddProduct(double a, double b, double c)
+  {
+    double p, pLow, parts[4];
+    TwoProduct(a, b, p, pLow);
+    TwoProduct(p, c, parts[0], parts[1]);
+    TwoProduct(pLow, c, parts[2], parts[3]);
+    for (double part : parts)
+    {
+      this->Add(part);
+    }
+  }
+  // this += sign * a * b.
+  void AddProduct(const Expansion& a, const Expansion& b, double sign)
+  {
+    for (int i = 0; i < a.N; ++i)
+    {
+      for (int j = 0; j < b.N; ++j)
+      {
+        this->AddProduct(sign * a.C[i], b.C[j]);
+      }
+    }
+    this->Full = this->Full || a.Full || b.Full;
+  }
+  void Compress()
+  {
+    if (this->N < 2)
+    {
+      return;
+    }
+    double* h = this->C;
+    int bottom = this->N - 1;
+    double q = h[bottom];
+    for (int i = this->N - 2; i >= 0; --i)
+    {
+      double sum, error;
+      FastTwoSum(q, h[i], sum, error);
+      if (error != 0.0)
+      {
+        h[bottom--] = sum;
+        q = error;
+      }
+      else
+      {
+        q = sum;
+      }
+    }
+    int top = 0;
+    for (int i = bottom + 1; i < this->N; ++i)
+    {
+      double sum, error;
+      FastTwoSum(h[i], q, sum, error);
+      if (error != 0.0)
+      {
+        h[top++] = error;
+      }
+      q = sum;
+    }
+    h[top] = q;
+    this->N = q != 0.0 || top > 0 ? top + 1 : 0;
+  }
+  int Sign() const { return this->N == 0 ? 0 : SignOf(this->C[this->N - 1]); }
+};
+
+// The six triple products of det[p, q, r] (sign +1 or -1) added to `e`.
+void AddDet3(Expansion& e, const double* p, const double* q, const double* r, double sign)
+{
+  double terms[6][3];
+  AppendDet3Terms(terms, 0, p, q, r, sign);
+  for (const auto& t : terms)
+  {
+    e.AddProduct(t[0], t[1], t[2]);
+  }
+}
+
+// n . w for n = a x b + b x c + c x a (twice the triangle's vector area) and w = (wx, wy, wz),
+// times `sign`, added to `e` (a zero component of w adds nothing).
+void AddNormalDot(Expansion& e, const double* a, const double* b, const double* c, double wx,
+  double wy, double wz, double sign)
+{
+  const double* corners[3] = { a, b, c };
+  for (int k = 0; k < 3; ++k)
+  {
+    const double* u = corners[k];
+    const double* v = corners[(k + 1) % 3];
+    // (u x v) . w
+    e.AddProduct(sign * wx, u[1], v[2]);
+    e.AddProduct(-sign * wx, u[2], v[1]);
+    e.AddProduct(sign * wy, u[2], v[0]);
+    e.AddProduct(-sign * wy, u[0], v[2]);
+    e.AddProduct(sign * wz, u[0], v[1]);
+    e.AddProduct(-sign * wz, u[1], v[0]);
+  }
+}
+
+// The crossing depth of the ray with the plane of (a, b, c) as P / Q (see
+// CompareCrossingDepths), both compressed.
+void CrossingDepth(bool perspective, double p, double q, const double* a, const double* b,
+  const double* c, Expansion& numerator, Expansion& denominator)
+{
+  AddDet3(numerator, a, b, c, 1.0);
+  if (perspective)
+  {
+    AddNormalDot(denominator, a, b, c, p, q, 1.0, 1.0);
+  }
+  else
+  {
+    AddNormalDot(numerator, a, b, c, p, q, 0.0, -1.0);
+    AddNormalDot(denominator, a, b, c, 0.0, 0.0, 1.0, 1.0);
+  }
+  numerator.Compress();
+  denominator.Compress();
+}
+} // namespace
+
+int SurfaceVolumeSign(const double* o, const double* const* corners, int count, double& value)
+{
+  double volume = 0.0, permanent = 0.0;
+  for (int t = 0; t < count; ++t)
+  {
+    const double* a = corners[3 * t];
+    const double* b = corners[3 * t + 1];
+    const double* c = corners[3 * t + 2];
+    const double ax = a[0] - o[0], ay = a[1] - o[1], az = a[2] - o[2];
+    const double bx = b[0] - o[0], by = b[1] - o[1], bz = b[2] - o[2];
+    const double cx = c[0] - o[0], cy = c[1] - o[1], cz = c[2] - o[2];
+    volume += ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx);
+    permanent += std::fabs(ax) * (std::fabs(by * cz) + std::fabs(bz * cy)) +
+      std::fabs(ay) * (std::fabs(bz * cx) + std::fabs(bx * cz)) +
+      std::fabs(az) * (std::fabs(bx * cy) + std::fabs(by * cx));
+  }
+  value = volume;
+  // Each determinant is an orient3d (its bound per unit permanent); summing `count` of them
+  // adds at most one rounding of the running sum each, and the running sum never exceeds the
+  // permanent summed so far.
+  const double bound = (Orient3DBound + (count + 2) * Epsilon) * permanent;
+  if (volume > bound || -volume > bound)
+  {
+    return SignOf(volume);
+  }
+  Expansion exact;
+  for (int t = 0; t < count; ++t)
+  {
+    AddDet3(exact, corners[3 * t], corners[3 * t + 1], corners[3 * t + 2], 1.0);
+  }
+  exact.Compress();
+  return exact.Full ? SignOf(volume) : exact.Sign();
+}
+
+int CompareCrossingDepths(bool perspective, double p, double q, const double* a1, const double* b1,
+  const double* c1, const double* a2, const double* b2, const double* c2)
+{
+  Expansion p1, q1, p2, q2;
+  CrossingDepth(perspective, p, q, a1, b1, c1, p1, q1);
+  CrossingDepth(perspective, p, q, a2, b2, c2, p2, q2);
+  const int s1 = q1.Sign(), s2 = q2.Sign();
+  if (s1 == 0 || s2 == 0 || q1.Full || q2.Full)
+  {
+    return 2;
+  }
+  Expansion difference;
+  difference.AddProduct(p1, q2, 1.0);
+  difference.AddProduct(p2, q1, -1.0);
+  difference.Compress();
+  return difference.Full ? 2 : difference.Sign() * s1 * s2;
+}
+
+namespace
+{
 // Last resort for a zero-length edge (two distinct vertices at the same coordinates): an
 // antisymmetric order by vertex id.
 inline int IdOrder(std::int64_t aId, std::int64_t bId)

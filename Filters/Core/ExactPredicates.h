@@ -52,6 +52,25 @@ int Orient3DSign(const double* a, const double* b, const double* c, const double
 /// Exact sign of det[p, q, r] = p . (q x r) for points given relative to the origin.
 int Det3Sign(const double* p, const double* q, const double* r, double& value);
 
+/// Exact sign of the volume a closed, consistently oriented triangulated surface encloses:
+/// the sum of det[a, b, c] over its `count` triangles (corner k of triangle t is
+/// `corners[3 t + k]`). The double sum of det[a - o, b - o, c - o] decides where it is beyond
+/// its error bound, the exact sum of the raw determinants (the same volume: the surface is
+/// closed) otherwise. `value` receives the double sum.
+int SurfaceVolumeSign(const double* o, const double* const* corners, int count, double& value);
+
+/// Exact sign of t1 - t2, where t1 and t2 are the depths at which a ray crosses the planes of
+/// the triangles (a1, b1, c1) and (a2, b2, c2): a parallel ray x = p, y = q towards +z (depth
+/// z), or (`perspective`) the ray from the origin along (p, q, 1) (depth z as well). A plane
+/// crossing at t = (det[a, b, c] - o . n) / (d . n), n = a x b + b x c + c x a (o, d the ray's
+/// origin and direction), so the sign is that of P1 Q2 - P2 Q1 times the signs of Q1 and Q2,
+/// evaluated with expansions. Returns 2 when a plane is parallel to the ray (Q = 0: no
+/// crossing depth). Exact while no non-zero product of five coordinates is below 2^-969 (the
+/// error-free products' low parts must not be subnormal): with MaxCoordinate and view
+/// coordinates above 1e-58 in magnitude, or zero.
+int CompareCrossingDepths(bool perspective, double p, double q, const double* a1, const double* b1,
+  const double* c1, const double* a2, const double* b2, const double* c2);
+
 /// Slow paths of OrthoSide / PerspectiveSide, called with the filtered `value` of a -> b and its
 /// error `bound`: a value whose sign is certain is only refined (double-double, to about an
 /// ulp); otherwise exact evaluation (sign and a value accurate to about an ulp) and symbolic

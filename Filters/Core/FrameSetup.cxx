@@ -41,9 +41,12 @@ bool MakeFrontFace(
   // Flatness is decided on the input coordinates: the view transform's rounding turns a flat
   // cell into a sliver of arbitrary orientation, whose "front" faces may then be the ones it
   // shares with the mesh below it (no entry: the mesh behind it was missed).
-  // (With empty-space skipping flat tetrahedra are skipped cells: none is asked about.)
-  if (omega != 0 && ctx.Shape(cell) == ShapeTetra && !ctx.Visible && (ctx.DataF || ctx.DataD) &&
-    ctx.IsFlatTetra(cell))
+  // (With empty-space skipping flat tetrahedra are skipped cells: none is asked about. Other
+  // flat cells are not skipped.)
+  if (omega != 0 &&
+    (ctx.Shape(cell) == ShapeTetra
+        ? !ctx.Visible && (ctx.DataF || ctx.DataD) && ctx.IsFlatTetra(cell)
+        : IsFlatCell(ctx, cell)))
   {
     omega = 0;
   }

@@ -45,6 +45,13 @@ struct OrthoRay
   {
     return OrthoSide(a, b, ia, ib, this->Ox, this->Oy, value, counters);
   }
+  // Exact sign of the difference of the ray's crossing depths of two triangles' planes (2: a
+  // plane parallel to the ray).
+  int CompareCrossings(const double* const t1[3], const double* const t2[3]) const
+  {
+    return CompareCrossingDepths(
+      false, this->Ox, this->Oy, t1[0], t1[1], t1[2], t2[0], t2[1], t2[2]);
+  }
 };
 
 // A perspective ray from the eye (origin) with direction (U, V, 1).
@@ -69,6 +76,10 @@ struct PerspectiveRay
     PredicateCounters& counters) const
   {
     return PerspectiveSide(a, b, ia, ib, this->U, this->V, value, counters);
+  }
+  int CompareCrossings(const double* const t1[3], const double* const t2[3]) const
+  {
+    return CompareCrossingDepths(true, this->U, this->V, t1[0], t1[1], t1[2], t2[0], t2[1], t2[2]);
   }
 };
 

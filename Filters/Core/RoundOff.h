@@ -56,8 +56,17 @@ constexpr double FaceRecordCondition = 1e3;
 /// ComputeFaceRecord.
 constexpr double FaceRecordProjectionCondition = 1e6;
 
-/// Polyhedral cells: crossings within this relative distance of the entry depth count as at
-/// the entry (a fold's other triangle, whose depth comes from other weights or the cache).
+/// Polyhedral cells, choosing the exit among several crossed triangles: a crossing depth
+/// computed from side values (relative error below 2^-30 each, SideRefineFactor) as their
+/// weighted mean of the triangle's vertex depths is off by at most 2 x 2^-30 times the spread
+/// of those depths (first order in the weights' errors) plus 6 eps of the largest depth (the
+/// mean's own rounding); twice that is trusted, and two depths closer than their bounds are
+/// compared exactly (CompareCrossingDepths).
+constexpr double CrossingWeightBound = 0x1p-28;
+constexpr double CrossingRoundOff = 8.0 * Epsilon;
+/// Where no exact comparison exists (a triangle containing the ray, crossed only
+/// symbolically, whose depth is the entry's by convention): crossings within this relative
+/// distance of the entry depth count as at the entry.
 constexpr double ExitDepthSlack = 1e-12;
 
 /// Pixel bounds of an entry face, per unit of the magnitudes they are computed from: a

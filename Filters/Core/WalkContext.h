@@ -267,25 +267,42 @@ inline bool CellTriangleIds(
 // Sign a ray crosses the triangles of a non-tetrahedral cell with when it enters the cell:
 // minus the sign of the cell's volume, summed over its consistently oriented triangles (the
 // sum of their edge sides is d . n, which is negative entering through an outward triangle).
-inline int EnteringSign(const Context& ctx, std::int64_t cell)
+// Exact (SurfaceVolumeSign): a near-flat cell's rounded sum could have either sign. On the
+// view points by default; `input` decides on the input coordinates (the view transform's
+// rounding must not decide flatness, as for IsFlatTetra).
+inline int EnteringSign(const Context& ctx, std::int64_t cell, bool input = false)
 {
   const std::int64_t* cp = ctx.CellPoints(cell);
   const ShapeFaces& faces = *GetShapeFaces(ctx.Shape(cell));
   CellTriangle triangles[MaxCellTriangles];
   const int count = GetCellTriangles(faces, cp, triangles);
-  const double* o = ctx.ViewPoint(cp[0]);
-  double volume = 0.0;
+  double points[MaxCellPoints][3];
+  const double* corners[3 * MaxCellTriangles];
+  for (int k = 0; k < faces.Points; ++k)
+  {
+    for (int i = 0; i < 3; ++i)
+    {
+      points[k][i] = !input ? ctx.ViewPoint(cp[k])[i]
+        : ctx.DataF         ? static_cast<double>(ctx.DataF[3 * cp[k] + i])
+                            : ctx.DataD[3 * cp[k] + i];
+    }
+  }
   for (int t = 0; t < count; ++t)
   {
-    const double* a = ctx.ViewPoint(cp[triangles[t].V[0]]);
-    const double* b = ctx.ViewPoint(cp[triangles[t].V[1]]);
-    const double* c = ctx.ViewPoint(cp[triangles[t].V[2]]);
-    const double ax = a[0] - o[0], ay = a[1] - o[1], az = a[2] - o[2];
-    const double bx = b[0] - o[0], by = b[1] - o[1], bz = b[2] - o[2];
-    const double cx = c[0] - o[0], cy = c[1] - o[1], cz = c[2] - o[2];
-    volume += ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx);
+    for (int k = 0; k < 3; ++k)
+    {
+      corners[3 * t + k] = points[triangles[t].V[k]];
+    }
   }
-  return volume > 0.0 ? -1 : (volume < 0.0 ? 1 : 0);
+  double volume;
+  return -SurfaceVolumeSign(points[0], corners, count, volume);
+}
+
+// A non-tetrahedral cell of zero volume on the input coordinates (all its points in a plane,
+// or a cell folded so that its signed parts cancel exactly).
+inline bool IsFlatCell(const Context& ctx, std::int64_t cell)
+{
+  return (ctx.DataF || ctx.DataD) && EnteringSign(ctx, cell, true) == 0;
 }
 
 } // namespace detail

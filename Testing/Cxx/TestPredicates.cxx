@@ -12,6 +12,7 @@
 
 #ifdef MERAY_HAVE_CGAL
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Exact_rational.h>
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 #endif
 
@@ -280,6 +281,124 @@ void test05_ray_frame_sides_near_edges()
   MERAY_CHECK(counters.ExactCalls > 1000 && counters.RefinedValues > 1000);
   MERAY_CHECK(worstRefined <= 4.0 * 1.1102230246251565e-16);
 }
+#ifdef MERAY_HAVE_CGAL
+// The ray's crossing depth of the plane of (a, b, c), exactly: parallel rays x = p, y = q
+// towards +z, perspective ones from the origin along (p, q, 1); false when the plane contains
+// the ray's direction.
+bool ExactCrossingDepth(bool perspective, double p, double q, const double* a, const double* b,
+  const double* c, CGAL::Exact_rational& t)
+{
+  using Q = CGAL::Exact_rational;
+  const Q o[3] = { perspective ? Q(0) : Q(p), perspective ? Q(0) : Q(q), Q(0) };
+  const Q d[3] = { perspective ? Q(p) : Q(0), perspective ? Q(q) : Q(0), Q(1) };
+  Q u[3], w[3], r[3];
+  for (int i = 0; i < 3; ++i)
+  {
+    u[i] = Q(b[i]) - Q(a[i]);
+    w[i] = Q(c[i]) - Q(a[i]);
+    r[i] = Q(a[i]) - o[i];
+  }
+  const Q n[3] = { u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+    u[0] * w[1] - u[1] * w[0] };
+  const Q den = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+  if (den == 0)
+  {
+    return false;
+  }
+  t = (n[0] * r[0] + n[1] * r[1] + n[2] * r[2]) / den;
+  return true;
+}
+#endif
+
+void test06_crossing_depths_and_cell_volumes()
+{
+#ifdef MERAY_HAVE_CGAL
+  // CompareCrossingDepths (the exit among several crossed triangles of a non-tetrahedral cell)
+  // against exact rationals: pairs of triangles through nearly the same point of the ray
+  // (one corner moved by 1e-13 ... 1e-17, or not at all: exact ties), far from the origin too.
+  std::mt19937_64 rng(1414);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  long long wrong = 0, ties = 0;
+  for (int trial = 0; trial < 20000; ++trial)
+  {
+    const bool perspective = trial % 2 == 1;
+    const double shift = trial % 3 == 2 ? 1e6 : 0.0;
+    const double p = perspective ? 0.3 * u(rng) : shift + u(rng);
+    const double q = perspective ? 0.3 * u(rng) : shift + u(rng);
+    const double t = 5.0 + u(rng);
+    const double x[3] = { perspective ? p * t : p, perspective ? q * t : q, t };
+    double tri[2][3][3];
+    for (int k = 0; k < 3; ++k)
+    {
+      for (int i = 0; i < 3; ++i)
+      {
+        tri[0][k][i] = x[i] + u(rng);
+        tri[1][k][i] = tri[0][k][i];
+      }
+    }
+    const int mode = trial % 5;
+    if (mode < 4)
+    {
+      const double size = std::ldexp(1.0, -43 - 3 * mode); // ~1e-13 ... 1e-17 (relative)
+      tri[1][trial % 3][2] += size * u(rng) * (1.0 + std::fabs(x[2]));
+    }
+    const double* a[3] = { tri[0][0], tri[0][1], tri[0][2] };
+    const double* b[3] = { tri[1][0], tri[1][1], tri[1][2] };
+    const int got = CompareCrossingDepths(perspective, p, q, a[0], a[1], a[2], b[0], b[1], b[2]);
+    CGAL::Exact_rational ta, tb;
+    if (!ExactCrossingDepth(perspective, p, q, a[0], a[1], a[2], ta) ||
+      !ExactCrossingDepth(perspective, p, q, b[0], b[1], b[2], tb))
+    {
+      wrong += got == 2 ? 0 : 1;
+      continue;
+    }
+    const int expected = ta < tb ? -1 : (ta > tb ? 1 : 0);
+    ties += expected == 0 ? 1 : 0;
+    wrong += got == expected ? 0 : 1;
+  }
+  std::printf("crossing depths: 20000 pairs, %lld exact ties, %lld wrong\n", ties, wrong);
+  MERAY_CHECK(wrong == 0);
+  MERAY_CHECK(ties > 1000);
+
+  // SurfaceVolumeSign (a non-tetrahedral cell's entering sign) on the triangulated surface of
+  // a box of thickness 1e-10 ... 1e-300 relative to its size, and exactly 0, offset by 1e6:
+  // the sign of the thickness, 0 for a flat one.
+  for (int e = 10; e <= 300; e += 10)
+  {
+    for (double sign : { 1.0, -1.0, 0.0 })
+    {
+      const double h = sign * std::ldexp(1.0, -e) * 1e6;
+      double pts[8][3];
+      for (int k = 0; k < 8; ++k)
+      {
+        pts[k][0] = 1e6 + ((k & 1) ? 1.0 : 0.0);
+        pts[k][1] = 1e6 + ((k & 2) ? 1.0 : 0.0);
+        pts[k][2] = 1e6 + ((k & 4) ? h : 0.0);
+      }
+      // Outward triangles of the box (corner bits x = 1, y = 2, z = 4).
+      const int faces[6][4] = { { 0, 2, 3, 1 }, { 4, 5, 7, 6 }, { 0, 1, 5, 4 }, { 2, 6, 7, 3 },
+        { 0, 4, 6, 2 }, { 1, 3, 7, 5 } };
+      const double* corners[36];
+      for (int f = 0; f < 6; ++f)
+      {
+        const int* v = faces[f];
+        const int tris[2][3] = { { v[0], v[1], v[2] }, { v[0], v[2], v[3] } };
+        for (int t = 0; t < 2; ++t)
+        {
+          for (int k = 0; k < 3; ++k)
+          {
+            corners[3 * (2 * f + t) + k] = pts[tris[t][k]];
+          }
+        }
+      }
+      double value;
+      const int got = SurfaceVolumeSign(pts[0], corners, 12, value);
+      const int expected = (1e6 + h) - 1e6 == 0.0 ? 0 : (sign > 0.0 ? 1 : -1);
+      MERAY_CHECK(got == expected);
+    }
+  }
+#endif
+}
 } // namespace
 
 int main()
@@ -289,5 +408,6 @@ int main()
   test03_symbolic_ties();
   test04_cancelling_top_component();
   test05_ray_frame_sides_near_edges();
+  test06_crossing_depths_and_cell_volumes();
   return Finish("TestPredicates");
 }
