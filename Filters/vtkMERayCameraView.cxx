@@ -1,5 +1,7 @@
 #include "vtkMERayCameraView.h"
 
+#include "ExactPredicates.h"
+
 #include "vtkCamera.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
@@ -10,8 +12,8 @@
 #include <limits>
 
 //------------------------------------------------------------------------------
-vtkMERayCameraView::vtkMERayCameraView(
-  vtkCamera* camera, vtkVolume* vol, int width, int height, double aspect, double rayOffset)
+vtkMERayCameraView::vtkMERayCameraView(vtkCamera* camera, vtkVolume* vol, int width, int height,
+  double aspect, double rayOffset, const double* origin)
 {
   vtkMatrix4x4::DeepCopy(this->Projection, camera->GetProjectionTransformMatrix(aspect, -1.0, 1.0));
   vtkNew<vtkMatrix4x4> dataToCamera;
@@ -22,6 +24,30 @@ vtkMERayCameraView::vtkMERayCameraView(
     for (int c = 0; c < 4; ++c)
     {
       view.DataToView[4 * r + c] = (r == 2 ? -1.0 : 1.0) * dataToCamera->GetElement(r, c);
+    }
+  }
+  if (origin)
+  {
+    // Camera space of the point `origin`: R (A origin + b - eye), R the view rotation, A and b
+    // the volume's matrix and translation. The world point minus the eye is summed exactly and
+    // rounded once, so a mesh of extent 1 at 1e15 keeps its place to ~1e-16 (the view matrix's
+    // own translation, -R eye, is off by ~ulp(1e15) = 0.125 and would move it by that).
+    vtkMatrix4x4* a = vol->GetMatrix();
+    vtkMatrix4x4* v = camera->GetViewTransformMatrix();
+    const double* eye = camera->GetPosition();
+    double relative[3];
+    for (int i = 0; i < 3; ++i)
+    {
+      const double terms[5][3] = { { a->GetElement(i, 0), origin[0], 1.0 },
+        { a->GetElement(i, 1), origin[1], 1.0 }, { a->GetElement(i, 2), origin[2], 1.0 },
+        { a->GetElement(i, 3), 1.0, 1.0 }, { -eye[i], 1.0, 1.0 } };
+      meray::ExactSignOfSumOfProducts(terms, 5, &relative[i]);
+    }
+    for (int r = 0; r < 3; ++r)
+    {
+      const double t = v->GetElement(r, 0) * relative[0] + v->GetElement(r, 1) * relative[1] +
+        v->GetElement(r, 2) * relative[2];
+      view.DataToView[4 * r + 3] = (r == 2 ? -1.0 : 1.0) * t;
     }
   }
   view.Width = width;

@@ -28,10 +28,13 @@ public:
   /**
    * The view of `vol` by `camera` for an image of width x height rays. `aspect` is the
    * viewport's width / height: with a sample distance the image's own differs by the
-   * truncation of both sizes.
+   * truncation of both sizes. `origin` (data coordinates, null: none) is subtracted from the
+   * points the renderer is given (vtkMERayInputTracker: meshes far from the origin against
+   * their extent): the view then maps x - origin, its translation computed from the camera's
+   * position without cancellation.
    */
-  vtkMERayCameraView(
-    vtkCamera* camera, vtkVolume* vol, int width, int height, double aspect, double rayOffset);
+  vtkMERayCameraView(vtkCamera* camera, vtkVolume* vol, int width, int height, double aspect,
+    double rayOffset, const double* origin = nullptr);
 
   const meray::View& GetView() const { return this->Frame; }
 

@@ -238,6 +238,46 @@ vtkIdType vtkMERayGridCells::CountTangledCells(
 }
 
 //------------------------------------------------------------------------------
+bool vtkMERayGridCells::AllCellsFlat(const meray::UnstructuredMesh& mesh, vtkDataArray* points)
+{
+  for (std::int64_t c = 0; c < mesh.GetNumberOfCells(); ++c)
+  {
+    const int shape = mesh.GetCellShape(c);
+    const meray::ShapeFaces& faces = *meray::GetShapeFaces(shape);
+    const std::int64_t* ids = mesh.GetCellPoints(c);
+    double xyz[meray::MaxCellPoints][3];
+    for (int k = 0; k < faces.Points; ++k)
+    {
+      points->GetTuple(ids[k], xyz[k]);
+    }
+    if (shape == meray::ShapeTetra)
+    {
+      if (meray::Orient3DSign(xyz[0], xyz[1], xyz[2], xyz[3]) != 0)
+      {
+        return false;
+      }
+      continue;
+    }
+    meray::CellTriangle triangles[meray::MaxCellTriangles];
+    const int count = meray::GetCellTriangles(faces, ids, triangles);
+    const double* corners[3 * meray::MaxCellTriangles];
+    for (int t = 0; t < count; ++t)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        corners[3 * t + k] = xyz[triangles[t].V[k]];
+      }
+    }
+    double volume;
+    if (meray::SurfaceVolumeSign(xyz[0], corners, count, volume) != 0)
+    {
+      return false;
+    }
+  }
+  return mesh.GetNumberOfCells() > 0;
+}
+
+//------------------------------------------------------------------------------
 std::size_t vtkMERayGridCells::GetCopiedBytes() const
 {
   return this->Connectivity.capacity() * sizeof(std::int64_t) +

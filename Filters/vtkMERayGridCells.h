@@ -55,6 +55,13 @@ public:
    */
   static vtkIdType CountTangledCells(const meray::UnstructuredMesh& mesh, vtkDataArray* points);
 
+  /**
+   * Whether every cell of `mesh` has zero volume at `points` (all its points in one plane, or
+   * folded so that its signed parts cancel), decided with exact predicates: such a grid has no
+   * inside, and its image is blank.
+   */
+  static bool AllCellsFlat(const meray::UnstructuredMesh& mesh, vtkDataArray* points);
+
 private:
   bool Fail(const std::string& message);
   void ReleaseCopies();

@@ -146,6 +146,13 @@ bool vtkMERayInputTracker::UpdatePoints(vtkUnstructuredGrid* input)
                          "well-defined inside); rays through them may be integrated wrongly. "
                          "Untangle the mesh.");
   }
+  if (vtkMERayGridCells::AllCellsFlat(this->Mesh, points))
+  {
+    vtkWarningWithObjectMacro(this->Reporter,
+      << "all " << this->Mesh.GetNumberOfCells()
+      << " cells of the input grid have zero volume (the points of each lie in one plane): "
+         "there is no inside to integrate, so the image is blank");
+  }
   return true;
 }
 
@@ -154,6 +161,39 @@ void vtkMERayInputTracker::ReferencePoints(vtkDataArray* points)
 {
   this->PointsCopy.clear();
   this->PointsCopy.shrink_to_fit();
+  // A grid far from the origin against its extent (1e15 away, extent 1): view points computed
+  // from its coordinates lose its shape to the rounding of ~1e15-sized products (a tenth of
+  // its extent). Copied relative to its centre instead (each difference exact: the axes it is
+  // far along have coordinates of one sign within a factor 2 of the centre; the others keep a
+  // zero origin); the camera view maps them back (vtkMERayCameraView).
+  this->Relative = false;
+  double range[3][2], extent = 0.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    points->GetRange(range[a], a);
+    extent = std::max(extent, range[a][1] - range[a][0]);
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    const double centre = 0.5 * range[a][0] + 0.5 * range[a][1];
+    const bool far = std::fabs(centre) > 0x1p20 * extent && range[a][0] * range[a][1] > 0.0;
+    this->Origin[a] = far ? centre : 0.0;
+    this->Relative = this->Relative || far;
+  }
+  if (this->Relative)
+  {
+    const vtkIdType n = points->GetNumberOfTuples();
+    this->PointsCopy.resize(3 * n);
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        this->PointsCopy[3 * i + a] = points->GetComponent(i, a) - this->Origin[a];
+      }
+    }
+    this->Renderer.SetPoints(this->PointsCopy.data());
+    return;
+  }
   if (auto* f = vtkFloatArray::FastDownCast(points))
   {
     this->Renderer.SetPoints(f->GetPointer(0));
@@ -222,6 +262,8 @@ bool vtkMERayInputTracker::UpdateScalars(vtkUnstructuredGrid* input, int scalarM
                           << " components; rendering component 0");
   }
   this->ReferenceScalars(scalars, perCell);
+  scalars->GetRange(this->ScalarRange, 0);
+  this->CheckConstantField = true;
   this->ScalarArray = scalars;
   this->ScalarTime = scalars->GetMTime();
   this->CellScalars = perCell;
@@ -298,7 +340,35 @@ bool vtkMERayInputTracker::UpdateTransferFunction(vtkVolumeProperty* property)
   this->FunctionTime = functionTime;
   this->FunctionValid = true;
   this->RebuiltFunction = true;
+  this->CheckConstantField = true;
   return true;
+}
+
+//------------------------------------------------------------------------------
+void vtkMERayInputTracker::WarnIfConstantFieldIsInvisible()
+{
+  // A constant field is a homogeneous medium, rendered as such where the transfer function
+  // gives it an opacity; only a blank picture is worth a warning.
+  if (!this->CheckConstantField || !this->ScalarArray)
+  {
+    return;
+  }
+  this->CheckConstantField = false;
+  const double value = this->ScalarRange[0];
+  if (this->ScalarRange[1] != value)
+  {
+    return;
+  }
+  double rgb[3], tau;
+  this->Function.Evaluate(value, rgb, tau);
+  if (tau > 0.0)
+  {
+    return;
+  }
+  vtkWarningWithObjectMacro(this->Reporter,
+    << "scalar array '" << ArrayName(this->ScalarArray) << "' is constant (every value is " << value
+    << ") and the opacity transfer function is 0 there: the image is blank. Give that "
+    << "value an opacity (a homogeneous medium) or render another array");
 }
 
 //------------------------------------------------------------------------------

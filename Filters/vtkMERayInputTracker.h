@@ -63,6 +63,9 @@ public:
   bool UpdateScalars(vtkUnstructuredGrid* input, int scalarMode, int arrayAccessMode, int arrayId,
     const char* arrayName);
   bool UpdateTransferFunction(vtkVolumeProperty* property);
+  /// After UpdateScalars and UpdateTransferFunction: warns when a constant scalar field meets
+  /// zero opacity (the image would be blank), once per change of either.
+  void WarnIfConstantFieldIsInvisible();
 
   const std::string& GetError() const { return this->Error; }
   const meray::UnstructuredMesh& GetMesh() const { return this->Mesh; }
@@ -75,6 +78,10 @@ public:
   bool GetRebuiltTopology() const { return this->RebuiltTopology; }
   bool GetRebuiltTransferFunction() const { return this->RebuiltFunction; }
   vtkIdType GetNumberOfTangledCells() const { return this->TangledCells; }
+  /// The point the renderer's points are relative to (data coordinates; null: none, the
+  /// input's own coordinates): the grid's centre where the grid lies farther from the origin
+  /// than 2^20 times its extent, so that its view points keep their relative precision.
+  const double* GetPointsOrigin() const { return this->Relative ? this->Origin : nullptr; }
   /// Bytes of the copies of cells, points and scalars the input's own arrays could not replace.
   std::size_t GetCopiedBytes() const;
 
@@ -106,6 +113,10 @@ private:
   vtkDataArray* ScalarArray = nullptr;
   vtkMTimeType ScalarTime = 0;
   bool CellScalars = false;
+  double ScalarRange[2] = { 0.0, 0.0 };
+  double Origin[3] = { 0.0, 0.0, 0.0 };
+  bool Relative = false;
+  bool CheckConstantField = false;
   vtkVolumeProperty* FunctionProperty = nullptr;
   vtkMTimeType FunctionTime = 0;
   bool FunctionValid = false;

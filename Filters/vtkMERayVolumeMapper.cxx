@@ -282,6 +282,10 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
     ok = tracker.UpdateScalars(
            input, this->ScalarMode, this->ArrayAccessMode, this->ArrayId, this->ArrayName) &&
       tracker.UpdateTransferFunction(vol->GetProperty());
+    if (ok)
+    {
+      tracker.WarnIfConstantFieldIsInvisible();
+    }
   }
   if (!ok)
   {
@@ -333,8 +337,8 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
   // Rays are ImageSampleDistance pixels apart; a coarser image is scaled up to the size asked.
   const int w = std::max(1, static_cast<int>(width / this->ImageSampleDistance));
   const int h = std::max(1, static_cast<int>(height / this->ImageSampleDistance));
-  const vtkMERayCameraView view(
-    camera, vol, w, h, static_cast<double>(width) / height, this->RayOffset);
+  const vtkMERayCameraView view(camera, vol, w, h, static_cast<double>(width) / height,
+    this->RayOffset, in.Input.GetPointsOrigin());
   meray::RenderOptions options;
   this->FillRenderOptions(options);
   this->SetRayProgress(options);
@@ -417,7 +421,8 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   const int w = std::max(1, static_cast<int>(width / sampleDistance));
   const int h = std::max(1, static_cast<int>(height / sampleDistance));
   const double aspect = static_cast<double>(width) / height;
-  const vtkMERayCameraView view(ren->GetActiveCamera(), vol, w, h, aspect, this->RayOffset);
+  const vtkMERayCameraView view(
+    ren->GetActiveCamera(), vol, w, h, aspect, this->RayOffset, in.Input.GetPointsOrigin());
 
   meray::RenderOptions options;
   const bool intermix = this->IntermixIntersectingGeometry && ren->GetNumberOfPropsRendered() > 0;

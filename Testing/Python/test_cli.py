@@ -261,3 +261,52 @@ def test12_missing_build(tmp_path):
     result = run()
     assert result.returncode == 2 and "render" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def _write_grid(path, points, cells, values):
+    """A .vtu of tetrahedra with the point array "s"."""
+    from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkPoints
+    from vtkmodules.vtkCommonDataModel import VTK_TETRA, vtkUnstructuredGrid
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
+
+    grid = vtkUnstructuredGrid()
+    pts = vtkPoints()
+    pts.SetDataTypeToDouble()
+    for p in points:
+        pts.InsertNextPoint(*p)
+    grid.SetPoints(pts)
+    for c in cells:
+        grid.InsertNextCell(VTK_TETRA, 4, list(c))
+    s = vtkDoubleArray()
+    s.SetName("s")
+    for v in values:
+        s.InsertNextValue(v)
+    grid.GetPointData().SetScalars(s)
+    writer = vtkXMLUnstructuredGridWriter()
+    writer.SetFileName(str(path))
+    writer.SetInputData(grid)
+    assert writer.Write() == 1
+
+
+def test13_zero_volume_grid_one_warning_line(tmp_path):
+    # Literal: the unit square of the plane z = 0.25 as two flat tetrahedra.
+    square = [(0, 0, 0.25), (1, 0, 0.25), (1, 1, 0.25), (0, 1, 0.25), (0.5, 0.5, 0.25)]
+    _write_grid(tmp_path / "flat.vtu", square, [(0, 1, 2, 4), (0, 2, 3, 4)], [1, 2, 3, 4, 5])
+    result = run("render", str(tmp_path / "flat.vtu"), "--size", "32x32",
+                 "-o", str(tmp_path / "flat.png"))
+    assert result.returncode == 0, result.stdout + result.stderr
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and "zero volume" in lines[0] and "blank" in lines[0], result.stderr
+    assert read_png(tmp_path / "flat.png").max() == 0
+
+
+def test14_constant_field_is_a_homogeneous_medium(tmp_path):
+    # A constant array gets the full --opacity (the ramp ends at its value): a picture, and a
+    # note saying so, not a blank image.
+    cube = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 1)]
+    _write_grid(tmp_path / "c.vtu", cube, [(0, 1, 2, 3), (1, 2, 3, 4)], [7.0] * 5)
+    result = run("render", str(tmp_path / "c.vtu"), "--size", "48x48",
+                 "-o", str(tmp_path / "c.png"))
+    assert_rendered(result, tmp_path / "c.png", (48, 48))
+    assert "is constant (7): rendered as a homogeneous medium" in result.stdout, result.stdout
+    assert "blank" not in result.stderr, result.stderr

@@ -14,7 +14,9 @@ import pytest
 import meray
 from meray.options import MODES
 from vtkmodules.util.numpy_support import numpy_to_vtk
-from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkPoints, vtkStringArray
+from vtkmodules.util.misc import calldata_type
+from vtkmodules.util.vtkConstants import VTK_STRING
+from vtkmodules.vtkCommonCore import vtkCommand, vtkDoubleArray, vtkPoints, vtkStringArray
 from vtkmodules.vtkCommonDataModel import (
     VTK_QUADRATIC_TETRA,
     VTK_TETRA,
@@ -704,3 +706,121 @@ def test13_image_sample_distance_two(request, tools, figures, mesh):
     assert err <= ISD2_RMSE[mesh], f"RMSE {err:.2f}/255; tolerance {ISD2_RMSE[mesh]}/255"
     assert win_err <= ISD2_RMSE[mesh], f"window RMSE {win_err:.2f}/255; tolerance {ISD2_RMSE[mesh]}/255"
 
+
+
+# ---------------------------------------------------------------------------------------------
+# I. Input with nothing to show, and far from the origin (issue 14): told, or kept
+# ---------------------------------------------------------------------------------------------
+#
+# The rule: a warning where the picture is blank because of the data -- every cell has zero
+# volume, or a constant scalar field meets zero opacity. A constant field that the transfer
+# function gives an opacity is a homogeneous medium and renders without a warning.
+
+
+class WarningCollector:
+    """Observer collecting WarningEvent messages of a VTK object (keeps them off stderr)."""
+
+    def __init__(self, obj):
+        self.obj = obj
+        self.messages = []
+        self.tag = obj.AddObserver(vtkCommand.WarningEvent, self.on_warning)
+
+    @calldata_type(VTK_STRING)  # the message arrives as calldata
+    def on_warning(self, obj, event, calldata=None):
+        self.messages.append(str(calldata) if calldata is not None else event)
+
+    def close(self):
+        self.obj.RemoveObserver(self.tag)
+
+
+def _render_collecting_warnings(m, prop, cam, size=64):
+    warnings = WarningCollector(m)
+    try:
+        image = render(m, prop, cam, size)
+    finally:
+        warnings.close()
+    return image, warnings.messages
+
+
+def _flat_grids():
+    # Literal: the unit square of the plane z = 0.25 as two tetrahedra (each flat: its four
+    # points coplanar), and as a hexahedron whose top and bottom coincide.
+    from vtkmodules.vtkCommonDataModel import VTK_HEXAHEDRON
+
+    square = [(0, 0, 0.25), (1, 0, 0.25), (1, 1, 0.25), (0, 1, 0.25), (0.5, 0.5, 0.25)]
+    tets = tet_grid(square, [(0, 1, 2, 4), (0, 2, 3, 4)], [1.0, 2.0, 3.0, 4.0, 5.0])
+    hexa = tet_grid(square[:4] + square[:4], [], [1.0, 2.0, 3.0, 4.0] * 2)
+    hexa.InsertNextCell(VTK_HEXAHEDRON, 8, list(range(8)))
+    return {"tetrahedra": tets, "hexahedron": hexa}
+
+
+@pytest.mark.parametrize("kind", ["tetrahedra", "hexahedron"])
+def test14_zero_volume_grid_renders_blank_with_a_warning(tools, kind):
+    grid = _flat_grids()[kind]
+    prop = tools.constant_property((0.0, 10.0), 5.0)
+    cam = tools.camera(grid.GetBounds(), 30.0, 40.0, False)
+    image, warnings = _render_collecting_warnings(mapper_for(grid, "EME"), prop, cam)
+    # Blank up to the view transform's rounding, which leaves the flat hexahedron a sliver of
+    # ~1e-16 (alpha ~1e-15 where a ray walks it); 1e-12 is far below one 8-bit step.
+    assert image.max() <= 1e-12, "a grid of zero-volume cells has no inside: blank"
+    assert any("zero volume" in w and "blank" in w for w in warnings), warnings
+    # A grid with volume is not warned about.
+    _, warnings = _render_collecting_warnings(mapper_for(box_mesh(2, (0, 1, 0, 1, 0, 1)), "EME"),
+                                              prop, cam)
+    assert not any("zero volume" in w for w in warnings), warnings
+
+
+def test15_constant_field_blank_only_with_a_warning(tools):
+    grid = box_mesh(2, (0, 1, 0, 1, 0, 1), value=3.0)
+    cam = tools.camera(grid.GetBounds(), 30.0, 40.0, False)
+    # Opacity ramp 0 -> 1 over [3, 4]: the field's single value gets none.
+    image, warnings = _render_collecting_warnings(mapper_for(grid, "EME"),
+                                                  tools.make_property((3.0, 4.0), 1.0, 1.0), cam)
+    assert image.max() == 0.0
+    assert any("is constant" in w and "blank" in w for w in warnings), warnings
+    # Over [2, 3] it gets opacity 1: a homogeneous medium, rendered, no warning.
+    image, warnings = _render_collecting_warnings(mapper_for(grid, "EME"),
+                                                  tools.make_property((2.0, 3.0), 1.0, 1.0), cam)
+    assert n_covered(image) > 100
+    assert not any("constant" in w for w in warnings), warnings
+
+
+def _unit_box(offset):
+    """meray.data.rt_analytic(2) mapped onto [0, 1]^3 + offset (point coordinates 0, 0.5, 1
+    plus the offset: exact doubles at 1e15, whose ulp is 0.125)."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    grid = copy_grid(meray.data.rt_analytic(2))
+    xyz = vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64) * 0.5 + 0.5 + offset
+    pts = vtkPoints()
+    pts.SetDataTypeToDouble()
+    pts.SetData(numpy_to_vtk(xyz, deep=True))
+    grid.SetPoints(pts)
+    return grid
+
+
+@pytest.mark.parametrize("parallel", [False, True], ids=["perspective", "parallel"])
+def test16_mesh_far_from_the_origin_keeps_its_picture(tools, figures, parallel):
+    # Literal: the unit box at 1e15 (all three coordinates) and at 0, seen from its centre +
+    # (2.5, 1.5, 3.5) (exact at 1e15 too): the same picture. It was alpha 0.229 against
+    # 0.217: the view transform's products of ~1e15 carried ~0.1 of rounding.
+    images = []
+    for offset in (0.0, 1e15):
+        grid = _unit_box(offset)
+        cam = vtkCamera()
+        centre = offset + 0.5
+        cam.SetFocalPoint(centre, centre, centre)
+        cam.SetPosition(centre + 2.5, centre + 1.5, centre + 3.5)
+        cam.SetViewUp(0.0, 1.0, 0.0)
+        cam.SetViewAngle(30.0)
+        cam.SetParallelProjection(parallel)
+        cam.SetParallelScale(1.0)
+        prop = tools.constant_property((-1e9, 1e9), 1.0)
+        images.append(render(mapper_for(grid, "EME"), prop, cam, 64))
+    diff = float(np.abs(images[1] - images[0]).max())
+    mean = [float(img[..., 3].mean()) for img in images]
+    figures(f"I far mesh {'parallel' if parallel else 'perspective'}",
+            f"mean alpha at the origin {mean[0]:.6f}, at 1e15 {mean[1]:.6f}, max difference {diff:.2e}")
+    assert n_covered(images[0]) > 500
+    # Float32 output; the view points agree to ~1e-16 of the extent.
+    assert diff <= 1e-6, f"the picture at 1e15 differs by {diff:.3g} (tolerance 1e-6)"

@@ -758,8 +758,12 @@ def run_render(args, out=sys.stdout):
 
         tf_lo, tf_hi = args.range if args.range is not None else (lo, hi)
         if not tf_hi > tf_lo:
-            say(f"note:     array '{name}' is constant; transfer function range "
-                f"[{tf_lo:.6g}, {tf_lo + 1:.6g}]")
+            # A constant field is a homogeneous medium: the ramp ends at its value, so that it
+            # gets the full opacity (a ramp starting there would give it none: a blank image).
+            tf_lo, tf_hi = tf_lo - max(1.0, abs(tf_lo) * 2.0 ** -20), tf_lo
+            say(f"note:     array '{name}' is constant ({tf_hi:.6g}): rendered as a "
+                f"homogeneous medium of opacity {args.opacity:g}; transfer function range "
+                f"[{tf_lo:.6g}, {tf_hi:.6g}]")
         bounds = grid.GetBounds()
         diagonal = math.hypot(*(bounds[2 * i + 1] - bounds[2 * i] for i in range(3)))  # no overflow
         unit = args.unit_distance or (DEFAULT_UNIT_DISTANCE_FRACTION * diagonal or 1.0)
