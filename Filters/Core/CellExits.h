@@ -393,58 +393,59 @@ private:
     // fold of the cell's surface leaves it through the fold's other triangle at the entry's
     // depth, and must take that exit, not a farther one (it re-enters through its entries).
     // Depths are compared in double where they differ by more than their error bounds, and
-    // exactly (the crossings of the triangles' planes, CompareCrossingDepths) otherwise; the
-    // entry's depth is recomputed from its own weights for that (w.T0 may come from the ME
-    // cache, or have been clamped). Only a triangle containing the ray (no crossing depth)
-    // falls back to the depths with a slack.
+    // exactly (the crossings of the triangles' planes, CompareCrossingDepths) otherwise. The
+    // entry's depth is its triangle's crossing, recomputed from its own weights for the filter
+    // (w.T0 may come from the ME cache, or have been clamped); a triangle containing the ray
+    // (crossed only symbolically: no crossing depth) is crossed at the entry's depth by
+    // definition, and an entry that is such a triangle at w.T0.
     int best = -1;
     if (found > 1)
     {
+      struct Depth
+      {
+        const double* const* Corners; // the triangle crossed there, or null: Value is the depth
+        double Value, Error;
+      };
       const double* entryCorners[3] = { vp + 3 * w.Ids[0], vp + 3 * w.Ids[1], vp + 3 * w.Ids[2] };
-      double entryDepth = w.T0, entryError = Infinity;
+      Depth entry{ nullptr, w.T0, 0.0 };
       {
         const double l[3] = { std::max(0.0, w.Sigma * w.Values[1]),
           std::max(0.0, w.Sigma * w.Values[2]), std::max(0.0, w.Sigma * w.Values[0]) };
         const double sum = l[0] + l[1] + l[2];
         if (sum > 0.0 && std::isfinite(sum))
         {
-          entryDepth =
+          entry.Corners = entryCorners;
+          entry.Value =
             (l[0] * entryCorners[0][2] + l[1] * entryCorners[1][2] + l[2] * entryCorners[2][2]) /
             sum;
-          entryError = DepthError(entryCorners);
+          entry.Error = DepthError(entryCorners);
         }
       }
-      double scale = std::fabs(w.T0);
-      for (int k = 0; k < found; ++k)
+      auto depth = [&](int k) -> Depth
       {
-        scale = std::max(scale, std::fabs(candidates[k].Depth));
-      }
-      const double slack = ExitDepthSlack * scale;
-      // Sign of depth(a) - depth(b) (b < 0: the entry), or 2 where it has no exact answer.
+        if (k < 0 || candidates[k].Error == Infinity)
+        {
+          return entry;
+        }
+        const Candidate& c = candidates[k];
+        return Depth{ c.Corners, c.Depth, c.Error };
+      };
+      // Sign of depth(a) - depth(b) (-1: the entry).
       auto order = [&](int a, int b) -> int
       {
-        const Candidate& ca = candidates[a];
-        const double db = b < 0 ? entryDepth : candidates[b].Depth;
-        const double eb = b < 0 ? entryError : candidates[b].Error;
-        const double difference = ca.Depth - db, bound = ca.Error + eb;
-        if (difference > bound)
+        const Depth x = depth(a), y = depth(b);
+        if (x.Corners == y.Corners && x.Value == y.Value)
         {
-          return 1;
+          return 0; // both the entry
         }
-        if (-difference > bound)
+        const double difference = x.Value - y.Value, bound = x.Error + y.Error;
+        if (difference > bound || -difference > bound)
         {
-          return -1;
+          return difference > 0.0 ? 1 : -1;
         }
-        if (ca.Error == Infinity || eb == Infinity)
-        {
-          return 2;
-        }
-        return this->R.CompareCrossings(ca.Corners, b < 0 ? entryCorners : candidates[b].Corners);
-      };
-      auto ahead = [&](int k)
-      {
-        const int o = order(k, -1);
-        return o == 2 ? candidates[k].Depth >= w.T0 - slack : o >= 0;
+        const int o = this->R.CompareCrossings(x.Corners, x.Value, y.Corners, y.Value);
+        // 2: the expansions overflowed their capacity (never seen); the doubles decide.
+        return o != 2 ? o : (difference > 0.0 ? 1 : (difference < 0.0 ? -1 : 0));
       };
       bool bestAhead = false;
       for (int k = 0; k < found; ++k)
@@ -454,7 +455,7 @@ private:
         {
           continue;
         }
-        const bool isAhead = ahead(k);
+        const bool isAhead = order(k, -1) >= 0;
         if (best < 0)
         {
           best = k;
@@ -470,12 +471,7 @@ private:
           }
           continue;
         }
-        int o = order(k, best);
-        if (o == 2)
-        {
-          const double d = c.Depth, b = candidates[best].Depth;
-          o = d < b ? -1 : (d > b ? 1 : 0);
-        }
+        const int o = order(k, best);
         if (isAhead ? o < 0 : o > 0)
         {
           best = k;

@@ -367,12 +367,28 @@ int SurfaceVolumeSign(const double* o, const double* const* corners, int count, 
   return exact.Full ? SignOf(volume) : exact.Sign();
 }
 
-int CompareCrossingDepths(bool perspective, double p, double q, const double* a1, const double* b1,
-  const double* c1, const double* a2, const double* b2, const double* c2)
+int CompareCrossingDepths(bool perspective, double p, double q, const double* const* t1, double v1,
+  const double* const* t2, double v2)
 {
   Expansion p1, q1, p2, q2;
-  CrossingDepth(perspective, p, q, a1, b1, c1, p1, q1);
-  CrossingDepth(perspective, p, q, a2, b2, c2, p2, q2);
+  if (t1)
+  {
+    CrossingDepth(perspective, p, q, t1[0], t1[1], t1[2], p1, q1);
+  }
+  else
+  {
+    p1.Add(v1);
+    q1.Add(1.0);
+  }
+  if (t2)
+  {
+    CrossingDepth(perspective, p, q, t2[0], t2[1], t2[2], p2, q2);
+  }
+  else
+  {
+    p2.Add(v2);
+    q2.Add(1.0);
+  }
   const int s1 = q1.Sign(), s2 = q2.Sign();
   if (s1 == 0 || s2 == 0 || q1.Full || q2.Full)
   {
@@ -383,6 +399,14 @@ int CompareCrossingDepths(bool perspective, double p, double q, const double* a1
   difference.AddProduct(p2, q1, -1.0);
   difference.Compress();
   return difference.Full ? 2 : difference.Sign() * s1 * s2;
+}
+
+int CompareCrossingDepths(bool perspective, double p, double q, const double* a1, const double* b1,
+  const double* c1, const double* a2, const double* b2, const double* c2)
+{
+  const double* t1[3] = { a1, b1, c1 };
+  const double* t2[3] = { a2, b2, c2 };
+  return CompareCrossingDepths(perspective, p, q, t1, 0.0, t2, 0.0);
 }
 
 namespace

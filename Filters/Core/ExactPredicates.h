@@ -70,6 +70,9 @@ int SurfaceVolumeSign(const double* o, const double* const* corners, int count, 
 /// coordinates above 1e-58 in magnitude, or zero.
 int CompareCrossingDepths(bool perspective, double p, double q, const double* a1, const double* b1,
   const double* c1, const double* a2, const double* b2, const double* c2);
+/// The same with either depth a given value instead (`t1` or `t2` null: depth `v1` or `v2`).
+int CompareCrossingDepths(bool perspective, double p, double q, const double* const* t1, double v1,
+  const double* const* t2, double v2);
 
 /// Slow paths of OrthoSide / PerspectiveSide, called with the filtered `value` of a -> b and its
 /// error `bound`: a value whose sign is certain is only refined (double-double, to about an

@@ -45,12 +45,11 @@ struct OrthoRay
   {
     return OrthoSide(a, b, ia, ib, this->Ox, this->Oy, value, counters);
   }
-  // Exact sign of the difference of the ray's crossing depths of two triangles' planes (2: a
-  // plane parallel to the ray).
-  int CompareCrossings(const double* const t1[3], const double* const t2[3]) const
+  // Exact sign of the difference of the ray's crossing depths of two triangles' planes (a
+  // null triangle: the given depth instead; 2: a plane parallel to the ray).
+  int CompareCrossings(const double* const* t1, double v1, const double* const* t2, double v2) const
   {
-    return CompareCrossingDepths(
-      false, this->Ox, this->Oy, t1[0], t1[1], t1[2], t2[0], t2[1], t2[2]);
+    return CompareCrossingDepths(false, this->Ox, this->Oy, t1, v1, t2, v2);
   }
 };
 
@@ -77,9 +76,9 @@ struct PerspectiveRay
   {
     return PerspectiveSide(a, b, ia, ib, this->U, this->V, value, counters);
   }
-  int CompareCrossings(const double* const t1[3], const double* const t2[3]) const
+  int CompareCrossings(const double* const* t1, double v1, const double* const* t2, double v2) const
   {
-    return CompareCrossingDepths(true, this->U, this->V, t1[0], t1[1], t1[2], t2[0], t2[1], t2[2]);
+    return CompareCrossingDepths(true, this->U, this->V, t1, v1, t2, v2);
   }
 };
 

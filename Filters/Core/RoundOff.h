@@ -64,10 +64,6 @@ constexpr double FaceRecordProjectionCondition = 1e6;
 /// compared exactly (CompareCrossingDepths).
 constexpr double CrossingWeightBound = 0x1p-28;
 constexpr double CrossingRoundOff = 8.0 * Epsilon;
-/// Where no exact comparison exists (a triangle containing the ray, crossed only
-/// symbolically, whose depth is the entry's by convention): crossings within this relative
-/// distance of the entry depth count as at the entry.
-constexpr double ExitDepthSlack = 1e-12;
 
 /// Pixel bounds of an entry face, per unit of the magnitudes they are computed from: a
 /// perspective projection (one division), the offset and the scale to pixels (a difference and

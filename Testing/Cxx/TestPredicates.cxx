@@ -356,6 +356,16 @@ void test06_crossing_depths_and_cell_volumes()
     ties += expected == 0 ? 1 : 0;
     wrong += got == expected ? 0 : 1;
   }
+  // Against a given depth (an entry crossed only symbolically): the plane z = 0.1 (as a
+  // double) tilted about the ray x = 0.25, y = 0.5, so its crossing is that double exactly.
+  {
+    const double a[3] = { 0.25, 0.0, 0.1 }, b[3] = { 0.25, 1.0, 0.1 }, c[3] = { 1.25, 0.0, 0.7 };
+    const double* tri[3] = { a, b, c };
+    const double z = 0.1, above = std::nextafter(z, 1.0), below = std::nextafter(z, 0.0);
+    MERAY_CHECK(CompareCrossingDepths(false, 0.25, 0.5, tri, 0.0, nullptr, z) == 0);
+    MERAY_CHECK(CompareCrossingDepths(false, 0.25, 0.5, tri, 0.0, nullptr, above) == -1);
+    MERAY_CHECK(CompareCrossingDepths(false, 0.25, 0.5, nullptr, below, tri, 0.0) == -1);
+  }
   std::printf("crossing depths: 20000 pairs, %lld exact ties, %lld wrong\n", ties, wrong);
   MERAY_CHECK(wrong == 0);
   MERAY_CHECK(ties > 1000);
