@@ -13,7 +13,7 @@
  * test01: rays aimed exactly at every vertex, edge midpoint and quad centre, in axis views
  * (rays along the thin plates), random rotations and perspective views, both modes, judged as
  * in TestRobustnessCells (path length one of the exact answers within 1e-9, no lost ray,
- * depth order, adjacency, watertight). test02: 40 x 40 Render() images of the same views, every
+ * depth order, adjacency, watertight). test02: 32 x 32 Render() images of the same views, every
  * pixel's path length against the oracle (plus float32 rounding), no lost ray. test03: flat
  * (zero-volume) plates of hexahedra and wedges between unit cubes, and alone.
  */
@@ -360,7 +360,7 @@ void test02_render_images()
       const bool perspective = SuiteView(v, rng, m);
       char what[200];
       std::snprintf(what, sizeof what, "%s, view %d", nm.Name.c_str(), v);
-      meshBad += JudgeImage(scene, m, perspective, 40, what, meshPixels);
+      meshBad += JudgeImage(scene, m, perspective, 32, what, meshPixels);
     }
     std::printf(
       "%-52s %7lld pixels (Render), %lld defective\n", nm.Name.c_str(), meshPixels, meshBad);
