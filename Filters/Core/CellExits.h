@@ -324,6 +324,8 @@ private:
     {
       int Face, Triangle;
       double Depth, Weights[3], Values[3];
+      double Error; // bound on Depth's rounding (RoundOff.h, CrossingWeightBound)
+      const double* Corners[3];
       bool Crossed;
     };
     Candidate candidates[MaxCellTriangles];
@@ -367,6 +369,11 @@ private:
         c.Values[1] = vbc;
         c.Values[2] = vca;
         c.Crossed = false;
+        for (int k = 0; k < 3; ++k)
+        {
+          c.Corners[k] = vp + 3 * cp[v[k]];
+        }
+        c.Error = weighted ? DepthError(c.Corners) : Infinity;
       }
     }
     int fresh = found;
@@ -382,35 +389,98 @@ private:
       }
     }
     // The nearest crossing at or beyond the entry among those not crossed yet; rounding may
-    // put all behind the entry, then the farthest. "At" the entry within rounding: a ray
-    // entering through a fold of the cell's surface leaves it through the fold's other
-    // triangle at the entry's depth, computed from another triangle's weights (or, in ME, the
-    // cache), and must take that exit, not a farther one (it re-enters through its entries).
-    double scale = std::fabs(w.T0);
-    for (int k = 0; k < found; ++k)
-    {
-      scale = std::max(scale, std::fabs(candidates[k].Depth));
-    }
-    const double slack = ExitDepthSlack * scale;
+    // put all behind the entry, then the farthest. "At" the entry: a ray entering through a
+    // fold of the cell's surface leaves it through the fold's other triangle at the entry's
+    // depth, and must take that exit, not a farther one (it re-enters through its entries).
+    // Depths are compared in double where they differ by more than their error bounds, and
+    // exactly (the crossings of the triangles' planes, CompareCrossingDepths) otherwise. The
+    // entry's depth is its triangle's crossing, recomputed from its own weights for the filter
+    // (w.T0 may come from the ME cache, or have been clamped); a triangle containing the ray
+    // (crossed only symbolically: no crossing depth) is crossed at the entry's depth by
+    // definition, and an entry that is such a triangle at w.T0.
     int best = -1;
-    for (int k = 0; k < found; ++k)
+    if (found > 1)
     {
-      const Candidate& c = candidates[k];
-      if (fresh > 0 && c.Crossed)
+      struct Depth
       {
-        continue;
-      }
-      if (best < 0)
+        const double* const* Corners; // the triangle crossed there, or null: Value is the depth
+        double Value, Error;
+      };
+      const double* entryCorners[3] = { vp + 3 * w.Ids[0], vp + 3 * w.Ids[1], vp + 3 * w.Ids[2] };
+      Depth entry{ nullptr, w.T0, 0.0 };
       {
-        best = k;
-        continue;
+        const double l[3] = { std::max(0.0, w.Sigma * w.Values[1]),
+          std::max(0.0, w.Sigma * w.Values[2]), std::max(0.0, w.Sigma * w.Values[0]) };
+        const double sum = l[0] + l[1] + l[2];
+        if (sum > 0.0 && std::isfinite(sum))
+        {
+          entry.Corners = entryCorners;
+          entry.Value =
+            (l[0] * entryCorners[0][2] + l[1] * entryCorners[1][2] + l[2] * entryCorners[2][2]) /
+            sum;
+          entry.Error = DepthError(entryCorners);
+        }
       }
-      const double d = c.Depth, b = candidates[best].Depth;
-      const bool ahead = d >= w.T0 - slack, bestAhead = b >= w.T0 - slack;
-      if ((ahead && !bestAhead) || (ahead == bestAhead && (ahead ? d < b : d > b)))
+      auto depth = [&](int k) -> Depth
       {
-        best = k;
+        if (k < 0 || candidates[k].Error == Infinity)
+        {
+          return entry;
+        }
+        const Candidate& c = candidates[k];
+        return Depth{ c.Corners, c.Depth, c.Error };
+      };
+      // Sign of depth(a) - depth(b) (-1: the entry).
+      auto order = [&](int a, int b) -> int
+      {
+        const Depth x = depth(a), y = depth(b);
+        if (x.Corners == y.Corners && x.Value == y.Value)
+        {
+          return 0; // both the entry
+        }
+        const double difference = x.Value - y.Value, bound = x.Error + y.Error;
+        if (difference > bound || -difference > bound)
+        {
+          return difference > 0.0 ? 1 : -1;
+        }
+        const int o = this->R.CompareCrossings(x.Corners, x.Value, y.Corners, y.Value);
+        // 2: the expansions overflowed their capacity (never seen); the doubles decide.
+        return o != 2 ? o : (difference > 0.0 ? 1 : (difference < 0.0 ? -1 : 0));
+      };
+      bool bestAhead = false;
+      for (int k = 0; k < found; ++k)
+      {
+        const Candidate& c = candidates[k];
+        if (fresh > 0 && c.Crossed)
+        {
+          continue;
+        }
+        const bool isAhead = order(k, -1) >= 0;
+        if (best < 0)
+        {
+          best = k;
+          bestAhead = isAhead;
+          continue;
+        }
+        if (isAhead != bestAhead)
+        {
+          if (isAhead)
+          {
+            best = k;
+            bestAhead = true;
+          }
+          continue;
+        }
+        const int o = order(k, best);
+        if (isAhead ? o < 0 : o > 0)
+        {
+          best = k;
+        }
       }
+    }
+    else if (found == 1)
+    {
+      best = 0;
     }
     if (best < 0)
     {
@@ -482,6 +552,16 @@ private:
     }
     w.T1 = std::min(std::max(w.T1, w.T0), std::max(w.TMax, w.T0));
     return true;
+  }
+
+  // Bound on the rounding of a crossing depth computed from a triangle's side values as the
+  // weighted mean of its corners' depths (RoundOff.h: CrossingWeightBound).
+  static double DepthError(const double* const corners[3])
+  {
+    const double z0 = corners[0][2], z1 = corners[1][2], z2 = corners[2][2];
+    const double spread = std::max(z0, std::max(z1, z2)) - std::min(z0, std::min(z1, z2));
+    const double largest = std::max(std::fabs(z0), std::max(std::fabs(z1), std::fabs(z2)));
+    return CrossingWeightBound * spread + CrossingRoundOff * largest;
   }
 
   static void SortedIds(const std::int64_t in[3], std::int64_t out[3])

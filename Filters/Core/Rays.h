@@ -45,6 +45,12 @@ struct OrthoRay
   {
     return OrthoSide(a, b, ia, ib, this->Ox, this->Oy, value, counters);
   }
+  // Exact sign of the difference of the ray's crossing depths of two triangles' planes (a
+  // null triangle: the given depth instead; 2: a plane parallel to the ray).
+  int CompareCrossings(const double* const* t1, double v1, const double* const* t2, double v2) const
+  {
+    return CompareCrossingDepths(false, this->Ox, this->Oy, t1, v1, t2, v2);
+  }
 };
 
 // A perspective ray from the eye (origin) with direction (U, V, 1).
@@ -69,6 +75,10 @@ struct PerspectiveRay
     PredicateCounters& counters) const
   {
     return PerspectiveSide(a, b, ia, ib, this->U, this->V, value, counters);
+  }
+  int CompareCrossings(const double* const* t1, double v1, const double* const* t2, double v2) const
+  {
+    return CompareCrossingDepths(true, this->U, this->V, t1, v1, t2, v2);
   }
 };
 
