@@ -16,6 +16,7 @@ set(meray_core_sources
   Core/TransferFunction.cxx
   Core/Transmittance.cxx
   Core/UnstructuredMesh.cxx
+  Core/VectorWalk.cxx
   Core/Visibility.cxx
   Core/VolumeFile.cxx)
 set(meray_core_headers
@@ -39,6 +40,7 @@ set(meray_core_headers
   Core/TransferFunction.h
   Core/Transmittance.h
   Core/UnstructuredMesh.h
+  Core/VectorWalk.h
   Core/View.h
   Core/VolumeFile.h
   Core/Walk.h

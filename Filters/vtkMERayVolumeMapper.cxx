@@ -305,6 +305,7 @@ void vtkMERayVolumeMapper::FillRenderOptions(meray::RenderOptions& options)
   options.CellTolerance = this->CellInterpolationTolerance;
   options.CellMaxDepth = this->CellMaximumSubdivisions;
   options.SkipEmptyCells = this->SkipEmptyCells != 0;
+  options.Vectorized = this->Vectorized != 0;
   if (this->Mode == EME)
   {
     this->Internal->Renderer.ReleaseFaceCache();
@@ -473,6 +474,35 @@ vtkIdType vtkMERayVolumeMapper::GetLastStepCount()
 {
   return static_cast<vtkIdType>(this->Internal->Renderer.GetLastFrameStatistics().Steps);
 }
+const char* vtkMERayVolumeMapper::GetLastWalkPath()
+{
+  return meray::WalkPathName(this->Internal->Renderer.GetLastFrameStatistics().Walk);
+}
+const char* vtkMERayVolumeMapper::GetLastScalarWalkReason()
+{
+  return meray::ScalarWalkReasonName(
+    this->Internal->Renderer.GetLastFrameStatistics().ScalarReason);
+}
+vtkIdType vtkMERayVolumeMapper::GetLastVectorStepCount()
+{
+  return static_cast<vtkIdType>(this->Internal->Renderer.GetLastFrameStatistics().Vector.Steps);
+}
+vtkIdType vtkMERayVolumeMapper::GetLastVectorExactStepCount()
+{
+  return static_cast<vtkIdType>(
+    this->Internal->Renderer.GetLastFrameStatistics().Vector.ExactSteps);
+}
+vtkIdType vtkMERayVolumeMapper::GetLastVectorLaneCount()
+{
+  return static_cast<vtkIdType>(this->Internal->Renderer.GetLastFrameStatistics().Vector.Lanes);
+}
+vtkIdType vtkMERayVolumeMapper::GetLastVectorHandBackCount(int reason)
+{
+  const meray::VectorWalkStatistics& v = this->Internal->Renderer.GetLastFrameStatistics().Vector;
+  const std::uint64_t counts[] = { 0, v.LeftCells, v.Lost, v.Opaque, v.Budget, v.EntryAhead,
+    v.DepthLimit };
+  return reason >= 1 && reason <= 6 ? static_cast<vtkIdType>(counts[reason]) : 0;
+}
 vtkIdType vtkMERayVolumeMapper::GetLastLostRayCount()
 {
   return static_cast<vtkIdType>(this->Internal->Renderer.GetLastFrameStatistics().LostRays);
@@ -619,6 +649,7 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumOpacity: " << this->MaximumOpacity << "\n";
   os << indent << "SkipEmptyCells: " << onOff(this->SkipEmptyCells) << "\n";
   os << indent << "PackNeighbors: " << onOff(this->PackNeighbors) << "\n";
+  os << indent << "Vectorized: " << onOff(this->Vectorized) << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";
   os << indent << "AutoAdjustSampleDistances: " << onOff(this->AutoAdjustSampleDistances) << "\n";

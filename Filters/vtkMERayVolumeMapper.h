@@ -218,6 +218,18 @@ public:
 
   ///@{
   /**
+   * The vectorised walk (default on): four rays walked at once with AVX2 where the CPU has
+   * AVX2 and FMA and the mesh is all tetrahedra with point scalars; the image is the scalar
+   * walk's bit for bit. Elsewhere the scalar walk runs whatever this says:
+   * GetLastWalkPath() and GetLastScalarWalkReason() tell which ran and why.
+   */
+  vtkSetMacro(Vectorized, vtkTypeBool);
+  vtkGetMacro(Vectorized, vtkTypeBool);
+  vtkBooleanMacro(Vectorized, vtkTypeBool);
+  ///@}
+
+  ///@{
+  /**
    * Number of threads rendering tiles, in [0, 1024]; 0 (default) uses all hardware threads.
    * The image does not depend on it.
    */
@@ -334,6 +346,22 @@ public:
 
   ///@{
   /**
+   * The walk of the last frame: "avx2" or "scalar", and why not the vectorised one ("" when it
+   * ran). Vectorised: cell steps the lanes decided, steps whose filter was uncertain (taken by
+   * the exact scalar step), rays loaded into lanes, and why lane runs handed their rays back to
+   * the scalar walk, by `reason`: 1 left the (visible) cells, 2 lost, 3 opaque, 4 stuck-walk
+   * budget, 5 another entry ahead (overlapping walks), 6 depth limit.
+   */
+  const char* GetLastWalkPath();
+  const char* GetLastScalarWalkReason();
+  vtkIdType GetLastVectorStepCount();
+  vtkIdType GetLastVectorExactStepCount();
+  vtkIdType GetLastVectorLaneCount();
+  vtkIdType GetLastVectorHandBackCount(int reason);
+  ///@}
+
+  ///@{
+  /**
    * What the last frame rebuilt: the topology (the mesh changed), the view-space points (the
    * camera or volume moved) and the transfer-function tables (the property changed).
    */
@@ -402,6 +430,7 @@ protected:
   int CellMaximumSubdivisions = 3;
   vtkTypeBool SkipEmptyCells = 1;
   vtkTypeBool PackNeighbors = 1;
+  vtkTypeBool Vectorized = 1;
 
   vtkRayCastImageDisplayHelper* ImageDisplayHelper = nullptr;
 

@@ -7,6 +7,9 @@ line per render: the SHA-256 of the premultiplied RGBA floats and of the path-le
 the ray, step and lost-ray counts. Run it on the code before and after and diff the outputs:
 
     PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 scripts/image_checksums.py > a.txt
+
+--walk scalar renders with the vectorised walk off: its output must equal the default's (the
+walk each render took goes to standard error).
 """
 
 import argparse
@@ -74,6 +77,8 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true", help="leave out the larger rt scene")
     parser.add_argument("--scenes", nargs="+", help="only these scenes (rt60, 1.08 M tets, only so)")
     parser.add_argument("--integrators", nargs="+", choices=INTEGRATORS, default=INTEGRATORS)
+    parser.add_argument("--walk", choices=("auto", "scalar"), default="auto",
+                        help="auto: the vectorised walk where it applies (default); scalar: off")
     args = parser.parse_args(argv)
     size = args.size
     chosen = [(n, f) for n, f in scenes(args.quick)
@@ -95,6 +100,7 @@ def main(argv=None):
                                 if interpolation == "native":
                                     mapper.SetCellInterpolationToNative()
                                 mapper.SetNumberOfThreads(threads)
+                                mapper.SetVectorized(args.walk == "auto")
                                 volume = meray.make_volume(mapper, prop)
                                 camera = meray.fit_camera(volume.GetBounds(), azimuth=30,
                                                           elevation=20, parallel=parallel)
@@ -107,6 +113,8 @@ def main(argv=None):
                                       f"steps {mapper.GetLastStepCount()} "
                                       f"lost {mapper.GetLastLostRayCount()}")
                                 sys.stdout.flush()
+                                print(f"{name:58s} walk {mapper.GetLastWalkPath()}",
+                                      file=sys.stderr)
     return 0
 
 

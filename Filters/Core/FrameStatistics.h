@@ -13,6 +13,42 @@
 namespace meray
 {
 
+/// Which walk ran a frame's rays.
+enum class WalkPath
+{
+  Scalar = 0,
+  AVX2 = 1 ///< the vectorised tetrahedral walk (four rays at once, AVX2 and FMA)
+};
+
+/// Why a frame that was asked for the vectorised walk ran the scalar one.
+enum class ScalarWalkReason
+{
+  None = 0,           ///< the vectorised walk ran
+  Off = 1,            ///< RenderOptions::Vectorized was false
+  Unsupported = 2,    ///< not an x86-64 build, or the CPU lacks AVX2 or FMA
+  NotTetrahedral = 3, ///< the mesh has other cells than tetrahedra
+  CellScalars = 4,    ///< cell scalars (the vectorised walk interpolates point scalars)
+  TooLarge = 5        ///< 2^30 cells or more (the lanes compute neighbour slots in 32 bits)
+};
+
+/// The vectorised walk's work in a frame: its steps, and why lanes handed their rays back to
+/// the scalar walk (which goes on with them exactly where the lane stopped).
+struct VectorWalkStatistics
+{
+  std::uint64_t Lanes = 0;      ///< times a ray's walk was loaded into a lane
+  std::uint64_t Iterations = 0; ///< lane-block iterations (four lane slots each)
+  std::uint64_t Steps = 0;      ///< cell steps whose geometry the lanes decided
+  /// Cell steps of lanes whose filtered side tests were uncertain (or whose topology was
+  /// broken): taken by the exact scalar step, the lane going on after it.
+  std::uint64_t ExactSteps = 0;
+  std::uint64_t LeftCells = 0;  ///< lane runs that left the mesh or its visible cells
+  std::uint64_t Opaque = 0;     ///< ... that reached the maximum opacity
+  std::uint64_t EntryAhead = 0; ///< ... that met another entry before the exit (overlaps)
+  std::uint64_t DepthLimit = 0; ///< ... that reached the depth limit (z-buffer)
+  std::uint64_t Budget = 0;     ///< ... that ran out of the stuck-walk budget
+  std::uint64_t Lost = 0;       ///< ... whose exact step found no exit
+};
+
 /// What one frame did and cost.
 struct FrameStatistics
 {
@@ -36,7 +72,36 @@ struct FrameStatistics
   std::int64_t EyeCell = -1;      ///< perspective: the cell holding the eye, or -1
   std::size_t EntryBytes = 0;     ///< peak bytes of per-tile entry lists and face bins
   double SetupSeconds = 0.0, RaySeconds = 0.0;
+  WalkPath Walk = WalkPath::Scalar;                      ///< which walk ran the rays
+  ScalarWalkReason ScalarReason = ScalarWalkReason::Off; ///< why not the vectorised one
+  VectorWalkStatistics Vector;
 };
+
+/// "avx2" or "scalar".
+inline const char* WalkPathName(WalkPath path)
+{
+  return path == WalkPath::AVX2 ? "avx2" : "scalar";
+}
+
+/// Why the scalar walk ran, in words ("" when it did not).
+inline const char* ScalarWalkReasonName(ScalarWalkReason reason)
+{
+  switch (reason)
+  {
+    case ScalarWalkReason::Off:
+      return "vectorised walk off";
+    case ScalarWalkReason::Unsupported:
+      return "no AVX2/FMA on this CPU or build";
+    case ScalarWalkReason::NotTetrahedral:
+      return "mesh not all tetrahedra";
+    case ScalarWalkReason::CellScalars:
+      return "cell scalars";
+    case ScalarWalkReason::TooLarge:
+      return "2^30 cells or more";
+    default:
+      return "";
+  }
+}
 
 /// One piece of a traced ray, for tests and diagnostics.
 struct RaySegment

@@ -34,6 +34,57 @@ MERAY_ALWAYS_INLINE bool IsWalkable(const std::uint64_t* visible, std::int64_t n
   return next >= 0 && IsVisibleCell(visible, next);
 }
 
+// Integrate(w, w.T1, ...) for a tetrahedron, RunTetra's step: the scalar is linear up to the
+// exit. The vectorised walk's lanes call it too, each with its own sample and accumulator.
+MERAY_ALWAYS_INLINE void IntegrateTetraCell(const TransferFunction& tf, IntegratorType integrator,
+  const PreIntegrationTable* table, double t0, double t1, double s1, double scale,
+  ScalarSample& sample, RayAccumulator& acc, double& walked)
+{
+  if (t1 > t0)
+  {
+    const double segment = (t1 - t0) * scale;
+    IntegrateLinearScalar(tf, integrator, table, s1, segment, sample, acc);
+    walked += segment;
+  }
+  else
+  {
+    JumpToScalar(tf, s1, sample);
+  }
+}
+
+// The state of Run's loop for one ray (its walks, next entry, budget), so that the loop can
+// stop and go on (RayWalker::Begin, Continue, Resume). Not copyable: Walks may point into it.
+struct RunState
+{
+  RunState() = default;
+  RunState(const RunState&) = delete;
+  RunState& operator=(const RunState&) = delete;
+  const Entry* Entries = nullptr;
+  int Count = 0;
+  double TLimit = 0.0, Scale = 1.0;
+  std::int64_t Budget = 0;
+  Walk Inline[InlineWalks];
+  std::vector<Walk> HeapWalks;
+  Walk* Walks = Inline;
+  int Capacity = InlineWalks;
+  int Active = 0, Next = 0;
+  bool Ok = true;
+};
+
+// Room for one more walk, kept where it was: only the storage moves.
+inline void ReserveOne(RunState& s)
+{
+  if (s.Active < s.Capacity)
+  {
+    return;
+  }
+  std::vector<Walk> grown(2 * static_cast<std::size_t>(s.Capacity));
+  std::copy(s.Walks, s.Walks + s.Active, grown.begin());
+  s.HeapWalks.swap(grown);
+  s.Walks = s.HeapWalks.data();
+  s.Capacity *= 2;
+}
+
 template <class Ray>
 class RayWalker
 {
@@ -57,30 +108,31 @@ public:
   bool Run(const Entry* entries, int count, double tLimit, RayAccumulator& acc, double& length,
     const std::vector<std::int64_t>* eyeCells = nullptr)
   {
+    RunState s;
+    this->Begin(s, entries, count, tLimit, length, eyeCells);
+    this->Continue(s, acc, length, false);
+    return s.Ok;
+  }
+
+  // Run in parts, for the vectorised walk: Begin starts the ray's walks (at the eye when it is
+  // inside); Continue walks on until the ray is done (false), or, with `handOff`, until it
+  // stands where Run would call RunTetra (true): walks[0] is then the one walk, and the caller
+  // runs RunTetra's loop on it and calls Resume with what RunTetra would have returned.
+  void Begin(RunState& s, const Entry* entries, int count, double tLimit, double& length,
+    const std::vector<std::int64_t>* eyeCells)
+  {
     length = 0.0;
-    const double scale = this->R.LengthScale();
+    s.Entries = entries;
+    s.Count = count;
+    s.TLimit = tLimit;
+    s.Scale = this->R.LengthScale();
     // A walk visits each cell at most once per entry; anything longer is a stuck walk.
-    std::int64_t budget = 4 * this->Ctx.NumberOfCells + 64;
-    Walk inlineWalks[InlineWalks];
-    std::vector<Walk> heapWalks;
-    Walk* walks = inlineWalks;
-    int capacity = InlineWalks;
-    // Room for one more walk, kept where it was: only the storage moves.
-    auto reserveOne = [&](int active)
-    {
-      if (active < capacity)
-      {
-        return;
-      }
-      std::vector<Walk> grown(2 * static_cast<std::size_t>(capacity));
-      std::copy(walks, walks + active, grown.begin());
-      heapWalks.swap(grown);
-      walks = heapWalks.data();
-      capacity *= 2;
-    };
-    int active = 0;
-    int next = 0;
-    bool ok = true;
+    s.Budget = 4 * this->Ctx.NumberOfCells + 64;
+    s.Walks = s.Inline;
+    s.Capacity = InlineWalks;
+    s.Active = 0;
+    s.Next = 0;
+    s.Ok = true;
     if (eyeCells && !eyeCells->empty())
     {
       // Per group of face-connected eye cells (one per part of the mesh holding the eye, -1
@@ -91,17 +143,28 @@ public:
       {
         if (k == eyeCells->size() || (*eyeCells)[k] < 0)
         {
-          active += started ? 1 : 0;
+          s.Active += started ? 1 : 0;
           started = false;
           continue;
         }
         if (!started)
         {
-          reserveOne(active);
-          started = this->StartInside((*eyeCells)[k], walks[active]);
+          ReserveOne(s);
+          started = this->StartInside((*eyeCells)[k], s.Walks[s.Active]);
         }
       }
     }
+  }
+
+  bool Continue(RunState& s, RayAccumulator& acc, double& length, bool handOff)
+  {
+    const Entry* entries = s.Entries;
+    const int count = s.Count;
+    const double tLimit = s.TLimit, scale = s.Scale;
+    std::int64_t& budget = s.Budget;
+    int& active = s.Active;
+    int& next = s.Next;
+    bool& ok = s.Ok;
     while (acc.Alpha < this->Ctx.MaxOpacity)
     {
       if (--budget < 0)
@@ -109,6 +172,7 @@ public:
         ok = false;
         break;
       }
+      Walk* walks = s.Walks;
       if (active == 0)
       {
         if (next == count || entries[next].T >= tLimit)
@@ -139,6 +203,10 @@ public:
         }
         if (this->Ctx.Tetrahedral && !this->Ctx.CellScalars && !this->Trace)
         {
+          if (handOff)
+          {
+            return true;
+          }
           active = this->RunTetra(w, tEntry, tLimit, scale, acc, length, budget, ok) ? 1 : 0;
         }
         else
@@ -184,8 +252,8 @@ public:
       if (next < count && entries[next].T <= tEvent)
       {
         ++this->Stats.Overlaps;
-        reserveOne(active);
-        if (!this->Start(entries[next++], walks[active]))
+        ReserveOne(s);
+        if (!this->Start(entries[next++], s.Walks[active]))
         {
           ok = false;
           break;
@@ -197,7 +265,20 @@ public:
     {
       ++this->Stats.LostRays;
     }
-    return ok;
+    return false;
+  }
+
+  // After the caller ran RunTetra's loop on a handed-off walk: `inside` is what RunTetra
+  // returned (with s.Ok false if the walk was lost). Goes on as Continue.
+  bool Resume(RunState& s, bool inside, RayAccumulator& acc, double& length, bool handOff)
+  {
+    s.Active = inside ? 1 : 0;
+    if (!s.Ok)
+    {
+      ++this->Stats.LostRays;
+      return false;
+    }
+    return this->Continue(s, acc, length, handOff);
   }
 
   // Run's common case in a tetrahedral mesh with point scalars (no trace): one walk and no
@@ -238,17 +319,7 @@ public:
     bool inside = true;
     for (;;)
     {
-      // Integrate(w, w.T1, ...) for a tetrahedron: the scalar is linear up to the exit.
-      if (t1 > t0)
-      {
-        const double segment = (t1 - t0) * scale;
-        IntegrateLinearScalar(tf, integrator, table, s1, segment, sample, accumulated);
-        walked += segment;
-      }
-      else
-      {
-        JumpToScalar(tf, s1, sample);
-      }
+      IntegrateTetraCell(tf, integrator, table, t0, t1, s1, scale, sample, accumulated, walked);
       // Step(w, ok).
       ++steps;
       if (!IsWalkable(visible, next))

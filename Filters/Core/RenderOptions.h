@@ -63,6 +63,10 @@ struct RenderOptions
   /// incomplete, but the renderer's state is not, so the next Render() is whole. Empty: never
   /// called, and the tile loop does no progress work at all.
   std::function<bool(double)> Progress;
+  /// The vectorised tetrahedral walk (four rays at once) where the CPU has AVX2 and FMA and
+  /// the mesh is all tetrahedra with point scalars; it gives the scalar walk's image bit for
+  /// bit. Elsewhere, or false, the scalar walk runs; FrameStatistics::Walk says which ran.
+  bool Vectorized = true;
 };
 
 } // namespace meray

@@ -309,6 +309,30 @@ void Renderer::RenderTiles(const detail::Context& ctx, const View& view,
   const FrameSetup& setup = *this->Setup;
   const int tile = setup.Tile;
   std::vector<detail::ThreadScratch> scratch(threads);
+  ScalarWalkReason reason = ScalarWalkReason::None;
+  if (!options.Vectorized)
+  {
+    reason = ScalarWalkReason::Off;
+  }
+  else if (!detail::VectorWalkSupported())
+  {
+    reason = ScalarWalkReason::Unsupported;
+  }
+  else if (!ctx.Tetrahedral)
+  {
+    reason = ScalarWalkReason::NotTetrahedral;
+  }
+  else if (ctx.CellScalars)
+  {
+    reason = ScalarWalkReason::CellScalars;
+  }
+  else if (ctx.NumberOfCells >= (std::int64_t(1) << 30))
+  {
+    reason = ScalarWalkReason::TooLarge;
+  }
+  const bool vector = reason == ScalarWalkReason::None;
+  this->Statistics.Walk = vector ? WalkPath::AVX2 : WalkPath::Scalar;
+  this->Statistics.ScalarReason = reason;
   auto renderTile = [&](std::int64_t t, int thread)
   {
     const int tx = static_cast<int>(t % setup.TilesX), ty = static_cast<int>(t / setup.TilesX);
@@ -316,7 +340,17 @@ void Renderer::RenderTiles(const detail::Context& ctx, const View& view,
     const int i1 = std::min(view.Width, i0 + tile), j1 = std::min(view.Height, j0 + tile);
     const std::int32_t* list = setup.TileFaces.data() + setup.TileOffsets[t];
     const std::int32_t count = setup.TileOffsets[t + 1] - setup.TileOffsets[t];
-    if (view.Type == Projection::Parallel)
+    if (vector && view.Type == Projection::Parallel)
+    {
+      detail::RenderTileVector<detail::OrthoRay>(ctx, view, options, setup.Faces, list, count, i0,
+        i1, j0, j1, eyeCells, scratch[thread], rgba, pathLength);
+    }
+    else if (vector)
+    {
+      detail::RenderTileVector<detail::PerspectiveRay>(ctx, view, options, setup.Faces, list, count,
+        i0, i1, j0, j1, eyeCells, scratch[thread], rgba, pathLength);
+    }
+    else if (view.Type == Projection::Parallel)
     {
       detail::RenderTile<detail::OrthoRay>(ctx, view, options, setup.Faces, list, count, i0, i1, j0,
         j1, eyeCells, scratch[thread], rgba, pathLength);

@@ -9,11 +9,13 @@
 #include "FrameSetup.h"
 #include "RayWalker.h"
 #include "Rays.h"
+#include "VectorWalk.h"
 #include "WalkContext.h"
 
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace meray
@@ -48,13 +50,26 @@ inline void AddStatistics(FrameStatistics& total, const ThreadScratch& s)
   total.Predicates.SymbolicTies += s.Counters.SymbolicTies;
   total.Predicates.RefinedValues += s.Counters.RefinedValues;
   total.EntryBytes += s.PeakEntryBytes;
+  VectorWalkStatistics& v = total.Vector;
+  const VectorWalkStatistics& t = s.Stats.Vector;
+  v.Lanes += t.Lanes;
+  v.Iterations += t.Iterations;
+  v.Steps += t.Steps;
+  v.ExactSteps += t.ExactSteps;
+  v.LeftCells += t.LeftCells;
+  v.Opaque += t.Opaque;
+  v.EntryAhead += t.EntryAhead;
+  v.DepthLimit += t.DepthLimit;
+  v.Budget += t.Budget;
+  v.Lost += t.Lost;
 }
 
+// The entries of the tile's pixels' rays into the faces binned to it, sorted by pixel and
+// depth.
 template <class Ray>
-void RenderTile(const Context& ctx, const View& view, const RenderOptions& options,
-  const std::vector<FrontFace>& faces, const std::int32_t* tileFaces, std::int32_t tileFaceCount,
-  int i0, int i1, int j0, int j1, const std::vector<std::int64_t>& eyeCells, ThreadScratch& scratch,
-  float* rgba, float* pathLength)
+void CollectTileEntries(const Context& ctx, const View& view, const std::vector<FrontFace>& faces,
+  const std::int32_t* tileFaces, std::int32_t tileFaceCount, int i0, int i1, int j0, int j1,
+  ThreadScratch& scratch)
 {
   std::vector<Entry>& entries = scratch.Entries;
   entries.clear();
@@ -80,20 +95,78 @@ void RenderTile(const Context& ctx, const View& view, const RenderOptions& optio
   scratch.PeakEntryBytes = std::max(scratch.PeakEntryBytes, entries.capacity() * sizeof(Entry));
   std::sort(entries.begin(), entries.end(), EntryLess);
   scratch.Stats.Entries += entries.size();
-  // Each pixel with entries is walked; with the eye inside the mesh, every pixel is.
-  const int tilePixels = tileWidth * (j1 - j0);
-  std::size_t first = 0;
-  for (int local = 0; local < tilePixels; ++local)
+}
+
+// The tile's pixels in order, each with its range of entries: those with entries, or with the
+// eye inside the mesh every pixel.
+class TilePixels
+{
+public:
+  TilePixels(const std::vector<Entry>& entries, int tilePixels, bool everyPixel)
+    : Entries(entries)
+    , Count(tilePixels)
+    , Every(everyPixel)
   {
-    std::size_t last = first;
-    while (last < entries.size() && entries[last].Pixel == local)
+  }
+  // The next pixel (tile-local index) and its entries [first, last); false when none is left.
+  bool Next(int& local, std::size_t& first, std::size_t& last)
+  {
+    for (; this->Local < this->Count; ++this->Local)
     {
-      ++last;
+      std::size_t end = this->First;
+      while (end < this->Entries.size() && this->Entries[end].Pixel == this->Local)
+      {
+        ++end;
+      }
+      if (end == this->First && !this->Every)
+      {
+        continue;
+      }
+      local = this->Local++;
+      first = this->First;
+      last = end;
+      this->First = end;
+      return true;
     }
-    if (last == first && eyeCells.empty())
-    {
-      continue;
-    }
+    return false;
+  }
+
+private:
+  const std::vector<Entry>& Entries;
+  int Count;
+  bool Every;
+  int Local = 0;
+  std::size_t First = 0;
+};
+
+inline void WritePixel(
+  const RayAccumulator& acc, double length, std::int64_t pixel, float* rgba, float* pathLength)
+{
+  float* out = rgba + 4 * pixel;
+  out[0] = static_cast<float>(acc.Color[0]);
+  out[1] = static_cast<float>(acc.Color[1]);
+  out[2] = static_cast<float>(acc.Color[2]);
+  out[3] = static_cast<float>(acc.Alpha);
+  if (pathLength)
+  {
+    pathLength[pixel] = static_cast<float>(length);
+  }
+}
+
+template <class Ray>
+void RenderTile(const Context& ctx, const View& view, const RenderOptions& options,
+  const std::vector<FrontFace>& faces, const std::int32_t* tileFaces, std::int32_t tileFaceCount,
+  int i0, int i1, int j0, int j1, const std::vector<std::int64_t>& eyeCells, ThreadScratch& scratch,
+  float* rgba, float* pathLength)
+{
+  CollectTileEntries<Ray>(ctx, view, faces, tileFaces, tileFaceCount, i0, i1, j0, j1, scratch);
+  const std::vector<Entry>& entries = scratch.Entries;
+  const int tileWidth = i1 - i0;
+  TilePixels pixels(entries, tileWidth * (j1 - j0), !eyeCells.empty());
+  int local;
+  std::size_t first, last;
+  while (pixels.Next(local, first, last))
+  {
     const int i = i0 + local % tileWidth, j = j0 + local / tileWidth;
     const std::int64_t pixel = static_cast<std::int64_t>(j) * view.Width + i;
     const double tLimit = options.DepthLimit ? options.DepthLimit[pixel] : Infinity;
@@ -104,17 +177,279 @@ void RenderTile(const Context& ctx, const View& view, const RenderOptions& optio
     walker.Run(
       entries.data() + first, static_cast<int>(last - first), tLimit, acc, length, &eyeCells);
     ++scratch.Stats.Rays;
-    float* out = rgba + 4 * pixel;
-    out[0] = static_cast<float>(acc.Color[0]);
-    out[1] = static_cast<float>(acc.Color[1]);
-    out[2] = static_cast<float>(acc.Color[2]);
-    out[3] = static_cast<float>(acc.Alpha);
-    if (pathLength)
-    {
-      pathLength[pixel] = static_cast<float>(length);
-    }
-    first = last;
+    WritePixel(acc, length, pixel, rgba, pathLength);
   }
+}
+
+// A ray's two parameters (Ray{ p, q } makes it again).
+inline void RayParameters(const OrthoRay& r, double& p, double& q)
+{
+  p = r.Ox;
+  q = r.Oy;
+}
+inline void RayParameters(const PerspectiveRay& r, double& p, double& q)
+{
+  p = r.U;
+  q = r.V;
+}
+
+// The vectorised walk's callbacks into the scalar code (VectorWalk.h).
+template <class Ray>
+struct LaneCalls
+{
+  const Context* Ctx;
+  PredicateCounters* Counters;
+
+  static Ray LaneRay(const LaneBlock& b, int l) { return Ray{ b.RayP[l], b.RayQ[l] }; }
+
+  static void Integrate(void* user, LaneBlock& b, int l)
+  {
+    const Context& ctx = *static_cast<LaneCalls*>(user)->Ctx;
+    IntegrateTetraCell(*ctx.Function, ctx.Integrator, ctx.PreIntegration, b.T0[l], b.T1[l], b.S1[l],
+      b.Scale[l], b.Sample[l], b.Acc[l], b.Length[l]);
+  }
+
+  static bool Step(void* user, LaneBlock& b, int l)
+  {
+    LaneCalls& self = *static_cast<LaneCalls*>(user);
+    const Context& ctx = *self.Ctx;
+    const Ray ray = LaneRay(b, l);
+    CellExits<Ray> exits(ctx, ray, *self.Counters);
+    const std::int64_t ids[3] = { b.Ids[0][l], b.Ids[1][l], b.Ids[2][l] };
+    const double values[3] = { b.Values[0][l], b.Values[1][l], b.Values[2][l] };
+    RayPoint points[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      points[k] = RayPoint{ b.PX[k][l], b.PY[k][l], b.PMX[k][l], b.PMY[k][l] };
+    }
+    const std::int64_t cell = b.Cell[l];
+    TetraExit exit;
+    if (!exits.TetraStep(cell, ctx.Connectivity + 4 * cell, ids, points, values,
+          static_cast<int>(b.Sigma[l]), b.T0[l], b.S0[l], exit, b.T1[l], b.S1[l], b.TMax[l]))
+    {
+      return false;
+    }
+    b.ExitApex[l] = exit.Apex;
+    b.ExitK[l] = exit.K;
+    b.ExitFace[l] = exit.Face;
+    b.ExitPX[l] = exit.ApexPoint.X;
+    b.ExitPY[l] = exit.ApexPoint.Y;
+    b.ExitPMX[l] = exit.ApexPoint.MX;
+    b.ExitPMY[l] = exit.ApexPoint.MY;
+    b.ExitSideK1[l] = exit.SideK1;
+    b.ExitSideK[l] = exit.SideK;
+    return true;
+  }
+
+  static bool ExitDepth(void* user, const LaneBlock& b, int l, int face, std::int64_t a,
+    std::int64_t bb, std::int64_t p, double& t1)
+  {
+    const Context& ctx = *static_cast<LaneCalls*>(user)->Ctx;
+    return CachedExitDepth(ctx, LaneRay(b, l), b.Cell[l], face, 0, a, bb, p, t1);
+  }
+
+  static std::int64_t Escaped(void* user, std::int64_t slot)
+  {
+    return static_cast<LaneCalls*>(user)->Ctx->Mesh->EscapedNeighbor(slot);
+  }
+};
+
+// A ray held by a lane between its runs: the scalar walk's state.
+template <class Ray>
+struct LaneRay
+{
+  Ray R;
+  std::optional<RayWalker<Ray>> Walker;
+  RunState State;
+  RayAccumulator Acc;
+  double Length = 0.0;
+  std::int64_t Pixel = -1;
+};
+
+// RenderTile with the vectorised walk: four lanes, each walking its own ray; a lane whose ray
+// is done takes the tile's next pixel. A ray's scalar parts (its start, re-entries,
+// overlapping walks, depth limit, opacity) run in RayWalker as in RenderTile; RunTetra's loop
+// runs in the lanes, with the scalar path's arithmetic: the image is RenderTile's bit for bit,
+// whatever the order the lanes take the pixels in.
+template <class Ray>
+void RenderTileVector(const Context& ctx, const View& view, const RenderOptions& options,
+  const std::vector<FrontFace>& faces, const std::int32_t* tileFaces, std::int32_t tileFaceCount,
+  int i0, int i1, int j0, int j1, const std::vector<std::int64_t>& eyeCells, ThreadScratch& scratch,
+  float* rgba, float* pathLength)
+{
+  CollectTileEntries<Ray>(ctx, view, faces, tileFaces, tileFaceCount, i0, i1, j0, j1, scratch);
+  const std::vector<Entry>& entries = scratch.Entries;
+  const int tileWidth = i1 - i0;
+  TilePixels pixels(entries, tileWidth * (j1 - j0), !eyeCells.empty());
+  LaneCalls<Ray> calls{ &ctx, &scratch.Counters };
+  LaneBlock block{};
+  LaneFrame& frame = block.Frame;
+  frame.Connectivity = ctx.Connectivity;
+  frame.ViewPoints = ctx.ViewPoints;
+  frame.ScalarsF = ctx.ScalarsF;
+  frame.ScalarsD = ctx.ScalarsD;
+  frame.PackedNeighbors = ctx.PackedNeighbors;
+  frame.NeighborWidth = ctx.NeighborWidth;
+  frame.NeighborShift = ctx.NeighborShift;
+  frame.NeighborEscape = ctx.NeighborEscape;
+  frame.Visible = ctx.Visible;
+  frame.MaxOpacity = ctx.MaxOpacity;
+  frame.Perspective = view.Type != Projection::Parallel;
+  frame.FaceCache = ctx.Cache != nullptr;
+  block.Calls = LaneCallbacks{ &LaneCalls<Ray>::Integrate, &LaneCalls<Ray>::Step,
+    &LaneCalls<Ray>::ExitDepth, &LaneCalls<Ray>::Escaped };
+  block.User = &calls;
+  LaneRay<Ray> lanes[Lanes];
+  VectorWalkStatistics& vs = scratch.Stats.Vector;
+  // Puts the one walk of a ray that stands at RunTetra's case into lane l (RunTetra's start).
+  auto load = [&](int l)
+  {
+    LaneRay<Ray>& lane = lanes[l];
+    const Walk& w = lane.State.Walks[0];
+    const RunState& s = lane.State;
+    block.Cell[l] = w.Cell;
+    block.Next[l] = w.Next;
+    block.Face[l] = w.ExitFace;
+    for (int k = 0; k < 3; ++k)
+    {
+      block.Ids[k][l] = w.NextIds[k];
+      block.Values[k][l] = w.NextValues[k];
+      const RayPoint rp =
+        w.NextPValid ? w.NextP[k] : lane.R.Project(ctx.ViewPoints + 3 * w.NextIds[k]);
+      block.PX[k][l] = rp.X;
+      block.PY[k][l] = rp.Y;
+      block.PMX[k][l] = rp.MX;
+      block.PMY[k][l] = rp.MY;
+    }
+    block.Sigma[l] = w.NextSigma;
+    block.T0[l] = w.T0;
+    block.S0[l] = w.S0;
+    block.T1[l] = w.T1;
+    block.S1[l] = w.S1;
+    block.TMax[l] = w.TMax;
+    block.TEntry[l] = s.Next < s.Count ? s.Entries[s.Next].T : Infinity;
+    block.TLimit[l] = s.TLimit;
+    RayParameters(lane.R, block.RayP[l], block.RayQ[l]);
+    block.Scale[l] = s.Scale;
+    block.Budget[l] = s.Budget;
+    block.Outcome[l] = LaneRunning;
+    block.Steps[l] = 0;
+    block.Sample[l] = w.Sample0;
+    block.Acc[l] = lane.Acc;
+    block.Length[l] = lane.Length;
+    block.Active[l] = -1;
+    ++vs.Lanes;
+  };
+  // Lane l's ray back from the lane (RunTetra's end); returns what RunTetra would.
+  auto unload = [&](int l)
+  {
+    LaneRay<Ray>& lane = lanes[l];
+    RunState& s = lane.State;
+    Walk& w = s.Walks[0];
+    const std::int64_t outcome = block.Outcome[l];
+    scratch.Stats.Steps += block.Steps[l];
+    lane.Acc = block.Acc[l];
+    lane.Length = block.Length[l];
+    w.Sample0 = block.Sample[l];
+    s.Budget = block.Budget[l];
+    vs.LeftCells += outcome == LaneLeftCells ? 1 : 0;
+    vs.Lost += outcome == LaneLost ? 1 : 0;
+    vs.Opaque += outcome == LaneOpaque ? 1 : 0;
+    vs.Budget += outcome == LaneBudget ? 1 : 0;
+    vs.EntryAhead += outcome == LaneEntryAhead ? 1 : 0;
+    vs.DepthLimit += outcome == LaneDepthLimit ? 1 : 0;
+    if (outcome == LaneLost)
+    {
+      s.Ok = false;
+    }
+    if (outcome == LaneLeftCells || outcome == LaneLost)
+    {
+      return false;
+    }
+    w.Cell = block.Cell[l];
+    w.T0 = block.T0[l];
+    w.S0 = block.S0[l];
+    w.T1 = block.T1[l];
+    w.S1 = block.S1[l];
+    w.TMax = block.TMax[l];
+    w.Next = static_cast<std::int32_t>(block.Next[l]);
+    w.ExitFace = static_cast<int>(block.Face[l]);
+    w.ExitHalf = 0;
+    w.RValid = false;
+    for (int k = 0; k < 3; ++k)
+    {
+      w.NextIds[k] = block.Ids[k][l];
+      w.NextValues[k] = block.Values[k][l];
+      w.NextP[k] = RayPoint{ block.PX[k][l], block.PY[k][l], block.PMX[k][l], block.PMY[k][l] };
+    }
+    w.NextPValid = true;
+    return true;
+  };
+  // Walks lane l's ray on in the scalar code from `inside` (or from its start) until it
+  // stands at RunTetra's case again (loaded into the lane) or is done (its pixel written, and
+  // the lane takes the next pixel). False when no pixel is left for the lane.
+  auto advance = [&](int l, bool resume, bool inside)
+  {
+    for (;;)
+    {
+      LaneRay<Ray>& lane = lanes[l];
+      if (resume)
+      {
+        if (lane.Walker->Resume(lane.State, inside, lane.Acc, lane.Length, true))
+        {
+          load(l);
+          return true;
+        }
+        ++scratch.Stats.Rays;
+        WritePixel(lane.Acc, lane.Length, lane.Pixel, rgba, pathLength);
+      }
+      int local;
+      std::size_t first, last;
+      if (!pixels.Next(local, first, last))
+      {
+        block.Active[l] = 0;
+        return false;
+      }
+      const int i = i0 + local % tileWidth, j = j0 + local / tileWidth;
+      lane.Pixel = static_cast<std::int64_t>(j) * view.Width + i;
+      lane.R = MakeRay<Ray>(view, i, j);
+      lane.Walker.emplace(ctx, lane.R, scratch.Counters, scratch.Stats, nullptr);
+      lane.Acc = RayAccumulator();
+      const double tLimit = options.DepthLimit ? options.DepthLimit[lane.Pixel] : Infinity;
+      lane.Walker->Begin(lane.State, entries.data() + first, static_cast<int>(last - first), tLimit,
+        lane.Length, &eyeCells);
+      if (lane.Walker->Continue(lane.State, lane.Acc, lane.Length, true))
+      {
+        load(l);
+        return true;
+      }
+      ++scratch.Stats.Rays;
+      WritePixel(lane.Acc, lane.Length, lane.Pixel, rgba, pathLength);
+      resume = false;
+    }
+  };
+  int running = 0;
+  for (int l = 0; l < Lanes; ++l)
+  {
+    running += advance(l, false, false) ? 1 : 0;
+  }
+  while (running > 0)
+  {
+    RunLanesAVX2(block);
+    for (int l = 0; l < Lanes; ++l)
+    {
+      if (block.Active[l] == 0 && block.Outcome[l] != LaneRunning)
+      {
+        const bool inside = unload(l);
+        block.Outcome[l] = LaneRunning;
+        running -= advance(l, true, inside) ? 0 : 1;
+      }
+    }
+  }
+  vs.Iterations += block.Iterations;
+  vs.Steps += block.VectorSteps;
+  vs.ExactSteps += block.ExactSteps;
+  scratch.Counters.Evaluations += block.Evaluations;
 }
 
 } // namespace detail

@@ -1,0 +1,480 @@
+#include "VectorWalk.h"
+
+#include "RoundOff.h"
+
+// The kernel is compiled for AVX2 and FMA through target attributes on its own functions
+// only, so this file (and the build) stays baseline x86-64: VectorWalkSupported() runs on any
+// CPU. Every kernel function has internal linkage and none calls an inline function of a
+// shared header (the linker could otherwise keep an AVX2 copy for the baseline callers). No
+// FMA is used: every product and sum is rounded as in the scalar step (merayCore is built
+// with -ffp-contract=off), which is what makes the lanes' values bit-identical to it.
+#if (defined(__x86_64__) || defined(_M_X64)) && (defined(__GNUC__) || defined(__clang__))
+#define MERAY_VECTOR_KERNEL 1
+#include <immintrin.h>
+#endif
+
+namespace meray
+{
+namespace detail
+{
+
+#ifdef MERAY_VECTOR_KERNEL
+
+namespace
+{
+
+#define MERAY_AVX2 __attribute__((target("avx2,fma")))
+#define MERAY_AVX2_INLINE inline __attribute__((target("avx2,fma"), always_inline))
+
+using D = __m256d;
+using I = __m256i;
+
+MERAY_AVX2_INLINE D LoadD(const double* p)
+{
+  return _mm256_loadu_pd(p);
+}
+MERAY_AVX2_INLINE I LoadI(const std::int64_t* p)
+{
+  return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+}
+MERAY_AVX2_INLINE void StoreD(double* p, D v)
+{
+  _mm256_storeu_pd(p, v);
+}
+MERAY_AVX2_INLINE void StoreI(std::int64_t* p, I v)
+{
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), v);
+}
+MERAY_AVX2_INLINE D AsD(I v)
+{
+  return _mm256_castsi256_pd(v);
+}
+MERAY_AVX2_INLINE I AsI(D v)
+{
+  return _mm256_castpd_si256(v);
+}
+// mask ? a : b, per 64-bit lane (mask all ones or all zeros).
+MERAY_AVX2_INLINE D Select(I mask, D a, D b)
+{
+  return _mm256_blendv_pd(b, a, AsD(mask));
+}
+MERAY_AVX2_INLINE I Select(I mask, I a, I b)
+{
+  return AsI(_mm256_blendv_pd(AsD(b), AsD(a), AsD(mask)));
+}
+// Stores v into the lanes of `mask`, leaving the others as they are.
+MERAY_AVX2_INLINE void Update(double* p, I mask, D v)
+{
+  StoreD(p, Select(mask, v, LoadD(p)));
+}
+MERAY_AVX2_INLINE void Update(std::int64_t* p, I mask, I v)
+{
+  StoreI(p, Select(mask, v, LoadI(p)));
+}
+MERAY_AVX2_INLINE I And(I a, I b)
+{
+  return _mm256_and_si256(a, b);
+}
+MERAY_AVX2_INLINE I Or(I a, I b)
+{
+  return _mm256_or_si256(a, b);
+}
+MERAY_AVX2_INLINE I AndNot(I a, I b) // ~a & b
+{
+  return _mm256_andnot_si256(a, b);
+}
+MERAY_AVX2_INLINE I Xor(I a, I b)
+{
+  return _mm256_xor_si256(a, b);
+}
+MERAY_AVX2_INLINE I Equal(I a, I b)
+{
+  return _mm256_cmpeq_epi64(a, b);
+}
+MERAY_AVX2_INLINE I Cmp(D a, D b, const int predicate)
+{
+  return AsI(_mm256_cmp_pd(a, b, predicate));
+}
+MERAY_AVX2_INLINE int Bits(I mask)
+{
+  return _mm256_movemask_pd(AsD(mask));
+}
+MERAY_AVX2_INLINE D Abs(D x)
+{
+  return _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
+}
+MERAY_AVX2_INLINE D Negate(D x)
+{
+  return _mm256_xor_pd(_mm256_set1_pd(-0.0), x);
+}
+// std::max(a, b) and std::min(a, b), with their NaN and signed-zero behaviour: max is
+// (a < b) ? b : a, and _mm256_max_pd(x, y) is (x > y) ? x : y.
+MERAY_AVX2_INLINE D StdMax(D a, D b)
+{
+  return _mm256_max_pd(b, a);
+}
+MERAY_AVX2_INLINE D StdMin(D a, D b)
+{
+  return _mm256_min_pd(b, a);
+}
+MERAY_AVX2_INLINE D GatherD(const double* base, I index)
+{
+  return _mm256_i64gather_pd(base, index, 8);
+}
+MERAY_AVX2_INLINE I GatherI(const std::int64_t* base, I index)
+{
+  return _mm256_i64gather_epi64(reinterpret_cast<const long long*>(base), index, 8);
+}
+MERAY_AVX2_INLINE D GatherScalar(const LaneFrame& f, I index)
+{
+  if (f.ScalarsF)
+  {
+    return _mm256_cvtps_pd(_mm256_i64gather_ps(f.ScalarsF, index, 4));
+  }
+  return GatherD(f.ScalarsD, index);
+}
+MERAY_AVX2_INLINE I Times3(I v)
+{
+  return _mm256_add_epi64(_mm256_add_epi64(v, v), v);
+}
+
+// A lane's RayPoint, four lanes at once (OrthoRayPoint / PerspectiveRayPoint).
+struct Point4
+{
+  D X, Y, MX, MY;
+};
+
+template <bool Perspective>
+MERAY_AVX2_INLINE Point4 Project(D ax, D ay, D az, D p, D q)
+{
+  Point4 r;
+  if (Perspective)
+  {
+    const D ux = _mm256_mul_pd(p, az), vy = _mm256_mul_pd(q, az);
+    r.X = _mm256_sub_pd(ax, ux);
+    r.Y = _mm256_sub_pd(ay, vy);
+    r.MX = _mm256_add_pd(Abs(ax), Abs(ux));
+    r.MY = _mm256_add_pd(Abs(ay), Abs(vy));
+  }
+  else
+  {
+    r.X = _mm256_sub_pd(ax, p);
+    r.Y = _mm256_sub_pd(ay, q);
+    r.MX = Abs(r.X);
+    r.MY = Abs(r.Y);
+  }
+  return r;
+}
+
+// FilteredRaySide's double path for a -> b: the value, and whether its sign is certain
+// (`positive`, `negative`), as FilteredSign decides it.
+template <bool Perspective>
+MERAY_AVX2_INLINE D Side(const Point4& a, const Point4& b, I& positive, I& negative)
+{
+  const D magnitude = _mm256_add_pd(_mm256_mul_pd(a.MX, b.MY), _mm256_mul_pd(a.MY, b.MX));
+  const D value = _mm256_sub_pd(_mm256_mul_pd(a.X, b.Y), _mm256_mul_pd(a.Y, b.X));
+  const D bound =
+    _mm256_mul_pd(_mm256_set1_pd(Perspective ? PerspectiveSideBound : OrthoSideBound), magnitude);
+#ifdef MERAY_FILTERED_ONLY
+  const D threshold = _mm256_setzero_pd();
+  (void)bound;
+#else
+  const D threshold = _mm256_mul_pd(_mm256_set1_pd(SideRefineFactor), bound);
+#endif
+  positive = Cmp(value, threshold, _CMP_GT_OQ);
+  negative = Cmp(Negate(value), threshold, _CMP_GT_OQ);
+  return value;
+}
+
+template <bool Perspective>
+MERAY_AVX2 void RunLanes(LaneBlock& b)
+{
+  const LaneFrame& f = b.Frame;
+  const I zeroI = _mm256_setzero_si256();
+  const I onesI = _mm256_set1_epi64x(-1);
+  const D zero = _mm256_setzero_pd();
+  const D one = _mm256_set1_pd(1.0);
+  const D infinity = _mm256_set1_pd(__builtin_inf());
+  const __m128i neighborShift = _mm_cvtsi32_si128(f.NeighborShift);
+  const __m128i escape = _mm_set1_epi32(f.NeighborEscape);
+  const I neighborWidth = _mm256_set1_epi64x(f.NeighborWidth);
+  const D p = LoadD(b.RayP), q = LoadD(b.RayQ);
+  for (;;)
+  {
+    I active = LoadI(b.Active);
+    ++b.Iterations;
+    // Integrate(w, w.T1, ...): the lanes' own scalar integration, as RunTetra does it.
+    const int activeBits = Bits(active);
+    for (int l = 0; l < Lanes; ++l)
+    {
+      if (activeBits & (1 << l))
+      {
+        b.Calls.Integrate(b.User, b, l);
+      }
+    }
+    // Step(w, ok): leaving the mesh or its visible cells ends the lane's run.
+    StoreI(reinterpret_cast<std::int64_t*>(b.Steps),
+      _mm256_sub_epi64(LoadI(reinterpret_cast<const std::int64_t*>(b.Steps)), active));
+    const I next = LoadI(b.Next);
+    I walkable = _mm256_cmpgt_epi64(next, _mm256_set1_epi64x(-1));
+    if (f.Visible)
+    {
+      const I lookup = And(active, walkable);
+      const I word =
+        _mm256_mask_i64gather_epi64(zeroI, reinterpret_cast<const long long*>(f.Visible),
+          _mm256_srli_epi64(And(next, lookup), 6), lookup, 8);
+      const I bit =
+        And(_mm256_srlv_epi64(word, And(next, _mm256_set1_epi64x(63))), _mm256_set1_epi64x(1));
+      walkable = AndNot(Equal(bit, zeroI), walkable);
+    }
+    const I leaving = AndNot(walkable, active);
+    if (Bits(leaving))
+    {
+      Update(b.Outcome, leaving, _mm256_set1_epi64x(LaneLeftCells));
+    }
+    active = And(active, walkable);
+    if (!Bits(active))
+    {
+      StoreI(b.Active, active);
+      return;
+    }
+    // The next cell: its four points, the apex off the entry triangle, the apex projected.
+    const I cell = Select(active, next, LoadI(b.Cell));
+    const D t0 = Select(active, LoadD(b.T1), LoadD(b.T0));
+    const D s0 = Select(active, LoadD(b.S1), LoadD(b.S0));
+    const I base = _mm256_slli_epi64(cell, 2);
+    const I c0 = GatherI(f.Connectivity, base);
+    const I c1 = GatherI(f.Connectivity, _mm256_add_epi64(base, _mm256_set1_epi64x(1)));
+    const I c2 = GatherI(f.Connectivity, _mm256_add_epi64(base, _mm256_set1_epi64x(2)));
+    const I c3 = GatherI(f.Connectivity, _mm256_add_epi64(base, _mm256_set1_epi64x(3)));
+    const I ids0 = LoadI(b.Ids[0]), ids1 = LoadI(b.Ids[1]), ids2 = LoadI(b.Ids[2]);
+    const I apex = Xor(Xor(Xor(c0, c1), Xor(c2, c3)), Xor(Xor(ids0, ids1), ids2));
+    const I apexValid =
+      Or(Or(Equal(apex, c0), Equal(apex, c1)), Or(Equal(apex, c2), Equal(apex, c3)));
+    const I apexSafe = Select(apexValid, apex, c0);
+    const I apex3 = Times3(apexSafe);
+    const double* vp = f.ViewPoints;
+    const D ax = GatherD(vp, apex3), ay = GatherD(vp + 1, apex3), az = GatherD(vp + 2, apex3);
+    const Point4 rp = Project<Perspective>(ax, ay, az, p, q);
+    // The three sides X_k -> P and the exit face they choose (ChooseTetraExit).
+    const D sigma = LoadD(b.Sigma);
+    const I sigmaPositive = Cmp(sigma, zero, _CMP_GT_OQ);
+    D ve[3];
+    I certain = onesI, towards[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      const Point4 pk{ LoadD(b.PX[k]), LoadD(b.PY[k]), LoadD(b.PMX[k]), LoadD(b.PMY[k]) };
+      I positive, negative;
+      ve[k] = Side<Perspective>(pk, rp, positive, negative);
+      certain = And(certain, Or(positive, negative));
+      towards[k] = Select(sigmaPositive, positive, negative); // e[k] == sigma
+    }
+    // Exit k where e[k+1] == sigma and e[k] != sigma (ExitOfPattern).
+    const I m0 = AndNot(towards[0], towards[1]);
+    const I m1 = AndNot(towards[1], towards[2]);
+    const I m2 = AndNot(towards[2], towards[0]);
+    const I exitValid = Or(Or(m0, m1), m2);
+    const I k = Select(m0, zeroI, Select(m1, _mm256_set1_epi64x(1), _mm256_set1_epi64x(2)));
+    const I x = Select(m0, ids2, Select(m1, ids0, ids1)); // ids[k + 2]
+    const I face = Select(Equal(x, c0), zeroI,
+      Select(Equal(x, c1), _mm256_set1_epi64x(1),
+        Select(Equal(x, c2), _mm256_set1_epi64x(2),
+          Select(Equal(x, c3), _mm256_set1_epi64x(3), onesI))));
+    const I faceValid = AndNot(Equal(face, onesI), onesI);
+    const I decided = And(And(active, apexValid), And(And(certain, exitValid), faceValid));
+    const I exact = AndNot(decided, active);
+    // TetraExitPoint: barycentric weights from the sides, depth and scalar at the exit.
+    const D sideK1 = Select(m0, ve[1], Select(m1, ve[2], ve[0]));
+    const D sideK = Select(m0, ve[0], Select(m1, ve[1], ve[2]));
+    const D valueK =
+      Select(m0, LoadD(b.Values[0]), Select(m1, LoadD(b.Values[1]), LoadD(b.Values[2])));
+    const I a = Select(m0, ids0, Select(m1, ids1, ids2));
+    const I bb = Select(m0, ids1, Select(m1, ids2, ids0));
+    const D la = _mm256_max_pd(_mm256_mul_pd(sigma, sideK1), zero);
+    const D lb = _mm256_max_pd(_mm256_mul_pd(Negate(sigma), sideK), zero);
+    const D lc = _mm256_max_pd(_mm256_mul_pd(sigma, valueK), zero);
+    const I a3 = Times3(a), b3 = Times3(bb), x3 = Times3(x);
+    const D za = GatherD(vp + 2, a3), zb = GatherD(vp + 2, b3), zx = GatherD(vp + 2, x3);
+    const D tMax = StdMax(StdMax(za, zb), StdMax(az, zx));
+    const D sum = _mm256_add_pd(_mm256_add_pd(la, lb), lc);
+    const I weighted = And(Cmp(sum, zero, _CMP_GT_OQ), Cmp(Abs(sum), infinity, _CMP_LT_OQ));
+    const D inverse = _mm256_and_pd(_mm256_div_pd(one, sum), AsD(weighted));
+    const D sa = GatherScalar(f, a), sb = GatherScalar(f, bb), sp = GatherScalar(f, apexSafe);
+    const D s1 = Select(weighted,
+      _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(la, sa), _mm256_mul_pd(lb, sb)),
+                      _mm256_mul_pd(lc, sp)),
+        inverse),
+      s0);
+    D t1 = Select(weighted,
+      _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(la, za), _mm256_mul_pd(lb, zb)),
+                      _mm256_mul_pd(lc, az)),
+        inverse),
+      t0);
+    StoreI(b.Cell, cell);
+    Update(b.T0, active, t0);
+    Update(b.S0, active, s0);
+    if (f.FaceCache)
+    {
+      alignas(32) double depth[Lanes];
+      alignas(32) std::int64_t faces[Lanes], as[Lanes], bs[Lanes], ps[Lanes];
+      StoreD(depth, t1);
+      StoreI(faces, face);
+      StoreI(as, a);
+      StoreI(bs, bb);
+      StoreI(ps, apex);
+      const int bits = Bits(decided);
+      for (int l = 0; l < Lanes; ++l)
+      {
+        double cached;
+        if ((bits & (1 << l)) &&
+          b.Calls.ExitDepth(b.User, b, l, static_cast<int>(faces[l]), as[l], bs[l], ps[l], cached))
+        {
+          depth[l] = cached;
+        }
+      }
+      t1 = LoadD(depth);
+    }
+    t1 = StdMin(StdMax(t1, t0), StdMax(tMax, t0));
+    // The decided lanes' exits; the others take the exact scalar step, which writes its own.
+    Update(b.T1, decided, t1);
+    Update(b.S1, decided, s1);
+    Update(b.TMax, decided, tMax);
+    Update(b.ExitApex, decided, apex);
+    Update(b.ExitK, decided, k);
+    Update(b.ExitFace, decided, face);
+    Update(b.ExitPX, decided, rp.X);
+    Update(b.ExitPY, decided, rp.Y);
+    Update(b.ExitPMX, decided, rp.MX);
+    Update(b.ExitPMY, decided, rp.MY);
+    Update(b.ExitSideK1, decided, sideK1);
+    Update(b.ExitSideK, decided, sideK);
+    const int decidedBits = Bits(decided);
+    b.Evaluations += 3 * static_cast<std::uint64_t>(__builtin_popcount(decidedBits));
+    b.VectorSteps += static_cast<std::uint64_t>(__builtin_popcount(decidedBits));
+    if (const int exactBits = Bits(exact))
+    {
+      for (int l = 0; l < Lanes; ++l)
+      {
+        if (exactBits & (1 << l))
+        {
+          ++b.ExactSteps;
+          if (!b.Calls.Step(b.User, b, l))
+          {
+            b.Outcome[l] = LaneLost;
+            b.Active[l] = 0;
+          }
+        }
+      }
+      active = And(active, LoadI(b.Active));
+    }
+    // The entry of the next cell, in place: the exit face is the entry with the apex in the
+    // slot of X_k+2.
+    const I ek = LoadI(b.ExitK);
+    const I e0 = Equal(ek, zeroI), e1 = Equal(ek, _mm256_set1_epi64x(1));
+    const I e2 = Equal(ek, _mm256_set1_epi64x(2));
+    const I exitFace = LoadI(b.ExitFace);
+    const I slot = _mm256_add_epi64(_mm256_slli_epi64(cell, 2), exitFace);
+    const I offset = Select(active, _mm256_mul_epu32(slot, neighborWidth), zeroI);
+    const __m128i raw =
+      _mm256_i64gather_epi32(reinterpret_cast<const int*>(f.PackedNeighbors), offset, 1);
+    const __m128i delta = _mm_sra_epi32(_mm_sll_epi32(raw, neighborShift), neighborShift);
+    I neighbor = Select(Equal(_mm256_cvtepi32_epi64(delta), zeroI), onesI,
+      _mm256_add_epi64(cell, _mm256_cvtepi32_epi64(delta)));
+    if (const int escaped =
+          _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(delta, escape))) & Bits(active))
+    {
+      alignas(32) std::int64_t n[Lanes], slots[Lanes];
+      StoreI(n, neighbor);
+      StoreI(slots, slot);
+      for (int l = 0; l < Lanes; ++l)
+      {
+        if (escaped & (1 << l))
+        {
+          n[l] = b.Calls.Escaped(b.User, slots[l]);
+        }
+      }
+      neighbor = LoadI(n);
+    }
+    Update(b.Next, active, neighbor);
+    Update(b.Face, active, exitFace);
+    const I slotK2[3] = { e1, e2, e0 }; // corner j is X_k+2
+    const I slotK1[3] = { e2, e0, e1 }; // corner j is X_k+1
+    const I apexOut = LoadI(b.ExitApex);
+    const D sideK1Out = LoadD(b.ExitSideK1), sideKOut = Negate(LoadD(b.ExitSideK));
+    const D px = LoadD(b.ExitPX), py = LoadD(b.ExitPY), pmx = LoadD(b.ExitPMX);
+    const D pmy = LoadD(b.ExitPMY);
+    for (int j = 0; j < 3; ++j)
+    {
+      const I k2 = And(active, slotK2[j]), k1 = And(active, slotK1[j]);
+      Update(b.Ids[j], k2, apexOut);
+      Update(b.Values[j], k1, sideK1Out);
+      Update(b.Values[j], k2, sideKOut);
+      Update(b.PX[j], k2, px);
+      Update(b.PY[j], k2, py);
+      Update(b.PMX[j], k2, pmx);
+      Update(b.PMY[j], k2, pmy);
+    }
+    // Run's loop head: what is not the common case goes back to it.
+    alignas(32) double alpha[Lanes];
+    for (int l = 0; l < Lanes; ++l)
+    {
+      alpha[l] = b.Acc[l].Alpha;
+    }
+    const D t1Out = LoadD(b.T1);
+    const I budget = LoadI(b.Budget);
+    const I opaque = And(active, Cmp(LoadD(alpha), _mm256_set1_pd(f.MaxOpacity), _CMP_NLT_UQ));
+    const I spent = AndNot(opaque, And(active, _mm256_cmpgt_epi64(_mm256_set1_epi64x(1), budget)));
+    const I stopped = Or(opaque, spent);
+    const I ahead = AndNot(stopped, And(active, Cmp(LoadD(b.TEntry), t1Out, _CMP_LT_OQ)));
+    const I stoppedAhead = Or(stopped, ahead);
+    const I limit = AndNot(stoppedAhead, And(active, Cmp(t1Out, LoadD(b.TLimit), _CMP_GE_OQ)));
+    const I stop = Or(stoppedAhead, limit);
+    I outcome = LoadI(b.Outcome);
+    outcome = Select(opaque, _mm256_set1_epi64x(LaneOpaque), outcome);
+    outcome = Select(spent, _mm256_set1_epi64x(LaneBudget), outcome);
+    outcome = Select(ahead, _mm256_set1_epi64x(LaneEntryAhead), outcome);
+    outcome = Select(limit, _mm256_set1_epi64x(LaneDepthLimit), outcome);
+    StoreI(b.Outcome, outcome);
+    const I going = AndNot(stop, active);
+    StoreI(b.Budget, _mm256_add_epi64(budget, going));
+    StoreI(b.Active, going);
+    if (Bits(going) != activeBits)
+    {
+      return;
+    }
+  }
+}
+
+} // namespace
+
+bool VectorWalkSupported()
+{
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+}
+
+void RunLanesAVX2(LaneBlock& block)
+{
+  if (block.Frame.Perspective)
+  {
+    RunLanes<true>(block);
+  }
+  else
+  {
+    RunLanes<false>(block);
+  }
+}
+
+#else
+
+bool VectorWalkSupported()
+{
+  return false;
+}
+
+void RunLanesAVX2(LaneBlock&) {}
+
+#endif
+
+} // namespace detail
+} // namespace meray

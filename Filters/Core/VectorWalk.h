@@ -1,0 +1,127 @@
+/**
+ * @file VectorWalk.h
+ * @brief The vectorised tetrahedral walk: four rays in flight, one per lane, each in its own
+ * cell; what the lanes hold and what the lane kernel calls back into (internal to the
+ * renderer).
+ *
+ * A lane runs RayWalker::RunTetra's loop for its ray: the geometry of every step (the next
+ * cell's apex, its projection, the three filtered side tests, the exit face, the exit's depth
+ * and scalar, the neighbour and its visibility) for the four lanes at once, with the same
+ * arithmetic as the scalar step, so that each lane takes the scalar path's decisions and
+ * computes its values bit for bit. What is not that loop is done by the scalar code through
+ * the callbacks: each lane's integration (the scalar path's own functions, on the lane's own
+ * ScalarSample and RayAccumulator), a step whose filter is uncertain (the exact step), the ME
+ * face cache, escaped neighbours. A lane leaves at the first loop head where RunTetra would
+ * return, and its ray goes on in RayWalker::Run.
+ *
+ * Only plain data and declarations here: the kernel's translation unit is compiled for AVX2,
+ * and any inline function it emitted could be taken by the linker for the baseline code.
+ */
+#ifndef meray_VectorWalk_h
+#define meray_VectorWalk_h
+
+#include "Integrator.h"
+
+#include <cstdint>
+
+namespace meray
+{
+namespace detail
+{
+
+constexpr int Lanes = 4;
+
+// Why a lane stopped running its ray (the scalar walk goes on from there).
+enum LaneOutcome : std::int32_t
+{
+  LaneRunning = 0,
+  LaneLeftCells = 1,  // the next cell is outside the mesh or not visible: re-entry or end
+  LaneLost = 2,       // the exact step found no exit (broken topology)
+  LaneOpaque = 3,     // the ray reached the maximum opacity
+  LaneBudget = 4,     // the stuck-walk budget ran out
+  LaneEntryAhead = 5, // another entry lies before the exit: overlapping walks
+  LaneDepthLimit = 6, // the exit lies at or beyond the ray's depth limit (z-buffer)
+  LaneOutcomes = 7
+};
+
+// What the kernel reads of the frame (the Context's fields, as plain data).
+struct LaneFrame
+{
+  const std::int64_t* Connectivity;
+  const double* ViewPoints;
+  const float* ScalarsF;
+  const double* ScalarsD;
+  const std::uint8_t* PackedNeighbors;
+  std::int64_t NeighborWidth;
+  int NeighborShift;
+  std::int32_t NeighborEscape;
+  const std::uint64_t* Visible;
+  double MaxOpacity;
+  bool Perspective;
+  bool FaceCache; // ME: exit depths from the face cache (through ExitDepth)
+};
+
+struct LaneBlock;
+
+// The scalar code the kernel calls for one lane; `user` is LaneBlock::User.
+struct LaneCallbacks
+{
+  // Integrates the lane's current cell (T0 to T1, the scalar ending at S1) into its sample and
+  // accumulator, as RunTetra does.
+  void (*Integrate)(void* user, LaneBlock& block, int lane);
+  // The exact scalar step of the lane's cell (Cell, entry Ids/Values/P, T0, S0); writes the
+  // exit into the Exit* fields and T1, S1, TMax; false: no exit (a lost walk).
+  bool (*Step)(void* user, LaneBlock& block, int lane);
+  // ME: the exit depth of (a, b, p), face `face` of the lane's cell, from the face cache.
+  bool (*ExitDepth)(void* user, const LaneBlock& block, int lane, int face, std::int64_t a,
+    std::int64_t b, std::int64_t p, double& t1);
+  // A neighbour stored outside the packed neighbours.
+  std::int64_t (*Escaped)(void* user, std::int64_t slot);
+};
+
+// Structure of arrays: field[lane], entry-triangle fields [corner][lane]. The state of
+// RunTetra's loop head for each lane.
+struct alignas(32) LaneBlock
+{
+  std::int64_t Cell[Lanes], Next[Lanes], Face[Lanes];
+  std::int64_t Ids[3][Lanes];
+  double Values[3][Lanes];
+  double PX[3][Lanes], PY[3][Lanes], PMX[3][Lanes], PMY[3][Lanes]; // RayPoints of Ids
+  double Sigma[Lanes];                                             // +1.0 or -1.0
+  double T0[Lanes], S0[Lanes], T1[Lanes], S1[Lanes], TMax[Lanes];
+  double TEntry[Lanes], TLimit[Lanes];
+  double RayP[Lanes], RayQ[Lanes]; // parallel: Ox, Oy; perspective: U, V
+  double Scale[Lanes];             // the ray's LengthScale()
+  std::int64_t Budget[Lanes];
+  std::int64_t Active[Lanes]; // all ones for a lane holding a ray
+  std::int64_t Outcome[Lanes];
+  std::uint64_t Steps[Lanes];
+  // The exact step's result (Step), in TetraExit's terms.
+  std::int64_t ExitApex[Lanes], ExitK[Lanes], ExitFace[Lanes];
+  double ExitPX[Lanes], ExitPY[Lanes], ExitPMX[Lanes], ExitPMY[Lanes];
+  double ExitSideK1[Lanes], ExitSideK[Lanes];
+  // Each lane's own integration state: the scalar path's structs.
+  ScalarSample Sample[Lanes];
+  RayAccumulator Acc[Lanes];
+  double Length[Lanes];
+  // Counters of the lanes' work (summed into FrameStatistics by the caller).
+  std::uint64_t Iterations = 0; // kernel loop iterations (four lane slots each)
+  std::uint64_t VectorSteps = 0;
+  std::uint64_t ExactSteps = 0;  // steps whose filter was uncertain: done by Step
+  std::uint64_t Evaluations = 0; // side tests the kernel decided (PredicateCounters)
+  LaneFrame Frame;
+  LaneCallbacks Calls;
+  void* User = nullptr;
+};
+
+// Whether this build and CPU can run the AVX2 kernel (x86-64 with AVX2 and FMA).
+bool VectorWalkSupported();
+
+// Runs the active lanes' loops until at least one lane stops (its Outcome set, Active
+// cleared); the others stop at a loop head, ready to go on. Only where VectorWalkSupported().
+void RunLanesAVX2(LaneBlock& block);
+
+} // namespace detail
+} // namespace meray
+
+#endif
