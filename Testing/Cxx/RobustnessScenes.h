@@ -191,13 +191,17 @@ struct Verdict
   bool OrderDefect = false;     ///< depth went backwards
   bool AdjacencyDefect = false; ///< consecutive cells neither share a face nor re-enter
   bool ModesDiffer = false;     ///< ME and EME lengths differ by more than the tolerance
+  /// Render() of the ray's pixel, vectorised walk and scalar walk, differ from each other (bit
+  /// for bit) or from TraceRay's path length (as the float Render writes)
+  bool WalksDiffer = false;
   bool OracleOpen = false;      ///< the oracle's boundary crossings did not balance
   bool OraclesDisagree = false; ///< boundary and cell oracles disagree
   double Length = 0.0, LengthME = 0.0, ExactLo = 0.0, ExactHi = 0.0;
   bool Any() const
   {
     return this->Lost || this->LengthDefect || this->CellDefect || this->OrderDefect ||
-      this->AdjacencyDefect || this->ModesDiffer || this->OracleOpen || this->OraclesDisagree;
+      this->AdjacencyDefect || this->ModesDiffer || this->WalksDiffer || this->OracleOpen ||
+      this->OraclesDisagree;
   }
 };
 
@@ -334,6 +338,17 @@ public:
         this->Overlapping = this->Render.GetLastFrameStatistics().Overlaps > 0;
         this->CheckSegments(ray, cells && this->Tetrahedral, verdict);
       }
+      // The image path (Render) on both walks: the traced ray's length, and one image.
+      float image[2][5];
+      for (int vectorized = 0; vectorized < 2; ++vectorized)
+      {
+        options.Vectorized = vectorized == 1;
+        verdict.WalksDiffer = verdict.WalksDiffer ||
+          !this->Render.Render(view, options, image[vectorized], image[vectorized] + 4) ||
+          this->Render.GetLastFrameStatistics().LostRays != 0 ||
+          image[vectorized][4] != static_cast<float>(lengths[m]);
+      }
+      verdict.WalksDiffer = verdict.WalksDiffer || std::memcmp(image[0], image[1], sizeof(image[0]));
     }
     verdict.Length = lengths[0];
     verdict.LengthME = lengths[1];
@@ -361,10 +376,10 @@ public:
   {
     std::printf(
       "DEFECT %s: %s ray X=%.17g Y=%.17g length EME %.17g ME %.17g exact [%.17g, %.17g] lost=%d "
-      "len=%d cell=%d order=%d adj=%d modes=%d oracleOpen=%d oracles=%d\n",
+      "len=%d cell=%d order=%d adj=%d modes=%d walks=%d oracleOpen=%d oracles=%d\n",
       what, ray.Perspective ? "perspective" : "parallel", ray.X, ray.Y, v.Length, v.LengthME,
       v.ExactLo, v.ExactHi, v.Lost, v.LengthDefect, v.CellDefect, v.OrderDefect, v.AdjacencyDefect,
-      v.ModesDiffer, v.OracleOpen, v.OraclesDisagree);
+      v.ModesDiffer, v.WalksDiffer, v.OracleOpen, v.OraclesDisagree);
     std::printf("  DataToView = {");
     for (int k = 0; k < 16; ++k)
     {

@@ -83,6 +83,10 @@ COVER_THRESHOLD = 2.0  # ... or coverage differs where the brighter image is >= 
 # Worker: one (scene, function, size, renderer) measurement in its own process.
 # --------------------------------------------------------------------------------------------
 
+# vtkMERayVolumeMapper::GetLastVectorHandBackCount's reasons 1, 2, ...
+VECTOR_HAND_BACKS = ("left_cells", "lost", "opaque", "budget", "entry_ahead", "depth_limit")
+
+
 def load_scene(meray, spec):
     scene = spec["scene"]
     if scene == "rt":
@@ -237,6 +241,7 @@ def worker(spec):
         mapper.SetIntegrator(INTEGRATORS[integrator])
         mapper.SetPreIntegrationTableSize(spec["preint_size"])
         mapper.SetNumberOfThreads(spec["threads"])
+        mapper.SetVectorized(spec.get("walk", "auto") != "scalar")
         # Rays through pixel corners as VTK's, so that images compare pixel by pixel, and no
         # early ray termination, so that the Reference is the exact integral.
         mapper.SetRayOffset(RAY_OFFSET)
@@ -286,6 +291,13 @@ def worker(spec):
                 lost_rays=mapper.GetLastLostRayCount(),
                 visible_cells=mapper.GetLastVisibleCellCount(),
                 rebuilt_visible_cells=mapper.GetLastFrameRebuiltVisibleCells(),
+                walk=mapper.GetLastWalkPath(),
+                scalar_walk_reason=mapper.GetLastScalarWalkReason(),
+                vector_steps=mapper.GetLastVectorStepCount(),
+                vector_exact_steps=mapper.GetLastVectorExactStepCount(),
+                vector_lanes=mapper.GetLastVectorLaneCount(),
+                vector_hand_backs={name: mapper.GetLastVectorHandBackCount(k + 1) for k, name in
+                                   enumerate(VECTOR_HAND_BACKS)},
             )
         return rec
 
@@ -765,6 +777,8 @@ def build_parser():
     parser.add_argument("--sparse-scenes", nargs="+", choices=SCENES, default=None, help="scenes the sparse TF is run on (default all)")
     parser.add_argument("--renderers", nargs="+", choices=ALL_RENDERERS, default=ALL_RENDERERS)
     parser.add_argument("--threads", type=int, default=2, help="threads for meray and VTK's ray cast mapper (default 2)")
+    parser.add_argument("--walk", choices=("auto", "avx2", "scalar"), default="auto",
+                        help="meray's walk: the vectorised (avx2) one where the CPU and mesh allow (auto, default) or scalar")
     parser.add_argument("--preint-size", type=int, default=128, help="meray's pre-integration table size (default 128)")
     parser.add_argument("--zsweep-max-size", type=int, default=512, help="ZSweep only at sizes up to this (default 512)")
     parser.add_argument("--zsweep-limit", type=float, default=150.0, help="skip further ZSweep repeats of a group once one took longer (s)")
@@ -925,7 +939,7 @@ def main(argv=None):
             continue
         image_out = os.path.join(image_dir, f"{i}.npz")
         spec = {"scene": scene, "function": function, "n": n, "size": size, "renderer": renderer,
-                "threads": args.threads, "repeat": rep, "preint_size": args.preint_size,
+                "threads": args.threads, "repeat": rep, "preint_size": args.preint_size, "walk": args.walk,
                 "holes_max_volume": args.holes_max_volume, "cache_dir": cache_dir, "image_out": image_out}
         result = run_one(spec, args.timeout, env)
         del result["spec"]["image_out"]
@@ -954,6 +968,13 @@ def main(argv=None):
         if renderer.startswith("meray"):
             lost = max(result["first"]["lost_rays"], result["later"]["lost_rays"])
             extra += f", aux {result['meray_bytes']['auxiliary'] / result['cells']:.1f} B/tet" + (f", LOST RAYS {lost}" if lost else "")
+            later = result["later"]
+            extra += f", walk: {later['walk']}"
+            if later["walk"] == "avx2" and later["steps"]:
+                extra += (f" ({100 * later['vector_steps'] / later['steps']:.1f} % of steps in lanes, "
+                          f"{later['vector_exact_steps']} exact)")
+            elif later["scalar_walk_reason"]:
+                extra += f" ({later['scalar_walk_reason']})"
         bar.print(f"{prefix} {tag}: first {result['first']['seconds']:.2f} s, later {result['later']['seconds']:.2f} s, "
                   f"peak ΔRSS {result['peak_delta_bytes'] / 1e6:.0f} MB{extra}")
         if renderer == "vtk-zsweep" and result["worker_seconds"] > args.zsweep_limit:

@@ -257,6 +257,10 @@ def _add_render_parser(commands):
                    "scalars) or the slow reference (default preint)")
     g.add_argument("--threads", type=_number(int, 0, 1024, what="thread count"), default=0,
                    metavar="N", help="render threads, 0 = all hardware threads (default 0)")
+    g.add_argument("--walk", choices=("auto", "avx2", "scalar"), default="auto",
+                   help="the ray walk: vectorised (avx2) where the CPU has AVX2 and the mesh is "
+                   "all tetrahedra with point scalars, else scalar (auto, avx2: the default), or "
+                   "always scalar; same image")
     g.add_argument("--sample-distance", type=_number(float, 0.1, 100.0, what="sample distance"),
                    default=1.0, metavar="PX",
                    help="distance between rays in pixels, > 1 renders coarser and scales up "
@@ -719,6 +723,7 @@ def _setup_mapper(grid, args, assoc, index, array):
     mapper.SetCellInterpolation(INTERPOLATIONS[args.interpolation])
     mapper.SetIntegrator(INTEGRATORS[args.integrator])
     mapper.SetNumberOfThreads(args.threads)
+    mapper.SetVectorized(args.walk != "scalar")
     mapper.SetImageSampleDistance(args.sample_distance)
     return mapper
 
@@ -809,6 +814,10 @@ def run_render(args, out=sys.stdout):
                 "steps": mapper.GetLastStepCount(),
                 "predicates": mapper.GetLastPredicateCount(),
                 "exact": mapper.GetLastExactPredicateCount(),
+                "walk": mapper.GetLastWalkPath(),
+                "scalar_walk_reason": mapper.GetLastScalarWalkReason(),
+                "vector_steps": mapper.GetLastVectorStepCount(),
+                "vector_exact_steps": mapper.GetLastVectorExactStepCount(),
             })
             if args.orbit:
                 _write_image(output % frame, image, args.background)
@@ -834,6 +843,14 @@ def run_render(args, out=sys.stdout):
             f"{f['steps']:,} cell steps, {f['predicates']:,} side tests "
             f"({f['exact']:,} exact)")
         say(f"          lost rays: {lost}" + (" (all frames)" if len(frames) > 1 else ""))
+        last = frames[-1]
+        if last["walk"] == "avx2":
+            share = 100 * last["vector_steps"] / last["steps"] if last["steps"] else 0.0
+            say(f"walk: avx2 (4 rays per lane block; {share:.1f} % of cell steps in lanes, "
+                f"{last['vector_exact_steps']:,} exact steps)")
+        else:
+            say("walk: scalar" + (f" ({last['scalar_walk_reason']})"
+                                  if last["scalar_walk_reason"] else ""))
 
         cells = grid.GetNumberOfCells()
         total = mapper.GetAuxiliaryBytes()
