@@ -81,7 +81,8 @@ set(meray_python_tests
   test_off_io
   test_progress
   test_render_oracle
-  test_skipping)
+  test_skipping
+  test_vector_walk)
 set(meray_pythonpath "${CMAKE_BINARY_DIR}/${MERAY_PYTHON_SITEDIR}:${CMAKE_BINARY_DIR}/${MERAY_INSTALL_LIBDIR}")
 foreach (meray_test IN LISTS meray_python_tests)
   # -p no:cacheprovider and PYTHONDONTWRITEBYTECODE keep .pytest_cache and __pycache__ out of

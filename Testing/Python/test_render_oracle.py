@@ -334,9 +334,15 @@ def homogeneous_property(grid, sigma):
     return meray.transfer_property([(lo, white), (hi, white)], [(lo, sigma), (hi, sigma)], 1.0)
 
 
-def make_mapper(grid, mode, offset):
+# Both walks are judged: the vectorised one (where the CPU has AVX2 and the mesh is all
+# tetrahedra; elsewhere it runs the scalar walk) and the scalar one.
+WALKS = ["avx2", "scalar"]
+
+
+def make_mapper(grid, mode, offset, walk="avx2"):
     m = meray.vtkMERayVolumeMapper()
     m.SetInputData(grid)
+    m.SetVectorized(walk == "avx2")
     getattr(m, f"SetModeTo{mode}")()
     m.SetRayOffset(offset)
     m.SetMaximumOpacity(1.0)  # no early termination: the path length is the whole chord
@@ -403,20 +409,23 @@ def test00_judge_counts_each_kind_of_pixel():
 # ---------------------------------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("walk", WALKS)
 @pytest.mark.parametrize("mode", ["ME", "EME"])
 @pytest.mark.parametrize("name", list(SCENES))
-def test01_render_to_image_matches_oracle(figures, name, mode):
+def test01_render_to_image_matches_oracle(figures, name, mode, walk):
     grid, camera, w, h, offset, sigma, exact, unbalanced, what = scene(name)
     diag = oracle_scenes.diagonal(grid.GetBounds())
-    m = make_mapper(grid, mode, offset)
+    m = make_mapper(grid, mode, offset, walk)
     volume = meray.make_volume(m, homogeneous_property(grid, sigma))
     rgba, length = meray.render_array(m, volume, camera, w, h, path_length=True)
     j = oracle_scenes.judge(exact, length, TOLERANCE * diag)
     lost = m.GetLastLostRayCount()
     col = colour_error(rgba, exact, sigma, j.known_mask)
-    figures(f"oracle {name} {mode}",
+    figures(f"oracle {name} {mode} {walk}",
             f"{what}: {j.summary()}; meray rays {m.GetLastRayCount()}, lost {lost}, colour "
-            f"error {col:.2g}")
+            f"error {col:.2g}, walk {m.GetLastWalkPath()}")
+    if walk == "scalar":
+        assert m.GetLastWalkPath() == "scalar"
     assert j.covered > 0, f"{name}: the oracle sees no covered pixel (scene framing)"
     assert unbalanced == 0, f"{name}: {unbalanced} rays with no exact length (invalid mesh)"
     assert j.missing == 0, (
@@ -432,8 +441,9 @@ def test01_render_to_image_matches_oracle(figures, name, mode):
         f"{COLOUR_TOLERANCE:g}")
 
 
+@pytest.mark.parametrize("walk", WALKS)
 @pytest.mark.parametrize("distance", [1e-6, 1e-7])
-def test02_eye_before_face_1024(distance):
+def test02_eye_before_face_1024(distance, walk):
     """The issue's literal cases at their size: eye 1e-6 and 1e-7 in front of the face z = -1,
     1024^2 (at 64^2 the 1e-7 eye still renders). Judged by the exact boundary projection
     instead of the oracle (whose 1M rays take minutes here): the eye at (0.3, 0.2, -1 - d)
@@ -444,7 +454,7 @@ def test02_eye_before_face_1024(distance):
     camera = eye_camera("face", distance)
     size = 1024
     view = oracle_scenes.view_of(camera, size, size, 0.5)
-    m = make_mapper(grid, "EME", 0.5)
+    m = make_mapper(grid, "EME", 0.5, walk)
     volume = meray.make_volume(m, homogeneous_property(grid, 0.25))
     _, length = meray.render_array(m, volume, camera, size, size, path_length=True)
     mat = view.matrix
@@ -498,8 +508,9 @@ def deviation(image, model_lo, model_hi):
     return np.maximum((model_lo - image).max(axis=-1), (image - model_hi).max(axis=-1))
 
 
+@pytest.mark.parametrize("walk", WALKS)
 @pytest.mark.parametrize("name", list(WINDOW_SCENES))
-def test03_render_window_matches_oracle(tools, figures, name):
+def test03_render_window_matches_oracle(tools, figures, name, walk):
     mesh, cam, offset = WINDOW_SCENES[name]
     grid, camera = mesh(), cam()
     if oracle_scenes.tool_path() is None:
@@ -509,7 +520,7 @@ def test03_render_window_matches_oracle(tools, figures, name):
         exact, unbalanced = oracle_scenes.exact_lengths(grid, camera, size, size, offset, work)
     assert unbalanced == 0
     sigma = 1.0 / max(oracle_scenes.diagonal(grid.GetBounds()), float(exact[..., 2].max()))
-    m = make_mapper(grid, "EME", offset)
+    m = make_mapper(grid, "EME", offset, walk)
     m.SetAutoAdjustSampleDistances(0)
     m.SetImageSampleDistance(1.0)
     win = tools.Window(size)
@@ -523,7 +534,7 @@ def test03_render_window_matches_oracle(tools, figures, name):
     missing = (model_lo.max(axis=-1) > WINDOW_TOLERANCE) & (image.max(axis=-1) == 0.0)
     wrong = diff > WINDOW_TOLERANCE
     covered = int((model_lo.max(axis=-1) > WINDOW_TOLERANCE).sum())
-    figures(f"oracle window {name}",
+    figures(f"oracle window {name} {walk}",
             f"{size}^2: covered {covered}, MISSING {int(missing.sum())}, off by > 2/255 "
             f"{int(wrong.sum())}, max {diff.max() * 255:.2f}/255; meray rays "
             f"{m.GetLastRayCount()}, lost {m.GetLastLostRayCount()}")

@@ -1,0 +1,172 @@
+"""The vectorised walk (four rays per AVX2 lane block) against the scalar walk: the same image
+bit for bit, RGBA and path lengths, over tetrahedral and mixed scenes, parallel and
+perspective, ME and EME, several integrators, 1 and 2 threads, the eye inside the mesh,
+overlapping unconnected parts, early ray termination and empty-space skipping; and the
+statistics say which walk ran and why the lanes handed rays back.
+
+Where the CPU lacks AVX2 or FMA both renders run the scalar walk: the images still agree and
+the statistics must say so.
+"""
+
+import platform
+
+import numpy as np
+import pytest
+
+import meray
+from vtkmodules.vtkFiltersCore import vtkAppendFilter
+from vtkmodules.vtkFiltersGeneral import vtkTransformFilter
+from vtkmodules.vtkCommonTransforms import vtkTransform
+
+
+def cpu_has_avx2():
+    if platform.machine() not in ("x86_64", "AMD64"):
+        return False
+    try:
+        with open("/proc/cpuinfo") as f:
+            flags = f.read().split()
+    except OSError:
+        return False
+    return "avx2" in flags and "fma" in flags
+
+
+AVX2 = cpu_has_avx2()
+
+
+def overlapping_parts():
+    """Two unconnected copies of a small grid, the second shifted by half its size: rays meet
+    an entry of one part while walking the other (overlapping walks)."""
+    grid = meray.data.rt_analytic(6)
+    shift = vtkTransform()
+    b = grid.GetBounds()
+    shift.Translate(0.5 * (b[1] - b[0]), 0.3 * (b[3] - b[2]), 0.4 * (b[5] - b[4]))
+    moved = vtkTransformFilter()
+    moved.SetInputData(grid)
+    moved.SetTransform(shift)
+    moved.Update()
+    both = vtkAppendFilter()
+    both.AddInputData(grid)
+    both.AddInputData(moved.GetOutput())
+    both.Update()
+    return both.GetOutput()
+
+
+SCENES = {
+    "rt8": lambda: meray.data.rt_analytic(8),
+    "chamber-tets": lambda: meray.data.combustion_chamber(tetrahedra=True),
+    "overlap": overlapping_parts,
+    "mixed-box": lambda: meray.data.mixed_box(3),
+}
+_GRIDS = {}
+
+
+def grid_of(name):
+    if name not in _GRIDS:
+        _GRIDS[name] = SCENES[name]()
+    return _GRIDS[name]
+
+
+def all_tetrahedra(grid):
+    return all(grid.GetCellType(k) == 10 for k in range(grid.GetNumberOfCells()))
+
+
+def render(grid, walk, mode, integrator, threads, parallel, eye_inside=False, opacity=1.0,
+           path_length=True, size=48):
+    mapper = meray.vtkMERayVolumeMapper()
+    mapper.SetInputData(grid)
+    getattr(mapper, f"SetModeTo{mode}")()
+    getattr(mapper, f"SetIntegratorTo{integrator}")()
+    mapper.SetNumberOfThreads(threads)
+    mapper.SetMaximumOpacity(opacity)
+    mapper.SetVectorized(walk == "avx2")
+    lo, hi = grid.GetPointData().GetScalars().GetRange()
+    b = grid.GetBounds()
+    diagonal = float(np.linalg.norm([b[1] - b[0], b[3] - b[2], b[5] - b[4]]))
+    prop = meray.default_property((lo, hi), opacity=1.0, unit_distance=0.3 * diagonal)
+    volume = meray.make_volume(mapper, prop)
+    camera = meray.fit_camera(volume.GetBounds(), azimuth=30, elevation=20, parallel=parallel)
+    if eye_inside:
+        centre = [0.5 * (b[2 * i] + b[2 * i + 1]) for i in range(3)]
+        camera.SetPosition(centre[0] + 0.013 * diagonal, centre[1] + 0.007 * diagonal,
+                           centre[2] + 0.011 * diagonal)
+        camera.SetFocalPoint(centre[0] + diagonal, centre[1] + 0.3 * diagonal, centre[2])
+    out = meray.render_array(mapper, volume, camera, size, size, path_length=path_length)
+    rgba, length = out if path_length else (out, None)
+    assert mapper.GetLastLostRayCount() == 0
+    return rgba, length, mapper
+
+
+def check_same(grid, **kwargs):
+    rgba_v, len_v, mv = render(grid, "avx2", **kwargs)
+    rgba_s, len_s, ms = render(grid, "scalar", **kwargs)
+    assert ms.GetLastWalkPath() == "scalar"
+    assert ms.GetLastScalarWalkReason() == "vectorised walk off"
+    expected = "avx2" if AVX2 and all_tetrahedra(grid) else "scalar"
+    assert mv.GetLastWalkPath() == expected, mv.GetLastScalarWalkReason()
+    if expected == "avx2":
+        assert mv.GetLastVectorStepCount() > 0
+        assert mv.GetLastVectorLaneCount() > 0
+    else:
+        assert mv.GetLastVectorStepCount() == 0
+    # Bit for bit: the float32 images compared as bytes.
+    assert rgba_v.tobytes() == rgba_s.tobytes(), (
+        f"RGBA differs in {int((rgba_v != rgba_s).any(axis=-1).sum())} pixels, max "
+        f"{float(np.abs(rgba_v - rgba_s).max()):.3g}")
+    if len_v is not None:
+        assert len_v.tobytes() == len_s.tobytes()
+    assert mv.GetLastStepCount() == ms.GetLastStepCount()
+    assert mv.GetLastRayCount() == ms.GetLastRayCount()
+    assert mv.GetLastPredicateCount() == ms.GetLastPredicateCount()
+    assert mv.GetLastExactPredicateCount() == ms.GetLastExactPredicateCount()
+    return mv
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+@pytest.mark.parametrize("integrator", ["Linear", "PreIntegrated", "Thesis", "Homogeneous"])
+@pytest.mark.parametrize("mode", ["EME", "ME"])
+@pytest.mark.parametrize("parallel", [True, False], ids=["parallel", "perspective"])
+@pytest.mark.parametrize("scene", list(SCENES))
+def test01_same_image_on_both_walks(scene, parallel, mode, integrator, threads):
+    check_same(grid_of(scene), mode=mode, integrator=integrator, threads=threads,
+               parallel=parallel)
+
+
+@pytest.mark.parametrize("mode", ["EME", "ME"])
+def test02_eye_inside(mode):
+    grid = grid_of("rt8")
+    mv = check_same(grid, mode=mode, integrator="Linear", threads=2, parallel=False,
+                    eye_inside=True)
+    if AVX2:
+        assert mv.GetLastVectorHandBackCount(1) > 0  # rays leaving the mesh
+
+
+@pytest.mark.parametrize("mode", ["EME", "ME"])
+def test03_hand_backs_by_reason(mode):
+    """Each reason a lane hands its ray back is exercised: rays leaving the mesh (1), reaching
+    the maximum opacity (3), meeting another part's entry ahead (5); no ray is lost (2)."""
+    mv = check_same(grid_of("overlap"), mode=mode, integrator="Linear", threads=1,
+                    parallel=True, opacity=0.6, path_length=False)
+    if not AVX2:
+        pytest.skip("no AVX2/FMA: the scalar walk ran (checked above)")
+    assert mv.GetLastVectorHandBackCount(1) > 0
+    assert mv.GetLastVectorHandBackCount(2) == 0
+    assert mv.GetLastVectorHandBackCount(3) > 0
+    assert mv.GetLastVectorHandBackCount(5) > 0
+    assert mv.GetLastVectorStepCount() + mv.GetLastVectorExactStepCount() <= mv.GetLastStepCount()
+
+
+def test04_empty_space_skipping():
+    """Without path lengths the mapper skips empty cells: rays re-enter the visible cells."""
+    grid = grid_of("chamber-tets")
+    for mode in ("EME", "ME"):
+        check_same(grid, mode=mode, integrator="PreIntegrated", threads=2, parallel=False,
+                   path_length=False)
+
+
+def test05_switch():
+    mapper = meray.vtkMERayVolumeMapper()
+    assert mapper.GetVectorized() == 1
+    mapper.VectorizedOff()
+    assert mapper.GetVectorized() == 0
+    mapper.VectorizedOn()
+    assert mapper.GetVectorized() == 1
