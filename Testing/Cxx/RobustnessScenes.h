@@ -348,7 +348,8 @@ public:
           this->Render.GetLastFrameStatistics().LostRays != 0 ||
           image[vectorized][4] != static_cast<float>(lengths[m]);
       }
-      verdict.WalksDiffer = verdict.WalksDiffer || std::memcmp(image[0], image[1], sizeof(image[0]));
+      verdict.WalksDiffer =
+        verdict.WalksDiffer || std::memcmp(image[0], image[1], sizeof(image[0]));
     }
     verdict.Length = lengths[0];
     verdict.LengthME = lengths[1];
@@ -697,7 +698,6 @@ inline FuzzOptions ParseFuzzOptions(
   }
   return o;
 }
-
 
 } // namespace meraytest
 

@@ -5,6 +5,7 @@
  * integrator through the renderer against the Reference.
  */
 #include "TestHelpers.h"
+#include "VectorWalk.h"
 
 #include <algorithm>
 #include <cmath>
@@ -397,6 +398,75 @@ void test08_integrators()
 }
 } // namespace
 
+// The vectorised walk against the scalar walk, bit for bit, with depth limits (z-buffer) in
+// many pixels: rays handed back to the scalar walk at their limit, others stopped at opacity.
+void test09_vector_walk_equals_scalar()
+{
+  Scene scene(6, true, 3.0);
+  for (int perspective = 0; perspective < 2; ++perspective)
+  {
+    View v = AxisView(0.5, 0.4);
+    v.Width = v.Height = 48;
+    v.DX = v.DY = 2.0 / 48;
+    if (perspective)
+    {
+      v.Type = Projection::Perspective;
+      v.X0 = v.Y0 = -0.4;
+      v.DX = v.DY = 0.8 / 48;
+      v.DataToView[3] -= 0.5;
+      v.DataToView[7] -= 0.5;
+      v.DataToView[11] += 2.0;
+    }
+    std::vector<double> limit(48 * 48);
+    for (std::size_t k = 0; k < limit.size(); ++k)
+    {
+      // Deterministic depths across the grid's (view) depth range, some beyond it.
+      limit[k] = (perspective ? 2.0 : 0.0) + 1.6 * static_cast<double>((k * 7919) % 97) / 97.0;
+    }
+    for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+    {
+      for (double opacity : { 1.0, 0.7 })
+      {
+        std::vector<float> image[2], lengths[2];
+        FrameStatistics stats[2];
+        for (int vectorized = 0; vectorized < 2; ++vectorized)
+        {
+          RenderOptions options;
+          options.Mode = mode;
+          options.MaxOpacity = opacity;
+          options.NumberOfThreads = 2;
+          options.DepthLimit = limit.data();
+          options.Vectorized = vectorized == 1;
+          image[vectorized].resize(4 * 48 * 48);
+          lengths[vectorized].resize(48 * 48);
+          MERAY_CHECK(
+            scene.Render.Render(v, options, image[vectorized].data(), lengths[vectorized].data()));
+          stats[vectorized] = scene.Render.GetLastFrameStatistics();
+          MERAY_CHECK(stats[vectorized].LostRays == 0);
+        }
+        MERAY_CHECK(std::memcmp(image[0].data(), image[1].data(), 4 * image[0].size()) == 0);
+        MERAY_CHECK(std::memcmp(lengths[0].data(), lengths[1].data(), 4 * lengths[0].size()) == 0);
+        MERAY_CHECK(stats[0].Steps == stats[1].Steps);
+        MERAY_CHECK(stats[0].Predicates.Evaluations == stats[1].Predicates.Evaluations);
+        MERAY_CHECK(stats[0].Walk == WalkPath::Scalar);
+        MERAY_CHECK(stats[0].ScalarReason == ScalarWalkReason::Off);
+        if (detail::VectorWalkSupported())
+        {
+          MERAY_CHECK(stats[1].Walk == WalkPath::AVX2);
+          MERAY_CHECK(stats[1].Vector.Steps > stats[1].Steps / 2);
+          MERAY_CHECK(stats[1].Vector.DepthLimit > 0);
+          MERAY_CHECK(opacity == 1.0 || stats[1].Vector.Opaque > 0);
+        }
+        else
+        {
+          MERAY_CHECK(stats[1].Walk == WalkPath::Scalar);
+          MERAY_CHECK(stats[1].ScalarReason == ScalarWalkReason::Unsupported);
+        }
+      }
+    }
+  }
+}
+
 int main()
 {
   test01_covered_pixels_axis_aligned();
@@ -407,5 +477,6 @@ int main()
   test06_eye_on_boundary_regressions();
   test07_coordinate_range();
   test08_integrators();
+  test09_vector_walk_equals_scalar();
   return Finish("TestRenderer");
 }
