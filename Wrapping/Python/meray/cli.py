@@ -723,7 +723,7 @@ def _setup_mapper(grid, args, assoc, index, array):
     mapper.SetCellInterpolation(INTERPOLATIONS[args.interpolation])
     mapper.SetIntegrator(INTEGRATORS[args.integrator])
     mapper.SetNumberOfThreads(args.threads)
-    mapper.SetVectorized(args.walk != "scalar")
+    mapper.SetVectorized(getattr(args, "walk", "auto") != "scalar")  # meray info has no --walk
     mapper.SetImageSampleDistance(args.sample_distance)
     return mapper
 
