@@ -320,6 +320,8 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
       block.PY[k][l] = rp.Y;
       block.PMX[k][l] = rp.MX;
       block.PMY[k][l] = rp.MY;
+      block.PZ[k][l] = ctx.ViewPoints[3 * w.NextIds[k] + 2];
+      block.PS[k][l] = ctx.Scalar(w.NextIds[k]);
     }
     block.Sigma[l] = w.NextSigma;
     block.T0[l] = w.T0;

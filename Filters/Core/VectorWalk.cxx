@@ -121,10 +121,6 @@ MERAY_AVX2_INLINE D GatherD(const double* base, I index)
 {
   return _mm256_i64gather_pd(base, index, 8);
 }
-MERAY_AVX2_INLINE I GatherI(const std::int64_t* base, I index)
-{
-  return _mm256_i64gather_epi64(reinterpret_cast<const long long*>(base), index, 8);
-}
 MERAY_AVX2_INLINE D GatherScalar(const LaneFrame& f, I index)
 {
   if (f.ScalarsF)
@@ -132,6 +128,16 @@ MERAY_AVX2_INLINE D GatherScalar(const LaneFrame& f, I index)
     return _mm256_cvtps_pd(_mm256_i64gather_ps(f.ScalarsF, index, 4));
   }
   return GatherD(f.ScalarsD, index);
+}
+// The 4 x 4 transpose of rows r0..r3 into columns c0..c3.
+MERAY_AVX2_INLINE void Transpose(I r0, I r1, I r2, I r3, I& c0, I& c1, I& c2, I& c3)
+{
+  const I t0 = _mm256_unpacklo_epi64(r0, r1), t1 = _mm256_unpackhi_epi64(r0, r1);
+  const I t2 = _mm256_unpacklo_epi64(r2, r3), t3 = _mm256_unpackhi_epi64(r2, r3);
+  c0 = _mm256_permute2x128_si256(t0, t2, 0x20);
+  c1 = _mm256_permute2x128_si256(t1, t3, 0x20);
+  c2 = _mm256_permute2x128_si256(t0, t2, 0x31);
+  c3 = _mm256_permute2x128_si256(t1, t3, 0x31);
 }
 MERAY_AVX2_INLINE I Times3(I v)
 {
@@ -242,11 +248,12 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     const I cell = Select(active, next, LoadI(b.Cell));
     const D t0 = Select(active, LoadD(b.T1), LoadD(b.T0));
     const D s0 = Select(active, LoadD(b.S1), LoadD(b.S0));
-    const I base = _mm256_slli_epi64(cell, 2);
-    const I c0 = GatherI(f.Connectivity, base);
-    const I c1 = GatherI(f.Connectivity, _mm256_add_epi64(base, _mm256_set1_epi64x(1)));
-    const I c2 = GatherI(f.Connectivity, _mm256_add_epi64(base, _mm256_set1_epi64x(2)));
-    const I c3 = GatherI(f.Connectivity, _mm256_add_epi64(base, _mm256_set1_epi64x(3)));
+    // The four cells' point ids: a row per lane, transposed (four loads, not four gathers).
+    alignas(32) std::int64_t cells[Lanes];
+    StoreI(cells, cell);
+    I c0, c1, c2, c3;
+    Transpose(LoadI(f.Connectivity + 4 * cells[0]), LoadI(f.Connectivity + 4 * cells[1]),
+      LoadI(f.Connectivity + 4 * cells[2]), LoadI(f.Connectivity + 4 * cells[3]), c0, c1, c2, c3);
     const I ids0 = LoadI(b.Ids[0]), ids1 = LoadI(b.Ids[1]), ids2 = LoadI(b.Ids[2]);
     const I apex = Xor(Xor(Xor(c0, c1), Xor(c2, c3)), Xor(Xor(ids0, ids1), ids2));
     const I apexValid =
@@ -293,13 +300,18 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     const D la = _mm256_max_pd(_mm256_mul_pd(sigma, sideK1), zero);
     const D lb = _mm256_max_pd(_mm256_mul_pd(Negate(sigma), sideK), zero);
     const D lc = _mm256_max_pd(_mm256_mul_pd(sigma, valueK), zero);
-    const I a3 = Times3(a), b3 = Times3(bb), x3 = Times3(x);
-    const D za = GatherD(vp + 2, a3), zb = GatherD(vp + 2, b3), zx = GatherD(vp + 2, x3);
+    const D z0 = LoadD(b.PZ[0]), z1 = LoadD(b.PZ[1]), z2 = LoadD(b.PZ[2]);
+    const D za = Select(m0, z0, Select(m1, z1, z2));
+    const D zb = Select(m0, z1, Select(m1, z2, z0));
+    const D zx = Select(m0, z2, Select(m1, z0, z1));
     const D tMax = StdMax(StdMax(za, zb), StdMax(az, zx));
     const D sum = _mm256_add_pd(_mm256_add_pd(la, lb), lc);
     const I weighted = And(Cmp(sum, zero, _CMP_GT_OQ), Cmp(Abs(sum), infinity, _CMP_LT_OQ));
     const D inverse = _mm256_and_pd(_mm256_div_pd(one, sum), AsD(weighted));
-    const D sa = GatherScalar(f, a), sb = GatherScalar(f, bb), sp = GatherScalar(f, apexSafe);
+    const D scalar0 = LoadD(b.PS[0]), scalar1 = LoadD(b.PS[1]), scalar2 = LoadD(b.PS[2]);
+    const D sa = Select(m0, scalar0, Select(m1, scalar1, scalar2));
+    const D sb = Select(m0, scalar1, Select(m1, scalar2, scalar0));
+    const D sp = GatherScalar(f, apexSafe);
     const D s1 = Select(weighted,
       _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(la, sa), _mm256_mul_pd(lb, sb)),
                       _mm256_mul_pd(lc, sp)),
@@ -413,6 +425,8 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
       Update(b.PY[j], k2, py);
       Update(b.PMX[j], k2, pmx);
       Update(b.PMY[j], k2, pmy);
+      Update(b.PZ[j], k2, az);
+      Update(b.PS[j], k2, sp);
     }
     // Run's loop head: what is not the common case goes back to it.
     alignas(32) double alpha[Lanes];

@@ -87,7 +87,8 @@ struct alignas(32) LaneBlock
   std::int64_t Ids[3][Lanes];
   double Values[3][Lanes];
   double PX[3][Lanes], PY[3][Lanes], PMX[3][Lanes], PMY[3][Lanes]; // RayPoints of Ids
-  double Sigma[Lanes];                                             // +1.0 or -1.0
+  double PZ[3][Lanes], PS[3][Lanes]; // view depth and scalar of Ids (kept, not gathered again)
+  double Sigma[Lanes];               // +1.0 or -1.0
   double T0[Lanes], S0[Lanes], T1[Lanes], S1[Lanes], TMax[Lanes];
   double TEntry[Lanes], TLimit[Lanes];
   double RayP[Lanes], RayQ[Lanes]; // parallel: Ox, Oy; perspective: U, V
