@@ -83,6 +83,7 @@ set(meray_python_tests
   test_progress
   test_render_oracle
   test_skipping
+  test_vector_walk
   test_window_display)
 set(meray_pythonpath "${CMAKE_BINARY_DIR}/${MERAY_PYTHON_SITEDIR}:${CMAKE_BINARY_DIR}/${MERAY_INSTALL_LIBDIR}")
 foreach (meray_test IN LISTS meray_python_tests)
