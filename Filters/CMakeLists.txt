@@ -11,6 +11,7 @@ set(meray_core_sources
   Core/FaceCache.cxx
   Core/FrameSetup.cxx
   Core/Integrator.cxx
+  Core/MissingRays.cxx
   Core/PreIntegrationTable.cxx
   Core/Renderer.cxx
   Core/TransferFunction.cxx
@@ -27,6 +28,7 @@ set(meray_core_headers
   Core/FrameSetup.h
   Core/FrameStatistics.h
   Core/Integrator.h
+  Core/MissingRays.h
   Core/Parallel.h
   Core/PreIntegrationTable.h
   Core/RayWalker.h

@@ -37,6 +37,7 @@ set(meray_cxx_tests
   TestCells
   TestDefectOracle
   TestIntegrator
+  TestMissingRays
   TestOverlap
   TestProgress
   TestPredicates

@@ -25,6 +25,9 @@ struct FrameStatistics
   std::uint64_t Reentries = 0;          ///< walks started after the first on the same ray
   std::uint64_t Overlaps = 0;           ///< entries met while another walk was active
   std::uint64_t FrontFaces = 0;         ///< boundary faces rays may enter this frame
+  /// Pixels whose ray crosses the boundary (exact, see MissingRays.h) but was never walked
+  /// (must stay 0); -1: not counted (RenderOptions::CountMissingRays off).
+  std::int64_t MissingRays = -1;
   /// Empty-space skipping: cells walked and integrated (-1: skipping off or path lengths
   /// asked for, every cell is), and whether this frame recomputed them (new transfer
   /// function, scalars, points or mesh).
@@ -36,6 +39,7 @@ struct FrameStatistics
   std::int64_t EyeCell = -1;      ///< perspective: the cell holding the eye, or -1
   std::size_t EntryBytes = 0;     ///< peak bytes of per-tile entry lists and face bins
   double SetupSeconds = 0.0, RaySeconds = 0.0;
+  double MissingRaySeconds = 0.0; ///< the missing-ray count, after the rays
 };
 
 /// One piece of a traced ray, for tests and diagnostics.

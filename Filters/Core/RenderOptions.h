@@ -12,6 +12,7 @@
 
 #include "Integrator.h"
 
+#include <cstdint>
 #include <functional>
 
 namespace meray
@@ -63,6 +64,16 @@ struct RenderOptions
   /// incomplete, but the renderer's state is not, so the next Render() is whole. Empty: never
   /// called, and the tile loop does no progress work at all.
   std::function<bool(double)> Progress;
+  /// Counts missing rays (FrameStatistics::MissingRays): after the rays, every pixel not
+  /// walked is tested on an independent path (MissingRays.h) for whether its ray crosses the
+  /// boundary of the walked cells in front of its depth limit. Costs a grid over the boundary
+  /// triangles and exact side tests at the unwalked pixels near the silhouette (about 1 % of
+  /// a frame, measured on 135k and 1.08 M tetrahedra).
+  bool CountMissingRays = true;
+  /// Testing only: boundary triangles (cell * KeyStride + triangle) for which this returns
+  /// true get no entries, so that tests can show rays vanishing and the missing-ray count
+  /// seeing them. Empty in every real use.
+  std::function<bool(std::int32_t)> DropEntryFaceForTesting;
 };
 
 } // namespace meray

@@ -2,6 +2,7 @@
 
 #include "FaceCache.h"
 #include "FrameSetup.h"
+#include "MissingRays.h"
 #include "Parallel.h"
 #include "Rays.h"
 #include "TileRendering.h"
@@ -279,16 +280,43 @@ bool Renderer::Render(
   const std::vector<std::int64_t> eyeCells = this->LocateEyeFor(view, threads, visible);
   const detail::Context ctx = this->FrameContext(view, options, visible);
   this->UpdateFaceCache(ctx, view, threads);
-  this->Setup->FindFrontFaces(ctx, view, this->EntryFaces(visible), threads);
+  const std::vector<std::int32_t>& entryFaces = this->EntryFaces(visible);
+  if (options.DropEntryFaceForTesting)
+  {
+    std::vector<std::int32_t> kept;
+    for (std::int32_t face : entryFaces)
+    {
+      if (!options.DropEntryFaceForTesting(face))
+      {
+        kept.push_back(face);
+      }
+    }
+    this->Setup->FindFrontFaces(ctx, view, kept, threads);
+  }
+  else
+  {
+    this->Setup->FindFrontFaces(ctx, view, entryFaces, threads);
+  }
   this->Statistics.FrontFaces = this->Setup->Faces.size();
   this->Setup->BinIntoTiles(view, options.TileSize);
   this->Statistics.SetupSeconds = SecondsSince(setupStart);
+  if (options.CountMissingRays)
+  {
+    this->Walked.assign(static_cast<std::size_t>(view.Width) * view.Height, 0);
+  }
   this->RenderTiles(ctx, view, options, eyeCells, threads, rgba, pathLength);
   this->Statistics.EntryBytes += this->Setup->Bytes();
   if (this->Aborted)
   {
     this->ErrorMessage = "the render was aborted by its progress callback";
     return false;
+  }
+  if (options.CountMissingRays)
+  {
+    const auto checkStart = Clock::now();
+    this->Statistics.MissingRays = static_cast<std::int64_t>(detail::CountMissingRays(
+      ctx, view, entryFaces, this->Walked.data(), options.DepthLimit, threads));
+    this->Statistics.MissingRaySeconds = SecondsSince(checkStart);
   }
   return true;
 }
@@ -309,6 +337,10 @@ void Renderer::RenderTiles(const detail::Context& ctx, const View& view,
   const FrameSetup& setup = *this->Setup;
   const int tile = setup.Tile;
   std::vector<detail::ThreadScratch> scratch(threads);
+  for (detail::ThreadScratch& s : scratch)
+  {
+    s.Walked = options.CountMissingRays ? this->Walked.data() : nullptr;
+  }
   auto renderTile = [&](std::int64_t t, int thread)
   {
     const int tx = static_cast<int>(t % setup.TilesX), ty = static_cast<int>(t / setup.TilesX);
@@ -402,6 +434,10 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     std::vector<detail::Entry> entries;
     for (std::int32_t cellFace : this->EntryFaces(ctx.Visible))
     {
+      if (options.DropEntryFaceForTesting && options.DropEntryFaceForTesting(cellFace))
+      {
+        continue;
+      }
       detail::FrontFace ff;
       detail::Entry entry;
       if (detail::MakeFrontFace(ctx, view, cellFace, false, ff) &&
@@ -429,6 +465,18 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     trace(detail::PerspectiveRay{ 0, 0 });
   }
   detail::AddStatistics(this->Statistics, scratch);
+  if (options.CountMissingRays)
+  {
+    // The single ray is walked when it has an entry or starts at the eye.
+    const bool walked = scratch.Stats.Entries > 0 || !eyeCells.empty();
+    const double tLimit = options.DepthLimit
+      ? options.DepthLimit[static_cast<std::int64_t>(j) * view.Width + i]
+      : detail::Infinity;
+    this->Statistics.MissingRays =
+      !walked && detail::RayCrossesFaces(ctx, view, i, j, this->EntryFaces(ctx.Visible), tLimit)
+      ? 1
+      : 0;
+  }
   rgba[0] = acc.Color[0];
   rgba[1] = acc.Color[1];
   rgba[2] = acc.Color[2];

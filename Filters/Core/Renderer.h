@@ -124,6 +124,7 @@ private:
   std::unique_ptr<FaceCache> Cache;
   std::unique_ptr<FrameSetup> Setup;
   std::unique_ptr<Visibility> Visible;
+  std::vector<std::uint8_t> Walked; // RenderOptions::CountMissingRays: pixels walked
   FrameStatistics Statistics;
   std::string ErrorMessage;
   bool Aborted = false;

@@ -30,6 +30,7 @@ struct alignas(64) ThreadScratch
   PredicateCounters Counters;
   FrameStatistics Stats;
   std::size_t PeakEntryBytes = 0;
+  std::uint8_t* Walked = nullptr; // RenderOptions::CountMissingRays: 1 per pixel walked
   char Padding[64];
 };
 
@@ -104,6 +105,10 @@ void RenderTile(const Context& ctx, const View& view, const RenderOptions& optio
     walker.Run(
       entries.data() + first, static_cast<int>(last - first), tLimit, acc, length, &eyeCells);
     ++scratch.Stats.Rays;
+    if (scratch.Walked)
+    {
+      scratch.Walked[pixel] = 1;
+    }
     float* out = rgba + 4 * pixel;
     out[0] = static_cast<float>(acc.Color[0]);
     out[1] = static_cast<float>(acc.Color[1]);

@@ -181,6 +181,7 @@ inline void ShearAlong(const int d[3], double m[16])
 struct Verdict
 {
   bool Lost = false;         ///< TraceRay failed or counted a lost ray
+  bool Missing = false;      ///< TraceRay counted a missing ray (no entry, yet it crosses in)
   bool LengthDefect = false; ///< path length outside the oracle's answers (+- tolerance)
   bool CellDefect = false;   ///< a segment in a cell the ray misses, or a crossed cell missed
   /// Largest deviation (in units of the mesh extent) of a segment end from its cell's exact
@@ -196,8 +197,9 @@ struct Verdict
   double Length = 0.0, LengthME = 0.0, ExactLo = 0.0, ExactHi = 0.0;
   bool Any() const
   {
-    return this->Lost || this->LengthDefect || this->CellDefect || this->OrderDefect ||
-      this->AdjacencyDefect || this->ModesDiffer || this->OracleOpen || this->OraclesDisagree;
+    return this->Lost || this->Missing || this->LengthDefect || this->CellDefect ||
+      this->OrderDefect || this->AdjacencyDefect || this->ModesDiffer || this->OracleOpen ||
+      this->OraclesDisagree;
   }
 };
 
@@ -327,6 +329,7 @@ public:
       double rgba[4];
       const bool ok = this->Render.TraceRay(view, options, 0, 0, this->Segments, rgba, lengths[m]);
       verdict.Lost = verdict.Lost || !ok || this->Render.GetLastFrameStatistics().LostRays != 0;
+      verdict.Missing = verdict.Missing || this->Render.GetLastFrameStatistics().MissingRays != 0;
       this->Predicates += this->Render.GetLastFrameStatistics().Predicates.Evaluations;
       this->ExactPredicates += this->Render.GetLastFrameStatistics().Predicates.ExactCalls;
       if (m == 0)
@@ -361,10 +364,10 @@ public:
   {
     std::printf(
       "DEFECT %s: %s ray X=%.17g Y=%.17g length EME %.17g ME %.17g exact [%.17g, %.17g] lost=%d "
-      "len=%d cell=%d order=%d adj=%d modes=%d oracleOpen=%d oracles=%d\n",
+      "missing=%d len=%d cell=%d order=%d adj=%d modes=%d oracleOpen=%d oracles=%d\n",
       what, ray.Perspective ? "perspective" : "parallel", ray.X, ray.Y, v.Length, v.LengthME,
-      v.ExactLo, v.ExactHi, v.Lost, v.LengthDefect, v.CellDefect, v.OrderDefect, v.AdjacencyDefect,
-      v.ModesDiffer, v.OracleOpen, v.OraclesDisagree);
+      v.ExactLo, v.ExactHi, v.Lost, v.Missing, v.LengthDefect, v.CellDefect, v.OrderDefect,
+      v.AdjacencyDefect, v.ModesDiffer, v.OracleOpen, v.OraclesDisagree);
     std::printf("  DataToView = {");
     for (int k = 0; k < 16; ++k)
     {
@@ -682,7 +685,6 @@ inline FuzzOptions ParseFuzzOptions(
   }
   return o;
 }
-
 
 } // namespace meraytest
 

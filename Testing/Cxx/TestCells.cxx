@@ -759,10 +759,12 @@ void test07_images_modes_threads()
     o.Interpolation = interpolation;
     MERAY_CHECK(cr.Render.Render(view, o, a.data(), la.data()));
     MERAY_CHECK(cr.Render.GetLastFrameStatistics().LostRays == 0);
+    MERAY_CHECK(cr.Render.GetLastFrameStatistics().MissingRays == 0);
     o.Mode = TraversalMode::ME;
     o.NumberOfThreads = 2;
     MERAY_CHECK(cr.Render.Render(view, o, b.data(), lb.data()));
     MERAY_CHECK(cr.Render.GetLastFrameStatistics().LostRays == 0);
+    MERAY_CHECK(cr.Render.GetLastFrameStatistics().MissingRays == 0);
     double rgbaDiff = 0.0, lengthDiff = 0.0, chordDiff = 0.0;
     int covered = 0, expectedCovered = 0;
     for (std::size_t k = 0; k < pixels; ++k)
@@ -1126,6 +1128,7 @@ void test11_eye_inside_warped_hexahedra()
     {
       MERAY_CHECK(cr.Render.Render(view, Options(mode), rgba.data(), length.data()));
       MERAY_CHECK(cr.Render.GetLastFrameStatistics().LostRays == 0);
+      MERAY_CHECK(cr.Render.GetLastFrameStatistics().MissingRays == 0);
       MERAY_CHECK(cr.Render.GetLastFrameStatistics().EyeCell >= 0);
       int wrong = 0;
       for (int j = 0; j < 33; ++j)

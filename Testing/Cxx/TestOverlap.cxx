@@ -48,6 +48,7 @@ Result TraceAt(const GridMesh& g, const std::vector<double>& cellScalars,
   Result r;
   r.Ok = scene.Render.TraceRay(OrthoRayAt(x, y), options, 0, 0, segments, r.Rgba, r.Length);
   MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+  MERAY_CHECK(scene.Render.GetLastFrameStatistics().MissingRays == 0);
   return r;
 }
 
@@ -206,6 +207,7 @@ void test04_eye_inside_overlapping_parts()
       options.Mode = mode;
       MERAY_CHECK(scene.Render.Render(v, options, rgba.data(), lengths[m].data()));
       MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+      MERAY_CHECK(scene.Render.GetLastFrameStatistics().MissingRays == 0);
       MERAY_CHECK(scene.Render.GetLastFrameStatistics().EyeCell >= 0);
     }
   }

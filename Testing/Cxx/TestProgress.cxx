@@ -128,6 +128,7 @@ void test02_render_abort()
       MERAY_CHECK(scene.Render.Error().empty());
       MERAY_CHECK(image == reference);
       MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+      MERAY_CHECK(scene.Render.GetLastFrameStatistics().MissingRays == 0);
       // A frame aborted at its first report stops as well.
       options.Progress = [](double) { return false; };
       MERAY_CHECK(!scene.Render.Render(v, options, image.data(), nullptr));

@@ -71,6 +71,7 @@ void test01_covered_pixels_axis_aligned()
     MERAY_CHECK(covered == 256);
     MERAY_CHECK(exact == 256);
     MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+    MERAY_CHECK(scene.Render.GetLastFrameStatistics().MissingRays == 0);
     MERAY_CHECK(scene.Render.GetLastFrameStatistics().Rays == 256);
   }
 }
@@ -103,6 +104,7 @@ void test02_threads_and_modes()
         std::vector<float> rgba(4 * 32 * 32);
         MERAY_CHECK(scene.Render.Render(v, options, rgba.data(), nullptr));
         MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+        MERAY_CHECK(scene.Render.GetLastFrameStatistics().MissingRays == 0);
         images.push_back(rgba);
       }
     }
@@ -178,6 +180,7 @@ void test05_eye_inside()
     MERAY_CHECK(scene.Render.Render(v, options, rgba.data(), lengths.data()));
     MERAY_CHECK(scene.Render.GetLastFrameStatistics().EyeCell >= 0);
     MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+    MERAY_CHECK(scene.Render.GetLastFrameStatistics().MissingRays == 0);
     MERAY_CHECK(scene.Render.GetLastFrameStatistics().Rays == 32 * 32);
     int wrong = 0;
     for (int j = 0; j < 32; ++j)
@@ -208,6 +211,7 @@ std::vector<float> PathLengths(
   std::vector<float> rgba(4 * view.Width * view.Height), lengths(view.Width * view.Height);
   MERAY_CHECK(scene.Render.Render(view, options, rgba.data(), lengths.data()));
   MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+  MERAY_CHECK(scene.Render.GetLastFrameStatistics().MissingRays == 0);
   return lengths;
 }
 
@@ -298,6 +302,7 @@ void test07_coordinate_range()
   RenderOptions options;
   MERAY_CHECK(r.Render(v, options, rgba.data(), lengths.data()));
   MERAY_CHECK(r.GetLastFrameStatistics().LostRays == 0);
+  MERAY_CHECK(r.GetLastFrameStatistics().MissingRays == 0);
   const double lo = g.Points[0], hi = g.Points[3 * n]; // rounded x of the grid's ends
   const double chord = g.Points[3 * (n + 1) * (n + 1) * n + 2] - g.Points[2];
   int expected = 0, wrong = 0;

@@ -372,6 +372,7 @@ void test10_threads_and_render_equals_trace()
         std::vector<float> rgba(4 * view.Width * view.Height), length(view.Width * view.Height);
         MERAY_CHECK(scene.Render.Render(view, options, rgba.data(), length.data()));
         MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+        MERAY_CHECK(scene.Render.GetLastFrameStatistics().MissingRays == 0);
         if (ref.empty())
         {
           ref = rgba;
@@ -763,9 +764,11 @@ void test14_zero_length_cells_keep_the_scalar()
     std::vector<float> rgba(4 * view.Width * view.Height);
     MERAY_CHECK(scene.Render.Render(view, options, rgba.data(), nullptr));
     MERAY_CHECK(scene.Render.GetLastFrameStatistics().LostRays == 0);
+    MERAY_CHECK(scene.Render.GetLastFrameStatistics().MissingRays == 0);
     std::vector<float> limit(rgba.size());
     MERAY_CHECK(thin.Render.Render(view, options, limit.data(), nullptr));
     MERAY_CHECK(thin.Render.GetLastFrameStatistics().LostRays == 0);
+    MERAY_CHECK(thin.Render.GetLastFrameStatistics().MissingRays == 0);
     double worstLimit = 0.0;
     for (std::size_t k = 0; k < rgba.size(); ++k)
     {

@@ -216,6 +216,7 @@ std::int64_t CompareSkipping(MeshRenderer& scene, const View& view, const char* 
   MERAY_CHECK(scene.Render.Render(view, options, plain.data(), nullptr));
   const FrameStatistics before = scene.Render.GetLastFrameStatistics();
   MERAY_CHECK(before.LostRays == 0 && before.VisibleCells == -1);
+  MERAY_CHECK(before.MissingRays == 0);
   std::int64_t visible = -1;
   for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
   {
@@ -227,6 +228,7 @@ std::int64_t CompareSkipping(MeshRenderer& scene, const View& view, const char* 
       MERAY_CHECK(scene.Render.Render(view, options, skipped.data(), nullptr));
       const FrameStatistics& after = scene.Render.GetLastFrameStatistics();
       MERAY_CHECK(after.LostRays == 0);
+      MERAY_CHECK(after.MissingRays == 0);
       MERAY_CHECK(after.Steps <= before.Steps);
       visible = after.VisibleCells;
       double worst = 0.0;

@@ -40,6 +40,7 @@ struct Scene : MeshRenderer
       }
       MERAY_CHECK(ok);
       MERAY_CHECK(this->Render.GetLastFrameStatistics().LostRays == 0);
+      MERAY_CHECK(this->Render.GetLastFrameStatistics().MissingRays == 0);
       for (std::size_t k = 1; k < segments.size(); ++k)
       {
         // Depth never decreases; each step crosses a shared face (same entry = re-entry).
