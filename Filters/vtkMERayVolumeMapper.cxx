@@ -305,6 +305,7 @@ void vtkMERayVolumeMapper::FillRenderOptions(meray::RenderOptions& options)
   options.CellTolerance = this->CellInterpolationTolerance;
   options.CellMaxDepth = this->CellMaximumSubdivisions;
   options.SkipEmptyCells = this->SkipEmptyCells != 0;
+  options.CountMissingRays = this->CountMissingRays != 0;
   if (this->Mode == EME)
   {
     this->Internal->Renderer.ReleaseFaceCache();
@@ -477,6 +478,10 @@ vtkIdType vtkMERayVolumeMapper::GetLastLostRayCount()
 {
   return static_cast<vtkIdType>(this->Internal->Renderer.GetLastFrameStatistics().LostRays);
 }
+vtkIdType vtkMERayVolumeMapper::GetLastMissingRayCount()
+{
+  return static_cast<vtkIdType>(this->Internal->Renderer.GetLastFrameStatistics().MissingRays);
+}
 vtkIdType vtkMERayVolumeMapper::GetLastPredicateCount()
 {
   return static_cast<vtkIdType>(
@@ -618,6 +623,7 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "PreIntegrationTableSize: " << this->PreIntegrationTableSize << "\n";
   os << indent << "MaximumOpacity: " << this->MaximumOpacity << "\n";
   os << indent << "SkipEmptyCells: " << onOff(this->SkipEmptyCells) << "\n";
+  os << indent << "CountMissingRays: " << onOff(this->CountMissingRays) << "\n";
   os << indent << "PackNeighbors: " << onOff(this->PackNeighbors) << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";
@@ -640,6 +646,7 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ImageBytes: " << this->GetImageBytes() << "\n";
   os << indent << "LastRayCount: " << this->GetLastRayCount() << "\n";
   os << indent << "LastLostRayCount: " << this->GetLastLostRayCount() << "\n";
+  os << indent << "LastMissingRayCount: " << this->GetLastMissingRayCount() << "\n";
   os << indent << "LastRenderSeconds: " << this->GetLastRenderSeconds() << "\n";
   os << indent << "LastErrorMessage: " << this->GetLastErrorMessage() << "\n";
 }

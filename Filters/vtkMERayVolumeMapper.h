@@ -204,6 +204,21 @@ public:
 
   ///@{
   /**
+   * Count missing rays (default on): after each frame, every pixel whose ray was not walked
+   * is tested, independently of the walk's entry set-up and with exact predicates, for whether
+   * its ray crosses the mesh's boundary (in front of the depth buffer, when intermixing
+   * geometry); such a ray vanished without being lost. GetLastMissingRayCount() gives the
+   * count (always 0 unless the renderer is broken; -1 when not counted). It costs a grid over
+   * the boundary triangles per frame and exact side tests at the empty pixels near the
+   * silhouette.
+   */
+  vtkSetMacro(CountMissingRays, vtkTypeBool);
+  vtkGetMacro(CountMissingRays, vtkTypeBool);
+  vtkBooleanMacro(CountMissingRays, vtkTypeBool);
+  ///@}
+
+  ///@{
+  /**
    * Store face neighbours packed (default on): as differences between neighbour and cell ids
    * in 2 or 3 bytes each when all but 1/1000 of them fit (the rest looked up), else 4 bytes.
    * Meshes whose cell order follows space (from structured data, TetGen, most FEM codes) pack
@@ -319,12 +334,15 @@ public:
   ///@{
   /**
    * Statistics of the last frame: rays cast, entries, cells traversed, rays lost (always 0
-   * unless the mesh is broken), side tests evaluated and how many needed exact arithmetic.
+   * unless the mesh is broken), rays missing (covered pixels never walked, see
+   * CountMissingRays; -1 when not counted), side tests evaluated and how many needed exact
+   * arithmetic.
    */
   vtkIdType GetLastRayCount();
   vtkIdType GetLastEntryCount();
   vtkIdType GetLastStepCount();
   vtkIdType GetLastLostRayCount();
+  vtkIdType GetLastMissingRayCount();
   vtkIdType GetLastPredicateCount();
   vtkIdType GetLastExactPredicateCount();
   /// Native interpolation: pieces integrated in non-tetrahedral cells, and Newton failures.
@@ -401,6 +419,7 @@ protected:
   double CellInterpolationTolerance = 1e-3;
   int CellMaximumSubdivisions = 3;
   vtkTypeBool SkipEmptyCells = 1;
+  vtkTypeBool CountMissingRays = 1;
   vtkTypeBool PackNeighbors = 1;
 
   vtkRayCastImageDisplayHelper* ImageDisplayHelper = nullptr;

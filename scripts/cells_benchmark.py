@@ -51,8 +51,9 @@ def measure(grid, mode, native, size, threads, prop, bounds):
         t = time.perf_counter()
         meray.render_array(m, vol, cam, size, size)
         times.append(time.perf_counter() - t)
-        if m.GetLastLostRayCount() != 0:
-            raise RuntimeError(f"{mode}: {m.GetLastLostRayCount()} lost rays")
+        if m.GetLastLostRayCount() != 0 or m.GetLastMissingRayCount() != 0:
+            raise RuntimeError(f"{mode}: {m.GetLastLostRayCount()} lost rays, "
+                               f"{m.GetLastMissingRayCount()} missing rays")
     cells = grid.GetNumberOfCells()
     return {
         "first": times[0], "later": times[1],
@@ -60,7 +61,7 @@ def measure(grid, mode, native, size, threads, prop, bounds):
         "neighbor_bytes_per_cell": m.GetNeighborBytes() / cells,
         "face_cache_bytes_per_cell": m.GetFaceCacheBytes() / cells,
         "rays": m.GetLastRayCount(), "steps": m.GetLastStepCount(),
-        "lost": m.GetLastLostRayCount(),
+        "lost": m.GetLastLostRayCount(), "missing": m.GetLastMissingRayCount(),
     }
 
 

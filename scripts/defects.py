@@ -303,6 +303,7 @@ def worker(meray, spec):
     out = {"renderer": r, "frames": []}
     if r.startswith("meray") or r.startswith("float"):
         mapper = meray.vtkMERayVolumeMapper()
+        mapper.CountMissingRaysOn()
         mapper.SetMode(MODES[r.split("-")[1]])
         mapper.SetRayOffset(0.0)
         mapper.SetInputData(grid)
@@ -320,6 +321,7 @@ def worker(meray, spec):
                     "predicates": mapper.GetLastPredicateCount(),
                     "exact": mapper.GetLastExactPredicateCount(),
                     "lost": mapper.GetLastLostRayCount(),
+                    "missing": mapper.GetLastMissingRayCount(),
                 }
             )
         alpha = vtk_to_numpy(rgba).reshape(size, size, 4)[:, :, 3].astype(np.float64)
@@ -578,6 +580,7 @@ def run(args):
                     res["predicates"] = int(frames[-1]["predicates"])
                     res["exact_predicates"] = int(frames[-1]["exact"])
                     res["lost_rays"] = int(frames[-1]["lost"])
+                    res["missing_rays"] = int(frames[-1].get("missing", -1))
                     res["median_ray_seconds"] = benchtools.median(
                         [f["ray_seconds"] for f in frames])
                 per[r] = res

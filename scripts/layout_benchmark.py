@@ -141,6 +141,7 @@ def main():
             "aux_bytes_per_tet": m.GetAuxiliaryBytes() / grid.GetNumberOfCells(),
             "neighbor_bytes_per_tet": m.GetNeighborBytes() / grid.GetNumberOfCells(),
             "steps": m.GetLastStepCount(), "lost_rays": m.GetLastLostRayCount(),
+            "missing_rays": m.GetLastMissingRayCount(),
         })
     doc = {"date": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()), "n": args.n,
            "tets": grid.GetNumberOfCells(), "size": args.size, "threads": args.threads,

@@ -219,7 +219,8 @@ def row_summary(r):
             f"({r['peak_delta_bytes'] / r['cells']:.1f} B/tet)")
     if "meray_bytes" in r:
         lost = max(r["first"]["lost_rays"], r["later"]["lost_rays"])
-        text += f", aux {r['meray_bytes']['auxiliary'] / r['cells']:.1f} B/tet, lost rays {lost}"
+        text += (f", aux {r['meray_bytes']['auxiliary'] / r['cells']:.1f} B/tet, lost rays {lost}"
+                 f", missing rays {benchtools.missing_rays(r)}")
     m = r.get("metrics", {})
     text += f", covered {m.get('covered_pixels', '?'):,} px"
     if "defective_pixels" in m:
@@ -248,7 +249,9 @@ def result_cells(r):
     m = r.get("metrics", {})
     meray_row = "meray_bytes" in r
     pre = (f"{r['first']['mapper_preprocess_seconds']:.2f}" if meray_row else "—")
-    lost = (f"{max(r['first']['lost_rays'], r['later']['lost_rays']):,}" if meray_row else "—")
+    missing = benchtools.missing_rays(r) if meray_row else -1
+    lost = (f"{max(r['first']['lost_rays'], r['later']['lost_rays']):,} / "
+            + (f"{missing:,}" if missing >= 0 else "—") if meray_row else "—")
     aux = f"{r['meray_bytes']['auxiliary'] / cells:.1f}" if meray_row else "—"
     defective = (f"{m['defective_pixels']:,} / {m['max_error']:.3g}"
                  if "defective_pixels" in m else "(base)")
@@ -327,8 +330,8 @@ def write_report(doc, out_dir):
         "**first frame** (fresh mapper, all preprocessing included) and a **later frame** after "
         "`Azimuth(2)`, and reports **peak ΔRSS** = peak RSS − RSS with mesh. **CPU s**: user + "
         "system seconds of the frame, all threads. **aux B/tet**: meray's `GetAuxiliaryBytes()` "
-        "per tetrahedron. **lost rays**: "
-        "`GetLastLostRayCount()`, the larger of the two frames. **covered px**: meray, rays with a "
+        "per tetrahedron. **lost / missing rays**: "
+        "`GetLastLostRayCount()` / `GetLastMissingRayCount()`, the larger of the two frames. **covered px**: meray, rays with a "
         "non-zero path length; VTK, non-zero pixels of the 8-bit window.")
     lines.append(
         f"- **defective px / max error**: against `{BASE}`'s image of the same mesh (not the "
@@ -368,7 +371,7 @@ def write_report(doc, out_dir):
                   "`meray.data.rt_analytic(n)` (vtkDataSetTriangleFilter), in the mesh worker "
                   "and again in every renderer's worker."]
     header = ("| tets | first frame s | later frame s | CPU s first / later | meray preprocess s "
-              "| peak ΔRSS MiB | RSS with mesh MiB | aux B/tet | lost rays | covered px "
+              "| peak ΔRSS MiB | RSS with mesh MiB | aux B/tet | lost / missing rays | covered px "
               f"| defective px / max error vs {BASE} | watched peak RSS |")
     for renderer in cfg["renderers"]:
         rows = [r for r in doc["runs"] if r["spec"]["renderer"] == renderer]

@@ -42,6 +42,7 @@ def test01_quick_benchmark_end_to_end(tmp_path, figures):
             if renderer.startswith("meray"):  # VTK's images may be empty (sparse TF: README)
                 assert m["covered_pixels"] > 0
                 assert row["lost_rays"] == 0
+                assert row["missing_rays"] == 0
                 assert row["aux_bytes_per_tet"] > 0
         # Errors in 1/255: the Reference against itself and ME against EME is exact; Linear
         # within 1e-3 (float32 output, ~1e-7 integral); partial pre-integration (128^2 table)

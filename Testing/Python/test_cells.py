@@ -112,6 +112,7 @@ def test02_hex_versus_tet_image(chamber_hex, chamber_tet, tools, figures):
         m = make_mapper(chamber_hex, native=native)
         hexa = render(m, prop, cam)
         assert m.GetLastLostRayCount() == 0
+        assert m.GetLastMissingRayCount() == 0
         mask = tools.covered(tet, hexa)
         both = tools.covered(tet) & tools.covered(hexa)
         rmse = tools.rmse(hexa, tet, mask) * 255
@@ -134,6 +135,7 @@ def test03_interpolation_error(chamber_hex, tools, figures):
     ref_mapper = make_mapper(chamber_hex, native=True, tolerance=0.0, subdivisions=3)
     reference = render(ref_mapper, prop, cam)
     assert ref_mapper.GetLastLostRayCount() == 0
+    assert ref_mapper.GetLastMissingRayCount() == 0
     mask = tools.covered(reference)
     errors = {}
     for name, native in (("faces", False), ("native", True)):
@@ -182,6 +184,7 @@ def test04_overlapping_hex_and_tet(chamber_hex, chamber_tet, tools, figures):
         m.SetMaximumOpacity(1.0)
         image, length = render(m, prop, cam, size=128, path_length=True)
         assert m.GetLastLostRayCount() == 0
+        assert m.GetLastMissingRayCount() == 0
         lengths.append((image, length))
     (_, l1), (_, l2), (image, l12) = lengths
     overlap = (l1 > 0) & (l2 > 0)
@@ -211,6 +214,7 @@ def test05_mixed_cells(tools, figures):
             mm = make_mapper(grid, mode=mode, native=native)
             image, length = render(mm, prop, cam, size=96, path_length=True)
             assert mm.GetLastLostRayCount() == 0
+            assert mm.GetLastMissingRayCount() == 0
             covered = length > 0
             assert covered.sum() > 1500
             np.testing.assert_allclose(length[covered], 3.0, rtol=1e-6)
@@ -249,6 +253,7 @@ def test06_2d_cells_left_out(tools, figures):
         cam = tools.camera(grid.GetBounds(), 30.0, 20.0, False)
         images.append(render(m, prop, cam, size=96))
         assert m.GetLastLostRayCount() == 0
+        assert m.GetLastMissingRayCount() == 0
     assert len(warnings) == 1
     assert float(np.abs(images[0] - images[1]).max()) == 0.0
     assert tools.covered(images[0]).sum() > 2000
@@ -290,6 +295,7 @@ def test07_three_hexahedra(hexahedra, tools):
                 m.SelectScalarArray(array)
                 image, length = render(m, prop, cam, size=64, path_length=True)
                 assert m.GetLastLostRayCount() == 0
+                assert m.GetLastMissingRayCount() == 0
                 assert m.GetNumberOfCellsOfType(VTK_HEXAHEDRON) == 3
                 assert (length > 0).sum() > 500
                 assert length.max() <= tools.diagonal(grid.GetBounds()) * (1 + 1e-6)
@@ -332,6 +338,7 @@ def test08_collapsed_hexahedra(tools):
                       lambda obj, event, calldata=None: warnings.append(event))
         image, length = render(m, prop, cam, size=80, path_length=True)
         assert m.GetLastLostRayCount() == 0
+        assert m.GetLastMissingRayCount() == 0
         assert m.GetNumberOfCellsOfType(VTK_WEDGE) == 18
         assert m.GetNumberOfCellsOfType(VTK_PYRAMID) == 63
         results.append((image, length))

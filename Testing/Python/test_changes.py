@@ -71,6 +71,7 @@ def test01_connectivity_edited_in_place_rebuilds_topology():
     after = render(mapper, volume, camera, 64, 64)
     assert mapper.GetLastFrameRebuiltTopology()
     assert mapper.GetLastLostRayCount() == 0
+    assert mapper.GetLastMissingRayCount() == 0
     # The same mesh: the same path lengths (float images, tolerance 1e-6).
     assert np.abs(after - before).max() <= 1e-6, np.abs(after - before).max()
 
@@ -123,6 +124,7 @@ def test03_auto_adjust_sample_distances(rt20, tools):
         assert all(1.0 < d <= 6.0 for d in distances[1:]), distances
         assert rays[-1] < full_rays / 2, (rays, full_rays)
         assert mapper.GetLastLostRayCount() == 0
+        assert mapper.GetLastMissingRayCount() == 0
         win.window.SetDesiredUpdateRate(0.0001)
         win.render(camera)
         assert mapper.GetLastImageSampleDistance() == 1.0

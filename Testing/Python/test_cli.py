@@ -56,7 +56,7 @@ def assert_clean_failure(result, status=None, *needles):
 def assert_rendered(result, png, size, background=(0, 0, 0), min_fraction=0.05):
     assert result.returncode == 0, result.stdout + result.stderr
     assert "Traceback" not in result.stderr
-    assert "lost rays: 0" in result.stdout, result.stdout
+    assert "lost rays: 0, missing rays: 0" in result.stdout, result.stdout
     image = read_png(png)
     assert image.shape[:2] == (size[1], size[0])
     differs = np.any(image[..., :3] != np.asarray(background, dtype=np.uint8), axis=-1)
@@ -203,7 +203,7 @@ def test08b_hexahedra_bundled(tmp_path):
     assert_rendered(result, out, (64, 64))
     assert "43,008 hexahedra" in result.stdout
     assert "native interpolation" in result.stdout
-    assert "lost rays: 0" in result.stdout
+    assert "lost rays: 0, missing rays: 0" in result.stdout
     result = run("render", os.path.join(DATA, "ugrid.vtk"), "--hexahedra",
                  "-o", str(tmp_path / "x.png"))
     assert_clean_failure(result, 2, "--hexahedra")

@@ -39,7 +39,7 @@ def render(tmp_path, name, *args):
     out = tmp_path / name
     result = run("render", *SMALL, *args, "-o", str(out))
     assert result.returncode == 0, result.stdout + result.stderr
-    assert "lost rays: 0" in result.stdout
+    assert "lost rays: 0, missing rays: 0" in result.stdout
     return result, out
 
 

@@ -91,15 +91,19 @@ def rendered(request, tools):
         our_seconds = time.perf_counter() - t0
         our_win.close()
         window_lost = ours.GetLastLostRayCount()
+        window_missing = ours.GetLastMissingRayCount()
 
         volume = meray.make_volume(ours, prop)
         our_float = meray.render_array(ours, volume, cam, SIZE, SIZE)
         float_lost = ours.GetLastLostRayCount()
+        float_missing = ours.GetLastMissingRayCount()
         ours.SetRayOffset(SHIFT)
         our_shifted = meray.render_array(ours, volume, cam, SIZE, SIZE)
         shifted_lost = ours.GetLastLostRayCount()
+        shifted_missing = ours.GetLastMissingRayCount()
         cache[key] = dict(vtk=vtk_image, ours=our_image, float=our_float, shifted=our_shifted,
                           lost=(window_lost, float_lost, shifted_lost),
+                          missing=(window_missing, float_missing, shifted_missing),
                           seconds=(vtk_seconds, our_seconds))
         return cache[key]
 
@@ -128,6 +132,8 @@ def test01_agreement_with_vtk_ray_cast_mapper(rendered, tools, figures, scene_na
     r = rendered(scene_name, projection)
     vtk, ours, ours_float, shifted = r["vtk"], r["ours"], r["float"], r["shifted"]
     assert r["lost"] == (0, 0, 0), f"our mapper lost rays (window, window-less, shifted): {r['lost']}"
+    assert r["missing"] == (0, 0, 0), (
+        f"our mapper's missing rays (window, window-less, shifted): {r['missing']}")
     # No ray reaches VTK's termination at 0.99: our (unterminated) opacity stays well below it.
     assert ours_float[..., 3].max() < 0.95, (
         f"max alpha {ours_float[..., 3].max():.4f} must stay < 0.95 so VTK's early ray "

@@ -89,6 +89,7 @@ def test02_abort(rt20, abort_at):
     again = meray.render_array(mapper, volume, camera, 256, 256)
     assert mapper.GetLastErrorMessage() == ""
     assert mapper.GetLastLostRayCount() == 0
+    assert mapper.GetLastMissingRayCount() == 0
     np.testing.assert_array_equal(again, expected)  # tolerance 0: bit for bit
 
 

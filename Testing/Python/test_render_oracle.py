@@ -412,11 +412,11 @@ def test01_render_to_image_matches_oracle(figures, name, mode):
     volume = meray.make_volume(m, homogeneous_property(grid, sigma))
     rgba, length = meray.render_array(m, volume, camera, w, h, path_length=True)
     j = oracle_scenes.judge(exact, length, TOLERANCE * diag)
-    lost = m.GetLastLostRayCount()
+    lost, counted_missing = m.GetLastLostRayCount(), m.GetLastMissingRayCount()
     col = colour_error(rgba, exact, sigma, j.known_mask)
     figures(f"oracle {name} {mode}",
-            f"{what}: {j.summary()}; meray rays {m.GetLastRayCount()}, lost {lost}, colour "
-            f"error {col:.2g}")
+            f"{what}: {j.summary()}; meray rays {m.GetLastRayCount()}, lost {lost}, missing "
+            f"{counted_missing}, colour error {col:.2g}")
     assert j.covered > 0, f"{name}: the oracle sees no covered pixel (scene framing)"
     assert unbalanced == 0, f"{name}: {unbalanced} rays with no exact length (invalid mesh)"
     assert j.missing == 0, (
@@ -427,6 +427,7 @@ def test01_render_to_image_matches_oracle(figures, name, mode):
         f"path where the oracle has none (max error {j.max_error:.3g}, tolerance "
         f"{TOLERANCE:g} x diagonal {diag:.3g} + float32 rounding)")
     assert lost == 0, f"{name} {mode}: {lost} lost rays; tolerance 0"
+    assert counted_missing == 0, f"{name} {mode}: the mapper counted {counted_missing} missing rays"
     assert col <= COLOUR_TOLERANCE, (
         f"{name} {mode}: colour/opacity differ from 1 - exp(-sigma L) by {col:.3g}; tolerance "
         f"{COLOUR_TOLERANCE:g}")
@@ -463,6 +464,7 @@ def test02_eye_before_face_1024(distance):
         f"eye {distance:g} before the face, {size}^2: {j.missing} of {j.covered} pixels MISSING "
         f"(meray rays {m.GetLastRayCount()}, lost {m.GetLastLostRayCount()}); tolerance 0")
     assert j.wrong == 0, f"{j.wrong} wrong path lengths (max error {j.max_error:.3g})"
+    assert m.GetLastLostRayCount() == 0 and m.GetLastMissingRayCount() == 0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -534,6 +536,7 @@ def test03_render_window_matches_oracle(tools, figures, name):
     assert int(wrong.sum()) == 0, (
         f"window {name}: {int(wrong.sum())} pixels differ from the exact image by more than "
         f"2/255 (max {diff.max() * 255:.2f}/255)")
+    assert m.GetLastLostRayCount() == 0 and m.GetLastMissingRayCount() == 0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -639,6 +642,7 @@ def test05_bunyk_failures_decided_by_oracle(rt20, tools, figures, projection):
             f"meray's fault {n_ours} (max {our_dev.max() * 255:.2f}/255); meray lost "
             f"{ours.GetLastLostRayCount()}")
     assert int(covered.sum()) > 15000, "scene framing"
+    assert ours.GetLastLostRayCount() == 0 and ours.GetLastMissingRayCount() == 0
     assert n_ours == 0, (
         f"{n_ours} meray window pixels off the exact image by more than 2/255 (max "
         f"{our_dev.max() * 255:.2f}/255); tolerance 0")

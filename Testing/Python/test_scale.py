@@ -35,6 +35,7 @@ def test01_quick_scale_run(tmp_path):
         assert 0 < r["metrics"]["covered_pixels"] <= 64 * 64
         if renderer.startswith("meray"):
             assert r["first"]["lost_rays"] == 0 and r["later"]["lost_rays"] == 0
+            assert r["first"]["missing_rays"] == 0 and r["later"]["missing_rays"] == 0
             assert r["meray_bytes"]["auxiliary"] > 0
     me = runs[(6, "meray-ME-preint")]["metrics"]  # ME draws EME's image
     assert me["defective_pixels"] == 0 and me["max_error"] <= 1e-6

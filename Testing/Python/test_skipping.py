@@ -45,6 +45,7 @@ def test01_sparse_function_same_image_fewer_steps(combustion, figures):
             images[mode, skip] = render(m, prop, camera, 160)
             steps[mode, skip] = m.GetLastStepCount()
             assert m.GetLastLostRayCount() == 0
+            assert m.GetLastMissingRayCount() == 0
             assert m.GetLastVisibleCellCount() == (expected if skip else -1)
             assert m.GetLastFrameRebuiltVisibleCells() == bool(skip)
     for mode in ("EME", "ME"):
@@ -108,6 +109,7 @@ def test03_unclamped_opacity_is_zero_outside_its_nodes(tools):
             m.SetSkipEmptyCells(skip)
             image = render(m, prop, camera, 64)
             assert m.GetLastLostRayCount() == 0
+            assert m.GetLastMissingRayCount() == 0
             n = int((image[..., 3] > 0).sum())
             assert (n == 0) if covered == 0 else (n >= covered), (clamping, skip, n)
             if not clamping and skip:

@@ -233,6 +233,7 @@ def worker(spec):
         _, mode, integrator = renderer.split("-")[:3]
         mapper = meray.vtkMERayVolumeMapper()
         mapper.SetSkipEmptyCells(0 if renderer.endswith("-noskip") else 1)
+        mapper.CountMissingRaysOn()
         mapper.SetMode(MODES[mode])
         mapper.SetIntegrator(INTEGRATORS[integrator])
         mapper.SetPreIntegrationTableSize(spec["preint_size"])
@@ -284,6 +285,7 @@ def worker(spec):
                 rays=mapper.GetLastRayCount(),
                 steps=mapper.GetLastStepCount(),
                 lost_rays=mapper.GetLastLostRayCount(),
+                missing_rays=mapper.GetLastMissingRayCount(),
                 visible_cells=mapper.GetLastVisibleCellCount(),
                 rebuilt_visible_cells=mapper.GetLastFrameRebuiltVisibleCells(),
             )
@@ -329,6 +331,7 @@ def worker(spec):
         if not mapper.RenderToImage(volume, camera, size, size, rgba, lengths):
             raise RuntimeError("RenderToImage failed: " + mapper.GetLastErrorMessage())
         out["path_frame_lost_rays"] = mapper.GetLastLostRayCount()
+        out["path_frame_missing_rays"] = mapper.GetLastMissingRayCount()
         path = vtk_to_numpy(lengths).astype(np.float32).copy()
     if spec.get("image_out"):
         np.savez(spec["image_out"], rgb=rgb.reshape(-1, 3), path=path if path is not None else np.zeros(0))
@@ -423,6 +426,7 @@ def summarise(results, groups, renderers):
                     row["aux_bytes_per_tet"] = row["aux_bytes"] / cells
                     row["meray_bytes"] = ok[-1]["meray_bytes"]
                     row["lost_rays"] = max(max(r["first"]["lost_rays"], r["later"]["lost_rays"]) for r in ok)
+                    row["missing_rays"] = max(benchtools.missing_rays(r) for r in ok)
                     visible = ok[-1]["later"].get("visible_cells", -1)
                     row["visible_cells"] = cells if visible is None or visible < 0 else visible
                 measured = [r["metrics"] for r in ok if "metrics" in r]
@@ -953,7 +957,10 @@ def main(argv=None):
             extra = f", error RMSE {mt['rmse']:.3g} max {mt['max_error']:.3g}/255, defective {mt['defective_pixels']}"
         if renderer.startswith("meray"):
             lost = max(result["first"]["lost_rays"], result["later"]["lost_rays"])
-            extra += f", aux {result['meray_bytes']['auxiliary'] / result['cells']:.1f} B/tet" + (f", LOST RAYS {lost}" if lost else "")
+            missing = benchtools.missing_rays(result)
+            extra += (f", aux {result['meray_bytes']['auxiliary'] / result['cells']:.1f} B/tet"
+                      + (f", LOST RAYS {lost}" if lost else "")
+                      + (f", MISSING RAYS {missing}" if missing else ""))
         bar.print(f"{prefix} {tag}: first {result['first']['seconds']:.2f} s, later {result['later']['seconds']:.2f} s, "
                   f"peak ΔRSS {result['peak_delta_bytes'] / 1e6:.0f} MB{extra}")
         if renderer == "vtk-zsweep" and result["worker_seconds"] > args.zsweep_limit:
@@ -970,9 +977,9 @@ def main(argv=None):
     os.remove(partial_path)
     failures = [r for r in results if "error" in r]
     lost = [r for r in results if "error" not in r and r["spec"]["renderer"].startswith("meray")
-            and max(r["first"]["lost_rays"], r["later"]["lost_rays"]) > 0]
+            and (max(r["first"]["lost_rays"], r["later"]["lost_rays"]) > 0 or benchtools.missing_rays(r) > 0)]
     print(f"meray bench: done in {benchtools.fmt_duration(doc['total_seconds'])}: {len(results)} measurements, {len(failures)} failed, "
-          f"{len(lost)} with lost rays; fastest integrator within 1/255 everywhere: "
+          f"{len(lost)} with lost or missing rays; fastest integrator within 1/255 everywhere: "
           f"{doc['integrator_choice']['fastest_qualifying']}; wrote {out_dir}/benchmarks.md, .json"
           + (", .png" if doc.get("plot") else ""), flush=True)
     return 1 if failures or lost else 0

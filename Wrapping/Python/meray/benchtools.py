@@ -220,6 +220,13 @@ def stats(values):
             "n": len(values)}
 
 
+def missing_rays(result):
+    """The larger of a meray measurement's two frames' missing-ray counts
+    (``GetLastMissingRayCount()``: covered pixels that were never walked), -1 where they were not
+    counted (results recorded before the count existed)."""
+    return max(result["first"].get("missing_rays", -1), result["later"].get("missing_rays", -1))
+
+
 def fmt_duration(seconds):
     seconds = int(round(seconds))
     return f"{seconds // 60:d}m{seconds % 60:02d}s"

@@ -706,6 +706,7 @@ def _setup_mapper(grid, args, assoc, index, array):
 
     mapper = meray.vtkMERayVolumeMapper()
     mapper.SetInputData(grid)
+    mapper.CountMissingRaysOn()
     if assoc == "point":
         mapper.SetScalarModeToUsePointFieldData()
     else:
@@ -806,6 +807,7 @@ def run_render(args, out=sys.stdout):
                 "topology": mapper.GetLastFrameRebuiltTopology(),
                 "ray_count": mapper.GetLastRayCount(),
                 "lost": mapper.GetLastLostRayCount(),
+                "missing": mapper.GetLastMissingRayCount(),
                 "steps": mapper.GetLastStepCount(),
                 "predicates": mapper.GetLastPredicateCount(),
                 "exact": mapper.GetLastExactPredicateCount(),
@@ -829,11 +831,13 @@ def run_render(args, out=sys.stdout):
                 f"max {max(totals):.3f} s (preprocess mean "
                 f"{sum(x['preprocess'] for x in later) / len(later):.3f} s)")
         lost = sum(x["lost"] for x in frames)
+        missing = sum(max(0, x["missing"]) for x in frames)
         pixels = (int(width / args.sample_distance) or 1) * (int(height / args.sample_distance) or 1)
         say(f"rays:     {f['ray_count']:,} of {pixels:,} pixels hit the mesh, "
             f"{f['steps']:,} cell steps, {f['predicates']:,} side tests "
             f"({f['exact']:,} exact)")
-        say(f"          lost rays: {lost}" + (" (all frames)" if len(frames) > 1 else ""))
+        say(f"          lost rays: {lost}, missing rays: {missing}"
+            + (" (all frames)" if len(frames) > 1 else ""))
 
         cells = grid.GetNumberOfCells()
         total = mapper.GetAuxiliaryBytes()
