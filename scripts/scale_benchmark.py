@@ -331,7 +331,8 @@ def write_report(doc, out_dir):
         "`Azimuth(2)`, and reports **peak ΔRSS** = peak RSS − RSS with mesh. **CPU s**: user + "
         "system seconds of the frame, all threads. **aux B/tet**: meray's `GetAuxiliaryBytes()` "
         "per tetrahedron. **lost / missing rays**: "
-        "`GetLastLostRayCount()` / `GetLastMissingRayCount()`, the larger of the two frames. **covered px**: meray, rays with a "
+        "`GetLastLostRayCount()` / `GetLastMissingRayCount()`, the larger of the two frames. "
+        "**covered px**: meray, rays with a "
         "non-zero path length; VTK, non-zero pixels of the 8-bit window.")
     lines.append(
         f"- **defective px / max error**: against `{BASE}`'s image of the same mesh (not the "

@@ -126,7 +126,7 @@ def test01_me_equals_eme(request, tools, figures, mesh, projection):
         images[mode] = render(m, prop, cam)
         seconds[mode] = time.perf_counter() - t0
         assert m.GetLastLostRayCount() == 0, f"{mode} lost {m.GetLastLostRayCount()} rays (tolerance 0)"
-        assert m.GetLastMissingRayCount() == 0, f"missing rays {m.GetLastMissingRayCount()}; tolerance 0"
+        assert m.GetLastMissingRayCount() == 0, f"missing {m.GetLastMissingRayCount()}; tolerance 0"
     diff = float(np.abs(images["ME"] - images["EME"]).max())
     figures(f"B ME vs EME {mesh} {projection}",
             f"max |ME-EME| {diff:.3g}, covered {n_covered(images['ME'])}, first frame "
@@ -184,7 +184,7 @@ def test03_real_meshes_no_lost_rays(request, tools, figures, mesh, array, projec
             f"{m.GetLastExactPredicateCount()}/{m.GetLastPredicateCount()}, "
             f"{m.GetLastRenderSeconds():.2f} s")
     assert m.GetLastLostRayCount() == 0, f"lost rays {m.GetLastLostRayCount()}; tolerance 0"
-    assert m.GetLastMissingRayCount() == 0, f"missing rays {m.GetLastMissingRayCount()}; tolerance 0"
+    assert m.GetLastMissingRayCount() == 0, f"missing {m.GetLastMissingRayCount()}; tolerance 0"
     assert cov >= min_covered, f"covered pixels {cov} >= {min_covered} (measured value - 10 %)"
     assert float(image[..., 3].max()) > 0.2, "some pixel must reach alpha > 0.2 (a visible image)"
 
@@ -489,7 +489,7 @@ def test10_auxiliary_bytes_per_tet(combustion, tools, figures, projection):
         render(m, prop, cam, 512)
         again = time.perf_counter() - t0
         assert m.GetLastLostRayCount() == 0, f"lost rays {m.GetLastLostRayCount()}; tolerance 0"
-        assert m.GetLastMissingRayCount() == 0, f"missing rays {m.GetLastMissingRayCount()}; tolerance 0"
+        assert m.GetLastMissingRayCount() == 0, f"missing {m.GetLastMissingRayCount()}; tolerance 0"
         table = m.GetPreIntegrationTableBytes()
         assert table == 8 * 128 * 128, f"pre-integration table {table} B; expected 128^2 doubles"
         per_tet[mode] = (m.GetAuxiliaryBytes() - table) / n
@@ -619,7 +619,7 @@ def test11_opaque_geometry_stops_rays(box, tools, figures, parallel):
     cam = geometry_camera(parallel, 20.0, 15.0)
     image, m = render_with_plane(tools, box, cam, plane_z, True)
     assert m.GetLastLostRayCount() == 0, f"lost rays {m.GetLastLostRayCount()}; tolerance 0"
-    assert m.GetLastMissingRayCount() == 0, f"missing rays {m.GetLastMissingRayCount()}; tolerance 0"
+    assert m.GetLastMissingRayCount() == 0, f"missing {m.GetLastMissingRayCount()}; tolerance 0"
     model, rays = window_model(tools, cam, plane_z)
     _, free_rays = window_model(tools, cam, None)
     cut = (rays < free_rays - 5.0 / 255) & (rays > 0.02)  # rays the plane shortens

@@ -977,7 +977,8 @@ def main(argv=None):
     os.remove(partial_path)
     failures = [r for r in results if "error" in r]
     lost = [r for r in results if "error" not in r and r["spec"]["renderer"].startswith("meray")
-            and (max(r["first"]["lost_rays"], r["later"]["lost_rays"]) > 0 or benchtools.missing_rays(r) > 0)]
+            and (max(r["first"]["lost_rays"], r["later"]["lost_rays"]) > 0
+                 or benchtools.missing_rays(r) > 0)]
     print(f"meray bench: done in {benchtools.fmt_duration(doc['total_seconds'])}: {len(results)} measurements, {len(failures)} failed, "
           f"{len(lost)} with lost or missing rays; fastest integrator within 1/255 everywhere: "
           f"{doc['integrator_choice']['fastest_qualifying']}; wrote {out_dir}/benchmarks.md, .json"
