@@ -21,8 +21,8 @@ oracle (Testing/Python/oracle_scenes.py).
   process (killed after --timeout seconds: ZSweep with the eye inside the mesh does not
   finish). The exact window image is the oracle's opacity through the display step
   (conftest.display_resample; for rays in boundary face planes, the range between the
-  oracle's smallest and largest answers). *missing* = pixels the exact image says are covered
-  (> 2/255) that are black; *defective* = pixels off the exact image by more than 3/255
+  oracle's smallest and largest answers). *defective* = pixels off the exact image by more
+  than 3/255; *missing* = those of them that are black (the exact image above 3/255)
   (test_render_oracle's VTK_TOLERANCE: VTK truncates to bytes, works in float32 and maps
   pixels a little differently). VTK counts no lost rays.
 
@@ -60,7 +60,6 @@ FAMILIES = [
     ("8, 9 and 20 overlapping copies of a cube", r"copies-"),
     ("fuzzer: seeded random meshes and views", r"random-"),
 ]
-WINDOW_TOLERANCE = 2.0 / 255.0  # covered in the exact window image
 VTK_TOLERANCE = 3.0 / 255.0
 
 
@@ -151,7 +150,7 @@ def judge_vtk(conftest, oracle_scenes, tro, image, exact, sigma):
     lo, hi = np.minimum(models[0], models[1]), np.maximum(models[0], models[1])
     rgb_lo, rgb_hi, rgb = lo[..., :3], hi[..., :3], image[..., :3]
     deviation = np.maximum((rgb_lo - rgb).max(axis=-1), (rgb - rgb_hi).max(axis=-1))
-    covered = rgb_lo.max(axis=-1) > WINDOW_TOLERANCE
+    covered = rgb_lo.max(axis=-1) > VTK_TOLERANCE
     missing = covered & (rgb.max(axis=-1) == 0.0)
     return {"covered": int(covered.sum()), "missing": int(missing.sum()),
             "defective": int((deviation > VTK_TOLERANCE).sum())}
@@ -255,7 +254,7 @@ def write_markdown(path, doc):
         "counts (`GetLastLostRayCount`, `GetLastMissingRayCount`); *defective*: path length "
         "missing, wrong or spurious against the oracle (1e-9 of the diagonal + float32).",
         "- VTK (no lost-ray count: —): in a window, against the oracle's exact window image; "
-        "*missing*: covered (> 2/255) but black; *defective*: off by more than 3/255. "
+        "*defective*: off by more than 3/255; *missing*: those of them that are black. "
         f"Each render in a worker killed after {doc['timeout_seconds']:g} s (a cell then says "
         "how many scenes did not finish; their pixels are not counted).",
         "",
@@ -306,7 +305,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output-dir", default=os.path.join(ROOT, "docs"))
     parser.add_argument("--scenes", default=".*", help="regular expression on the scene names")
-    parser.add_argument("--timeout", type=float, default=60.0,
+    parser.add_argument("--timeout", type=float, default=30.0,
                         help="seconds before a VTK worker is killed")
     parser.add_argument("--markdown-only", action="store_true",
                         help="rewrite robustness_table.md from its .json")

@@ -38,7 +38,8 @@ int ProjectedSign(const View& view, const double* a, const double* b, const doub
 
 // Padded pixel range [lo, hi] of ray coordinates [xmin, xmax] along one image axis (origin
 // x0, step dx, `size` pixels), clamped in double before any cast; false when it misses the
-// image. NaN bounds give the whole image.
+// image. Bounds that are not finite (a vertex projected from just in front of the eye
+// overflows) give the whole image.
 bool PixelRange(double xmin, double xmax, double x0, double dx, double offset, int size,
   std::int32_t& lo, std::int32_t& hi)
 {
@@ -47,16 +48,16 @@ bool PixelRange(double xmin, double xmax, double x0, double dx, double offset, i
   {
     std::swap(f0, f1);
   }
-  if (!(f0 <= f1))
+  const double pad = 2.0 +
+    BoundSlack *
+      ((std::max(std::fabs(xmin), std::fabs(xmax)) + std::fabs(x0)) / std::fabs(dx) +
+        std::max(std::fabs(f0), std::fabs(f1)));
+  if (!std::isfinite(f0) || !std::isfinite(f1) || !std::isfinite(pad))
   {
     lo = 0;
     hi = size - 1;
     return true;
   }
-  const double pad = 2.0 +
-    BoundSlack *
-      ((std::max(std::fabs(xmin), std::fabs(xmax)) + std::fabs(x0)) / std::fabs(dx) +
-        std::max(std::fabs(f0), std::fabs(f1)));
   f0 = std::max(f0 - pad, 0.0);
   f1 = std::min(f1 + pad, static_cast<double>(size - 1));
   if (!(f0 <= f1))
