@@ -9,8 +9,8 @@ mapper builds. Per pixel (``oracle_scenes.judge``):
 * a ray the oracle says is inside for L > 0 must have a meray path length within
   ``TOLERANCE`` x the scene diagonal of L (plus float32 rounding of the output);
 * such a pixel where meray produced nothing (path length 0) is counted as MISSING, from the
-  oracle alone, independently of the mapper's own lost-ray count (a ray that never starts is
-  not "lost": today's statistics do not see it);
+  oracle alone, independently of the mapper's own lost- and missing-ray counts (a ray that
+  never starts is not "lost"; the mapper's missing count, asserted 0 too, is its own check);
 * rays within boundary face planes accept any of the oracle's consistent answers.
 
 Homogeneous medium (constant attenuation sigma, white): a pixel's premultiplied colour and
