@@ -61,6 +61,9 @@ struct FrameStatistics
   std::uint64_t Reentries = 0;          ///< walks started after the first on the same ray
   std::uint64_t Overlaps = 0;           ///< entries met while another walk was active
   std::uint64_t FrontFaces = 0;         ///< boundary faces rays may enter this frame
+  /// Pixels whose ray crosses the boundary (exact, see MissingRays.h) but was never walked
+  /// (must stay 0); -1: not counted (RenderOptions::CountMissingRays off).
+  std::int64_t MissingRays = -1;
   /// Empty-space skipping: cells walked and integrated (-1: skipping off or path lengths
   /// asked for, every cell is), and whether this frame recomputed them (new transfer
   /// function, scalars, points or mesh).
@@ -75,6 +78,7 @@ struct FrameStatistics
   WalkPath Walk = WalkPath::Scalar;                      ///< which walk ran the rays
   ScalarWalkReason ScalarReason = ScalarWalkReason::Off; ///< why not the vectorised one
   VectorWalkStatistics Vector;
+  double MissingRaySeconds = 0.0; ///< the missing-ray count, after the rays
 };
 
 /// "avx2" or "scalar".

@@ -32,6 +32,7 @@ struct alignas(64) ThreadScratch
   PredicateCounters Counters;
   FrameStatistics Stats;
   std::size_t PeakEntryBytes = 0;
+  std::uint8_t* Walked = nullptr; // RenderOptions::CountMissingRays: 1 per pixel walked
   char Padding[64];
 };
 
@@ -139,9 +140,15 @@ private:
   std::size_t First = 0;
 };
 
-inline void WritePixel(
-  const RayAccumulator& acc, double length, std::int64_t pixel, float* rgba, float* pathLength)
+// A ray is done: its pixel is written and, for the missing-ray count, marked walked.
+inline void WritePixel(ThreadScratch& scratch, const RayAccumulator& acc, double length,
+  std::int64_t pixel, float* rgba, float* pathLength)
 {
+  ++scratch.Stats.Rays;
+  if (scratch.Walked)
+  {
+    scratch.Walked[pixel] = 1;
+  }
   float* out = rgba + 4 * pixel;
   out[0] = static_cast<float>(acc.Color[0]);
   out[1] = static_cast<float>(acc.Color[1]);
@@ -176,8 +183,7 @@ void RenderTile(const Context& ctx, const View& view, const RenderOptions& optio
     double length = 0.0;
     walker.Run(
       entries.data() + first, static_cast<int>(last - first), tLimit, acc, length, &eyeCells);
-    ++scratch.Stats.Rays;
-    WritePixel(acc, length, pixel, rgba, pathLength);
+    WritePixel(scratch, acc, length, pixel, rgba, pathLength);
   }
 }
 
@@ -402,8 +408,7 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
           load(l);
           return true;
         }
-        ++scratch.Stats.Rays;
-        WritePixel(lane.Acc, lane.Length, lane.Pixel, rgba, pathLength);
+        WritePixel(scratch, lane.Acc, lane.Length, lane.Pixel, rgba, pathLength);
       }
       int local;
       std::size_t first, last;
@@ -425,8 +430,7 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
         load(l);
         return true;
       }
-      ++scratch.Stats.Rays;
-      WritePixel(lane.Acc, lane.Length, lane.Pixel, rgba, pathLength);
+      WritePixel(scratch, lane.Acc, lane.Length, lane.Pixel, rgba, pathLength);
       resume = false;
     }
   };

@@ -9,8 +9,8 @@ mapper builds. Per pixel (``oracle_scenes.judge``):
 * a ray the oracle says is inside for L > 0 must have a meray path length within
   ``TOLERANCE`` x the scene diagonal of L (plus float32 rounding of the output);
 * such a pixel where meray produced nothing (path length 0) is counted as MISSING, from the
-  oracle alone, independently of the mapper's own lost-ray count (a ray that never starts is
-  not "lost": today's statistics do not see it);
+  oracle alone, independently of the mapper's own lost- and missing-ray counts (a ray that
+  never starts is not "lost"; the mapper's missing count, asserted 0 too, is its own check);
 * rays within boundary face planes accept any of the oracle's consistent answers.
 
 Homogeneous medium (constant attenuation sigma, white): a pixel's premultiplied colour and
@@ -419,11 +419,11 @@ def test01_render_to_image_matches_oracle(figures, name, mode, walk):
     volume = meray.make_volume(m, homogeneous_property(grid, sigma))
     rgba, length = meray.render_array(m, volume, camera, w, h, path_length=True)
     j = oracle_scenes.judge(exact, length, TOLERANCE * diag)
-    lost = m.GetLastLostRayCount()
+    lost, counted_missing = m.GetLastLostRayCount(), m.GetLastMissingRayCount()
     col = colour_error(rgba, exact, sigma, j.known_mask)
     figures(f"oracle {name} {mode} {walk}",
-            f"{what}: {j.summary()}; meray rays {m.GetLastRayCount()}, lost {lost}, colour "
-            f"error {col:.2g}, walk {m.GetLastWalkPath()}")
+            f"{what}: {j.summary()}; meray rays {m.GetLastRayCount()}, lost {lost}, missing "
+            f"{counted_missing}, colour error {col:.2g}, walk {m.GetLastWalkPath()}")
     if walk == "scalar":
         assert m.GetLastWalkPath() == "scalar"
     assert j.covered > 0, f"{name}: the oracle sees no covered pixel (scene framing)"
@@ -436,6 +436,7 @@ def test01_render_to_image_matches_oracle(figures, name, mode, walk):
         f"path where the oracle has none (max error {j.max_error:.3g}, tolerance "
         f"{TOLERANCE:g} x diagonal {diag:.3g} + float32 rounding)")
     assert lost == 0, f"{name} {mode}: {lost} lost rays; tolerance 0"
+    assert counted_missing == 0, f"{name} {mode}: the mapper counted {counted_missing} missing rays"
     assert col <= COLOUR_TOLERANCE, (
         f"{name} {mode}: colour/opacity differ from 1 - exp(-sigma L) by {col:.3g}; tolerance "
         f"{COLOUR_TOLERANCE:g}")
@@ -473,6 +474,7 @@ def test02_eye_before_face_1024(distance, walk):
         f"eye {distance:g} before the face, {size}^2: {j.missing} of {j.covered} pixels MISSING "
         f"(meray rays {m.GetLastRayCount()}, lost {m.GetLastLostRayCount()}); tolerance 0")
     assert j.wrong == 0, f"{j.wrong} wrong path lengths (max error {j.max_error:.3g})"
+    assert m.GetLastLostRayCount() == 0 and m.GetLastMissingRayCount() == 0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -548,6 +550,7 @@ def test03_render_window_matches_oracle(tools, figures, name, walk):
     assert int(wrong.sum()) == 0, (
         f"window {name}: {int(wrong.sum())} pixels differ from the exact image by more than "
         f"1/255 (max {diff.max() * 255:.2f}/255)")
+    assert m.GetLastLostRayCount() == 0 and m.GetLastMissingRayCount() == 0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -655,6 +658,7 @@ def test05_bunyk_failures_decided_by_oracle(rt20, tools, figures, projection):
             f"meray's fault {n_ours} (max {our_dev.max() * 255:.2f}/255); meray lost "
             f"{ours.GetLastLostRayCount()}")
     assert int(covered.sum()) > 15000, "scene framing"
+    assert ours.GetLastLostRayCount() == 0 and ours.GetLastMissingRayCount() == 0
     assert n_ours == 0, (
         f"{n_ours} meray window pixels off the exact image by more than 1/255 (max "
         f"{our_dev.max() * 255:.2f}/255); tolerance 0")
