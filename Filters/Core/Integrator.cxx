@@ -163,6 +163,7 @@ void IntegrateSegment(IntegratorType type, const TransferFunction& tf, double s0
   {
     return;
   }
+  ClosePiece(acc); // the Thesis piece changes acc itself
   double c0[3], c1[3], tau0, tau1;
   if (type == IntegratorType::Thesis)
   {

@@ -193,6 +193,7 @@ public:
         ++active;
       }
     }
+    ClosePiece(acc);
     if (!ok)
     {
       ++this->Stats.LostRays;

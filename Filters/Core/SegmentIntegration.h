@@ -30,7 +30,10 @@ MERAY_ALWAYS_INLINE void IntegrateLinearScalar(const TransferFunction& tf, Integ
 {
   ScalarSample end;
   SampleTransferFunction(tf, s1, sample.Interval, end);
-  IntegrateSamples(type, tf, sample, end, length, acc, table);
+  if (!IntegrateRegrouped(type, tf, sample, end, length, acc, table))
+  {
+    IntegrateSamples(type, tf, sample, end, length, acc, table);
+  }
   sample = end;
 }
 
@@ -293,8 +296,13 @@ private:
     {
       ScalarSample end;
       SampleTransferFunction(tf, to.S, w.Sample0.Interval, end);
-      IntegrateSamples(this->Ctx.Integrator, tf, w.Sample0, end, (to.T - a.T) * scale, acc,
-        this->Ctx.PreIntegration);
+      const double piece = (to.T - a.T) * scale;
+      if (!IntegrateRegrouped(
+            this->Ctx.Integrator, tf, w.Sample0, end, piece, acc, this->Ctx.PreIntegration))
+      {
+        IntegrateSamples(
+          this->Ctx.Integrator, tf, w.Sample0, end, piece, acc, this->Ctx.PreIntegration);
+      }
       w.Sample0 = end;
       a = to;
       ++this->Stats.CellPieces;

@@ -114,6 +114,8 @@ bool TransferFunction::Build()
     // node range reaches that far.
     this->Below[c] = clamp ? Interpolate(x, y, stride, this->Breakpoints.front()) : 0.0;
     this->Above[c] = clamp ? Interpolate(x, y, stride, this->Breakpoints.back()) : 0.0;
+    this->BelowEnds[c] = this->BelowEnds[4 + c] = this->Below[c];
+    this->AboveEnds[c] = this->AboveEnds[4 + c] = this->Above[c];
   }
   this->MaxAttenuation = std::max(this->MaxAttenuation, std::max(this->Below[3], this->Above[3]));
   const int n = this->Size();

@@ -62,6 +62,13 @@ public:
   /// Colour and attenuation at s on piece `interval` (extrapolating that piece's line).
   void EvaluateOn(int interval, double s, double rgb[3], double& tau) const
   {
+    double w;
+    this->EvaluateOn(interval, s, rgb, tau, w);
+  }
+  /// The same, and w: where s lies on the piece, rgb = a + (b - a) w with a, b the piece's
+  /// end colours (PieceEnds; w = 0 on the two outer, constant pieces).
+  void EvaluateOn(int interval, double s, double rgb[3], double& tau, double& w) const
+  {
     const int n = this->Size();
     if (interval <= 0 || interval >= n)
     {
@@ -70,14 +77,15 @@ public:
       rgb[1] = v[1];
       rgb[2] = v[2];
       tau = v[3];
+      w = 0.0;
       return;
     }
     // (s - x0) / (x1 - x0), the reciprocal width precomputed: monotone in s like the quotient,
     // so each piece's largest attenuation on an interval is still at one of its ends. (Pieces
     // narrower than 1 / DBL_MAX, whose reciprocal overflows, divide.)
     const double x0 = this->Breakpoints[interval - 1];
-    const double w = this->NarrowPieces ? (s - x0) / (this->Breakpoints[interval] - x0)
-                                        : (s - x0) * this->InverseWidths[interval - 1];
+    w = this->NarrowPieces ? (s - x0) / (this->Breakpoints[interval] - x0)
+                           : (s - x0) * this->InverseWidths[interval - 1];
     const double* a = this->Values.data() + 8 * (interval - 1);
     const double* b = a + 4;
     rgb[0] = a[0] + (b[0] - a[0]) * w;
@@ -89,6 +97,14 @@ public:
   void Evaluate(double s, double rgb[3], double& tau) const
   {
     this->EvaluateOn(this->FindInterval(s), s, rgb, tau);
+  }
+  /// Piece `interval`'s ends: r, g, b, tau at w = 0, then at w = 1 (EvaluateOn); the outer
+  /// pieces are constant (both ends alike).
+  const double* PieceEnds(int interval) const
+  {
+    return interval <= 0
+      ? this->BelowEnds
+      : (interval >= this->Size() ? this->AboveEnds : this->Values.data() + 8 * (interval - 1));
   }
 
   const std::vector<double>& GetBreakpoints() const { return this->Breakpoints; }
@@ -113,6 +129,7 @@ private:
   std::vector<double> InverseWidths; // 1 / (Breakpoints[k + 1] - Breakpoints[k])
   bool NarrowPieces = false;         // some reciprocal width overflows: divide instead
   double Below[4] = { 0, 0, 0, 0 }, Above[4] = { 0, 0, 0, 0 };
+  double BelowEnds[8] = { 0, 0, 0, 0, 0, 0, 0, 0 }, AboveEnds[8] = { 0, 0, 0, 0, 0, 0, 0, 0 };
   double MaxAttenuation = 0.0;
   // ZeroPieces[p]: how many of the pieces 0 .. p-1 (FindInterval's numbering, Size() + 1
   // pieces) have zero attenuation throughout (at both ends: they are linear).

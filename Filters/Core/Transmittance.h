@@ -41,6 +41,29 @@ inline double GaussianTransmittanceIntegral(double a, double b)
   return 1.0 - m1 + m2 * 0.5 - m3 * (1.0 / 6.0) + m4 * (1.0 / 24.0) - m5 * (1.0 / 120.0);
 }
 
+/// Optical depth of a piece below which ThinTransmittanceIntegral applies: its truncation
+/// error there is below ThinDepth^5 / 120 = 2.6e-9 (the 128^2 pre-integration table is off by
+/// up to 7.5e-5 in F, TestIntegrator).
+constexpr double ThinDepth = 0.05;
+
+/// F(x0, x1) = int_0^1 exp(-x0 u - (x1 - x0) u^2 / 2) du (the pre-integration table's F, or
+/// GaussianTransmittanceIntegral(x0, (x1 - x0) / 2)) for front and back optical depths
+/// x0, x1 >= 0 with (x0 + x1) / 2 < ThinDepth: the degree-4 Taylor polynomial of exp, integrated
+/// term by term. The exponent is x0 p(u) + x1 q(u) with p = u - u^2 / 2, q = u^2 / 2, so
+/// F = sum_{i+j<=4} (-1)^(i+j) x0^i x1^j / (i! j!) int_0^1 p^i q^j du; the coefficients are
+/// those exact fractions. The exponent is increasing in u (x0 >= 0, x0 + 2b = x1 >= 0), so it
+/// stays below the depth (x0 + x1) / 2 and the remainder below depth^5 / 120. No division, no
+/// table: the F of most pieces of a fine mesh.
+inline double ThinTransmittanceIntegral(double x0, double x1)
+{
+  const double p0 =
+    1.0 + x1 * (-1.0 / 6.0 + x1 * (1.0 / 40.0 + x1 * (-1.0 / 336.0 + x1 * (1.0 / 3456.0))));
+  const double p1 = -1.0 / 3.0 + x1 * (3.0 / 40.0 + x1 * (-1.0 / 84.0 + x1 * (5.0 / 3456.0)));
+  const double p2 = 1.0 / 15.0 + x1 * (-29.0 / 1680.0 + x1 * (23.0 / 8064.0));
+  const double p3 = -1.0 / 105.0 + x1 * (65.0 / 24192.0);
+  return p0 + x0 * (p1 + x0 * (p2 + x0 * (p3 + x0 * (1.0 / 945.0))));
+}
+
 /// exp(-x) for 0 <= x: a Taylor polynomial below 0.05 (error < x^8 / 40320 < 1e-15), the
 /// library's exp above. Most segments of a fine mesh are optically thin.
 inline double ExpNegative(double x)

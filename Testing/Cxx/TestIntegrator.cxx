@@ -9,7 +9,10 @@
 #include "Integrator.h"
 #include "PreIntegrationTable.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <limits>
 
 using namespace meray;
@@ -457,6 +460,135 @@ void test10_overflowing_and_thick_pieces()
   MERAY_CHECK_CLOSE(alpha, exactAlpha, 1e-12);
 }
 
+void test11_thin_series()
+{
+  // ThinTransmittanceIntegral against the series/quadrature F below ThinDepth, where its stated
+  // bound is depth^5 / 120 (checked with 1e-15 of slack), in both directions of the slope and
+  // at its ends: one depth zero, the depth at the limit.
+  double worst = 0.0;
+  for (int i = 0; i <= 60; ++i)
+  {
+    for (int j = 0; j <= 60; ++j)
+    {
+      const double x0 = 2.0 * ThinDepth * i / 60.0, x1 = 2.0 * ThinDepth * j / 60.0;
+      const double depth = 0.5 * (x0 + x1);
+      if (!(depth < ThinDepth))
+      {
+        continue;
+      }
+      // Simpson in long double: its error (~h^4 depth / 180) is far below the bound.
+      const int n = 2000;
+      long double sum = 0;
+      for (int k = 0; k <= n; ++k)
+      {
+        const long double u = static_cast<long double>(k) / n;
+        const long double w = (k == 0 || k == n) ? 1 : (k % 2 ? 4 : 2);
+        sum += w * std::exp(-(x0 * u + 0.5L * (x1 - x0) * u * u));
+      }
+      const double exact = static_cast<double>(sum / (3 * n));
+      const double error = std::fabs(ThinTransmittanceIntegral(x0, x1) - exact);
+      MERAY_CHECK(error <= std::pow(depth, 5) / 120.0 + 1e-15);
+      worst = std::max(worst, error);
+    }
+  }
+  MERAY_CHECK_CLOSE(ThinTransmittanceIntegral(0.0, 0.0), 1.0, 0.0);
+  std::printf("thin series: max |F error| %.3e below depth %.3g\n", worst, ThinDepth);
+}
+
+// A walk's chain of segments integrated as IntegrateLinearScalar does (regrouped where that
+// applies) and composited one by one with IntegrateSamples; `jumps` moves the scalar between
+// some segments without integrating (zero-length cells).
+void Chain(IntegratorType type, const TransferFunction& tf, const PreIntegrationTable* table,
+  double length, bool jumps, RayAccumulator& regrouped, RayAccumulator& composited, int& pieces)
+{
+  ScalarSample a, b;
+  SampleTransferFunction(tf, 0.0, -1, a);
+  b = a;
+  pieces = 0;
+  std::uint32_t seed = 12345;
+  auto next = [&seed]()
+  {
+    seed = seed * 1664525u + 1013904223u;
+    return (seed >> 8) / 16777216.0;
+  };
+  double s = 0.0;
+  for (int k = 0; k < 400; ++k)
+  {
+    s = std::min(1.0, std::max(0.0, s + 0.04 * (next() - 0.45)));
+    if (jumps && k % 7 == 3)
+    {
+      SampleTransferFunction(tf, s, a.Interval, a);
+      SampleTransferFunction(tf, s, b.Interval, b);
+      continue;
+    }
+    const double piece = length * (0.2 + next());
+    ScalarSample end;
+    SampleTransferFunction(tf, s, a.Interval, end);
+    if (IntegrateRegrouped(type, tf, a, end, piece, regrouped, table))
+    {
+      ++pieces;
+    }
+    else
+    {
+      IntegrateSamples(type, tf, a, end, piece, regrouped, table);
+    }
+    a = end;
+    SampleTransferFunction(tf, s, b.Interval, end);
+    IntegrateSamples(type, tf, b, end, piece, composited, table);
+    b = end;
+  }
+  ClosePiece(regrouped);
+}
+
+void test12_regrouped_by_parts()
+{
+  // Integration by parts over each transfer-function piece is an identity: the regrouped walk
+  // gives the composited one's alpha bit for bit (the same per-step update) and its colour to
+  // round-off, across piece changes, jumps of the scalar and thick segments. PreIntegrated's
+  // thin segments take F from the series, so its colour is Linear's within the series' bound
+  // where all are thin, within the table's error otherwise; regrouped or not, the same F.
+  TransferFunction tf;
+  tf.SetColor({ 0.0, 0.3, 0.6, 1.0 }, { 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 0 }, true);
+  tf.SetAttenuation({ 0.0, 0.45, 1.0 }, { 0.0, 6.0, 1.0 }, true);
+  MERAY_CHECK(tf.Build());
+  PreIntegrationTable table;
+  MERAY_CHECK(table.Build(128));
+  for (double length : { 0.001, 0.01, 0.2 })
+  {
+    for (bool jumps : { false, true })
+    {
+      RayAccumulator regrouped, composited;
+      int pieces = 0;
+      Chain(IntegratorType::Linear, tf, nullptr, length, jumps, regrouped, composited, pieces);
+      MERAY_CHECK(pieces > 200);
+      MERAY_CHECK(regrouped.Alpha == composited.Alpha);
+      for (int c = 0; c < 3; ++c)
+      {
+        MERAY_CHECK_CLOSE(regrouped.Color[c], composited.Color[c], 1e-13);
+      }
+      RayAccumulator pre, preComposited;
+      Chain(IntegratorType::PreIntegrated, tf, &table, length, jumps, pre, preComposited, pieces);
+      MERAY_CHECK(pre.Alpha == preComposited.Alpha);
+      for (int c = 0; c < 3; ++c)
+      {
+        // Against the exact Linear chain: the series' bound where all segments are thin, the
+        // table's error (~1e-5 of the colour range per ray here) otherwise.
+        MERAY_CHECK_CLOSE(pre.Color[c], regrouped.Color[c], length < 0.005 ? 1e-8 : 1e-4);
+        MERAY_CHECK_CLOSE(pre.Color[c], preComposited.Color[c], 1e-13);
+      }
+    }
+  }
+  // Other integrators are not regrouped.
+  ScalarSample a, b;
+  SampleTransferFunction(tf, 0.5, -1, a);
+  SampleTransferFunction(tf, 0.52, a.Interval, b);
+  RayAccumulator acc;
+  MERAY_CHECK(!IntegrateRegrouped(IntegratorType::Thesis, tf, a, b, 0.1, acc, &table));
+  MERAY_CHECK(!IntegrateRegrouped(IntegratorType::PreIntegrated, tf, a, b, 0.1, acc, nullptr));
+  MERAY_CHECK(!IntegrateRegrouped(IntegratorType::Linear, tf, a, b, 0.0, acc, nullptr));
+  MERAY_CHECK(acc.Piece < 0 && acc.Alpha == 0.0);
+}
+
 int main()
 {
   test01_constant();
@@ -469,5 +601,7 @@ int main()
   test08_homogeneous_order();
   test09_preintegration_table_order();
   test10_overflowing_and_thick_pieces();
+  test11_thin_series();
+  test12_regrouped_by_parts();
   return Finish("TestIntegrator");
 }
