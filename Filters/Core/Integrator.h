@@ -176,6 +176,8 @@ struct ScalarSample
   double Rgb[3] = { 0.0, 0.0, 0.0 };
   double Tau = 0.0;
   double W = 0.0; // where S lies on its piece (TransferFunction::EvaluateOn)
+  // Rgb holds the colour at S; false after SampleAttenuation (the regrouped walk needs none).
+  bool HasRgb = false;
 };
 
 /// Looks the transfer function up at `s` (`hint`: the interval of a nearby scalar, or -1).
@@ -186,6 +188,17 @@ MERAY_ALWAYS_INLINE void SampleTransferFunction(
   out.S = s;
   out.Interval = tf.FindInterval(s, hint);
   tf.EvaluateOn(out.Interval, s, out.Rgb, out.Tau, out.W);
+  out.HasRgb = true;
+}
+
+/// SampleTransferFunction without the colour (HasRgb false): the step of the regrouped walk.
+MERAY_ALWAYS_INLINE void SampleAttenuation(
+  const TransferFunction& tf, double s, int hint, ScalarSample& out)
+{
+  out.S = s;
+  out.Interval = tf.FindInterval(s, hint);
+  out.Tau = tf.AttenuationOn(out.Interval, s, out.W);
+  out.HasRgb = false;
 }
 
 inline void Composite(RayAccumulator& acc, const double color[3], double alpha)
@@ -204,6 +217,15 @@ inline void IntegrateSamples(IntegratorType type, const TransferFunction& tf,
   const ScalarSample& from, const ScalarSample& to, double length, RayAccumulator& acc,
   const PreIntegrationTable* table = nullptr)
 {
+  if (MERAY_UNLIKELY(!from.HasRgb || !to.HasRgb))
+  {
+    ScalarSample a = from, b = to;
+    tf.EvaluateOn(a.Interval, a.S, a.Rgb, a.Tau, a.W);
+    tf.EvaluateOn(b.Interval, b.S, b.Rgb, b.Tau, b.W);
+    a.HasRgb = b.HasRgb = true;
+    IntegrateSamples(type, tf, a, b, length, acc, table);
+    return;
+  }
   if (type == IntegratorType::Linear && from.Interval == to.Interval && length > 0.0)
   {
     double color[3], alpha;
@@ -254,11 +276,12 @@ inline void IntegrateSamples(IntegratorType type, const TransferFunction& tf,
 /// the piece closes (ClosePiece: on the next piece, at any other compositing, at the ray's end).
 /// Alpha is updated per step as Composite does, bit for bit, so rays stop where they did.
 ///
-/// Where round-off enters: Sum is a sum of k non-negative terms (relative error ~k eps); the
-/// three terms of C are each at most the colour scale, so C is off by ~k eps of it, far below
-/// the integrators' own error (the 128^2 table: up to 7.5e-5 in F; the thin series: 2.6e-9). The
-/// old per- segment clamp of C_i at 0 is now one clamp of C: they differ only where round-off made
-/// a C_i negative.
+/// Where round-off enters: Sum adds k terms T_i dw_i F_i of either sign, each at most |dw_i|,
+/// so it is off by ~k eps sum |dw_i|; (b - a) times that, and the two end terms of C (each at
+/// most the colour scale), leave C off by ~k eps of the colour scale times the scalar's travel
+/// across the piece: far below the integrators' own error (the 128^2 table: up to 7.5e-5 in F;
+/// the thin series: 2.6e-9). The old clamp of each C_i at 0 is now one clamp of C: they differ
+/// only where round-off made a C_i negative.
 ///
 /// F is the integrator's own: PreIntegratedFactor (thin segments from the series, no table and
 /// no division), Linear's closed form.

@@ -29,7 +29,7 @@ MERAY_ALWAYS_INLINE void IntegrateLinearScalar(const TransferFunction& tf, Integ
   RayAccumulator& acc)
 {
   ScalarSample end;
-  SampleTransferFunction(tf, s1, sample.Interval, end);
+  SampleAttenuation(tf, s1, sample.Interval, end);
   if (!IntegrateRegrouped(type, tf, sample, end, length, acc, table))
   {
     IntegrateSamples(type, tf, sample, end, length, acc, table);
@@ -92,7 +92,7 @@ public:
     if (this->Ctx.CellScalars)
     {
       sBegin = sEnd = this->Ctx.Scalar(w.Cell);
-      if (w.Sample0.Interval < 0 || w.Sample0.S != sEnd)
+      if (w.Sample0.Interval < 0 || w.Sample0.S != sEnd || !w.Sample0.HasRgb)
       {
         SampleTransferFunction(tf, sEnd, w.Sample0.Interval, w.Sample0);
       }

@@ -94,6 +94,22 @@ public:
     const double t = a[3] + (b[3] - a[3]) * w;
     tau = t > 0.0 ? t : 0.0;
   }
+  /// The attenuation alone at s on piece `interval`, and w (EvaluateOn, without the colour).
+  double AttenuationOn(int interval, double s, double& w) const
+  {
+    const int n = this->Size();
+    if (interval <= 0 || interval >= n)
+    {
+      w = 0.0;
+      return (interval <= 0 ? this->Below : this->Above)[3];
+    }
+    const double x0 = this->Breakpoints[interval - 1];
+    w = this->NarrowPieces ? (s - x0) / (this->Breakpoints[interval] - x0)
+                           : (s - x0) * this->InverseWidths[interval - 1];
+    const double* a = this->Values.data() + 8 * (interval - 1);
+    const double t = a[3] + (a[7] - a[3]) * w;
+    return t > 0.0 ? t : 0.0;
+  }
   void Evaluate(double s, double rgb[3], double& tau) const
   {
     this->EvaluateOn(this->FindInterval(s), s, rgb, tau);

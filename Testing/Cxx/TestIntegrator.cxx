@@ -523,7 +523,7 @@ void Chain(IntegratorType type, const TransferFunction& tf, const PreIntegration
     }
     const double piece = length * (0.2 + next());
     ScalarSample end;
-    SampleTransferFunction(tf, s, a.Interval, end);
+    SampleAttenuation(tf, s, a.Interval, end); // as IntegrateLinearScalar: no colour
     if (IntegrateRegrouped(type, tf, a, end, piece, regrouped, table))
     {
       ++pieces;
