@@ -6,6 +6,7 @@
 #ifndef meray_FaceCache_h
 #define meray_FaceCache_h
 
+#include "CompilerHints.h"
 #include "Rays.h"
 #include "Renderer.h"
 #include "WalkContext.h"
@@ -59,6 +60,10 @@ struct Renderer::FaceCache
   int BlockShift = 6;                    // 64 cells per block for tetrahedra, 16 otherwise:
   std::vector<std::int64_t> BlockBase;   // owned triangles before the block
   std::vector<std::uint8_t> BlockOffset; // ... and before the cell within its block (< 256)
+  // Tetrahedral meshes: the slot of face f of cell c at 4 c + f, so that a step's lookup is one
+  // load instead of the owner's numbering (its neighbour, the shared face's index there, the
+  // faces before it: up to eight packed-neighbour reads). 16 B per tetrahedron.
+  std::vector<std::uint32_t> TetraSlots;
   std::int64_t NumberOfFaces = 0;
   std::unique_ptr<std::atomic<Component*>[]> Chunks; // 2 * ChunkSize components each
   std::int64_t NumberOfChunks = 0;
@@ -98,6 +103,14 @@ struct Renderer::FaceCache
   // the face's orientation (CellShapes.h), so both cells of a quad name its triangles alike.
   std::int64_t Slot(std::int64_t cell, int face, int half) const
   {
+    if (!this->TetraSlots.empty())
+    {
+      return this->TetraSlots[4 * cell + face];
+    }
+    return this->OwnerSlot(cell, face, half);
+  }
+  std::int64_t OwnerSlot(std::int64_t cell, int face, int half) const
+  {
     std::int64_t owner = cell;
     int ownerFace = face;
     const std::int32_t n = this->Mesh->GetNeighbor(cell, face);
@@ -112,8 +125,10 @@ struct Renderer::FaceCache
   // The record's two components, or nullptr while its chunk does not exist.
   Component* Find(std::int64_t slot) const
   {
-    Component* chunk = this->Chunks[slot / ChunkSize].load(std::memory_order_acquire);
-    return chunk ? chunk + 2 * (slot % ChunkSize) : nullptr;
+    // Slots are not negative: unsigned, the quotient and remainder are a shift and a mask.
+    const auto index = static_cast<std::uint64_t>(slot);
+    Component* chunk = this->Chunks[index / ChunkSize].load(std::memory_order_acquire);
+    return chunk ? chunk + 2 * (index % ChunkSize) : nullptr;
   }
 
   // The record's components, allocating its chunk (all NaN) if needed.
@@ -162,8 +177,8 @@ namespace detail
 // ME: the depth where `ray` crosses triangle `half` of face `face` of `cell` (vertex ids a, b, c),
 // from its cached record (created if needed); false where the record is degenerate.
 template <class Ray>
-bool CachedExitDepth(const Context& ctx, const Ray& ray, std::int64_t cell, int face, int half,
-  std::int64_t a, std::int64_t b, std::int64_t c, double& t1)
+MERAY_ALWAYS_INLINE bool CachedExitDepth(const Context& ctx, const Ray& ray, std::int64_t cell,
+  int face, int half, std::int64_t a, std::int64_t b, std::int64_t c, double& t1)
 {
   Renderer::FaceCache& cache = *ctx.Cache;
   const std::int64_t slot = cache.Slot(cell, face, half);
@@ -198,13 +213,15 @@ bool CachedExitDepth(const Context& ctx, const Ray& ray, std::int64_t cell, int 
   }
   else
   {
-    const double inverse =
-      1.0 / q[2] + record.G[0] * (ray.U - q[0] / q[2]) + record.G[1] * (ray.V - q[1] / q[2]);
-    if (!(inverse > 0.0))
+    // 1/t = 1/z_a + G . ((U, V) - (x_a, y_a) / z_a), multiplied through by z_a > 0 (a ready
+    // record's vertices are in front of the eye): one division instead of four.
+    const double scaled =
+      1.0 + record.G[0] * (ray.U * q[2] - q[0]) + record.G[1] * (ray.V * q[2] - q[1]);
+    if (!(scaled > 0.0))
     {
       return false;
     }
-    t1 = 1.0 / inverse;
+    t1 = q[2] / scaled;
   }
   return std::isfinite(t1);
 }
