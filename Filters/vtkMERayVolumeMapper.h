@@ -122,7 +122,8 @@ public:
    * THESIS_INTEGRATOR: the thesis' second-order update (Pina 2005, eqs. 12-13).
    * PREINTEGRATED_INTEGRATOR (default): partial pre-integration (Moreland & Angel 2004):
    * Linear's model and splitting with the transmittance integral looked up in a
-   * PreIntegrationTableSize^2 table (error O(1/size^2)); the default because it measured 5-8 %
+   * PreIntegrationTableSize^2 table (error O(1/size^2); optically thin pieces, most of a fine
+   * mesh, take it from a series instead, error < 2.6e-9); the default because it measured 5-8 %
    * faster than Linear with a largest image error of 0.0012/255 (docs/benchmarks.md).
    * HOMOGENEOUS_INTEGRATOR: colour and attenuation constant per segment (at its midpoint scalar):
    * exact for cell scalars. REFERENCE_INTEGRATOR: split at the nodes and adaptive long-double

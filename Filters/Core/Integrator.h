@@ -18,13 +18,18 @@
  * - PreIntegrated: partial pre-integration (Moreland & Angel 2004): the same optical model and
  *   splitting as Linear, with F looked up (bilinearly) in a transfer-function-independent table
  *   over the front and back optical depths (PreIntegrationTable.h); error O(1/N^2) for an
- *   N x N table; pieces thicker than optical depth 4 take the exact integral.
+ *   N x N table; optically thin pieces (depth < ThinDepth) take F from a series instead, pieces
+ *   thicker than optical depth 4 the exact integral (PreIntegratedFactor).
  * - Homogeneous: colour and attenuation taken constant on the segment, at the scalar of its
  *   midpoint: alpha = 1 - exp(-tau L), C = c alpha. Exact for cell scalars (constant per
  *   cell), an O(L^2)-per-segment approximation for point scalars. No splitting.
  * - Reference: for measurement. Splits at the breakpoints like Linear, then integrates each
  *   piece by adaptive Gauss-Kronrod (7-15) quadrature in long double to ~1e-13 absolute per
  *   channel, with the optical depth and alpha in closed form. Slow.
+ *
+ * A walk integrates Linear and PreIntegrated regrouped by parts (IntegrateRegrouped): per
+ * segment only the optical depth, its transmittance and F; the colour once per
+ * transfer-function piece, which RayAccumulator holds open until ClosePiece.
  */
 #ifndef meray_Integrator_h
 #define meray_Integrator_h
