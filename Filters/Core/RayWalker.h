@@ -261,6 +261,7 @@ public:
         ++active;
       }
     }
+    ClosePiece(acc);
     if (!ok)
     {
       ++this->Stats.LostRays;

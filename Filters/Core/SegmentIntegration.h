@@ -29,8 +29,11 @@ MERAY_ALWAYS_INLINE void IntegrateLinearScalar(const TransferFunction& tf, Integ
   RayAccumulator& acc)
 {
   ScalarSample end;
-  SampleTransferFunction(tf, s1, sample.Interval, end);
-  IntegrateSamples(type, tf, sample, end, length, acc, table);
+  SampleAttenuation(tf, s1, sample.Interval, end);
+  if (!IntegrateRegrouped(type, tf, sample, end, length, acc, table))
+  {
+    IntegrateSamples(type, tf, sample, end, length, acc, table);
+  }
   sample = end;
 }
 
@@ -89,7 +92,7 @@ public:
     if (this->Ctx.CellScalars)
     {
       sBegin = sEnd = this->Ctx.Scalar(w.Cell);
-      if (w.Sample0.Interval < 0 || w.Sample0.S != sEnd)
+      if (w.Sample0.Interval < 0 || w.Sample0.S != sEnd || !w.Sample0.HasRgb)
       {
         SampleTransferFunction(tf, sEnd, w.Sample0.Interval, w.Sample0);
       }
@@ -293,8 +296,13 @@ private:
     {
       ScalarSample end;
       SampleTransferFunction(tf, to.S, w.Sample0.Interval, end);
-      IntegrateSamples(this->Ctx.Integrator, tf, w.Sample0, end, (to.T - a.T) * scale, acc,
-        this->Ctx.PreIntegration);
+      const double piece = (to.T - a.T) * scale;
+      if (!IntegrateRegrouped(
+            this->Ctx.Integrator, tf, w.Sample0, end, piece, acc, this->Ctx.PreIntegration))
+      {
+        IntegrateSamples(
+          this->Ctx.Integrator, tf, w.Sample0, end, piece, acc, this->Ctx.PreIntegration);
+      }
       w.Sample0 = end;
       a = to;
       ++this->Stats.CellPieces;
