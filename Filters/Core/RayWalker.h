@@ -276,6 +276,7 @@ public:
     s.Active = inside ? 1 : 0;
     if (!s.Ok)
     {
+      ClosePiece(acc);
       ++this->Stats.LostRays;
       return false;
     }
