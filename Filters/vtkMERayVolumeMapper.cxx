@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -273,6 +274,20 @@ int vtkMERayVolumeMapper::FailOrAbort(const std::string& message)
 }
 
 //------------------------------------------------------------------------------
+void vtkMERayVolumeMapper::WarnIfRaysDropped()
+{
+  const meray::FrameStatistics& stats = this->Internal->Renderer.GetLastFrameStatistics();
+  const std::int64_t missing = std::max<std::int64_t>(stats.MissingRays, 0);
+  if (stats.LostRays > 0 || missing > 0)
+  {
+    vtkWarningMacro(<< "this image is incomplete: " << stats.LostRays
+                    << " rays lost in the mesh and " << missing
+                    << " covered pixels never walked (their pixels are wrong; "
+                    << "please report the scene)");
+  }
+}
+
+//------------------------------------------------------------------------------
 bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
 {
   Internals& in = *this->Internal;
@@ -377,6 +392,7 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
   {
     return this->FailOrAbort(in.Renderer.Error());
   }
+  this->WarnIfRaysDropped();
   if (!direct)
   {
     vtkMERayImageScaling::Bilinear(image.data(), w, h, 4, this->RayOffset, out, width, height);
@@ -462,6 +478,7 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     this->FailOrAbort(in.Renderer.Error());
     return;
   }
+  this->WarnIfRaysDropped();
 
   // Scaled up as RenderToImage() does, not by the display's filter, so that the window shows the
   // same picture.

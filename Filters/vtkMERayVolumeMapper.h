@@ -468,6 +468,8 @@ private:
   int Fail(const std::string& message);
   // Fail(), or when an observer set AbortExecute, records that the call was aborted; returns 0.
   int FailOrAbort(const std::string& message);
+  // A frame that lost or missed rays looks plausible and is wrong at those pixels: say so.
+  void WarnIfRaysDropped();
   // Starts the progress of a call (AbortExecute cleared); a topology build in it reports in
   // [0, topologyShare]. Observers only: without ProgressEvent observers nothing is reported.
   void BeginProgress(double topologyShare);
