@@ -2,21 +2,25 @@
 over MPI ranks, on the tetrahedralised Wavelet (Plugin/Testing/Python/paraview_scene.py).
 
   PYTHONPATH=build/lib/python3/dist-packages:build/lib /usr/bin/python3 scripts/paraview_benchmark.py
-      [--extent 10] [--size 256] [--ranks 1 2] [--mappers ME-Ray "Bunyk ray cast" ...] [--frames 2]
-      [--out docs/paraview]
+      [--extent 10] [--size 256] [--ranks 1 2] [--mappers ME-Ray "Bunyk ray cast" ...] [--frames 3]
+      [--frames-for "Z sweep=1"] [--out docs/paraview]
 
 Every image is compared with the serial ME-Ray image of the Reference integrator (adaptive
 quadrature, the exact one) and each parallel image with its own serial image. Writes
-OUT.json (all numbers, the command, the machine) and OUT.png (the images and the parallel
-errors). --extent 10 is the 40,000-tet wavelet, --extent 30 the 1.08 M-tet benchmark mesh.
-Times are whole-frame wall-clock times in pvbatch on rank 0 (a still render: redistribution on
-the first frame, rendering and compositing), so they are only as good as the machine is idle.
+OUT.json (all numbers, the command, the machine and its load), OUT.md (the table; its first
+line is the command), OUT.png (the images and the parallel errors) and OUT-times.png (time per
+frame and error against Reference, per mapper). --extent 10 is the 40,000-tet wavelet,
+--extent 30 the 1.08 M-tet benchmark mesh. Times are whole-frame wall-clock times in pvbatch
+on rank 0: the first frame on its own (pipeline update, redistribution over the ranks, render,
+compositing), then the median of --frames later still renders of the same view (--frames-for
+gives a slow mapper fewer). They are only as good as the machine is idle.
 """
 import argparse
 import json
 import os
 import platform
 import shlex
+import statistics
 import subprocess
 import sys
 import time
@@ -35,9 +39,10 @@ PARAVIEW_MAPPERS = ["Projected tetra", "Z sweep", "Bunyk ray cast", "Resample To
 def pvbatch(out, mapper, ranks, args, extra=()):
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
     np_args = ["--np", str(ranks)] if ranks > 1 else []
+    frames = args.frames_for.get(mapper, args.frames)
     command = [str(ROOT / "bin" / "meray"), "pvbatch", *np_args, str(SCENE), "--out", str(out),
                "--mapper", mapper, "--extent", str(args.extent), "--size", str(args.size),
-               str(args.size), "--frames", str(args.frames), *extra]
+               str(args.size), "--frames", str(frames), *extra]
     start = time.perf_counter()
     result = subprocess.run(command, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - start
@@ -61,15 +66,19 @@ def main():
     parser.add_argument("--size", type=int, default=256)
     parser.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--mappers", nargs="+", default=["ME-Ray"] + PARAVIEW_MAPPERS[:3])
-    parser.add_argument("--frames", type=int, default=2, help="later frames timed per run")
+    parser.add_argument("--frames", type=int, default=3, help="later frames timed per run")
+    parser.add_argument("--frames-for", action="append", default=[], metavar="MAPPER=N",
+                        help="fewer later frames for a slow mapper, e.g. 'Z sweep=1'")
     parser.add_argument("--out", default=str(ROOT / "docs" / "paraview"))
     parser.add_argument("--work", default=str(ROOT / "build" / "paraview-benchmark"),
                         help="where the pvbatch images and records go")
     args = parser.parse_args()
+    args.frames_for = {k: int(v) for k, v in (item.rsplit("=", 1) for item in args.frames_for)}
     out = Path(args.out)
     work = Path(args.work)
     work.mkdir(parents=True, exist_ok=True)
 
+    load_before = os.getloadavg()
     reference, _ = pvbatch(work / "reference", "ME-Ray", 1, args, ["--set", "MERayIntegrator=Reference"])
     runs, images = [], {}
     for mapper in args.mappers:
@@ -81,7 +90,9 @@ def main():
                 "mapper": mapper,
                 "ranks": record["ranks"],
                 "first_frame_seconds": record["first_frame_seconds"],
-                "later_frame_seconds": min(record["later_frame_seconds"] or [float("nan")]),
+                "later_frame_seconds": statistics.median(record["later_frame_seconds"])
+                if record["later_frame_seconds"] else None,
+                "later_frames_seconds": record["later_frame_seconds"],
                 "pvbatch_wall_seconds": record["pvbatch_wall_seconds"],
                 "vs_reference": errors(image, reference),
             }
@@ -95,12 +106,61 @@ def main():
         "command": shlex.join([Path(sys.executable).name, *sys.argv]),
         "scene": f"Wavelet -{args.extent}..{args.extent} tetrahedralised ({cells} tets), {args.size}^2, "
                  "oblique camera (azimuth 30, elevation 20), 2-point colour and opacity ramps",
-        "machine": f"{platform.node()}, {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f} at the end",
+        "machine": f"{platform.node()}, {os.cpu_count()} cores, load average "
+                   f"{load_before[0]:.1f} before and {os.getloadavg()[0]:.1f} after the runs",
+        "load_average_before": load_before,
+        "load_average_after": os.getloadavg(),
         "runs": runs,
     }
     out.with_suffix(".json").write_text(json.dumps(result, indent=1))
+    write_table(result, out.with_suffix(".md"))
     plot(args, images, reference, out.with_suffix(".png"))
-    print("wrote", out.with_suffix(".json"), out.with_suffix(".png"))
+    plot_times(result, out.parent / (out.name + "-times.png"))
+    print("wrote", out.with_suffix(".json"), out.with_suffix(".md"), out.with_suffix(".png"))
+
+
+def write_table(result, path):
+    lines = [f"`{result['command']}`", "", f"{result['scene']}. {result['machine']}.", "",
+             "| mapper | ranks | first frame s | later frame s (median) | later frames | "
+             "max vs Reference | mean | pixels > 10 | pixels > 50 |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for run in result["runs"]:
+        e = run["vs_reference"]
+        later = run["later_frame_seconds"]
+        lines.append(
+            f"| {run['mapper']} | {run['ranks']} | {run['first_frame_seconds']:.2f} | "
+            f"{'–' if later is None else f'{later:.2f}'} | {len(run['later_frames_seconds'])} | "
+            f"{e['max']:.0f} | {e['mean']:.2f} | {e['pixels_over_10']} | {e['pixels_over_50']} |")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def plot_times(result, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs = result["runs"]
+    labels = [f"{r['mapper']}\n{r['ranks']} rank{'s' if r['ranks'] > 1 else ''}" for r in runs]
+    x = np.arange(len(runs))
+    fig, (left, right) = plt.subplots(1, 2, figsize=(max(8, 1.3 * len(runs) + 3), 4))
+    later = [r["later_frame_seconds"] or 0.0 for r in runs]
+    left.bar(x - 0.2, [r["first_frame_seconds"] for r in runs], 0.4, label="first frame")
+    left.bar(x + 0.2, later, 0.4, label="later frame (median)")
+    left.set_yscale("log")
+    left.set_ylabel("seconds per frame (rank 0, pvbatch)")
+    left.legend(fontsize=8)
+    right.bar(x - 0.2, [r["vs_reference"]["max"] for r in runs], 0.4, label="max")
+    right.bar(x + 0.2, [r["vs_reference"]["mean"] for r in runs], 0.4, label="mean")
+    right.set_yscale("symlog", linthresh=1.0)
+    right.set_ylabel("error against ME-Ray Reference (8-bit units)")
+    right.legend(fontsize=8)
+    for ax in (left, right):
+        ax.set_xticks(x)
+        ax.set_xticklabels(labels, fontsize=7)
+    fig.suptitle(result["scene"].split(",")[0] + "; " + result["machine"], fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
 
 
 def plot(args, images, reference, path):

@@ -4,6 +4,11 @@ of what it did (mapper list, camera, property values, per-frame times) for test_
 
   bin/meray pvbatch [--np N] paraview_scene.py --out PREFIX [--mapper ME-Ray] [--set NAME=VALUE]...
   MERAY_SCENE_ARGS="--out PREFIX --gui" bin/meray paraview paraview_scene.py   (the GUI)
+
+The first frame (pipeline update, redistribution over the ranks, render) is timed on its own,
+then paraview.simple's first Render() (which fits the camera to the data), then --frames still
+renders of the same view. --timer-log adds every rank's ParaView timer log of each of these
+phases (gathered by ParaView to rank 0) and each rank's memory use to the record.
 """
 import argparse
 import json
@@ -41,8 +46,34 @@ parser.add_argument("--set", action="append", default=[], help="display property
 parser.add_argument("--interactive", action="store_true",
                     help="after the screenshot: record an interactive and a still render")
 parser.add_argument("--gui", action="store_true", help="render in the GUI's view, then quit the GUI")
+parser.add_argument("--timer-log", action="store_true",
+                    help="record every rank's timer log per phase and memory use")
 # The GUI runs a --script without arguments: they come from the environment then.
 args = parser.parse_args(sys.argv[1:] or shlex.split(os.environ.get("MERAY_SCENE_ARGS", "")))
+
+timer_log = None
+if args.timer_log:
+    from paraview.benchmark import logbase
+
+    logbase.maximize_logs()  # room for every entry, no threshold
+    timer_log = servermanager.ProxyManager().NewProxy("misc", "TimerLog")
+
+
+def rank_logs():
+    """Every rank's timer log since the last call, by rank; then empty logs on all ranks."""
+    logbase.get_logs()
+    logs = {str(log.rank): [line for line in log.lines if line.strip()] for log in logbase.logs}
+    timer_log.InvokeCommand("ResetLog")
+    return logs
+
+
+def rank_memory():
+    """Each rank's resident memory now, in KiB (ParaView's vtkPVMemoryUseInformation)."""
+    session = servermanager.ActiveConnection.Session
+    info = servermanager.vtkPVMemoryUseInformation()
+    session.GatherInformation(session.CLIENT_AND_SERVERS, info, 0)
+    return {str(info.GetRank(i)): info.GetProcMemoryUse(i) for i in range(info.GetSize())}
+
 
 wavelet = Wavelet()
 wavelet.WholeExtent = [-args.extent, args.extent] * 3
@@ -103,15 +134,24 @@ def plain(value):
     return values[0] if len(values) == 1 else values
 
 
+logs = {"pipeline": rank_logs()} if timer_log else {}
 start = time.perf_counter()
-Render(view)
+view.StillRender()
 first = time.perf_counter() - start
+if timer_log:
+    logs["first"] = rank_logs()
+Render(view)  # paraview.simple's first Render() also fits the camera to the data
+if timer_log:
+    logs["camera_fit"] = rank_logs()
+    logs["later"] = []
 later = []
 for _ in range(args.frames):
     view.CameraPosition = view.CameraPosition  # still render again, same camera
     start = time.perf_counter()
     view.StillRender()
     later.append(time.perf_counter() - start)
+    if timer_log:
+        logs["later"].append(rank_logs())
 SaveScreenshot(args.out + ".png", view, ImageResolution=list(args.size), TransparentBackground=0)
 camera = view.GetActiveCamera()
 record = {
@@ -137,6 +177,9 @@ record = {
     "first_frame_seconds": first,
     "later_frame_seconds": later,
 }
+if timer_log:
+    record["timer_logs"] = logs
+    record["memory_kib"] = rank_memory()
 
 
 def last_render():
