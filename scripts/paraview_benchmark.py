@@ -36,10 +36,11 @@ SCENE = ROOT / "Plugin" / "Testing" / "Python" / "paraview_scene.py"
 PARAVIEW_MAPPERS = ["Projected tetra", "Z sweep", "Bunyk ray cast", "Resample To Image"]
 
 
-def pvbatch(out, mapper, ranks, args, extra=()):
+def pvbatch(out, mapper, ranks, args, extra=(), frames=None):
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
     np_args = ["--np", str(ranks)] if ranks > 1 else []
-    frames = args.frames_for.get(mapper, args.frames)
+    if frames is None:
+        frames = args.frames_for.get(mapper, args.frames)
     command = [str(ROOT / "bin" / "meray"), "pvbatch", *np_args, str(SCENE), "--out", str(out),
                "--mapper", mapper, "--extent", str(args.extent), "--size", str(args.size),
                str(args.size), "--frames", str(frames), *extra]
@@ -79,7 +80,9 @@ def main():
     work.mkdir(parents=True, exist_ok=True)
 
     load_before = os.getloadavg()
-    reference, _ = pvbatch(work / "reference", "ME-Ray", 1, args, ["--set", "MERayIntegrator=Reference"])
+    # Only the image counts here: no later frames.
+    reference, _ = pvbatch(work / "reference", "ME-Ray", 1, args,
+                           ["--set", "MERayIntegrator=Reference"], frames=0)
     runs, images = [], {}
     for mapper in args.mappers:
         for ranks in args.ranks:
@@ -158,7 +161,7 @@ def plot_times(result, path):
     for ax in (left, right):
         ax.set_xticks(x)
         ax.set_xticklabels(labels, fontsize=7)
-    fig.suptitle(result["scene"].split(",")[0] + "; " + result["machine"], fontsize=8)
+    fig.suptitle(result["scene"].split(" tets)")[0] + " tets); " + result["machine"], fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
 

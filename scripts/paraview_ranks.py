@@ -227,7 +227,7 @@ def plot(result, path):
         for frame, key in (("first", "first_frame"), ("later", "later_median")):
             for r in run["per_rank"]:
                 bars.append((f"{run['ranks']} ranks, rank {r['rank']}, {frame}", r[key]))
-    fig, ax = plt.subplots(figsize=(9, 0.45 * len(bars) + 1.5))
+    fig, ax = plt.subplots(figsize=(11, 0.45 * len(bars) + 2.0))
     colours = plt.get_cmap("tab10").colors
     for row, (label, parts) in enumerate(bars):
         left = 0.0
@@ -239,8 +239,9 @@ def plot(result, path):
     ax.set_yticklabels([label for label, _ in bars], fontsize=8)
     ax.invert_yaxis()
     ax.set_xlabel("seconds (each rank's own timer log)")
-    ax.set_title(result["scene"].split(",")[0] + f", {result['size']}²", fontsize=9)
-    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title(result["scene"].split(" tets)")[0] + f" tets), {result['size']}²; "
+                 + result["machine"], fontsize=8)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(path, dpi=80)
 

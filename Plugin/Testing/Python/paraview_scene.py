@@ -6,9 +6,9 @@ of what it did (mapper list, camera, property values, per-frame times) for test_
   MERAY_SCENE_ARGS="--out PREFIX --gui" bin/meray paraview paraview_scene.py   (the GUI)
 
 The first frame (pipeline update, redistribution over the ranks, render) is timed on its own,
-then paraview.simple's first Render() (which fits the camera to the data), then --frames still
-renders of the same view. --timer-log adds every rank's ParaView timer log of each of these
-phases (gathered by ParaView to rank 0) and each rank's memory use to the record.
+then --frames still renders of the same view. --timer-log adds every rank's ParaView timer log
+of each of these phases (gathered by ParaView to rank 0) and each rank's memory use to the
+record.
 """
 import argparse
 import json
@@ -31,6 +31,7 @@ from paraview.simple import (
     Show,
     Tetrahedralize,
     Wavelet,
+    _DisableFirstRenderCameraReset,
 )
 
 parser = argparse.ArgumentParser()
@@ -134,15 +135,16 @@ def plain(value):
     return values[0] if len(values) == 1 else values
 
 
+# paraview.simple's first Render() renders, fits the camera to the data and renders again:
+# fitting it first gives the same camera with one render.
+view.ResetCamera()
+_DisableFirstRenderCameraReset()
 logs = {"pipeline": rank_logs()} if timer_log else {}
 start = time.perf_counter()
-view.StillRender()
+Render(view)
 first = time.perf_counter() - start
 if timer_log:
     logs["first"] = rank_logs()
-Render(view)  # paraview.simple's first Render() also fits the camera to the data
-if timer_log:
-    logs["camera_fit"] = rank_logs()
     logs["later"] = []
 later = []
 for _ in range(args.frames):
