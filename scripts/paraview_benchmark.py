@@ -8,8 +8,8 @@ over MPI ranks, on the tetrahedralised Wavelet (Plugin/Testing/Python/paraview_s
 Every image is compared with the serial ME-Ray image of the Reference integrator (adaptive
 quadrature, the exact one) and each parallel image with its own serial image. Writes
 OUT.json (all numbers, the command, the machine and its load), OUT.md (the table; its first
-line is the command), OUT.png (the images and the parallel errors) and OUT-times.png (time per
-frame and error against Reference, per mapper). --extent 10 is the 40,000-tet wavelet,
+line is the command), OUT.png (the images and the parallel errors; with more than one --ranks)
+and OUT-times.png (time per frame and error against Reference, per mapper). --extent 10 is the 40,000-tet wavelet,
 --extent 30 the 1.08 M-tet benchmark mesh. Times are whole-frame wall-clock times in pvbatch
 on rank 0: the first frame on its own (pipeline update, redistribution over the ranks, render,
 compositing), then the median of --frames later still renders of the same view (--frames-for
@@ -106,7 +106,8 @@ def main():
 
     cells = 5 * (2 * args.extent) ** 3
     result = {
-        "command": shlex.join([Path(sys.executable).name, *sys.argv]),
+        "command": "PYTHONPATH=build/lib/python3/dist-packages:build/lib "
+                   + shlex.join([sys.executable, *sys.argv]),
         "scene": f"Wavelet -{args.extent}..{args.extent} tetrahedralised ({cells} tets), {args.size}^2, "
                  "oblique camera (azimuth 30, elevation 20), 2-point colour and opacity ramps",
         "machine": f"{platform.node()}, {os.cpu_count()} cores, load average "
@@ -117,9 +118,10 @@ def main():
     }
     out.with_suffix(".json").write_text(json.dumps(result, indent=1))
     write_table(result, out.with_suffix(".md"))
-    plot(args, images, reference, out.with_suffix(".png"))
+    if len(args.ranks) > 1:
+        plot(args, images, reference, out.with_suffix(".png"))
     plot_times(result, out.parent / (out.name + "-times.png"))
-    print("wrote", out.with_suffix(".json"), out.with_suffix(".md"), out.with_suffix(".png"))
+    print("wrote", out.with_suffix(".json"), out.with_suffix(".md"), "and the plots")
 
 
 def write_table(result, path):

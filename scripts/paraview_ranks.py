@@ -275,7 +275,7 @@ def main():
         })
     cells = 5 * (2 * args.extent) ** 3
     result = {
-        "command": shlex.join([Path(sys.executable).name, *sys.argv]),
+        "command": shlex.join([sys.executable, *sys.argv]),
         "scene": f"Wavelet -{args.extent}..{args.extent} tetrahedralised ({cells:,} tets), "
                  f"{args.size}², ME-Ray with its defaults (EME, pre-integrated, all threads)",
         "size": args.size,
