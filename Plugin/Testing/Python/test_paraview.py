@@ -7,6 +7,7 @@ Run by ctest from the plugin build (Plugin/Testing/CMakeLists.txt) with /usr/bin
 """
 import json
 import os
+import re
 import subprocess
 from pathlib import Path
 
@@ -191,14 +192,30 @@ def test08_interactive_renders_cast_fewer_rays(serial):
 def test04_two_ranks_equal_serial(serial):
     """pvbatch --mpi on 2 ranks: ParaView splits the grid, each rank renders its part with
     ME-Ray, ordered compositing joins them. The oblique view looks across the split. The image
-    equals the serial one within MPI_TOL_MAX bytes (mean MPI_TOL_MEAN)."""
+    equals the serial one within MPI_TOL_MAX bytes (mean MPI_TOL_MEAN), and each rank's timer
+    log has the mapper's times and its part of the grid."""
     image, _ = serial
-    parallel, record = scene("mpi2", ranks=2)
+    parallel, record = scene("mpi2", "--timer-log", ranks=2)
     assert record["ranks"] == 2, f"pvbatch ran on {record['ranks']} ranks"
     err = np.abs(parallel - image)
     assert err.max() <= MPI_TOL_MAX and err.mean() <= MPI_TOL_MEAN, (
         f"2 ranks vs serial: max {err.max():.1f}/255 (tolerance {MPI_TOL_MAX}), "
         f"mean {err.mean():.3f}/255 (tolerance {MPI_TOL_MEAN})")
+    # Every rank's timer log, gathered by ParaView to rank 0, has the mapper's entries: both
+    # ranks rendered with ME-Ray, and their parts together are the whole grid.
+    logs = record["timer_logs"]["first"]
+    assert sorted(logs) == ["0", "1"], f"timer logs of ranks {sorted(logs)}"
+    counts = {}
+    for rank, lines in logs.items():
+        assert any(line.strip().startswith("ME-Ray rays,") for line in lines), (
+            f"rank {rank}: no ME-Ray ray time in its timer log:\n" + "\n".join(lines))
+        marks = [m for m in (re.search(r"ME-Ray rank: (\d+) cells, (\d+) rays, peak memory "
+                                       r"(\d+) KiB", line) for line in lines) if m]
+        assert marks, f"rank {rank}: no ME-Ray rank entry in its timer log"
+        counts[rank] = [int(v) for v in marks[-1].groups()]
+    cells = [c[0] for c in counts.values()]
+    assert sum(cells) == 40000 and min(cells) > 0, f"cells per rank {cells}, not 40,000 split"
+    assert all(c[1] > 0 and c[2] > 0 for c in counts.values()), f"rays, peak KiB: {counts}"
 
 
 @pytest.mark.parametrize(
