@@ -24,9 +24,10 @@ OUT = Path(os.environ.get("MERAY_TEST_OUTPUT", BUILD / "paraview" / "Testing" / 
 HERE = Path(__file__).resolve().parent
 SCENE = HERE / "paraview_scene.py"
 
-# Window images against the modelled VTK-module image: the display helper's byte rounding and
-# texture filter (as Testing/Python's GEO_TOL; measured max 1.01/255 here).
-WINDOW_TOL = 1.5
+# Window images against the VTK-module image in bytes (window_bytes): a value within float
+# rounding of a half byte may round the other way (measured max 0/255 here; 1.01/255 when the
+# display helper still resampled the image).
+WINDOW_TOL = 1.0
 # Parallel against serial (bytes): each rank's image is composited in bytes by ParaView.
 MPI_TOL_MAX = 6.0
 MPI_TOL_MEAN = 0.5
@@ -65,22 +66,12 @@ def read_png(path):
     return pixels[..., :3].astype(np.float64)
 
 
-def display_resample(rgba):
-    """What vtkRayCastImageDisplayHelper makes of a viewport-sized mapper image (as
-    Testing/Python/conftest.py): bytes, a texture with half-texel insets, linear filtering.
-    (h, w, 4) floats in [0, 1], rows top first -> byte units, unrounded."""
-    tex = np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5)[::-1]
-
-    def taps(n):
-        t = (n - 1) * (np.arange(n) + 0.5) / n
-        i0 = np.floor(t).astype(int)
-        return i0, np.minimum(i0 + 1, n - 1), t - i0
-
-    h, w = tex.shape[:2]
-    x0, x1, fx = taps(w)
-    y0, y1, fy = taps(h)
-    rows = tex[:, x0] * (1 - fx)[None, :, None] + tex[:, x1] * fx[None, :, None]
-    return (rows[y0] * (1 - fy)[:, None, None] + rows[y1] * fy[:, None, None])[::-1]
+def window_bytes(rgba):
+    """What the mapper's window shows of a viewport-sized image (as Testing/Python/conftest.py):
+    every value rounded to the nearest byte (the mapper uploads each pixel as 2 x 2 texels, so the
+    display helper's linear filter returns the pixel's own byte). (h, w, 4) floats in [0, 1]
+    -> byte units."""
+    return np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5)
 
 
 def vtk_module_render(grid_path, record, integrator=meray.vtkMERayVolumeMapper.PREINTEGRATED_INTEGRATOR):
@@ -120,7 +111,7 @@ def vtk_module_render(grid_path, record, integrator=meray.vtkMERayVolumeMapper.P
     assert mapper.RenderToImage(volume, cam, w, h, rgba), mapper.GetLastErrorMessage()
     assert mapper.GetLastLostRayCount() == 0, "lost rays (tolerance 0)"
     image = vtk_to_numpy(rgba).reshape(h, w, 4)[::-1]
-    return display_resample(image)[..., :3]  # over the black background
+    return window_bytes(image)[..., :3]  # over the black background
 
 
 @pytest.fixture(scope="module")
@@ -152,8 +143,9 @@ def test01_plugin_offers_me_ray(serial):
 
 
 def test02_image_equals_vtk_module_render(serial):
-    """The pvbatch image equals the VTK module's RenderToImage of the same grid and camera, after
-    modelling the display helper: max difference within WINDOW_TOL bytes, every pixel."""
+    """The pvbatch image equals the VTK module's RenderToImage of the same grid and camera
+    in bytes (the window shows the mapper's image): max difference within WINDOW_TOL bytes, every
+    pixel."""
     image, record = serial
     reference = vtk_module_render(OUT / "serial.vtu", record)
     assert reference.max() > 100, "the scene must be visible"
