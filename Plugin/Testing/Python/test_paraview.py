@@ -116,7 +116,7 @@ def vtk_module_render(grid_path, record, integrator=meray.vtkMERayVolumeMapper.P
 
 @pytest.fixture(scope="module")
 def serial():
-    image, record = scene("serial", "--save-grid", OUT / "serial.vtu", "--interactive")
+    image, record = scene("serial", "--save-grid", OUT / "serial.vtu")
     return image, record
 
 
@@ -170,14 +170,20 @@ def test03_settings_from_python_take_effect(serial):
     assert np.abs(me - default).max() <= 1.0, "ME and EME: the same image within 1/255"
 
 
-def test08_interactive_renders_cast_fewer_rays(serial):
+def test08_interactive_renders_cast_fewer_rays():
     """ParaView's interactive renders (camera moving) give the volume about 1/5 s: ME-Ray casts
     rays further apart (up to MERayInteractiveSampleDistance, 4 px), and the next still render
-    returns to MERayImageSampleDistance (1 px)."""
-    _, record = serial
+    returns to MERayImageSampleDistance (1 px). The mapper spreads rays only when the last
+    still render took longer than that budget, so the scene is made slow on any machine: 512²
+    with the Reference integrator (seconds a frame here, many times the budget)."""
+    _, record = scene("interactive", "--interactive", "--size", "512", "512",
+                      "--set", "MERayIntegrator=Reference")
     assert record["still_render"]["sample_distance"] == 1.0
+    still_seconds = record["still_render"]["seconds"]
     interactive = record["interactive_render"]["sample_distance"]
-    assert 1.0 < interactive <= 4.0, f"interactive sample distance {interactive} (expected in (1, 4])"
+    assert 1.0 < interactive <= 4.0, (
+        f"interactive sample distance {interactive} (expected in (1, 4]) after a still render "
+        f"of {still_seconds:.2f} s")
     assert record["still_render_after"]["sample_distance"] == 1.0
 
 
