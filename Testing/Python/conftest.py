@@ -115,6 +115,29 @@ def hexahedra():
 # ---------------------------------------------------------------------------------------------
 
 
+def tet_grid(points, tets, point_scalars=None):
+    """A vtkUnstructuredGrid of tetrahedra with double points and, if given, the point array "s"."""
+    from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkPoints
+    from vtkmodules.vtkCommonDataModel import VTK_TETRA, vtkUnstructuredGrid
+
+    grid = vtkUnstructuredGrid()
+    pts = vtkPoints()
+    pts.SetDataTypeToDouble()
+    for p in points:
+        pts.InsertNextPoint(*p)
+    grid.SetPoints(pts)
+    grid.Allocate(len(tets))
+    for t in tets:
+        grid.InsertNextCell(VTK_TETRA, 4, list(t))
+    if point_scalars is not None:
+        s = vtkDoubleArray()
+        s.SetName("s")
+        for v in point_scalars:
+            s.InsertNextValue(v)
+        grid.GetPointData().SetScalars(s)
+    return grid
+
+
 def diagonal(bounds):
     return math.sqrt(sum((bounds[2 * i + 1] - bounds[2 * i]) ** 2 for i in range(3)))
 

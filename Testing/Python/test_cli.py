@@ -7,6 +7,7 @@ import subprocess
 
 import numpy as np
 import pytest
+from conftest import tet_grid
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 LAUNCHER = os.path.join(ROOT, "bin", "meray")
@@ -265,26 +266,11 @@ def test12_missing_build(tmp_path):
 
 def _write_grid(path, points, cells, values):
     """A .vtu of tetrahedra with the point array "s"."""
-    from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkPoints
-    from vtkmodules.vtkCommonDataModel import VTK_TETRA, vtkUnstructuredGrid
     from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
 
-    grid = vtkUnstructuredGrid()
-    pts = vtkPoints()
-    pts.SetDataTypeToDouble()
-    for p in points:
-        pts.InsertNextPoint(*p)
-    grid.SetPoints(pts)
-    for c in cells:
-        grid.InsertNextCell(VTK_TETRA, 4, list(c))
-    s = vtkDoubleArray()
-    s.SetName("s")
-    for v in values:
-        s.InsertNextValue(v)
-    grid.GetPointData().SetScalars(s)
     writer = vtkXMLUnstructuredGridWriter()
     writer.SetFileName(str(path))
-    writer.SetInputData(grid)
+    writer.SetInputData(tet_grid(points, cells, values))
     assert writer.Write() == 1
 
 

@@ -12,14 +12,14 @@ import numpy as np
 import pytest
 
 import meray
+from conftest import tet_grid
 from meray.options import MODES
 from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.vtkConstants import VTK_STRING
-from vtkmodules.vtkCommonCore import vtkCommand, vtkDoubleArray, vtkPoints, vtkStringArray
+from vtkmodules.vtkCommonCore import vtkCommand, vtkPoints, vtkStringArray
 from vtkmodules.vtkCommonDataModel import (
     VTK_QUADRATIC_TETRA,
-    VTK_TETRA,
     VTK_TRIANGLE,
     vtkCellArray,
     vtkImageData,
@@ -63,25 +63,6 @@ def copy_grid(grid):
     out = vtkUnstructuredGrid()
     out.DeepCopy(grid)
     return out
-
-
-def tet_grid(points, tets, point_scalars=None):
-    grid = vtkUnstructuredGrid()
-    pts = vtkPoints()
-    pts.SetDataTypeToDouble()
-    for p in points:
-        pts.InsertNextPoint(*p)
-    grid.SetPoints(pts)
-    grid.Allocate(len(tets))
-    for t in tets:
-        grid.InsertNextCell(VTK_TETRA, 4, list(t))
-    if point_scalars is not None:
-        s = vtkDoubleArray()
-        s.SetName("s")
-        for v in point_scalars:
-            s.InsertNextValue(v)
-        grid.GetPointData().SetScalars(s)
-    return grid
 
 
 def box_mesh(cells, bounds, value=1.0):
