@@ -557,6 +557,12 @@ vtkIdType vtkMERayVolumeMapper::GetLastVectorHandBackCount(int reason)
     v.DepthLimit };
   return reason >= 1 && reason <= 6 ? static_cast<vtkIdType>(counts[reason]) : 0;
 }
+vtkIdType vtkMERayVolumeMapper::GetLastVectorIntegrationCount(int reason)
+{
+  const meray::VectorWalkStatistics& v = this->Internal->Renderer.GetLastFrameStatistics().Vector;
+  constexpr int reasons = sizeof(v.Integrations) / sizeof(v.Integrations[0]);
+  return reason >= 0 && reason < reasons ? static_cast<vtkIdType>(v.Integrations[reason]) : 0;
+}
 vtkIdType vtkMERayVolumeMapper::GetLastLostRayCount()
 {
   return static_cast<vtkIdType>(this->Internal->Renderer.GetLastFrameStatistics().LostRays);

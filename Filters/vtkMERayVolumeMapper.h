@@ -368,7 +368,10 @@ public:
    * ran). Vectorised: cell steps the lanes decided, steps whose filter was uncertain (taken by
    * the exact scalar step), rays loaded into lanes, and why lane runs handed their rays back to
    * the scalar walk, by `reason`: 1 left the (visible) cells, 2 lost, 3 opaque, 4 stuck-walk
-   * budget, 5 another entry ahead (overlapping walks), 6 depth limit.
+   * budget, 5 another entry ahead (overlapping walks), 6 depth limit. The lanes' cell steps by
+   * who integrated them, `reason`: 0 the lanes themselves; the scalar code because 1 the step
+   * has no length, 2 the scalar entered another transfer-function piece, 3 the step is optically
+   * thick, 4 the integrator is not PreIntegrated.
    */
   const char* GetLastWalkPath();
   const char* GetLastScalarWalkReason();
@@ -376,6 +379,7 @@ public:
   vtkIdType GetLastVectorExactStepCount();
   vtkIdType GetLastVectorLaneCount();
   vtkIdType GetLastVectorHandBackCount(int reason);
+  vtkIdType GetLastVectorIntegrationCount(int reason);
   ///@}
 
   ///@{

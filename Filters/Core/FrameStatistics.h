@@ -47,6 +47,10 @@ struct VectorWalkStatistics
   std::uint64_t DepthLimit = 0; ///< ... that reached the depth limit (z-buffer)
   std::uint64_t Budget = 0;     ///< ... that ran out of the stuck-walk budget
   std::uint64_t Lost = 0;       ///< ... whose exact step found no exit
+  /// The lanes' cell steps by who integrated them and why (LaneIntegrationReason in
+  /// VectorWalk.h): [0] the lanes, [1..4] the scalar code: zero length, a new piece, thick,
+  /// another integrator.
+  std::uint64_t Integrations[5] = { 0, 0, 0, 0, 0 };
 };
 
 /// What one frame did and cost.

@@ -52,6 +52,8 @@ inline void AddStatistics(FrameStatistics& total, const ThreadScratch& s)
   total.Predicates.RefinedValues += s.Counters.RefinedValues;
   total.EntryBytes += s.PeakEntryBytes;
   VectorWalkStatistics& v = total.Vector;
+  static_assert(sizeof(v.Integrations) == IntegrationReasons * sizeof(v.Integrations[0]),
+    "one count per LaneIntegrationReason");
   const VectorWalkStatistics& t = s.Stats.Vector;
   v.Lanes += t.Lanes;
   v.Iterations += t.Iterations;
@@ -63,6 +65,10 @@ inline void AddStatistics(FrameStatistics& total, const ThreadScratch& s)
   v.DepthLimit += t.DepthLimit;
   v.Budget += t.Budget;
   v.Lost += t.Lost;
+  for (int k = 0; k < IntegrationReasons; ++k)
+  {
+    v.Integrations[k] += t.Integrations[k];
+  }
 }
 
 // The entries of the tile's pixels' rays into the faces binned to it, sorted by pixel and
@@ -199,6 +205,37 @@ inline void RayParameters(const PerspectiveRay& r, double& p, double& q)
   q = r.V;
 }
 
+// Lane l's integration state from its structs into the fields the lanes integrate on, and
+// back (LaneBlock: Sample, Acc).
+inline void PackIntegration(LaneBlock& b, int l)
+{
+  const ScalarSample& sample = b.Sample[l];
+  const RayAccumulator& acc = b.Acc[l];
+  b.SampleS[l] = sample.S;
+  b.SampleTau[l] = sample.Tau;
+  b.SampleW[l] = sample.W;
+  b.SampleInterval[l] = sample.Interval;
+  b.SampleHasRgb[l] = sample.HasRgb ? -1 : 0;
+  b.Alpha[l] = acc.Alpha;
+  b.PieceW[l] = acc.PieceW;
+  b.PieceSum[l] = acc.PieceSum;
+  b.Piece[l] = acc.Piece;
+}
+inline void UnpackIntegration(LaneBlock& b, int l)
+{
+  ScalarSample& sample = b.Sample[l];
+  RayAccumulator& acc = b.Acc[l];
+  sample.S = b.SampleS[l];
+  sample.Tau = b.SampleTau[l];
+  sample.W = b.SampleW[l];
+  sample.Interval = static_cast<int>(b.SampleInterval[l]);
+  sample.HasRgb = b.SampleHasRgb[l] != 0;
+  acc.Alpha = b.Alpha[l];
+  acc.PieceW = b.PieceW[l];
+  acc.PieceSum = b.PieceSum[l];
+  acc.Piece = static_cast<int>(b.Piece[l]);
+}
+
 // The vectorised walk's callbacks into the scalar code (VectorWalk.h).
 template <class Ray>
 struct LaneCalls
@@ -211,8 +248,10 @@ struct LaneCalls
   static void Integrate(void* user, LaneBlock& b, int l)
   {
     const Context& ctx = *static_cast<LaneCalls*>(user)->Ctx;
+    UnpackIntegration(b, l);
     IntegrateTetraCell(*ctx.Function, ctx.Integrator, ctx.PreIntegration, b.T0[l], b.T1[l], b.S1[l],
       b.Scale[l], b.Sample[l], b.Acc[l], b.Length[l]);
+    PackIntegration(b, l);
   }
 
   static bool Step(void* user, LaneBlock& b, int l)
@@ -302,6 +341,15 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
   frame.MaxOpacity = ctx.MaxOpacity;
   frame.Perspective = view.Type != Projection::Parallel;
   frame.FaceCache = ctx.Cache != nullptr;
+  const TransferFunction& tf = *ctx.Function;
+  frame.Breakpoints = tf.GetBreakpoints().data();
+  frame.InverseWidths = tf.GetInverseWidths();
+  frame.PieceValues = tf.PieceEnds(1);
+  frame.Breaks = tf.Size();
+  // Two breakpoints at least: the lanes' gathers read a piece's two ends even for lanes that
+  // do not use them.
+  frame.LaneIntegration = ctx.Integrator == IntegratorType::PreIntegrated && ctx.PreIntegration &&
+    frame.InverseWidths && frame.Breaks >= 2;
   block.Calls = LaneCallbacks{ &LaneCalls<Ray>::Integrate, &LaneCalls<Ray>::Step,
     &LaneCalls<Ray>::ExitDepth, &LaneCalls<Ray>::Escaped };
   block.User = &calls;
@@ -344,6 +392,7 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
     block.Steps[l] = 0;
     block.Sample[l] = w.Sample0;
     block.Acc[l] = lane.Acc;
+    PackIntegration(block, l);
     block.Length[l] = lane.Length;
     block.Active[l] = -1;
     ++vs.Lanes;
@@ -356,6 +405,7 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
     Walk& w = s.Walks[0];
     const std::int64_t outcome = block.Outcome[l];
     scratch.Stats.Steps += block.Steps[l];
+    UnpackIntegration(block, l);
     lane.Acc = block.Acc[l];
     lane.Length = block.Length[l];
     w.Sample0 = block.Sample[l];
@@ -455,6 +505,10 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
   vs.Iterations += block.Iterations;
   vs.Steps += block.VectorSteps;
   vs.ExactSteps += block.ExactSteps;
+  for (int k = 0; k < IntegrationReasons; ++k)
+  {
+    vs.Integrations[k] += block.Integrations[k];
+  }
   scratch.Counters.Evaluations += block.Evaluations;
 }
 

@@ -124,6 +124,12 @@ public:
   }
 
   const std::vector<double>& GetBreakpoints() const { return this->Breakpoints; }
+  /// 1 / (breakpoint k+1 - breakpoint k), as EvaluateOn uses it; null when some piece is too
+  /// narrow for its reciprocal (EvaluateOn divides then).
+  const double* GetInverseWidths() const
+  {
+    return this->NarrowPieces ? nullptr : this->InverseWidths.data();
+  }
   int Size() const { return static_cast<int>(this->Breakpoints.size()); }
   /// True when the attenuation is zero everywhere (nothing to integrate).
   bool IsTransparent() const { return this->MaxAttenuation <= 0.0; }

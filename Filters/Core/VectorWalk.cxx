@@ -192,6 +192,131 @@ MERAY_AVX2_INLINE D Side(const Point4& a, const Point4& b, I& positive, I& negat
   return value;
 }
 
+// Polynomials in Horner form, rounded step by step as the scalar code writes them.
+MERAY_AVX2_INLINE D MulAdd(D a, D x, D b) // a + x * b
+{
+  return _mm256_add_pd(a, _mm256_mul_pd(x, b));
+}
+MERAY_AVX2_INLINE D MulSub(D a, D x, D b) // a - x * b
+{
+  return _mm256_sub_pd(a, _mm256_mul_pd(x, b));
+}
+MERAY_AVX2_INLINE D Set(double v)
+{
+  return _mm256_set1_pd(v);
+}
+
+// ExpNegative(x) for x < 0.05: its Taylor polynomial, operation for operation.
+MERAY_AVX2_INLINE D ThinExpNegative(D x)
+{
+  D r = MulSub(Set(1.0 / 720.0), x, Set(1.0 / 5040.0));
+  r = MulSub(Set(1.0 / 120.0), x, r);
+  r = MulSub(Set(1.0 / 24.0), x, r);
+  r = MulSub(Set(1.0 / 6.0), x, r);
+  r = MulSub(Set(0.5), x, r);
+  r = MulSub(Set(1.0), x, r);
+  return MulSub(Set(1.0), x, r);
+}
+
+// ThinTransmittanceIntegral(x0, x1), operation for operation.
+MERAY_AVX2_INLINE D ThinFactor(D x0, D x1)
+{
+  D p0 = MulAdd(Set(-1.0 / 336.0), x1, Set(1.0 / 3456.0));
+  p0 = MulAdd(Set(1.0 / 40.0), x1, p0);
+  p0 = MulAdd(Set(-1.0 / 6.0), x1, p0);
+  p0 = MulAdd(Set(1.0), x1, p0);
+  D p1 = MulAdd(Set(-1.0 / 84.0), x1, Set(5.0 / 3456.0));
+  p1 = MulAdd(Set(3.0 / 40.0), x1, p1);
+  p1 = MulAdd(Set(-1.0 / 3.0), x1, p1);
+  D p2 = MulAdd(Set(-29.0 / 1680.0), x1, Set(23.0 / 8064.0));
+  p2 = MulAdd(Set(1.0 / 15.0), x1, p2);
+  const D p3 = MulAdd(Set(-1.0 / 105.0), x1, Set(65.0 / 24192.0));
+  D r = MulAdd(p3, x0, Set(1.0 / 945.0));
+  r = MulAdd(p2, x0, r);
+  r = MulAdd(p1, x0, r);
+  return MulAdd(p0, x0, r);
+}
+
+// Integration: IntegrateTetraCell for the active lanes. The lanes integrate the common step
+// of PreIntegrated themselves -- a segment of positive length whose end scalar stays strictly
+// inside the piece of its start (FindInterval's first case), on the piece the accumulator
+// holds open, optically thin (ThinDepth: ExpNegative's polynomial and F's series, no exp and
+// no table) -- with IntegrateRegrouped's arithmetic in its order, so bit for bit; every other
+// step (the scalar jumps, a piece opens or closes, a thick segment) goes to the scalar code.
+MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
+{
+  const LaneFrame& f = b.Frame;
+  I thin = _mm256_setzero_si256();
+  if (!f.LaneIntegration)
+  {
+    b.Integrations[IntegratedOther] += static_cast<std::uint64_t>(__builtin_popcount(Bits(active)));
+  }
+  else
+  {
+    const D zero = _mm256_setzero_pd();
+    const D t0 = LoadD(b.T0), t1 = LoadD(b.T1), s1 = LoadD(b.S1);
+    const D segment = _mm256_mul_pd(_mm256_sub_pd(t1, t0), LoadD(b.Scale));
+    const I lengthy = And(active, And(Cmp(t1, t0, _CMP_GT_OQ), Cmp(segment, zero, _CMP_GT_OQ)));
+    const I piece = LoadI(b.SampleInterval);
+    const I one = _mm256_set1_epi64x(1);
+    I lanes = And(lengthy, And(_mm256_cmpgt_epi64(piece, _mm256_setzero_si256()),
+                           _mm256_cmpgt_epi64(_mm256_set1_epi64x(f.Breaks), piece)));
+    lanes = And(lanes, Equal(piece, LoadI(b.Piece)));
+    const I index = Select(lanes, _mm256_sub_epi64(piece, one), _mm256_setzero_si256());
+    const D lo = GatherD(f.Breakpoints, index), hi = GatherD(f.Breakpoints + 1, index);
+    lanes = And(lanes, And(Cmp(lo, s1, _CMP_LT_OQ), Cmp(s1, hi, _CMP_LT_OQ)));
+    // AttenuationOn(piece, s1, w).
+    const D w = _mm256_mul_pd(_mm256_sub_pd(s1, lo), GatherD(f.InverseWidths, index));
+    const I ends = _mm256_slli_epi64(index, 3);
+    const D a = GatherD(f.PieceValues + 3, ends), bEnd = GatherD(f.PieceValues + 7, ends);
+    const D t = MulAdd(a, _mm256_sub_pd(bEnd, a), w);
+    const D tau = _mm256_and_pd(t, _mm256_cmp_pd(t, zero, _CMP_GT_OQ));
+    // IntegrateRegrouped's depths, transmittance and F.
+    const D x0 = _mm256_mul_pd(LoadD(b.SampleTau), segment), x1 = _mm256_mul_pd(tau, segment);
+    const D depth = _mm256_mul_pd(Set(0.5), _mm256_add_pd(x0, x1));
+    thin = And(lanes, Cmp(depth, Set(ThinDepth), _CMP_LT_OQ));
+    if (Bits(thin))
+    {
+      const I opaque = Cmp(depth, zero, _CMP_GT_OQ);
+      const D transmittance = Select(opaque, ThinExpNegative(depth), Set(1.0));
+      const D factor = Select(opaque, ThinFactor(x0, x1), Set(1.0));
+      const D alpha = LoadD(b.Alpha), fromW = LoadD(b.SampleW);
+      const D transparency = _mm256_sub_pd(Set(1.0), alpha);
+      const D term =
+        MulAdd(_mm256_sub_pd(fromW, LoadD(b.PieceW)), _mm256_sub_pd(w, fromW), factor);
+      Update(b.PieceSum, thin, MulAdd(LoadD(b.PieceSum), transparency, term));
+      Update(b.PieceW, thin, w);
+      Update(b.Alpha, thin, MulAdd(alpha, transparency, _mm256_sub_pd(Set(1.0), transmittance)));
+      Update(b.SampleS, thin, s1);
+      Update(b.SampleTau, thin, tau);
+      Update(b.SampleW, thin, w);
+      Update(b.SampleHasRgb, thin, _mm256_setzero_si256());
+      Update(b.Length, thin, _mm256_add_pd(LoadD(b.Length), segment));
+    }
+    const int activeBits = Bits(active), longBits = Bits(lengthy);
+    const int lanesBits = Bits(lanes), thinBits = Bits(thin);
+    b.Integrations[IntegratedInLanes] += static_cast<std::uint64_t>(__builtin_popcount(thinBits));
+    b.Integrations[IntegratedThick] +=
+      static_cast<std::uint64_t>(__builtin_popcount(lanesBits & ~thinBits));
+    b.Integrations[IntegratedNewPiece] +=
+      static_cast<std::uint64_t>(__builtin_popcount(longBits & ~lanesBits));
+    b.Integrations[IntegratedZeroLength] +=
+      static_cast<std::uint64_t>(__builtin_popcount(activeBits & ~longBits));
+  }
+  const int scalarBits = Bits(AndNot(thin, active));
+  if (!scalarBits)
+  {
+    return;
+  }
+  for (int l = 0; l < Lanes; ++l)
+  {
+    if (scalarBits & (1 << l))
+    {
+      b.Calls.Integrate(b.User, b, l);
+    }
+  }
+}
+
 template <bool Perspective>
 MERAY_AVX2 void RunLanes(LaneBlock& b)
 {
@@ -209,15 +334,9 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
   {
     I active = LoadI(b.Active);
     ++b.Iterations;
-    // Integrate(w, w.T1, ...): the lanes' own scalar integration, as RunTetra does it.
+    // Integrate(w, w.T1, ...), as RunTetra does it.
     const int activeBits = Bits(active);
-    for (int l = 0; l < Lanes; ++l)
-    {
-      if (activeBits & (1 << l))
-      {
-        b.Calls.Integrate(b.User, b, l);
-      }
-    }
+    IntegrateLanes(b, active);
     // Step(w, ok): leaving the mesh or its visible cells ends the lane's run.
     StoreI(reinterpret_cast<std::int64_t*>(b.Steps),
       _mm256_sub_epi64(LoadI(reinterpret_cast<const std::int64_t*>(b.Steps)), active));
@@ -429,14 +548,9 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
       Update(b.PS[j], k2, sp);
     }
     // Run's loop head: what is not the common case goes back to it.
-    alignas(32) double alpha[Lanes];
-    for (int l = 0; l < Lanes; ++l)
-    {
-      alpha[l] = b.Acc[l].Alpha;
-    }
     const D t1Out = LoadD(b.T1);
     const I budget = LoadI(b.Budget);
-    const I opaque = And(active, Cmp(LoadD(alpha), _mm256_set1_pd(f.MaxOpacity), _CMP_NLT_UQ));
+    const I opaque = And(active, Cmp(LoadD(b.Alpha), _mm256_set1_pd(f.MaxOpacity), _CMP_NLT_UQ));
     const I spent = AndNot(opaque, And(active, _mm256_cmpgt_epi64(_mm256_set1_epi64x(1), budget)));
     const I stopped = Or(opaque, spent);
     const I ahead = AndNot(stopped, And(active, Cmp(LoadD(b.TEntry), t1Out, _CMP_LT_OQ)));

@@ -59,6 +59,26 @@ struct LaneFrame
   double MaxOpacity;
   bool Perspective;
   bool FaceCache; // ME: exit depths from the face cache (through ExitDepth)
+  // The lanes integrate the common step themselves (PreIntegrated with its table, a piece's
+  // reciprocal widths): the transfer function's breakpoints, reciprocal widths and piece ends
+  // (TransferFunction::PieceEnds(1) on), its breakpoint count. Otherwise every step calls
+  // Integrate.
+  bool LaneIntegration;
+  const double* Breakpoints;
+  const double* InverseWidths;
+  const double* PieceValues;
+  std::int64_t Breaks;
+};
+
+// Why a lane's step was integrated by the scalar code (Integrate) rather than in the lanes.
+enum LaneIntegrationReason : int
+{
+  IntegratedInLanes = 0,
+  IntegratedZeroLength = 1, // no length along the ray: the scalar jumps (JumpToScalar)
+  IntegratedNewPiece = 2,   // the scalar left its transfer-function piece, or a piece opens
+  IntegratedThick = 3,      // optical depth >= ThinDepth: exp() and the table or the integral
+  IntegratedOther = 4,      // the integrator is not PreIntegrated with a table
+  IntegrationReasons = 5
 };
 
 struct LaneBlock;
@@ -67,7 +87,7 @@ struct LaneBlock;
 struct LaneCallbacks
 {
   // Integrates the lane's current cell (T0 to T1, the scalar ending at S1) into its sample and
-  // accumulator, as RunTetra does.
+  // accumulator, as RunTetra does (the lanes' steps the kernel does not integrate itself).
   void (*Integrate)(void* user, LaneBlock& block, int lane);
   // The exact scalar step of the lane's cell (Cell, entry Ids/Values/P, T0, S0); writes the
   // exit into the Exit* fields and T1, S1, TMax; false: no exit (a lost walk).
@@ -101,15 +121,24 @@ struct alignas(32) LaneBlock
   std::int64_t ExitApex[Lanes], ExitK[Lanes], ExitFace[Lanes];
   double ExitPX[Lanes], ExitPY[Lanes], ExitPMX[Lanes], ExitPMY[Lanes];
   double ExitSideK1[Lanes], ExitSideK[Lanes];
-  // Each lane's own integration state: the scalar path's structs.
+  // Each lane's own integration state: the scalar path's structs, whose fields a step changes
+  // held apart while the lane runs (the lanes integrate on them; PackIntegration and
+  // UnpackIntegration in TileRendering.h move them): Sample's S, Interval, Tau, W, HasRgb and
+  // Acc's Alpha, Piece, PieceW, PieceSum. Sample's Rgb and Acc's Color, PieceEnds, PieceW0,
+  // PieceT0 stay in the structs (only the scalar code changes them).
   ScalarSample Sample[Lanes];
   RayAccumulator Acc[Lanes];
+  double SampleS[Lanes], SampleTau[Lanes], SampleW[Lanes];
+  std::int64_t SampleInterval[Lanes], SampleHasRgb[Lanes];
+  double Alpha[Lanes], PieceW[Lanes], PieceSum[Lanes];
+  std::int64_t Piece[Lanes];
   double Length[Lanes];
   // Counters of the lanes' work (summed into FrameStatistics by the caller).
   std::uint64_t Iterations = 0; // kernel loop iterations (four lane slots each)
   std::uint64_t VectorSteps = 0;
   std::uint64_t ExactSteps = 0;  // steps whose filter was uncertain: done by Step
   std::uint64_t Evaluations = 0; // side tests the kernel decided (PredicateCounters)
+  std::uint64_t Integrations[IntegrationReasons] = {}; // steps integrated, by where and why
   LaneFrame Frame;
   LaneCallbacks Calls;
   void* User = nullptr;

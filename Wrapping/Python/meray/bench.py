@@ -85,6 +85,8 @@ COVER_THRESHOLD = 2.0  # ... or coverage differs where the brighter image is >= 
 
 # vtkMERayVolumeMapper::GetLastVectorHandBackCount's reasons 1, 2, ...
 VECTOR_HAND_BACKS = ("left_cells", "lost", "opaque", "budget", "entry_ahead", "depth_limit")
+# Who integrated the lanes' steps (GetLastVectorIntegrationCount's reasons).
+VECTOR_INTEGRATIONS = ("lanes", "zero_length", "new_piece", "thick", "other_integrator")
 
 
 def load_scene(meray, spec):
@@ -300,6 +302,8 @@ def worker(spec):
                 vector_lanes=mapper.GetLastVectorLaneCount(),
                 vector_hand_backs={name: mapper.GetLastVectorHandBackCount(k + 1) for k, name in
                                    enumerate(VECTOR_HAND_BACKS)},
+                vector_integrations={name: mapper.GetLastVectorIntegrationCount(k) for k, name in
+                                     enumerate(VECTOR_INTEGRATIONS)},
             )
         return rec
 
@@ -979,8 +983,10 @@ def main(argv=None):
             later = result["later"]
             extra += f", walk: {later['walk']}"
             if later["walk"] == "avx2" and later["steps"]:
+                integrated = later["vector_integrations"]
                 extra += (f" ({100 * later['vector_steps'] / later['steps']:.1f} % of steps in lanes, "
-                          f"{later['vector_exact_steps']} exact)")
+                          f"{later['vector_exact_steps']} exact, "
+                          f"{100 * integrated['lanes'] / later['steps']:.1f} % integrated in lanes)")
             elif later["scalar_walk_reason"]:
                 extra += f" ({later['scalar_walk_reason']})"
         bar.print(f"{prefix} {tag}: first {result['first']['seconds']:.2f} s, later {result['later']['seconds']:.2f} s, "

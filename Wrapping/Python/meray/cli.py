@@ -824,6 +824,7 @@ def run_render(args, out=sys.stdout):
                 "scalar_walk_reason": mapper.GetLastScalarWalkReason(),
                 "vector_steps": mapper.GetLastVectorStepCount(),
                 "vector_exact_steps": mapper.GetLastVectorExactStepCount(),
+                "vector_integrated": mapper.GetLastVectorIntegrationCount(0),
             })
             if args.orbit:
                 _write_image(output % frame, image, args.background)
@@ -854,8 +855,10 @@ def run_render(args, out=sys.stdout):
         last = frames[-1]
         if last["walk"] == "avx2":
             share = 100 * last["vector_steps"] / last["steps"] if last["steps"] else 0.0
+            integrated = 100 * last["vector_integrated"] / last["steps"] if last["steps"] else 0.0
             say(f"walk: avx2 (4 rays per lane block; {share:.1f} % of cell steps in lanes, "
-                f"{last['vector_exact_steps']:,} exact steps)")
+                f"{last['vector_exact_steps']:,} exact steps, {integrated:.1f} % integrated "
+                "in lanes)")
         else:
             say("walk: scalar" + (f" ({last['scalar_walk_reason']})"
                                   if last["scalar_walk_reason"] else ""))
