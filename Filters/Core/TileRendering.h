@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -207,10 +208,24 @@ inline void RayParameters(const PerspectiveRay& r, double& p, double& q)
 
 // Lane l's integration state from its structs into the fields the lanes integrate on, and
 // back (LaneBlock: Sample, Acc).
-inline void PackIntegration(LaneBlock& b, int l)
+inline void PackIntegration(const TransferFunction& tf, LaneBlock& b, int l)
 {
   const ScalarSample& sample = b.Sample[l];
   const RayAccumulator& acc = b.Acc[l];
+  const int piece = sample.Interval;
+  if (piece > 0 && piece < tf.Size() && tf.GetInverseWidths())
+  {
+    const double* ends = tf.PieceEnds(piece);
+    b.PieceLo[l] = tf.GetBreakpoints()[piece - 1];
+    b.PieceHi[l] = tf.GetBreakpoints()[piece];
+    b.PieceInverseWidth[l] = tf.GetInverseWidths()[piece - 1];
+    b.PieceTau0[l] = ends[3];
+    b.PieceTau1[l] = ends[7];
+  }
+  else
+  {
+    b.PieceLo[l] = b.PieceHi[l] = std::numeric_limits<double>::quiet_NaN();
+  }
   b.SampleS[l] = sample.S;
   b.SampleTau[l] = sample.Tau;
   b.SampleW[l] = sample.W;
@@ -219,9 +234,11 @@ inline void PackIntegration(LaneBlock& b, int l)
   b.Alpha[l] = acc.Alpha;
   b.PieceW[l] = acc.PieceW;
   b.PieceSum[l] = acc.PieceSum;
+  b.PieceW0[l] = acc.PieceW0;
+  b.PieceT0[l] = acc.PieceT0;
   b.Piece[l] = acc.Piece;
 }
-inline void UnpackIntegration(LaneBlock& b, int l)
+inline void UnpackIntegration(const TransferFunction& tf, LaneBlock& b, int l)
 {
   ScalarSample& sample = b.Sample[l];
   RayAccumulator& acc = b.Acc[l];
@@ -233,7 +250,10 @@ inline void UnpackIntegration(LaneBlock& b, int l)
   acc.Alpha = b.Alpha[l];
   acc.PieceW = b.PieceW[l];
   acc.PieceSum = b.PieceSum[l];
+  acc.PieceW0 = b.PieceW0[l];
+  acc.PieceT0 = b.PieceT0[l];
   acc.Piece = static_cast<int>(b.Piece[l]);
+  acc.PieceEnds = acc.Piece >= 0 ? tf.PieceEnds(acc.Piece) : nullptr;
 }
 
 // The vectorised walk's callbacks into the scalar code (VectorWalk.h).
@@ -248,10 +268,10 @@ struct LaneCalls
   static void Integrate(void* user, LaneBlock& b, int l)
   {
     const Context& ctx = *static_cast<LaneCalls*>(user)->Ctx;
-    UnpackIntegration(b, l);
+    UnpackIntegration(*ctx.Function, b, l);
     IntegrateTetraCell(*ctx.Function, ctx.Integrator, ctx.PreIntegration, b.T0[l], b.T1[l], b.S1[l],
       b.Scale[l], b.Sample[l], b.Acc[l], b.Length[l]);
-    PackIntegration(b, l);
+    PackIntegration(*ctx.Function, b, l);
   }
 
   static bool Step(void* user, LaneBlock& b, int l)
@@ -342,14 +362,8 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
   frame.Perspective = view.Type != Projection::Parallel;
   frame.FaceCache = ctx.Cache != nullptr;
   const TransferFunction& tf = *ctx.Function;
-  frame.Breakpoints = tf.GetBreakpoints().data();
-  frame.InverseWidths = tf.GetInverseWidths();
-  frame.PieceValues = tf.PieceEnds(1);
-  frame.Breaks = tf.Size();
-  // Two breakpoints at least: the lanes' gathers read a piece's two ends even for lanes that
-  // do not use them.
-  frame.LaneIntegration = ctx.Integrator == IntegratorType::PreIntegrated && ctx.PreIntegration &&
-    frame.InverseWidths && frame.Breaks >= 2;
+  frame.LaneIntegration =
+    ctx.Integrator == IntegratorType::PreIntegrated && ctx.PreIntegration && tf.GetInverseWidths();
   block.Calls = LaneCallbacks{ &LaneCalls<Ray>::Integrate, &LaneCalls<Ray>::Step,
     &LaneCalls<Ray>::ExitDepth, &LaneCalls<Ray>::Escaped };
   block.User = &calls;
@@ -392,7 +406,7 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
     block.Steps[l] = 0;
     block.Sample[l] = w.Sample0;
     block.Acc[l] = lane.Acc;
-    PackIntegration(block, l);
+    PackIntegration(tf, block, l);
     block.Length[l] = lane.Length;
     block.Active[l] = -1;
     ++vs.Lanes;
@@ -405,7 +419,7 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
     Walk& w = s.Walks[0];
     const std::int64_t outcome = block.Outcome[l];
     scratch.Stats.Steps += block.Steps[l];
-    UnpackIntegration(block, l);
+    UnpackIntegration(tf, block, l);
     lane.Acc = block.Acc[l];
     lane.Length = block.Length[l];
     w.Sample0 = block.Sample[l];

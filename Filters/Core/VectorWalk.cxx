@@ -257,19 +257,17 @@ MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
     const D t0 = LoadD(b.T0), t1 = LoadD(b.T1), s1 = LoadD(b.S1);
     const D segment = _mm256_mul_pd(_mm256_sub_pd(t1, t0), LoadD(b.Scale));
     const I lengthy = And(active, And(Cmp(t1, t0, _CMP_GT_OQ), Cmp(segment, zero, _CMP_GT_OQ)));
-    const I piece = LoadI(b.SampleInterval);
-    const I one = _mm256_set1_epi64x(1);
-    I lanes = And(lengthy, And(_mm256_cmpgt_epi64(piece, _mm256_setzero_si256()),
-                           _mm256_cmpgt_epi64(_mm256_set1_epi64x(f.Breaks), piece)));
-    lanes = And(lanes, Equal(piece, LoadI(b.Piece)));
-    const I index = Select(lanes, _mm256_sub_epi64(piece, one), _mm256_setzero_si256());
-    const D lo = GatherD(f.Breakpoints, index), hi = GatherD(f.Breakpoints + 1, index);
-    lanes = And(lanes, And(Cmp(lo, s1, _CMP_LT_OQ), Cmp(s1, hi, _CMP_LT_OQ)));
+    // The scalar stays strictly inside the sample's piece (FindInterval's first case), on the
+    // piece the accumulator holds open, or none is open (IntegrateRegrouped opens it).
+    const D lo = LoadD(b.PieceLo), hi = LoadD(b.PieceHi);
+    const I piece = LoadI(b.SampleInterval), open = LoadI(b.Piece);
+    const I opening = Equal(open, _mm256_set1_epi64x(-1));
+    const I lanes = And(And(lengthy, Or(Equal(piece, open), opening)),
+      And(Cmp(lo, s1, _CMP_LT_OQ), Cmp(s1, hi, _CMP_LT_OQ)));
     // AttenuationOn(piece, s1, w).
-    const D w = _mm256_mul_pd(_mm256_sub_pd(s1, lo), GatherD(f.InverseWidths, index));
-    const I ends = _mm256_slli_epi64(index, 3);
-    const D a = GatherD(f.PieceValues + 3, ends), bEnd = GatherD(f.PieceValues + 7, ends);
-    const D t = MulAdd(a, _mm256_sub_pd(bEnd, a), w);
+    const D w = _mm256_mul_pd(_mm256_sub_pd(s1, lo), LoadD(b.PieceInverseWidth));
+    const D a = LoadD(b.PieceTau0);
+    const D t = MulAdd(a, _mm256_sub_pd(LoadD(b.PieceTau1), a), w);
     const D tau = _mm256_and_pd(t, _mm256_cmp_pd(t, zero, _CMP_GT_OQ));
     // IntegrateRegrouped's depths, transmittance and F.
     const D x0 = _mm256_mul_pd(LoadD(b.SampleTau), segment), x1 = _mm256_mul_pd(tau, segment);
@@ -282,6 +280,15 @@ MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
       const D factor = Select(opaque, ThinFactor(x0, x1), Set(1.0));
       const D alpha = LoadD(b.Alpha), fromW = LoadD(b.SampleW);
       const D transparency = _mm256_sub_pd(Set(1.0), alpha);
+      const I opens = And(thin, opening);
+      if (Bits(opens))
+      {
+        Update(b.Piece, opens, piece);
+        Update(b.PieceW0, opens, fromW);
+        Update(b.PieceW, opens, fromW);
+        Update(b.PieceT0, opens, transparency);
+        Update(b.PieceSum, opens, zero);
+      }
       const D term =
         MulAdd(_mm256_sub_pd(fromW, LoadD(b.PieceW)), _mm256_sub_pd(w, fromW), factor);
       Update(b.PieceSum, thin, MulAdd(LoadD(b.PieceSum), transparency, term));

@@ -60,14 +60,8 @@ struct LaneFrame
   bool Perspective;
   bool FaceCache; // ME: exit depths from the face cache (through ExitDepth)
   // The lanes integrate the common step themselves (PreIntegrated with its table, a piece's
-  // reciprocal widths): the transfer function's breakpoints, reciprocal widths and piece ends
-  // (TransferFunction::PieceEnds(1) on), its breakpoint count. Otherwise every step calls
-  // Integrate.
+  // reciprocal widths); otherwise every step calls Integrate.
   bool LaneIntegration;
-  const double* Breakpoints;
-  const double* InverseWidths;
-  const double* PieceValues;
-  std::int64_t Breaks;
 };
 
 // Why a lane's step was integrated by the scalar code (Integrate) rather than in the lanes.
@@ -130,8 +124,13 @@ struct alignas(32) LaneBlock
   RayAccumulator Acc[Lanes];
   double SampleS[Lanes], SampleTau[Lanes], SampleW[Lanes];
   std::int64_t SampleInterval[Lanes], SampleHasRgb[Lanes];
-  double Alpha[Lanes], PieceW[Lanes], PieceSum[Lanes];
+  double Alpha[Lanes], PieceW[Lanes], PieceSum[Lanes], PieceW0[Lanes], PieceT0[Lanes];
   std::int64_t Piece[Lanes];
+  // The transfer function on the sample's piece, so that a step reads no table: its
+  // breakpoints (NaN on the outer pieces: no step stays inside them in the lanes), reciprocal
+  // width and attenuations at w = 0 and 1.
+  double PieceLo[Lanes], PieceHi[Lanes], PieceInverseWidth[Lanes];
+  double PieceTau0[Lanes], PieceTau1[Lanes];
   double Length[Lanes];
   // Counters of the lanes' work (summed into FrameStatistics by the caller).
   std::uint64_t Iterations = 0; // kernel loop iterations (four lane slots each)
