@@ -477,20 +477,25 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     Update(b.T1, decided, t1);
     Update(b.S1, decided, s1);
     Update(b.TMax, decided, tMax);
-    Update(b.ExitApex, decided, apex);
-    Update(b.ExitK, decided, k);
-    Update(b.ExitFace, decided, face);
-    Update(b.ExitPX, decided, rp.X);
-    Update(b.ExitPY, decided, rp.Y);
-    Update(b.ExitPMX, decided, rp.MX);
-    Update(b.ExitPMY, decided, rp.MY);
-    Update(b.ExitSideK1, decided, sideK1);
-    Update(b.ExitSideK, decided, sideK);
     const int decidedBits = Bits(decided);
     b.Evaluations += 3 * static_cast<std::uint64_t>(__builtin_popcount(decidedBits));
     b.VectorSteps += static_cast<std::uint64_t>(__builtin_popcount(decidedBits));
+    // The exit in TetraExit's terms: the lanes' own, or the exact step's, which the Exit*
+    // fields pass.
+    I exitApex = apex, exitK = k, exitFace = face;
+    D exitPX = rp.X, exitPY = rp.Y, exitPMX = rp.MX, exitPMY = rp.MY;
+    D exitSideK1 = sideK1, exitSideK = sideK;
     if (const int exactBits = Bits(exact))
     {
+      StoreI(b.ExitApex, apex);
+      StoreI(b.ExitK, k);
+      StoreI(b.ExitFace, face);
+      StoreD(b.ExitPX, rp.X);
+      StoreD(b.ExitPY, rp.Y);
+      StoreD(b.ExitPMX, rp.MX);
+      StoreD(b.ExitPMY, rp.MY);
+      StoreD(b.ExitSideK1, sideK1);
+      StoreD(b.ExitSideK, sideK);
       for (int l = 0; l < Lanes; ++l)
       {
         if (exactBits & (1 << l))
@@ -504,13 +509,20 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
         }
       }
       active = And(active, LoadI(b.Active));
+      exitApex = LoadI(b.ExitApex);
+      exitK = LoadI(b.ExitK);
+      exitFace = LoadI(b.ExitFace);
+      exitPX = LoadD(b.ExitPX);
+      exitPY = LoadD(b.ExitPY);
+      exitPMX = LoadD(b.ExitPMX);
+      exitPMY = LoadD(b.ExitPMY);
+      exitSideK1 = LoadD(b.ExitSideK1);
+      exitSideK = LoadD(b.ExitSideK);
     }
     // The entry of the next cell, in place: the exit face is the entry with the apex in the
     // slot of X_k+2.
-    const I ek = LoadI(b.ExitK);
-    const I e0 = Equal(ek, zeroI), e1 = Equal(ek, _mm256_set1_epi64x(1));
-    const I e2 = Equal(ek, _mm256_set1_epi64x(2));
-    const I exitFace = LoadI(b.ExitFace);
+    const I e0 = Equal(exitK, zeroI), e1 = Equal(exitK, _mm256_set1_epi64x(1));
+    const I e2 = Equal(exitK, _mm256_set1_epi64x(2));
     const I slot = _mm256_add_epi64(_mm256_slli_epi64(cell, 2), exitFace);
     const I offset = Select(active, _mm256_mul_epu32(slot, neighborWidth), zeroI);
     const __m128i raw =
@@ -537,20 +549,17 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     Update(b.Face, active, exitFace);
     const I slotK2[3] = { e1, e2, e0 }; // corner j is X_k+2
     const I slotK1[3] = { e2, e0, e1 }; // corner j is X_k+1
-    const I apexOut = LoadI(b.ExitApex);
-    const D sideK1Out = LoadD(b.ExitSideK1), sideKOut = Negate(LoadD(b.ExitSideK));
-    const D px = LoadD(b.ExitPX), py = LoadD(b.ExitPY), pmx = LoadD(b.ExitPMX);
-    const D pmy = LoadD(b.ExitPMY);
+    const D sideKOut = Negate(exitSideK);
     for (int j = 0; j < 3; ++j)
     {
       const I k2 = And(active, slotK2[j]), k1 = And(active, slotK1[j]);
-      Update(b.Ids[j], k2, apexOut);
-      Update(b.Values[j], k1, sideK1Out);
+      Update(b.Ids[j], k2, exitApex);
+      Update(b.Values[j], k1, exitSideK1);
       Update(b.Values[j], k2, sideKOut);
-      Update(b.PX[j], k2, px);
-      Update(b.PY[j], k2, py);
-      Update(b.PMX[j], k2, pmx);
-      Update(b.PMY[j], k2, pmy);
+      Update(b.PX[j], k2, exitPX);
+      Update(b.PY[j], k2, exitPY);
+      Update(b.PMX[j], k2, exitPMX);
+      Update(b.PMY[j], k2, exitPMY);
       Update(b.PZ[j], k2, az);
       Update(b.PS[j], k2, sp);
     }
