@@ -224,4 +224,50 @@ void IntegrateSegment(IntegratorType type, const TransferFunction& tf, double s0
   }
 }
 
+void IntegrateCrossingRegrouped(IntegratorType type, const TransferFunction& tf, double s0,
+  double s1, double length, RayAccumulator& acc, const PreIntegrationTable* table)
+{
+  // IntegrateSegment's split, part for part.
+  const std::vector<double>& breaks = tf.GetBreakpoints();
+  const bool increasing = s1 > s0;
+  const double lo = increasing ? s0 : s1, hi = increasing ? s1 : s0;
+  auto first = std::upper_bound(breaks.begin(), breaks.end(), lo);
+  auto last = std::lower_bound(breaks.begin(), breaks.end(), hi);
+  const std::ptrdiff_t count = last - first;
+  double fromS = s0, fromF = 0.0;
+  for (std::ptrdiff_t k = 0; k <= count; ++k)
+  {
+    double toS, toF;
+    if (k < count)
+    {
+      toS = increasing ? first[k] : first[count - 1 - k];
+      toF = (toS - s0) / (s1 - s0);
+    }
+    else
+    {
+      toS = s1;
+      toF = 1.0;
+    }
+    const int interval = tf.FindInterval(0.5 * (fromS + toS));
+    ScalarSample from, to;
+    from.S = fromS;
+    from.Interval = interval;
+    from.Tau = tf.AttenuationOn(interval, fromS, from.W);
+    to.S = toS;
+    to.Interval = interval;
+    to.Tau = tf.AttenuationOn(interval, toS, to.W);
+    const double part = length * (toF - fromF);
+    if (!IntegrateRegrouped(type, tf, from, to, part, acc, table))
+    {
+      double c0[3], c1[3], tau0, tau1, color[3], alpha;
+      tf.EvaluateOn(interval, fromS, c0, tau0);
+      tf.EvaluateOn(interval, toS, c1, tau1);
+      IntegratePiece(type, table, part, c0, tau0, c1, tau1, color, alpha);
+      Composite(acc, color, alpha);
+    }
+    fromS = toS;
+    fromF = toF;
+  }
+}
+
 } // namespace meray

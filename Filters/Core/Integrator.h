@@ -342,6 +342,14 @@ MERAY_ALWAYS_INLINE bool IntegrateRegrouped(IntegratorType type, const TransferF
   return true;
 }
 
+/// IntegrateRegrouped for a segment whose scalar crosses breakpoints of the transfer function
+/// (from.Interval != to.Interval): split there as IntegrateSegment splits it, each part
+/// integrated regrouped on its own piece (a part IntegrateRegrouped refuses, composited as
+/// IntegrateSegment does). The walk's crossing: its pieces stay open, so the step after it goes
+/// on in the piece it entered. Out of line: a ray crosses a few breakpoints only.
+void IntegrateCrossingRegrouped(IntegratorType type, const TransferFunction& tf, double s0,
+  double s1, double length, RayAccumulator& acc, const PreIntegrationTable* table);
+
 } // namespace meray
 
 #endif

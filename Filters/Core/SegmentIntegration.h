@@ -32,7 +32,16 @@ MERAY_ALWAYS_INLINE void IntegrateLinearScalar(const TransferFunction& tf, Integ
   SampleAttenuation(tf, s1, sample.Interval, end);
   if (!IntegrateRegrouped(type, tf, sample, end, length, acc, table))
   {
-    IntegrateSamples(type, tf, sample, end, length, acc, table);
+    const bool regrouped =
+      (type == IntegratorType::PreIntegrated && table) || type == IntegratorType::Linear;
+    if (regrouped && sample.Interval != end.Interval && length > 0.0)
+    {
+      IntegrateCrossingRegrouped(type, tf, sample.S, s1, length, acc, table);
+    }
+    else
+    {
+      IntegrateSamples(type, tf, sample, end, length, acc, table);
+    }
   }
   sample = end;
 }

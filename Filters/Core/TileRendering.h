@@ -231,6 +231,10 @@ inline void PackIntegration(const TransferFunction& tf, LaneBlock& b, int l)
   b.SampleW[l] = sample.W;
   b.SampleInterval[l] = sample.Interval;
   b.SampleHasRgb[l] = sample.HasRgb ? -1 : 0;
+  for (int k = 0; k < 3; ++k)
+  {
+    b.Color[k][l] = acc.Color[k];
+  }
   b.Alpha[l] = acc.Alpha;
   b.PieceW[l] = acc.PieceW;
   b.PieceSum[l] = acc.PieceSum;
@@ -247,6 +251,10 @@ inline void UnpackIntegration(const TransferFunction& tf, LaneBlock& b, int l)
   sample.W = b.SampleW[l];
   sample.Interval = static_cast<int>(b.SampleInterval[l]);
   sample.HasRgb = b.SampleHasRgb[l] != 0;
+  for (int k = 0; k < 3; ++k)
+  {
+    acc.Color[k] = b.Color[k][l];
+  }
   acc.Alpha = b.Alpha[l];
   acc.PieceW = b.PieceW[l];
   acc.PieceSum = b.PieceSum[l];
@@ -364,6 +372,10 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
   const TransferFunction& tf = *ctx.Function;
   frame.LaneIntegration =
     ctx.Integrator == IntegratorType::PreIntegrated && ctx.PreIntegration && tf.GetInverseWidths();
+  frame.Breakpoints = tf.GetBreakpoints().data();
+  frame.Breaks = tf.Size();
+  frame.InverseWidths = tf.GetInverseWidths();
+  frame.PieceValues = tf.PieceEnds(1);
   block.Calls = LaneCallbacks{ &LaneCalls<Ray>::Integrate, &LaneCalls<Ray>::Step,
     &LaneCalls<Ray>::ExitDepth, &LaneCalls<Ray>::Escaped };
   block.User = &calls;

@@ -237,16 +237,145 @@ MERAY_AVX2_INLINE D ThinFactor(D x0, D x1)
   return MulAdd(p0, x0, r);
 }
 
-// Integration: IntegrateTetraCell for the active lanes. The lanes integrate the common step
-// of PreIntegrated themselves -- a segment of positive length whose end scalar stays strictly
-// inside the piece of its start (FindInterval's first case), on the piece the accumulator
-// holds open, optically thin (ThinDepth: ExpNegative's polynomial and F's series, no exp and
-// no table) -- with IntegrateRegrouped's arithmetic in its order, so bit for bit; every other
-// step (the scalar jumps, a piece opens or closes, a thick segment) goes to the scalar code.
+// IntegrateRegrouped's update of the open piece by a thin part (depth < ThinDepth) from w
+// `fromW` to `toW`: its sum, last w and the alpha.
+MERAY_AVX2_INLINE void ThinPart(
+  D depth, D x0, D x1, D fromW, D toW, D& pieceW, D& pieceSum, D& alpha)
+{
+  const I positive = Cmp(depth, _mm256_setzero_pd(), _CMP_GT_OQ);
+  const D transmittance = Select(positive, ThinExpNegative(depth), Set(1.0));
+  const D factor = Select(positive, ThinFactor(x0, x1), Set(1.0));
+  const D transparency = _mm256_sub_pd(Set(1.0), alpha);
+  const D term = MulAdd(_mm256_sub_pd(fromW, pieceW), _mm256_sub_pd(toW, fromW), factor);
+  pieceSum = MulAdd(pieceSum, transparency, term);
+  pieceW = toW;
+  alpha = MulAdd(alpha, transparency, _mm256_sub_pd(Set(1.0), transmittance));
+}
+
+// AttenuationOn on a piece from lo with reciprocal width `inverse` and attenuations tau0, tau1
+// at its ends: the attenuation at s, and w.
+MERAY_AVX2_INLINE D PieceAttenuation(D s, D lo, D inverse, D tau0, D tau1, D& w)
+{
+  w = _mm256_mul_pd(_mm256_sub_pd(s, lo), inverse);
+  const D t = MulAdd(tau0, _mm256_sub_pd(tau1, tau0), w);
+  return _mm256_and_pd(t, _mm256_cmp_pd(t, _mm256_setzero_pd(), _CMP_GT_OQ));
+}
+
+MERAY_AVX2_INLINE D Thin(D tau0, D tau1, D length, D& x0, D& x1, I& thin)
+{
+  x0 = _mm256_mul_pd(tau0, length);
+  x1 = _mm256_mul_pd(tau1, length);
+  const D depth = _mm256_mul_pd(Set(0.5), _mm256_add_pd(x0, x1));
+  thin = And(thin, Cmp(depth, Set(ThinDepth), _CMP_LT_OQ));
+  return depth;
+}
+
+// The lanes of `lanes` whose segment crosses one breakpoint from the sample's piece p into its
+// neighbour q, both parts thin: IntegrateCrossingRegrouped (IntegrateSegment's split, each part
+// regrouped: p's part, ClosePiece, q opened, q's part), operation for operation. Returns the
+// lanes integrated; the others are left as they were.
+MERAY_AVX2_INLINE I CrossLanes(LaneBlock& b, I lanes, D s1, D segment, I opening)
+{
+  const LaneFrame& f = b.Frame;
+  const D zero = _mm256_setzero_pd();
+  const I one = _mm256_set1_epi64x(1);
+  const D s0 = LoadD(b.SampleS), lo = LoadD(b.PieceLo), hi = LoadD(b.PieceHi);
+  const I piece = LoadI(b.SampleInterval);
+  const I up = Cmp(s1, hi, _CMP_GT_OQ);
+  const D cross = Select(up, hi, lo);
+  const I q = Select(up, _mm256_add_epi64(piece, one), _mm256_sub_epi64(piece, one));
+  lanes = And(lanes, And(And(Cmp(lo, s0, _CMP_LT_OQ), Cmp(s0, hi, _CMP_LT_OQ)),
+                       Or(up, Cmp(s1, lo, _CMP_LT_OQ))));
+  lanes = And(lanes, And(_mm256_cmpgt_epi64(q, _mm256_setzero_si256()),
+                       _mm256_cmpgt_epi64(_mm256_set1_epi64x(f.Breaks), q)));
+  if (!Bits(lanes))
+  {
+    return lanes;
+  }
+  const I qIndex = Select(lanes, _mm256_sub_epi64(q, one), _mm256_setzero_si256());
+  const I qEnds = _mm256_slli_epi64(qIndex, 3);
+  const D qLo = GatherD(f.Breakpoints, qIndex), qHi = GatherD(f.Breakpoints + 1, qIndex);
+  const D qInverse = GatherD(f.InverseWidths, qIndex);
+  const D qTau0 = GatherD(f.PieceValues + 3, qEnds), qTau1 = GatherD(f.PieceValues + 7, qEnds);
+  lanes = And(lanes, And(Cmp(qLo, s1, _CMP_LT_OQ), Cmp(s1, qHi, _CMP_LT_OQ)));
+  // IntegrateSegment's split: the parts' pieces from their midpoints, their lengths.
+  const D mid0 = _mm256_mul_pd(Set(0.5), _mm256_add_pd(s0, cross));
+  const D mid1 = _mm256_mul_pd(Set(0.5), _mm256_add_pd(cross, s1));
+  lanes = And(lanes, And(Cmp(lo, mid0, _CMP_LT_OQ), Cmp(mid0, hi, _CMP_LT_OQ)));
+  lanes = And(lanes, And(Cmp(qLo, mid1, _CMP_LT_OQ), Cmp(mid1, qHi, _CMP_LT_OQ)));
+  const D toF = _mm256_div_pd(_mm256_sub_pd(cross, s0), _mm256_sub_pd(s1, s0));
+  const D length0 = _mm256_mul_pd(segment, toF);
+  const D length1 = _mm256_mul_pd(segment, _mm256_sub_pd(Set(1.0), toF));
+  lanes = And(lanes, And(Cmp(length0, zero, _CMP_GT_OQ), Cmp(length1, zero, _CMP_GT_OQ)));
+  D w0, wq0, wq1, x0, x1, y0, y1;
+  const D tauCross = PieceAttenuation(
+    cross, lo, LoadD(b.PieceInverseWidth), LoadD(b.PieceTau0), LoadD(b.PieceTau1), w0);
+  const D depth0 = Thin(LoadD(b.SampleTau), tauCross, length0, x0, x1, lanes);
+  const D qTauFrom = PieceAttenuation(cross, qLo, qInverse, qTau0, qTau1, wq0);
+  const D qTauTo = PieceAttenuation(s1, qLo, qInverse, qTau0, qTau1, wq1);
+  const D depth1 = Thin(qTauFrom, qTauTo, length1, y0, y1, lanes);
+  if (!Bits(lanes))
+  {
+    return lanes;
+  }
+  // p's part, the piece opened first where none is.
+  D alpha = LoadD(b.Alpha);
+  const D fromW = LoadD(b.SampleW);
+  const D w0Open = Select(opening, fromW, LoadD(b.PieceW0));
+  const D t0Open = Select(opening, _mm256_sub_pd(Set(1.0), alpha), LoadD(b.PieceT0));
+  D pieceW = Select(opening, fromW, LoadD(b.PieceW));
+  D pieceSum = Select(opening, zero, LoadD(b.PieceSum));
+  ThinPart(depth0, x0, x1, fromW, w0, pieceW, pieceSum, alpha);
+  // ClosePiece(p).
+  const D tk = _mm256_sub_pd(Set(1.0), alpha);
+  const I pEnds = Select(lanes, _mm256_slli_epi64(_mm256_sub_epi64(piece, one), 3),
+    _mm256_setzero_si256());
+  for (int k = 0; k < 3; ++k)
+  {
+    const D ca = GatherD(f.PieceValues + k, pEnds), cb = GatherD(f.PieceValues + 4 + k, pEnds);
+    const D slope = _mm256_sub_pd(cb, ca);
+    const D c = _mm256_add_pd(_mm256_sub_pd(_mm256_mul_pd(t0Open, MulAdd(ca, slope, w0Open)),
+                                _mm256_mul_pd(tk, MulAdd(ca, slope, pieceW))),
+      _mm256_mul_pd(slope, pieceSum));
+    const D positive = _mm256_and_pd(c, _mm256_cmp_pd(c, zero, _CMP_GT_OQ));
+    Update(b.Color[k], lanes, _mm256_add_pd(LoadD(b.Color[k]), positive));
+  }
+  // q opened, its part.
+  pieceW = wq0;
+  pieceSum = zero;
+  ThinPart(depth1, y0, y1, wq0, wq1, pieceW, pieceSum, alpha);
+  Update(b.Alpha, lanes, alpha);
+  Update(b.Piece, lanes, q);
+  Update(b.PieceW0, lanes, wq0);
+  Update(b.PieceW, lanes, pieceW);
+  Update(b.PieceT0, lanes, tk);
+  Update(b.PieceSum, lanes, pieceSum);
+  Update(b.SampleS, lanes, s1);
+  Update(b.SampleInterval, lanes, q);
+  Update(b.SampleTau, lanes, qTauTo);
+  Update(b.SampleW, lanes, wq1);
+  Update(b.SampleHasRgb, lanes, _mm256_setzero_si256());
+  Update(b.PieceLo, lanes, qLo);
+  Update(b.PieceHi, lanes, qHi);
+  Update(b.PieceInverseWidth, lanes, qInverse);
+  Update(b.PieceTau0, lanes, qTau0);
+  Update(b.PieceTau1, lanes, qTau1);
+  Update(b.Length, lanes, _mm256_add_pd(LoadD(b.Length), segment));
+  return lanes;
+}
+
+// Integration: IntegrateTetraCell for the active lanes. The lanes integrate the common steps
+// of PreIntegrated themselves -- a segment of positive length, optically thin (ThinDepth:
+// ExpNegative's polynomial and F's series, no exp and no table), whose end scalar stays
+// strictly inside the piece of its start (FindInterval's first case; the piece the accumulator
+// holds open, or none) or crosses one breakpoint into the next piece (CrossLanes) -- with
+// IntegrateRegrouped's arithmetic in its order, so bit for bit; every other step (the scalar
+// jumps, a piece other than the open one, a thick segment, several breakpoints) goes to the
+// scalar code.
 MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
 {
   const LaneFrame& f = b.Frame;
-  I thin = _mm256_setzero_si256();
+  I done = _mm256_setzero_si256();
   if (!f.LaneIntegration)
   {
     b.Integrations[IntegratedOther] += static_cast<std::uint64_t>(__builtin_popcount(Bits(active)));
@@ -257,60 +386,56 @@ MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
     const D t0 = LoadD(b.T0), t1 = LoadD(b.T1), s1 = LoadD(b.S1);
     const D segment = _mm256_mul_pd(_mm256_sub_pd(t1, t0), LoadD(b.Scale));
     const I lengthy = And(active, And(Cmp(t1, t0, _CMP_GT_OQ), Cmp(segment, zero, _CMP_GT_OQ)));
-    // The scalar stays strictly inside the sample's piece (FindInterval's first case), on the
-    // piece the accumulator holds open, or none is open (IntegrateRegrouped opens it).
     const D lo = LoadD(b.PieceLo), hi = LoadD(b.PieceHi);
     const I piece = LoadI(b.SampleInterval), open = LoadI(b.Piece);
     const I opening = Equal(open, _mm256_set1_epi64x(-1));
-    const I lanes = And(And(lengthy, Or(Equal(piece, open), opening)),
-      And(Cmp(lo, s1, _CMP_LT_OQ), Cmp(s1, hi, _CMP_LT_OQ)));
-    // AttenuationOn(piece, s1, w).
-    const D w = _mm256_mul_pd(_mm256_sub_pd(s1, lo), LoadD(b.PieceInverseWidth));
-    const D a = LoadD(b.PieceTau0);
-    const D t = MulAdd(a, _mm256_sub_pd(LoadD(b.PieceTau1), a), w);
-    const D tau = _mm256_and_pd(t, _mm256_cmp_pd(t, zero, _CMP_GT_OQ));
-    // IntegrateRegrouped's depths, transmittance and F.
-    const D x0 = _mm256_mul_pd(LoadD(b.SampleTau), segment), x1 = _mm256_mul_pd(tau, segment);
-    const D depth = _mm256_mul_pd(Set(0.5), _mm256_add_pd(x0, x1));
-    thin = And(lanes, Cmp(depth, Set(ThinDepth), _CMP_LT_OQ));
+    const I openable = And(lengthy, Or(Equal(piece, open), opening));
+    const I inside = And(Cmp(lo, s1, _CMP_LT_OQ), Cmp(s1, hi, _CMP_LT_OQ));
+    const I lanes = And(openable, inside);
+    D w;
+    const D tau = PieceAttenuation(
+      s1, lo, LoadD(b.PieceInverseWidth), LoadD(b.PieceTau0), LoadD(b.PieceTau1), w);
+    D x0, x1;
+    I thin = lanes;
+    const D depth = Thin(LoadD(b.SampleTau), tau, segment, x0, x1, thin);
     if (Bits(thin))
     {
-      const I opaque = Cmp(depth, zero, _CMP_GT_OQ);
-      const D transmittance = Select(opaque, ThinExpNegative(depth), Set(1.0));
-      const D factor = Select(opaque, ThinFactor(x0, x1), Set(1.0));
-      const D alpha = LoadD(b.Alpha), fromW = LoadD(b.SampleW);
-      const D transparency = _mm256_sub_pd(Set(1.0), alpha);
+      D alpha = LoadD(b.Alpha);
+      const D fromW = LoadD(b.SampleW);
       const I opens = And(thin, opening);
       if (Bits(opens))
       {
         Update(b.Piece, opens, piece);
         Update(b.PieceW0, opens, fromW);
         Update(b.PieceW, opens, fromW);
-        Update(b.PieceT0, opens, transparency);
+        Update(b.PieceT0, opens, _mm256_sub_pd(Set(1.0), alpha));
         Update(b.PieceSum, opens, zero);
       }
-      const D term =
-        MulAdd(_mm256_sub_pd(fromW, LoadD(b.PieceW)), _mm256_sub_pd(w, fromW), factor);
-      Update(b.PieceSum, thin, MulAdd(LoadD(b.PieceSum), transparency, term));
-      Update(b.PieceW, thin, w);
-      Update(b.Alpha, thin, MulAdd(alpha, transparency, _mm256_sub_pd(Set(1.0), transmittance)));
+      D pieceW = LoadD(b.PieceW), pieceSum = LoadD(b.PieceSum);
+      ThinPart(depth, x0, x1, fromW, w, pieceW, pieceSum, alpha);
+      Update(b.PieceSum, thin, pieceSum);
+      Update(b.PieceW, thin, pieceW);
+      Update(b.Alpha, thin, alpha);
       Update(b.SampleS, thin, s1);
       Update(b.SampleTau, thin, tau);
       Update(b.SampleW, thin, w);
       Update(b.SampleHasRgb, thin, _mm256_setzero_si256());
       Update(b.Length, thin, _mm256_add_pd(LoadD(b.Length), segment));
     }
+    const I crossing = AndNot(inside, openable);
+    const I crossed = Bits(crossing) ? CrossLanes(b, crossing, s1, segment, opening) : crossing;
+    done = Or(thin, crossed);
     const int activeBits = Bits(active), longBits = Bits(lengthy);
-    const int lanesBits = Bits(lanes), thinBits = Bits(thin);
-    b.Integrations[IntegratedInLanes] += static_cast<std::uint64_t>(__builtin_popcount(thinBits));
+    const int lanesBits = Bits(lanes), thinBits = Bits(thin), doneBits = Bits(done);
+    b.Integrations[IntegratedInLanes] += static_cast<std::uint64_t>(__builtin_popcount(doneBits));
     b.Integrations[IntegratedThick] +=
       static_cast<std::uint64_t>(__builtin_popcount(lanesBits & ~thinBits));
     b.Integrations[IntegratedNewPiece] +=
-      static_cast<std::uint64_t>(__builtin_popcount(longBits & ~lanesBits));
+      static_cast<std::uint64_t>(__builtin_popcount(longBits & ~lanesBits & ~doneBits));
     b.Integrations[IntegratedZeroLength] +=
       static_cast<std::uint64_t>(__builtin_popcount(activeBits & ~longBits));
   }
-  const int scalarBits = Bits(AndNot(thin, active));
+  const int scalarBits = Bits(AndNot(done, active));
   if (!scalarBits)
   {
     return;

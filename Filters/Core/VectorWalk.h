@@ -62,6 +62,12 @@ struct LaneFrame
   // The lanes integrate the common step themselves (PreIntegrated with its table, a piece's
   // reciprocal widths); otherwise every step calls Integrate.
   bool LaneIntegration;
+  // The transfer function (for a crossing of one breakpoint in the lanes): its breakpoints,
+  // their count, the reciprocal widths and piece ends (TransferFunction::PieceEnds(1) on).
+  const double* Breakpoints;
+  std::int64_t Breaks;
+  const double* InverseWidths;
+  const double* PieceValues;
 };
 
 // Why a lane's step was integrated by the scalar code (Integrate) rather than in the lanes.
@@ -118,13 +124,14 @@ struct alignas(32) LaneBlock
   // Each lane's own integration state: the scalar path's structs, whose fields a step changes
   // held apart while the lane runs (the lanes integrate on them; PackIntegration and
   // UnpackIntegration in TileRendering.h move them): Sample's S, Interval, Tau, W, HasRgb and
-  // Acc's Alpha, Piece, PieceW, PieceSum. Sample's Rgb and Acc's Color, PieceEnds, PieceW0,
-  // PieceT0 stay in the structs (only the scalar code changes them).
+  // all of Acc but PieceEnds (which follows from Piece). Sample's Rgb stays in the struct
+  // (only the scalar code uses it).
   ScalarSample Sample[Lanes];
   RayAccumulator Acc[Lanes];
   double SampleS[Lanes], SampleTau[Lanes], SampleW[Lanes];
   std::int64_t SampleInterval[Lanes], SampleHasRgb[Lanes];
-  double Alpha[Lanes], PieceW[Lanes], PieceSum[Lanes], PieceW0[Lanes], PieceT0[Lanes];
+  double Color[3][Lanes], Alpha[Lanes];
+  double PieceW[Lanes], PieceSum[Lanes], PieceW0[Lanes], PieceT0[Lanes];
   std::int64_t Piece[Lanes];
   // The transfer function on the sample's piece, so that a step reads no table: its
   // breakpoints (NaN on the outer pieces: no step stays inside them in the lanes), reciprocal
