@@ -381,6 +381,7 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
   block.User = &calls;
   LaneRay<Ray> lanes[Lanes];
   VectorWalkStatistics& vs = scratch.Stats.Vector;
+  std::uint64_t laneSteps = 0; // the lanes' steps (each integrated once in the kernel)
   // Puts the one walk of a ray that stands at RunTetra's case into lane l (RunTetra's start).
   auto load = [&](int l)
   {
@@ -431,6 +432,7 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
     Walk& w = s.Walks[0];
     const std::int64_t outcome = block.Outcome[l];
     scratch.Stats.Steps += block.Steps[l];
+    laneSteps += block.Steps[l];
     UnpackIntegration(tf, block, l);
     lane.Acc = block.Acc[l];
     lane.Length = block.Length[l];
@@ -531,10 +533,13 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
   vs.Iterations += block.Iterations;
   vs.Steps += block.VectorSteps;
   vs.ExactSteps += block.ExactSteps;
-  for (int k = 0; k < IntegrationReasons; ++k)
+  std::uint64_t scalarIntegrated = 0;
+  for (int k = 1; k < IntegrationReasons; ++k)
   {
     vs.Integrations[k] += block.Integrations[k];
+    scalarIntegrated += block.Integrations[k];
   }
+  vs.Integrations[IntegratedInLanes] += laneSteps - scalarIntegrated;
   scratch.Counters.Evaluations += block.Evaluations;
 }
 

@@ -425,15 +425,18 @@ MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
     const I crossing = AndNot(inside, openable);
     const I crossed = Bits(crossing) ? CrossLanes(b, crossing, s1, segment, opening) : crossing;
     done = Or(thin, crossed);
-    const int activeBits = Bits(active), longBits = Bits(lengthy);
-    const int lanesBits = Bits(lanes), thinBits = Bits(thin), doneBits = Bits(done);
-    b.Integrations[IntegratedInLanes] += static_cast<std::uint64_t>(__builtin_popcount(doneBits));
-    b.Integrations[IntegratedThick] +=
-      static_cast<std::uint64_t>(__builtin_popcount(lanesBits & ~thinBits));
-    b.Integrations[IntegratedNewPiece] +=
-      static_cast<std::uint64_t>(__builtin_popcount(longBits & ~lanesBits & ~doneBits));
-    b.Integrations[IntegratedZeroLength] +=
-      static_cast<std::uint64_t>(__builtin_popcount(activeBits & ~longBits));
+    if (Bits(AndNot(done, active)))
+    {
+      // Why (the lanes' own steps are counted by the caller: all the others).
+      const int activeBits = Bits(active), longBits = Bits(lengthy);
+      const int lanesBits = Bits(lanes), thinBits = Bits(thin), doneBits = Bits(done);
+      b.Integrations[IntegratedThick] +=
+        static_cast<std::uint64_t>(__builtin_popcount(lanesBits & ~thinBits));
+      b.Integrations[IntegratedNewPiece] +=
+        static_cast<std::uint64_t>(__builtin_popcount(longBits & ~lanesBits & ~doneBits));
+      b.Integrations[IntegratedZeroLength] +=
+        static_cast<std::uint64_t>(__builtin_popcount(activeBits & ~longBits));
+    }
   }
   const int scalarBits = Bits(AndNot(done, active));
   if (!scalarBits)

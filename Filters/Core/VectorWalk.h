@@ -8,8 +8,10 @@
  * cell's apex, its projection, the three filtered side tests, the exit face, the exit's depth
  * and scalar, the neighbour and its visibility) for the four lanes at once, with the same
  * arithmetic as the scalar step, so that each lane takes the scalar path's decisions and
- * computes its values bit for bit. What is not that loop is done by the scalar code through
- * the callbacks: each lane's integration (the scalar path's own functions, on the lane's own
+ * computes its values bit for bit; and PreIntegrated's common steps (optically thin, inside
+ * one transfer-function piece or crossing into the next) with IntegrateRegrouped's
+ * arithmetic, also bit for bit. What is not that loop is done by the scalar code through the
+ * callbacks: the other steps' integration (the scalar path's own functions, on the lane's own
  * ScalarSample and RayAccumulator), a step whose filter is uncertain (the exact step), the ME
  * face cache, escaped neighbours. A lane leaves at the first loop head where RunTetra would
  * return, and its ray goes on in RayWalker::Run.
@@ -144,7 +146,9 @@ struct alignas(32) LaneBlock
   std::uint64_t VectorSteps = 0;
   std::uint64_t ExactSteps = 0;  // steps whose filter was uncertain: done by Step
   std::uint64_t Evaluations = 0; // side tests the kernel decided (PredicateCounters)
-  std::uint64_t Integrations[IntegrationReasons] = {}; // steps integrated, by where and why
+  // Steps the scalar code integrated, by why ([IntegratedInLanes] stays 0: the lanes' own are
+  // the kernel's steps less these).
+  std::uint64_t Integrations[IntegrationReasons] = {};
   LaneFrame Frame;
   LaneCallbacks Calls;
   void* User = nullptr;

@@ -170,3 +170,61 @@ def test05_switch():
     assert mapper.GetVectorized() == 0
     mapper.VectorizedOn()
     assert mapper.GetVectorized() == 1
+
+
+def striped_property(lo, hi, diagonal, nodes):
+    """Opacity alternating between 0.2 and 1 over `nodes` nodes: a ray crosses a breakpoint
+    every few cells."""
+    span = hi - lo
+    colors = [(lo, (0.1, 0.2, 0.9)), (lo + 0.5 * span, (0.9, 0.9, 0.9)), (hi, (0.9, 0.4, 0.1))]
+    opacity = [(lo + span * k / (nodes - 1), 1.0 if k % 2 else 0.2) for k in range(nodes)]
+    return meray.transfer_property(colors, opacity, 0.3 * diagonal)
+
+
+def integration_counts(mapper):
+    return [mapper.GetLastVectorIntegrationCount(k) for k in range(5)]
+
+
+@pytest.mark.parametrize("parallel", [True, False], ids=["parallel", "perspective"])
+def test06_lanes_integrate_and_cross_pieces(parallel):
+    """PreIntegrated: the lanes integrate the steps themselves, breakpoint crossings included
+    (a function with 15 breakpoints), bit for bit as the scalar walk; Linear: the scalar code
+    integrates every lane step. A mesh fine enough for most steps to be optically thin."""
+    grid = meray.data.rt_analytic(20)
+    lo, hi = grid.GetPointData().GetScalars().GetRange()
+    b = grid.GetBounds()
+    diagonal = float(np.linalg.norm([b[1] - b[0], b[3] - b[2], b[5] - b[4]]))
+    images = {}
+    for walk in ("avx2", "scalar"):
+        for integrator in ("PreIntegrated", "Linear"):
+            mapper = meray.vtkMERayVolumeMapper()
+            mapper.SetInputData(grid)
+            getattr(mapper, f"SetIntegratorTo{integrator}")()
+            mapper.SetMaximumOpacity(1.0)
+            mapper.SetVectorized(walk == "avx2")
+            volume = meray.make_volume(mapper, striped_property(lo, hi, diagonal, 15))
+            camera = meray.fit_camera(volume.GetBounds(), azimuth=30, elevation=20,
+                                      parallel=parallel)
+            rgba, length = meray.render_array(mapper, volume, camera, 64, 64, path_length=True)
+            assert mapper.GetLastLostRayCount() == 0
+            assert mapper.GetLastMissingRayCount() == 0
+            images[walk, integrator] = (rgba.tobytes(), length.tobytes(),
+                                        integration_counts(mapper), mapper.GetLastStepCount())
+    for integrator in ("PreIntegrated", "Linear"):
+        assert images["avx2", integrator][:2] == images["scalar", integrator][:2]
+        assert images["scalar", integrator][2] == [0, 0, 0, 0, 0]
+    if not AVX2:
+        pytest.skip("no AVX2/FMA: the scalar walk ran (checked above)")
+    counts, steps = images["avx2", "PreIntegrated"][2:]
+    total = sum(counts)
+    # Every lane step is integrated once, by the lanes or by the scalar code; the rays start
+    # and end in the scalar walk, so the lanes' steps are most but not all of the frame's.
+    assert 0.9 * steps < total <= steps
+    # Crossings stay in the lanes: the scalar code integrates the thick steps (3 % here) and
+    # those crossing several breakpoints at once or leaving the outer pieces (1 %); a scalar
+    # crossing would cost two (the crossing, the piece opened after it).
+    assert counts[0] > 0.95 * total, counts
+    assert counts[2] < 0.015 * total, counts
+    assert counts[4] == 0
+    linear, steps = images["avx2", "Linear"][2:]
+    assert linear[4] == sum(linear) > 0.9 * steps and linear[0] == 0
