@@ -12,6 +12,25 @@ void Renderer::FaceCache::Build(const UnstructuredMesh* mesh)
 {
   this->Mesh = mesh;
   const std::int64_t nCells = mesh->GetNumberOfCells();
+  this->CellRecords = std::vector<CellRecord>();
+  if (mesh->IsTetrahedral() && nCells <= INT32_MAX && mesh->GetNumberOfPoints() <= INT32_MAX)
+  {
+    this->CellRecords.resize(static_cast<std::size_t>(nCells));
+    const std::int64_t* connectivity = mesh->GetConnectivity();
+    for (std::int64_t c = 0; c < nCells; ++c)
+    {
+      CellRecord& r = this->CellRecords[c];
+      for (int k = 0; k < 4; ++k)
+      {
+        r.Points[k] = static_cast<std::int32_t>(connectivity[4 * c + k]);
+        r.Neighbors[k] = mesh->GetNeighbor(c, k);
+      }
+    }
+    this->NumberOfFaces = 0;
+    this->NumberOfChunks = 0;
+    this->Chunks.reset();
+    return;
+  }
   // At most 4 triangles per tetrahedron, 12 per other cell: 63 * 4 and 15 * 12 fit a byte.
   this->BlockShift = mesh->IsTetrahedral() ? 6 : 4;
   this->BlockBase.assign(((nCells - 1) >> this->BlockShift) + 1, 0);
@@ -28,21 +47,6 @@ void Renderer::FaceCache::Build(const UnstructuredMesh* mesh)
     count += this->OwnedBefore(c, GetShapeFaces(mesh->GetCellShape(c))->Faces);
   }
   this->NumberOfFaces = count;
-  this->TetraSlots = std::vector<std::uint32_t>();
-  if (mesh->IsTetrahedral() && count <= std::int64_t(UINT32_MAX))
-  {
-    this->TetraSlots.resize(4 * static_cast<std::size_t>(nCells));
-    for (std::int64_t c = 0; c < nCells; ++c)
-    {
-      for (int f = 0; f < 4; ++f)
-      {
-        this->TetraSlots[4 * c + f] = static_cast<std::uint32_t>(this->OwnerSlot(c, f, 0));
-      }
-    }
-    // The table replaces the owner numbering it was computed from.
-    std::vector<std::int64_t>().swap(this->BlockBase);
-    std::vector<std::uint8_t>().swap(this->BlockOffset);
-  }
   this->NumberOfChunks = (count + ChunkSize - 1) / ChunkSize;
   this->Chunks.reset(new std::atomic<Component*>[this->NumberOfChunks]);
   for (std::int64_t k = 0; k < this->NumberOfChunks; ++k)
@@ -74,18 +78,13 @@ bool Renderer::FaceCache::UpdateForView(const detail::Context& ctx, const View& 
       for (std::int64_t c = begin; c < end; ++c)
       {
         const ShapeFaces& faces = *GetShapeFaces(ctx.Shape(c));
-        const bool tetra = !this->TetraSlots.empty();
-        std::int64_t slot = tetra ? 0 : this->FaceBase(c);
+        std::int64_t slot = this->FaceBase(c);
         for (int t = 0; t < 2 * faces.Faces; ++t)
         {
           std::int64_t ids[3];
           if (!this->Owns(c, t >> 1) || !detail::CellTriangleIds(ctx, c, t, ids))
           {
             continue;
-          }
-          if (tetra)
-          {
-            slot = this->TetraSlots[4 * c + (t >> 1)];
           }
           Component* record = this->Find(slot);
           if (record &&
@@ -120,7 +119,7 @@ void Renderer::FaceCache::Count(std::int64_t& touched, std::int64_t& ready) cons
 std::size_t Renderer::FaceCache::Bytes() const
 {
   return this->BlockBase.capacity() * sizeof(std::int64_t) + this->BlockOffset.capacity() +
-    this->TetraSlots.capacity() * sizeof(std::uint32_t) +
+    this->CellRecords.capacity() * sizeof(CellRecord) +
     static_cast<std::size_t>(this->NumberOfChunks) * sizeof(void*) +
     static_cast<std::size_t>(this->AllocatedChunks.load()) * 2 * ChunkSize * sizeof(Component);
 }

@@ -60,10 +60,19 @@ struct Renderer::FaceCache
   int BlockShift = 6;                    // 64 cells per block for tetrahedra, 16 otherwise:
   std::vector<std::int64_t> BlockBase;   // owned triangles before the block
   std::vector<std::uint8_t> BlockOffset; // ... and before the cell within its block (< 256)
-  // Tetrahedral meshes: the slot of face f of cell c at 4 c + f, so that a step's lookup is one
-  // load instead of the owner's numbering (its neighbour, the shared face's index there, the
-  // faces before it: up to eight packed-neighbour reads). 16 B per tetrahedron.
-  std::vector<std::uint32_t> TetraSlots;
+  // Tetrahedral meshes (ids below 2^31): per cell its four point ids and its four face
+  // neighbours (-1: none) as int32 in one aligned 32-byte block, what a step of the walk reads
+  // of the mesh: one cache line instead of the connectivity's and the packed neighbours'
+  // (whose delta decoding and escapes it also saves). Exit depths there come from the
+  // barycentric weights the step computes anyway for the exit scalar, as in EME: a cached face
+  // record only added work, so these meshes have no face records.
+  struct alignas(32) CellRecord
+  {
+    std::int32_t Points[4];
+    std::int32_t Neighbors[4];
+  };
+  static_assert(sizeof(CellRecord) == 32, "a cell record is 8 int32 (Context::CellRecords)");
+  std::vector<CellRecord> CellRecords;
   std::int64_t NumberOfFaces = 0;
   std::unique_ptr<std::atomic<Component*>[]> Chunks; // 2 * ChunkSize components each
   std::int64_t NumberOfChunks = 0;
@@ -102,14 +111,6 @@ struct Renderer::FaceCache
   // The slot of triangle `half` of face `face` of `cell`. Halves are numbered independently of
   // the face's orientation (CellShapes.h), so both cells of a quad name its triangles alike.
   std::int64_t Slot(std::int64_t cell, int face, int half) const
-  {
-    if (!this->TetraSlots.empty())
-    {
-      return this->TetraSlots[4 * cell + face];
-    }
-    return this->OwnerSlot(cell, face, half);
-  }
-  std::int64_t OwnerSlot(std::int64_t cell, int face, int half) const
   {
     std::int64_t owner = cell;
     int ownerFace = face;

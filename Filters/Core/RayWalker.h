@@ -302,6 +302,7 @@ public:
     const double maxOpacity = this->Ctx.MaxOpacity;
     const std::uint64_t* visible = this->Ctx.Visible;
     const std::int64_t* connectivity = this->Ctx.Connectivity;
+    const std::int32_t* records = this->Ctx.CellRecords;
     // The current cell's exit, the next cell's entry, the transfer function where the ray is.
     std::int64_t cell = w.Cell, next = w.Next;
     double t0 = w.T0, s0 = w.S0, t1 = w.T1, s1 = w.S1, tMax = w.TMax;
@@ -333,8 +334,19 @@ public:
       t0 = t1;
       s0 = s1;
       TetraExit exit;
+      std::int64_t recordPoints[4];
+      const std::int64_t* cellPoints = connectivity + 4 * cell;
+      if (records)
+      {
+        const std::int32_t* r = records + 8 * cell;
+        recordPoints[0] = r[0];
+        recordPoints[1] = r[1];
+        recordPoints[2] = r[2];
+        recordPoints[3] = r[3];
+        cellPoints = recordPoints;
+      }
       if (!this->Exits.TetraStep(
-            cell, connectivity + 4 * cell, ids, points, values, sigma, t0, s0, exit, t1, s1, tMax))
+            cell, cellPoints, ids, points, values, sigma, t0, s0, exit, t1, s1, tMax))
       {
         ok = false;
         inside = false;
@@ -342,7 +354,7 @@ public:
       }
       const int k = exit.K, k1 = Next1[k], k2 = Next2[k];
       face = exit.Face;
-      next = this->Ctx.TetraNeighbor(cell, face);
+      next = records ? records[8 * cell + 4 + face] : this->Ctx.TetraNeighbor(cell, face);
       ids[k2] = exit.Apex;
       values[k1] = exit.SideK1;
       values[k2] = -exit.SideK;

@@ -154,11 +154,14 @@ detail::ContextBuilder Renderer::Geometry() const
 detail::Context Renderer::FrameContext(
   const View& view, const RenderOptions& options, const std::uint64_t* visible) const
 {
-  return this->Geometry()
-    .Rays(view.Type)
-    .Options(options, this->Cache.get())
-    .Visible(visible)
-    .Build();
+  detail::Context ctx =
+    this->Geometry().Rays(view.Type).Options(options, this->Cache.get()).Visible(visible).Build();
+  if (ctx.Cache && !ctx.Cache->CellRecords.empty())
+  {
+    ctx.CellRecords = reinterpret_cast<const std::int32_t*>(ctx.Cache->CellRecords.data());
+    ctx.Cache = nullptr;
+  }
+  return ctx;
 }
 
 bool Renderer::Prepare(const View& view, const RenderOptions& options)

@@ -302,6 +302,7 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
   frame.MaxOpacity = ctx.MaxOpacity;
   frame.Perspective = view.Type != Projection::Parallel;
   frame.FaceCache = ctx.Cache != nullptr;
+  frame.CellRecords = ctx.CellRecords;
   block.Calls = LaneCallbacks{ &LaneCalls<Ray>::Integrate, &LaneCalls<Ray>::Step,
     &LaneCalls<Ray>::ExitDepth, &LaneCalls<Ray>::Escaped };
   block.User = &calls;

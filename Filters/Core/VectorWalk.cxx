@@ -139,6 +139,12 @@ MERAY_AVX2_INLINE void Transpose(I r0, I r1, I r2, I r3, I& c0, I& c1, I& c2, I&
   c2 = _mm256_permute2x128_si256(t0, t2, 0x31);
   c3 = _mm256_permute2x128_si256(t1, t3, 0x31);
 }
+// The point ids of ME's cell record `cell` (VectorWalk.h, LaneFrame::CellRecords), widened.
+MERAY_AVX2_INLINE I RecordPoints(const std::int32_t* records, std::int64_t cell)
+{
+  return _mm256_cvtepi32_epi64(
+    _mm_load_si128(reinterpret_cast<const __m128i*>(records + 8 * cell)));
+}
 MERAY_AVX2_INLINE I Times3(I v)
 {
   return _mm256_add_epi64(_mm256_add_epi64(v, v), v);
@@ -252,8 +258,17 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     alignas(32) std::int64_t cells[Lanes];
     StoreI(cells, cell);
     I c0, c1, c2, c3;
-    Transpose(LoadI(f.Connectivity + 4 * cells[0]), LoadI(f.Connectivity + 4 * cells[1]),
-      LoadI(f.Connectivity + 4 * cells[2]), LoadI(f.Connectivity + 4 * cells[3]), c0, c1, c2, c3);
+    if (f.CellRecords)
+    {
+      Transpose(RecordPoints(f.CellRecords, cells[0]), RecordPoints(f.CellRecords, cells[1]),
+        RecordPoints(f.CellRecords, cells[2]), RecordPoints(f.CellRecords, cells[3]), c0, c1, c2,
+        c3);
+    }
+    else
+    {
+      Transpose(LoadI(f.Connectivity + 4 * cells[0]), LoadI(f.Connectivity + 4 * cells[1]),
+        LoadI(f.Connectivity + 4 * cells[2]), LoadI(f.Connectivity + 4 * cells[3]), c0, c1, c2, c3);
+    }
     const I ids0 = LoadI(b.Ids[0]), ids1 = LoadI(b.Ids[1]), ids2 = LoadI(b.Ids[2]);
     const I apex = Xor(Xor(Xor(c0, c1), Xor(c2, c3)), Xor(Xor(ids0, ids1), ids2));
     const I apexValid =
@@ -386,26 +401,39 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     const I e2 = Equal(ek, _mm256_set1_epi64x(2));
     const I exitFace = LoadI(b.ExitFace);
     const I slot = _mm256_add_epi64(_mm256_slli_epi64(cell, 2), exitFace);
-    const I offset = Select(active, _mm256_mul_epu32(slot, neighborWidth), zeroI);
-    const __m128i raw =
-      _mm256_i64gather_epi32(reinterpret_cast<const int*>(f.PackedNeighbors), offset, 1);
-    const __m128i delta = _mm_sra_epi32(_mm_sll_epi32(raw, neighborShift), neighborShift);
-    I neighbor = Select(Equal(_mm256_cvtepi32_epi64(delta), zeroI), onesI,
-      _mm256_add_epi64(cell, _mm256_cvtepi32_epi64(delta)));
-    if (const int escaped =
-          _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(delta, escape))) & Bits(active))
+    I neighbor;
+    if (f.CellRecords)
     {
-      alignas(32) std::int64_t n[Lanes], slots[Lanes];
-      StoreI(n, neighbor);
-      StoreI(slots, slot);
-      for (int l = 0; l < Lanes; ++l)
+      // The record's neighbour half, on the cache line the points came from.
+      const I index = Select(active,
+        _mm256_add_epi64(
+          _mm256_slli_epi64(cell, 3), _mm256_add_epi64(exitFace, _mm256_set1_epi64x(4))),
+        zeroI);
+      neighbor = _mm256_cvtepi32_epi64(_mm256_i64gather_epi32(f.CellRecords, index, 4));
+    }
+    else
+    {
+      const I offset = Select(active, _mm256_mul_epu32(slot, neighborWidth), zeroI);
+      const __m128i raw =
+        _mm256_i64gather_epi32(reinterpret_cast<const int*>(f.PackedNeighbors), offset, 1);
+      const __m128i delta = _mm_sra_epi32(_mm_sll_epi32(raw, neighborShift), neighborShift);
+      neighbor = Select(Equal(_mm256_cvtepi32_epi64(delta), zeroI), onesI,
+        _mm256_add_epi64(cell, _mm256_cvtepi32_epi64(delta)));
+      if (const int escaped =
+            _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(delta, escape))) & Bits(active))
       {
-        if (escaped & (1 << l))
+        alignas(32) std::int64_t n[Lanes], slots[Lanes];
+        StoreI(n, neighbor);
+        StoreI(slots, slot);
+        for (int l = 0; l < Lanes; ++l)
         {
-          n[l] = b.Calls.Escaped(b.User, slots[l]);
+          if (escaped & (1 << l))
+          {
+            n[l] = b.Calls.Escaped(b.User, slots[l]);
+          }
         }
+        neighbor = LoadI(n);
       }
-      neighbor = LoadI(n);
     }
     Update(b.Next, active, neighbor);
     Update(b.Face, active, exitFace);

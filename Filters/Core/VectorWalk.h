@@ -59,6 +59,9 @@ struct LaneFrame
   double MaxOpacity;
   bool Perspective;
   bool FaceCache; // ME: exit depths from the face cache (through ExitDepth)
+  // ME in a tetrahedral mesh: per cell its 4 point ids then its 4 neighbours (-1: none), int32,
+  // 32-byte aligned; read instead of Connectivity and PackedNeighbors. Null: EME.
+  const std::int32_t* CellRecords;
 };
 
 struct LaneBlock;

@@ -55,7 +55,10 @@ struct Context
   const TransferFunction* Function = nullptr;
   IntegratorType Integrator = IntegratorType::Linear;
   double MaxOpacity = 1.0;
-  Renderer::FaceCache* Cache = nullptr; // ME only
+  Renderer::FaceCache* Cache = nullptr; // ME only, where it has face records
+  // ME in a tetrahedral mesh: 8 int32 per cell, its point ids then its face neighbours (-1:
+  // none), 32-byte aligned (Renderer::FaceCache::CellRecords); null otherwise.
+  const std::int32_t* CellRecords = nullptr;
   Projection Type = Projection::Parallel;
   bool Tetrahedral = false;     // every cell a tetrahedron: fixed strides, no shape lookups
   bool Native = false;          // native interpolation in non-tetrahedral cells

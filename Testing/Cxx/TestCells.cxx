@@ -2,7 +2,8 @@
  * @file TestCells.cxx
  * @brief Hexahedra, voxels, wedges, pyramids and mixed meshes: face tables, exact path lengths
  * through single cells and through a curvilinear mixed mesh (rays aimed at vertices, edges and
- * quad diagonals), mesh counts, overlapping hex + tet parts, native interpolation, ME = EME.
+ * quad diagonals), mesh counts, overlapping hex + tet parts, native interpolation, ME = EME,
+ * ME's face records updated on a view change.
  */
 #include "CellShapes.h"
 #include "ExactPredicates.h"
@@ -1405,6 +1406,52 @@ void test15_tangled_hexahedra()
   MERAY_CHECK(wrong == 0);
 }
 
+// ME's face records (moved from TestRenderer, whose tetrahedral grids have ME's cell records
+// instead): a frame creates them, a new view updates them in place and the image equals a
+// fresh renderer's; the same view again re-projects nothing.
+namespace
+{
+View FaceCacheView(double yaw)
+{
+  View view;
+  view.Width = view.Height = 32;
+  double r[9];
+  Rotation(yaw, 0.2, r);
+  SetRotation(view, r);
+  double c[3];
+  const double centre[3] = { 2.5, 1.5, 1.5 };
+  ToView(view, centre, c);
+  view.DataToView[3] = -c[0];
+  view.DataToView[7] = -c[1];
+  view.DataToView[11] = -c[2];
+  view.X0 = view.Y0 = -3.5;
+  view.DX = view.DY = 7.0 / 32;
+  return view;
+}
+} // namespace
+
+void test16_face_cache_updates()
+{
+  const int n = 3;
+  CellRenderer cr(MixedBox(n, 0.3, 9), ConstantAttenuation(0.0, 30.0, 0.05));
+  const RenderOptions options = Options(TraversalMode::ME);
+  std::vector<float> a(4 * 32 * 32), b(4 * 32 * 32), c(4 * 32 * 32);
+  MERAY_CHECK(cr.Render.Render(FaceCacheView(0.3), options, a.data(), nullptr));
+  const std::int64_t cached = cr.Render.GetCachedFaceCount();
+  MERAY_CHECK(cached > 0);
+  MERAY_CHECK(cr.Render.GetFaceCacheBytes() > 0);
+  MERAY_CHECK(cr.Render.Render(FaceCacheView(0.6), options, b.data(), nullptr));
+  MERAY_CHECK(cr.Render.GetLastFrameStatistics().UpdatedFaceCache);
+  MERAY_CHECK(cr.Render.GetCachedFaceCount() >= cached);
+  CellRenderer fresh(MixedBox(n, 0.3, 9), ConstantAttenuation(0.0, 30.0, 0.05));
+  MERAY_CHECK(fresh.Render.Render(FaceCacheView(0.6), options, c.data(), nullptr));
+  MERAY_CHECK(b == c);
+  MERAY_CHECK(cr.Render.Render(FaceCacheView(0.6), options, b.data(), nullptr));
+  MERAY_CHECK(!cr.Render.GetLastFrameStatistics().TransformedPoints);
+  std::printf("test16: %lld cached faces after the first frame, %lld after the second\n",
+    static_cast<long long>(cached), static_cast<long long>(cr.Render.GetCachedFaceCount()));
+}
+
 int main()
 {
   test01_face_tables();
@@ -1421,6 +1468,7 @@ int main()
   test13_trilinear_map();
   test14_flat_cap_on_a_solid();
   test15_tangled_hexahedra();
+  test16_face_cache_updates();
 #ifdef MERAY_HAVE_TETGEN
   test09_tetgen_beside_hexahedra();
 #endif

@@ -1,8 +1,9 @@
 /**
  * Whole images from the core: covered-pixel counts on a grid viewed along an axis with pixel
  * centres on vertices and edges, determinism across thread counts (bit-identical), ME = EME,
- * depth limits (opaque geometry), the face cache's update on a view change, and every
- * integrator through the renderer against the Reference.
+ * depth limits (opaque geometry), ME's cell records in tetrahedral meshes (its images EME's bit
+ * for bit, within 64 B a tetrahedron), and every integrator through the renderer against the
+ * Reference.
  */
 #include "TestHelpers.h"
 #include "VectorWalk.h"
@@ -141,20 +142,22 @@ void test03_depth_limit()
   MERAY_CHECK_CLOSE(lengths[16 * 32 + 15], 1.0, 1e-6);
 }
 
-void test04_face_cache_updates()
+// ME in a tetrahedral mesh: cell records (point ids and neighbours, 32 B a cell) made once,
+// no face records, so a new view has nothing to update; the image equals a fresh renderer's.
+// (ME's face records are tested on other cells: TestCells test16.)
+void test04_tetra_cell_records()
 {
   Scene scene(5, true, 1.0);
   RenderOptions options;
   options.Mode = TraversalMode::ME;
   std::vector<float> a(4 * 32 * 32), b(4 * 32 * 32), c(4 * 32 * 32);
   MERAY_CHECK(scene.Render.Render(AxisView(0.5, 0.2), options, a.data(), nullptr));
-  const std::int64_t cached = scene.Render.GetCachedFaceCount();
-  MERAY_CHECK(cached > 0);
-  MERAY_CHECK(scene.Render.GetFaceCacheBytes() > 0);
-  // A new view updates the cached faces in place; the image equals a fresh renderer's.
+  const std::size_t cells = static_cast<std::size_t>(scene.Mesh.GetNumberOfCells());
+  MERAY_CHECK(scene.Render.GetCachedFaceCount() == 0);
+  MERAY_CHECK(scene.Render.GetFaceCacheBytes() == 32 * cells);
   MERAY_CHECK(scene.Render.Render(AxisView(0.5, 0.5), options, b.data(), nullptr));
-  MERAY_CHECK(scene.Render.GetLastFrameStatistics().UpdatedFaceCache);
-  MERAY_CHECK(scene.Render.GetCachedFaceCount() >= cached);
+  MERAY_CHECK(!scene.Render.GetLastFrameStatistics().UpdatedFaceCache);
+  MERAY_CHECK(scene.Render.GetFaceCacheBytes() == 32 * cells);
   Scene fresh(5, true, 1.0);
   MERAY_CHECK(fresh.Render.Render(AxisView(0.5, 0.5), options, c.data(), nullptr));
   MERAY_CHECK(b == c);
@@ -472,16 +475,92 @@ void test09_vector_walk_equals_scalar()
   }
 }
 
+// ME in a tetrahedral mesh walks its cell records with EME's arithmetic: the same image and
+// path lengths bit for bit, on the scalar and the vectorised walk, parallel and perspective,
+// with and without empty-space skipping; the same steps. Its per-cell auxiliary bytes
+// (neighbours, view points, cell records, visibility) stay within 64 a tetrahedron; the entry
+// lists, per pixel, are left out (a tiny mesh has many pixels a cell).
+void test10_me_equals_eme_tetrahedra()
+{
+  // A renderer per mode, so that EME's byte counts hold no ME records.
+  Scene eme(8, false, 3.0), me(8, false, 3.0);
+  Scene* scenes[2] = { &eme, &me };
+  const double cells = static_cast<double>(me.Mesh.GetNumberOfCells());
+  for (int perspective = 0; perspective < 2; ++perspective)
+  {
+    View v = AxisView(0.5, 0.35);
+    v.Width = v.Height = 64;
+    v.DX = v.DY = 2.0 / 64;
+    if (perspective)
+    {
+      v.Type = Projection::Perspective;
+      v.X0 = v.Y0 = -0.4;
+      v.DX = v.DY = 0.8 / 64;
+      v.DataToView[3] -= 0.5;
+      v.DataToView[7] -= 0.5;
+      v.DataToView[11] += 2.0;
+    }
+    for (int skip = 0; skip < 2; ++skip)
+    {
+      for (int vectorized = 0; vectorized < 2; ++vectorized)
+      {
+        std::vector<float> image[2], lengths[2];
+        FrameStatistics stats[2];
+        double bytes[2] = { 0.0, 0.0 };
+        std::size_t records[2] = { 0, 0 };
+        for (TraversalMode mode : { TraversalMode::EME, TraversalMode::ME })
+        {
+          const int m = mode == TraversalMode::ME ? 1 : 0;
+          Scene& scene = *scenes[m];
+          RenderOptions options;
+          options.Mode = mode;
+          options.NumberOfThreads = 2;
+          options.SkipEmptyCells = skip == 1;
+          options.Vectorized = vectorized == 1;
+          image[m].resize(4 * 64 * 64);
+          lengths[m].resize(64 * 64);
+          // Skipping is off where path lengths are asked for: render the image alone then.
+          MERAY_CHECK(
+            scene.Render.Render(v, options, image[m].data(), skip ? nullptr : lengths[m].data()));
+          stats[m] = scene.Render.GetLastFrameStatistics();
+          MERAY_CHECK(stats[m].LostRays == 0);
+          MERAY_CHECK(stats[m].MissingRays == 0);
+          bytes[m] = static_cast<double>(scene.Mesh.GetNeighborBytes() +
+                       scene.Mesh.GetBoundaryFaceBytes() + scene.Render.GetViewPointBytes() +
+                       scene.Render.GetFaceCacheBytes() + scene.Render.GetVisibilityBytes()) /
+            cells;
+          records[m] = scene.Render.GetFaceCacheBytes();
+        }
+        MERAY_CHECK(std::memcmp(image[0].data(), image[1].data(), 4 * image[0].size()) == 0);
+        MERAY_CHECK(std::memcmp(lengths[0].data(), lengths[1].data(), 4 * lengths[0].size()) == 0);
+        MERAY_CHECK(stats[0].Steps == stats[1].Steps);
+        MERAY_CHECK(stats[0].Walk == stats[1].Walk);
+        MERAY_CHECK(
+          !vectorized || !detail::VectorWalkSupported() || stats[1].Walk == WalkPath::AVX2);
+        MERAY_CHECK(stats[1].Rays > 1000);
+        MERAY_CHECK(me.Render.GetCachedFaceCount() == 0);
+        MERAY_CHECK(bytes[1] <= 64.0);
+        MERAY_CHECK(records[0] == 0 && records[1] == 32 * me.Mesh.GetNumberOfCells());
+        std::printf("projection %d, skip %d, vectorized %d: %llu rays, %llu steps; auxiliary "
+                    "bytes/tet EME %.2f, ME %.2f\n",
+          perspective, skip, vectorized, static_cast<unsigned long long>(stats[1].Rays),
+          static_cast<unsigned long long>(stats[1].Steps), bytes[0], bytes[1]);
+      }
+    }
+  }
+}
+
 int main()
 {
   test01_covered_pixels_axis_aligned();
   test02_threads_and_modes();
   test03_depth_limit();
-  test04_face_cache_updates();
+  test04_tetra_cell_records();
   test05_eye_inside();
   test06_eye_on_boundary_regressions();
   test07_coordinate_range();
   test08_integrators();
   test09_vector_walk_equals_scalar();
+  test10_me_equals_eme_tetrahedra();
   return Finish("TestRenderer");
 }

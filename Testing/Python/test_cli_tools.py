@@ -303,7 +303,7 @@ def test11_info_memory_measured_at_thesis_sizes():
         me, eme = by[("ME", size)], by[("EME", size)]
         assert eme["auxiliary"] < me["auxiliary"], size
         assert eme["face_cache"] == 0 < me["face_cache"]
-        assert me["cached_faces"] > 0
+        assert me["cached_faces"] == 0  # tetrahedra: ME's cell records, no face records
         assert me["neighbours"] == eme["neighbours"] > 0
         parts = sum(me[k] for k in ("neighbours", "view_points", "face_cache", "entry_lists",
                                     "copies", "preint_table", "visibility"))

@@ -427,9 +427,11 @@ def test08_state_reuse_between_frames(combustion, tools, figures, mode, path):
             f"frame seconds {first[2]:.3f}/{moved[2]:.3f}/{tf[2]:.3f}; face cache bytes "
             f"{m.GetFaceCacheBytes()}")
     if mode == "ME":
-        assert first[1] > 0, f"ME caches faces after a frame: {first[1]} > 0"
-        assert moved[1] > 0, f"ME's face cache is updated, not dropped, by a camera move: {moved[1]} > 0"
-        assert m.GetFaceCacheBytes() > 0, "ME holds face-cache bytes"
+        # Tetrahedra: ME's cell records (32 B a cell, made once), no face records; those of
+        # other cells and their update by a new view: TestCells test16.
+        n = combustion.GetNumberOfCells()
+        assert first[1] == moved[1] == tf[1] == 0, f"ME keeps no face records for tetrahedra: {first[1]}"
+        assert m.GetFaceCacheBytes() == 32 * n, f"ME's cell records {m.GetFaceCacheBytes()} B; expected 32 a cell"
     else:
         assert m.GetFaceCacheBytes() == 0, f"EME stores no faces: {m.GetFaceCacheBytes()} bytes (tolerance 0)"
         assert m.GetCachedFaceCount() == 0, f"EME caches no faces: {m.GetCachedFaceCount()}"
@@ -810,3 +812,26 @@ def test16_mesh_far_from_the_origin_keeps_its_picture(tools, figures, parallel):
     assert n_covered(images[0]) > 500
     # Float32 output; the view points agree to ~1e-16 of the extent.
     assert diff <= 1e-6, f"the picture at 1e15 differs by {diff:.3g} (tolerance 1e-6)"
+
+
+@pytest.mark.parametrize("projection", PROJECTIONS)
+@pytest.mark.parametrize("walk", ["scalar", "avx2"])
+def test17_me_tetrahedra_equal_eme_bit_for_bit(combustion, tools, figures, walk, projection):
+    """ME walks a tetrahedral mesh through its cell records with EME's arithmetic: the same
+    image bit for bit, on either walk, within 64 auxiliary bytes a tetrahedron."""
+    prop = scene_property(tools, combustion)
+    cam = tools.camera(combustion.GetBounds(), *VIEWS[projection], projection == "parallel", zoom=1.2)
+    n = combustion.GetNumberOfCells()
+    images, per_tet = {}, {}
+    for mode in ("EME", "ME"):
+        m = mapper_for(combustion, mode)
+        m.SetVectorized(walk == "avx2")
+        images[mode] = render(m, prop, cam, 128)
+        assert m.GetLastLostRayCount() == 0, f"lost rays {m.GetLastLostRayCount()}; tolerance 0"
+        per_tet[mode] = (m.GetAuxiliaryBytes() - m.GetPreIntegrationTableBytes()) / n
+    figures(f"B ME cell records {walk} {projection}",
+            f"auxiliary B/tet EME {per_tet['EME']:.2f}, ME {per_tet['ME']:.2f} (128^2)")
+    assert n_covered(images["ME"]) > 2000, "the view must cover > 2000 pixels"
+    assert np.array_equal(images["ME"], images["EME"]), (
+        f"max |ME - EME| = {float(np.abs(images['ME'] - images['EME']).max()):.3g}; tolerance 0")
+    assert per_tet["ME"] <= 64.0, f"ME auxiliary bytes/tet {per_tet['ME']:.2f}; target <= 64"
