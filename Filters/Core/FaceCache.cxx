@@ -120,6 +120,7 @@ std::size_t Renderer::FaceCache::Bytes() const
 {
   return this->BlockBase.capacity() * sizeof(std::int64_t) + this->BlockOffset.capacity() +
     this->CellRecords.capacity() * sizeof(CellRecord) +
+    this->PointRecords.capacity() * sizeof(PointRecord) +
     static_cast<std::size_t>(this->NumberOfChunks) * sizeof(void*) +
     static_cast<std::size_t>(this->AllocatedChunks.load()) * 2 * ChunkSize * sizeof(Component);
 }

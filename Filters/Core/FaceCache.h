@@ -73,6 +73,15 @@ struct Renderer::FaceCache
   };
   static_assert(sizeof(CellRecord) == 32, "a cell record is 8 int32 (Context::CellRecords)");
   std::vector<CellRecord> CellRecords;
+  // With the cell records and point scalars: per point its view point and scalar, so that the
+  // vectorised walk loads a lane's apex in one 32-byte row instead of four gathers; rebuilt
+  // when the points are transformed again or the scalars change.
+  struct alignas(32) PointRecord
+  {
+    double Values[4];
+  };
+  std::vector<PointRecord> PointRecords;
+  bool PointRecordsValid = false;
   std::int64_t NumberOfFaces = 0;
   std::unique_ptr<std::atomic<Component*>[]> Chunks; // 2 * ChunkSize components each
   std::int64_t NumberOfChunks = 0;

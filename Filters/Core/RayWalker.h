@@ -354,7 +354,16 @@ public:
       }
       const int k = exit.K, k1 = Next1[k], k2 = Next2[k];
       face = exit.Face;
-      next = records ? records[8 * cell + 4 + face] : this->Ctx.TetraNeighbor(cell, face);
+      if (records)
+      {
+        // Fetched while the cell is integrated: the next step's one line.
+        next = records[8 * cell + 4 + face];
+        __builtin_prefetch(records + 8 * next);
+      }
+      else
+      {
+        next = this->Ctx.TetraNeighbor(cell, face);
+      }
       ids[k2] = exit.Apex;
       values[k1] = exit.SideK1;
       values[k2] = -exit.SideK;

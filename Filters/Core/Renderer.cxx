@@ -109,8 +109,13 @@ void Renderer::PointsModified()
 void Renderer::ScalarsModified()
 {
   // Face records hold geometry only (exit scalars come from the barycentric weights), so a
-  // new scalar array or transfer function keeps them. Visible cells depend on the scalars.
+  // new scalar array or transfer function keeps them. Visible cells and ME's point records
+  // depend on the scalars.
   this->Visible->Valid = false;
+  if (this->Cache)
+  {
+    this->Cache->PointRecordsValid = false;
+  }
 }
 
 void Renderer::ReleaseFaceCache()
@@ -159,6 +164,10 @@ detail::Context Renderer::FrameContext(
   if (ctx.Cache && !ctx.Cache->CellRecords.empty())
   {
     ctx.CellRecords = reinterpret_cast<const std::int32_t*>(ctx.Cache->CellRecords.data());
+    if (ctx.Cache->PointRecordsValid)
+    {
+      ctx.PointRecords = ctx.Cache->PointRecords.front().Values;
+    }
     ctx.Cache = nullptr;
   }
   return ctx;
@@ -254,6 +263,10 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
       return false;
     }
     this->Statistics.TransformedPoints = true;
+    if (this->Cache)
+    {
+      this->Cache->PointRecordsValid = false;
+    }
     this->ViewValid = true;
     this->LastView = view;
   }
@@ -261,6 +274,25 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
   {
     this->Cache.reset(new FaceCache);
     this->Cache->Build(this->Mesh);
+  }
+  if (options.Mode == TraversalMode::ME && !this->Cache->CellRecords.empty() &&
+    !this->CellScalars && !this->Cache->PointRecordsValid)
+  {
+    std::vector<FaceCache::PointRecord>& records = this->Cache->PointRecords;
+    records.resize(static_cast<std::size_t>(nPoints));
+    ParallelForBlocks(nPoints, threads,
+      [&](std::int64_t begin, std::int64_t end, int)
+      {
+        for (std::int64_t k = begin; k < end; ++k)
+        {
+          double* r = records[k].Values;
+          r[0] = this->ViewPoints[3 * k];
+          r[1] = this->ViewPoints[3 * k + 1];
+          r[2] = this->ViewPoints[3 * k + 2];
+          r[3] = this->ScalarsF ? static_cast<double>(this->ScalarsF[k]) : this->ScalarsD[k];
+        }
+      });
+    this->Cache->PointRecordsValid = true;
   }
   return true;
 }

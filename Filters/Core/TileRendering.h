@@ -303,6 +303,7 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
   frame.Perspective = view.Type != Projection::Parallel;
   frame.FaceCache = ctx.Cache != nullptr;
   frame.CellRecords = ctx.CellRecords;
+  frame.PointRecords = ctx.PointRecords;
   block.Calls = LaneCallbacks{ &LaneCalls<Ray>::Integrate, &LaneCalls<Ray>::Step,
     &LaneCalls<Ray>::ExitDepth, &LaneCalls<Ray>::Escaped };
   block.User = &calls;

@@ -274,9 +274,30 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     const I apexValid =
       Or(Or(Equal(apex, c0), Equal(apex, c1)), Or(Equal(apex, c2), Equal(apex, c3)));
     const I apexSafe = Select(apexValid, apex, c0);
-    const I apex3 = Times3(apexSafe);
-    const double* vp = f.ViewPoints;
-    const D ax = GatherD(vp, apex3), ay = GatherD(vp + 1, apex3), az = GatherD(vp + 2, apex3);
+    D ax, ay, az, sp;
+    if (f.PointRecords)
+    {
+      // ME: the apex's view point and scalar in one 32-byte record, a row per lane.
+      alignas(32) std::int64_t apexes[Lanes];
+      StoreI(apexes, apexSafe);
+      I x, y, z, s;
+      const double* pr = f.PointRecords;
+      Transpose(AsI(LoadD(pr + 4 * apexes[0])), AsI(LoadD(pr + 4 * apexes[1])),
+        AsI(LoadD(pr + 4 * apexes[2])), AsI(LoadD(pr + 4 * apexes[3])), x, y, z, s);
+      ax = AsD(x);
+      ay = AsD(y);
+      az = AsD(z);
+      sp = AsD(s);
+    }
+    else
+    {
+      const I apex3 = Times3(apexSafe);
+      const double* vp = f.ViewPoints;
+      ax = GatherD(vp, apex3);
+      ay = GatherD(vp + 1, apex3);
+      az = GatherD(vp + 2, apex3);
+      sp = GatherScalar(f, apexSafe);
+    }
     const Point4 rp = Project<Perspective>(ax, ay, az, p, q);
     // The three sides X_k -> P and the exit face they choose (ChooseTetraExit).
     const D sigma = LoadD(b.Sigma);
@@ -326,7 +347,6 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     const D scalar0 = LoadD(b.PS[0]), scalar1 = LoadD(b.PS[1]), scalar2 = LoadD(b.PS[2]);
     const D sa = Select(m0, scalar0, Select(m1, scalar1, scalar2));
     const D sb = Select(m0, scalar1, Select(m1, scalar2, scalar0));
-    const D sp = GatherScalar(f, apexSafe);
     const D s1 = Select(weighted,
       _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(la, sa), _mm256_mul_pd(lb, sb)),
                       _mm256_mul_pd(lc, sp)),
@@ -436,6 +456,17 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
       }
     }
     Update(b.Next, active, neighbor);
+    if (f.CellRecords)
+    {
+      // The next cells' records are loaded after the lanes' integration: fetched meanwhile,
+      // one line a lane (prefetches do not fault: -1, none, needs no test).
+      alignas(32) std::int64_t n[Lanes];
+      StoreI(n, neighbor);
+      for (int l = 0; l < Lanes; ++l)
+      {
+        _mm_prefetch(reinterpret_cast<const char*>(f.CellRecords + 8 * n[l]), _MM_HINT_T0);
+      }
+    }
     Update(b.Face, active, exitFace);
     const I slotK2[3] = { e1, e2, e0 }; // corner j is X_k+2
     const I slotK1[3] = { e2, e0, e1 }; // corner j is X_k+1

@@ -62,6 +62,9 @@ struct LaneFrame
   // ME in a tetrahedral mesh: per cell its 4 point ids then its 4 neighbours (-1: none), int32,
   // 32-byte aligned; read instead of Connectivity and PackedNeighbors. Null: EME.
   const std::int32_t* CellRecords;
+  // ME in a tetrahedral mesh: per point its view point (x, y, z) and scalar, 4 doubles, 32-byte
+  // aligned: the apex's in one load a lane instead of four gathers. Null: EME.
+  const double* PointRecords;
 };
 
 struct LaneBlock;

@@ -59,6 +59,9 @@ struct Context
   // ME in a tetrahedral mesh: 8 int32 per cell, its point ids then its face neighbours (-1:
   // none), 32-byte aligned (Renderer::FaceCache::CellRecords); null otherwise.
   const std::int32_t* CellRecords = nullptr;
+  // ... and per point its view point and scalar (4 doubles, 32-byte aligned), for the
+  // vectorised walk's apex loads; null otherwise.
+  const double* PointRecords = nullptr;
   Projection Type = Projection::Parallel;
   bool Tetrahedral = false;     // every cell a tetrahedron: fixed strides, no shape lookups
   bool Native = false;          // native interpolation in non-tetrahedral cells

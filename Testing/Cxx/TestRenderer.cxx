@@ -142,8 +142,9 @@ void test03_depth_limit()
   MERAY_CHECK_CLOSE(lengths[16 * 32 + 15], 1.0, 1e-6);
 }
 
-// ME in a tetrahedral mesh: cell records (point ids and neighbours, 32 B a cell) made once,
-// no face records, so a new view has nothing to update; the image equals a fresh renderer's.
+// ME in a tetrahedral mesh: cell records (point ids and neighbours, 32 B a cell) made once and
+// point records (view point and scalar, 32 B a point) made for each view, no face records, so
+// a new view has no face record to update; the image equals a fresh renderer's.
 // (ME's face records are tested on other cells: TestCells test16.)
 void test04_tetra_cell_records()
 {
@@ -153,17 +154,29 @@ void test04_tetra_cell_records()
   std::vector<float> a(4 * 32 * 32), b(4 * 32 * 32), c(4 * 32 * 32);
   MERAY_CHECK(scene.Render.Render(AxisView(0.5, 0.2), options, a.data(), nullptr));
   const std::size_t cells = static_cast<std::size_t>(scene.Mesh.GetNumberOfCells());
+  const std::size_t points = static_cast<std::size_t>(scene.Mesh.GetNumberOfPoints());
   MERAY_CHECK(scene.Render.GetCachedFaceCount() == 0);
-  MERAY_CHECK(scene.Render.GetFaceCacheBytes() == 32 * cells);
+  MERAY_CHECK(scene.Render.GetFaceCacheBytes() == 32 * (cells + points));
   MERAY_CHECK(scene.Render.Render(AxisView(0.5, 0.5), options, b.data(), nullptr));
   MERAY_CHECK(!scene.Render.GetLastFrameStatistics().UpdatedFaceCache);
-  MERAY_CHECK(scene.Render.GetFaceCacheBytes() == 32 * cells);
+  MERAY_CHECK(scene.Render.GetFaceCacheBytes() == 32 * (cells + points));
   Scene fresh(5, true, 1.0);
   MERAY_CHECK(fresh.Render.Render(AxisView(0.5, 0.5), options, c.data(), nullptr));
   MERAY_CHECK(b == c);
   // Same view again: nothing re-projected.
   MERAY_CHECK(scene.Render.Render(AxisView(0.5, 0.5), options, b.data(), nullptr));
   MERAY_CHECK(!scene.Render.GetLastFrameStatistics().TransformedPoints);
+  // New scalars: ME's point records (view points and scalars) follow them; ME = EME.
+  std::vector<double> scalars = scene.Grid.Scalars;
+  for (double& s : scalars)
+  {
+    s = 30.0 - s;
+  }
+  scene.Render.SetScalars(scalars.data(), false);
+  MERAY_CHECK(scene.Render.Render(AxisView(0.5, 0.5), options, b.data(), nullptr));
+  options.Mode = TraversalMode::EME;
+  MERAY_CHECK(scene.Render.Render(AxisView(0.5, 0.5), options, c.data(), nullptr));
+  MERAY_CHECK(b == c && b != a);
 }
 void test05_eye_inside()
 {
@@ -540,7 +553,8 @@ void test10_me_equals_eme_tetrahedra()
         MERAY_CHECK(stats[1].Rays > 1000);
         MERAY_CHECK(me.Render.GetCachedFaceCount() == 0);
         MERAY_CHECK(bytes[1] <= 64.0);
-        MERAY_CHECK(records[0] == 0 && records[1] == 32 * me.Mesh.GetNumberOfCells());
+        MERAY_CHECK(records[0] == 0 &&
+          records[1] == 32 * (me.Mesh.GetNumberOfCells() + me.Mesh.GetNumberOfPoints()));
         std::printf("projection %d, skip %d, vectorized %d: %llu rays, %llu steps; auxiliary "
                     "bytes/tet EME %.2f, ME %.2f\n",
           perspective, skip, vectorized, static_cast<unsigned long long>(stats[1].Rays),

@@ -427,11 +427,12 @@ def test08_state_reuse_between_frames(combustion, tools, figures, mode, path):
             f"frame seconds {first[2]:.3f}/{moved[2]:.3f}/{tf[2]:.3f}; face cache bytes "
             f"{m.GetFaceCacheBytes()}")
     if mode == "ME":
-        # Tetrahedra: ME's cell records (32 B a cell, made once), no face records; those of
-        # other cells and their update by a new view: TestCells test16.
-        n = combustion.GetNumberOfCells()
+        # Tetrahedra: ME's cell and point records (32 B a cell, 32 B a point), no face
+        # records; those of other cells and their update by a new view: TestCells test16.
+        n = combustion.GetNumberOfCells() + combustion.GetNumberOfPoints()
         assert first[1] == moved[1] == tf[1] == 0, f"ME keeps no face records for tetrahedra: {first[1]}"
-        assert m.GetFaceCacheBytes() == 32 * n, f"ME's cell records {m.GetFaceCacheBytes()} B; expected 32 a cell"
+        assert m.GetFaceCacheBytes() == 32 * n, (
+            f"ME's records {m.GetFaceCacheBytes()} B; expected 32 a cell and 32 a point")
     else:
         assert m.GetFaceCacheBytes() == 0, f"EME stores no faces: {m.GetFaceCacheBytes()} bytes (tolerance 0)"
         assert m.GetCachedFaceCount() == 0, f"EME caches no faces: {m.GetCachedFaceCount()}"
