@@ -103,10 +103,13 @@ public:
 
   ///@{
   /**
-   * Traversal mode: EME (default: no face storage) or ME (lazily cached face parameters,
-   * about 39 more bytes per tetrahedron). Both give the same image. With meray's edge-based
-   * exact predicates an exit point costs a few multiplications from values the walk already
-   * has, so the cache saves no work and EME measured as fast or faster (docs/benchmarks.md).
+   * Traversal mode: EME (default: no face storage) or ME (memory for speed: in a tetrahedral
+   * mesh a 32-byte record per cell, its point ids and neighbours, and per point, its view
+   * position and scalar, about 39 more bytes per tetrahedron, which the walk reads instead of
+   * the separate arrays; in other meshes lazily cached face parameters). Both give the same
+   * image, bit for bit on tetrahedra. With meray's edge-based exact predicates an exit point
+   * costs a few multiplications from values the walk already has, so cached faces would save
+   * no work (docs/performance.md).
    */
   vtkSetClampMacro(Mode, int, ME, EME);
   vtkGetMacro(Mode, int);
@@ -403,7 +406,8 @@ public:
   ///@{
   /**
    * Bytes held by each auxiliary structure (beyond the input grid): face neighbours and the
-   * boundary-face list, view-space points, the ME face cache, per-tile entry lists (peak of
+   * boundary-face list, view-space points, the ME face cache (in a tetrahedral mesh ME's cell
+   * and point records instead, 32 B each), per-tile entry lists (peak of
    * the last frame), copies of connectivity or scalars (only when the input's arrays cannot
    * be used in place), the pre-integration table (PREINTEGRATED_INTEGRATOR only), the
    * visible-cell mask and its entry faces (empty-space skipping, when some cells are skipped),
@@ -419,7 +423,7 @@ public:
   vtkTypeInt64 GetVisibilityBytes();
   vtkTypeInt64 GetAuxiliaryBytes();
   vtkTypeInt64 GetPeakTopologyBytes();
-  /// Faces whose parameters the ME cache currently holds.
+  /// Faces whose parameters the ME cache currently holds (0 in a tetrahedral mesh: records).
   vtkIdType GetCachedFaceCount();
   /// Bytes of the image buffers Render() keeps between frames (float RGBA, scaled up to the
   /// viewport when rays are more than a pixel apart, the 8-bit texture of 2 x 2 texels per

@@ -1,7 +1,8 @@
 /**
  * @file FaceCache.h
- * @brief ME mode: the lazily filled cache of face records (each face's depth as an affine
- * function of the ray coordinates), and the exit depth read from it (internal to the renderer).
+ * @brief ME mode: in a tetrahedral mesh the cell and point records the walk reads; otherwise the
+ * lazily filled cache of face records (each face's depth as an affine function of the ray
+ * coordinates), and the exit depth read from it (internal to the renderer).
  */
 #ifndef meray_FaceCache_h
 #define meray_FaceCache_h

@@ -3,9 +3,11 @@
  * @brief How a frame is rendered: traversal mode, integrator, interpolation, limits.
  *
  * Modes: EME computes each exit point from the barycentric weights the edge tests produce.
- * ME additionally keeps a lazily filled cache of face parameters (per face, the depth as an
- * affine function of the ray coordinates), created the first time a ray tests the face and
- * updated in place when the view changes.
+ * ME spends memory on what the walk reads: in a tetrahedral mesh a 32-byte record per cell
+ * (point ids and neighbours) and per point (view position and scalar), with EME's arithmetic
+ * and so EME's image bit for bit; in other meshes a lazily filled cache of face parameters
+ * (per face, the depth as an affine function of the ray coordinates), created the first time a
+ * ray tests the face and updated in place when the view changes.
  */
 #ifndef meray_RenderOptions_h
 #define meray_RenderOptions_h
@@ -20,7 +22,7 @@ namespace meray
 
 enum class TraversalMode
 {
-  ME = 0, ///< lazily cached face parameters (faster on repeated faces, more memory)
+  ME = 0, ///< per-cell and per-point records (tetrahedra) or cached face parameters: more memory
   EME = 1 ///< no face storage, everything recomputed on use
 };
 

@@ -244,8 +244,8 @@ def _add_render_parser(commands):
 
     g = p.add_argument_group("mapper")
     g.add_argument("--mode", type=str.upper, choices=tuple(MODES), default="EME",
-                   help="EME stores no faces; ME caches face parameters (more memory, no faster "
-                   "here); same image (default EME)")
+                   help="EME stores no faces; ME spends memory on per-cell and per-point records "
+                   "(tetrahedra) or cached face parameters (other cells); same image (default EME)")
     g.add_argument("--interpolation", type=str.lower, choices=tuple(INTERPOLATIONS),
                    default="faces",
                    help="scalar inside non-tetrahedral cells: linear between the entry and exit "
