@@ -109,8 +109,13 @@ void Renderer::PointsModified()
 void Renderer::ScalarsModified()
 {
   // Face records hold geometry only (exit scalars come from the barycentric weights), so a
-  // new scalar array or transfer function keeps them. Visible cells depend on the scalars.
+  // new scalar array or transfer function keeps them. Visible cells and ME's point records
+  // depend on the scalars.
   this->Visible->Valid = false;
+  if (this->Cache)
+  {
+    this->Cache->PointRecordsValid = false;
+  }
 }
 
 void Renderer::ReleaseFaceCache()
@@ -154,11 +159,18 @@ detail::ContextBuilder Renderer::Geometry() const
 detail::Context Renderer::FrameContext(
   const View& view, const RenderOptions& options, const std::uint64_t* visible) const
 {
-  return this->Geometry()
-    .Rays(view.Type)
-    .Options(options, this->Cache.get())
-    .Visible(visible)
-    .Build();
+  detail::Context ctx =
+    this->Geometry().Rays(view.Type).Options(options, this->Cache.get()).Visible(visible).Build();
+  if (ctx.Cache && !ctx.Cache->CellRecords.empty())
+  {
+    ctx.CellRecords = reinterpret_cast<const std::int32_t*>(ctx.Cache->CellRecords.data());
+    if (ctx.Cache->PointRecordsValid)
+    {
+      ctx.PointRecords = ctx.Cache->PointRecords.front().Values;
+    }
+    ctx.Cache = nullptr;
+  }
+  return ctx;
 }
 
 bool Renderer::Prepare(const View& view, const RenderOptions& options)
@@ -251,6 +263,10 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
       return false;
     }
     this->Statistics.TransformedPoints = true;
+    if (this->Cache)
+    {
+      this->Cache->PointRecordsValid = false;
+    }
     this->ViewValid = true;
     this->LastView = view;
   }
@@ -258,6 +274,25 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
   {
     this->Cache.reset(new FaceCache);
     this->Cache->Build(this->Mesh);
+  }
+  if (options.Mode == TraversalMode::ME && !this->Cache->CellRecords.empty() &&
+    !this->CellScalars && !this->Cache->PointRecordsValid)
+  {
+    std::vector<FaceCache::PointRecord>& records = this->Cache->PointRecords;
+    records.resize(static_cast<std::size_t>(nPoints));
+    ParallelForBlocks(nPoints, threads,
+      [&](std::int64_t begin, std::int64_t end, int)
+      {
+        for (std::int64_t k = begin; k < end; ++k)
+        {
+          double* r = records[k].Values;
+          r[0] = this->ViewPoints[3 * k];
+          r[1] = this->ViewPoints[3 * k + 1];
+          r[2] = this->ViewPoints[3 * k + 2];
+          r[3] = this->ScalarsF ? static_cast<double>(this->ScalarsF[k]) : this->ScalarsD[k];
+        }
+      });
+    this->Cache->PointRecordsValid = true;
   }
   return true;
 }

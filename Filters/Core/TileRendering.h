@@ -376,6 +376,8 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
   frame.Breaks = tf.Size();
   frame.InverseWidths = tf.GetInverseWidths();
   frame.PieceValues = tf.PieceEnds(1);
+  frame.CellRecords = ctx.CellRecords;
+  frame.PointRecords = ctx.PointRecords;
   block.Calls = LaneCallbacks{ &LaneCalls<Ray>::Integrate, &LaneCalls<Ray>::Step,
     &LaneCalls<Ray>::ExitDepth, &LaneCalls<Ray>::Escaped };
   block.User = &calls;
