@@ -722,15 +722,23 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
       }
     }
     Update(b.Next, active, neighbor);
-    if (f.CellRecords)
     {
-      // The next cells' records are loaded after the lanes' integration: fetched meanwhile,
-      // one line a lane (prefetches do not fault: -1, none, needs no test).
+      // The next cells' points and neighbours are loaded after the lanes' integration: fetched
+      // meanwhile, their lines a lane (prefetches do not fault: -1, none, needs no test).
       alignas(32) std::int64_t n[Lanes];
       StoreI(n, neighbor);
       for (int l = 0; l < Lanes; ++l)
       {
-        _mm_prefetch(reinterpret_cast<const char*>(f.CellRecords + 8 * n[l]), _MM_HINT_T0);
+        if (f.CellRecords)
+        {
+          _mm_prefetch(reinterpret_cast<const char*>(f.CellRecords + 8 * n[l]), _MM_HINT_T0);
+        }
+        else
+        {
+          _mm_prefetch(reinterpret_cast<const char*>(f.Connectivity + 4 * n[l]), _MM_HINT_T0);
+          _mm_prefetch(reinterpret_cast<const char*>(f.PackedNeighbors + 4 * f.NeighborWidth * n[l]),
+            _MM_HINT_T0);
+        }
       }
     }
     Update(b.Face, active, exitFace);
