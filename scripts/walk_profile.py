@@ -19,7 +19,7 @@ estimate of the cycles per step (wall x threads x clock / steps: no counters, an
 The profiled library is built in build-profile/ (Release flags plus -g: the same code as the
 Release build, with line tables). Writes docs/performance/walk-profile.{md,json}.
 
-    /usr/bin/python3 scripts/walk_profile.py [--n 30] [--size 256] [--modes EME ME]
+    /usr/bin/python3 scripts/walk_profile.py [--n 30 60] [--size 256] [--modes EME ME]
 """
 
 import argparse
@@ -82,12 +82,13 @@ PART_ORDER = [
 # `meray bench`'s lane hand-back reasons (vtkMERayVolumeMapper::GetLastVectorHandBackCount).
 # Parts whose instructions are also broken down by the (inlined) function they come from.
 DETAIL_PARTS = ("integration", "fallback: exact step", "face cache (ME)")
-DETAIL_MINOR = 0.02  # functions below this share of their part are summed as "(other)"
+DETAIL_MINOR = 0.04  # functions below this share of their part are summed as "(other)"
 HAND_BACKS = ("left_cells", "lost", "opaque", "budget", "entry_ahead", "depth_limit")
 
 CONTROL_SOURCE = r"""
 #include <valgrind/callgrind.h>
-void meray_profile_start(void) { CALLGRIND_START_INSTRUMENTATION; CALLGRIND_ZERO_STATS; }
+void meray_profile_start(void) { CALLGRIND_START_INSTRUMENTATION; }
+void meray_profile_zero(void) { CALLGRIND_ZERO_STATS; }
 void meray_profile_stop(void) { CALLGRIND_DUMP_STATS_AT("frame"); CALLGRIND_STOP_INSTRUMENTATION; }
 """
 
@@ -151,13 +152,18 @@ def worker(args):
         ren.ResetCameraClippingRange(bounds)
 
     render()  # the first frame: topology, tables, face cache built
-    turn(bench.LATER_AZIMUTH_STEP)
     out = {"cells": grid.GetNumberOfCells()}
     if control:
+        # The simulated caches start empty: the first view again warms them (as the frame
+        # before it would), and only then the counts start.
         control.meray_profile_start()
+        render()
+        turn(bench.LATER_AZIMUTH_STEP)
+        control.meray_profile_zero()
         render()
         control.meray_profile_stop()
     else:
+        turn(bench.LATER_AZIMUTH_STEP)
         frames = []
         for _ in range(args.repeats):
             turn(-bench.LATER_AZIMUTH_STEP)  # the views alternate: every frame is a new view
@@ -687,103 +693,123 @@ def fmt(v, digits=1):
 
 
 def write_report(doc, md_path):
-    limits = doc["limits"]
+    limits, modes = doc["limits"], doc["modes"]
+    heads = [f"{m['mode']}, {m['cells'] / 1e6:.2f} M tets" for m in modes]
+
+    def table(rows):
+        out = ["| | " + " | ".join(heads) + " |", "| --- |" + " ---: |" * len(heads)]
+        return out + [f"| {name} | " + " | ".join(values) + " |" for name, values in rows]
+
+    def both(m, key):
+        return (m["tiles"][key[0]] or 0) + (m["tiles"][key[1]] or 0)
+
+    parts = [p for p in PART_ORDER if any(p in {r["part"] for r in m["rows"]} for m in modes)]
+    parts += sorted({r["part"] for m in modes for r in m["rows"]} - set(parts))
+    part_rows = []
+    for part in parts:
+        cells = []
+        for m in modes:
+            r = next((r for r in m["rows"] if r["part"] == part), None)
+            cells.append(f"{r['instructions']:.1f} ({r['share']:.1%})" if r else "")
+        part_rows.append((part, cells))
+    part_rows.append(("**tiles (the walk)**",
+                      [f"**{m['tiles']['instructions']:.1f}**" for m in modes]))
+    part_rows.append((OUTSIDE_PART, [f"{m['outside']['instructions']:.1f}" for m in modes]))
+
+    def walk(m, f):
+        return f(m, m["timed"])
+
+    def ms_share(seconds, m):
+        return f"{seconds * 1e3:.2f} ms ({seconds / m['timed']['ray_seconds']:.1%})"
+
+    steps_in_scalar = lambda m: m["steps"] - m["vector_steps"] - m["vector_exact_steps"]
+    machine_rows = [
+        ("double-precision operations / step", [f"{m['tile_dp_ops']:.1f}" for m in modes]),
+        ("gathers / step", [f"{m['tile_gathers']:.2f}" for m in modes]),
+        ("data reads / writes per step",
+         [f"{m['tiles']['Dr']:.1f} / {m['tiles']['Dw']:.1f}" for m in modes]),
+        ("D1 misses / step", [f"{both(m, ('D1mr', 'D1mw')):.2f}" for m in modes]),
+        ("LL misses / step", [f"{both(m, ('DLmr', 'DLmw')):.3f}" for m in modes]),
+        ("LL traffic a frame", [f"{m['ll_bytes_per_frame'] / 1e6:.1f} MB" for m in modes]),
+        ("lane slots that stepped",
+         [f"{m['vector_steps'] / max(1, 4 * m['kernel_iterations']):.1%}" for m in modes]),
+        ("ray time, fastest of the timed frames",
+         [walk(m, lambda m, t: f"{t['ray_seconds'] * 1e3:.1f} ms") for m in modes]),
+        ("**cycles / step (estimate)**",
+         [walk(m, lambda m, t: f"**{t['cycles_per_step']:.0f}** ({t['cycles_per_step_median']:.0f})")
+          for m in modes]),
+        ("instructions / cycle (estimate)",
+         [walk(m, lambda m, t: f"{m['tiles']['instructions'] / t['cycles_per_step']:.2f}")
+          for m in modes]),
+        ("the arithmetic at peak rate (share of the ray time)",
+         [ms_share(m["tile_dp_ops"] * m["steps"] / limits["peak_gflop_s"] / 1e9, m)
+          for m in modes]),
+        ("the LL traffic at copy bandwidth (share)",
+         [ms_share(m["ll_bytes_per_frame"] / limits["copy_gb_s"] / 1e9, m) for m in modes]),
+    ]
+    fallback_rows = [
+        ("cell steps", [f"{m['steps']:,}" for m in modes]),
+        ("decided in lanes", [f"{m['vector_steps']:,}" for m in modes]),
+        ("exact steps for lanes (filter uncertain)",
+         [f"{m['vector_exact_steps']:,} ({m['vector_exact_steps'] / m['steps']:.2%})"
+          for m in modes]),
+        ("steps in the scalar walk", [f"{steps_in_scalar(m):,}" for m in modes]),
+        ("rays / lane loads", [f"{m['rays']:,} / {m['vector_lanes']:,}" for m in modes]),
+    ]
+    for reason in HAND_BACKS:
+        fallback_rows.append((f"hand-backs: {reason.replace('_', ' ')}",
+                              [f"{m['hand_backs'][reason]:,}" for m in modes]))
     lines = [
         "# Walk profile: instructions per cell step, by part",
         "",
-        f"Regenerate: `{doc['command']}` (commit `{doc['commit']}`, {doc['date']}; "
-        f"{doc['seconds'] / 60:.1f} min). Valgrind {doc['valgrind']} (callgrind, simulated "
-        f"caches) on {doc['cpu']} at {doc['mhz']:.0f} MHz (/proc/cpuinfo); no hardware "
-        "counters on this machine, so cycles are estimated from a separate timed run.",
+        f"Regenerate: `{doc['command']}` (commit `{doc['commit']}`, {doc['date']}, "
+        f"{doc['seconds'] / 60:.1f} min). {doc['valgrind']} (callgrind with simulated caches, "
+        f"this CPU's sizes from sysfs) on {doc['cpu']} at {doc['mhz']:.0f} MHz "
+        "(/proc/cpuinfo). This machine has no hardware performance counters: instructions and "
+        "cache misses are valgrind's, cycles an estimate from a separate timed run.",
         "",
-        "Scene: `meray bench`'s rt scene (tetrahedralised vtkRTAnalyticSource, n cells a side), "
-        f"{doc['size']}², dense transfer function, the later frame (2-degree azimuth step after "
-        "a first frame), 1 thread, missing-ray count off. Built in `build-profile/` (Release "
-        "flags plus `-g`). Per step = divided by the frame's cell steps. The kernel "
-        f"(`RunLanes`, `{KERNEL_SOURCE}`) is split by source line at the marker comments of "
-        "`KERNEL_MARKERS` in the script (an inlined helper counts for the kernel line calling "
-        "it; the compiler moves some instructions across sections); the callbacks and the "
-        "code around the lanes by function, with everything they call.",
-    ]
-    for m in doc["modes"]:
-        t = m["timed"]
-        lines += [
-            "", f"## {m['mode']}, n = {m['n']} ({m['cells']:,} tets)", "",
-            f"{m['steps']:,} cell steps ({m['vector_steps']:,} decided in lanes, "
-            f"{m['vector_exact_steps']:,} exact steps taken for lanes), {m['rays']:,} rays, "
-            f"{m['entries']:,} entries; {m['vector_lanes']:,} lane loads, "
-            f"{m['kernel_iterations']:,.0f} kernel iterations "
-            f"({m['vector_steps'] / max(1, 4 * m['kernel_iterations']):.0%} of lane slots "
-            f"stepped); side tests {m['predicates']:,} ({m['exact_predicates']:,} exact).",
-            "",
-            "| part | instructions / step | share | DP ops / step | gathers / step | data reads / step | data writes / step | D1 misses / step | LL misses / step |",
-            "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
-        ]
-        for r in m["rows"]:
-            llm = (r["DLmr"] or 0) + (r["DLmw"] or 0) if r["DLmr"] is not None else None
-            d1m = (r["D1mr"] or 0) + (r["D1mw"] or 0) if r["D1mr"] is not None else None
-            lines.append(f"| {r['part']} | {fmt(r['instructions'])} | {r['share']:.1%} | "
-                         f"{fmt(r['dp_ops'])} | {fmt(r['gathers'], 2)} | {fmt(r['Dr'])} | "
-                         f"{fmt(r['Dw'])} | {fmt(d1m, 2)} | {fmt(llm, 3)} |")
-        tl = m["tiles"]
-        llt = (tl["DLmr"] or 0) + (tl["DLmw"] or 0) if tl.get("DLmr") is not None else None
-        d1t = (tl["D1mr"] or 0) + (tl["D1mw"] or 0) if tl.get("D1mr") is not None else None
-        lines.append(f"| **tiles (the walk)** | **{fmt(tl['instructions'])}** | 100 % | "
-                     f"{fmt(m['tile_dp_ops'])} | {fmt(m['tile_gathers'], 2)} | {fmt(tl['Dr'])} | "
-                     f"{fmt(tl['Dw'])} | {fmt(d1t, 2)} | {fmt(llt, 3)} |")
-        o = m["outside"]
-        lines.append(f"| {OUTSIDE_PART} | {fmt(o['instructions'])} | | | | {fmt(o['Dr'])} | "
-                     f"{fmt(o['Dw'])} | | |")
-        for part, names in m["detail"].items():
-            if sum(names.values()) >= 1.0:
-                lines += ["", f"{part[0].upper() + part[1:]} by (inlined) function, instructions "
-                          "per step: " + ", ".join(f"{k} {v:.1f}" for k, v in names.items()) + "."]
-        hb = m["hand_backs"]
-        lines += [
-            "",
-            "Lane hand-backs to the scalar walk (why a lane run ended): "
-            + ", ".join(f"{k.replace('_', ' ')} {v:,}" for k, v in hb.items())
-            + f"; per lane load {sum(hb.values()) / max(1, m['vector_lanes']):.2f}. "
-            f"Exact steps for lanes (filter uncertain): {m['vector_exact_steps']:,} "
-            f"({m['vector_exact_steps'] / max(1, m['steps']):.3%} of steps). Steps not in "
-            f"lanes (the scalar walk): {m['steps'] - m['vector_steps'] - m['vector_exact_steps']:,}.",
-            "",
-            f"Timed without valgrind (the fastest of {t['repeats']} frames, load average "
-            f"{t['loadavg']:.2f}; a shared machine: noisy): rays {t['ray_seconds'] * 1e3:.1f} ms, "
-            f"frame {t['frame_seconds'] * 1e3:.1f} ms, so about **{fmt(t['cycles_per_step'], 0)} "
-            f"cycles per step** (ray time x 1 thread x clock / steps; "
-            f"{fmt(t['cycles_per_step_median'], 0)} from the median frame, "
-            f"{fmt(t['frame_cycles_per_step'], 0)} with the whole fastest frame) and "
-            f"{tl['instructions'] / t['cycles_per_step']:.2f} instructions per cycle in the "
-            f"tiles. An estimate: no counters.",
-        ]
-        if m["ll_bytes_per_step"]:
-            mb = m["ll_bytes_per_frame"] / 1e6
-            lines += [
-                "",
-                f"Against the machine: the tiles execute {fmt(m['tile_dp_ops'])} double-precision "
-                f"operations per step ({fmt(m['tile_dp_ops'] * m['steps'] / 1e6)} M a frame, "
-                f"{m['tile_dp_ops'] / t['cycles_per_step']:.2f} per cycle) and "
-                f"{fmt((tl['Dr'] or 0) + (tl['Dw'] or 0))} data accesses per step; the "
-                f"simulated last-level cache misses move {m['ll_bytes_per_step']:.1f} B per "
-                f"step, {mb:.1f} MB a frame ({mb / t['ray_seconds'] / 1e3:.2f} GB/s at the "
-                f"timed speed). One core of this machine copies {limits['copy_gb_s']:.1f} GB/s "
-                f"and peaks at {limits['peak_gflop_s']:.1f} GFLOP/s (4-lane FMAs; both timed now): "
-                f"at those rates the frame's arithmetic alone would take "
-                f"{m['tile_dp_ops'] * m['steps'] / limits['peak_gflop_s'] / 1e6:.1f} ms and its "
-                f"last-level traffic {mb / limits['copy_gb_s']:.2f} ms, of the "
-                f"{t['ray_seconds'] * 1e3:.1f} ms the rays take. D1 misses: "
-                f"{fmt(((tl['D1mr'] or 0) + (tl['D1mw'] or 0)), 2)} per step. Simulated caches "
-                "(this CPU's, from sysfs): " + "; ".join(m["cache_desc"]) + ".",
-            ]
-    lines += [""]
+        f"Scene: `meray bench`'s rt scene, {doc['size']}², dense transfer function, one later "
+        "frame (a 2-degree azimuth step after a first frame), 1 thread, missing-ray count off; "
+        "built in `build-profile/` (the Release flags plus `-g`). Per step: divided by the "
+        f"frame's cell steps. The kernel (`RunLanes`, `{KERNEL_SOURCE}`) is split by source "
+        "line at the marker comments listed in the script's `KERNEL_MARKERS` (an inlined helper "
+        "counts for the kernel line that calls it; the compiler moves a few instructions across "
+        "sections); the callbacks and the code around the lanes by function, with all they "
+        "call.",
+        "",
+        "## Instructions per cell step (share of the walk)",
+        "",
+    ] + table(part_rows) + [
+        "",
+        "## Against the machine's limits",
+        "",
+        f"One core copies {limits['copy_gb_s']:.1f} GB/s (NumPy, 256 MiB arrays) and peaks at "
+        f"{limits['peak_gflop_s']:.1f} GFLOP/s (independent 4-lane FMAs), both timed in this run. "
+        "Operations count a 4-lane instruction 4 times and an FMA twice (adds, multiplies, "
+        "divides, square roots, minima and maxima, compares). Cycles per step = ray time x 1 "
+        "thread x clock / steps, from the fastest of "
+        f"{modes[0]['timed']['repeats']} timed frames (the median's in parentheses); the "
+        "machine is shared, so these are noisy.",
+        "",
+    ] + table(machine_rows) + [
+        "",
+        "## Fallbacks: why lanes hand their rays back",
+        "",
+    ] + table(fallback_rows)
+    for part, names in modes[-1]["detail"].items():
+        if sum(names.values()) >= 1.0:
+            lines += ["", f"{part[0].upper() + part[1:]} by (inlined) function, instructions per "
+                      f"step ({heads[-1]}): " + ", ".join(f"{k} {v:.1f}" for k, v in names.items())
+                      + "."]
+    lines += ["", "Each configuration's per-part data reads, writes and misses: the .json beside "
+              "this file.", ""]
     with open(md_path, "w") as f:
         f.write("\n".join(lines))
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--n", type=int, nargs="+", default=[30],
+    parser.add_argument("--n", type=int, nargs="+", default=[30, 60],
                         help="rt scene cells per axis (5 n^3 tets); several: one profile each")
     parser.add_argument("--size", type=int, default=256, help="image width and height")
     parser.add_argument("--modes", nargs="+", default=["EME", "ME"], choices=["EME", "ME"])
