@@ -82,7 +82,7 @@ PART_ORDER = [
 # `meray bench`'s lane hand-back reasons (vtkMERayVolumeMapper::GetLastVectorHandBackCount).
 # Parts whose instructions are also broken down by the (inlined) function they come from.
 DETAIL_PARTS = ("integration", "fallback: exact step", "face cache (ME)")
-DETAIL_MINOR = 0.04  # functions below this share of their part are summed as "(other)"
+DETAIL_MINOR = 0.02  # functions below this share of their part are summed as "(other)"
 HAND_BACKS = ("left_cells", "lost", "opaque", "budget", "entry_ahead", "depth_limit")
 
 CONTROL_SOURCE = r"""
@@ -141,10 +141,10 @@ def worker(args):
     volume.SetProperty(prop)
 
     def render():
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         if not mapper.RenderToImage(volume, camera, args.size, args.size, rgba):
             raise RuntimeError(mapper.GetLastErrorMessage())
-        return time.perf_counter() - t
+        return time.perf_counter() - t, time.process_time() - c
 
     def turn(degrees):
         camera.Azimuth(degrees)
@@ -169,8 +169,8 @@ def worker(args):
             turn(-bench.LATER_AZIMUTH_STEP)  # the views alternate: every frame is a new view
             render()
             turn(bench.LATER_AZIMUTH_STEP)
-            wall = render()
-            frames.append({"wall": wall, "rays": mapper.GetLastRaySeconds(),
+            wall, cpu = render()
+            frames.append({"wall": wall, "cpu": cpu, "rays": mapper.GetLastRaySeconds(),
                            "steps": mapper.GetLastStepCount()})
         out["frames"] = frames
         out["loadavg"] = os.getloadavg()[0]
@@ -520,7 +520,7 @@ import numpy as np
 a = np.ones(2**25); b = np.empty_like(a)
 times = []
 for _ in range(5):
-    t = time.perf_counter(); np.copyto(b, a); times.append(time.perf_counter() - t)
+    t = time.process_time(); np.copyto(b, a); times.append(time.process_time() - t)
 print(json.dumps(2 * a.nbytes / min(times) / 1e9))
 """
 # Twelve independent chains of 4-lane FMAs: enough to keep both FMA pipes busy.
@@ -539,11 +539,11 @@ int main(void)
     for (int i = 0; i < 12; ++i)
       a[i] = _mm256_set1_pd(i);
     struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t0);
     for (long k = 0; k < n; ++k)
       for (int i = 0; i < 12; ++i)
         a[i] = _mm256_fmadd_pd(a[i], m, c);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t1);
     const double s = (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec);
     best = s < best ? s : best;
     for (int i = 0; i < 12; ++i)
@@ -652,6 +652,9 @@ def summarise(mode, n, profile, stats, timed, parts, mix, detail, tiles, outside
     ray_seconds = min(f["rays"] for f in frames)
     wall = min(f["wall"] for f in frames)
     ray_median = statistics.median(f["rays"] for f in frames)
+    # The rays' share of the frame's CPU time (the process' own: time another process held
+    # the core is left out; one thread per core here, so no sibling shares it).
+    ray_cpu = min(f["cpu"] * f["rays"] / f["wall"] for f in frames)
     timed_steps = frames[0]["steps"]
 
     def totals(costs):
@@ -679,7 +682,8 @@ def summarise(mode, n, profile, stats, timed, parts, mix, detail, tiles, outside
         "ll_bytes_per_step": ll * line, "ll_bytes_per_frame": ll * line * steps,
         "cache_desc": [d for d in profile.desc if "cache" in d],
         "timed": {"ray_seconds": ray_seconds, "frame_seconds": wall, "steps": timed_steps,
-                  "ray_seconds_median": ray_median,
+                  "ray_seconds_median": ray_median, "ray_cpu_seconds": ray_cpu,
+                  "cpu_cycles_per_step": ray_cpu * mhz * 1e6 / timed_steps if mhz else None,
                   "cycles_per_step_median": ray_median * mhz * 1e6 / timed_steps if mhz else None,
                   "repeats": len(frames), "loadavg": timed["loadavg"],
                   "cycles_per_step": cycles,
@@ -720,7 +724,7 @@ def write_report(doc, md_path):
         return f(m, m["timed"])
 
     def ms_share(seconds, m):
-        return f"{seconds * 1e3:.2f} ms ({seconds / m['timed']['ray_seconds']:.1%})"
+        return f"{seconds * 1e3:.2f} ms ({seconds / m['timed']['ray_cpu_seconds']:.1%})"
 
     steps_in_scalar = lambda m: m["steps"] - m["vector_steps"] - m["vector_exact_steps"]
     machine_rows = [
@@ -735,13 +739,15 @@ def write_report(doc, md_path):
          [f"{m['vector_steps'] / max(1, 4 * m['kernel_iterations']):.1%}" for m in modes]),
         ("ray time, fastest of the timed frames",
          [walk(m, lambda m, t: f"{t['ray_seconds'] * 1e3:.1f} ms") for m in modes]),
-        ("**cycles / step (estimate)**",
-         [walk(m, lambda m, t: f"**{t['cycles_per_step']:.0f}** ({t['cycles_per_step_median']:.0f})")
+        ("cycles / step from the ray time",
+         [walk(m, lambda m, t: f"{t['cycles_per_step']:.0f} ({t['cycles_per_step_median']:.0f})")
           for m in modes]),
-        ("instructions / cycle (estimate)",
-         [walk(m, lambda m, t: f"{m['tiles']['instructions'] / t['cycles_per_step']:.2f}")
+        ("**cycles / step from the CPU time (estimate)**",
+         [walk(m, lambda m, t: f"**{t['cpu_cycles_per_step']:.0f}**") for m in modes]),
+        ("instructions / cycle (estimate, CPU time)",
+         [walk(m, lambda m, t: f"{m['tiles']['instructions'] / t['cpu_cycles_per_step']:.2f}")
           for m in modes]),
-        ("the arithmetic at peak rate (share of the ray time)",
+        ("the arithmetic at peak rate (share of the rays' CPU time)",
          [ms_share(m["tile_dp_ops"] * m["steps"] / limits["peak_gflop_s"] / 1e9, m)
           for m in modes]),
         ("the LL traffic at copy bandwidth (share)",
@@ -784,12 +790,14 @@ def write_report(doc, md_path):
         "## Against the machine's limits",
         "",
         f"One core copies {limits['copy_gb_s']:.1f} GB/s (NumPy, 256 MiB arrays) and peaks at "
-        f"{limits['peak_gflop_s']:.1f} GFLOP/s (independent 4-lane FMAs), both timed in this run. "
-        "Operations count a 4-lane instruction 4 times and an FMA twice (adds, multiplies, "
-        "divides, square roots, minima and maxima, compares). Cycles per step = ray time x 1 "
-        "thread x clock / steps, from the fastest of "
-        f"{modes[0]['timed']['repeats']} timed frames (the median's in parentheses); the "
-        "machine is shared, so these are noisy.",
+        f"{limits['peak_gflop_s']:.1f} GFLOP/s (independent 4-lane FMAs), both timed in this run "
+        "(CPU time). Operations count a 4-lane instruction 4 times and an FMA twice (adds, "
+        "multiplies, divides, square roots, minima and maxima, compares). Cycles per step = "
+        "ray time x 1 thread x clock / steps, from the fastest of "
+        f"{modes[0]['timed']['repeats']} timed frames (the median's in parentheses), and the "
+        "same from the frame's CPU time scaled by the rays' share of its wall time: the machine "
+        "is shared, and the CPU time leaves out the time other processes held the core. "
+        "Estimates both: no counters.",
         "",
     ] + table(machine_rows) + [
         "",
