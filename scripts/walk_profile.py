@@ -13,8 +13,9 @@ outermost frame of `addr2line -i`). The scalar code the kernel calls back into (
 the exact step, the ME face cache, escaped neighbours) and the code around the lanes (tile
 entries, the scalar walk of a ray's start and hand-backs, the lane refill) are attributed by
 function (CALLEE_PARTS), with everything they call. Each part is divided by the frame's cell
-steps. A separate run of the same frame without valgrind gives the wall time, and from it an
-estimate of the cycles per step (wall x threads x clock / steps: no counters, an estimate).
+steps. The simulated caches are warmed by the frame before the counted one. A separate run of
+the same frame without valgrind gives the time, and from it an estimate of the cycles per step
+(wall x threads x clock / steps, and the same from the CPU time: no counters, estimates).
 
 The profiled library is built in build-profile/ (Release flags plus -g: the same code as the
 Release build, with line tables). Writes docs/performance/walk-profile.{md,json}.
@@ -52,6 +53,8 @@ KERNEL_MARKERS = [
     (r"^\s*// The three sides", "side tests", False),
     (r"^\s*// Exit k where", "exit (face, point)", False),
     (r"^\s*// TetraExitPoint", "exit (face, point)", False),
+    (r"^\s*if \(f\.FaceCache\)", "face cache (ME)", True),
+    (r"^\s*t1 = StdMin\(StdMax\(t1, t0\)", "exit (face, point)", True),
     (r"^\s*// The decided lanes' exits", "exit (face, point)", False),
     (r"^\s*if \(const int exactBits = ", "fallback: exact step", True),
     (r"^\s*// The entry of the next cell", "neighbour, next entry", False),
@@ -79,10 +82,10 @@ PART_ORDER = [
     "neighbour visibility", "integration", "loop (head, stop tests)", "face cache (ME)",
     "fallback: exact step", HOST_PART, "scalar walk (ray starts, hand-backs)", "tile entries",
 ]
-# `meray bench`'s lane hand-back reasons (vtkMERayVolumeMapper::GetLastVectorHandBackCount).
 # Parts whose instructions are also broken down by the (inlined) function they come from.
 DETAIL_PARTS = ("integration", "fallback: exact step", "face cache (ME)")
 DETAIL_MINOR = 0.02  # functions below this share of their part are summed as "(other)"
+# `meray bench`'s lane hand-back reasons (vtkMERayVolumeMapper::GetLastVectorHandBackCount).
 HAND_BACKS = ("left_cells", "lost", "opaque", "budget", "entry_ahead", "depth_limit")
 
 CONTROL_SOURCE = r"""
@@ -352,7 +355,7 @@ def classify(mnemonic, operands):
     return "other", 0
 
 
-def attribute(profile, stats, source_path):
+def attribute(profile, source_path):
     """Part -> summed costs (and the instruction mix) of the frame's tiles; the kernel's loop
     iterations (from its iteration line's execution count)."""
     start, end, markers, iteration_lines = kernel_sections(source_path)
@@ -609,7 +612,7 @@ def profile_mode(mode, n, args, env, control, work):
     if args.keep:
         shutil.copy(os.path.join(work, dumps[0]), os.path.join(args.keep, f"callgrind.{name}.out"))
     parts, mix, detail, tiles, outside, iterations = attribute(
-        profile, stats, os.path.join(ROOT, KERNEL_SOURCE))
+        profile, os.path.join(ROOT, KERNEL_SOURCE))
     timed_path = os.path.join(work, f"{name}-timed.json")
     run([sys.executable, os.path.abspath(__file__), "--worker", mode, "--n", str(n),
          "--size", str(args.size), "--repeats", str(args.repeats), "--out", timed_path], env=env)
