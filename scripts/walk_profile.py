@@ -8,7 +8,7 @@ function, after a first frame and a 2-degree azimuth step, 1 thread) with its si
 Filters/Core/VectorWalk.cxx: its instructions are attributed by source line, each line to the
 section it lies in, the sections being delimited by the marker comments of KERNEL_MARKERS
 (found in the current source at run time: edit the table, not line numbers, when the kernel
-changes). An instruction inlined from a helper counts for the kernel line that called it (the
+changes). An instruction inlined from another function counts for the kernel line that called it (the
 outermost frame of `addr2line -i`). The scalar code the kernel calls back into (integration,
 the exact step, the ME face cache, escaped neighbours) and the code around the lanes (tile
 entries, the scalar walk of a ray's start and hand-backs, the lane refill) are attributed by
@@ -781,7 +781,7 @@ def write_report(doc, md_path):
         "frame (a 2-degree azimuth step after a first frame), 1 thread, missing-ray count off; "
         "built in `build-profile/` (the Release flags plus `-g`). Per step: divided by the "
         f"frame's cell steps. The kernel (`RunLanes`, `{KERNEL_SOURCE}`) is split by source "
-        "line at the marker comments listed in the script's `KERNEL_MARKERS` (an inlined helper "
+        "line at the marker comments listed in the script's `KERNEL_MARKERS` (an inlined function "
         "counts for the kernel line that calls it; the compiler moves a few instructions across "
         "sections); the callbacks and the code around the lanes by function, with all they "
         "call.",
