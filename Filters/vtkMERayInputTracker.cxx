@@ -14,6 +14,7 @@
 #include "vtkPiecewiseFunction.h"
 #include "vtkPoints.h"
 #include "vtkSetGet.h"
+#include "vtkTimerLog.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
 #include "vtkVolumeProperty.h"
@@ -67,6 +68,7 @@ void vtkMERayInputTracker::BeginFrame()
 {
   this->Error.clear();
   this->RebuiltTopology = this->RebuiltFunction = false;
+  this->CellSeconds = this->TopologySeconds = this->ArraySeconds = 0.0;
 }
 
 //------------------------------------------------------------------------------
@@ -93,14 +95,19 @@ bool vtkMERayInputTracker::UpdateTopology(
     return true;
   }
   this->TopologyValid = false;
+  const double start = vtkTimerLog::GetUniversalTime();
   if (!this->Cells.Convert(input, this->Mesh, this->Reporter))
   {
     return this->Fail(this->Cells.GetError());
   }
+  const double converted = vtkTimerLog::GetUniversalTime();
+  this->CellSeconds = converted - start;
   this->Mesh.SetNumberOfPoints(nPoints);
   this->Mesh.SetPackNeighbors(packNeighbors);
   this->TopologyPacked = packNeighbors;
-  if (!this->Mesh.Build(false, numberOfThreads))
+  const bool built = this->Mesh.Build(false, numberOfThreads);
+  this->TopologySeconds = vtkTimerLog::GetUniversalTime() - converted;
+  if (!built)
   {
     return this->Fail("bad mesh: " + this->Mesh.Error());
   }
@@ -129,6 +136,7 @@ bool vtkMERayInputTracker::UpdatePoints(vtkUnstructuredGrid* input)
     return true;
   }
   this->PointsArray = nullptr;
+  const double start = vtkTimerLog::GetUniversalTime();
   if (!AllFinite(points, -1))
   {
     return this->Fail("the input grid has NaN or infinite point coordinates");
@@ -153,6 +161,7 @@ bool vtkMERayInputTracker::UpdatePoints(vtkUnstructuredGrid* input)
       << " cells of the input grid have zero volume (the points of each lie in one plane): "
          "there is no inside to integrate, so the image is blank");
   }
+  this->ArraySeconds += vtkTimerLog::GetUniversalTime() - start;
   return true;
 }
 
@@ -251,6 +260,7 @@ bool vtkMERayInputTracker::UpdateScalars(vtkUnstructuredGrid* input, int scalarM
     return true;
   }
   this->ScalarArray = nullptr;
+  const double start = vtkTimerLog::GetUniversalTime();
   if (!AllFinite(scalars, 0))
   {
     return this->Fail("scalar array '" + ArrayName(scalars) + "' holds NaN or infinite values");
@@ -267,6 +277,7 @@ bool vtkMERayInputTracker::UpdateScalars(vtkUnstructuredGrid* input, int scalarM
   this->ScalarArray = scalars;
   this->ScalarTime = scalars->GetMTime();
   this->CellScalars = perCell;
+  this->ArraySeconds += vtkTimerLog::GetUniversalTime() - start;
   return true;
 }
 

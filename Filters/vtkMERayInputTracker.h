@@ -78,6 +78,11 @@ public:
   bool GetRebuiltTopology() const { return this->RebuiltTopology; }
   bool GetRebuiltTransferFunction() const { return this->RebuiltFunction; }
   vtkIdType GetNumberOfTangledCells() const { return this->TangledCells; }
+  /// Seconds of the last frame's cell conversion and topology build (0 when the topology was
+  /// kept), and of its point and scalar checks and copies (0 when both were kept).
+  double GetCellSeconds() const { return this->CellSeconds; }
+  double GetTopologySeconds() const { return this->TopologySeconds; }
+  double GetArraySeconds() const { return this->ArraySeconds; }
   /// The point the renderer's points are relative to (data coordinates; null: none, the
   /// input's own coordinates): the grid's centre where the grid lies farther from the origin
   /// than 2^20 times its extent, so that its view points keep their relative precision.
@@ -100,6 +105,7 @@ private:
   std::string Error;
   bool RebuiltTopology = false;
   bool RebuiltFunction = false;
+  double CellSeconds = 0.0, TopologySeconds = 0.0, ArraySeconds = 0.0;
 
   vtkUnstructuredGrid* TopologyInput = nullptr;
   const void* TopologyArrays[3] = { nullptr, nullptr, nullptr };

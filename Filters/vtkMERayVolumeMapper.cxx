@@ -622,6 +622,34 @@ double vtkMERayVolumeMapper::GetLastRenderSeconds()
 {
   return this->Internal->RenderSeconds;
 }
+double vtkMERayVolumeMapper::GetLastCellConversionSeconds()
+{
+  return this->Internal->Input.GetCellSeconds();
+}
+double vtkMERayVolumeMapper::GetLastTopologySeconds()
+{
+  return this->Internal->Input.GetTopologySeconds();
+}
+double vtkMERayVolumeMapper::GetLastArraySeconds()
+{
+  return this->Internal->Input.GetArraySeconds();
+}
+double vtkMERayVolumeMapper::GetLastViewSeconds()
+{
+  return this->Internal->Renderer.GetLastFrameStatistics().ViewSeconds;
+}
+double vtkMERayVolumeMapper::GetLastVisibilitySeconds()
+{
+  return this->Internal->Renderer.GetLastFrameStatistics().VisibilitySeconds;
+}
+double vtkMERayVolumeMapper::GetLastFrontFaceSeconds()
+{
+  return this->Internal->Renderer.GetLastFrameStatistics().FrontFaceSeconds;
+}
+double vtkMERayVolumeMapper::GetLastMissingRaySeconds()
+{
+  return this->Internal->Renderer.GetLastFrameStatistics().MissingRaySeconds;
+}
 
 vtkTypeInt64 vtkMERayVolumeMapper::GetNeighborBytes()
 {

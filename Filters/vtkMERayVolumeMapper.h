@@ -402,6 +402,24 @@ public:
 
   ///@{
   /**
+   * Parts of the last frame's time. Inside the preprocessing: converting the grid's cells, the
+   * topology build (use-sets, neighbours, their packing) and the point and scalar checks and
+   * copies, each 0 when the frame kept what it had. Then projecting the points into the view
+   * (0 when the camera and volume did not move); inside the setup: the visible-cell mask with
+   * its entry faces (0 when still valid) and the front faces with their tile bins; after the
+   * rays, the missing-ray count (0 when CountMissingRays is off).
+   */
+  double GetLastCellConversionSeconds();
+  double GetLastTopologySeconds();
+  double GetLastArraySeconds();
+  double GetLastViewSeconds();
+  double GetLastVisibilitySeconds();
+  double GetLastFrontFaceSeconds();
+  double GetLastMissingRaySeconds();
+  ///@}
+
+  ///@{
+  /**
    * Bytes held by each auxiliary structure (beyond the input grid): face neighbours and the
    * boundary-face list, view-space points, the ME face cache, per-tile entry lists (peak of
    * the last frame), copies of connectivity or scalars (only when the input's arrays cannot

@@ -75,6 +75,10 @@ struct FrameStatistics
   std::int64_t EyeCell = -1;      ///< perspective: the cell holding the eye, or -1
   std::size_t EntryBytes = 0;     ///< peak bytes of per-tile entry lists and face bins
   double SetupSeconds = 0.0, RaySeconds = 0.0;
+  /// Parts of the frame's preparation: projecting the points into the view (before the
+  /// setup, 0 when the view did not change), and, inside SetupSeconds, the visible-cell mask
+  /// with its entry faces (0 when it was still valid) and the front faces with their tile bins.
+  double ViewSeconds = 0.0, VisibilitySeconds = 0.0, FrontFaceSeconds = 0.0;
   WalkPath Walk = WalkPath::Scalar;                      ///< which walk ran the rays
   ScalarWalkReason ScalarReason = ScalarWalkReason::Off; ///< why not the vectorised one
   VectorWalkStatistics Vector;

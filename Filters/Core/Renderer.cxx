@@ -216,6 +216,7 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
   const std::int64_t nPoints = this->Mesh->GetNumberOfPoints();
   if (!this->ViewValid || !detail::SameViewFrame(view, this->LastView))
   {
+    const auto viewStart = Clock::now();
     this->ViewPoints.resize(3 * nPoints);
     if (this->PointsF)
     {
@@ -253,6 +254,7 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
     this->Statistics.TransformedPoints = true;
     this->ViewValid = true;
     this->LastView = view;
+    this->Statistics.ViewSeconds = SecondsSince(viewStart);
   }
   if (options.Mode == TraversalMode::ME && !this->Cache)
   {
@@ -273,14 +275,18 @@ bool Renderer::Render(
   const int threads = ResolveThreadCount(options.NumberOfThreads);
   const auto setupStart = Clock::now();
   ClearImage(view, rgba, pathLength);
+  const auto visibilityStart = Clock::now();
   const std::uint64_t* visible =
     this->UpdateVisibility(options.SkipEmptyCells && !pathLength, threads);
+  this->Statistics.VisibilitySeconds =
+    this->Statistics.RebuiltVisibility ? SecondsSince(visibilityStart) : 0.0;
   // A perspective eye inside the mesh: every ray starts in the cell holding it (located
   // before the entry faces: an eye in a skipped cell suspends skipping for the frame).
   const std::vector<std::int64_t> eyeCells = this->LocateEyeFor(view, threads, visible);
   const detail::Context ctx = this->FrameContext(view, options, visible);
   this->UpdateFaceCache(ctx, view, threads);
   const std::vector<std::int32_t>& entryFaces = this->EntryFaces(visible);
+  const auto frontStart = Clock::now();
   if (options.DropEntryFaceForTesting)
   {
     std::vector<std::int32_t> kept;
@@ -299,6 +305,7 @@ bool Renderer::Render(
   }
   this->Statistics.FrontFaces = this->Setup->Faces.size();
   this->Setup->BinIntoTiles(view, options.TileSize);
+  this->Statistics.FrontFaceSeconds = SecondsSince(frontStart);
   this->Statistics.SetupSeconds = SecondsSince(setupStart);
   if (options.CountMissingRays)
   {

@@ -379,6 +379,13 @@ def frame_flags(m):
             m.GetLastFrameRebuiltTransferFunction())
 
 
+def phase_seconds(m):
+    """The last frame's timed parts that are 0 when the frame kept what they build."""
+    return {"cells": m.GetLastCellConversionSeconds(), "topology": m.GetLastTopologySeconds(),
+            "arrays": m.GetLastArraySeconds(), "view": m.GetLastViewSeconds(),
+            "visibility": m.GetLastVisibilitySeconds()}
+
+
 @pytest.mark.parametrize("path", ["window_less", "window"])
 @pytest.mark.parametrize("mode", ["ME", "EME"])
 def test08_state_reuse_between_frames(combustion, tools, figures, mode, path):
@@ -403,6 +410,14 @@ def test08_state_reuse_between_frames(combustion, tools, figures, mode, path):
     first = (frame_flags(m), m.GetCachedFaceCount(), m.GetLastRenderSeconds())
     assert first[0] == (True, True, True), (
         f"first frame builds topology, points and tables: (topology, points, TF) = {first[0]}")
+    phases = phase_seconds(m)
+    assert all(t > 0.0 for t in phases.values()), f"the first frame times each part it builds: {phases}"
+    assert phases["cells"] + phases["topology"] + phases["arrays"] <= m.GetLastPreprocessSeconds(), (
+        f"cell conversion, topology and arrays are parts of the preprocessing: {phases}, "
+        f"preprocess {m.GetLastPreprocessSeconds()}")
+    assert phases["visibility"] + m.GetLastFrontFaceSeconds() <= m.GetLastSetupSeconds(), (
+        f"visibility and front faces are parts of the setup: {phases}, front faces "
+        f"{m.GetLastFrontFaceSeconds()}, setup {m.GetLastSetupSeconds()}")
 
     cam.Azimuth(10.0)  # camera-only change
     frame()
@@ -419,6 +434,8 @@ def test08_state_reuse_between_frames(combustion, tools, figures, mode, path):
 
     frame()
     assert frame_flags(m) == (False, False, False), f"nothing changed: flags {frame_flags(m)}"
+    phases = phase_seconds(m)
+    assert all(t == 0.0 for t in phases.values()), f"nothing changed, nothing rebuilt: {phases}"
     if path == "window":
         win.close()
 

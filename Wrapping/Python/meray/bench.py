@@ -287,6 +287,16 @@ def worker(spec):
             rec.update(
                 mapper_preprocess_seconds=mapper.GetLastPreprocessSeconds(),
                 mapper_ray_seconds=mapper.GetLastRaySeconds(),
+                mapper_phase_seconds={
+                    "cells": mapper.GetLastCellConversionSeconds(),
+                    "topology": mapper.GetLastTopologySeconds(),
+                    "arrays": mapper.GetLastArraySeconds(),
+                    "view": mapper.GetLastViewSeconds(),
+                    "setup": mapper.GetLastSetupSeconds(),
+                    "visibility": mapper.GetLastVisibilitySeconds(),
+                    "front_faces": mapper.GetLastFrontFaceSeconds(),
+                    "missing_rays": mapper.GetLastMissingRaySeconds(),
+                },
                 rays=mapper.GetLastRayCount(),
                 steps=mapper.GetLastStepCount(),
                 lost_rays=mapper.GetLastLostRayCount(),
