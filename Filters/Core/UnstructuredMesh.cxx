@@ -268,97 +268,151 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     return !stop.load(std::memory_order_relaxed);
   };
   std::vector<std::int64_t> nonManifold(threads, -1);
-  // All tetrahedra (the common case, and the largest meshes): fixed strides, a face of a
-  // tetrahedron holding a face's three vertices is that face.
-  const bool tetrahedral = this->IsTetrahedral();
-  ParallelForBlocks(nCells, threads,
-    [&](std::int64_t begin, std::int64_t end, int thread)
+  auto size = [&](std::int64_t v) { return this->UseSetOffsets[v + 1] - this->UseSetOffsets[v]; };
+  // Any linear cells: each face scans the use-set of its vertex with the fewest cells for the
+  // cells holding all its vertices, and among their faces for the same one.
+  auto searchFaces = [&](std::int64_t begin, std::int64_t end, int thread, bool reporting)
+  {
+    for (std::int64_t c = begin; c < end && keepGoing(c, begin, end, reporting ? thread : -1); ++c)
     {
-      auto size = [&](std::int64_t v)
-      { return this->UseSetOffsets[v + 1] - this->UseSetOffsets[v]; };
-      for (std::int64_t c = begin; c < end && tetrahedral && keepGoing(c, begin, end, thread); ++c)
+      const std::int64_t* p = this->GetCellPoints(c);
+      const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
+      const std::int64_t base = this->GetNeighborBase(c);
+      for (int f = 0; f < faces.Faces; ++f)
       {
-        const std::int64_t* p = this->Connectivity + 4 * c;
-        for (int f = 0; f < 4; ++f)
+        const int n = faces.Size[f];
+        std::int64_t ids[4];
+        std::int64_t scan = -1;
+        for (int k = 0; k < n; ++k)
         {
-          const std::int64_t a = p[TetFaceVertices[f][0]];
-          const std::int64_t b = p[TetFaceVertices[f][1]];
-          const std::int64_t d = p[TetFaceVertices[f][2]];
-          std::int64_t scan = a;
-          scan = size(b) < size(scan) ? b : scan;
-          scan = size(d) < size(scan) ? d : scan;
-          int found = 0;
-          for (std::int64_t k = this->UseSetOffsets[scan]; k < this->UseSetOffsets[scan + 1]; ++k)
+          ids[k] = p[faces.Vertex[f][k]];
+          if (scan < 0 || size(ids[k]) < size(scan))
           {
-            const std::int32_t other = this->UseSetCells[k];
-            const std::int64_t* q = this->Connectivity + 4 * other;
-            if (other != c && CellHasPoint(q, 4, a) && CellHasPoint(q, 4, b) &&
-              CellHasPoint(q, 4, d))
+            scan = ids[k];
+          }
+        }
+        int found = 0;
+        for (std::int64_t k = this->UseSetOffsets[scan]; k < this->UseSetOffsets[scan + 1]; ++k)
+        {
+          const std::int32_t other = this->UseSetCells[k];
+          if (other == c)
+          {
+            continue;
+          }
+          const std::int64_t* q = this->GetCellPoints(other);
+          const ShapeFaces& otherFaces = *GetShapeFaces(this->GetCellShape(other));
+          bool candidate = true;
+          for (int i = 0; i < n && candidate; ++i)
+          {
+            candidate = CellHasPoint(q, otherFaces.Points, ids[i]);
+          }
+          if (!candidate)
+          {
+            continue;
+          }
+          for (int g = 0; g < otherFaces.Faces; ++g)
+          {
+            if (FaceMatches(otherFaces, q, g, ids, n))
             {
-              this->Neighbors[4 * c + f] = other;
+              this->Neighbors[base + f] = other;
               ++found;
+              break;
             }
           }
-          if (found > 1 && nonManifold[thread] < 0)
-          {
-            nonManifold[thread] = c * KeyStride + f;
-          }
         }
-      }
-      for (std::int64_t c = begin; c < end && !tetrahedral && keepGoing(c, begin, end, thread); ++c)
-      {
-        const std::int64_t* p = this->GetCellPoints(c);
-        const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
-        const std::int64_t base = this->GetNeighborBase(c);
-        for (int f = 0; f < faces.Faces; ++f)
+        if (found > 1 && nonManifold[thread] < 0)
         {
-          const int n = faces.Size[f];
-          std::int64_t ids[4];
-          std::int64_t scan = -1;
-          for (int k = 0; k < n; ++k)
+          nonManifold[thread] = c * KeyStride + f;
+        }
+      }
+    }
+  };
+  // All tetrahedra (the common case, and the largest meshes): fixed strides, and a
+  // tetrahedron holding a face's three vertices has that face. A neighbour found later in the
+  // same block also learns its face back (the one opposite its vertex the cell lacks), so
+  // that most interior faces are searched once instead of twice; the cells sharing a face are
+  // all found by the first of them to search it. A candidate holding the fourth vertex too (a
+  // duplicated cell) or a second candidate (a non-manifold face) makes the mesh irregular:
+  // `searchFaces` then searches every face again, so that the error is the one it reports.
+  std::vector<char> irregular(threads, 0);
+  auto searchTetrahedra = [&](std::int64_t begin, std::int64_t end, int thread)
+  {
+    bool bad = false;
+    for (std::int64_t c = begin; c < end && keepGoing(c, begin, end, thread); ++c)
+    {
+      const std::int64_t* p = this->Connectivity + 4 * c;
+      for (int f = 0; f < 4; ++f)
+      {
+        if (this->Neighbors[4 * c + f] >= 0)
+        {
+          continue;
+        }
+        const std::int64_t a = p[TetFaceVertices[f][0]];
+        const std::int64_t b = p[TetFaceVertices[f][1]];
+        const std::int64_t d = p[TetFaceVertices[f][2]];
+        // Scanning the cells around one vertex, a candidate must hold the other two.
+        std::int64_t scan = a, x = b, y = d;
+        if (size(b) < size(scan))
+        {
+          scan = b;
+          x = a;
+        }
+        if (size(d) < size(scan))
+        {
+          scan = d;
+          x = a;
+          y = b;
+        }
+        int found = 0;
+        std::int32_t neighbor = -1;
+        for (std::int64_t k = this->UseSetOffsets[scan]; k < this->UseSetOffsets[scan + 1]; ++k)
+        {
+          const std::int32_t other = this->UseSetCells[k];
+          const std::int64_t* q = this->Connectivity + 4 * other;
+          const bool hasX = (q[0] == x) | (q[1] == x) | (q[2] == x) | (q[3] == x);
+          const bool hasY = (q[0] == y) | (q[1] == y) | (q[2] == y) | (q[3] == y);
+          if (hasX & hasY & (other != c))
           {
-            ids[k] = p[faces.Vertex[f][k]];
-            if (scan < 0 || size(ids[k]) < size(scan))
-            {
-              scan = ids[k];
-            }
+            neighbor = other;
+            ++found;
+            bad = bad || CellHasPoint(q, 4, p[f]);
           }
-          int found = 0;
-          for (std::int64_t k = this->UseSetOffsets[scan]; k < this->UseSetOffsets[scan + 1]; ++k)
+        }
+        bad = bad || found > 1;
+        this->Neighbors[4 * c + f] = neighbor;
+        if (neighbor > c && neighbor < end)
+        {
+          const std::int64_t* q = this->Connectivity + 4 * neighbor;
+          for (int g = 0; g < 4; ++g)
           {
-            const std::int32_t other = this->UseSetCells[k];
-            if (other == c)
+            if (!CellHasPoint(p, 4, q[g]))
             {
-              continue;
+              this->Neighbors[4 * neighbor + g] = static_cast<std::int32_t>(c);
+              break;
             }
-            const std::int64_t* q = this->GetCellPoints(other);
-            const ShapeFaces& otherFaces = *GetShapeFaces(this->GetCellShape(other));
-            bool candidate = true;
-            for (int i = 0; i < n && candidate; ++i)
-            {
-              candidate = CellHasPoint(q, otherFaces.Points, ids[i]);
-            }
-            if (!candidate)
-            {
-              continue;
-            }
-            for (int g = 0; g < otherFaces.Faces; ++g)
-            {
-              if (FaceMatches(otherFaces, q, g, ids, n))
-              {
-                this->Neighbors[base + f] = other;
-                ++found;
-                break;
-              }
-            }
-          }
-          if (found > 1 && nonManifold[thread] < 0)
-          {
-            nonManifold[thread] = c * KeyStride + f;
           }
         }
       }
-    });
+    }
+    irregular[thread] = bad ? 1 : 0;
+  };
+  if (this->IsTetrahedral())
+  {
+    ParallelForBlocks(nCells, threads, searchTetrahedra);
+    if (!stop && std::find(irregular.begin(), irregular.end(), 1) != irregular.end())
+    {
+      std::fill(this->Neighbors.begin(), this->Neighbors.end(), -1);
+      ParallelForBlocks(nCells, threads,
+        [&](std::int64_t begin, std::int64_t end, int thread)
+        { searchFaces(begin, end, thread, false); });
+    }
+  }
+  else
+  {
+    ParallelForBlocks(nCells, threads,
+      [&](std::int64_t begin, std::int64_t end, int thread)
+      { searchFaces(begin, end, thread, true); });
+  }
   if (stop || !report(0.9))
   {
     return this->Abort();
