@@ -60,6 +60,34 @@ inline bool FaceMatches(
   return true;
 }
 
+// The smallest index in [0, n) for which `fails` holds, or -1: blocks searched in parallel,
+// each up to its first failure.
+template <typename Fails>
+std::int64_t FirstFailing(std::int64_t n, int threads, Fails&& fails)
+{
+  std::vector<std::int64_t> first(static_cast<std::size_t>(std::max(threads, 1)), -1);
+  ParallelForBlocks(n, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
+    {
+      for (std::int64_t k = begin; k < end; ++k)
+      {
+        if (fails(k))
+        {
+          first[thread] = k;
+          return;
+        }
+      }
+    });
+  for (std::int64_t k : first)
+  {
+    if (k >= 0)
+    {
+      return k; // blocks are in increasing order of thread
+    }
+  }
+  return -1;
+}
+
 const char* ShapeName(int shape)
 {
   switch (shape)
@@ -181,8 +209,10 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   const std::int64_t neighborSize =
     this->Uniform ? this->UniformFaces * nCells : this->Offsets[nCells];
 
-  // Validate ids first, so nothing below can index out of range.
-  for (std::int64_t c = 0; c < nCells; ++c)
+  // Validate ids first, so nothing below can index out of range. The cells are checked in
+  // parallel; the first bad one is described.
+  const int threads = ResolveThreadCount(numberOfThreads);
+  auto badIds = [&](std::int64_t c, std::string* message)
   {
     const std::int64_t* p = this->GetCellPoints(c);
     const int n = GetShapeFaces(this->GetCellShape(c))->Points;
@@ -190,23 +220,37 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     {
       if (p[i] < 0 || p[i] >= nPoints)
       {
-        std::ostringstream msg;
-        msg << "cell " << c << " refers to point " << p[i] << ", outside [0, " << nPoints << ")";
-        this->ErrorMessage = msg.str();
-        return false;
+        if (message)
+        {
+          std::ostringstream msg;
+          msg << "cell " << c << " refers to point " << p[i] << ", outside [0, " << nPoints << ")";
+          *message = msg.str();
+        }
+        return true;
       }
       for (int j = 0; j < i; ++j)
       {
         if (p[i] == p[j])
         {
-          std::ostringstream msg;
-          msg << "cell " << c << " repeats point " << p[i] << " (a degenerate "
-              << ShapeName(this->GetCellShape(c)) << ")";
-          this->ErrorMessage = msg.str();
-          return false;
+          if (message)
+          {
+            std::ostringstream msg;
+            msg << "cell " << c << " repeats point " << p[i] << " (a degenerate "
+                << ShapeName(this->GetCellShape(c)) << ")";
+            *message = msg.str();
+          }
+          return true;
         }
       }
     }
+    return false;
+  };
+  const std::int64_t badCell =
+    FirstFailing(nCells, threads, [&](std::int64_t c) { return badIds(c, nullptr); });
+  if (badCell >= 0)
+  {
+    badIds(badCell, &this->ErrorMessage);
+    return false;
   }
 
   if (!report(0.1))
@@ -214,12 +258,32 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     return this->Abort();
   }
 
-  // Use-sets in CSR form: count, prefix-sum, fill. Linear in the number of cells.
-  this->UseSetOffsets.assign(nPoints + 1, 0);
-  for (std::int64_t k = 0; k < connectivitySize; ++k)
+  // Use-sets in CSR form: count, prefix-sum, fill. Linear in the number of cells. Each
+  // thread counts and fills the use-sets of its own range of points, reading all the cells in
+  // order, so that every use-set lists its cells in increasing order whatever the threads.
+  auto forPointsIn = [&](std::int64_t p0, std::int64_t p1, auto&& body)
   {
-    ++this->UseSetOffsets[this->Connectivity[k] + 1];
-  }
+    const std::uint64_t span = static_cast<std::uint64_t>(p1 - p0);
+    for (std::int64_t c = 0; c < nCells; ++c)
+    {
+      const std::int64_t* p = this->GetCellPoints(c);
+      const int n = this->Uniform ? this->UniformPoints : GetShapeFaces(this->Shapes[c])->Points;
+      for (int i = 0; i < n; ++i)
+      {
+        if (static_cast<std::uint64_t>(p[i] - p0) < span)
+        {
+          body(p[i], c);
+        }
+      }
+    }
+  };
+  this->UseSetOffsets.assign(nPoints + 1, 0);
+  ParallelForBlocks(nPoints, threads,
+    [&](std::int64_t p0, std::int64_t p1, int)
+    {
+      forPointsIn(
+        p0, p1, [&](std::int64_t point, std::int64_t) { ++this->UseSetOffsets[point + 1]; });
+    });
   for (std::int64_t p = 0; p < nPoints; ++p)
   {
     this->UseSetOffsets[p + 1] += this->UseSetOffsets[p];
@@ -227,15 +291,13 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   this->UseSetCells.resize(connectivitySize);
   {
     std::vector<std::int64_t> fill(this->UseSetOffsets.begin(), this->UseSetOffsets.end() - 1);
-    for (std::int64_t c = 0; c < nCells; ++c)
-    {
-      const std::int64_t* p = this->GetCellPoints(c);
-      const int n = GetShapeFaces(this->GetCellShape(c))->Points;
-      for (int i = 0; i < n; ++i)
+    ParallelForBlocks(nPoints, threads,
+      [&](std::int64_t p0, std::int64_t p1, int)
       {
-        this->UseSetCells[fill[p[i]]++] = static_cast<std::int32_t>(c);
-      }
-    }
+        forPointsIn(p0, p1,
+          [&](std::int64_t point, std::int64_t c)
+          { this->UseSetCells[fill[point]++] = static_cast<std::int32_t>(c); });
+      });
     this->PeakBuildBytes = this->GetUseSetBytes() + fill.capacity() * sizeof(std::int64_t);
   }
 
@@ -249,7 +311,6 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     return this->Abort();
   }
   this->Neighbors.assign(neighborSize, -1);
-  const int threads = ResolveThreadCount(numberOfThreads);
   // The search is most of the build (0.25 to 0.9): thread 0, on the caller's thread, reports
   // its share of its block (blocks are equal); every thread polls `stop` as often.
   std::atomic<bool> stop(false);
@@ -420,7 +481,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   this->PeakBuildBytes += this->GetNeighborBytes();
   // Two cells sharing two faces (for tetrahedra: the same four vertices, a duplicated cell)
   // would make a ray bounce between them.
-  for (std::int64_t c = 0; c < nCells; ++c)
+  auto sharesTwoFaces = [&](std::int64_t c, std::string* message)
   {
     const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
     const int nFaces = GetShapeFaces(this->GetCellShape(c))->Faces;
@@ -430,16 +491,27 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
       {
         if (n[f] >= 0 && n[f] == n[g])
         {
-          std::ostringstream msg;
-          msg << "cells " << c << " and " << n[f]
-              << (this->IsTetrahedral() ? " have the same vertices (a duplicated cell)"
-                                        : " share more than one face");
-          this->ErrorMessage = msg.str();
-          this->Neighbors.clear();
-          return false;
+          if (message)
+          {
+            std::ostringstream msg;
+            msg << "cells " << c << " and " << n[f]
+                << (this->IsTetrahedral() ? " have the same vertices (a duplicated cell)"
+                                          : " share more than one face");
+            *message = msg.str();
+          }
+          return true;
         }
       }
     }
+    return false;
+  };
+  const std::int64_t twice =
+    FirstFailing(nCells, threads, [&](std::int64_t c) { return sharesTwoFaces(c, nullptr); });
+  if (twice >= 0)
+  {
+    sharesTwoFaces(twice, &this->ErrorMessage);
+    this->Neighbors.clear();
+    return false;
   }
   for (std::int64_t bad : nonManifold)
   {
@@ -462,23 +534,39 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     }
   }
 
-  for (std::int64_t c = 0; c < nCells; ++c)
-  {
-    const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
-    const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
-    for (int f = 0; f < faces.Faces; ++f)
+  // Boundary triangles, per block of cells, joined in order.
+  std::vector<std::vector<std::int32_t>> boundary(threads);
+  ParallelForBlocks(nCells, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
     {
-      if (n[f] < 0)
+      for (std::int64_t c = begin; c < end; ++c)
       {
-        this->BoundaryFaces.push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f));
-        if (faces.Size[f] == 4)
+        const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
+        const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
+        for (int f = 0; f < faces.Faces; ++f)
         {
-          this->BoundaryFaces.push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f + 1));
+          if (n[f] < 0)
+          {
+            boundary[thread].push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f));
+            if (faces.Size[f] == 4)
+            {
+              boundary[thread].push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f + 1));
+            }
+          }
         }
       }
-    }
+    });
+  std::size_t boundarySize = 0;
+  for (const auto& list : boundary)
+  {
+    boundarySize += list.size();
   }
-  this->BoundaryFaces.shrink_to_fit();
+  this->BoundaryFaces.reserve(boundarySize);
+  for (const auto& list : boundary)
+  {
+    this->BoundaryFaces.insert(this->BoundaryFaces.end(), list.begin(), list.end());
+  }
+  std::vector<std::vector<std::int32_t>>().swap(boundary);
   if (!keepUseSets)
   {
     std::vector<std::int64_t>().swap(this->UseSetOffsets);
@@ -486,14 +574,14 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   }
   // While packing, both tables are held.
   const std::size_t unpacked = this->Neighbors.capacity() * sizeof(std::int32_t);
-  this->PackNeighbors();
+  this->PackNeighbors(threads);
   this->PeakBuildBytes = std::max(this->PeakBuildBytes,
     unpacked + this->GetNeighborBytes() + this->GetBoundaryFaceBytes() + this->GetUseSetBytes());
   report(1.0);
   return true;
 }
 
-void UnstructuredMesh::PackNeighbors()
+void UnstructuredMesh::PackNeighbors(int threads)
 {
   // Little-endian hosts read a width-w value as the low w bytes of a 4-byte load; elsewhere
   // every value keeps 4 bytes.
@@ -502,30 +590,42 @@ void UnstructuredMesh::PackNeighbors()
   std::memcpy(&first, &probe, 1);
   const bool littleEndian = first == 1;
   const std::int64_t slots = static_cast<std::int64_t>(this->Neighbors.size());
-  // Differences to the cell itself: how many need more than 2 or 3 bytes (the most negative
-  // value of a width is its escape code, 0 the boundary).
-  std::int64_t over[2] = { 0, 0 };
   const std::int64_t nCells = this->NumberOfCells;
-  std::int64_t slot = 0;
-  for (std::int64_t c = 0; c < nCells; ++c)
-  {
-    const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
-    slot = this->GetNeighborBase(c);
-    for (int f = 0; f < faces; ++f)
+  // Differences to the cell itself: how many need more than 2 or 3 bytes (the most negative
+  // value of a width is its escape code, 0 the boundary); counted per block of cells.
+  std::vector<std::int64_t> over(2 * static_cast<std::size_t>(threads), 0);
+  ParallelForBlocks(nCells, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
     {
-      const std::int32_t n = this->Neighbors[slot + f];
-      if (n >= 0)
+      std::int64_t over2 = 0, over3 = 0;
+      for (std::int64_t c = begin; c < end; ++c)
       {
-        const std::int64_t d = n - c;
-        over[0] += (d <= -32768 || d > 32767) ? 1 : 0;
-        over[1] += (d <= -8388608 || d > 8388607) ? 1 : 0;
+        const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
+        const std::int64_t slot = this->GetNeighborBase(c);
+        for (int f = 0; f < faces; ++f)
+        {
+          const std::int32_t n = this->Neighbors[slot + f];
+          if (n >= 0)
+          {
+            const std::int64_t d = n - c;
+            over2 += (d <= -32768 || d > 32767) ? 1 : 0;
+            over3 += (d <= -8388608 || d > 8388607) ? 1 : 0;
+          }
+        }
       }
-    }
+      over[2 * thread] = over2;
+      over[2 * thread + 1] = over3;
+    });
+  std::int64_t over2 = 0, over3 = 0;
+  for (int t = 0; t < threads; ++t)
+  {
+    over2 += over[2 * t];
+    over3 += over[2 * t + 1];
   }
   int width = 4;
   if (this->PackNeighborsEnabled && littleEndian)
   {
-    width = over[0] * 1000 <= slots ? 2 : (over[1] * 1000 <= slots ? 3 : 4);
+    width = over2 * 1000 <= slots ? 2 : (over3 * 1000 <= slots ? 3 : 4);
   }
   this->PackedWidth = width;
   this->PackedShift = 32 - 8 * width;
@@ -534,35 +634,53 @@ void UnstructuredMesh::PackNeighbors()
   const std::int64_t limit = -static_cast<std::int64_t>(this->PackedEscape);
   // 3 padding bytes: the last value is read with a 4-byte load too.
   this->Packed.assign(static_cast<std::size_t>(width * slots + 3), 0);
-  this->EscapeSlots.clear();
-  this->EscapeValues.clear();
-  for (std::int64_t c = 0; c < nCells; ++c)
-  {
-    const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
-    const std::int64_t base = this->GetNeighborBase(c);
-    for (int f = 0; f < faces; ++f)
+  // Each block writes its own slots; its escapes are joined in order (slots stay sorted).
+  std::vector<std::vector<std::int64_t>> escapeSlots(threads);
+  std::vector<std::vector<std::int32_t>> escapeValues(threads);
+  ParallelForBlocks(nCells, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
     {
-      const std::int32_t n = this->Neighbors[base + f];
-      std::int32_t code = 0;
-      if (n >= 0)
+      for (std::int64_t c = begin; c < end; ++c)
       {
-        const std::int64_t d = n - c;
-        if (d <= -limit || d >= limit)
+        const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
+        const std::int64_t base = this->GetNeighborBase(c);
+        for (int f = 0; f < faces; ++f)
         {
-          code = this->PackedEscape;
-          this->EscapeSlots.push_back(base + f);
-          this->EscapeValues.push_back(n);
-        }
-        else
-        {
-          code = static_cast<std::int32_t>(d);
+          const std::int32_t n = this->Neighbors[base + f];
+          std::int32_t code = 0;
+          if (n >= 0)
+          {
+            const std::int64_t d = n - c;
+            if (d <= -limit || d >= limit)
+            {
+              code = this->PackedEscape;
+              escapeSlots[thread].push_back(base + f);
+              escapeValues[thread].push_back(n);
+            }
+            else
+            {
+              code = static_cast<std::int32_t>(d);
+            }
+          }
+          std::memcpy(this->Packed.data() + width * (base + f), &code, width);
         }
       }
-      std::memcpy(this->Packed.data() + width * (base + f), &code, width);
-    }
+    });
+  std::size_t escapes = 0;
+  for (const auto& list : escapeSlots)
+  {
+    escapes += list.size();
   }
-  this->EscapeSlots.shrink_to_fit();
-  this->EscapeValues.shrink_to_fit();
+  this->EscapeSlots.clear();
+  this->EscapeValues.clear();
+  this->EscapeSlots.reserve(escapes);
+  this->EscapeValues.reserve(escapes);
+  for (int t = 0; t < threads; ++t)
+  {
+    this->EscapeSlots.insert(this->EscapeSlots.end(), escapeSlots[t].begin(), escapeSlots[t].end());
+    this->EscapeValues.insert(
+      this->EscapeValues.end(), escapeValues[t].begin(), escapeValues[t].end());
+  }
   std::vector<std::int32_t>().swap(this->Neighbors);
 }
 

@@ -187,7 +187,7 @@ private:
   std::int32_t PackedEscape = 0;
   std::vector<std::int64_t> EscapeSlots; // sorted
   std::vector<std::int32_t> EscapeValues;
-  void PackNeighbors();
+  void PackNeighbors(int threads);
   std::vector<std::int32_t> BoundaryFaces;
   std::vector<std::int64_t> UseSetOffsets;
   std::vector<std::int32_t> UseSetCells;
