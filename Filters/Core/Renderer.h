@@ -107,6 +107,8 @@ private:
   // Empty-space skipping: brings the visible-cell mask up to date; returns it, or nullptr
   // when every cell is walked (skipping off, or every cell visible).
   const std::uint64_t* UpdateVisibility(bool skip, int threads);
+  // UpdateVisibility's end: records the mask as valid for the current transfer function.
+  const std::uint64_t* FinishVisibility();
   // The faces rays enter: the mesh's boundary, or that of the visible cells.
   const std::vector<std::int32_t>& EntryFaces(const std::uint64_t* visible) const;
 

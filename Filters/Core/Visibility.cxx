@@ -83,6 +83,13 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
   {
     v.Count += n;
   }
+  if (v.Count == nCells)
+  {
+    // Nothing to skip: walk with the mesh's own boundary and no mask test.
+    v.Mask = std::vector<std::uint64_t>();
+    v.Faces = std::vector<std::int32_t>();
+    return this->FinishVisibility();
+  }
   // The faces rays enter the visible cells through: theirs that are on the mesh's boundary or
   // shared with a skipped cell (both triangles of a quadrilateral), in increasing order.
   std::vector<std::vector<std::int32_t>> perThread(threads);
@@ -120,12 +127,12 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
     v.Faces.insert(v.Faces.end(), list.begin(), list.end());
   }
   v.Faces.shrink_to_fit();
-  if (v.Count == nCells)
-  {
-    // Nothing to skip: walk with the mesh's own boundary and no mask test.
-    v.Mask = std::vector<std::uint64_t>();
-    v.Faces = std::vector<std::int32_t>();
-  }
+  return this->FinishVisibility();
+}
+
+const std::uint64_t* Renderer::FinishVisibility()
+{
+  Visibility& v = *this->Visible;
   v.Valid = true;
   v.Function = this->Function;
   v.FunctionVersion = this->Function->GetVersion();
