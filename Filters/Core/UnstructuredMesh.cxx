@@ -162,33 +162,67 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     this->ErrorMessage = "cell offsets must start at 0";
     return false;
   }
-  // Shapes: one for all cells (no offsets needed) or mixed (offsets required).
-  this->Uniform = true;
+  // Shapes: one for all cells (no offsets needed) or mixed (offsets required). Counted per
+  // block of cells; a bad cell is then looked for in order, so that the first one is reported.
+  const int threads = ResolveThreadCount(numberOfThreads);
   this->UniformShape =
     this->Shapes ? static_cast<int>(this->Shapes[0]) : static_cast<int>(ShapeTetra);
-  for (std::int64_t c = 0; c < nCells; ++c)
+  auto shapeOf = [this](std::int64_t c)
+  { return this->Shapes ? static_cast<int>(this->Shapes[c]) : static_cast<int>(ShapeTetra); };
+  auto badShape = [&](std::int64_t c, const ShapeFaces* faces)
+  { return !faces || (this->Offsets && this->Offsets[c + 1] - this->Offsets[c] != faces->Points); };
+  std::vector<std::int64_t> blockCounts(5 * static_cast<std::size_t>(threads), 0);
+  std::vector<char> blockBad(threads, 0);
+  ParallelForBlocks(nCells, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
+    {
+      std::int64_t* counts = blockCounts.data() + 5 * thread;
+      for (std::int64_t c = begin; c < end; ++c)
+      {
+        const int shape = shapeOf(c);
+        const ShapeFaces* faces = GetShapeFaces(shape);
+        if (badShape(c, faces))
+        {
+          blockBad[thread] = 1;
+          return;
+        }
+        ++counts[shape - ShapeTetra];
+      }
+    });
+  if (std::find(blockBad.begin(), blockBad.end(), 1) != blockBad.end())
   {
-    const int shape =
-      this->Shapes ? static_cast<int>(this->Shapes[c]) : static_cast<int>(ShapeTetra);
-    const ShapeFaces* faces = GetShapeFaces(shape);
-    if (!faces)
+    this->Uniform = true;
+    for (std::int64_t c = 0; c < nCells; ++c)
     {
-      std::ostringstream msg;
-      msg << "cell " << c << " has unsupported type " << shape;
-      this->ErrorMessage = msg.str();
-      return false;
-    }
-    ++this->ShapeCounts[shape - ShapeTetra];
-    this->Uniform = this->Uniform && shape == this->UniformShape;
-    if (this->Offsets && this->Offsets[c + 1] - this->Offsets[c] != faces->Points)
-    {
-      std::ostringstream msg;
-      msg << "cell " << c << " (a " << ShapeName(shape) << ") has "
-          << this->Offsets[c + 1] - this->Offsets[c] << " points instead of " << faces->Points;
-      this->ErrorMessage = msg.str();
-      return false;
+      const int shape = shapeOf(c);
+      const ShapeFaces* faces = GetShapeFaces(shape);
+      if (!faces)
+      {
+        std::ostringstream msg;
+        msg << "cell " << c << " has unsupported type " << shape;
+        this->ErrorMessage = msg.str();
+        return false;
+      }
+      ++this->ShapeCounts[shape - ShapeTetra];
+      this->Uniform = this->Uniform && shape == this->UniformShape;
+      if (badShape(c, faces))
+      {
+        std::ostringstream msg;
+        msg << "cell " << c << " (a " << ShapeName(shape) << ") has "
+            << this->Offsets[c + 1] - this->Offsets[c] << " points instead of " << faces->Points;
+        this->ErrorMessage = msg.str();
+        return false;
+      }
     }
   }
+  for (int t = 0; t < threads; ++t)
+  {
+    for (int k = 0; k < 5; ++k)
+    {
+      this->ShapeCounts[k] += blockCounts[5 * t + k];
+    }
+  }
+  this->Uniform = this->ShapeCounts[this->UniformShape - ShapeTetra] == nCells;
   if (!this->Uniform && !this->Offsets)
   {
     this->ErrorMessage = "a mesh of mixed cell types needs cell offsets";
@@ -211,7 +245,6 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
 
   // Validate ids first, so nothing below can index out of range. The cells are checked in
   // parallel; the first bad one is described.
-  const int threads = ResolveThreadCount(numberOfThreads);
   auto badIds = [&](std::int64_t c, std::string* message)
   {
     const std::int64_t* p = this->GetCellPoints(c);
