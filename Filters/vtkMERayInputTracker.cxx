@@ -25,10 +25,37 @@
 
 namespace
 {
+// Whether the values of a float or double array at `first`, `first + stride`, ... (`count` of
+// them) are all finite: read in place, without a virtual call per value.
+template <typename T>
+bool AllFiniteValues(const T* values, vtkIdType first, vtkIdType stride, vtkIdType count)
+{
+  for (vtkIdType i = 0; i < count; ++i)
+  {
+    if (!std::isfinite(values[first + i * stride]))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
 // Whether every value of `component` (every component when negative) is finite.
 bool AllFinite(vtkDataArray* array, int component)
 {
   const vtkIdType n = array->GetNumberOfTuples();
+  const int components = array->GetNumberOfComponents();
+  const vtkIdType first = component >= 0 ? component : 0;
+  const vtkIdType stride = component >= 0 ? components : 1;
+  const vtkIdType count = component >= 0 ? n : n * components;
+  if (auto* f = vtkFloatArray::FastDownCast(array))
+  {
+    return AllFiniteValues(f->GetPointer(0), first, stride, count);
+  }
+  if (auto* d = vtkDoubleArray::FastDownCast(array))
+  {
+    return AllFiniteValues(d->GetPointer(0), first, stride, count);
+  }
   for (vtkIdType i = 0; i < n; ++i)
   {
     if (component >= 0)

@@ -39,14 +39,63 @@ void TransformPoints(const T* in, std::int64_t n, const double* m, double* out, 
     });
 }
 
-void ClearImage(const View& view, float* rgba, float* pathLength)
+void ClearImage(const View& view, float* rgba, float* pathLength, int threads)
 {
   const std::int64_t pixels = static_cast<std::int64_t>(view.Width) * view.Height;
-  std::fill(rgba, rgba + 4 * pixels, 0.0f);
-  if (pathLength)
+  ParallelForBlocks(pixels, threads,
+    [&](std::int64_t begin, std::int64_t end, int)
+    {
+      std::fill(rgba + 4 * begin, rgba + 4 * end, 0.0f);
+      if (pathLength)
+      {
+        std::fill(pathLength + begin, pathLength + end, 0.0f);
+      }
+    });
+}
+
+// The view points' extent, the largest magnitude among their coordinates and whether all
+// are finite (min and max are exact, so the blocks' results combine to the serial ones).
+struct PointBounds
+{
+  bool Finite = true;
+  double Largest = 0.0;
+  double Lo[3] = { detail::Infinity, detail::Infinity, detail::Infinity };
+  double Hi[3] = { -detail::Infinity, -detail::Infinity, -detail::Infinity };
+};
+
+PointBounds BoundViewPoints(const std::vector<double>& xyz, int threads)
+{
+  const std::int64_t n = static_cast<std::int64_t>(xyz.size() / 3);
+  std::vector<PointBounds> blocks(static_cast<std::size_t>(threads));
+  ParallelForBlocks(n, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
+    {
+      PointBounds b;
+      for (std::int64_t p = begin; p < end; ++p)
+      {
+        for (int a = 0; a < 3; ++a)
+        {
+          const double x = xyz[3 * p + a];
+          b.Finite = b.Finite && std::isfinite(x); // std::max would pass a NaN by
+          b.Largest = std::max(b.Largest, std::fabs(x));
+          b.Lo[a] = std::min(b.Lo[a], x);
+          b.Hi[a] = std::max(b.Hi[a], x);
+        }
+      }
+      blocks[thread] = b;
+    });
+  PointBounds all;
+  for (const PointBounds& b : blocks)
   {
-    std::fill(pathLength, pathLength + pixels, 0.0f);
+    all.Finite = all.Finite && b.Finite;
+    all.Largest = std::max(all.Largest, b.Largest);
+    for (int a = 0; a < 3; ++a)
+    {
+      all.Lo[a] = std::min(all.Lo[a], b.Lo[a]);
+      all.Hi[a] = std::max(all.Hi[a], b.Hi[a]);
+    }
   }
+  return all;
 }
 } // namespace
 
@@ -226,19 +275,12 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
     {
       TransformPoints(this->PointsD, nPoints, view.DataToView, this->ViewPoints.data(), threads);
     }
-    bool finite = true;
-    double largest = 0.0, lo[3] = { detail::Infinity, detail::Infinity, detail::Infinity };
-    double hi[3] = { -detail::Infinity, -detail::Infinity, -detail::Infinity };
-    for (std::int64_t k = 0; k < 3 * nPoints; ++k)
-    {
-      const double x = this->ViewPoints[k];
-      finite = finite && std::isfinite(x); // std::max would pass a NaN by
-      largest = std::max(largest, std::fabs(x));
-      lo[k % 3] = std::min(lo[k % 3], x);
-      hi[k % 3] = std::max(hi[k % 3], x);
-    }
+    const PointBounds bounds = BoundViewPoints(this->ViewPoints, threads);
+    const double* lo = bounds.Lo;
+    const double* hi = bounds.Hi;
+    const double largest = bounds.Largest;
     const double extent = std::max(hi[0] - lo[0], std::max(hi[1] - lo[1], hi[2] - lo[2]));
-    if (!finite)
+    if (!bounds.Finite)
     {
       this->ViewValid = false;
       this->ErrorMessage = "the mesh's points include NaN or infinite coordinates";
@@ -274,7 +316,7 @@ bool Renderer::Render(
   }
   const int threads = ResolveThreadCount(options.NumberOfThreads);
   const auto setupStart = Clock::now();
-  ClearImage(view, rgba, pathLength);
+  ClearImage(view, rgba, pathLength, threads);
   const auto visibilityStart = Clock::now();
   const std::uint64_t* visible =
     this->UpdateVisibility(options.SkipEmptyCells && !pathLength, threads);
