@@ -187,40 +187,54 @@ struct TriangleGrid
     this->CellsY = (view.Height + this->Cell - 1) / this->Cell;
     const std::int64_t cells = static_cast<std::int64_t>(this->CellsX) * this->CellsY;
     this->Offsets.assign(cells + 1, 0);
-    auto forCells = [&](const ProjectedTriangle& tri, auto&& body)
+    for (std::size_t k = 0; k < this->Triangles.size(); ++k)
     {
-      for (int gy = tri.J0 / this->Cell; gy <= tri.J1 / this->Cell; ++gy)
+      if (this->Triangles[k].Everywhere)
       {
-        for (int gx = tri.I0 / this->Cell; gx <= tri.I1 / this->Cell; ++gx)
+        this->Everywhere.push_back(static_cast<std::int32_t>(k));
+      }
+    }
+    // Each thread bins into its own rows of grid cells, taking the triangles in order, so that
+    // every cell lists its triangles in increasing order whatever the threads.
+    auto forCellsInRows = [&](int gy0, int gy1, auto&& body)
+    {
+      for (std::size_t k = 0; k < this->Triangles.size(); ++k)
+      {
+        const ProjectedTriangle& tri = this->Triangles[k];
+        if (tri.Everywhere)
         {
-          body(static_cast<std::int64_t>(gy) * this->CellsX + gx);
+          continue;
+        }
+        const int y0 = std::max(gy0, tri.J0 / this->Cell);
+        const int y1 = std::min(gy1 - 1, tri.J1 / this->Cell);
+        for (int gy = y0; gy <= y1; ++gy)
+        {
+          for (int gx = tri.I0 / this->Cell; gx <= tri.I1 / this->Cell; ++gx)
+          {
+            body(static_cast<std::int64_t>(gy) * this->CellsX + gx, k);
+          }
         }
       }
     };
-    for (std::size_t k = 0; k < this->Triangles.size(); ++k)
-    {
-      const ProjectedTriangle& tri = this->Triangles[k];
-      if (tri.Everywhere)
+    ParallelForBlocks(this->CellsY, threads,
+      [&](std::int64_t gy0, std::int64_t gy1, int)
       {
-        this->Everywhere.push_back(static_cast<std::int32_t>(k));
-        continue;
-      }
-      forCells(tri, [&](std::int64_t g) { ++this->Offsets[g + 1]; });
-    }
+        forCellsInRows(static_cast<int>(gy0), static_cast<int>(gy1),
+          [&](std::int64_t g, std::size_t) { ++this->Offsets[g + 1]; });
+      });
     for (std::int64_t g = 0; g < cells; ++g)
     {
       this->Offsets[g + 1] += this->Offsets[g];
     }
     this->Items.resize(this->Offsets[cells]);
     std::vector<std::int64_t> fill(this->Offsets.begin(), this->Offsets.end() - 1);
-    for (std::size_t k = 0; k < this->Triangles.size(); ++k)
-    {
-      if (!this->Triangles[k].Everywhere)
+    ParallelForBlocks(this->CellsY, threads,
+      [&](std::int64_t gy0, std::int64_t gy1, int)
       {
-        forCells(this->Triangles[k],
-          [&](std::int64_t g) { this->Items[fill[g]++] = static_cast<std::int32_t>(k); });
-      }
-    }
+        forCellsInRows(static_cast<int>(gy0), static_cast<int>(gy1),
+          [&](std::int64_t g, std::size_t k)
+          { this->Items[fill[g]++] = static_cast<std::int32_t>(k); });
+      });
   }
 
   template <class Ray>
