@@ -60,6 +60,9 @@ inline bool FaceMatches(
   return true;
 }
 
+// The vertices of a tetrahedron other than vertex k, in increasing order.
+constexpr int OtherVertices[4][3] = { { 1, 2, 3 }, { 0, 2, 3 }, { 0, 1, 3 }, { 0, 1, 2 } };
+
 // The smallest index in [0, n) for which `fails` holds, or -1: blocks searched in parallel,
 // each up to its first failure.
 template <typename Fails>
@@ -347,9 +350,11 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   // The search is most of the build (0.25 to 0.9): thread 0, on the caller's thread, reports
   // its share of its block (blocks are equal); every thread polls `stop` as often.
   std::atomic<bool> stop(false);
-  auto keepGoing = [&](std::int64_t c, std::int64_t begin, std::int64_t end, int thread)
+  // `least`: the fewest items between reports (1024 cells, or 256 points of ~20 cells each).
+  auto keepGoing =
+    [&](std::int64_t c, std::int64_t begin, std::int64_t end, int thread, std::int64_t least)
   {
-    const std::int64_t every = std::max<std::int64_t>(1024, (end - begin) / 100);
+    const std::int64_t every = std::max<std::int64_t>(least, (end - begin) / 100);
     if (!this->Progress || c == begin || (c - begin) % every != 0)
     {
       return true;
@@ -367,7 +372,8 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   // cells holding all its vertices, and among their faces for the same one.
   auto searchFaces = [&](std::int64_t begin, std::int64_t end, int thread, bool reporting)
   {
-    for (std::int64_t c = begin; c < end && keepGoing(c, begin, end, reporting ? thread : -1); ++c)
+    for (std::int64_t c = begin; c < end && keepGoing(c, begin, end, reporting ? thread : -1, 1024);
+         ++c)
     {
       const std::int64_t* p = this->GetCellPoints(c);
       const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
@@ -421,78 +427,67 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
       }
     }
   };
-  // All tetrahedra (the common case, and the largest meshes): fixed strides, and a
-  // tetrahedron holding a face's three vertices has that face. A neighbour found later in the
-  // same block also learns its face back (the one opposite its vertex the cell lacks), so
-  // that most interior faces are searched once instead of twice; the cells sharing a face are
-  // all found by the first of them to search it. A candidate holding the fourth vertex too (a
-  // duplicated cell) or a second candidate (a non-manifold face) makes the mesh irregular:
-  // `searchFaces` then searches every face again, so that the error is the one it reports.
+  // All tetrahedra (the common case, and the largest meshes): no search. Every face is
+  // gathered at its smallest vertex, from the cells around it, keyed by its two other
+  // vertices; after sorting a vertex's faces, the two cells of a key are neighbours and a key
+  // of one cell is on the boundary. Each face slot is written once, by the thread owning its
+  // smallest vertex, so the result does not depend on the threads. A key of three or more
+  // cells (a non-manifold face), or two cells sharing the fourth vertex too (a duplicated
+  // cell), makes the mesh irregular: `searchFaces` then searches every face again, so that
+  // the error is the one it reports.
   std::vector<char> irregular(threads, 0);
-  auto searchTetrahedra = [&](std::int64_t begin, std::int64_t end, int thread)
+  auto pairTetrahedra = [&](std::int64_t begin, std::int64_t end, int thread)
   {
     bool bad = false;
-    for (std::int64_t c = begin; c < end && keepGoing(c, begin, end, thread); ++c)
+    std::vector<std::pair<std::uint64_t, std::int64_t>> faces; // (key, cell * 4 + face)
+    for (std::int64_t v = begin; v < end && keepGoing(v, begin, end, thread, 256); ++v)
     {
-      const std::int64_t* p = this->Connectivity + 4 * c;
-      for (int f = 0; f < 4; ++f)
+      faces.clear();
+      for (std::int64_t k = this->UseSetOffsets[v]; k < this->UseSetOffsets[v + 1]; ++k)
       {
-        if (this->Neighbors[4 * c + f] >= 0)
+        const std::int64_t c = this->UseSetCells[k];
+        const std::int64_t* p = this->Connectivity + 4 * c;
+        // The cell's other three vertices; the face opposite one of them holds v and the
+        // other two, and is gathered here when both are above v.
+        const int* o = OtherVertices[(p[1] == v) + 2 * (p[2] == v) + 3 * (p[3] == v)];
+        const std::int64_t w[3] = { p[o[0]], p[o[1]], p[o[2]] };
+        const bool above[3] = { w[0] > v, w[1] > v, w[2] > v };
+        for (int i = 0; i < 3; ++i)
         {
-          continue;
-        }
-        const std::int64_t a = p[TetFaceVertices[f][0]];
-        const std::int64_t b = p[TetFaceVertices[f][1]];
-        const std::int64_t d = p[TetFaceVertices[f][2]];
-        // Scanning the cells around one vertex, a candidate must hold the other two.
-        std::int64_t scan = a, x = b, y = d;
-        if (size(b) < size(scan))
-        {
-          scan = b;
-          x = a;
-        }
-        if (size(d) < size(scan))
-        {
-          scan = d;
-          x = a;
-          y = b;
-        }
-        int found = 0;
-        std::int32_t neighbor = -1;
-        for (std::int64_t k = this->UseSetOffsets[scan]; k < this->UseSetOffsets[scan + 1]; ++k)
-        {
-          const std::int32_t other = this->UseSetCells[k];
-          const std::int64_t* q = this->Connectivity + 4 * other;
-          const bool hasX = (q[0] == x) | (q[1] == x) | (q[2] == x) | (q[3] == x);
-          const bool hasY = (q[0] == y) | (q[1] == y) | (q[2] == y) | (q[3] == y);
-          if (hasX & hasY & (other != c))
+          const int j = i == 0 ? 1 : 0, l = i == 2 ? 1 : 2;
+          if (above[j] && above[l])
           {
-            neighbor = other;
-            ++found;
-            bad = bad || CellHasPoint(q, 4, p[f]);
+            const std::uint64_t key = (static_cast<std::uint64_t>(std::min(w[j], w[l])) << 32) |
+              static_cast<std::uint64_t>(std::max(w[j], w[l]));
+            faces.emplace_back(key, 4 * c + o[i]);
           }
         }
-        bad = bad || found > 1;
-        this->Neighbors[4 * c + f] = neighbor;
-        if (neighbor > c && neighbor < end)
+      }
+      std::sort(faces.begin(), faces.end());
+      for (std::size_t i = 0; i < faces.size();)
+      {
+        std::size_t j = i + 1;
+        while (j < faces.size() && faces[j].first == faces[i].first)
         {
-          const std::int64_t* q = this->Connectivity + 4 * neighbor;
-          for (int g = 0; g < 4; ++g)
-          {
-            if (!CellHasPoint(p, 4, q[g]))
-            {
-              this->Neighbors[4 * neighbor + g] = static_cast<std::int32_t>(c);
-              break;
-            }
-          }
+          ++j;
         }
+        if (j - i == 2)
+        {
+          const std::int64_t s = faces[i].second, t = faces[i + 1].second;
+          this->Neighbors[s] = static_cast<std::int32_t>(t / 4);
+          this->Neighbors[t] = static_cast<std::int32_t>(s / 4);
+          bad = bad || this->Connectivity[s] == this->Connectivity[t];
+        }
+        bad = bad || j - i > 2;
+        i = j;
       }
     }
     irregular[thread] = bad ? 1 : 0;
   };
-  if (this->IsTetrahedral())
+  // Keys hold two point ids in 32 bits each.
+  if (this->IsTetrahedral() && nPoints <= (std::int64_t(1) << 32))
   {
-    ParallelForBlocks(nCells, threads, searchTetrahedra);
+    ParallelForBlocks(nPoints, threads, pairTetrahedra);
     if (!stop && std::find(irregular.begin(), irregular.end(), 1) != irregular.end())
     {
       std::fill(this->Neighbors.begin(), this->Neighbors.end(), -1);

@@ -8,8 +8,9 @@
  * memory it adds is what the ray walk needs. Faces are numbered per shape as in CellShapes.h
  * (for a tetrahedron face f is opposite vertex f). `Build()` runs in linear time: one pass
  * counts the cells around each vertex, one fills the use-sets (CSR), then each face finds its
- * neighbour by scanning the use-set of one of its vertices. The use-sets are released once the
- * neighbours are known unless asked to be kept.
+ * neighbour by scanning the use-set of one of its vertices (all-tetrahedral meshes instead
+ * gather each face at its smallest vertex and pair the two cells with the same face there).
+ * The use-sets are released once the neighbours are known unless asked to be kept.
  *
  * Neighbours of cell c are stored from NeighborBase(c): c * (faces of the shape) when every
  * cell has the same shape (tetrahedra: 4 per cell, hexahedra: 6, as in the thesis' Table 2),
