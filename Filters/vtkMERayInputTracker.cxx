@@ -14,6 +14,7 @@
 #include "vtkPiecewiseFunction.h"
 #include "vtkPoints.h"
 #include "vtkSetGet.h"
+#include "vtkTimerLog.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
 #include "vtkVolumeProperty.h"
@@ -24,10 +25,37 @@
 
 namespace
 {
+// Whether the values of a float or double array at `first`, `first + stride`, ... (`count` of
+// them) are all finite: read in place, without a virtual call per value.
+template <typename T>
+bool AllFiniteValues(const T* values, vtkIdType first, vtkIdType stride, vtkIdType count)
+{
+  for (vtkIdType i = 0; i < count; ++i)
+  {
+    if (!std::isfinite(values[first + i * stride]))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
 // Whether every value of `component` (every component when negative) is finite.
 bool AllFinite(vtkDataArray* array, int component)
 {
   const vtkIdType n = array->GetNumberOfTuples();
+  const int components = array->GetNumberOfComponents();
+  const vtkIdType first = component >= 0 ? component : 0;
+  const vtkIdType stride = component >= 0 ? components : 1;
+  const vtkIdType count = component >= 0 ? n : n * components;
+  if (auto* f = vtkFloatArray::FastDownCast(array))
+  {
+    return AllFiniteValues(f->GetPointer(0), first, stride, count);
+  }
+  if (auto* d = vtkDoubleArray::FastDownCast(array))
+  {
+    return AllFiniteValues(d->GetPointer(0), first, stride, count);
+  }
   for (vtkIdType i = 0; i < n; ++i)
   {
     if (component >= 0)
@@ -67,6 +95,7 @@ void vtkMERayInputTracker::BeginFrame()
 {
   this->Error.clear();
   this->RebuiltTopology = this->RebuiltFunction = false;
+  this->CellSeconds = this->TopologySeconds = this->ArraySeconds = 0.0;
 }
 
 //------------------------------------------------------------------------------
@@ -93,14 +122,19 @@ bool vtkMERayInputTracker::UpdateTopology(
     return true;
   }
   this->TopologyValid = false;
+  const double start = vtkTimerLog::GetUniversalTime();
   if (!this->Cells.Convert(input, this->Mesh, this->Reporter))
   {
     return this->Fail(this->Cells.GetError());
   }
+  const double converted = vtkTimerLog::GetUniversalTime();
+  this->CellSeconds = converted - start;
   this->Mesh.SetNumberOfPoints(nPoints);
   this->Mesh.SetPackNeighbors(packNeighbors);
   this->TopologyPacked = packNeighbors;
-  if (!this->Mesh.Build(false, numberOfThreads))
+  const bool built = this->Mesh.Build(false, numberOfThreads);
+  this->TopologySeconds = vtkTimerLog::GetUniversalTime() - converted;
+  if (!built)
   {
     return this->Fail("bad mesh: " + this->Mesh.Error());
   }
@@ -129,6 +163,7 @@ bool vtkMERayInputTracker::UpdatePoints(vtkUnstructuredGrid* input)
     return true;
   }
   this->PointsArray = nullptr;
+  const double start = vtkTimerLog::GetUniversalTime();
   if (!AllFinite(points, -1))
   {
     return this->Fail("the input grid has NaN or infinite point coordinates");
@@ -153,6 +188,7 @@ bool vtkMERayInputTracker::UpdatePoints(vtkUnstructuredGrid* input)
       << " cells of the input grid have zero volume (the points of each lie in one plane): "
          "there is no inside to integrate, so the image is blank");
   }
+  this->ArraySeconds += vtkTimerLog::GetUniversalTime() - start;
   return true;
 }
 
@@ -251,6 +287,7 @@ bool vtkMERayInputTracker::UpdateScalars(vtkUnstructuredGrid* input, int scalarM
     return true;
   }
   this->ScalarArray = nullptr;
+  const double start = vtkTimerLog::GetUniversalTime();
   if (!AllFinite(scalars, 0))
   {
     return this->Fail("scalar array '" + ArrayName(scalars) + "' holds NaN or infinite values");
@@ -267,6 +304,7 @@ bool vtkMERayInputTracker::UpdateScalars(vtkUnstructuredGrid* input, int scalarM
   this->ScalarArray = scalars;
   this->ScalarTime = scalars->GetMTime();
   this->CellScalars = perCell;
+  this->ArraySeconds += vtkTimerLog::GetUniversalTime() - start;
   return true;
 }
 

@@ -60,6 +60,37 @@ inline bool FaceMatches(
   return true;
 }
 
+// The vertices of a tetrahedron other than vertex k, in increasing order.
+constexpr int OtherVertices[4][3] = { { 1, 2, 3 }, { 0, 2, 3 }, { 0, 1, 3 }, { 0, 1, 2 } };
+
+// The smallest index in [0, n) for which `fails` holds, or -1: blocks searched in parallel,
+// each up to its first failure.
+template <typename Fails>
+std::int64_t FirstFailing(std::int64_t n, int threads, Fails&& fails)
+{
+  std::vector<std::int64_t> first(static_cast<std::size_t>(std::max(threads, 1)), -1);
+  ParallelForBlocks(n, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
+    {
+      for (std::int64_t k = begin; k < end; ++k)
+      {
+        if (fails(k))
+        {
+          first[thread] = k;
+          return;
+        }
+      }
+    });
+  for (std::int64_t k : first)
+  {
+    if (k >= 0)
+    {
+      return k; // blocks are in increasing order of thread
+    }
+  }
+  return -1;
+}
+
 const char* ShapeName(int shape)
 {
   switch (shape)
@@ -134,33 +165,67 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     this->ErrorMessage = "cell offsets must start at 0";
     return false;
   }
-  // Shapes: one for all cells (no offsets needed) or mixed (offsets required).
-  this->Uniform = true;
+  // Shapes: one for all cells (no offsets needed) or mixed (offsets required). Counted per
+  // block of cells; a bad cell is then looked for in order, so that the first one is reported.
+  const int threads = ResolveThreadCount(numberOfThreads);
   this->UniformShape =
     this->Shapes ? static_cast<int>(this->Shapes[0]) : static_cast<int>(ShapeTetra);
-  for (std::int64_t c = 0; c < nCells; ++c)
+  auto shapeOf = [this](std::int64_t c)
+  { return this->Shapes ? static_cast<int>(this->Shapes[c]) : static_cast<int>(ShapeTetra); };
+  auto badShape = [&](std::int64_t c, const ShapeFaces* faces)
+  { return !faces || (this->Offsets && this->Offsets[c + 1] - this->Offsets[c] != faces->Points); };
+  std::vector<std::int64_t> blockCounts(5 * static_cast<std::size_t>(threads), 0);
+  std::vector<char> blockBad(threads, 0);
+  ParallelForBlocks(nCells, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
+    {
+      std::int64_t* counts = blockCounts.data() + 5 * thread;
+      for (std::int64_t c = begin; c < end; ++c)
+      {
+        const int shape = shapeOf(c);
+        const ShapeFaces* faces = GetShapeFaces(shape);
+        if (badShape(c, faces))
+        {
+          blockBad[thread] = 1;
+          return;
+        }
+        ++counts[shape - ShapeTetra];
+      }
+    });
+  if (std::find(blockBad.begin(), blockBad.end(), 1) != blockBad.end())
   {
-    const int shape =
-      this->Shapes ? static_cast<int>(this->Shapes[c]) : static_cast<int>(ShapeTetra);
-    const ShapeFaces* faces = GetShapeFaces(shape);
-    if (!faces)
+    this->Uniform = true;
+    for (std::int64_t c = 0; c < nCells; ++c)
     {
-      std::ostringstream msg;
-      msg << "cell " << c << " has unsupported type " << shape;
-      this->ErrorMessage = msg.str();
-      return false;
-    }
-    ++this->ShapeCounts[shape - ShapeTetra];
-    this->Uniform = this->Uniform && shape == this->UniformShape;
-    if (this->Offsets && this->Offsets[c + 1] - this->Offsets[c] != faces->Points)
-    {
-      std::ostringstream msg;
-      msg << "cell " << c << " (a " << ShapeName(shape) << ") has "
-          << this->Offsets[c + 1] - this->Offsets[c] << " points instead of " << faces->Points;
-      this->ErrorMessage = msg.str();
-      return false;
+      const int shape = shapeOf(c);
+      const ShapeFaces* faces = GetShapeFaces(shape);
+      if (!faces)
+      {
+        std::ostringstream msg;
+        msg << "cell " << c << " has unsupported type " << shape;
+        this->ErrorMessage = msg.str();
+        return false;
+      }
+      ++this->ShapeCounts[shape - ShapeTetra];
+      this->Uniform = this->Uniform && shape == this->UniformShape;
+      if (badShape(c, faces))
+      {
+        std::ostringstream msg;
+        msg << "cell " << c << " (a " << ShapeName(shape) << ") has "
+            << this->Offsets[c + 1] - this->Offsets[c] << " points instead of " << faces->Points;
+        this->ErrorMessage = msg.str();
+        return false;
+      }
     }
   }
+  for (int t = 0; t < threads; ++t)
+  {
+    for (int k = 0; k < 5; ++k)
+    {
+      this->ShapeCounts[k] += blockCounts[5 * t + k];
+    }
+  }
+  this->Uniform = this->ShapeCounts[this->UniformShape - ShapeTetra] == nCells;
   if (!this->Uniform && !this->Offsets)
   {
     this->ErrorMessage = "a mesh of mixed cell types needs cell offsets";
@@ -181,8 +246,9 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   const std::int64_t neighborSize =
     this->Uniform ? this->UniformFaces * nCells : this->Offsets[nCells];
 
-  // Validate ids first, so nothing below can index out of range.
-  for (std::int64_t c = 0; c < nCells; ++c)
+  // Validate ids first, so nothing below can index out of range. The cells are checked in
+  // parallel; the first bad one is described.
+  auto badIds = [&](std::int64_t c, std::string* message)
   {
     const std::int64_t* p = this->GetCellPoints(c);
     const int n = GetShapeFaces(this->GetCellShape(c))->Points;
@@ -190,23 +256,37 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     {
       if (p[i] < 0 || p[i] >= nPoints)
       {
-        std::ostringstream msg;
-        msg << "cell " << c << " refers to point " << p[i] << ", outside [0, " << nPoints << ")";
-        this->ErrorMessage = msg.str();
-        return false;
+        if (message)
+        {
+          std::ostringstream msg;
+          msg << "cell " << c << " refers to point " << p[i] << ", outside [0, " << nPoints << ")";
+          *message = msg.str();
+        }
+        return true;
       }
       for (int j = 0; j < i; ++j)
       {
         if (p[i] == p[j])
         {
-          std::ostringstream msg;
-          msg << "cell " << c << " repeats point " << p[i] << " (a degenerate "
-              << ShapeName(this->GetCellShape(c)) << ")";
-          this->ErrorMessage = msg.str();
-          return false;
+          if (message)
+          {
+            std::ostringstream msg;
+            msg << "cell " << c << " repeats point " << p[i] << " (a degenerate "
+                << ShapeName(this->GetCellShape(c)) << ")";
+            *message = msg.str();
+          }
+          return true;
         }
       }
     }
+    return false;
+  };
+  const std::int64_t badCell =
+    FirstFailing(nCells, threads, [&](std::int64_t c) { return badIds(c, nullptr); });
+  if (badCell >= 0)
+  {
+    badIds(badCell, &this->ErrorMessage);
+    return false;
   }
 
   if (!report(0.1))
@@ -214,12 +294,32 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     return this->Abort();
   }
 
-  // Use-sets in CSR form: count, prefix-sum, fill. Linear in the number of cells.
-  this->UseSetOffsets.assign(nPoints + 1, 0);
-  for (std::int64_t k = 0; k < connectivitySize; ++k)
+  // Use-sets in CSR form: count, prefix-sum, fill. Linear in the number of cells. Each
+  // thread counts and fills the use-sets of its own range of points, reading all the cells in
+  // order, so that every use-set lists its cells in increasing order whatever the threads.
+  auto forPointsIn = [&](std::int64_t p0, std::int64_t p1, auto&& body)
   {
-    ++this->UseSetOffsets[this->Connectivity[k] + 1];
-  }
+    const std::uint64_t span = static_cast<std::uint64_t>(p1 - p0);
+    for (std::int64_t c = 0; c < nCells; ++c)
+    {
+      const std::int64_t* p = this->GetCellPoints(c);
+      const int n = this->Uniform ? this->UniformPoints : GetShapeFaces(this->Shapes[c])->Points;
+      for (int i = 0; i < n; ++i)
+      {
+        if (static_cast<std::uint64_t>(p[i] - p0) < span)
+        {
+          body(p[i], c);
+        }
+      }
+    }
+  };
+  this->UseSetOffsets.assign(nPoints + 1, 0);
+  ParallelForBlocks(nPoints, threads,
+    [&](std::int64_t p0, std::int64_t p1, int)
+    {
+      forPointsIn(
+        p0, p1, [&](std::int64_t point, std::int64_t) { ++this->UseSetOffsets[point + 1]; });
+    });
   for (std::int64_t p = 0; p < nPoints; ++p)
   {
     this->UseSetOffsets[p + 1] += this->UseSetOffsets[p];
@@ -227,15 +327,13 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   this->UseSetCells.resize(connectivitySize);
   {
     std::vector<std::int64_t> fill(this->UseSetOffsets.begin(), this->UseSetOffsets.end() - 1);
-    for (std::int64_t c = 0; c < nCells; ++c)
-    {
-      const std::int64_t* p = this->GetCellPoints(c);
-      const int n = GetShapeFaces(this->GetCellShape(c))->Points;
-      for (int i = 0; i < n; ++i)
+    ParallelForBlocks(nPoints, threads,
+      [&](std::int64_t p0, std::int64_t p1, int)
       {
-        this->UseSetCells[fill[p[i]]++] = static_cast<std::int32_t>(c);
-      }
-    }
+        forPointsIn(p0, p1,
+          [&](std::int64_t point, std::int64_t c)
+          { this->UseSetCells[fill[point]++] = static_cast<std::int32_t>(c); });
+      });
     this->PeakBuildBytes = this->GetUseSetBytes() + fill.capacity() * sizeof(std::int64_t);
   }
 
@@ -249,13 +347,14 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     return this->Abort();
   }
   this->Neighbors.assign(neighborSize, -1);
-  const int threads = ResolveThreadCount(numberOfThreads);
   // The search is most of the build (0.25 to 0.9): thread 0, on the caller's thread, reports
   // its share of its block (blocks are equal); every thread polls `stop` as often.
   std::atomic<bool> stop(false);
-  auto keepGoing = [&](std::int64_t c, std::int64_t begin, std::int64_t end, int thread)
+  // `least`: the fewest items between reports (1024 cells, or 256 points of ~20 cells each).
+  auto keepGoing =
+    [&](std::int64_t c, std::int64_t begin, std::int64_t end, int thread, std::int64_t least)
   {
-    const std::int64_t every = std::max<std::int64_t>(1024, (end - begin) / 100);
+    const std::int64_t every = std::max<std::int64_t>(least, (end - begin) / 100);
     if (!this->Progress || c == begin || (c - begin) % every != 0)
     {
       return true;
@@ -268,97 +367,141 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     return !stop.load(std::memory_order_relaxed);
   };
   std::vector<std::int64_t> nonManifold(threads, -1);
-  // All tetrahedra (the common case, and the largest meshes): fixed strides, a face of a
-  // tetrahedron holding a face's three vertices is that face.
-  const bool tetrahedral = this->IsTetrahedral();
-  ParallelForBlocks(nCells, threads,
-    [&](std::int64_t begin, std::int64_t end, int thread)
+  auto size = [&](std::int64_t v) { return this->UseSetOffsets[v + 1] - this->UseSetOffsets[v]; };
+  // Any linear cells: each face scans the use-set of its vertex with the fewest cells for the
+  // cells holding all its vertices, and among their faces for the same one.
+  auto searchFaces = [&](std::int64_t begin, std::int64_t end, int thread, bool reporting)
+  {
+    for (std::int64_t c = begin; c < end && keepGoing(c, begin, end, reporting ? thread : -1, 1024);
+         ++c)
     {
-      auto size = [&](std::int64_t v)
-      { return this->UseSetOffsets[v + 1] - this->UseSetOffsets[v]; };
-      for (std::int64_t c = begin; c < end && tetrahedral && keepGoing(c, begin, end, thread); ++c)
+      const std::int64_t* p = this->GetCellPoints(c);
+      const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
+      const std::int64_t base = this->GetNeighborBase(c);
+      for (int f = 0; f < faces.Faces; ++f)
       {
-        const std::int64_t* p = this->Connectivity + 4 * c;
-        for (int f = 0; f < 4; ++f)
+        const int n = faces.Size[f];
+        std::int64_t ids[4];
+        std::int64_t scan = -1;
+        for (int k = 0; k < n; ++k)
         {
-          const std::int64_t a = p[TetFaceVertices[f][0]];
-          const std::int64_t b = p[TetFaceVertices[f][1]];
-          const std::int64_t d = p[TetFaceVertices[f][2]];
-          std::int64_t scan = a;
-          scan = size(b) < size(scan) ? b : scan;
-          scan = size(d) < size(scan) ? d : scan;
-          int found = 0;
-          for (std::int64_t k = this->UseSetOffsets[scan]; k < this->UseSetOffsets[scan + 1]; ++k)
+          ids[k] = p[faces.Vertex[f][k]];
+          if (scan < 0 || size(ids[k]) < size(scan))
           {
-            const std::int32_t other = this->UseSetCells[k];
-            const std::int64_t* q = this->Connectivity + 4 * other;
-            if (other != c && CellHasPoint(q, 4, a) && CellHasPoint(q, 4, b) &&
-              CellHasPoint(q, 4, d))
+            scan = ids[k];
+          }
+        }
+        int found = 0;
+        for (std::int64_t k = this->UseSetOffsets[scan]; k < this->UseSetOffsets[scan + 1]; ++k)
+        {
+          const std::int32_t other = this->UseSetCells[k];
+          if (other == c)
+          {
+            continue;
+          }
+          const std::int64_t* q = this->GetCellPoints(other);
+          const ShapeFaces& otherFaces = *GetShapeFaces(this->GetCellShape(other));
+          bool candidate = true;
+          for (int i = 0; i < n && candidate; ++i)
+          {
+            candidate = CellHasPoint(q, otherFaces.Points, ids[i]);
+          }
+          if (!candidate)
+          {
+            continue;
+          }
+          for (int g = 0; g < otherFaces.Faces; ++g)
+          {
+            if (FaceMatches(otherFaces, q, g, ids, n))
             {
-              this->Neighbors[4 * c + f] = other;
+              this->Neighbors[base + f] = other;
               ++found;
+              break;
             }
           }
-          if (found > 1 && nonManifold[thread] < 0)
-          {
-            nonManifold[thread] = c * KeyStride + f;
-          }
         }
-      }
-      for (std::int64_t c = begin; c < end && !tetrahedral && keepGoing(c, begin, end, thread); ++c)
-      {
-        const std::int64_t* p = this->GetCellPoints(c);
-        const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
-        const std::int64_t base = this->GetNeighborBase(c);
-        for (int f = 0; f < faces.Faces; ++f)
+        if (found > 1 && nonManifold[thread] < 0)
         {
-          const int n = faces.Size[f];
-          std::int64_t ids[4];
-          std::int64_t scan = -1;
-          for (int k = 0; k < n; ++k)
+          nonManifold[thread] = c * KeyStride + f;
+        }
+      }
+    }
+  };
+  // All tetrahedra (the common case, and the largest meshes): no search. Every face is
+  // gathered at its smallest vertex, from the cells around it, keyed by its two other
+  // vertices; after sorting a vertex's faces, the two cells of a key are neighbours and a key
+  // of one cell is on the boundary. Each face slot is written once, by the thread owning its
+  // smallest vertex, so the result does not depend on the threads. A key of three or more
+  // cells (a non-manifold face), or two cells sharing the fourth vertex too (a duplicated
+  // cell), makes the mesh irregular: `searchFaces` then searches every face again, so that
+  // the error is the one it reports.
+  std::vector<char> irregular(threads, 0);
+  auto pairTetrahedra = [&](std::int64_t begin, std::int64_t end, int thread)
+  {
+    bool bad = false;
+    std::vector<std::pair<std::uint64_t, std::int64_t>> faces; // (key, cell * 4 + face)
+    for (std::int64_t v = begin; v < end && keepGoing(v, begin, end, thread, 256); ++v)
+    {
+      faces.clear();
+      for (std::int64_t k = this->UseSetOffsets[v]; k < this->UseSetOffsets[v + 1]; ++k)
+      {
+        const std::int64_t c = this->UseSetCells[k];
+        const std::int64_t* p = this->Connectivity + 4 * c;
+        // The cell's other three vertices; the face opposite one of them holds v and the
+        // other two, and is gathered here when both are above v.
+        const int* o = OtherVertices[(p[1] == v) + 2 * (p[2] == v) + 3 * (p[3] == v)];
+        const std::int64_t w[3] = { p[o[0]], p[o[1]], p[o[2]] };
+        const bool above[3] = { w[0] > v, w[1] > v, w[2] > v };
+        for (int i = 0; i < 3; ++i)
+        {
+          const int j = i == 0 ? 1 : 0, l = i == 2 ? 1 : 2;
+          if (above[j] && above[l])
           {
-            ids[k] = p[faces.Vertex[f][k]];
-            if (scan < 0 || size(ids[k]) < size(scan))
-            {
-              scan = ids[k];
-            }
-          }
-          int found = 0;
-          for (std::int64_t k = this->UseSetOffsets[scan]; k < this->UseSetOffsets[scan + 1]; ++k)
-          {
-            const std::int32_t other = this->UseSetCells[k];
-            if (other == c)
-            {
-              continue;
-            }
-            const std::int64_t* q = this->GetCellPoints(other);
-            const ShapeFaces& otherFaces = *GetShapeFaces(this->GetCellShape(other));
-            bool candidate = true;
-            for (int i = 0; i < n && candidate; ++i)
-            {
-              candidate = CellHasPoint(q, otherFaces.Points, ids[i]);
-            }
-            if (!candidate)
-            {
-              continue;
-            }
-            for (int g = 0; g < otherFaces.Faces; ++g)
-            {
-              if (FaceMatches(otherFaces, q, g, ids, n))
-              {
-                this->Neighbors[base + f] = other;
-                ++found;
-                break;
-              }
-            }
-          }
-          if (found > 1 && nonManifold[thread] < 0)
-          {
-            nonManifold[thread] = c * KeyStride + f;
+            const std::uint64_t key = (static_cast<std::uint64_t>(std::min(w[j], w[l])) << 32) |
+              static_cast<std::uint64_t>(std::max(w[j], w[l]));
+            faces.emplace_back(key, 4 * c + o[i]);
           }
         }
       }
-    });
+      std::sort(faces.begin(), faces.end());
+      for (std::size_t i = 0; i < faces.size();)
+      {
+        std::size_t j = i + 1;
+        while (j < faces.size() && faces[j].first == faces[i].first)
+        {
+          ++j;
+        }
+        if (j - i == 2)
+        {
+          const std::int64_t s = faces[i].second, t = faces[i + 1].second;
+          this->Neighbors[s] = static_cast<std::int32_t>(t / 4);
+          this->Neighbors[t] = static_cast<std::int32_t>(s / 4);
+          bad = bad || this->Connectivity[s] == this->Connectivity[t];
+        }
+        bad = bad || j - i > 2;
+        i = j;
+      }
+    }
+    irregular[thread] = bad ? 1 : 0;
+  };
+  // Keys hold two point ids in 32 bits each.
+  if (this->IsTetrahedral() && nPoints <= (std::int64_t(1) << 32))
+  {
+    ParallelForBlocks(nPoints, threads, pairTetrahedra);
+    if (!stop && std::find(irregular.begin(), irregular.end(), 1) != irregular.end())
+    {
+      std::fill(this->Neighbors.begin(), this->Neighbors.end(), -1);
+      ParallelForBlocks(nCells, threads,
+        [&](std::int64_t begin, std::int64_t end, int thread)
+        { searchFaces(begin, end, thread, false); });
+    }
+  }
+  else
+  {
+    ParallelForBlocks(nCells, threads,
+      [&](std::int64_t begin, std::int64_t end, int thread)
+      { searchFaces(begin, end, thread, true); });
+  }
   if (stop || !report(0.9))
   {
     return this->Abort();
@@ -366,7 +509,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   this->PeakBuildBytes += this->GetNeighborBytes();
   // Two cells sharing two faces (for tetrahedra: the same four vertices, a duplicated cell)
   // would make a ray bounce between them.
-  for (std::int64_t c = 0; c < nCells; ++c)
+  auto sharesTwoFaces = [&](std::int64_t c, std::string* message)
   {
     const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
     const int nFaces = GetShapeFaces(this->GetCellShape(c))->Faces;
@@ -376,16 +519,27 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
       {
         if (n[f] >= 0 && n[f] == n[g])
         {
-          std::ostringstream msg;
-          msg << "cells " << c << " and " << n[f]
-              << (this->IsTetrahedral() ? " have the same vertices (a duplicated cell)"
-                                        : " share more than one face");
-          this->ErrorMessage = msg.str();
-          this->Neighbors.clear();
-          return false;
+          if (message)
+          {
+            std::ostringstream msg;
+            msg << "cells " << c << " and " << n[f]
+                << (this->IsTetrahedral() ? " have the same vertices (a duplicated cell)"
+                                          : " share more than one face");
+            *message = msg.str();
+          }
+          return true;
         }
       }
     }
+    return false;
+  };
+  const std::int64_t twice =
+    FirstFailing(nCells, threads, [&](std::int64_t c) { return sharesTwoFaces(c, nullptr); });
+  if (twice >= 0)
+  {
+    sharesTwoFaces(twice, &this->ErrorMessage);
+    this->Neighbors.clear();
+    return false;
   }
   for (std::int64_t bad : nonManifold)
   {
@@ -408,23 +562,39 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     }
   }
 
-  for (std::int64_t c = 0; c < nCells; ++c)
-  {
-    const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
-    const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
-    for (int f = 0; f < faces.Faces; ++f)
+  // Boundary triangles, per block of cells, joined in order.
+  std::vector<std::vector<std::int32_t>> boundary(threads);
+  ParallelForBlocks(nCells, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
     {
-      if (n[f] < 0)
+      for (std::int64_t c = begin; c < end; ++c)
       {
-        this->BoundaryFaces.push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f));
-        if (faces.Size[f] == 4)
+        const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
+        const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
+        for (int f = 0; f < faces.Faces; ++f)
         {
-          this->BoundaryFaces.push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f + 1));
+          if (n[f] < 0)
+          {
+            boundary[thread].push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f));
+            if (faces.Size[f] == 4)
+            {
+              boundary[thread].push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f + 1));
+            }
+          }
         }
       }
-    }
+    });
+  std::size_t boundarySize = 0;
+  for (const auto& list : boundary)
+  {
+    boundarySize += list.size();
   }
-  this->BoundaryFaces.shrink_to_fit();
+  this->BoundaryFaces.reserve(boundarySize);
+  for (const auto& list : boundary)
+  {
+    this->BoundaryFaces.insert(this->BoundaryFaces.end(), list.begin(), list.end());
+  }
+  std::vector<std::vector<std::int32_t>>().swap(boundary);
   if (!keepUseSets)
   {
     std::vector<std::int64_t>().swap(this->UseSetOffsets);
@@ -432,14 +602,14 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   }
   // While packing, both tables are held.
   const std::size_t unpacked = this->Neighbors.capacity() * sizeof(std::int32_t);
-  this->PackNeighbors();
+  this->PackNeighbors(threads);
   this->PeakBuildBytes = std::max(this->PeakBuildBytes,
     unpacked + this->GetNeighborBytes() + this->GetBoundaryFaceBytes() + this->GetUseSetBytes());
   report(1.0);
   return true;
 }
 
-void UnstructuredMesh::PackNeighbors()
+void UnstructuredMesh::PackNeighbors(int threads)
 {
   // Little-endian hosts read a width-w value as the low w bytes of a 4-byte load; elsewhere
   // every value keeps 4 bytes.
@@ -448,30 +618,42 @@ void UnstructuredMesh::PackNeighbors()
   std::memcpy(&first, &probe, 1);
   const bool littleEndian = first == 1;
   const std::int64_t slots = static_cast<std::int64_t>(this->Neighbors.size());
-  // Differences to the cell itself: how many need more than 2 or 3 bytes (the most negative
-  // value of a width is its escape code, 0 the boundary).
-  std::int64_t over[2] = { 0, 0 };
   const std::int64_t nCells = this->NumberOfCells;
-  std::int64_t slot = 0;
-  for (std::int64_t c = 0; c < nCells; ++c)
-  {
-    const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
-    slot = this->GetNeighborBase(c);
-    for (int f = 0; f < faces; ++f)
+  // Differences to the cell itself: how many need more than 2 or 3 bytes (the most negative
+  // value of a width is its escape code, 0 the boundary); counted per block of cells.
+  std::vector<std::int64_t> over(2 * static_cast<std::size_t>(threads), 0);
+  ParallelForBlocks(nCells, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
     {
-      const std::int32_t n = this->Neighbors[slot + f];
-      if (n >= 0)
+      std::int64_t over2 = 0, over3 = 0;
+      for (std::int64_t c = begin; c < end; ++c)
       {
-        const std::int64_t d = n - c;
-        over[0] += (d <= -32768 || d > 32767) ? 1 : 0;
-        over[1] += (d <= -8388608 || d > 8388607) ? 1 : 0;
+        const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
+        const std::int64_t slot = this->GetNeighborBase(c);
+        for (int f = 0; f < faces; ++f)
+        {
+          const std::int32_t n = this->Neighbors[slot + f];
+          if (n >= 0)
+          {
+            const std::int64_t d = n - c;
+            over2 += (d <= -32768 || d > 32767) ? 1 : 0;
+            over3 += (d <= -8388608 || d > 8388607) ? 1 : 0;
+          }
+        }
       }
-    }
+      over[2 * thread] = over2;
+      over[2 * thread + 1] = over3;
+    });
+  std::int64_t over2 = 0, over3 = 0;
+  for (int t = 0; t < threads; ++t)
+  {
+    over2 += over[2 * t];
+    over3 += over[2 * t + 1];
   }
   int width = 4;
   if (this->PackNeighborsEnabled && littleEndian)
   {
-    width = over[0] * 1000 <= slots ? 2 : (over[1] * 1000 <= slots ? 3 : 4);
+    width = over2 * 1000 <= slots ? 2 : (over3 * 1000 <= slots ? 3 : 4);
   }
   this->PackedWidth = width;
   this->PackedShift = 32 - 8 * width;
@@ -480,35 +662,53 @@ void UnstructuredMesh::PackNeighbors()
   const std::int64_t limit = -static_cast<std::int64_t>(this->PackedEscape);
   // 3 padding bytes: the last value is read with a 4-byte load too.
   this->Packed.assign(static_cast<std::size_t>(width * slots + 3), 0);
-  this->EscapeSlots.clear();
-  this->EscapeValues.clear();
-  for (std::int64_t c = 0; c < nCells; ++c)
-  {
-    const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
-    const std::int64_t base = this->GetNeighborBase(c);
-    for (int f = 0; f < faces; ++f)
+  // Each block writes its own slots; its escapes are joined in order (slots stay sorted).
+  std::vector<std::vector<std::int64_t>> escapeSlots(threads);
+  std::vector<std::vector<std::int32_t>> escapeValues(threads);
+  ParallelForBlocks(nCells, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
     {
-      const std::int32_t n = this->Neighbors[base + f];
-      std::int32_t code = 0;
-      if (n >= 0)
+      for (std::int64_t c = begin; c < end; ++c)
       {
-        const std::int64_t d = n - c;
-        if (d <= -limit || d >= limit)
+        const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
+        const std::int64_t base = this->GetNeighborBase(c);
+        for (int f = 0; f < faces; ++f)
         {
-          code = this->PackedEscape;
-          this->EscapeSlots.push_back(base + f);
-          this->EscapeValues.push_back(n);
-        }
-        else
-        {
-          code = static_cast<std::int32_t>(d);
+          const std::int32_t n = this->Neighbors[base + f];
+          std::int32_t code = 0;
+          if (n >= 0)
+          {
+            const std::int64_t d = n - c;
+            if (d <= -limit || d >= limit)
+            {
+              code = this->PackedEscape;
+              escapeSlots[thread].push_back(base + f);
+              escapeValues[thread].push_back(n);
+            }
+            else
+            {
+              code = static_cast<std::int32_t>(d);
+            }
+          }
+          std::memcpy(this->Packed.data() + width * (base + f), &code, width);
         }
       }
-      std::memcpy(this->Packed.data() + width * (base + f), &code, width);
-    }
+    });
+  std::size_t escapes = 0;
+  for (const auto& list : escapeSlots)
+  {
+    escapes += list.size();
   }
-  this->EscapeSlots.shrink_to_fit();
-  this->EscapeValues.shrink_to_fit();
+  this->EscapeSlots.clear();
+  this->EscapeValues.clear();
+  this->EscapeSlots.reserve(escapes);
+  this->EscapeValues.reserve(escapes);
+  for (int t = 0; t < threads; ++t)
+  {
+    this->EscapeSlots.insert(this->EscapeSlots.end(), escapeSlots[t].begin(), escapeSlots[t].end());
+    this->EscapeValues.insert(
+      this->EscapeValues.end(), escapeValues[t].begin(), escapeValues[t].end());
+  }
   std::vector<std::int32_t>().swap(this->Neighbors);
 }
 
