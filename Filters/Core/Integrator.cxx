@@ -115,6 +115,38 @@ void IntegratePiece(IntegratorType type, const PreIntegrationTable* table, doubl
   }
 }
 
+// IntegrateSegment's split of a segment from scalar s0 to s1 (s0 != s1) at the breakpoints
+// strictly between them, in ray order: part(fromS, toS, fraction, interval) for each part, its
+// share of the length and its piece (that of its midpoint).
+template <class Part>
+void ForEachPiece(const TransferFunction& tf, double s0, double s1, Part part)
+{
+  const std::vector<double>& breaks = tf.GetBreakpoints();
+  const bool increasing = s1 > s0;
+  const double lo = increasing ? s0 : s1, hi = increasing ? s1 : s0;
+  auto first = std::upper_bound(breaks.begin(), breaks.end(), lo);
+  auto last = std::lower_bound(breaks.begin(), breaks.end(), hi);
+  const std::ptrdiff_t count = last - first;
+  double fromS = s0, fromF = 0.0;
+  for (std::ptrdiff_t k = 0; k <= count; ++k)
+  {
+    double toS, toF;
+    if (k < count)
+    {
+      toS = increasing ? first[k] : first[count - 1 - k];
+      toF = (toS - s0) / (s1 - s0);
+    }
+    else
+    {
+      toS = s1;
+      toF = 1.0;
+    }
+    part(fromS, toS, toF - fromF, tf.FindInterval(0.5 * (fromS + toS)));
+    fromS = toS;
+    fromF = toF;
+  }
+}
+
 } // namespace
 
 void IntegrateReferencePiece(double length, const double c0[3], double tau0, const double c1[3],
@@ -193,81 +225,41 @@ void IntegrateSegment(IntegratorType type, const TransferFunction& tf, double s0
     return;
   }
   // Split at the breakpoints strictly between s0 and s1, walking in ray order.
-  const std::vector<double>& breaks = tf.GetBreakpoints();
-  const bool increasing = s1 > s0;
-  const double lo = increasing ? s0 : s1, hi = increasing ? s1 : s0;
-  auto first = std::upper_bound(breaks.begin(), breaks.end(), lo);
-  auto last = std::lower_bound(breaks.begin(), breaks.end(), hi);
-  const std::ptrdiff_t count = last - first;
-  double fromS = s0, fromF = 0.0;
-  for (std::ptrdiff_t k = 0; k <= count; ++k)
-  {
-    double toS, toF;
-    if (k < count)
+  ForEachPiece(tf, s0, s1,
+    [&](double fromS, double toS, double fraction, int interval)
     {
-      toS = increasing ? first[k] : first[count - 1 - k];
-      toF = (toS - s0) / (s1 - s0);
-    }
-    else
-    {
-      toS = s1;
-      toF = 1.0;
-    }
-    const int interval = tf.FindInterval(0.5 * (fromS + toS));
-    tf.EvaluateOn(interval, fromS, c0, tau0);
-    tf.EvaluateOn(interval, toS, c1, tau1);
-    double color[3], alpha;
-    IntegratePiece(type, table, length * (toF - fromF), c0, tau0, c1, tau1, color, alpha);
-    Composite(acc, color, alpha);
-    fromS = toS;
-    fromF = toF;
-  }
+      tf.EvaluateOn(interval, fromS, c0, tau0);
+      tf.EvaluateOn(interval, toS, c1, tau1);
+      double color[3], alpha;
+      IntegratePiece(type, table, length * fraction, c0, tau0, c1, tau1, color, alpha);
+      Composite(acc, color, alpha);
+    });
 }
 
 void IntegrateCrossingRegrouped(IntegratorType type, const TransferFunction& tf, double s0,
   double s1, double length, RayAccumulator& acc, const PreIntegrationTable* table)
 {
   // IntegrateSegment's split, part for part.
-  const std::vector<double>& breaks = tf.GetBreakpoints();
-  const bool increasing = s1 > s0;
-  const double lo = increasing ? s0 : s1, hi = increasing ? s1 : s0;
-  auto first = std::upper_bound(breaks.begin(), breaks.end(), lo);
-  auto last = std::lower_bound(breaks.begin(), breaks.end(), hi);
-  const std::ptrdiff_t count = last - first;
-  double fromS = s0, fromF = 0.0;
-  for (std::ptrdiff_t k = 0; k <= count; ++k)
-  {
-    double toS, toF;
-    if (k < count)
+  ForEachPiece(tf, s0, s1,
+    [&](double fromS, double toS, double fraction, int interval)
     {
-      toS = increasing ? first[k] : first[count - 1 - k];
-      toF = (toS - s0) / (s1 - s0);
-    }
-    else
-    {
-      toS = s1;
-      toF = 1.0;
-    }
-    const int interval = tf.FindInterval(0.5 * (fromS + toS));
-    ScalarSample from, to;
-    from.S = fromS;
-    from.Interval = interval;
-    from.Tau = tf.AttenuationOn(interval, fromS, from.W);
-    to.S = toS;
-    to.Interval = interval;
-    to.Tau = tf.AttenuationOn(interval, toS, to.W);
-    const double part = length * (toF - fromF);
-    if (!IntegrateRegrouped(type, tf, from, to, part, acc, table))
-    {
-      double c0[3], c1[3], tau0, tau1, color[3], alpha;
-      tf.EvaluateOn(interval, fromS, c0, tau0);
-      tf.EvaluateOn(interval, toS, c1, tau1);
-      IntegratePiece(type, table, part, c0, tau0, c1, tau1, color, alpha);
-      Composite(acc, color, alpha);
-    }
-    fromS = toS;
-    fromF = toF;
-  }
+      ScalarSample from, to;
+      from.S = fromS;
+      from.Interval = interval;
+      from.Tau = tf.AttenuationOn(interval, fromS, from.W);
+      to.S = toS;
+      to.Interval = interval;
+      to.Tau = tf.AttenuationOn(interval, toS, to.W);
+      const double part = length * fraction;
+      if (!IntegrateRegrouped(type, tf, from, to, part, acc, table))
+      {
+        double c0[3], c1[3], tau0, tau1, color[3], alpha;
+        tf.EvaluateOn(interval, fromS, c0, tau0);
+        tf.EvaluateOn(interval, toS, c1, tau1);
+        IntegratePiece(type, table, part, c0, tau0, c1, tau1, color, alpha);
+        Composite(acc, color, alpha);
+      }
+    });
 }
 
 } // namespace meray

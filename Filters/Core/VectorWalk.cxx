@@ -258,6 +258,16 @@ MERAY_AVX2_INLINE void ThinPart(
   alpha = MulAdd(alpha, transparency, _mm256_sub_pd(Set(1.0), transmittance));
 }
 
+// The lanes' sample moved on by a step of `length` to scalar s (tau and w on its piece).
+MERAY_AVX2_INLINE void MoveSample(LaneBlock& b, I lanes, D s, D tau, D w, D length)
+{
+  Update(b.SampleS, lanes, s);
+  Update(b.SampleTau, lanes, tau);
+  Update(b.SampleW, lanes, w);
+  Update(b.SampleHasRgb, lanes, _mm256_setzero_si256());
+  Update(b.Length, lanes, _mm256_add_pd(LoadD(b.Length), length));
+}
+
 // AttenuationOn on a piece from lo with reciprocal width `inverse` and attenuations tau0, tau1
 // at its ends: the attenuation at s, and w.
 MERAY_AVX2_INLINE D PieceAttenuation(D s, D lo, D inverse, D tau0, D tau1, D& w)
@@ -290,10 +300,11 @@ MERAY_AVX2_INLINE I CrossLanes(LaneBlock& b, I lanes, D s1, D segment, I opening
   const I up = Cmp(s1, hi, _CMP_GT_OQ);
   const D cross = Select(up, hi, lo);
   const I q = Select(up, _mm256_add_epi64(piece, one), _mm256_sub_epi64(piece, one));
-  lanes = And(lanes, And(And(Cmp(lo, s0, _CMP_LT_OQ), Cmp(s0, hi, _CMP_LT_OQ)),
-                       Or(up, Cmp(s1, lo, _CMP_LT_OQ))));
-  lanes = And(lanes, And(_mm256_cmpgt_epi64(q, _mm256_setzero_si256()),
-                       _mm256_cmpgt_epi64(_mm256_set1_epi64x(f.Breaks), q)));
+  lanes = And(lanes,
+    And(And(Cmp(lo, s0, _CMP_LT_OQ), Cmp(s0, hi, _CMP_LT_OQ)), Or(up, Cmp(s1, lo, _CMP_LT_OQ))));
+  lanes = And(lanes,
+    And(_mm256_cmpgt_epi64(q, _mm256_setzero_si256()),
+      _mm256_cmpgt_epi64(_mm256_set1_epi64x(f.Breaks), q)));
   if (!Bits(lanes))
   {
     return lanes;
@@ -334,8 +345,8 @@ MERAY_AVX2_INLINE I CrossLanes(LaneBlock& b, I lanes, D s1, D segment, I opening
   ThinPart(depth0, x0, x1, fromW, w0, pieceW, pieceSum, alpha);
   // ClosePiece(p).
   const D tk = _mm256_sub_pd(Set(1.0), alpha);
-  const I pEnds = Select(lanes, _mm256_slli_epi64(_mm256_sub_epi64(piece, one), 3),
-    _mm256_setzero_si256());
+  const I pEnds =
+    Select(lanes, _mm256_slli_epi64(_mm256_sub_epi64(piece, one), 3), _mm256_setzero_si256());
   for (int k = 0; k < 3; ++k)
   {
     const D ca = GatherD(f.PieceValues + k, pEnds), cb = GatherD(f.PieceValues + 4 + k, pEnds);
@@ -356,17 +367,13 @@ MERAY_AVX2_INLINE I CrossLanes(LaneBlock& b, I lanes, D s1, D segment, I opening
   Update(b.PieceW, lanes, pieceW);
   Update(b.PieceT0, lanes, tk);
   Update(b.PieceSum, lanes, pieceSum);
-  Update(b.SampleS, lanes, s1);
+  MoveSample(b, lanes, s1, qTauTo, wq1, segment);
   Update(b.SampleInterval, lanes, q);
-  Update(b.SampleTau, lanes, qTauTo);
-  Update(b.SampleW, lanes, wq1);
-  Update(b.SampleHasRgb, lanes, _mm256_setzero_si256());
   Update(b.PieceLo, lanes, qLo);
   Update(b.PieceHi, lanes, qHi);
   Update(b.PieceInverseWidth, lanes, qInverse);
   Update(b.PieceTau0, lanes, qTau0);
   Update(b.PieceTau1, lanes, qTau1);
-  Update(b.Length, lanes, _mm256_add_pd(LoadD(b.Length), segment));
   return lanes;
 }
 
@@ -422,11 +429,7 @@ MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
       Update(b.PieceSum, thin, pieceSum);
       Update(b.PieceW, thin, pieceW);
       Update(b.Alpha, thin, alpha);
-      Update(b.SampleS, thin, s1);
-      Update(b.SampleTau, thin, tau);
-      Update(b.SampleW, thin, w);
-      Update(b.SampleHasRgb, thin, _mm256_setzero_si256());
-      Update(b.Length, thin, _mm256_add_pd(LoadD(b.Length), segment));
+      MoveSample(b, thin, s1, tau, w, segment);
     }
     const I crossing = AndNot(inside, openable);
     const I crossed = Bits(crossing) ? CrossLanes(b, crossing, s1, segment, opening) : crossing;
@@ -736,7 +739,8 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
         else
         {
           _mm_prefetch(reinterpret_cast<const char*>(f.Connectivity + 4 * n[l]), _MM_HINT_T0);
-          _mm_prefetch(reinterpret_cast<const char*>(f.PackedNeighbors + 4 * f.NeighborWidth * n[l]),
+          _mm_prefetch(
+            reinterpret_cast<const char*>(f.PackedNeighbors + 4 * f.NeighborWidth * n[l]),
             _MM_HINT_T0);
         }
       }

@@ -417,6 +417,25 @@ void test08_integrators()
     }
   }
 }
+// AxisView(offset, angle) over size x size pixels covering [-1, 1]^2, or its perspective version:
+// the eye 2 units back, a 0.8-wide window.
+View SquareView(double offset, double angle, int size, bool perspective)
+{
+  View v = AxisView(offset, angle);
+  v.Width = v.Height = size;
+  v.DX = v.DY = 2.0 / size;
+  if (perspective)
+  {
+    v.Type = Projection::Perspective;
+    v.X0 = v.Y0 = -0.4;
+    v.DX = v.DY = 0.8 / size;
+    v.DataToView[3] -= 0.5;
+    v.DataToView[7] -= 0.5;
+    v.DataToView[11] += 2.0;
+  }
+  return v;
+}
+
 } // namespace
 
 // The vectorised walk against the scalar walk, bit for bit, with depth limits (z-buffer) in
@@ -426,18 +445,7 @@ void test09_vector_walk_equals_scalar()
   Scene scene(6, true, 3.0);
   for (int perspective = 0; perspective < 2; ++perspective)
   {
-    View v = AxisView(0.5, 0.4);
-    v.Width = v.Height = 48;
-    v.DX = v.DY = 2.0 / 48;
-    if (perspective)
-    {
-      v.Type = Projection::Perspective;
-      v.X0 = v.Y0 = -0.4;
-      v.DX = v.DY = 0.8 / 48;
-      v.DataToView[3] -= 0.5;
-      v.DataToView[7] -= 0.5;
-      v.DataToView[11] += 2.0;
-    }
+    const View v = SquareView(0.5, 0.4, 48, perspective != 0);
     std::vector<double> limit(48 * 48);
     for (std::size_t k = 0; k < limit.size(); ++k)
     {
@@ -501,18 +509,7 @@ void test10_me_equals_eme_tetrahedra()
   const double cells = static_cast<double>(me.Mesh.GetNumberOfCells());
   for (int perspective = 0; perspective < 2; ++perspective)
   {
-    View v = AxisView(0.5, 0.35);
-    v.Width = v.Height = 64;
-    v.DX = v.DY = 2.0 / 64;
-    if (perspective)
-    {
-      v.Type = Projection::Perspective;
-      v.X0 = v.Y0 = -0.4;
-      v.DX = v.DY = 0.8 / 64;
-      v.DataToView[3] -= 0.5;
-      v.DataToView[7] -= 0.5;
-      v.DataToView[11] += 2.0;
-    }
+    const View v = SquareView(0.5, 0.35, 64, perspective != 0);
     for (int skip = 0; skip < 2; ++skip)
     {
       for (int vectorized = 0; vectorized < 2; ++vectorized)
