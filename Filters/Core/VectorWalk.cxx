@@ -727,9 +727,10 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     Update(b.Next, active, neighbor);
     {
       // The next cells' points and neighbours are loaded after the lanes' integration: fetched
-      // meanwhile, their lines a lane (prefetches do not fault: -1, none, needs no test).
+      // meanwhile, their lines a lane (no neighbour, -1: cell 0's, so that every address
+      // lies in the arrays).
       alignas(32) std::int64_t n[Lanes];
-      StoreI(n, neighbor);
+      StoreI(n, And(neighbor, _mm256_cmpgt_epi64(neighbor, _mm256_set1_epi64x(-1))));
       for (int l = 0; l < Lanes; ++l)
       {
         if (f.CellRecords)
