@@ -729,6 +729,21 @@ void test06_native_interpolation()
     nativeError, std::fabs(rgba[0] - exact), exact);
 }
 
+// Rotates `view` by (yaw, pitch) about the centre of MixedBox(3, ...), which it puts `depth`
+// in front of the eye (0: at the view origin, for a parallel view).
+void AimAtMixedBox(View& view, double yaw, double pitch, double depth)
+{
+  double r[9];
+  Rotation(yaw, pitch, r);
+  SetRotation(view, r);
+  double c[3];
+  const double centre[3] = { 2.5, 1.5, 1.5 };
+  ToView(view, centre, c);
+  view.DataToView[3] = -c[0];
+  view.DataToView[7] = -c[1];
+  view.DataToView[11] = depth - c[2];
+}
+
 void test07_images_modes_threads()
 {
   // An oblique perspective image of the curvilinear mixed box: every pixel's path length is
@@ -739,15 +754,7 @@ void test07_images_modes_threads()
   view.Type = Projection::Perspective;
   view.Width = 64;
   view.Height = 48;
-  double r[9];
-  Rotation(0.7, 0.35, r);
-  SetRotation(view, r);
-  double c[3];
-  const double centre[3] = { 2.5, 1.5, 1.5 };
-  ToView(view, centre, c);
-  view.DataToView[3] = -c[0];
-  view.DataToView[7] = -c[1];
-  view.DataToView[11] = 12.0 - c[2];
+  AimAtMixedBox(view, 0.7, 0.35, 12.0);
   view.X0 = -0.4;
   view.DX = 0.8 / 64;
   view.Y0 = -0.3;
@@ -1415,15 +1422,7 @@ View FaceCacheView(double yaw)
 {
   View view;
   view.Width = view.Height = 32;
-  double r[9];
-  Rotation(yaw, 0.2, r);
-  SetRotation(view, r);
-  double c[3];
-  const double centre[3] = { 2.5, 1.5, 1.5 };
-  ToView(view, centre, c);
-  view.DataToView[3] = -c[0];
-  view.DataToView[7] = -c[1];
-  view.DataToView[11] = -c[2];
+  AimAtMixedBox(view, yaw, 0.2, 0.0);
   view.X0 = view.Y0 = -3.5;
   view.DX = view.DY = 7.0 / 32;
   return view;
