@@ -56,7 +56,7 @@ KERNEL_MARKERS = [
     (r"^\s*if \(f\.FaceCache\)", "face cache (ME)", True),
     (r"^\s*t1 = StdMin\(StdMax\(t1, t0\)", "exit (face, point)", True),
     (r"^\s*// The decided lanes' exits", "exit (face, point)", False),
-    (r"^\s*if \(const int exactBits = ", "fallback: exact step", True),
+    (r"^\s*const int exactBits = ", "fallback: exact step", True),
     (r"^\s*// The entry of the next cell", "neighbour, next entry", False),
     (r"^\s*// Run's loop head", "loop (head, stop tests)", False),
 ]
@@ -610,6 +610,7 @@ def profile_mode(mode, n, args, env, control, work):
              f"({stats['scalar_walk_reason']})")
     profile = Profile(os.path.join(work, dumps[0]))
     if args.keep:
+        os.makedirs(args.keep, exist_ok=True)
         shutil.copy(os.path.join(work, dumps[0]), os.path.join(args.keep, f"callgrind.{name}.out"))
     parts, mix, detail, tiles, outside, iterations = attribute(
         profile, os.path.join(ROOT, KERNEL_SOURCE))
@@ -730,14 +731,19 @@ def write_report(doc, md_path):
         return f"{seconds * 1e3:.2f} ms ({seconds / m['timed']['ray_cpu_seconds']:.1%})"
 
     steps_in_scalar = lambda m: m["steps"] - m["vector_steps"] - m["vector_exact_steps"]
-    machine_rows = [
-        ("double-precision operations / step", [f"{m['tile_dp_ops']:.1f}" for m in modes]),
-        ("gathers / step", [f"{m['tile_gathers']:.2f}" for m in modes]),
+    # --no-cache-sim: callgrind counted instructions only, so no data or cache rows.
+    cached = all(m["tiles"].get("Dr") is not None for m in modes)
+    cache_rows = [
         ("data reads / writes per step",
          [f"{m['tiles']['Dr']:.1f} / {m['tiles']['Dw']:.1f}" for m in modes]),
         ("D1 misses / step", [f"{both(m, ('D1mr', 'D1mw')):.2f}" for m in modes]),
         ("LL misses / step", [f"{both(m, ('DLmr', 'DLmw')):.3f}" for m in modes]),
         ("LL traffic a frame", [f"{m['ll_bytes_per_frame'] / 1e6:.1f} MB" for m in modes]),
+    ] if cached else []
+    machine_rows = [
+        ("double-precision operations / step", [f"{m['tile_dp_ops']:.1f}" for m in modes]),
+        ("gathers / step", [f"{m['tile_gathers']:.2f}" for m in modes]),
+    ] + cache_rows + [
         ("lane slots that stepped",
          [f"{m['vector_steps'] / max(1, 4 * m['kernel_iterations']):.1%}" for m in modes]),
         ("ray time, fastest of the timed frames",
@@ -753,9 +759,10 @@ def write_report(doc, md_path):
         ("the arithmetic at peak rate (share of the rays' CPU time)",
          [ms_share(m["tile_dp_ops"] * m["steps"] / limits["peak_gflop_s"] / 1e9, m)
           for m in modes]),
+    ] + ([
         ("the LL traffic at copy bandwidth (share)",
          [ms_share(m["ll_bytes_per_frame"] / limits["copy_gb_s"] / 1e9, m) for m in modes]),
-    ]
+    ] if cached else [])
     fallback_rows = [
         ("cell steps", [f"{m['steps']:,}" for m in modes]),
         ("decided in lanes", [f"{m['vector_steps']:,}" for m in modes]),
