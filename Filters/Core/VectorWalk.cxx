@@ -71,6 +71,50 @@ MERAY_AVX2_INLINE void Update(std::int64_t* p, I mask, I v)
 {
   StoreI(p, Select(mask, v, LoadI(p)));
 }
+// Update, or a plain store where every lane takes v (`All`: the common case, no blend).
+template <bool All>
+MERAY_AVX2_INLINE void Put(double* p, I mask, D v)
+{
+  if (All)
+  {
+    StoreD(p, v);
+  }
+  else
+  {
+    Update(p, mask, v);
+  }
+}
+template <bool All>
+MERAY_AVX2_INLINE void Put(std::int64_t* p, I mask, I v)
+{
+  if (All)
+  {
+    StoreI(p, v);
+  }
+  else
+  {
+    Update(p, mask, v);
+  }
+}
+constexpr int AllLanes = (1 << Lanes) - 1; // Bits() of a mask of every lane
+
+// v_k of three values v0, v1, v2 for the exit k the masks m0 (k = 0) and m1 (k = 1) select.
+MERAY_AVX2_INLINE D OfK(I m0, I m1, D v0, D v1, D v2)
+{
+  return Select(m0, v0, Select(m1, v1, v2));
+}
+MERAY_AVX2_INLINE I OfK(I m0, I m1, I v0, I v1, I v2)
+{
+  return Select(m0, v0, Select(m1, v1, v2));
+}
+// The entry's values per corner (v[j]: X_j's) for the next entry (X_k, X_k+1, apex).
+MERAY_AVX2_INLINE void RotateToExit(double (&v)[3][Lanes], I m0, I m1, D apex)
+{
+  const D v0 = LoadD(v[0]), v1 = LoadD(v[1]), v2 = LoadD(v[2]);
+  StoreD(v[0], OfK(m0, m1, v0, v1, v2));
+  StoreD(v[1], OfK(m0, m1, v1, v2, v0));
+  StoreD(v[2], apex);
+}
 MERAY_AVX2_INLINE I And(I a, I b)
 {
   return _mm256_and_si256(a, b);
@@ -259,13 +303,14 @@ MERAY_AVX2_INLINE void ThinPart(
 }
 
 // The lanes' sample moved on by a step of `length` to scalar s (tau and w on its piece).
+template <bool All = false>
 MERAY_AVX2_INLINE void MoveSample(LaneBlock& b, I lanes, D s, D tau, D w, D length)
 {
-  Update(b.SampleS, lanes, s);
-  Update(b.SampleTau, lanes, tau);
-  Update(b.SampleW, lanes, w);
-  Update(b.SampleHasRgb, lanes, _mm256_setzero_si256());
-  Update(b.Length, lanes, _mm256_add_pd(LoadD(b.Length), length));
+  Put<All>(b.SampleS, lanes, s);
+  Put<All>(b.SampleTau, lanes, tau);
+  Put<All>(b.SampleW, lanes, w);
+  Put<All>(b.SampleHasRgb, lanes, _mm256_setzero_si256());
+  Put<All>(b.Length, lanes, _mm256_add_pd(LoadD(b.Length), length));
 }
 
 // AttenuationOn on a piece from lo with reciprocal width `inverse` and attenuations tau0, tau1
@@ -426,10 +471,20 @@ MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
       }
       D pieceW = LoadD(b.PieceW), pieceSum = LoadD(b.PieceSum);
       ThinPart(depth, x0, x1, fromW, w, pieceW, pieceSum, alpha);
-      Update(b.PieceSum, thin, pieceSum);
-      Update(b.PieceW, thin, pieceW);
-      Update(b.Alpha, thin, alpha);
-      MoveSample(b, thin, s1, tau, w, segment);
+      if (Bits(thin) == AllLanes)
+      {
+        StoreD(b.PieceSum, pieceSum);
+        StoreD(b.PieceW, pieceW);
+        StoreD(b.Alpha, alpha);
+        MoveSample<true>(b, thin, s1, tau, w, segment);
+      }
+      else
+      {
+        Update(b.PieceSum, thin, pieceSum);
+        Update(b.PieceW, thin, pieceW);
+        Update(b.Alpha, thin, alpha);
+        MoveSample(b, thin, s1, tau, w, segment);
+      }
     }
     const I crossing = AndNot(inside, openable);
     const I crossed = Bits(crossing) ? CrossLanes(b, crossing, s1, segment, opening) : crossing;
@@ -461,10 +516,38 @@ MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
   }
 }
 
-template <bool Perspective>
+// What RunLanes kept in registers, into the block as it returns.
+MERAY_AVX2_INLINE void FinishRun(
+  LaneBlock& b, std::uint64_t iterations, std::uint64_t decidedSteps, I steps, I budget)
+{
+  b.Iterations += iterations;
+  b.VectorSteps += decidedSteps;
+  b.Evaluations += 3 * decidedSteps;
+  StoreI(reinterpret_cast<std::int64_t*>(b.Steps), steps);
+  StoreI(b.Budget, budget);
+}
+
+// Where the kernel reads a cell's points and neighbours and a point's view position and
+// scalar: fixed for a frame, so a template parameter (no test of the frame's pointers a step).
+enum LaneLayout
+{
+  LayoutPlain,       // EME: connectivity, packed neighbours, view points and scalars gathered
+  LayoutFaceCache,   // ME, mixed cells: as plain, the exit depths from the face cache
+  LayoutCellRecords, // ME with cell scalars: cell records, view points gathered
+  LayoutRecords      // ME, tetrahedral: cell records and point records
+};
+
+template <bool Perspective, LaneLayout Layout>
 MERAY_AVX2 void RunLanes(LaneBlock& b)
 {
+  constexpr bool cellRecords = Layout == LayoutCellRecords || Layout == LayoutRecords;
+  constexpr bool pointRecords = Layout == LayoutRecords;
+  constexpr bool faceCache = Layout == LayoutFaceCache;
   const LaneFrame& f = b.Frame;
+  // The kernel's own counters, and the lanes' steps and budgets, which no callback reads: in
+  // registers, written to the block when it returns.
+  std::uint64_t iterations = 0, decidedSteps = 0;
+  I steps = LoadI(reinterpret_cast<const std::int64_t*>(b.Steps)), budget = LoadI(b.Budget);
   const I zeroI = _mm256_setzero_si256();
   const I onesI = _mm256_set1_epi64x(-1);
   const D zero = _mm256_setzero_pd();
@@ -477,13 +560,12 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
   for (;;)
   {
     I active = LoadI(b.Active);
-    ++b.Iterations;
+    ++iterations;
     // Integrate(w, w.T1, ...), as RunTetra does it.
     const int activeBits = Bits(active);
     IntegrateLanes(b, active);
     // Step(w, ok): leaving the mesh or its visible cells ends the lane's run.
-    StoreI(reinterpret_cast<std::int64_t*>(b.Steps),
-      _mm256_sub_epi64(LoadI(reinterpret_cast<const std::int64_t*>(b.Steps)), active));
+    steps = _mm256_sub_epi64(steps, active);
     const I next = LoadI(b.Next);
     I walkable = _mm256_cmpgt_epi64(next, _mm256_set1_epi64x(-1));
     if (f.Visible)
@@ -505,17 +587,25 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     if (!Bits(active))
     {
       StoreI(b.Active, active);
+      FinishRun(b, iterations, decidedSteps, steps, budget);
       return;
     }
     // The next cell: its four points, the apex off the entry triangle, the apex projected.
-    const I cell = Select(active, next, LoadI(b.Cell));
-    const D t0 = Select(active, LoadD(b.T1), LoadD(b.T0));
-    const D s0 = Select(active, LoadD(b.S1), LoadD(b.S0));
+    // Every lane stepping is the common case: plain loads and stores, no blends, for it.
+    const bool all = Bits(active) == AllLanes;
+    I cell = next;
+    D t0 = LoadD(b.T1), s0 = LoadD(b.S1);
+    if (!all)
+    {
+      cell = Select(active, next, LoadI(b.Cell));
+      t0 = Select(active, t0, LoadD(b.T0));
+      s0 = Select(active, s0, LoadD(b.S0));
+    }
     // The four cells' point ids: a row per lane, transposed (four loads, not four gathers).
     alignas(32) std::int64_t cells[Lanes];
     StoreI(cells, cell);
     I c0, c1, c2, c3;
-    if (f.CellRecords)
+    if (cellRecords)
     {
       Transpose(RecordPoints(f.CellRecords, cells[0]), RecordPoints(f.CellRecords, cells[1]),
         RecordPoints(f.CellRecords, cells[2]), RecordPoints(f.CellRecords, cells[3]), c0, c1, c2,
@@ -532,7 +622,7 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
       Or(Or(Equal(apex, c0), Equal(apex, c1)), Or(Equal(apex, c2), Equal(apex, c3)));
     const I apexSafe = Select(apexValid, apex, c0);
     D ax, ay, az, sp;
-    if (f.PointRecords)
+    if (pointRecords)
     {
       // ME: the apex's view point and scalar in one 32-byte record, a row per lane.
       alignas(32) std::int64_t apexes[Lanes];
@@ -574,8 +664,8 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     const I m1 = AndNot(towards[1], towards[2]);
     const I m2 = AndNot(towards[2], towards[0]);
     const I exitValid = Or(Or(m0, m1), m2);
-    const I k = Select(m0, zeroI, Select(m1, _mm256_set1_epi64x(1), _mm256_set1_epi64x(2)));
-    const I x = Select(m0, ids2, Select(m1, ids0, ids1)); // ids[k + 2]
+    const I k = OfK(m0, m1, zeroI, _mm256_set1_epi64x(1), _mm256_set1_epi64x(2));
+    const I x = OfK(m0, m1, ids2, ids0, ids1); // ids[k + 2]
     const I face = Select(Equal(x, c0), zeroI,
       Select(Equal(x, c1), _mm256_set1_epi64x(1),
         Select(Equal(x, c2), _mm256_set1_epi64x(2),
@@ -584,26 +674,26 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     const I decided = And(And(active, apexValid), And(And(certain, exitValid), faceValid));
     const I exact = AndNot(decided, active);
     // TetraExitPoint: barycentric weights from the sides, depth and scalar at the exit.
-    const D sideK1 = Select(m0, ve[1], Select(m1, ve[2], ve[0]));
-    const D sideK = Select(m0, ve[0], Select(m1, ve[1], ve[2]));
+    const D sideK1 = OfK(m0, m1, ve[1], ve[2], ve[0]);
+    const D sideK = OfK(m0, m1, ve[0], ve[1], ve[2]);
     const D valueK =
-      Select(m0, LoadD(b.Values[0]), Select(m1, LoadD(b.Values[1]), LoadD(b.Values[2])));
-    const I a = Select(m0, ids0, Select(m1, ids1, ids2));
-    const I bb = Select(m0, ids1, Select(m1, ids2, ids0));
+      OfK(m0, m1, LoadD(b.Values[0]), LoadD(b.Values[1]), LoadD(b.Values[2]));
+    const I a = OfK(m0, m1, ids0, ids1, ids2);
+    const I bb = OfK(m0, m1, ids1, ids2, ids0);
     const D la = _mm256_max_pd(_mm256_mul_pd(sigma, sideK1), zero);
     const D lb = _mm256_max_pd(_mm256_mul_pd(Negate(sigma), sideK), zero);
     const D lc = _mm256_max_pd(_mm256_mul_pd(sigma, valueK), zero);
     const D z0 = LoadD(b.PZ[0]), z1 = LoadD(b.PZ[1]), z2 = LoadD(b.PZ[2]);
-    const D za = Select(m0, z0, Select(m1, z1, z2));
-    const D zb = Select(m0, z1, Select(m1, z2, z0));
-    const D zx = Select(m0, z2, Select(m1, z0, z1));
+    const D za = OfK(m0, m1, z0, z1, z2);
+    const D zb = OfK(m0, m1, z1, z2, z0);
+    const D zx = OfK(m0, m1, z2, z0, z1);
     const D tMax = StdMax(StdMax(za, zb), StdMax(az, zx));
     const D sum = _mm256_add_pd(_mm256_add_pd(la, lb), lc);
     const I weighted = And(Cmp(sum, zero, _CMP_GT_OQ), Cmp(Abs(sum), infinity, _CMP_LT_OQ));
     const D inverse = _mm256_and_pd(_mm256_div_pd(one, sum), AsD(weighted));
     const D scalar0 = LoadD(b.PS[0]), scalar1 = LoadD(b.PS[1]), scalar2 = LoadD(b.PS[2]);
-    const D sa = Select(m0, scalar0, Select(m1, scalar1, scalar2));
-    const D sb = Select(m0, scalar1, Select(m1, scalar2, scalar0));
+    const D sa = OfK(m0, m1, scalar0, scalar1, scalar2);
+    const D sb = OfK(m0, m1, scalar1, scalar2, scalar0);
     const D s1 = Select(weighted,
       _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(la, sa), _mm256_mul_pd(lb, sb)),
                       _mm256_mul_pd(lc, sp)),
@@ -615,9 +705,9 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
         inverse),
       t0);
     StoreI(b.Cell, cell);
-    Update(b.T0, active, t0);
-    Update(b.S0, active, s0);
-    if (f.FaceCache)
+    StoreD(b.T0, t0);
+    StoreD(b.S0, s0);
+    if (faceCache)
     {
       alignas(32) double depth[Lanes];
       alignas(32) std::int64_t faces[Lanes], as[Lanes], bs[Lanes], ps[Lanes];
@@ -640,18 +730,27 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     }
     t1 = StdMin(StdMax(t1, t0), StdMax(tMax, t0));
     // The decided lanes' exits; the others take the exact scalar step, which writes its own.
-    Update(b.T1, decided, t1);
-    Update(b.S1, decided, s1);
-    Update(b.TMax, decided, tMax);
     const int decidedBits = Bits(decided);
-    b.Evaluations += 3 * static_cast<std::uint64_t>(__builtin_popcount(decidedBits));
-    b.VectorSteps += static_cast<std::uint64_t>(__builtin_popcount(decidedBits));
+    if (decidedBits == AllLanes)
+    {
+      StoreD(b.T1, t1);
+      StoreD(b.S1, s1);
+      StoreD(b.TMax, tMax);
+    }
+    else
+    {
+      Update(b.T1, decided, t1);
+      Update(b.S1, decided, s1);
+      Update(b.TMax, decided, tMax);
+    }
+    decidedSteps += static_cast<std::uint64_t>(__builtin_popcount(decidedBits));
     // The exit in TetraExit's terms: the lanes' own, or the exact step's, which the Exit*
     // fields pass.
     I exitApex = apex, exitK = k, exitFace = face;
     D exitPX = rp.X, exitPY = rp.Y, exitPMX = rp.MX, exitPMY = rp.MY;
     D exitSideK1 = sideK1, exitSideK = sideK;
-    if (const int exactBits = Bits(exact))
+    const int exactBits = Bits(exact);
+    if (exactBits)
     {
       StoreI(b.ExitApex, apex);
       StoreI(b.ExitK, k);
@@ -685,13 +784,10 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
       exitSideK1 = LoadD(b.ExitSideK1);
       exitSideK = LoadD(b.ExitSideK);
     }
-    // The entry of the next cell, in place: the exit face is the entry with the apex in the
-    // slot of X_k+2.
-    const I e0 = Equal(exitK, zeroI), e1 = Equal(exitK, _mm256_set1_epi64x(1));
-    const I e2 = Equal(exitK, _mm256_set1_epi64x(2));
+    // The entry of the next cell: the exit face, the entry with the apex for X_k+2.
     const I slot = _mm256_add_epi64(_mm256_slli_epi64(cell, 2), exitFace);
     I neighbor;
-    if (f.CellRecords)
+    if (cellRecords)
     {
       // The record's neighbour half, on the cache line the points came from.
       const I index = Select(active,
@@ -724,7 +820,15 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
         neighbor = LoadI(n);
       }
     }
-    Update(b.Next, active, neighbor);
+    const bool stepping = Bits(active) == AllLanes;
+    if (stepping)
+    {
+      StoreI(b.Next, neighbor);
+    }
+    else
+    {
+      Update(b.Next, active, neighbor);
+    }
     {
       // The next cells' points and neighbours are loaded after the lanes' integration: fetched
       // meanwhile, their lines a lane (no neighbour, -1: cell 0's, so that every address
@@ -733,7 +837,7 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
       StoreI(n, And(neighbor, _mm256_cmpgt_epi64(neighbor, _mm256_set1_epi64x(-1))));
       for (int l = 0; l < Lanes; ++l)
       {
-        if (f.CellRecords)
+        if (cellRecords)
         {
           _mm_prefetch(reinterpret_cast<const char*>(f.CellRecords + 8 * n[l]), _MM_HINT_T0);
         }
@@ -746,44 +850,75 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
         }
       }
     }
-    Update(b.Face, active, exitFace);
-    const I slotK2[3] = { e1, e2, e0 }; // corner j is X_k+2
-    const I slotK1[3] = { e2, e0, e1 }; // corner j is X_k+1
-    const D sideKOut = Negate(exitSideK);
-    for (int j = 0; j < 3; ++j)
+    if (stepping && !exactBits)
     {
-      const I k2 = And(active, slotK2[j]), k1 = And(active, slotK1[j]);
-      Update(b.Ids[j], k2, exitApex);
-      Update(b.Values[j], k1, exitSideK1);
-      Update(b.Values[j], k2, sideKOut);
-      Update(b.PX[j], k2, exitPX);
-      Update(b.PY[j], k2, exitPY);
-      Update(b.PMX[j], k2, exitPMX);
-      Update(b.PMY[j], k2, exitPMY);
-      Update(b.PZ[j], k2, az);
-      Update(b.PS[j], k2, sp);
+      // Every lane stepped here (the common case): the entry as FindExitTetra writes it,
+      // (X_k, X_k+1, apex) -- the same oriented triangle rotated -- in plain stores from the
+      // values at hand, where the update in place blends every slot with its old state.
+      StoreI(b.Face, exitFace);
+      StoreI(b.Ids[0], a);
+      StoreI(b.Ids[1], bb);
+      StoreI(b.Ids[2], apex);
+      StoreD(b.Values[0], valueK);
+      StoreD(b.Values[1], sideK1);
+      StoreD(b.Values[2], Negate(sideK));
+      RotateToExit(b.PX, m0, m1, rp.X);
+      RotateToExit(b.PY, m0, m1, rp.Y);
+      RotateToExit(b.PMX, m0, m1, rp.MX);
+      RotateToExit(b.PMY, m0, m1, rp.MY);
+      StoreD(b.PZ[0], za);
+      StoreD(b.PZ[1], zb);
+      StoreD(b.PZ[2], az);
+      StoreD(b.PS[0], sa);
+      StoreD(b.PS[1], sb);
+      StoreD(b.PS[2], sp);
+    }
+    else
+    {
+      // In place: the apex in the slot of X_k+2, the exact steps' exits among them.
+      Update(b.Face, active, exitFace);
+      const I e0 = Equal(exitK, zeroI), e1 = Equal(exitK, _mm256_set1_epi64x(1));
+      const I e2 = Equal(exitK, _mm256_set1_epi64x(2));
+      const I slotK2[3] = { e1, e2, e0 }; // corner j is X_k+2
+      const I slotK1[3] = { e2, e0, e1 }; // corner j is X_k+1
+      const D sideKOut = Negate(exitSideK);
+      for (int j = 0; j < 3; ++j)
+      {
+        const I k2 = And(active, slotK2[j]), k1 = And(active, slotK1[j]);
+        Update(b.Ids[j], k2, exitApex);
+        Update(b.Values[j], k1, exitSideK1);
+        Update(b.Values[j], k2, sideKOut);
+        Update(b.PX[j], k2, exitPX);
+        Update(b.PY[j], k2, exitPY);
+        Update(b.PMX[j], k2, exitPMX);
+        Update(b.PMY[j], k2, exitPMY);
+        Update(b.PZ[j], k2, az);
+        Update(b.PS[j], k2, sp);
+      }
     }
     // Run's loop head: what is not the common case goes back to it.
     const D t1Out = LoadD(b.T1);
-    const I budget = LoadI(b.Budget);
-    const I opaque = And(active, Cmp(LoadD(b.Alpha), _mm256_set1_pd(f.MaxOpacity), _CMP_NLT_UQ));
-    const I spent = AndNot(opaque, And(active, _mm256_cmpgt_epi64(_mm256_set1_epi64x(1), budget)));
-    const I stopped = Or(opaque, spent);
-    const I ahead = AndNot(stopped, And(active, Cmp(LoadD(b.TEntry), t1Out, _CMP_LT_OQ)));
-    const I stoppedAhead = Or(stopped, ahead);
-    const I limit = AndNot(stoppedAhead, And(active, Cmp(t1Out, LoadD(b.TLimit), _CMP_GE_OQ)));
-    const I stop = Or(stoppedAhead, limit);
-    I outcome = LoadI(b.Outcome);
-    outcome = Select(opaque, _mm256_set1_epi64x(LaneOpaque), outcome);
-    outcome = Select(spent, _mm256_set1_epi64x(LaneBudget), outcome);
-    outcome = Select(ahead, _mm256_set1_epi64x(LaneEntryAhead), outcome);
-    outcome = Select(limit, _mm256_set1_epi64x(LaneDepthLimit), outcome);
-    StoreI(b.Outcome, outcome);
+    const I opaque = Cmp(LoadD(b.Alpha), _mm256_set1_pd(f.MaxOpacity), _CMP_NLT_UQ);
+    const I spent = _mm256_cmpgt_epi64(_mm256_set1_epi64x(1), budget);
+    const I ahead = Cmp(LoadD(b.TEntry), t1Out, _CMP_LT_OQ);
+    const I limit = Cmp(t1Out, LoadD(b.TLimit), _CMP_GE_OQ);
+    const I stop = And(active, Or(Or(opaque, spent), Or(ahead, limit)));
+    if (Bits(stop))
+    {
+      // The first reason in the loop head's order.
+      I outcome = LoadI(b.Outcome);
+      outcome = Select(limit, _mm256_set1_epi64x(LaneDepthLimit), outcome);
+      outcome = Select(ahead, _mm256_set1_epi64x(LaneEntryAhead), outcome);
+      outcome = Select(spent, _mm256_set1_epi64x(LaneBudget), outcome);
+      outcome = Select(opaque, _mm256_set1_epi64x(LaneOpaque), outcome);
+      StoreI(b.Outcome, Select(stop, outcome, LoadI(b.Outcome)));
+    }
     const I going = AndNot(stop, active);
-    StoreI(b.Budget, _mm256_add_epi64(budget, going));
+    budget = _mm256_add_epi64(budget, going);
     StoreI(b.Active, going);
     if (Bits(going) != activeBits)
     {
+      FinishRun(b, iterations, decidedSteps, steps, budget);
       return;
     }
   }
@@ -797,15 +932,37 @@ bool VectorWalkSupported()
   return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
 
+template <bool Perspective>
+MERAY_AVX2 void RunLanesIn(LaneBlock& block)
+{
+  const LaneFrame& f = block.Frame;
+  if (f.FaceCache)
+  {
+    RunLanes<Perspective, LayoutFaceCache>(block); // its connectivity whatever else there is
+  }
+  else if (f.CellRecords && f.PointRecords)
+  {
+    RunLanes<Perspective, LayoutRecords>(block);
+  }
+  else if (f.CellRecords)
+  {
+    RunLanes<Perspective, LayoutCellRecords>(block);
+  }
+  else
+  {
+    RunLanes<Perspective, LayoutPlain>(block);
+  }
+}
+
 void RunLanesAVX2(LaneBlock& block)
 {
   if (block.Frame.Perspective)
   {
-    RunLanes<true>(block);
+    RunLanesIn<true>(block);
   }
   else
   {
-    RunLanes<false>(block);
+    RunLanesIn<false>(block);
   }
 }
 
