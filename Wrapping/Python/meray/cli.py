@@ -856,11 +856,11 @@ def run_render(args, out=sys.stdout):
         if last["walk"] == "avx2":
             share = 100 * last["vector_steps"] / last["steps"] if last["steps"] else 0.0
             integrated = 100 * last["vector_integrated"] / last["steps"] if last["steps"] else 0.0
-            say(f"walk: avx2 (4 rays per lane block; {share:.1f} % of cell steps in lanes, "
+            say(f"walk:     avx2 (4 rays per lane block; {share:.1f} % of cell steps in lanes, "
                 f"{last['vector_exact_steps']:,} exact steps, {integrated:.1f} % integrated "
                 "in lanes)")
         else:
-            say("walk: scalar" + (f" ({last['scalar_walk_reason']})"
+            say("walk:     scalar" + (f" ({last['scalar_walk_reason']})"
                                   if last["scalar_walk_reason"] else ""))
 
         cells = grid.GetNumberOfCells()
