@@ -79,6 +79,7 @@ set(meray_python_tests
   test_image_agreement
   test_integrators
   test_mapper
+  test_mode_benchmark
   test_scale
   test_off_io
   test_progress

@@ -1,0 +1,87 @@
+#!/usr/bin/python3
+"""ME against EME in one process, frames interleaved: is ME the faster mode?
+
+`meray bench` runs each renderer in its own worker, one after the other, and this shared machine
+drifts by more than the two modes differ between those workers. Here both mappers render the
+same mesh in one process, in alternating order (EME, ME, then ME, EME, ...), so that the
+drift falls on both alike. Scene: `meray bench`'s rt scene (meray.data.rt_analytic(n),
+dense transfer function, perspective, azimuth 30 + 2 per round, elevation 20), 1024², the
+default integrator. The first round (each mapper's first frame: topology, records) is not
+counted; the others are later frames. Prints each mode's median and fastest wall and CPU
+seconds, the ME ÷ EME ratios of the medians and of every round, and whether the two modes drew
+the same picture in every round (they must: ME's records hold EME's values); exits 1 if not.
+
+    PYTHONPATH=build/lib/python3/dist-packages:build/lib /usr/bin/python3 \\
+        scripts/mode_benchmark.py [--n 60] [--rounds 7] [--threads 2] [--size 1024]
+"""
+
+import argparse
+import math
+import statistics
+import sys
+import time
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--n", type=int, default=60, help="rt_analytic cells a side (60: 1.08 M tets)")
+    parser.add_argument("--rounds", type=int, default=7, help="later frames of each mode")
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--size", type=int, default=1024, help="image width and height")
+    args = parser.parse_args()
+    if args.n < 1 or args.rounds < 1 or args.threads < 1 or args.size < 1:
+        sys.exit("mode_benchmark.py: --n, --rounds, --threads and --size must be positive")
+    try:
+        import meray
+    except ImportError as e:
+        sys.exit(f"mode_benchmark.py: cannot import meray ({e}); set PYTHONPATH to the build "
+                 "tree's build/lib/python3/dist-packages:build/lib and use /usr/bin/python3")
+
+    grid = meray.data.rt_analytic(args.n)
+    lo, hi = grid.GetPointData().GetScalars().GetRange()
+    b = grid.GetBounds()
+    diagonal = math.hypot(*(b[2 * i + 1] - b[2 * i] for i in range(3)))
+    prop = meray.default_property((lo, hi), opacity=1.0, unit_distance=0.25 * diagonal)
+    modes = ("EME", "ME")
+    mappers = {}
+    for mode in modes:
+        mapper = meray.vtkMERayVolumeMapper()
+        mapper.SetInputData(grid)
+        getattr(mapper, f"SetModeTo{mode}")()
+        mapper.SetNumberOfThreads(args.threads)
+        mappers[mode] = (mapper, meray.make_volume(mapper, prop))
+    wall = {mode: [] for mode in modes}
+    cpu = {mode: [] for mode in modes}
+    differing = 0  # pixels where ME's image is not EME's, over all rounds
+    print(f"mode_benchmark.py: rt n = {args.n} ({grid.GetNumberOfCells():,} cells), "
+          f"{args.size}², {args.threads} thread(s), {args.rounds} rounds", flush=True)
+    for r in range(args.rounds + 1):
+        images = {}
+        for mode in modes if r % 2 == 0 else modes[::-1]:
+            mapper, volume = mappers[mode]
+            camera = meray.fit_camera(volume.GetBounds(), azimuth=30 + 2 * r, elevation=20)
+            c0, w0 = time.process_time(), time.perf_counter()
+            images[mode] = meray.render_array(mapper, volume, camera, args.size, args.size)
+            c1, w1 = time.process_time(), time.perf_counter()
+            if r > 0:
+                wall[mode].append(w1 - w0)
+                cpu[mode].append(c1 - c0)
+        differing += int((images["ME"] != images["EME"]).any(axis=-1).sum())
+        if r > 0:
+            print(f"  round {r}/{args.rounds}: EME {wall['EME'][-1]:.3f} s, "
+                  f"ME {wall['ME'][-1]:.3f} s", flush=True)
+    for mode in modes:
+        print(f"{mode}: wall median {statistics.median(wall[mode]):.3f} s "
+              f"(fastest {min(wall[mode]):.3f}), CPU median {statistics.median(cpu[mode]):.3f} s "
+              f"(fastest {min(cpu[mode]):.3f})")
+    rounds = [round(m / e, 3) for m, e in zip(wall["ME"], wall["EME"])]
+    print(f"ME / EME: wall {statistics.median(wall['ME']) / statistics.median(wall['EME']):.3f}, "
+          f"CPU {statistics.median(cpu['ME']) / statistics.median(cpu['EME']):.3f}; "
+          f"each round (wall) {rounds}")
+    if differing:
+        sys.exit(f"mode_benchmark.py: ME's images differ from EME's in {differing:,} pixels")
+    print(f"images: ME's equal EME's in all {args.rounds + 1} rounds")
+
+
+if __name__ == "__main__":
+    main()
