@@ -62,7 +62,7 @@ KERNEL_MARKERS = [
 ]
 KERNEL_HEAD_PART = "loop (head, stop tests)"
 # The line counting the kernel's loop iterations (its execution count: four lane slots each).
-KERNEL_ITERATION_LINE = r"\+\+b\.Iterations\b"
+KERNEL_ITERATION_LINE = r"\+\+iterations\b"
 # Functions (demangled-name regexes, first match wins) -> part, with all they call. The kernel
 # is split by line instead; HOST_FUNCTIONS are the lane loop around it.
 CALLEE_PARTS = [
