@@ -53,7 +53,7 @@ KERNEL_MARKERS = [
     (r"^\s*// The three sides", "side tests", False),
     (r"^\s*// Exit k where", "exit (face, point)", False),
     (r"^\s*// TetraExitPoint", "exit (face, point)", False),
-    (r"^\s*if \(f\.FaceCache\)", "face cache (ME)", True),
+    (r"^\s*if \(faceCache\)", "face cache (ME)", True),
     (r"^\s*t1 = StdMin\(StdMax\(t1, t0\)", "exit (face, point)", True),
     (r"^\s*// The decided lanes' exits", "exit (face, point)", False),
     (r"^\s*const int exactBits = ", "fallback: exact step", True),
