@@ -4,8 +4,9 @@
 `meray bench` runs each renderer in its own worker, one after the other, and this shared machine
 drifts by more than the two modes differ between those workers. Here both mappers render the
 same mesh in one process, in alternating order (EME, ME, then ME, EME, ...), so that the
-drift falls on both alike. Scene: `meray bench`'s rt scene (meray.data.rt_analytic(n),
-dense transfer function, perspective, azimuth 30 + 2 per round, elevation 20), 1024², the
+drift falls on both alike. Scene, camera and mapper settings are `meray bench`'s (its rt
+scene, meray.data.rt_analytic(n), the dense transfer function, the bench's camera turned by 2
+degrees of azimuth a round, ray offset, maximum opacity, missing-ray count), 1024², the
 default integrator. The first round (each mapper's first frame: topology, records) is not
 counted; the others are later frames. Prints each mode's median and fastest wall and CPU
 seconds, the ME ÷ EME ratios of the medians and of every round, and whether the two modes drew
@@ -16,7 +17,6 @@ the same picture in every round (they must: ME's records hold EME's values); exi
 """
 
 import argparse
-import math
 import statistics
 import sys
 import time
@@ -33,15 +33,13 @@ def main():
         sys.exit("mode_benchmark.py: --n, --rounds, --threads and --size must be positive")
     try:
         import meray
+        from meray import bench
     except ImportError as e:
         sys.exit(f"mode_benchmark.py: cannot import meray ({e}); set PYTHONPATH to the build "
                  "tree's build/lib/python3/dist-packages:build/lib and use /usr/bin/python3")
 
-    grid = meray.data.rt_analytic(args.n)
-    lo, hi = grid.GetPointData().GetScalars().GetRange()
-    b = grid.GetBounds()
-    diagonal = math.hypot(*(b[2 * i + 1] - b[2 * i] for i in range(3)))
-    prop = meray.default_property((lo, hi), opacity=1.0, unit_distance=0.25 * diagonal)
+    grid = bench.load_scene(meray, {"scene": "rt", "n": args.n})
+    prop, _ = bench.scene_property(meray, grid, "dense")
     modes = ("EME", "ME")
     mappers = {}
     for mode in modes:
@@ -49,6 +47,9 @@ def main():
         mapper.SetInputData(grid)
         getattr(mapper, f"SetModeTo{mode}")()
         mapper.SetNumberOfThreads(args.threads)
+        mapper.SetRayOffset(bench.RAY_OFFSET)
+        mapper.SetMaximumOpacity(bench.MAXIMUM_OPACITY)
+        mapper.CountMissingRaysOn()
         mappers[mode] = (mapper, meray.make_volume(mapper, prop))
     wall = {mode: [] for mode in modes}
     cpu = {mode: [] for mode in modes}
@@ -59,7 +60,8 @@ def main():
         images = {}
         for mode in modes if r % 2 == 0 else modes[::-1]:
             mapper, volume = mappers[mode]
-            camera = meray.fit_camera(volume.GetBounds(), azimuth=30 + 2 * r, elevation=20)
+            camera = meray.fit_camera(volume.GetBounds(), azimuth=bench.CAMERA_AZIMUTH + 2 * r,
+                                      elevation=bench.CAMERA_ELEVATION, view_angle=bench.VIEW_ANGLE)
             c0, w0 = time.process_time(), time.perf_counter()
             images[mode] = meray.render_array(mapper, volume, camera, args.size, args.size)
             c1, w1 = time.process_time(), time.perf_counter()
