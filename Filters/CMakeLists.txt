@@ -28,6 +28,7 @@ set(meray_core_headers
   Core/FaceCache.h
   Core/FrameSetup.h
   Core/FrameStatistics.h
+  Core/HugePages.h
   Core/Integrator.h
   Core/MissingRays.h
   Core/Parallel.h

@@ -35,6 +35,7 @@ endfunction ()
 # Core-only: no VTK, no X server.
 set(meray_cxx_tests
   TestCells
+  TestHugePages
   TestDefectOracle
   TestIntegrator
   TestMissingRays

@@ -63,7 +63,7 @@ struct PointBounds
   double Hi[3] = { -detail::Infinity, -detail::Infinity, -detail::Infinity };
 };
 
-PointBounds BoundViewPoints(const std::vector<double>& xyz, int threads)
+PointBounds BoundViewPoints(const HugePageVector<double>& xyz, int threads)
 {
   const std::int64_t n = static_cast<std::int64_t>(xyz.size() / 3);
   std::vector<PointBounds> blocks(static_cast<std::size_t>(threads));

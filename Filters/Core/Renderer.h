@@ -17,6 +17,7 @@
 
 #include "ExactPredicates.h"
 #include "FrameStatistics.h"
+#include "HugePages.h"
 #include "Integrator.h"
 #include "RenderOptions.h"
 #include "TransferFunction.h"
@@ -120,7 +121,7 @@ private:
   bool CellScalars = false;
   const TransferFunction* Function = nullptr;
 
-  std::vector<double> ViewPoints; // 3 per point, in the view frame
+  HugePageVector<double> ViewPoints; // 3 per point, in the view frame
   bool ViewValid = false;
   View LastView;
   std::unique_ptr<FaceCache> Cache;

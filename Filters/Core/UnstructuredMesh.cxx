@@ -139,7 +139,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   auto report = [this](double fraction) { return !this->Progress || this->Progress(fraction); };
   this->ErrorMessage.clear();
   this->Neighbors.clear();
-  std::vector<std::uint8_t>().swap(this->Packed);
+  HugePageVector<std::uint8_t>().swap(this->Packed);
   std::vector<std::int64_t>().swap(this->EscapeSlots);
   std::vector<std::int32_t>().swap(this->EscapeValues);
   this->BoundaryFaces.clear();

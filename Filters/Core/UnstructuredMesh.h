@@ -23,6 +23,7 @@
 #define meray_UnstructuredMesh_h
 
 #include "CellShapes.h"
+#include "HugePages.h"
 
 #include <cstdint>
 #include <cstring>
@@ -182,7 +183,7 @@ private:
   std::int64_t ShapeCounts[5] = { 0, 0, 0, 0, 0 };
   // Build() fills Neighbors (one int32 per face slot), then packs them and releases it.
   std::vector<std::int32_t> Neighbors;
-  std::vector<std::uint8_t> Packed;
+  HugePageVector<std::uint8_t> Packed;
   int PackedWidth = 4, PackedShift = 0;
   bool PackNeighborsEnabled = true;
   std::int32_t PackedEscape = 0;
