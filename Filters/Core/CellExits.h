@@ -120,14 +120,14 @@ private:
     {
       return false; // the entry face is not a face of this cell: broken topology
     }
-    const double* vp = this->Ctx.ViewPoints;
-    const double* pp = vp + 3 * p;
+    const double* pp = this->Ctx.ViewPoint(p);
     const RayPoint rp = this->R.Project(pp);
     int e[3];
     double ve[3];
     for (int k = 0; k < 3; ++k)
     {
-      e[k] = this->R.Side(points[k], rp, vp + 3 * ids[k], pp, ids[k], p, ve[k], this->Counters);
+      e[k] = this->R.Side(
+        points[k], rp, this->Ctx.ViewPoint(ids[k]), pp, ids[k], p, ve[k], this->Counters);
     }
     // Candidate face k is (X_k, X_k+1, P); its edges X_k->X_k+1 (sign sigma), X_k+1->P and
     // P->X_k. The line crosses it iff all three signs agree: e[k+1] == sigma, e[k] != sigma.
@@ -158,9 +158,9 @@ private:
     std::int64_t b, std::int64_t p, std::int64_t x, double la, double lb, double lc, double t0,
     double s0, double& t1, double& s1, double& tMax)
   {
-    const double* vp = this->Ctx.ViewPoints;
-    const double za = vp[3 * a + 2], zb = vp[3 * b + 2], zp = vp[3 * p + 2];
-    tMax = std::max(std::max(za, zb), std::max(zp, vp[3 * x + 2]));
+    const double za = this->Ctx.ViewPoint(a)[2], zb = this->Ctx.ViewPoint(b)[2],
+                 zp = this->Ctx.ViewPoint(p)[2];
+    tMax = std::max(std::max(za, zb), std::max(zp, this->Ctx.ViewPoint(x)[2]));
     const double sum = la + lb + lc;
     const bool weighted = sum > 0.0 && std::isfinite(sum);
     const double inverse = weighted ? 1.0 / sum : 0.0;
@@ -191,20 +191,21 @@ private:
     {
       for (int k = 0; k < 3; ++k)
       {
-        w.P[k] = this->R.Project(this->Ctx.ViewPoints + 3 * w.Ids[k]);
+        w.P[k] = this->R.Project(this->Ctx.ViewPoint(w.Ids[k]));
       }
       w.PValid = true;
     }
     TetraExit exit;
-    if (!this->TetraStep(w.Cell, this->Ctx.CellPoints(w.Cell), w.Ids, w.P, w.Values, w.Sigma, w.T0,
-          w.S0, exit, w.T1, w.S1, w.TMax))
+    std::int64_t recordPoints[4];
+    if (!this->TetraStep(w.Cell, this->Ctx.TetraPoints(w.Cell, recordPoints), w.Ids, w.P, w.Values,
+          w.Sigma, w.T0, w.S0, exit, w.T1, w.S1, w.TMax))
     {
       return false;
     }
     const int k = exit.K, k1 = Next1[k];
     w.ExitFace = exit.Face;
     w.ExitHalf = 0;
-    w.Next = this->Ctx.Neighbor(w.Cell, exit.Face);
+    w.Next = this->Ctx.TetraNeighborOf(w.Cell, exit.Face);
     w.NextSigma = w.Sigma;
     w.NextIds[0] = w.Ids[k];
     w.NextIds[1] = w.Ids[k1];
@@ -241,7 +242,6 @@ private:
     const ShapeFaces& faces = *GetShapeFaces(shape);
     const ShapeEdges& edges = GetShapeEdges(shape);
     constexpr int n = Points;
-    const double* vp = this->Ctx.ViewPoints;
     // Local indices of the entry vertices, and the face holding all three.
     int entry[3];
     unsigned entryMask = 0;
@@ -304,7 +304,8 @@ private:
         return;
       }
       const std::int64_t a = cp[edges.A[e]], b = cp[edges.B[e]];
-      sign[e] = this->R.Side(vp + 3 * a, vp + 3 * b, a, b, value[e], this->Counters);
+      sign[e] = this->R.Side(
+        this->Ctx.ViewPoint(a), this->Ctx.ViewPoint(b), a, b, value[e], this->Counters);
     };
     for (int e = 0; e < edges.BaseCount; ++e)
     {
@@ -356,10 +357,11 @@ private:
         const bool weighted = sum > 0.0 && std::isfinite(sum);
         c.Face = f;
         c.Triangle = t;
-        c.Depth = weighted ? (l[0] * vp[3 * cp[v[0]] + 2] + l[1] * vp[3 * cp[v[1]] + 2] +
-                               l[2] * vp[3 * cp[v[2]] + 2]) /
+        c.Depth = weighted
+          ? (l[0] * this->Ctx.ViewPoint(cp[v[0]])[2] + l[1] * this->Ctx.ViewPoint(cp[v[1]])[2] +
+              l[2] * this->Ctx.ViewPoint(cp[v[2]])[2]) /
             sum
-                           : w.T0;
+          : w.T0;
         const double inverse = weighted ? 1.0 / sum : 0.0;
         for (int k = 0; k < 3; ++k)
         {
@@ -371,7 +373,7 @@ private:
         c.Crossed = false;
         for (int k = 0; k < 3; ++k)
         {
-          c.Corners[k] = vp + 3 * cp[v[k]];
+          c.Corners[k] = this->Ctx.ViewPoint(cp[v[k]]);
         }
         c.Error = weighted ? DepthError(c.Corners) : Infinity;
       }
@@ -406,7 +408,8 @@ private:
         const double* const* Corners; // the triangle crossed there, or null: Value is the depth
         double Value, Error;
       };
-      const double* entryCorners[3] = { vp + 3 * w.Ids[0], vp + 3 * w.Ids[1], vp + 3 * w.Ids[2] };
+      const double* entryCorners[3] = { this->Ctx.ViewPoint(w.Ids[0]),
+        this->Ctx.ViewPoint(w.Ids[1]), this->Ctx.ViewPoint(w.Ids[2]) };
       Depth entry{ nullptr, w.T0, 0.0 };
       {
         const double l[3] = { std::max(0.0, w.Sigma * w.Values[1]),
@@ -527,7 +530,7 @@ private:
     w.TMax = -Infinity;
     for (int k = 0; k < n; ++k)
     {
-      w.TMax = std::max(w.TMax, vp[3 * cp[k] + 2]);
+      w.TMax = std::max(w.TMax, this->Ctx.ViewPoint(cp[k])[2]);
     }
     const bool weighted = chosen.Weights[0] + chosen.Weights[1] + chosen.Weights[2] > 0.0;
     if (this->Ctx.CellScalars)

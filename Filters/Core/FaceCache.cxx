@@ -12,7 +12,7 @@ void Renderer::FaceCache::Build(const UnstructuredMesh* mesh)
 {
   this->Mesh = mesh;
   const std::int64_t nCells = mesh->GetNumberOfCells();
-  this->CellRecords = std::vector<CellRecord>();
+  this->CellRecords = decltype(this->CellRecords)();
   if (mesh->IsTetrahedral() && nCells <= INT32_MAX && mesh->GetNumberOfPoints() <= INT32_MAX)
   {
     this->CellRecords.resize(static_cast<std::size_t>(nCells));
@@ -136,7 +136,7 @@ FaceState ComputeFaceRecord(const Context& ctx, const std::int64_t ids[3], FaceR
   double x[3], y[3], z[3];
   for (int k = 0; k < 3; ++k)
   {
-    const double* p = ctx.ViewPoints + 3 * v[k];
+    const double* p = ctx.ViewPoint(v[k]);
     if (ctx.Type == Projection::Parallel)
     {
       x[k] = p[0];

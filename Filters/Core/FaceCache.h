@@ -73,7 +73,7 @@ struct Renderer::FaceCache
     std::int32_t Neighbors[4];
   };
   static_assert(sizeof(CellRecord) == 32, "a cell record is 8 int32 (Context::CellRecords)");
-  std::vector<CellRecord> CellRecords;
+  HugePageVector<CellRecord> CellRecords;
   // With the cell records and point scalars: per point its view point and scalar, so that the
   // vectorised walk loads a lane's apex in one 32-byte row instead of four gathers; rebuilt
   // when the points are transformed again or the scalars change.
@@ -81,7 +81,7 @@ struct Renderer::FaceCache
   {
     double Values[4];
   };
-  std::vector<PointRecord> PointRecords;
+  HugePageVector<PointRecord> PointRecords;
   bool PointRecordsValid = false;
   std::int64_t NumberOfFaces = 0;
   std::unique_ptr<std::atomic<Component*>[]> Chunks; // 2 * ChunkSize components each
@@ -217,7 +217,7 @@ MERAY_ALWAYS_INLINE bool CachedExitDepth(const Context& ctx, const Ray& ray, std
     return false; // degenerate
   }
   const std::int64_t anchor = std::min(a, std::min(b, c));
-  const double* q = ctx.ViewPoints + 3 * anchor;
+  const double* q = ctx.ViewPoint(anchor);
   if constexpr (std::is_same<Ray, OrthoRay>::value)
   {
     t1 = q[2] + record.G[0] * (ray.Ox - q[0]) + record.G[1] * (ray.Oy - q[1]);

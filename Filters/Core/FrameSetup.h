@@ -57,8 +57,7 @@ bool EntryTest(const Context& ctx, const Ray& ray, const FrontFace& ff, Entry& e
   {
     return false;
   }
-  const double* p[3] = { ctx.ViewPoints + 3 * ids[0], ctx.ViewPoints + 3 * ids[1],
-    ctx.ViewPoints + 3 * ids[2] };
+  const double* p[3] = { ctx.ViewPoint(ids[0]), ctx.ViewPoint(ids[1]), ctx.ViewPoint(ids[2]) };
   double v[3];
   const int s0 = ray.Side(p[0], p[1], ids[0], ids[1], v[0], counters);
   if (s0 != ff.Omega)

@@ -301,7 +301,6 @@ public:
     const PreIntegrationTable* table = this->Ctx.PreIntegration;
     const double maxOpacity = this->Ctx.MaxOpacity;
     const std::uint64_t* visible = this->Ctx.Visible;
-    const std::int64_t* connectivity = this->Ctx.Connectivity;
     const std::int32_t* records = this->Ctx.CellRecords;
     // The current cell's exit, the next cell's entry, the transfer function where the ray is.
     std::int64_t cell = w.Cell, next = w.Next;
@@ -312,7 +311,7 @@ public:
     RayPoint points[3];
     for (int k = 0; k < 3; ++k)
     {
-      points[k] = w.NextPValid ? w.NextP[k] : this->R.Project(this->Ctx.ViewPoints + 3 * ids[k]);
+      points[k] = w.NextPValid ? w.NextP[k] : this->R.Project(this->Ctx.ViewPoint(ids[k]));
     }
     const int sigma = w.NextSigma;
     ScalarSample sample = w.Sample0;
@@ -335,18 +334,8 @@ public:
       s0 = s1;
       TetraExit exit;
       std::int64_t recordPoints[4];
-      const std::int64_t* cellPoints = connectivity + 4 * cell;
-      if (records)
-      {
-        const std::int32_t* r = records + 8 * cell;
-        recordPoints[0] = r[0];
-        recordPoints[1] = r[1];
-        recordPoints[2] = r[2];
-        recordPoints[3] = r[3];
-        cellPoints = recordPoints;
-      }
-      if (!this->Exits.TetraStep(
-            cell, cellPoints, ids, points, values, sigma, t0, s0, exit, t1, s1, tMax))
+      if (!this->Exits.TetraStep(cell, this->Ctx.TetraPoints(cell, recordPoints), ids, points,
+            values, sigma, t0, s0, exit, t1, s1, tMax))
       {
         ok = false;
         inside = false;
@@ -408,17 +397,17 @@ public:
     {
       return false;
     }
-    const double* vp = this->Ctx.ViewPoints;
     for (int k = 0; k < 3; ++k)
     {
-      w.P[k] = this->R.Project(vp + 3 * w.Ids[k]);
+      w.P[k] = this->R.Project(this->Ctx.ViewPoint(w.Ids[k]));
     }
     w.PValid = true;
     for (int k = 0; k < 3; ++k)
     {
       const int k1 = (k + 1) % 3;
       const std::int64_t a = w.Ids[k], b = w.Ids[k1];
-      this->R.Side(w.P[k], w.P[k1], vp + 3 * a, vp + 3 * b, a, b, w.Values[k], this->Counters);
+      this->R.Side(w.P[k], w.P[k1], this->Ctx.ViewPoint(a), this->Ctx.ViewPoint(b), a, b,
+        w.Values[k], this->Counters);
     }
     w.Sigma = e.Sigma;
     w.T0 = e.T;
@@ -447,7 +436,6 @@ public:
     const std::int64_t* cp = this->Ctx.CellPoints(cell);
     const int shape = this->Ctx.Shape(cell);
     const ShapeFaces& faces = *GetShapeFaces(shape);
-    const double* vp = this->Ctx.ViewPoints;
     bool found = false;
     // Other cells may be non-convex: the entry is the entering crossing behind the eye (or at
     // it) nearest to it; the line's crossings alternate, so it exists when the eye is inside.
@@ -466,7 +454,8 @@ public:
       for (int k = 0; k < 3; ++k)
       {
         const std::int64_t a = ids[k], b = ids[(k + 1) % 3];
-        s[k] = this->R.Side(vp + 3 * a, vp + 3 * b, a, b, values[k], this->Counters);
+        s[k] = this->R.Side(
+          this->Ctx.ViewPoint(a), this->Ctx.ViewPoint(b), a, b, values[k], this->Counters);
       }
       if (s[0] != s[1] || s[1] != s[2])
       {
@@ -476,7 +465,8 @@ public:
       {
         // Behind the eye: the crossing's depth det(a, b, c) / (d . n) is not positive.
         double det;
-        const int detSign = Det3Sign(vp + 3 * ids[0], vp + 3 * ids[1], vp + 3 * ids[2], det);
+        const int detSign = Det3Sign(this->Ctx.ViewPoint(ids[0]), this->Ctx.ViewPoint(ids[1]),
+          this->Ctx.ViewPoint(ids[2]), det);
         const double sum = values[0] + values[1] + values[2];
         const double depth = sum != 0.0 ? det / sum : 0.0;
         if (s[0] != entering || (detSign == s[0] && detSign != 0) || (found && !(depth > nearest)))
@@ -487,8 +477,8 @@ public:
       }
       else
       {
-        const int omega =
-          Orient3DSign(vp + 3 * ids[0], vp + 3 * ids[1], vp + 3 * ids[2], vp + 3 * cp[inner]);
+        const int omega = Orient3DSign(this->Ctx.ViewPoint(ids[0]), this->Ctx.ViewPoint(ids[1]),
+          this->Ctx.ViewPoint(ids[2]), this->Ctx.ViewPoint(cp[inner]));
         if (omega == 0 || s[0] != omega)
         {
           continue;
@@ -520,7 +510,7 @@ public:
       const double* points[MaxCellPoints];
       for (int k = 0; k < faces.Points; ++k)
       {
-        points[k] = vp + 3 * cp[k];
+        points[k] = this->Ctx.ViewPoint(cp[k]);
       }
       double r[3], weights[MaxCellPoints];
       ShapeCenter(shape, r);

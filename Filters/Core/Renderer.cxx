@@ -215,7 +215,15 @@ detail::Context Renderer::FrameContext(
     ctx.CellRecords = reinterpret_cast<const std::int32_t*>(ctx.Cache->CellRecords.data());
     if (ctx.Cache->PointRecordsValid)
     {
+      // Every reader of a point's view point and scalar takes them from the records: the same
+      // values, on the lines the lanes read, where the plain arrays' lines would be cold (the
+      // exact steps, a few percent of the steps, read four of them each).
       ctx.PointRecords = ctx.Cache->PointRecords.front().Values;
+      ctx.ViewPoints = ctx.PointRecords;
+      ctx.ViewStride = 4;
+      ctx.ScalarsF = nullptr;
+      ctx.ScalarsD = ctx.PointRecords + 3;
+      ctx.ScalarStride = 4;
     }
     ctx.Cache = nullptr;
   }
@@ -322,7 +330,7 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
   if (options.Mode == TraversalMode::ME && !this->Cache->CellRecords.empty() &&
     !this->CellScalars && !this->Cache->PointRecordsValid)
   {
-    std::vector<FaceCache::PointRecord>& records = this->Cache->PointRecords;
+    auto& records = this->Cache->PointRecords;
     records.resize(static_cast<std::size_t>(nPoints));
     ParallelForBlocks(nPoints, threads,
       [&](std::int64_t begin, std::int64_t end, int)

@@ -297,7 +297,8 @@ struct LaneCalls
     }
     const std::int64_t cell = b.Cell[l];
     TetraExit exit;
-    if (!exits.TetraStep(cell, ctx.Connectivity + 4 * cell, ids, points, values,
+    std::int64_t recordPoints[4];
+    if (!exits.TetraStep(cell, ctx.TetraPoints(cell, recordPoints), ids, points, values,
           static_cast<int>(b.Sigma[l]), b.T0[l], b.S0[l], exit, b.T1[l], b.S1[l], b.TMax[l]))
     {
       return false;
@@ -358,9 +359,12 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
   LaneBlock block{};
   LaneFrame& frame = block.Frame;
   frame.Connectivity = ctx.Connectivity;
-  frame.ViewPoints = ctx.ViewPoints;
-  frame.ScalarsF = ctx.ScalarsF;
-  frame.ScalarsD = ctx.ScalarsD;
+  // The kernel gathers from the plain arrays (3 and 1 a point); with ME's point records it
+  // loads those instead and reads neither.
+  const bool plainPoints = ctx.ViewStride == 3 && ctx.ScalarStride == 1;
+  frame.ViewPoints = plainPoints ? ctx.ViewPoints : nullptr;
+  frame.ScalarsF = plainPoints ? ctx.ScalarsF : nullptr;
+  frame.ScalarsD = plainPoints ? ctx.ScalarsD : nullptr;
   frame.PackedNeighbors = ctx.PackedNeighbors;
   frame.NeighborWidth = ctx.NeighborWidth;
   frame.NeighborShift = ctx.NeighborShift;
@@ -397,13 +401,12 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
     {
       block.Ids[k][l] = w.NextIds[k];
       block.Values[k][l] = w.NextValues[k];
-      const RayPoint rp =
-        w.NextPValid ? w.NextP[k] : lane.R.Project(ctx.ViewPoints + 3 * w.NextIds[k]);
+      const RayPoint rp = w.NextPValid ? w.NextP[k] : lane.R.Project(ctx.ViewPoint(w.NextIds[k]));
       block.PX[k][l] = rp.X;
       block.PY[k][l] = rp.Y;
       block.PMX[k][l] = rp.MX;
       block.PMY[k][l] = rp.MY;
-      block.PZ[k][l] = ctx.ViewPoints[3 * w.NextIds[k] + 2];
+      block.PZ[k][l] = ctx.ViewPoint(w.NextIds[k])[2];
       block.PS[k][l] = ctx.Scalar(w.NextIds[k]);
     }
     block.Sigma[l] = w.NextSigma;

@@ -50,6 +50,7 @@ enum LaneOutcome : std::int32_t
 struct LaneFrame
 {
   const std::int64_t* Connectivity;
+  // The plain arrays (3 doubles, 1 scalar a point); null where ME's point records replace them.
   const double* ViewPoints;
   const float* ScalarsF;
   const double* ScalarsD;

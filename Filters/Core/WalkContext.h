@@ -48,9 +48,14 @@ struct Context
   int NeighborWidth = 0, NeighborShift = 0;
   std::int32_t NeighborEscape = 0;
   std::int64_t NumberOfCells = 0;
+  // A point's view-frame coordinates at ViewPoints + ViewStride * id, its scalar at ScalarsF[id]
+  // or ScalarsD[ScalarStride * id]: 3 and 1 in the plain arrays; ME's point records hold both,
+  // 4 doubles a point, so that a scalar step reads the lines the lanes just read.
   const double* ViewPoints = nullptr;
   const float* ScalarsF = nullptr;
   const double* ScalarsD = nullptr;
+  int ViewStride = 3;
+  int ScalarStride = 1;
   bool CellScalars = false;
   const TransferFunction* Function = nullptr;
   IntegratorType Integrator = IntegratorType::Linear;
@@ -92,7 +97,8 @@ struct Context
 
   double Scalar(std::int64_t k) const
   {
-    return this->ScalarsF ? static_cast<double>(this->ScalarsF[k]) : this->ScalarsD[k];
+    return this->ScalarsF ? static_cast<double>(this->ScalarsF[k])
+                          : this->ScalarsD[this->ScalarStride * k];
   }
   int Shape(std::int64_t cell) const
   {
@@ -102,11 +108,34 @@ struct Context
   {
     return this->Tetrahedral ? this->Connectivity + 4 * cell : this->Mesh->GetCellPoints(cell);
   }
+  // A tetrahedron's four point ids: from ME's cell record where there is one (the line the walk
+  // reads for the cell anyway), else CellPoints().
+  const std::int64_t* TetraPoints(std::int64_t cell, std::int64_t (&scratch)[4]) const
+  {
+    if (!this->CellRecords)
+    {
+      return this->CellPoints(cell);
+    }
+    const std::int32_t* r = this->CellRecords + 8 * cell;
+    for (int k = 0; k < 4; ++k)
+    {
+      scratch[k] = r[k];
+    }
+    return scratch;
+  }
+  // Neighbor() of a tetrahedron, from ME's cell record where there is one.
+  std::int64_t TetraNeighborOf(std::int64_t cell, int face) const
+  {
+    return this->CellRecords ? this->CellRecords[8 * cell + 4 + face] : this->Neighbor(cell, face);
+  }
   std::int64_t NeighborBase(std::int64_t cell) const
   {
     return this->Tetrahedral ? 4 * cell : this->Mesh->GetNeighborBase(cell);
   }
-  const double* ViewPoint(std::int64_t id) const { return this->ViewPoints + 3 * id; }
+  const double* ViewPoint(std::int64_t id) const
+  {
+    return this->ViewPoints + this->ViewStride * id;
+  }
   /// Neighbour of `cell` across its local face `face`, or -1.
   std::int64_t Neighbor(std::int64_t cell, int face) const
   {

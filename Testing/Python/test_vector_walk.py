@@ -228,3 +228,28 @@ def test06_lanes_integrate_and_cross_pieces(parallel):
     assert counts[4] == 0
     linear, steps = images["avx2", "Linear"][2:]
     assert linear[4] == sum(linear) > 0.9 * steps and linear[0] == 0
+
+
+@pytest.mark.parametrize("walk", ["avx2", "scalar"])
+@pytest.mark.parametrize("parallel", [True, False], ids=["parallel", "perspective"])
+@pytest.mark.parametrize("scene", ["rt8", "chamber-tets", "overlap"])
+def test07_me_reads_its_records_to_the_same_image(scene, parallel, walk):
+    """ME's walks read a point's view point and scalar from its point records (4 doubles a
+    point) and a cell's points from its cell records, in the lanes and in every scalar step;
+    EME reads the plain arrays. The same numbers: the same image, path lengths and predicate
+    counts, byte for byte. The exact steps the lanes hand to the scalar code (rays near
+    vertices and edges) are among them."""
+    grid = grid_of(scene)
+    kwargs = dict(integrator="PreIntegrated", threads=2, parallel=parallel, size=64)
+    rgba_e, len_e, me = render(grid, walk, "EME", **kwargs)
+    rgba_m, len_m, mm = render(grid, walk, "ME", **kwargs)
+    assert rgba_m.tobytes() == rgba_e.tobytes(), (
+        f"RGBA differs in {int((rgba_m != rgba_e).any(axis=-1).sum())} pixels")
+    assert len_m.tobytes() == len_e.tobytes()
+    assert mm.GetLastStepCount() == me.GetLastStepCount()
+    assert mm.GetLastPredicateCount() == me.GetLastPredicateCount()
+    assert mm.GetLastExactPredicateCount() == me.GetLastExactPredicateCount()
+    if walk == "avx2" and AVX2:
+        assert mm.GetLastVectorExactStepCount() == me.GetLastVectorExactStepCount()
+        if not parallel:  # these parallel views decide every lane step in the filter
+            assert mm.GetLastVectorExactStepCount() > 0
