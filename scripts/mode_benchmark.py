@@ -9,7 +9,8 @@ scene, meray.data.rt_analytic(n), the dense transfer function, the bench's camer
 degrees of azimuth a round, ray offset, maximum opacity, missing-ray count), 1024², the
 default integrator. The first round (each mapper's first frame: topology, records) is not
 counted; the others are later frames. Prints each mode's median and fastest wall and CPU
-seconds, the ME ÷ EME ratios of the medians and of every round, and whether the two modes drew
+seconds, the ME ÷ EME ratios of the medians and of every round, the median of the rounds'
+ratios with the number of rounds ME won, and whether the two modes drew
 the same picture in every round (they must: ME's records hold EME's values); exits 1 if not.
 
     PYTHONPATH=build/lib/python3/dist-packages:build/lib /usr/bin/python3 \\
@@ -80,6 +81,11 @@ def main():
     print(f"ME / EME: wall {statistics.median(wall['ME']) / statistics.median(wall['EME']):.3f}, "
           f"CPU {statistics.median(cpu['ME']) / statistics.median(cpu['EME']):.3f}; "
           f"each round (wall) {rounds}")
+    # A round's two frames are seconds apart, the medians' frames minutes: the rounds' own
+    # ratios leave out more of the host's drift.
+    faster = sum(1 for r in rounds if r < 1.0)
+    print(f"ME / EME by round (wall): median {statistics.median(rounds):.3f}, ME faster in "
+          f"{faster} of {len(rounds)} rounds")
     if differing:
         sys.exit(f"mode_benchmark.py: ME's images differ from EME's in {differing:,} pixels")
     print(f"images: ME's equal EME's in all {args.rounds + 1} rounds")

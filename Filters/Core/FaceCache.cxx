@@ -8,7 +8,7 @@
 namespace meray
 {
 
-void Renderer::FaceCache::Build(const UnstructuredMesh* mesh)
+void Renderer::FaceCache::Build(const UnstructuredMesh* mesh, int threads)
 {
   this->Mesh = mesh;
   const std::int64_t nCells = mesh->GetNumberOfCells();
@@ -17,15 +17,20 @@ void Renderer::FaceCache::Build(const UnstructuredMesh* mesh)
   {
     this->CellRecords.resize(static_cast<std::size_t>(nCells));
     const std::int64_t* connectivity = mesh->GetConnectivity();
-    for (std::int64_t c = 0; c < nCells; ++c)
-    {
-      CellRecord& r = this->CellRecords[c];
-      for (int k = 0; k < 4; ++k)
+    // On the renderer's threads: 1.5 s of ME's first frame at 20.48 M tets on one.
+    ParallelForBlocks(nCells, threads,
+      [&](std::int64_t begin, std::int64_t end, int)
       {
-        r.Points[k] = static_cast<std::int32_t>(connectivity[4 * c + k]);
-        r.Neighbors[k] = mesh->GetNeighbor(c, k);
-      }
-    }
+        for (std::int64_t c = begin; c < end; ++c)
+        {
+          CellRecord& r = this->CellRecords[c];
+          for (int k = 0; k < 4; ++k)
+          {
+            r.Points[k] = static_cast<std::int32_t>(connectivity[4 * c + k]);
+            r.Neighbors[k] = mesh->GetNeighbor(c, k);
+          }
+        }
+      });
     this->NumberOfFaces = 0;
     this->NumberOfChunks = 0;
     this->Chunks.reset();

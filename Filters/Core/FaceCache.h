@@ -114,7 +114,7 @@ struct Renderer::FaceCache
     return this->BlockBase[cell >> this->BlockShift] + this->BlockOffset[cell];
   }
 
-  void Build(const UnstructuredMesh* mesh);
+  void Build(const UnstructuredMesh* mesh, int threads);
   // Drops every record (the points moved).
   void Clear();
 

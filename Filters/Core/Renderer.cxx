@@ -325,7 +325,7 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
   if (options.Mode == TraversalMode::ME && !this->Cache)
   {
     this->Cache.reset(new FaceCache);
-    this->Cache->Build(this->Mesh);
+    this->Cache->Build(this->Mesh, threads);
   }
   if (options.Mode == TraversalMode::ME && !this->Cache->CellRecords.empty() &&
     !this->CellScalars && !this->Cache->PointRecordsValid)

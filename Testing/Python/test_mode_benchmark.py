@@ -26,6 +26,12 @@ def test01_tiny_interleaved_run():
     ratios = re.search(r"^ME / EME: wall ([0-9.]+), CPU ([0-9.]+); each round \(wall\) \[(.*)\]$",
                        out, re.M)
     assert ratios and float(ratios.group(1)) > 0 and len(ratios.group(3).split(",")) == 3
+    rounds = [float(r) for r in ratios.group(3).split(",")]
+    paired = re.search(r"^ME / EME by round \(wall\): median ([0-9.]+), ME faster in (\d) of 3 "
+                       r"rounds$", out, re.M)
+    assert paired, out
+    assert abs(float(paired.group(1)) - sorted(rounds)[1]) <= 0.0015  # printed to 3 decimals
+    assert int(paired.group(2)) == sum(1 for r in rounds if r < 1.0)
     assert "images: ME's equal EME's in all 4 rounds" in out
 
 
