@@ -5,7 +5,8 @@
 drifts by more than the two modes differ between those workers. Here both mappers render the
 same mesh in one process, in alternating order (EME, ME, then ME, EME, ...), so that the
 drift falls on both alike. Scene, camera and mapper settings are `meray bench`'s (its rt
-scene, meray.data.rt_analytic(n), the dense transfer function, the bench's camera turned by 2
+scene, meray.data.rt_analytic(n), its dense transfer function or another of its functions
+(`--function`: sparse10 is the opacity tent 10 % of the cells meet), the bench's camera turned by 2
 degrees of azimuth a round, ray offset, maximum opacity, missing-ray count), 1024², the
 default integrator. The first round (each mapper's first frame: topology, records) is not
 counted; the others are later frames. Prints each mode's median and fastest wall and CPU
@@ -29,6 +30,8 @@ def main():
     parser.add_argument("--rounds", type=int, default=7, help="later frames of each mode")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--size", type=int, default=1024, help="image width and height")
+    parser.add_argument("--function", default="dense",
+                        help="meray bench's transfer function (dense, sparse, sparse10)")
     args = parser.parse_args()
     if args.n < 1 or args.rounds < 1 or args.threads < 1 or args.size < 1:
         sys.exit("mode_benchmark.py: --n, --rounds, --threads and --size must be positive")
@@ -39,8 +42,10 @@ def main():
         sys.exit(f"mode_benchmark.py: cannot import meray ({e}); set PYTHONPATH to the build "
                  "tree's build/lib/python3/dist-packages:build/lib and use /usr/bin/python3")
 
+    if args.function not in bench.FUNCTIONS:
+        sys.exit(f"mode_benchmark.py: --function must be one of {', '.join(bench.FUNCTIONS)}")
     grid = bench.load_scene(meray, {"scene": "rt", "n": args.n})
-    prop, _ = bench.scene_property(meray, grid, "dense")
+    prop, _ = bench.scene_property(meray, grid, args.function)
     modes = ("EME", "ME")
     mappers = {}
     for mode in modes:
@@ -56,7 +61,8 @@ def main():
     cpu = {mode: [] for mode in modes}
     differing = 0  # pixels where ME's image is not EME's, over all rounds
     print(f"mode_benchmark.py: rt n = {args.n} ({grid.GetNumberOfCells():,} cells), "
-          f"{args.size}², {args.threads} thread(s), {args.rounds} rounds", flush=True)
+          f"{args.size}², {args.threads} thread(s), {args.rounds} rounds, "
+          f"{args.function} transfer function", flush=True)
     for r in range(args.rounds + 1):
         images = {}
         for mode in modes if r % 2 == 0 else modes[::-1]:

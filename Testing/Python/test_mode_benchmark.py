@@ -42,3 +42,14 @@ def test02_bad_arguments():
         assert result.stderr.strip().splitlines() == [
             "mode_benchmark.py: --n, --rounds, --threads and --size must be positive"], result.stderr
         assert "Traceback" not in result.stderr
+    result = run("--function", "opaque")
+    assert result.returncode != 0
+    assert result.stderr.strip().splitlines() == [
+        "mode_benchmark.py: --function must be one of dense, sparse, sparse10"], result.stderr
+
+
+def test03_sparse_function():
+    result = run("--n", "4", "--rounds", "1", "--size", "32", "--function", "sparse10")
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    assert "rt n = 4 (320 cells), 32², 2 thread(s), 1 rounds, sparse10 transfer function" in result.stdout
+    assert "images: ME's equal EME's in all 2 rounds" in result.stdout
