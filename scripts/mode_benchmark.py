@@ -89,9 +89,10 @@ def main():
           f"each round (wall) {rounds}")
     # A round's two frames are seconds apart, the medians' frames minutes: the rounds' own
     # ratios leave out more of the host's drift.
-    faster = sum(1 for r in rounds if r < 1.0)
-    print(f"ME / EME by round (wall): median {statistics.median(rounds):.3f}, ME faster in "
-          f"{faster} of {len(rounds)} rounds")
+    exact = [m / e for m, e in zip(wall["ME"], wall["EME"])]
+    faster = sum(1 for r in exact if r < 1.0)
+    print(f"ME / EME by round (wall): median {statistics.median(exact):.3f}, ME faster in "
+          f"{faster} of {len(exact)} rounds")
     if differing:
         sys.exit(f"mode_benchmark.py: ME's images differ from EME's in {differing:,} pixels")
     print(f"images: ME's equal EME's in all {args.rounds + 1} rounds")

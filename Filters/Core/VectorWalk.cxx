@@ -533,7 +533,7 @@ enum LaneLayout
 {
   LayoutPlain,       // EME: connectivity, packed neighbours, view points and scalars gathered
   LayoutFaceCache,   // ME, mixed cells: as plain, the exit depths from the face cache
-  LayoutCellRecords, // ME with cell scalars: cell records, view points gathered
+  LayoutCellRecords, // ME, tetrahedral, no point records: cell records, view points gathered
   LayoutRecords      // ME, tetrahedral: cell records and point records
 };
 

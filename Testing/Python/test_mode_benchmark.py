@@ -30,8 +30,11 @@ def test01_tiny_interleaved_run():
     paired = re.search(r"^ME / EME by round \(wall\): median ([0-9.]+), ME faster in (\d) of 3 "
                        r"rounds$", out, re.M)
     assert paired, out
-    assert abs(float(paired.group(1)) - sorted(rounds)[1]) <= 0.0015  # printed to 3 decimals
-    assert int(paired.group(2)) == sum(1 for r in rounds if r < 1.0)
+    # Both printed to 3 decimals: the median is the middle round's ratio within rounding, and a
+    # round counts as won exactly when its ratio is below 1 (0.9996 prints as 1.0).
+    assert abs(float(paired.group(1)) - sorted(rounds)[1]) <= 0.0015
+    won = int(paired.group(2))
+    assert sum(1 for r in rounds if r < 1.0) <= won <= sum(1 for r in rounds if r <= 1.0)
     assert "images: ME's equal EME's in all 4 rounds" in out
 
 
