@@ -205,7 +205,7 @@ private:
     const int k = exit.K, k1 = Next1[k];
     w.ExitFace = exit.Face;
     w.ExitHalf = 0;
-    w.Next = this->Ctx.TetraNeighborOf(w.Cell, exit.Face);
+    w.Next = this->Ctx.Neighbor(w.Cell, exit.Face);
     w.NextSigma = w.Sigma;
     w.NextIds[0] = w.Ids[k];
     w.NextIds[1] = w.Ids[k1];

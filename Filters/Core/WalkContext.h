@@ -123,11 +123,6 @@ struct Context
     }
     return scratch;
   }
-  // Neighbor() of a tetrahedron, from ME's cell record where there is one.
-  std::int64_t TetraNeighborOf(std::int64_t cell, int face) const
-  {
-    return this->CellRecords ? this->CellRecords[8 * cell + 4 + face] : this->Neighbor(cell, face);
-  }
   std::int64_t NeighborBase(std::int64_t cell) const
   {
     return this->Tetrahedral ? 4 * cell : this->Mesh->GetNeighborBase(cell);
@@ -136,9 +131,14 @@ struct Context
   {
     return this->ViewPoints + this->ViewStride * id;
   }
-  /// Neighbour of `cell` across its local face `face`, or -1.
+  /// Neighbour of `cell` across its local face `face`, or -1: from ME's cell record where
+  /// there is one (tetrahedral meshes; the line the walk reads for the cell anyway).
   std::int64_t Neighbor(std::int64_t cell, int face) const
   {
+    if (this->CellRecords)
+    {
+      return this->CellRecords[8 * cell + 4 + face];
+    }
     return this->NeighborInSlot(this->NeighborBase(cell) + face, cell);
   }
   /// Neighbor() in a tetrahedral mesh.
