@@ -89,6 +89,7 @@ vtk_module_add_module(meray::Filters
     vtkMERayImageScaling
     vtkMERayInputTracker
     vtkMERayTransferFunction
+    vtkMERayWindowImage
   PRIVATE_HEADERS ${meray_core_headers})
 vtk_module_compile_features(meray::Filters PUBLIC cxx_std_17)
 vtk_module_link(meray::Filters PRIVATE merayCore Threads::Threads)

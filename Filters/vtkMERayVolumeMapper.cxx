@@ -3,6 +3,7 @@
 #include "vtkMERayCameraView.h"
 #include "vtkMERayImageScaling.h"
 #include "vtkMERayInputTracker.h"
+#include "vtkMERayWindowImage.h"
 
 #include "PreIntegrationTable.h"
 #include "Renderer.h"
@@ -12,11 +13,8 @@
 #include "vtkCommand.h"
 #include "vtkFloatArray.h"
 #include "vtkObjectFactory.h"
-#include "vtkOpenGLRenderWindow.h"
-#include "vtkRayCastImageDisplayHelper.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
-#include "vtkTextureObject.h"
 #include "vtkTimerLog.h"
 #include "vtkUnstructuredGrid.h"
 #include "vtkVolume.h"
@@ -41,6 +39,7 @@ struct vtkMERayVolumeMapper::Internals
   meray::Renderer Renderer;
   vtkMERayInputTracker Input;
   meray::PreIntegrationTable PreIntegration;
+  vtkMERayWindowImage WindowImage;
 
   // Last frame.
   std::string Error;
@@ -49,7 +48,6 @@ struct vtkMERayVolumeMapper::Internals
   double WindowSeconds = 0.0;        // time of the last window render
   std::vector<float> ImageF;
   std::vector<float> ImageScaled; // ImageF scaled up to the viewport (rays > 1 pixel apart)
-  std::vector<unsigned char> Image;
   std::vector<double> DepthLimit;
 
   // Progress of the current call: the topology build, when there is one, takes
@@ -62,17 +60,10 @@ struct vtkMERayVolumeMapper::Internals
 vtkMERayVolumeMapper::vtkMERayVolumeMapper()
   : Internal(new Internals(this))
 {
-  this->ImageDisplayHelper = vtkRayCastImageDisplayHelper::New();
 }
 
 //------------------------------------------------------------------------------
-vtkMERayVolumeMapper::~vtkMERayVolumeMapper()
-{
-  if (this->ImageDisplayHelper)
-  {
-    this->ImageDisplayHelper->Delete();
-  }
-}
+vtkMERayVolumeMapper::~vtkMERayVolumeMapper() = default;
 
 //------------------------------------------------------------------------------
 const char* vtkMERayVolumeMapper::GetModeAsString()
@@ -145,48 +136,6 @@ void FillIntegratorOptions(
   else if (table.GetSize() > 0)
   {
     table.Release();
-  }
-}
-
-// VTK 9.1's display helper draws the texture on a viewport-sized quad with linear filtering and
-// texture coordinates inset by half a texel, so that the centres of the first and last texels
-// in use sit on the viewport's edges: window pixel i (of n) samples the texture at texel-centre
-// coordinate (t - 1)(i + 0.5) / n for t texels in use. With t = n that stretches the image by
-// n / (n - 1) about its centre and blends neighbours (a homogeneous box at 96^2 came out up to
-// 10.9/255 brighter at its silhouette, 2.8/255 on average; docs/robustness.md). Each pixel is
-// stored as a 2 x 2 block of texels instead: with t = 2n, pixel i samples 2i + 1 - (i + 0.5) / n,
-// inside [2i, 2i + 1], where both filter taps are texels of its own block, so the window shows
-// the byte-rounded pixel exactly whatever the filter weights (and without the inset too).
-// `size` receives the texture's dimensions (2w x 2h); when they exceed the largest texture
-// the context takes, each pixel is one texel (the helper's resampling then remains).
-void PackTexture(const std::vector<float>& rgba, int w, int h, int maxTextureSize,
-  std::vector<unsigned char>& texture, int size[2])
-{
-  const int block = 2 * std::max(w, h) <= maxTextureSize ? 2 : 1;
-  size[0] = block * w;
-  size[1] = block * h;
-  texture.resize(4 * static_cast<std::size_t>(size[0]) * size[1]);
-  for (int j = 0; j < h; ++j)
-  {
-    for (int i = 0; i < w; ++i)
-    {
-      const float* src = rgba.data() + 4 * (static_cast<std::size_t>(j) * w + i);
-      unsigned char texel[4];
-      for (int c = 0; c < 4; ++c)
-      {
-        texel[c] =
-          static_cast<unsigned char>(std::min(255.0f, std::max(0.0f, src[c] * 255.0f + 0.5f)));
-      }
-      for (int dy = 0; dy < block; ++dy)
-      {
-        unsigned char* dst =
-          texture.data() + 4 * ((static_cast<std::size_t>(block) * j + dy) * size[0] + block * i);
-        for (int dx = 0; dx < block; ++dx)
-        {
-          std::copy(texel, texel + 4, dst + 4 * dx);
-        }
-      }
-    }
   }
 }
 } // namespace
@@ -438,6 +387,8 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     this->Fail("Render needs a renderer and a volume");
     return;
   }
+  // Before anything that may report progress (the input's update, the topology, the rays).
+  in.WindowImage.Capture(ren);
   if (auto* alg = this->GetInputAlgorithm())
   {
     alg->UpdateWholeExtent();
@@ -494,18 +445,15 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   {
     std::vector<float>().swap(in.ImageScaled);
   }
-  auto* glWindow = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
-  const int maxTextureSize = glWindow ? vtkTextureObject::GetMaximumTextureSize(glWindow) : 0;
-  int textureSize[2];
-  PackTexture(*image, width, height, maxTextureSize, in.Image, textureSize);
-  int viewportSize[2] = { textureSize[0], textureSize[1] };
-  int inUse[2] = { textureSize[0], textureSize[1] };
-  int origin[2] = { 0, 0 };
   // Like VTK's ray-cast mapper: with geometry, draw the image at the volume's nearest depth.
   const float depth =
     intermix ? vtkMERayCameraView::NearestWindowDepth(ren->GetActiveCamera(), vol, aspect) : -1.0f;
-  this->ImageDisplayHelper->RenderTexture(
-    vol, ren, textureSize, viewportSize, inUse, origin, depth, in.Image.data());
+  std::string error;
+  if (!in.WindowImage.Draw(ren, image->data(), width, height, depth, error))
+  {
+    this->Fail(error);
+    return;
+  }
   in.RenderSeconds = vtkTimerLog::GetUniversalTime() - start;
   in.WindowSeconds = in.RenderSeconds;
 }
@@ -710,7 +658,7 @@ vtkTypeInt64 vtkMERayVolumeMapper::GetImageBytes()
 {
   const Internals& in = *this->Internal;
   return static_cast<vtkTypeInt64>(
-    (in.ImageF.capacity() + in.ImageScaled.capacity()) * sizeof(float) + in.Image.capacity() +
+    (in.ImageF.capacity() + in.ImageScaled.capacity()) * sizeof(float) +
     in.DepthLimit.capacity() * sizeof(double));
 }
 
@@ -722,10 +670,7 @@ vtkIdType vtkMERayVolumeMapper::GetCachedFaceCount()
 //------------------------------------------------------------------------------
 void vtkMERayVolumeMapper::ReleaseGraphicsResources(vtkWindow* win)
 {
-  if (this->ImageDisplayHelper)
-  {
-    this->ImageDisplayHelper->ReleaseGraphicsResources(win);
-  }
+  this->Internal->WindowImage.ReleaseGraphicsResources(win);
 }
 
 //------------------------------------------------------------------------------

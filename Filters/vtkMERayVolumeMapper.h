@@ -27,9 +27,10 @@
  *
  * Two modes: ME caches, lazily, the ray-intersection parameters of every face some ray exits
  * through and updates them in place when the camera moves; EME stores no faces. Both produce
- * the same image. The mapper renders inside a render window (through VTK's ray-cast image
- * display helper, honouring the z-buffer of opaque geometry; the window shows RenderToImage()'s
- * image rounded to bytes) or, with RenderToImage(), with no window or display at all.
+ * the same image. The mapper renders inside a render window (its float image blended 1:1 onto
+ * the window's framebuffer, honouring the z-buffer of opaque geometry, so the window shows
+ * RenderToImage()'s image rounded once to the framebuffer's bytes) or, with RenderToImage(),
+ * with no window or display at all.
  *
  * Work is redone only when its input changed, judged by modification times: the topology when
  * the cell array, its connectivity or offsets, or the cell types change; the view-space points
@@ -64,7 +65,6 @@
 
 class vtkCamera;
 class vtkFloatArray;
-class vtkRayCastImageDisplayHelper;
 #ifndef __VTK_WRAP__
 namespace meray
 {
@@ -448,8 +448,8 @@ public:
   /// Faces whose parameters the ME cache currently holds (0 in a tetrahedral mesh: records).
   vtkIdType GetCachedFaceCount();
   /// Bytes of the image buffers Render() keeps between frames (float RGBA, scaled up to the
-  /// viewport when rays are more than a pixel apart, the 8-bit texture of 2 x 2 texels per
-  /// pixel, the depth limits): per pixel, not per cell, so not part of GetAuxiliaryBytes().
+  /// viewport when rays are more than a pixel apart, the depth limits): per pixel, not per
+  /// cell, so not part of GetAuxiliaryBytes().
   vtkTypeInt64 GetImageBytes();
   ///@}
 
@@ -477,8 +477,6 @@ protected:
   vtkTypeBool CountMissingRays = 1;
   vtkTypeBool PackNeighbors = 1;
   vtkTypeBool Vectorized = 1;
-
-  vtkRayCastImageDisplayHelper* ImageDisplayHelper = nullptr;
 
 private:
   vtkMERayVolumeMapper(const vtkMERayVolumeMapper&) = delete;

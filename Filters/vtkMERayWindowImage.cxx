@@ -1,0 +1,211 @@
+#include "vtkMERayWindowImage.h"
+
+#include "vtkNew.h"
+#include "vtkOpenGLQuadHelper.h"
+#include "vtkOpenGLRenderWindow.h"
+#include "vtkOpenGLShaderCache.h"
+#include "vtkOpenGLState.h"
+#include "vtkRenderer.h"
+#include "vtkShaderProgram.h"
+#include "vtkTextureObject.h"
+#include "vtk_glew.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+namespace
+{
+// The quad covers the viewport; each fragment fetches the texel of its own pixel, so the image
+// reaches the framebuffer 1:1 whatever the quad's texture coordinates would interpolate to.
+// texCoord is read only to keep the quad helper's texCoordIn attribute alive (it binds it).
+const char* const FragmentShader = R"(//VTK::System::Dec
+in vec2 texCoord;
+uniform sampler2D image;
+uniform vec2 viewportOrigin;
+uniform vec2 imageScale;
+uniform ivec2 tileOrigin;
+uniform ivec2 tileSize;
+uniform float depth;
+//VTK::Output::Dec
+void main()
+{
+  ivec2 pixel = ivec2(floor((gl_FragCoord.xy - viewportOrigin) * imageScale)) - tileOrigin;
+  if (any(lessThan(pixel, ivec2(0))) || any(greaterThanEqual(pixel, tileSize)) ||
+    texCoord.x < -1.0)
+  {
+    discard;
+  }
+  gl_FragData[0] = texelFetch(image, pixel, 0);
+  gl_FragDepth = depth;
+}
+)";
+}
+
+struct vtkMERayWindowImage::Internals
+{
+  vtkNew<vtkTextureObject> Texture;
+  std::unique_ptr<vtkOpenGLQuadHelper> Quad;
+  vtkOpenGLRenderWindow* QuadWindow = nullptr; // the window Quad was built in
+
+  vtkOpenGLRenderWindow* CapturedWindow = nullptr;
+  GLint DrawFramebuffer = 0, ReadFramebuffer = 0;
+
+  std::vector<float> Tile; // a tile's texels when the viewport exceeds the largest texture
+};
+
+//------------------------------------------------------------------------------
+vtkMERayWindowImage::vtkMERayWindowImage()
+  : Internal(new Internals)
+{
+  this->Internal->Texture->SetMinificationFilter(vtkTextureObject::Nearest);
+  this->Internal->Texture->SetMagnificationFilter(vtkTextureObject::Nearest);
+  this->Internal->Texture->SetWrapS(vtkTextureObject::ClampToEdge);
+  this->Internal->Texture->SetWrapT(vtkTextureObject::ClampToEdge);
+}
+
+//------------------------------------------------------------------------------
+vtkMERayWindowImage::~vtkMERayWindowImage() = default;
+
+//------------------------------------------------------------------------------
+void vtkMERayWindowImage::Capture(vtkRenderer* ren)
+{
+  Internals& in = *this->Internal;
+  in.CapturedWindow = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
+  if (in.CapturedWindow)
+  {
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &in.DrawFramebuffer);
+    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &in.ReadFramebuffer);
+  }
+}
+
+//------------------------------------------------------------------------------
+bool vtkMERayWindowImage::Draw(
+  vtkRenderer* ren, const float* rgba, int width, int height, float depth, std::string& error)
+{
+  Internals& in = *this->Internal;
+  auto* window = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
+  if (!window)
+  {
+    error = "the render window is not an OpenGL render window: nothing drawn";
+    return false;
+  }
+  // The rays' progress observers may have run another context's drawing (see the class doc).
+  if (!window->IsCurrent())
+  {
+    window->MakeCurrent();
+  }
+  if (window == in.CapturedWindow)
+  {
+    GLint draw = 0, read = 0;
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw);
+    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read);
+    if (draw != in.DrawFramebuffer)
+    {
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, static_cast<GLuint>(in.DrawFramebuffer));
+    }
+    if (read != in.ReadFramebuffer)
+    {
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(in.ReadFramebuffer));
+    }
+  }
+  in.CapturedWindow = nullptr;
+
+  // A quad whose window went away (its program released with it) is built again.
+  if (in.Quad && (in.QuadWindow != window || !in.Quad->Program))
+  {
+    this->ReleaseGraphicsResources(in.QuadWindow);
+  }
+  if (!in.Quad)
+  {
+    in.Quad.reset(new vtkOpenGLQuadHelper(window, nullptr, FragmentShader, ""));
+    in.QuadWindow = window;
+  }
+  else
+  {
+    window->GetShaderCache()->ReadyShaderProgram(in.Quad->Program);
+  }
+  vtkShaderProgram* program = in.Quad->Program;
+  if (!program || !program->GetCompiled())
+  {
+    error = "the shader that draws the image onto the window did not compile";
+    return false;
+  }
+
+  vtkOpenGLState* state = window->GetState();
+  vtkOpenGLState::ScopedglEnableDisable blendSaver(state, GL_BLEND);
+  vtkOpenGLState::ScopedglEnableDisable depthTestSaver(state, GL_DEPTH_TEST);
+  vtkOpenGLState::ScopedglBlendFuncSeparate blendFuncSaver(state);
+  vtkOpenGLState::ScopedglDepthMask depthMaskSaver(state);
+  state->vtkglEnable(GL_BLEND);
+  state->vtkglBlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  state->vtkglDepthMask(GL_FALSE);
+  if (depth >= 0.0f && depth <= 1.0f)
+  {
+    state->vtkglEnable(GL_DEPTH_TEST);
+  }
+  else
+  {
+    state->vtkglDisable(GL_DEPTH_TEST);
+  }
+
+  int viewport[4];
+  state->vtkglGetIntegerv(GL_VIEWPORT, viewport);
+  const float viewportOrigin[2] = { static_cast<float>(viewport[0]),
+    static_cast<float>(viewport[1]) };
+  // 1 when the viewport is the image's size, as VTK sets it for the renderer.
+  const float imageScale[2] = { viewport[2] > 0 ? static_cast<float>(width) / viewport[2] : 1.0f,
+    viewport[3] > 0 ? static_cast<float>(height) / viewport[3] : 1.0f };
+  program->SetUniform2f("viewportOrigin", viewportOrigin);
+  program->SetUniform2f("imageScale", imageScale);
+  program->SetUniformf("depth", std::max(0.0f, std::min(1.0f, depth)));
+
+  in.Texture->SetContext(window);
+  // Float texels: the framebuffer rounds the blended float value once, as RenderToImage's
+  // caller would.
+  in.Texture->SetInternalFormat(GL_RGBA32F);
+  const int maxSize = std::max(1, vtkTextureObject::GetMaximumTextureSize(window));
+  for (int y0 = 0; y0 < height; y0 += maxSize)
+  {
+    for (int x0 = 0; x0 < width; x0 += maxSize)
+    {
+      const int tw = std::min(maxSize, width - x0);
+      const int th = std::min(maxSize, height - y0);
+      const float* texels = rgba;
+      if (tw != width || th != height)
+      {
+        in.Tile.resize(4 * static_cast<std::size_t>(tw) * th);
+        for (int j = 0; j < th; ++j)
+        {
+          const float* row = rgba + 4 * ((static_cast<std::size_t>(y0) + j) * width + x0);
+          std::copy(row, row + 4 * tw, in.Tile.data() + 4 * static_cast<std::size_t>(j) * tw);
+        }
+        texels = in.Tile.data();
+      }
+      in.Texture->Create2DFromRaw(tw, th, 4, VTK_FLOAT, const_cast<float*>(texels));
+      in.Texture->Activate();
+      const int tileOrigin[2] = { x0, y0 };
+      const int tileSize[2] = { tw, th };
+      program->SetUniformi("image", in.Texture->GetTextureUnit());
+      program->SetUniform2i("tileOrigin", tileOrigin);
+      program->SetUniform2i("tileSize", tileSize);
+      in.Quad->Render();
+      in.Texture->Deactivate();
+    }
+  }
+  std::vector<float>().swap(in.Tile);
+  return true;
+}
+
+//------------------------------------------------------------------------------
+void vtkMERayWindowImage::ReleaseGraphicsResources(vtkWindow* win)
+{
+  Internals& in = *this->Internal;
+  in.Texture->ReleaseGraphicsResources(win);
+  if (in.Quad)
+  {
+    in.Quad->ReleaseGraphicsResources(win);
+    in.Quad.reset();
+  }
+  in.QuadWindow = nullptr;
+}

@@ -1,0 +1,58 @@
+/**
+ * @class   vtkMERayWindowImage
+ * @brief   Blends the mapper's finished float image onto the render window's framebuffer.
+ *
+ * The image (premultiplied RGBA floats, one per viewport pixel, rows from the bottom) is
+ * uploaded as a 32-bit float texture and drawn on a viewport-sized quad whose fragment shader
+ * fetches the texel of its own pixel (`texelFetch` at `gl_FragCoord`): no texture coordinates,
+ * no filter, no stretch, so the framebuffer receives the float value rounded once. Blending is
+ * premultiplied (`GL_ONE, GL_ONE_MINUS_SRC_ALPHA`), and with a depth in [0, 1] the quad is
+ * depth-tested there without writing depth (opaque geometry in front hides the volume). Every
+ * GL setting it changes is restored through the window's vtkOpenGLState. Viewports wider or
+ * taller than the largest texture are drawn in tiles.
+ *
+ * Capture() must be called before the rays are cast: a ProgressEvent observer may run a GUI's
+ * event loop (ParaView's Qt client does), whose widgets then make their own GL context
+ * current or bind their own framebuffer. Draw() makes the window's context current again and
+ * rebinds the framebuffers Capture() saw, so the picture goes where VTK's state cache says it
+ * goes. VTK 9.1's vtkOpenGLRayCastImageDisplayHelper did neither, which left ParaView's GUI
+ * view empty ("Invalid operation") with ME-Ray and with VTK's own Bunyk mapper.
+ *
+ * A plain C++ class, not wrapped: vtkMERayVolumeMapper's private helper.
+ *
+ * @sa vtkMERayVolumeMapper
+ */
+#ifndef vtkMERayWindowImage_h
+#define vtkMERayWindowImage_h
+
+#include <memory>
+#include <string>
+
+class vtkRenderer;
+class vtkWindow;
+
+class vtkMERayWindowImage
+{
+public:
+  vtkMERayWindowImage();
+  ~vtkMERayWindowImage();
+  vtkMERayWindowImage(const vtkMERayWindowImage&) = delete;
+  vtkMERayWindowImage& operator=(const vtkMERayWindowImage&) = delete;
+
+  /// Records the framebuffers `ren`'s window draws into now (its context is current).
+  void Capture(vtkRenderer* ren);
+
+  /// Blends `rgba` (`width` x `height`, the renderer's viewport in pixels) over the window's
+  /// framebuffer; `depth` in [0, 1] is the window depth to test at, below 0 none. False, with
+  /// the reason in `error`, when the window has no OpenGL context or the shader fails.
+  bool Draw(vtkRenderer* ren, const float* rgba, int width, int height, float depth,
+    std::string& error);
+
+  void ReleaseGraphicsResources(vtkWindow* win);
+
+private:
+  struct Internals;
+  std::unique_ptr<Internals> Internal;
+};
+
+#endif
