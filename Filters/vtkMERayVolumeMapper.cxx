@@ -409,8 +409,8 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     ren->GetActiveCamera(), vol, w, h, aspect, this->RayOffset, in.Input.GetPointsOrigin());
 
   meray::RenderOptions options;
-  const bool intermix = this->IntermixIntersectingGeometry && ren->GetNumberOfPropsRendered() > 0;
-  if (intermix)
+  const bool geometry = ren->GetNumberOfPropsRendered() > 0;
+  if (geometry && this->IntermixIntersectingGeometry)
   {
     float* zbuffer = ren->GetRenderWindow()->GetZbufferData(
       originX, originY, originX + width - 1, originY + height - 1);
@@ -445,9 +445,11 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   {
     std::vector<float>().swap(in.ImageScaled);
   }
-  // Like VTK's ray-cast mapper: with geometry, draw the image at the volume's nearest depth.
-  const float depth =
-    intermix ? vtkMERayCameraView::NearestWindowDepth(ren->GetActiveCamera(), vol, aspect) : -1.0f;
+  // With geometry the image is depth-tested at the volume's nearest depth, so that geometry
+  // wholly in front hides it, intermixed or not (the depth limits stop the rays at the rest).
+  const float depth = geometry
+    ? vtkMERayCameraView::NearestWindowDepth(ren->GetActiveCamera(), vol, aspect)
+    : -1.0f;
   std::string error;
   if (!in.WindowImage.Draw(ren, image->data(), width, height, depth, error))
   {

@@ -18,10 +18,15 @@ namespace
 {
 // The quad covers the viewport; each fragment fetches the texel of its own pixel, so the image
 // reaches the framebuffer 1:1 whatever the quad's texture coordinates would interpolate to.
+// With `under` (a copy of the framebuffer under the viewport) the premultiplied blend is done
+// here in float and the framebuffer rounds once; GL's blending into an 8-bit framebuffer (the
+// fallback) quantises the source to bytes first: up to 1.2/255 off the float blend.
 // texCoord is read only to keep the quad helper's texCoordIn attribute alive (it binds it).
 const char* const FragmentShader = R"(//VTK::System::Dec
 in vec2 texCoord;
 uniform sampler2D image;
+uniform sampler2D under;
+uniform int blendHere;
 uniform vec2 viewportOrigin;
 uniform vec2 imageScale;
 uniform ivec2 tileOrigin;
@@ -30,13 +35,19 @@ uniform float depth;
 //VTK::Output::Dec
 void main()
 {
+  ivec2 fragment = ivec2(floor(gl_FragCoord.xy - viewportOrigin));
   ivec2 pixel = ivec2(floor((gl_FragCoord.xy - viewportOrigin) * imageScale)) - tileOrigin;
   if (any(lessThan(pixel, ivec2(0))) || any(greaterThanEqual(pixel, tileSize)) ||
     texCoord.x < -1.0)
   {
     discard;
   }
-  gl_FragData[0] = texelFetch(image, pixel, 0);
+  vec4 source = texelFetch(image, pixel, 0);
+  if (blendHere != 0)
+  {
+    source += texelFetch(under, fragment, 0) * (1.0 - source.a);
+  }
+  gl_FragData[0] = source;
   gl_FragDepth = depth;
 }
 )";
@@ -45,6 +56,7 @@ void main()
 struct vtkMERayWindowImage::Internals
 {
   vtkNew<vtkTextureObject> Texture;
+  vtkNew<vtkTextureObject> Under; // the framebuffer's pixels under the viewport
   std::unique_ptr<vtkOpenGLQuadHelper> Quad;
   vtkOpenGLRenderWindow* QuadWindow = nullptr; // the window Quad was built in
 
@@ -137,8 +149,18 @@ bool vtkMERayWindowImage::Draw(
   vtkOpenGLState::ScopedglEnableDisable depthTestSaver(state, GL_DEPTH_TEST);
   vtkOpenGLState::ScopedglBlendFuncSeparate blendFuncSaver(state);
   vtkOpenGLState::ScopedglDepthMask depthMaskSaver(state);
-  state->vtkglEnable(GL_BLEND);
-  state->vtkglBlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  int viewport[4];
+  state->vtkglGetIntegerv(GL_VIEWPORT, viewport);
+  const bool blendHere = this->CopyUnder(window, viewport);
+  if (blendHere)
+  {
+    state->vtkglDisable(GL_BLEND);
+  }
+  else
+  {
+    state->vtkglEnable(GL_BLEND);
+    state->vtkglBlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  }
   state->vtkglDepthMask(GL_FALSE);
   if (depth >= 0.0f && depth <= 1.0f)
   {
@@ -149,8 +171,6 @@ bool vtkMERayWindowImage::Draw(
     state->vtkglDisable(GL_DEPTH_TEST);
   }
 
-  int viewport[4];
-  state->vtkglGetIntegerv(GL_VIEWPORT, viewport);
   const float viewportOrigin[2] = { static_cast<float>(viewport[0]),
     static_cast<float>(viewport[1]) };
   // 1 when the viewport is the image's size, as VTK sets it for the renderer.
@@ -159,6 +179,12 @@ bool vtkMERayWindowImage::Draw(
   program->SetUniform2f("viewportOrigin", viewportOrigin);
   program->SetUniform2f("imageScale", imageScale);
   program->SetUniformf("depth", std::max(0.0f, std::min(1.0f, depth)));
+  program->SetUniformi("blendHere", blendHere ? 1 : 0);
+  if (blendHere)
+  {
+    in.Under->Activate();
+    program->SetUniformi("under", in.Under->GetTextureUnit());
+  }
 
   in.Texture->SetContext(window);
   // Float texels: the framebuffer rounds the blended float value once, as RenderToImage's
@@ -193,8 +219,43 @@ bool vtkMERayWindowImage::Draw(
       in.Texture->Deactivate();
     }
   }
+  if (blendHere)
+  {
+    in.Under->Deactivate();
+  }
   std::vector<float>().swap(in.Tile);
   return true;
+}
+
+//------------------------------------------------------------------------------
+bool vtkMERayWindowImage::CopyUnder(vtkOpenGLRenderWindow* window, const int viewport[4])
+{
+  Internals& in = *this->Internal;
+  // The copy reads the read framebuffer: it must be the one drawn into, and single-sampled
+  // (a multisampled buffer cannot be copied to a texture).
+  GLint draw = 0, read = 0, samples = 0;
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw);
+  glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read);
+  glGetIntegerv(GL_SAMPLE_BUFFERS, &samples);
+  if (draw != read || samples != 0 || viewport[2] <= 0 || viewport[3] <= 0)
+  {
+    return false;
+  }
+  in.Under->SetContext(window);
+  if (in.Under->GetWidth() != static_cast<unsigned int>(viewport[2]) ||
+    in.Under->GetHeight() != static_cast<unsigned int>(viewport[3]))
+  {
+    in.Under->Allocate2D(viewport[2], viewport[3], 4, VTK_UNSIGNED_CHAR);
+  }
+  for (int pending = 0; pending < 16 && glGetError() != GL_NO_ERROR; ++pending)
+  {
+    // errors of earlier calls, not the copy's
+  }
+  in.Under->Activate();
+  in.Under->CopyFromFrameBuffer(viewport[0], viewport[1], 0, 0, viewport[2], viewport[3]);
+  in.Under->Deactivate();
+  // A framebuffer that cannot be copied (an unusual format) leaves an error: blend in GL.
+  return glGetError() == GL_NO_ERROR;
 }
 
 //------------------------------------------------------------------------------
@@ -202,6 +263,7 @@ void vtkMERayWindowImage::ReleaseGraphicsResources(vtkWindow* win)
 {
   Internals& in = *this->Internal;
   in.Texture->ReleaseGraphicsResources(win);
+  in.Under->ReleaseGraphicsResources(win);
   if (in.Quad)
   {
     in.Quad->ReleaseGraphicsResources(win);

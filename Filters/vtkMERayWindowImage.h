@@ -5,8 +5,11 @@
  * The image (premultiplied RGBA floats, one per viewport pixel, rows from the bottom) is
  * uploaded as a 32-bit float texture and drawn on a viewport-sized quad whose fragment shader
  * fetches the texel of its own pixel (`texelFetch` at `gl_FragCoord`): no texture coordinates,
- * no filter, no stretch, so the framebuffer receives the float value rounded once. Blending is
- * premultiplied (`GL_ONE, GL_ONE_MINUS_SRC_ALPHA`), and with a depth in [0, 1] the quad is
+ * no filter, no stretch. The premultiplied blend (colour + under x (1 - alpha)) is computed in
+ * the shader over a copy of the framebuffer under the viewport, so the window holds the float
+ * blend rounded once (GL's own blending into 8-bit buffers would round the image to bytes
+ * first); where the framebuffer cannot be copied (multisampled, or read and draw framebuffers
+ * differ) GL blends (`GL_ONE, GL_ONE_MINUS_SRC_ALPHA`). With a depth in [0, 1] the quad is
  * depth-tested there without writing depth (opaque geometry in front hides the volume). Every
  * GL setting it changes is restored through the window's vtkOpenGLState. Viewports wider or
  * taller than the largest texture are drawn in tiles.
@@ -28,6 +31,7 @@
 #include <memory>
 #include <string>
 
+class vtkOpenGLRenderWindow;
 class vtkRenderer;
 class vtkWindow;
 
@@ -51,6 +55,10 @@ public:
   void ReleaseGraphicsResources(vtkWindow* win);
 
 private:
+  // Copies the framebuffer under the viewport into a texture, for the blend in the shader;
+  // false where it cannot be copied (the blend is then GL's).
+  bool CopyUnder(vtkOpenGLRenderWindow* window, const int viewport[4]);
+
   struct Internals;
   std::unique_ptr<Internals> Internal;
 };

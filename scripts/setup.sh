@@ -17,7 +17,7 @@ esac
 packages=(
   libvtk9-dev python3-vtk9 vtk9 python3-numpy
   libcgal-dev libgmp-dev libmpfr-dev libtet1.5-dev tetgen
-  xvfb xauth cmake ninja-build g++
+  xvfb xauth x11-apps xdotool cmake ninja-build g++
   python3-pytest python3-matplotlib
 )
 

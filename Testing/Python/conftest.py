@@ -194,16 +194,17 @@ def shared_x_display():
 
 
 class Window:
-    """An off-screen render window with one renderer (black background by default)."""
+    """A render window with one renderer (black background by default), off screen unless
+    `on_screen` (a window of its own on the X display, what a person sees)."""
 
-    def __init__(self, width, height=None, background=(0.0, 0.0, 0.0)):
+    def __init__(self, width, height=None, background=(0.0, 0.0, 0.0), on_screen=False):
         height = width if height is None else height
         self.width, self.height = width, height
         self.window = vtkRenderWindow()
         display = shared_x_display() if self.window.IsA("vtkXOpenGLRenderWindow") else None
         if display is not None:
             self.window.SetDisplayId(display)
-        self.window.SetOffScreenRendering(1)
+        self.window.SetOffScreenRendering(0 if on_screen else 1)
         self.window.SetSize(width, height)
         self.window.SetMultiSamples(0)
         self.renderer = vtkRenderer()
@@ -271,8 +272,9 @@ def display_resample(rgba, truncate=False):
 
 def window_bytes(rgba):
     """What vtkMERayVolumeMapper's window shows of its float image (the same (h, w, 4) layout):
-    each value rounded to the nearest byte. The mapper uploads every pixel as 2 x 2 texels, so the
-    display helper's filter returns the pixel's own byte (test_window_display)."""
+    each value rounded to the nearest byte: over a black background the mapper's float blend
+    (vtkMERayWindowImage) is the value itself, rounded once by the framebuffer
+    (test_window_display)."""
     return np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5) / 255.0
 
 

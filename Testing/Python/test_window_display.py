@@ -7,9 +7,11 @@ texel per pixel (t = n, what vtkUnstructuredGridVolumeRayCastMapper uploads) the
 stretched by n / (n - 1) about its centre and blended with its neighbours: a volume looks up to
 half a pixel larger on every side, hence brighter at its silhouette. The blend function
 (premultiplied colour, GL_ONE, GL_ONE_MINUS_SRC_ALPHA), the shader's pixel scale (1) and the
-mapper's byte rounding are right. vtkMERayVolumeMapper uploads each pixel as a 2 x 2 block of
-texels, so that both filter taps of every window pixel fall in its own block, and scales a
-coarse image up itself, as RenderToImage does.
+mapper's byte rounding were right. vtkMERayVolumeMapper draws its float image itself
+(vtkMERayWindowImage): one texel per pixel fetched at the fragment's own pixel, the blend over
+what is under it computed in float, so the window holds the float blend rounded once; it scales
+a coarse image up itself, as RenderToImage does. test06 and test07 read the pixels back from the
+X server (xwd of an on-screen window), as a person sees them.
 
 The literal scene of the report: a homogeneous box (one voxel, 5 tetrahedra) of optical depth
 up to ~2, 96^2, parallel projection, oblique view. The window image must equal RenderToImage's
@@ -17,12 +19,17 @@ float image within 8-bit rounding, and VTK's Bunyk mapper must still show the di
 (it documents VTK's behaviour; if a later VTK fixes it, this test says so).
 """
 
+import os
+
 import numpy as np
 import pytest
 
 import meray
+import xscreen
 from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.vtkCommonDataModel import vtkImageData
+from vtkmodules.vtkFiltersSources import vtkPlaneSource
+from vtkmodules.vtkRenderingCore import vtkActor, vtkPolyDataMapper
 from vtkmodules.vtkRenderingVolume import (
     vtkUnstructuredGridHomogeneousRayIntegrator,
     vtkUnstructuredGridVolumeRayCastMapper,
@@ -126,21 +133,26 @@ def test02_coarse_window_equals_scaled_image(box, tools, figures):
 
 
 def test03_premultiplied_blend_over_background(box, tools, figures):
-    """A coloured volume over a coloured background: the window is the rounded premultiplied
-    colour plus background x (1 - rounded alpha), rounded once more (a straight-alpha blend
-    would be off by tens of bytes)."""
+    """A coloured volume over a coloured background: the window is the premultiplied float
+    colour plus background x (1 - float alpha), rounded once (max 0.5/255). GL's own blending
+    into the 8-bit framebuffer would round colour and alpha to bytes first (up to 1.2/255 off
+    here), and a straight-alpha blend would be off by tens of bytes."""
     bg = np.array([64.0, 128.0, 192.0]) / 255.0
     prop = tools.constant_property((0.0, 2.0), SIGMA, rgb=(1.0, 0.5, 0.25))
     cam = oblique_camera(tools, box)
     window, image = window_and_float(tools, box, prop, cam, background=tuple(bg))
+    expected = image[..., :3] + bg * (1.0 - image[..., 3:4])
     texel = np.floor(np.clip(image, 0.0, 1.0) * 255.0 + 0.5) / 255.0
-    expected = texel[..., :3] + bg * (1.0 - texel[..., 3:4])
-    straight = texel[..., :3] * texel[..., 3:4] + bg * (1.0 - texel[..., 3:4])
+    byte_blend = texel[..., :3] + bg * (1.0 - texel[..., 3:4])
+    straight = image[..., :3] * image[..., 3:4] + bg * (1.0 - image[..., 3:4])
     err = np.abs(window[..., :3] - expected).max()
+    byte_err = np.abs(np.floor(byte_blend * 255.0 + 0.5) / 255.0 - expected).max()
     straight_err = np.abs(window[..., :3] - straight).max()
     figures("W blend over background",
-            f"max {err * 255:.3f}/255 (straight-alpha model {straight_err * 255:.1f}/255)")
+            f"max {err * 255:.3f}/255 (a blend of byte-rounded texels {byte_err * 255:.2f}/255, "
+            f"straight-alpha model {straight_err * 255:.1f}/255)")
     assert err <= ROUNDING, f"max {err * 255:.3f}/255; tolerance 0.5/255 (final rounding)"
+    assert byte_err >= 1.0 / 255, "the scene must tell a float blend from a byte blend"
     assert straight_err >= 20.0 / 255, "the scene must tell the two blend functions apart"
 
 
@@ -198,3 +210,72 @@ def test05_bunyk_window_keeps_vtk_display_bias(box, tools, figures):
         "helper no longer stretches the image? (measured +2.3/255)")
     assert bias.max() >= 6.0 / 255, (
         f"Bunyk's largest excess {bias.max() * 255:.2f}/255 (measured 10.1/255)")
+
+
+def screen_and_float(tools, grid, prop, cam, background, sample_distance=1.0, actor=None):
+    """An on-screen window's pixels as the X server holds them (xwd of the window), its own
+    read-back (what the off-screen tests compare) and RenderToImage's float image."""
+    m = make_mapper(grid, sample_distance=sample_distance)
+    win = tools.Window(SIZE, background=background, on_screen=True)
+    if actor is not None:
+        win.renderer.AddActor(actor)
+    win.add_volume(m, prop)
+    try:
+        readback = win.render(cam)
+        screen = xscreen.grab(os.environ["DISPLAY"], xscreen.window_id(win.window))
+    finally:
+        win.close()
+    assert m.GetLastErrorMessage() == "", m.GetLastErrorMessage()
+    assert screen.shape == (SIZE, SIZE, 3), f"xwd of the window: {screen.shape}"
+    image = meray.render_array(m, meray.make_volume(m, prop), cam, SIZE, SIZE)
+    return screen.astype(np.float64) / 255.0, readback, image
+
+
+@pytest.mark.parametrize("sample_distance", [1.0, 2.5], ids=["full", "coarse"])
+def test06_screen_shows_float_image(box, tools, figures, sample_distance):
+    """A plain on-screen vtkRenderWindow, read from the X server: the coloured volume over a
+    coloured background is RenderToImage's float image blended once, premultiplied, over the
+    background and rounded to bytes (max 0.5/255), at full resolution and with rays 2.5 pixels
+    apart (the image scaled up as RenderToImage scales it)."""
+    bg = np.array([64.0, 128.0, 192.0]) / 255.0
+    prop = tools.constant_property((0.0, 2.0), SIGMA, rgb=(1.0, 0.5, 0.25))
+    cam = oblique_camera(tools, box)
+    screen, readback, image = screen_and_float(tools, box, prop, cam, tuple(bg),
+                                               sample_distance)
+    expected = image[..., :3] + bg * (1.0 - image[..., 3:4])
+    err = np.abs(screen - expected).max()
+    covered = int((image[..., 3] > 1.0 / 255).sum())
+    figures(f"W screen vs float ({sample_distance} px)",
+            f"xwd of an on-screen window, {covered} covered pixels: max |screen - float blend| "
+            f"{err * 255:.3f}/255; screen = read-back: "
+            f"{bool(np.array_equal(screen, readback[..., :3]))}")
+    assert covered > 4000, "scene framing"
+    assert err <= ROUNDING, f"max |screen - float blend| {err * 255:.3f}/255; tolerance 0.5/255"
+    assert np.array_equal(screen, readback[..., :3]), "the screen shows what the window read back"
+
+
+def test07_screen_with_opaque_geometry(box, tools, figures):
+    """A black plane cutting the box (IntermixIntersectingGeometry on): on the screen the rays
+    stop at the plane where it is in front (less volume there than without it), the plane hides
+    nothing of the volume in front of it, and the screen equals the window's read-back, which
+    test_mapper's test11 checks against the analytic path lengths."""
+    prop = tools.constant_property((0.0, 2.0), SIGMA)
+    cam = oblique_camera(tools, box)
+    plane = vtkPlaneSource()
+    plane.SetOrigin(-2.0, -2.0, 0.3)
+    plane.SetPoint1(0.0, -2.0, 0.3)
+    plane.SetPoint2(-2.0, 2.0, 0.3)
+    actor = vtkActor()
+    actor.SetMapper(vtkPolyDataMapper())
+    actor.GetMapper().SetInputConnection(plane.GetOutputPort())
+    actor.GetProperty().SetColor(0.0, 0.0, 0.0)
+    actor.GetProperty().LightingOff()
+    screen, readback, free = screen_and_float(tools, box, prop, cam, (0.0, 0.0, 0.0), actor=actor)
+    shortened = (free[..., 0] - screen[..., 0]) > 5.0 / 255
+    excess = (screen[..., 0] - free[..., 0]).max()
+    figures("W screen with a plane",
+            f"{int(shortened.sum())} pixels where the plane stops the rays; largest excess over "
+            f"the volume without it {excess * 255:.3f}/255")
+    assert np.array_equal(screen, readback[..., :3]), "the screen shows what the window read back"
+    assert shortened.sum() > 1000, f"{int(shortened.sum())} > 1000 pixels cut by the plane"
+    assert excess <= ROUNDING, f"the plane added volume: {excess * 255:.3f}/255 (tolerance 0.5)"
