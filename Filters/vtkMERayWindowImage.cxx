@@ -60,8 +60,12 @@ struct vtkMERayWindowImage::Internals
   std::unique_ptr<vtkOpenGLQuadHelper> Quad;
   vtkOpenGLRenderWindow* QuadWindow = nullptr; // the window Quad was built in
 
+  // What the renderer had set up when its volume pass reached the mapper.
   vtkOpenGLRenderWindow* CapturedWindow = nullptr;
   GLint DrawFramebuffer = 0, ReadFramebuffer = 0;
+  int Viewport[4] = { 0, 0, 0, 0 };
+  int Scissor[4] = { 0, 0, 0, 0 };
+  bool ScissorTest = false;
 
   std::vector<float> Tile; // a tile's texels when the viewport exceeds the largest texture
 };
@@ -88,7 +92,36 @@ void vtkMERayWindowImage::Capture(vtkRenderer* ren)
   {
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &in.DrawFramebuffer);
     glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &in.ReadFramebuffer);
+    vtkOpenGLState* state = in.CapturedWindow->GetState();
+    state->vtkglGetIntegerv(GL_VIEWPORT, in.Viewport);
+    state->vtkglGetIntegerv(GL_SCISSOR_BOX, in.Scissor);
+    in.ScissorTest = state->GetEnumState(GL_SCISSOR_TEST);
   }
+}
+
+//------------------------------------------------------------------------------
+void vtkMERayWindowImage::Restore(vtkOpenGLRenderWindow* window)
+{
+  Internals& in = *this->Internal;
+  // Two ways the bindings change under the rays: Qt making its widget's context current binds
+  // the widget's framebuffer behind VTK's state cache, and Qt repainting the widget blits into
+  // it through the cache. Either way the actual binding and the cache are set back together.
+  GLint draw = 0, read = 0;
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw);
+  glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read);
+  unsigned int cachedDraw = 0, cachedDrawBuffer = 0;
+  vtkOpenGLState* state = window->GetState();
+  state->GetCurrentDrawFramebufferState(cachedDraw, cachedDrawBuffer);
+  if (draw != in.DrawFramebuffer || read != in.ReadFramebuffer ||
+    cachedDraw != static_cast<unsigned int>(in.DrawFramebuffer))
+  {
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, static_cast<GLuint>(in.DrawFramebuffer));
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(in.ReadFramebuffer));
+    state->ResetFramebufferBindings();
+  }
+  state->vtkglViewport(in.Viewport[0], in.Viewport[1], in.Viewport[2], in.Viewport[3]);
+  state->vtkglScissor(in.Scissor[0], in.Scissor[1], in.Scissor[2], in.Scissor[3]);
+  state->SetEnumState(GL_SCISSOR_TEST, in.ScissorTest);
 }
 
 //------------------------------------------------------------------------------
@@ -109,17 +142,7 @@ bool vtkMERayWindowImage::Draw(
   }
   if (window == in.CapturedWindow)
   {
-    GLint draw = 0, read = 0;
-    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw);
-    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read);
-    if (draw != in.DrawFramebuffer)
-    {
-      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, static_cast<GLuint>(in.DrawFramebuffer));
-    }
-    if (read != in.ReadFramebuffer)
-    {
-      glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(in.ReadFramebuffer));
-    }
+    this->Restore(window);
   }
   in.CapturedWindow = nullptr;
 

@@ -16,9 +16,10 @@
  *
  * Capture() must be called before the rays are cast: a ProgressEvent observer may run a GUI's
  * event loop (ParaView's Qt client does), whose widgets then make their own GL context
- * current or bind their own framebuffer. Draw() makes the window's context current again and
- * rebinds the framebuffers Capture() saw, so the picture goes where VTK's state cache says it
- * goes. VTK 9.1's vtkOpenGLRayCastImageDisplayHelper did neither, which left ParaView's GUI
+ * current, bind their own framebuffer or repaint the view's widget (a blit through VTK's state
+ * into the widget's framebuffer). Draw() makes the window's context current again and sets the
+ * framebuffers, viewport and scissor back to what Capture() saw, in GL and in VTK's state cache
+ * alike, so the picture goes where the rest of VTK's frame goes. VTK 9.1's vtkOpenGLRayCastImageDisplayHelper did neither, which left ParaView's GUI
  * view empty ("Invalid operation") with ME-Ray and with VTK's own Bunyk mapper.
  *
  * A plain C++ class, not wrapped: vtkMERayVolumeMapper's private helper.
@@ -55,6 +56,8 @@ public:
   void ReleaseGraphicsResources(vtkWindow* win);
 
 private:
+  // Sets the framebuffers, viewport and scissor back to what Capture() saw.
+  void Restore(vtkOpenGLRenderWindow* window);
   // Copies the framebuffer under the viewport into a texture, for the blend in the shader;
   // false where it cannot be copied (the blend is then GL's).
   bool CopyUnder(vtkOpenGLRenderWindow* window, const int viewport[4]);

@@ -1,5 +1,7 @@
 <ServerManagerConfiguration>
-  <!-- The mapper behind the "ME-Ray" entry of the Volume representation's Select Mapper. -->
+  <!-- The mapper behind the "ME-Ray" entry of the Volume representation's Select Mapper. The
+       labels are what the Properties panel shows (its own split of "MERayMode" reads "M ERay
+       Mode"); Python names come from them with the punctuation dropped: MERayMode. -->
   <ProxyGroup name="meray_mappers">
     <Proxy class="vtkPVMERayVolumeMapper"
            name="MERayVolumeMapper"
@@ -7,6 +9,7 @@
       <Documentation>The ME-Ray volume mapper (meray) as used by the Volume
       representation.</Documentation>
       <IntVectorProperty name="MERayMode"
+                         label="ME-Ray Mode"
                          command="SetMode"
                          number_of_elements="1"
                          default_values="1">
@@ -14,6 +17,7 @@
         <Documentation>Traversal mode. EME (default) stores no faces; ME spends memory on what the walk reads: per-cell and per-point records in tetrahedral meshes (about 39 more bytes per tetrahedron), cached face parameters in others. Both give the same image.</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="MERayIntegrator"
+                         label="ME-Ray Integrator"
                          command="SetIntegrator"
                          number_of_elements="1"
                          default_values="2">
@@ -21,6 +25,7 @@
         <Documentation>How each ray segment is integrated: Preintegrated (default; partial pre-integration, within 1/255 of the Reference), Linear (closed form, exact to about 1e-12), Homogeneous (midpoint scalar), Thesis (Pina 2005, low order), Reference (adaptive quadrature, slow).</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="MERaySkipEmptyCells"
+                         label="ME-Ray Skip Empty Cells"
                          command="SetSkipEmptyCells"
                          number_of_elements="1"
                          default_values="1">
@@ -28,6 +33,7 @@
         <Documentation>Empty-space skipping: cells whose scalars all lie where the opacity is zero are neither walked nor integrated. The image stays the same.</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="MERayNumberOfThreads"
+                         label="ME-Ray Number Of Threads"
                          command="SetNumberOfThreads"
                          number_of_elements="1"
                          default_values="0">
@@ -35,6 +41,7 @@
         <Documentation>Threads rendering tiles on each process; 0 (default) uses all hardware threads. The image does not depend on it.</Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="MERayMaximumOpacity"
+                         label="ME-Ray Maximum Opacity"
                          command="SetMaximumOpacity"
                          number_of_elements="1"
                          default_values="0.99">
@@ -42,6 +49,7 @@
         <Documentation>Early ray termination: a ray stops once its opacity reaches this value. 1 integrates every ray fully.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MERayImageSampleDistance"
+                         label="ME-Ray Image Sample Distance"
                          command="SetStillImageSampleDistance"
                          number_of_elements="1"
                          default_values="1">
@@ -49,6 +57,7 @@
         <Documentation>Distance between rays in screen pixels for still renders (1: one ray per pixel). Interactive renders use a larger distance, up to MERayInteractiveSampleDistance, chosen from the time the last render took.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MERayInteractiveSampleDistance"
+                         label="ME-Ray Interactive Sample Distance"
                          command="SetMaximumImageSampleDistance"
                          number_of_elements="1"
                          default_values="4">
@@ -56,6 +65,7 @@
         <Documentation>Largest distance between rays in screen pixels during interaction (camera rotation); still renders return to MERayImageSampleDistance. Set it equal to MERayImageSampleDistance for full quality while interacting.</Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="MERayPreIntegrationTableSize"
+                         label="ME-Ray Pre Integration Table Size"
                          command="SetPreIntegrationTableSize"
                          number_of_elements="1"
                          default_values="128">
@@ -63,6 +73,7 @@
         <Documentation>Rows and columns of the Preintegrated integrator's table (128: 128 KiB).</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="MERayCellInterpolation"
+                         label="ME-Ray Cell Interpolation"
                          command="SetCellInterpolation"
                          number_of_elements="1"
                          default_values="0">
@@ -70,6 +81,7 @@
         <Documentation>Scalar inside cells that are not tetrahedra: linear between the entry and exit faces (Faces, default) or the cell's own trilinear interpolation (Native). ParaView's Volume representation tetrahedralises its input first, so this matters only for data that reaches the mapper untetrahedralised.</Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="MERayLastImageSampleDistance"
+                            label="ME-Ray Last Image Sample Distance"
                             command="GetLastImageSampleDistance"
                             information_only="1">
         <SimpleDoubleInformationHelper />
@@ -77,6 +89,7 @@
         (read-only): larger than MERayImageSampleDistance after an interactive render.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MERayLastRenderSeconds"
+                            label="ME-Ray Last Render Seconds"
                             command="GetLastRenderSeconds"
                             information_only="1">
         <SimpleDoubleInformationHelper />

@@ -23,12 +23,17 @@ def parse_xwd(data):
      green_mask, blue_mask, _bits_per_rgb, _entries, ncolors) = fields[:20]
     if version != 7 or pixmap_format != 2:  # 2: ZPixmap
         raise ValueError(f"not a ZPixmap XWD dump (version {version}, format {pixmap_format})")
-    if visual_class not in (4, 5) or bits_per_pixel != 32:  # TrueColor / DirectColor, 32 bpp
+    if visual_class not in (4, 5) or bits_per_pixel not in (24, 32):  # TrueColor, DirectColor
         raise ValueError(f"unsupported XWD visual (class {visual_class}, {bits_per_pixel} bpp)")
     start = header_size + 12 * ncolors  # colour map entries: 12 bytes each
     rows = np.frombuffer(data, dtype=np.uint8, count=bytes_per_line * height, offset=start)
-    words = rows.reshape(height, bytes_per_line)[:, : 4 * width].copy().view(
-        "<u4" if byte_order == 0 else ">u4")
+    size = bits_per_pixel // 8
+    pixels = rows.reshape(height, bytes_per_line)[:, : size * width].reshape(height, width, size)
+    if byte_order != 0:  # MSBFirst
+        pixels = pixels[..., ::-1]
+    words = np.zeros((height, width), dtype=np.uint32)
+    for k in range(size):  # little-endian bytes of each pixel value
+        words |= pixels[..., k].astype(np.uint32) << (8 * k)
     rgb = np.empty((height, width, 3), dtype=np.uint8)
     for channel, mask in enumerate((red_mask, green_mask, blue_mask)):
         shift = (mask & -mask).bit_length() - 1

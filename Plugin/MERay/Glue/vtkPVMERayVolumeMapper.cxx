@@ -57,9 +57,11 @@ void vtkPVMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   vtkTimerLog::InsertTimedEvent("ME-Ray rays", this->GetLastRaySeconds(), 0);
   vtkTimerLog::InsertTimedEvent("ME-Ray render", this->GetLastRenderSeconds(), 0);
   vtkUnstructuredGridBase* input = this->GetInput();
-  vtkTimerLog::FormatAndMarkEvent("ME-Ray rank: %lld cells, %lld rays, peak memory %lld KiB",
+  vtkTimerLog::FormatAndMarkEvent(
+    "ME-Ray rank: %lld cells, %lld rays, %g px apart, peak memory %lld KiB",
     static_cast<long long>(input ? input->GetNumberOfCells() : 0),
-    static_cast<long long>(this->GetLastRayCount()), PeakResidentKiB());
+    static_cast<long long>(this->GetLastRayCount()),
+    static_cast<double>(this->GetLastImageSampleDistance()), PeakResidentKiB());
 }
 
 //------------------------------------------------------------------------------

@@ -5,6 +5,11 @@ of what it did (mapper list, camera, property values, per-frame times) for test_
   bin/meray pvbatch [--np N] paraview_scene.py --out PREFIX [--mapper ME-Ray] [--set NAME=VALUE]...
   MERAY_SCENE_ARGS="--out PREFIX --gui" bin/meray paraview paraview_scene.py   (the GUI)
 
+With --gui the scene is shown in the GUI's own view, at the view's size, and the GUI stays up:
+the record is written after the first still render, and every later frame of the window appends
+a JSON line to PREFIX.frames (the mapper's ray spacing, camera, window size, time), so that a
+test can read the screen (xwd), drag the mouse and match each picture to its frame.
+
 The first frame (pipeline update, redistribution over the ranks, render) is timed on its own,
 then --frames still renders of the same view. --timer-log adds every rank's ParaView timer log
 of each of these phases (gathered by ParaView to rank 0) and each rank's memory use to the
@@ -14,6 +19,7 @@ import argparse
 import json
 import math
 import os
+import re
 import shlex
 import sys
 import time
@@ -46,7 +52,10 @@ parser.add_argument("--save-grid", help="write the tetrahedralised grid to this 
 parser.add_argument("--set", action="append", default=[], help="display property NAME=VALUE")
 parser.add_argument("--interactive", action="store_true",
                     help="after the screenshot: record an interactive and a still render")
-parser.add_argument("--gui", action="store_true", help="render in the GUI's view, then quit the GUI")
+parser.add_argument("--gui", action="store_true",
+                    help="render in the GUI's view, log its frames, leave the GUI running")
+parser.add_argument("--background", type=int, nargs=3, default=[0, 0, 0],
+                    help="the view's background colour in bytes")
 parser.add_argument("--timer-log", action="store_true",
                     help="record every rank's timer log per phase and memory use")
 # The GUI runs a --script without arguments: they come from the environment then.
@@ -83,13 +92,24 @@ if args.save_grid:
     SaveData(args.save_grid, proxy=grid)
 
 view = GetActiveViewOrCreate("RenderView") if args.gui else CreateRenderView()
-view.ViewSize = list(args.size)
+if not args.gui:
+    view.ViewSize = list(args.size)  # the GUI's view has the widget's size
 view.OrientationAxesVisibility = 0
 view.UseColorPaletteForBackground = 0
-view.Background = [0.0, 0.0, 0.0]
+view.Background = [c / 255.0 for c in args.background]
+# FXAA changes silhouettes by tens of bytes (docs/paraview.md); the comparisons are with it off.
+view.UseFXAA = 0
 
 display = Show(grid, view)
+if args.gui:
+    # A user's way there: the grid shown as a surface first, then as Volume with ParaView's
+    # default mapper, then switched to ME-Ray (the way that left the view empty, issue 23).
+    view.ResetCamera()
+    Render(view)
 representation_ok = bool(display.SetRepresentationType("Volume"))
+if args.gui:
+    ColorBy(display, ("POINTS", "RTData"))
+    Render(view)
 available = list(display.GetProperty("SelectMapper").Available)
 display.SelectMapper = args.mapper
 ColorBy(display, ("POINTS", "RTData"))
@@ -154,7 +174,9 @@ for _ in range(args.frames):
     later.append(time.perf_counter() - start)
     if timer_log:
         logs["later"].append(rank_logs())
-SaveScreenshot(args.out + ".png", view, ImageResolution=list(args.size), TransparentBackground=0)
+if not args.gui:
+    SaveScreenshot(args.out + ".png", view, ImageResolution=list(args.size),
+                   TransparentBackground=0)
 camera = view.GetActiveCamera()
 record = {
     "representation_ok": representation_ok,
@@ -163,7 +185,8 @@ record = {
     "ranks": servermanager.vtkProcessModule.GetProcessModule().GetNumberOfLocalPartitions(),
     "range": [lo, hi],
     "unit_distance": plain(display.ScalarOpacityUnitDistance),
-    "size": list(args.size),
+    "size": list(view.GetRenderWindow().GetSize()) if args.gui else list(args.size),
+    "background": list(args.background),
     "camera": {
         "position": list(camera.GetPosition()),
         "focal_point": list(camera.GetFocalPoint()),
@@ -184,6 +207,50 @@ if timer_log:
     record["memory_kib"] = rank_memory()
 
 
+def log_frames(path):
+    """From now on every frame of the view's window appends a JSON line to `path`."""
+    # The ray spacing comes from the mapper's timer-log mark, not from the proxy: a property
+    # update inside a frame would make the GUI render again, for ever.
+    from vtkmodules.vtkCommonSystem import vtkTimerLog
+
+    vtkTimerLog.SetMaxEntries(100000)
+    vtkTimerLog.ResetLog()
+    vtkTimerLog.SetLogging(1)
+    window = view.GetRenderWindow()
+    spacing = re.compile(r"ME-Ray rank: .* rays, ([0-9.]+) px apart")
+    sample_distance = [last_render()["sample_distance"]]
+
+    def frame(caller, event):
+        cam = view.GetActiveCamera()
+        marks = [spacing.search(vtkTimerLog.GetEventString(i) or "")
+                 for i in range(vtkTimerLog.GetNumberOfEvents())]
+        vtkTimerLog.ResetLog()
+        marks = [float(m.group(1)) for m in marks if m]
+        if not marks:
+            return  # a frame without the volume (e.g. a widget repaint)
+        entry = {
+            "time": time.time(),
+            "sample_distance": marks[-1],
+            "volume_frames": len(marks),
+            "size": list(window.GetSize()),
+            "camera": {
+                "position": list(cam.GetPosition()),
+                "focal_point": list(cam.GetFocalPoint()),
+                "view_up": list(cam.GetViewUp()),
+                "view_angle": cam.GetViewAngle(),
+                "clipping_range": list(cam.GetClippingRange()),
+            },
+        }
+        with open(path, "a") as f:
+            f.write(json.dumps(entry) + "\n")
+
+    with open(path, "a") as f:  # the first still render, already on the screen
+        f.write(json.dumps({"time": time.time(), "sample_distance": sample_distance[0],
+                            "volume_frames": 1, "size": list(window.GetSize()),
+                            "camera": record["camera"]}) + "\n")
+    window.AddObserver("EndEvent", frame)
+
+
 def last_render():
     display.UpdatePropertyInformation()
     return {
@@ -199,9 +266,8 @@ if args.interactive and args.mapper == "ME-Ray":
     record["interactive_render"] = last_render()
     view.StillRender()
     record["still_render_after"] = last_render()
+if args.gui:
+    log_frames(args.out + ".frames")  # before the record, which tells the test to start
 with open(args.out + ".json", "w") as f:
     json.dump(record, f, indent=1)
-print("wrote", args.out + ".png", flush=True)
-if args.gui:
-    # The GUI has no quit call for scripts: leave once everything is written.
-    os._exit(0)
+print("wrote", args.out + (".json" if args.gui else ".png"), flush=True)

@@ -9,6 +9,8 @@ import json
 import os
 import re
 import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +24,8 @@ SOURCE = Path(os.environ.get("MERAY_SOURCE_DIR", Path(__file__).resolve().parent
 BUILD = Path(os.environ.get("MERAY_BUILD", SOURCE / "build"))
 OUT = Path(os.environ.get("MERAY_TEST_OUTPUT", BUILD / "paraview" / "Testing" / "Temporary"))
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(SOURCE / "Testing" / "Python"))
+import xscreen  # noqa: E402  (the VTK module's screen reader)
 SCENE = HERE / "paraview_scene.py"
 
 # Window images against the VTK-module image in bytes (window_bytes): a value within float
@@ -74,8 +78,11 @@ def window_bytes(rgba):
     return np.floor(np.clip(rgba, 0.0, 1.0) * 255.0 + 0.5)
 
 
-def vtk_module_render(grid_path, record, integrator=meray.vtkMERayVolumeMapper.PREINTEGRATED_INTEGRATOR):
-    """The same scene with the VTK module: same grid, transfer functions, camera and size."""
+def vtk_module_float(grid_path, record, integrator=meray.vtkMERayVolumeMapper.PREINTEGRATED_INTEGRATOR,
+                     camera=None):
+    """The same scene with the VTK module: same grid, transfer functions, camera (the record's,
+    or `camera` in the record's form) and size. Premultiplied float RGBA, (h, w, 4), rows top
+    first."""
     reader = vtk.vtkXMLUnstructuredGridReader()
     reader.SetFileName(str(grid_path))
     reader.Update()
@@ -100,7 +107,7 @@ def vtk_module_render(grid_path, record, integrator=meray.vtkMERayVolumeMapper.P
     volume.SetMapper(mapper)
     volume.SetProperty(prop)
     cam = vtk.vtkCamera()
-    c = record["camera"]
+    c = camera or record["camera"]
     cam.SetPosition(c["position"])
     cam.SetFocalPoint(c["focal_point"])
     cam.SetViewUp(c["view_up"])
@@ -110,8 +117,24 @@ def vtk_module_render(grid_path, record, integrator=meray.vtkMERayVolumeMapper.P
     rgba = vtk.vtkFloatArray()
     assert mapper.RenderToImage(volume, cam, w, h, rgba), mapper.GetLastErrorMessage()
     assert mapper.GetLastLostRayCount() == 0, "lost rays (tolerance 0)"
-    image = vtk_to_numpy(rgba).reshape(h, w, 4)[::-1]
-    return window_bytes(image)[..., :3]  # over the black background
+    return vtk_to_numpy(rgba).reshape(h, w, 4)[::-1]
+
+
+def vtk_module_render(grid_path, record, integrator=meray.vtkMERayVolumeMapper.PREINTEGRATED_INTEGRATOR):
+    """vtk_module_float over the black background, rounded to bytes as a window holds it."""
+    return window_bytes(vtk_module_float(grid_path, record, integrator))[..., :3]
+
+
+@pytest.fixture
+def figures(capsys):
+    """Records a measured figure: printed past pytest's capture and kept in OUT/figures.txt."""
+    def record(name, text):
+        with capsys.disabled():
+            print(f"\n{name}: {text}")
+        OUT.mkdir(parents=True, exist_ok=True)
+        with open(OUT / "figures.txt", "a") as f:
+            f.write(f"{name}: {text}\n")
+    return record
 
 
 @pytest.fixture(scope="module")
@@ -207,8 +230,9 @@ def test04_two_ranks_equal_serial(serial):
     for rank, lines in logs.items():
         assert any(line.strip().startswith("ME-Ray rays,") for line in lines), (
             f"rank {rank}: no ME-Ray ray time in its timer log:\n" + "\n".join(lines))
-        marks = [m for m in (re.search(r"ME-Ray rank: (\d+) cells, (\d+) rays, peak memory "
-                                       r"(\d+) KiB", line) for line in lines) if m]
+        marks = [m for m in (re.search(r"ME-Ray rank: (\d+) cells, (\d+) rays, [0-9.]+ px "
+                                       r"apart, peak memory (\d+) KiB", line) for line in lines)
+                 if m]
         assert marks, f"rank {rank}: no ME-Ray rank entry in its timer log"
         counts[rank] = [int(v) for v in marks[-1].groups()]
     cells = [c[0] for c in counts.values()]
@@ -247,23 +271,231 @@ def test06_launcher_usage_errors():
     assert bad.returncode == 1 and "--np needs a positive number" in bad.stderr
 
 
-def test07_gui_renders_like_pvbatch(serial):
-    """The ParaView GUI (bin/meray paraview SCRIPT, under Xvfb without DISPLAY) loads the plugin by
-    itself and renders the scene in its own view with ME-Ray: the screenshot equals the VTK
-    module's image within WINDOW_TOL bytes."""
-    image, _ = serial
-    env_args = f"--out {OUT / 'gui'} --gui"
-    os.environ["MERAY_SCENE_ARGS"] = env_args
-    try:
-        result = run(["paraview", SCENE], timeout=300)
-    finally:
-        del os.environ["MERAY_SCENE_ARGS"]
-    assert result.returncode == 0, f"paraview failed ({result.returncode}):\n{result.stderr[-3000:]}"
-    gui = read_png(OUT / "gui.png")
-    record = json.loads((OUT / "gui.json").read_text())
+# --------------------------------------------------------------------------------------------
+# The GUI as a person sees it: the real ParaView client on an X server of the test's own, its
+# pixels read from the X server (xwd), the mouse moved with xdotool.
+# --------------------------------------------------------------------------------------------
+
+# The view's background (bytes): no other part of the GUI has this colour, so the pixels that have
+# it outline the render view on the screen.
+GUI_BACKGROUND = (40, 60, 90)
+# The screen against the VTK module's float image blended over the background: the mapper blends
+# in float and the framebuffer rounds once (measured max 0.5/255).
+GUI_TOL = 1.0
+GUI_SCENE = ["--gui", "--background", *map(str, GUI_BACKGROUND)]
+INTEGRATORS = {"Preintegrated": meray.vtkMERayVolumeMapper.PREINTEGRATED_INTEGRATOR,
+               "Reference": meray.vtkMERayVolumeMapper.REFERENCE_INTEGRATOR}
+# ParaView's log lines (vtkLogger: "WARN|", "ERR|"), VTK's OpenGL error reports.
+GL_TROUBLE = re.compile(r"WARN\||ERR\||OpenGL error|Error in cache state")
+
+
+class Gui:
+    """`bin/meray paraview paraview_scene.py --gui ...` on its own Xvfb, with a fresh settings
+    folder (no welcome dialog, no state of earlier runs)."""
+
+    def __init__(self, prefix, integrator):
+        self.prefix, self.integrator = prefix, integrator
+        for suffix in (".json", ".frames"):
+            prefix.with_suffix(suffix).unlink(missing_ok=True)
+        config = OUT / "gui-config" / "ParaView"
+        config.mkdir(parents=True, exist_ok=True)
+        (config / "ParaView5.11.0.ini").write_text("[General]\nGeneralSettings.ShowWelcomeDialog=0\n")
+        self.x = xscreen.Xvfb(1600, 1000)
+        env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+        env = self.x.env(env)
+        env.update(MERAY_BUILD_DIR=str(BUILD), XDG_CONFIG_HOME=str(OUT / "gui-config"),
+                   MERAY_SCENE_ARGS=" ".join(["--out", str(prefix), *GUI_SCENE, "--set",
+                                              f"MERayIntegrator={integrator}"]))
+        self.log = open(prefix.with_suffix(".log"), "w")
+        self.process = subprocess.Popen([str(SOURCE / "bin" / "meray"), "paraview", str(SCENE)],
+                                        env=env, stdout=self.log, stderr=subprocess.STDOUT)
+        record = prefix.with_suffix(".json")
+        deadline = time.monotonic() + 300
+        while not record.exists():
+            assert self.process.poll() is None, f"paraview exited ({self.process.returncode}):\n{self.output()}"
+            assert time.monotonic() < deadline, f"no scene after 300 s:\n{self.output()}"
+            time.sleep(0.5)
+        time.sleep(0.5)  # the file is written in one call; let it close
+        self.record = json.loads(record.read_text())
+
+    def output(self):
+        self.log.flush()
+        return self.prefix.with_suffix(".log").read_text(errors="replace")[-4000:]
+
+    def frames(self):
+        path = self.prefix.with_suffix(".frames")
+        return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+    def settle(self, quiet=6.0, timeout=180.0):
+        """Waits until no frame has been logged for `quiet` seconds; returns the frames."""
+        deadline = time.monotonic() + timeout
+        count, since = -1, time.monotonic()
+        while time.monotonic() < deadline:
+            n = len(self.frames())
+            if n != count:
+                count, since = n, time.monotonic()
+            elif time.monotonic() - since >= quiet:
+                return self.frames()
+            assert self.process.poll() is None, f"paraview exited:\n{self.output()}"
+            time.sleep(0.25)
+        raise AssertionError(f"the GUI kept rendering for {timeout} s")
+
+    def view(self):
+        """The render view's pixels as the X server shows them, found by their background, and
+        the whole screen."""
+        screen = self.x.grab()
+        box = xscreen.region_of_colour(screen, GUI_BACKGROUND)
+        assert box is not None, "no pixel of the view's background on the screen"
+        top, bottom, left, right = box
+        return screen[top:bottom, left:right].astype(np.float64), screen, box
+
+    def close(self):
+        if self.process.poll() is None:
+            self.process.terminate()
+            try:
+                self.process.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        self.log.close()
+        self.x.close()
+
+
+@pytest.fixture(scope="module")
+def gui(serial):
+    """The GUI with the default integrator (frames of a fraction of a second)."""
+    session = Gui(OUT / "gui", "Preintegrated")
+    yield session
+    session.close()
+
+
+@pytest.fixture(scope="module")
+def slow_gui(serial):
+    """The GUI with the Reference integrator: a still frame takes seconds, so ParaView's
+    interactive frames (a fraction of a second each) make the mapper spread its rays."""
+    session = Gui(OUT / "gui_slow", "Reference")
+    yield session
+    session.close()
+
+
+def gui_reference(gui, camera, size=None):
+    """The VTK module's picture of the GUI's scene at `camera` (and `size`), blended over the
+    view's background and rounded, in bytes."""
+    record = dict(gui.record, size=size or gui.record["size"])
+    rgba = vtk_module_float(OUT / "serial.vtu", record, INTEGRATORS[gui.integrator], camera)
+    bg = np.asarray(GUI_BACKGROUND, dtype=np.float64) / 255.0
+    return np.floor(np.clip(rgba[..., :3] + bg * (1.0 - rgba[..., 3:4]), 0.0, 1.0) * 255.0 + 0.5)
+
+
+def save_png(rgb, path):
+    image = vtk.vtkImageData()
+    h, w, _ = rgb.shape
+    image.SetDimensions(w, h, 1)
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    image.GetPointData().SetScalars(numpy_to_vtk(np.ascontiguousarray(rgb[::-1]).reshape(-1, 3), deep=True))
+    writer = vtk.vtkPNGWriter()
+    writer.SetFileName(str(path))
+    writer.SetInputData(image)
+    writer.Write()
+
+
+def test07_gui_view_shows_me_ray(gui, figures):
+    """The ParaView GUI (bin/meray paraview SCRIPT: the Qt client, its FBO-backed view widget)
+    loads the plugin by itself and its own view shows ME-Ray's picture: read from the X server,
+    the view equals the VTK module's RenderToImage of the same scene and camera, blended over the
+    view's background, within GUI_TOL bytes at every pixel; ParaView printed no OpenGL error.
+    (Before the fix the view stayed empty: "RenderTextureInternal ... Invalid operation".)"""
+    record = gui.record
     assert record["mapper"] == "ME-Ray" and "ME-Ray" in record["available"]
-    err = np.abs(gui - vtk_module_render(OUT / "serial.vtu", record))
-    assert err.max() <= WINDOW_TOL, f"max |GUI - VTK module| {err.max():.2f}/255; tolerance {WINDOW_TOL}/255"
+    frames = gui.settle()
+    assert all(f["camera"] == record["camera"] for f in frames), "no frame moved the camera"
+    view, _, box = gui.view()
+    w, h = record["size"]
+    assert view.shape[:2] == (h, w), f"the view on the screen is {view.shape[1]} x {view.shape[0]}, the window {w} x {h}"
+    reference = gui_reference(gui, record["camera"])
+    err = np.abs(view - reference)
+    covered = int((np.abs(reference - np.asarray(GUI_BACKGROUND)).max(axis=-1) > 2).sum())
+    save_png(view.astype(np.uint8), OUT / "gui_view.png")
+    figures("P GUI view (screen)", f"{w} x {h} px at {box[2]},{box[0]} on the screen, {covered} "
+            f"covered: max |screen - VTK module| {err.max():.2f}/255, mean {err.mean():.4f}/255")
+    assert covered > 0.2 * w * h, f"the scene must be visible ({covered} covered pixels)"
+    assert err.max() <= GUI_TOL, f"max |screen - VTK module| {err.max():.2f}/255; tolerance {GUI_TOL}/255"
+    trouble = [line for line in gui.output().splitlines() if GL_TROUBLE.search(line)]
+    assert not trouble, "ParaView reported:\n" + "\n".join(trouble[:20])
+
+
+def test10_gui_drag_then_still_frame(slow_gui, figures):
+    """A mouse drag in the view (xdotool, the left button: ParaView rotates the camera): every
+    frame that moved the camera came at the reduced sample distance (rays further apart than 1
+    px), and once the mouse is released the still frame is full resolution and the screen equals
+    the VTK module's picture at the new camera within GUI_TOL bytes, with no OpenGL error."""
+    gui = slow_gui
+    before = gui.settle()
+    _, _, (top, bottom, left, right) = gui.view()
+    y, x = (top + bottom) // 2, left + (right - left) // 3
+    gui.x.xdotool("mousemove", x, y, "mousedown", "1")
+    for step in range(1, 9):
+        time.sleep(0.4)
+        gui.x.xdotool("mousemove", x + 20 * step, y + 4 * step)
+    gui.x.xdotool("mouseup", "1")
+    frames = gui.settle()[len(before):]
+    moved = [f for prev, f in zip(before[-1:] + frames, frames) if f["camera"] != prev["camera"]]
+    spacing = [f["sample_distance"] for f in moved]
+    figures("P GUI drag", f"{len(frames)} frames after the drag started, {len(moved)} moved the "
+            f"camera, their ray spacing {spacing} px; last frame {frames[-1]['sample_distance'] if frames else None} px")
+    assert moved, "the drag did not move the camera"
+    assert all(d > 1.0 for d in spacing), f"interactive frames at {spacing} px; expected > 1"
+    last = frames[-1]
+    assert last["sample_distance"] == 1.0, f"the still frame after the drag: {last['sample_distance']} px"
+    assert last["camera"] == moved[-1]["camera"], "the still frame has the drag's last camera"
+    view, screen, _ = gui.view()
+    reference = gui_reference(gui, last["camera"])
+    err = np.abs(view - reference)
+    save_png(view.astype(np.uint8), OUT / "gui_view_after_drag.png")
+    figures("P GUI after drag (screen)", f"max |screen - VTK module| {err.max():.2f}/255, mean "
+            f"{err.mean():.4f}/255")
+    assert err.max() <= GUI_TOL, f"after the drag: max |screen - VTK module| {err.max():.2f}/255; tolerance {GUI_TOL}/255"
+    trouble = [line for line in gui.output().splitlines() if GL_TROUBLE.search(line)]
+    assert not trouble, "ParaView reported:\n" + "\n".join(trouble[:20])
+
+
+def test11_gui_window_screenshot(gui, figures):
+    """The whole ParaView window as a person sees it, made as large as the screen (1600 x 1000),
+    its left panels widened (a drag of the splitter) and the Properties panel scrolled to Select
+    Mapper and the ME-Ray group: the view, now of another size, still equals the VTK module's
+    picture within GUI_TOL. The screen is kept as OUT/paraview_gui.png; with MERAY_UPDATE_DOCS=1
+    also as docs/paraview_gui.png, the README's picture."""
+    gui.settle()
+    found = subprocess.run(["xdotool", "search", "--onlyvisible", "--name", "^ParaView 5"],
+                           env=gui.x.env(), capture_output=True, text=True, timeout=60)
+    windows = found.stdout.split()
+    assert windows, f"no ParaView main window on the screen: {found.stderr}"
+    gui.x.xdotool("windowsize", windows[0], 1600, 1000)
+    gui.settle(quiet=3.0)
+    _, _, (top, bottom, left, right) = gui.view()
+    y = (top + bottom) // 2
+    # Qt's splitter follows a press and moves with pauses between them, not one burst.
+    for command in (["mousemove", left - 8, y], ["mousedown", "1"], ["mousemove", left + 20, y],
+                    ["mousemove", left + 100, y], ["mousemove", left + 150, y], ["mouseup", "1"]):
+        gui.x.xdotool(*command)
+        time.sleep(0.3)
+    gui.settle(quiet=3.0)
+    _, _, (top, bottom, left, right) = gui.view()
+    gui.x.xdotool("mousemove", left // 2, bottom - 150, "click", "5", "click", "5", "click", "5")
+    frames = gui.settle(quiet=3.0)
+    view, screen, box = gui.view()
+    w, h = frames[-1]["size"]
+    assert view.shape[:2] == (h, w), f"the view on the screen is {view.shape[1]} x {view.shape[0]}, the window {w} x {h}"
+    assert (w, h) != tuple(gui.record["size"]), "the view kept its size: the window did not grow"
+    reference = gui_reference(gui, frames[-1]["camera"], [w, h])
+    err = np.abs(view - reference)
+    save_png(screen, OUT / "paraview_gui.png")
+    if os.environ.get("MERAY_UPDATE_DOCS") == "1":
+        save_png(screen, SOURCE / "docs" / "paraview_gui.png")
+    figures("P GUI window (screen)", f"view {w} x {h} px: max |screen - VTK module| {err.max():.2f}/255")
+    assert err.max() <= GUI_TOL, f"max |screen - VTK module| {err.max():.2f}/255; tolerance {GUI_TOL}/255"
+    trouble = [line for line in gui.output().splitlines() if GL_TROUBLE.search(line)]
+    assert not trouble, "ParaView reported:\n" + "\n".join(trouble[:20])
 
 
 def test09_file_open_reads_volume_files():
