@@ -6,6 +6,7 @@
 # ---------------------------------------------------------------------------
 
 set(meray_core_sources
+  Core/BoxDepths.cxx
   Core/EyeLocation.cxx
   Core/ExactPredicates.cxx
   Core/FaceCache.cxx
@@ -21,6 +22,7 @@ set(meray_core_sources
   Core/Visibility.cxx
   Core/VolumeFile.cxx)
 set(meray_core_headers
+  Core/BoxDepths.h
   Core/CellExits.h
   Core/CellShapes.h
   Core/CompilerHints.h

@@ -5,6 +5,7 @@
 #include "vtkMERayInputTracker.h"
 #include "vtkMERayWindowImage.h"
 
+#include "BoxDepths.h"
 #include "PreIntegrationTable.h"
 #include "Renderer.h"
 
@@ -22,6 +23,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,7 @@ struct vtkMERayVolumeMapper::Internals
   std::vector<float> ImageF;
   std::vector<float> ImageScaled; // ImageF scaled up to the viewport (rays > 1 pixel apart)
   std::vector<double> DepthLimit;
+  std::vector<double> DepthStart; // RayClipping: where each ray enters the box
 
   // Progress of the current call: the topology build, when there is one, takes
   // [0, TopologyShare] of it and the rays the rest.
@@ -297,6 +300,40 @@ void vtkMERayVolumeMapper::FillRenderOptions(meray::RenderOptions& options)
 }
 
 //------------------------------------------------------------------------------
+bool vtkMERayVolumeMapper::ClipRays(
+  const vtkMERayCameraView& view, std::vector<double>& depthLimit, meray::RenderOptions& options)
+{
+  Internals& in = *this->Internal;
+  if (!this->RayClipping)
+  {
+    std::vector<double>().swap(in.DepthStart);
+    return true;
+  }
+  const meray::View& frame = view.GetView();
+  const std::size_t pixels = static_cast<std::size_t>(frame.Width) * frame.Height;
+  if (!options.DepthLimit)
+  {
+    depthLimit.assign(pixels, std::numeric_limits<double>::infinity());
+  }
+  in.DepthStart.resize(pixels);
+  // The box in the frame of the points the core holds (relative to their centre, far out).
+  double box[6];
+  const double* origin = in.Input.GetPointsOrigin();
+  for (int k = 0; k < 6; ++k)
+  {
+    box[k] = this->RayClipBox[k] - (origin ? origin[k / 2] : 0.0);
+  }
+  if (!meray::ComputeBoxDepths(frame, box, in.DepthStart.data(), depthLimit.data()))
+  {
+    this->Fail("RayClipping: the view transform cannot be inverted");
+    return false;
+  }
+  options.DepthStart = in.DepthStart.data();
+  options.DepthLimit = depthLimit.data();
+  return true;
+}
+
+//------------------------------------------------------------------------------
 int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int width, int height,
   vtkFloatArray* rgba, vtkFloatArray* pathLength)
 {
@@ -322,6 +359,11 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
     this->RayOffset, in.Input.GetPointsOrigin());
   meray::RenderOptions options;
   this->FillRenderOptions(options);
+  std::vector<double> depthLimit;
+  if (!this->ClipRays(view, depthLimit, options))
+  {
+    return 0;
+  }
   this->SetRayProgress(options);
   rgba->SetNumberOfComponents(4);
   rgba->SetNumberOfTuples(static_cast<vtkIdType>(width) * height);
@@ -422,6 +464,14 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     }
   }
   this->FillRenderOptions(options);
+  if (!options.DepthLimit)
+  {
+    std::vector<double>().swap(in.DepthLimit);
+  }
+  if (!this->ClipRays(view, in.DepthLimit, options))
+  {
+    return;
+  }
   this->SetRayProgress(options);
   in.ImageF.resize(4 * static_cast<std::size_t>(w) * h);
   if (!in.Renderer.Render(view.GetView(), options, in.ImageF.data(), nullptr))
@@ -661,7 +711,7 @@ vtkTypeInt64 vtkMERayVolumeMapper::GetImageBytes()
   const Internals& in = *this->Internal;
   return static_cast<vtkTypeInt64>(
     (in.ImageF.capacity() + in.ImageScaled.capacity()) * sizeof(float) +
-    in.DepthLimit.capacity() * sizeof(double));
+    (in.DepthLimit.capacity() + in.DepthStart.capacity()) * sizeof(double));
 }
 
 vtkIdType vtkMERayVolumeMapper::GetCachedFaceCount()
@@ -699,6 +749,10 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "IntermixIntersectingGeometry: " << onOff(this->IntermixIntersectingGeometry)
      << "\n";
   os << indent << "RayOffset: " << this->RayOffset << "\n";
+  os << indent << "RayClipping: " << onOff(this->RayClipping) << "\n";
+  os << indent << "RayClipBox: (" << this->RayClipBox[0] << ", " << this->RayClipBox[1] << ", "
+     << this->RayClipBox[2] << ", " << this->RayClipBox[3] << ", " << this->RayClipBox[4] << ", "
+     << this->RayClipBox[5] << ")\n";
   os << indent << "NeighborBytes: " << this->GetNeighborBytes() << "\n";
   os << indent << "ViewPointBytes: " << this->GetViewPointBytes() << "\n";
   os << indent << "FaceCacheBytes: " << this->GetFaceCacheBytes() << " ("

@@ -66,10 +66,12 @@
 class vtkCamera;
 class vtkFloatArray;
 #ifndef __VTK_WRAP__
+class vtkMERayCameraView;
 namespace meray
 {
 struct RenderOptions;
 }
+#include <vector> // for std::vector
 #endif
 
 class MERAYFILTERS_EXPORT vtkMERayVolumeMapper : public vtkUnstructuredGridVolumeMapper
@@ -299,6 +301,23 @@ public:
 
   ///@{
   /**
+   * Ray clipping to a box of data space (off by default): only the part of each ray inside
+   * RayClipBox (xmin, xmax, ymin, ymax, zmin, zmax; infinite values allowed) is integrated;
+   * the cells in front of it are walked but add nothing. Renders of boxes that partition space
+   * composite, in the boxes' depth order, to the render of the whole: every segment of a ray
+   * is integrated by exactly one of them, and two boxes compute the depth of their shared face
+   * alike. The ParaView plugin's ranks clip so to their k-d tree regions (with the cells that
+   * straddle a region's faces on both sides). Both Render() and RenderToImage() clip.
+   */
+  vtkSetMacro(RayClipping, vtkTypeBool);
+  vtkGetMacro(RayClipping, vtkTypeBool);
+  vtkBooleanMacro(RayClipping, vtkTypeBool);
+  vtkSetVector6Macro(RayClipBox, double);
+  vtkGetVector6Macro(RayClipBox, double);
+  ///@}
+
+  ///@{
+  /**
    * Where each ray crosses its pixel, in pixels from the pixel's lower-left corner: 0.5
    * (default) casts through pixel centres; 0 matches vtkUnstructuredGridVolumeRayCastMapper,
    * whose rays pass through pixel corners (useful for pixel-by-pixel comparisons).
@@ -470,6 +489,9 @@ protected:
   float MinimumImageSampleDistance = 1.0f;
   float MaximumImageSampleDistance = 10.0f;
   double RayOffset = 0.5;
+  vtkTypeBool RayClipping = 0;
+  double RayClipBox[6] = { -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX,
+    -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX };
   int CellInterpolation = FACE_INTERPOLATION;
   double CellInterpolationTolerance = 1e-3;
   int CellMaximumSubdivisions = 3;
@@ -502,6 +524,11 @@ private:
 #ifndef __VTK_WRAP__
   // The core's options from this mapper's settings (both render paths).
   void FillRenderOptions(meray::RenderOptions& options);
+  // With RayClipping, the depth range of each ray of `view` inside RayClipBox into the options
+  // (limits combined with `depthLimit`'s, when it holds the z-buffer's); false on a singular
+  // view transform (error reported).
+  bool ClipRays(const vtkMERayCameraView& view, std::vector<double>& depthLimit,
+    meray::RenderOptions& options);
   // The rays' progress callback, after the topology's share when this call built it.
   void SetRayProgress(meray::RenderOptions& options);
 #endif

@@ -84,6 +84,7 @@ set(meray_python_tests
   test_scale
   test_off_io
   test_progress
+  test_ray_clipping
   test_render_oracle
   test_skipping
   test_vector_walk

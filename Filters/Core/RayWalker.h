@@ -61,7 +61,7 @@ struct RunState
   RunState& operator=(const RunState&) = delete;
   const Entry* Entries = nullptr;
   int Count = 0;
-  double TLimit = 0.0, Scale = 1.0;
+  double TStart = 0.0, TLimit = 0.0, Scale = 1.0;
   std::int64_t Budget = 0;
   Walk Inline[InlineWalks];
   std::vector<Walk> HeapWalks;
@@ -102,14 +102,16 @@ public:
   {
   }
 
-  // Walks the ray from its sorted entries; returns false if a walk was lost.
+  // Walks the ray from its sorted entries; returns false if a walk was lost. Only [tStart,
+  // tLimit) is integrated: the cells in front of tStart are walked (the walk must reach it
+  // through them) but add nothing, as if the ray began there.
   // `eyeCells`: with a perspective eye inside the mesh, the cells holding it (one, or several
   // when it lies exactly on a face, edge or vertex); every ray then starts at t = 0.
-  bool Run(const Entry* entries, int count, double tLimit, RayAccumulator& acc, double& length,
-    const std::vector<std::int64_t>* eyeCells = nullptr)
+  bool Run(const Entry* entries, int count, double tStart, double tLimit, RayAccumulator& acc,
+    double& length, const std::vector<std::int64_t>* eyeCells = nullptr)
   {
     RunState s;
-    this->Begin(s, entries, count, tLimit, length, eyeCells);
+    this->Begin(s, entries, count, tStart, tLimit, length, eyeCells);
     this->Continue(s, acc, length, false);
     return s.Ok;
   }
@@ -118,12 +120,14 @@ public:
   // inside); Continue walks on until the ray is done (false), or, with `handOff`, until it
   // stands where Run would call RunTetra (true): walks[0] is then the one walk, and the caller
   // runs RunTetra's loop on it and calls Resume with what RunTetra would have returned.
-  void Begin(RunState& s, const Entry* entries, int count, double tLimit, double& length,
-    const std::vector<std::int64_t>* eyeCells)
+  void Begin(RunState& s, const Entry* entries, int count, double tStart, double tLimit,
+    double& length, const std::vector<std::int64_t>* eyeCells)
   {
     length = 0.0;
     s.Entries = entries;
-    s.Count = count;
+    // Nothing to integrate: the ray is done before its first entry.
+    s.Count = tStart < tLimit ? count : 0;
+    s.TStart = tStart;
     s.TLimit = tLimit;
     s.Scale = this->R.LengthScale();
     // A walk visits each cell at most once per entry; anything longer is a stuck walk.
@@ -133,7 +137,7 @@ public:
     s.Active = 0;
     s.Next = 0;
     s.Ok = true;
-    if (eyeCells && !eyeCells->empty())
+    if (eyeCells && !eyeCells->empty() && tStart < tLimit)
     {
       // Per group of face-connected eye cells (one per part of the mesh holding the eye, -1
       // between groups) the perturbed ray passes through one of them (any, on a shared face
@@ -160,7 +164,7 @@ public:
   {
     const Entry* entries = s.Entries;
     const int count = s.Count;
-    const double tLimit = s.TLimit, scale = s.Scale;
+    const double tStart = s.TStart, tLimit = s.TLimit, scale = s.Scale;
     std::int64_t& budget = s.Budget;
     int& active = s.Active;
     int& next = s.Next;
@@ -196,6 +200,21 @@ public:
       {
         // The common case: one walk, nothing in between. Integrate the whole cell.
         Walk& w = walks[0];
+        if (w.T0 < tStart)
+        {
+          // In front of the start (a distributed render's region begins further on).
+          if (w.T1 <= tStart && w.T1 < tLimit)
+          {
+            this->Segments.Skip(w, w.T1);
+            active = this->Step(w, ok) ? 1 : 0;
+            if (!ok)
+            {
+              break;
+            }
+            continue;
+          }
+          this->Segments.Skip(w, std::min(tStart, tLimit));
+        }
         if (w.T1 >= tLimit)
         {
           this->Segments.Integrate(w, tLimit, scale, acc, length);
@@ -222,11 +241,26 @@ public:
       }
       // Several walks (or an entry before the exit): advance all to the next event.
       double tEvent = std::min(tEntry, tLimit);
+      bool skipping = false;
       for (int k = 0; k < active; ++k)
       {
         tEvent = std::min(tEvent, walks[k].T1);
+        skipping = skipping || walks[k].T0 < tStart;
       }
-      if (active == 1)
+      if (skipping)
+      {
+        // The walks stand at one depth (each started at an event): up to the start together.
+        const double to = std::min(tEvent, tStart);
+        for (int k = 0; k < active; ++k)
+        {
+          this->Segments.Skip(walks[k], to);
+        }
+        if (to < tEvent)
+        {
+          continue;
+        }
+      }
+      else if (active == 1)
       {
         this->Segments.Integrate(walks[0], tEvent, scale, acc, length);
       }

@@ -50,6 +50,10 @@ struct RenderOptions
   int CellMaxDepth = 3; ///< trisections per cell, in [0, 8]: at most 3^(depth+1) pieces
   /// Optional per-pixel depth limit (row-major, Width x Height, in t units): rays stop there.
   const double* DepthLimit = nullptr;
+  /// Optional per-pixel start depth (the same layout and units): the cells in front of it are
+  /// walked but not integrated, so each ray adds exactly its part in [DepthStart, DepthLimit).
+  /// Renders of disjoint depth ranges (a distributed render's regions) composite to the whole.
+  const double* DepthStart = nullptr;
   /// The table IntegratorType::PreIntegrated looks up (required by that integrator only).
   const PreIntegrationTable* PreIntegration = nullptr;
   /// Empty-space skipping: cells whose scalars all lie where the attenuation is zero (and

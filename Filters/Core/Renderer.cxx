@@ -575,12 +575,12 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     }
     std::sort(entries.begin(), entries.end(), detail::EntryLess);
     scratch.Stats.Entries = entries.size();
-    const double tLimit = options.DepthLimit
-      ? options.DepthLimit[static_cast<std::int64_t>(j) * view.Width + i]
-      : detail::Infinity;
+    const std::int64_t pixel = static_cast<std::int64_t>(j) * view.Width + i;
+    const double tLimit = options.DepthLimit ? options.DepthLimit[pixel] : detail::Infinity;
+    const double tStart = options.DepthStart ? options.DepthStart[pixel] : -detail::Infinity;
     detail::RayWalker<Ray> walker(ctx, ray, scratch.Counters, scratch.Stats, &segments);
-    ok = walker.Run(
-      entries.data(), static_cast<int>(entries.size()), tLimit, acc, pathLength, &eyeCells);
+    ok = walker.Run(entries.data(), static_cast<int>(entries.size()), tStart, tLimit, acc,
+      pathLength, &eyeCells);
   };
   if (view.Type == Projection::Parallel)
   {

@@ -126,6 +126,28 @@ public:
     w.S0 = sEnd;
   }
 
+  // Moves walk w from its current depth to `until` (<= its exit) without integrating: the
+  // part of its ray in front of where the ray's integration starts. Only ever before the first
+  // integrated segment, so no accumulated piece is open; the transfer function is sampled where
+  // the walk stops, as at an entry.
+  void Skip(Walk& w, double until)
+  {
+    if (!(until > w.T0))
+    {
+      return;
+    }
+    if (!this->Ctx.CellScalars)
+    {
+      const double s = until >= w.T1 || !(w.T1 > w.T0)
+        ? w.S1
+        : w.S0 + (w.S1 - w.S0) * ((until - w.T0) / (w.T1 - w.T0));
+      SampleTransferFunction(*this->Ctx.Function, s, w.Sample0.Interval, w.Sample0);
+      w.S0 = s;
+    }
+    w.T0 = until;
+    w.RValid = false;
+  }
+
   // Several unconnected parts overlap on [T0, until]: their media add up (attenuations and
   // emissions sum), so integrate the combined medium on sub-intervals, on each of which the
   // summed attenuation is exactly linear and the emission-weighted colour nearly so.

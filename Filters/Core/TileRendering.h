@@ -184,12 +184,13 @@ void RenderTile(const Context& ctx, const View& view, const RenderOptions& optio
     const int i = i0 + local % tileWidth, j = j0 + local / tileWidth;
     const std::int64_t pixel = static_cast<std::int64_t>(j) * view.Width + i;
     const double tLimit = options.DepthLimit ? options.DepthLimit[pixel] : Infinity;
+    const double tStart = options.DepthStart ? options.DepthStart[pixel] : -Infinity;
     const Ray ray = MakeRay<Ray>(view, i, j);
     RayWalker<Ray> walker(ctx, ray, scratch.Counters, scratch.Stats, nullptr);
     RayAccumulator acc;
     double length = 0.0;
-    walker.Run(
-      entries.data() + first, static_cast<int>(last - first), tLimit, acc, length, &eyeCells);
+    walker.Run(entries.data() + first, static_cast<int>(last - first), tStart, tLimit, acc,
+      length, &eyeCells);
     WritePixel(scratch, acc, length, pixel, rgba, pathLength);
   }
 }
@@ -506,8 +507,10 @@ void RenderTileVector(const Context& ctx, const View& view, const RenderOptions&
       lane.Walker.emplace(ctx, lane.R, scratch.Counters, scratch.Stats, nullptr);
       lane.Acc = RayAccumulator();
       const double tLimit = options.DepthLimit ? options.DepthLimit[lane.Pixel] : Infinity;
-      lane.Walker->Begin(lane.State, entries.data() + first, static_cast<int>(last - first), tLimit,
-        lane.Length, &eyeCells);
+      const double tStart = options.DepthStart ? options.DepthStart[lane.Pixel] : -Infinity;
+      // The walk reaches the lanes past tStart: Continue skips the cells in front of it.
+      lane.Walker->Begin(lane.State, entries.data() + first, static_cast<int>(last - first),
+        tStart, tLimit, lane.Length, &eyeCells);
       if (lane.Walker->Continue(lane.State, lane.Acc, lane.Length, true))
       {
         load(l);

@@ -2,4 +2,6 @@ vtk_module_add_module(meray::ParaView
   CLASSES
     vtkMERayUnstructuredGridVolumeRepresentation
     vtkPVMERayVolumeMapper
-    vtkSIMERayVolumeRepresentationProxy)
+    vtkSIMERayVolumeRepresentationProxy
+  PRIVATE_CLASSES
+    vtkMERayRankRegion)

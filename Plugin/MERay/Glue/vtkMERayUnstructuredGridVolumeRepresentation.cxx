@@ -9,6 +9,7 @@
 #include "vtkDataSet.h"
 #include "vtkDataSetAttributes.h"
 #include "vtkInformation.h"
+#include "vtkMERayRankRegion.h"
 #include "vtkMERayVolumeMapper.h"
 #include "vtkObjectFactory.h"
 #include "vtkPVRenderView.h"
@@ -32,8 +33,25 @@ int vtkMERayUnstructuredGridVolumeRepresentation::ProcessViewRequest(
   vtkInformationRequestKey* request_type, vtkInformation* inInfo, vtkInformation* outInfo)
 {
   const int result = this->Superclass::ProcessViewRequest(request_type, inInfo, outInfo);
-  if (result && request_type == vtkPVView::REQUEST_RENDER() &&
-    vtkMERayVolumeMapper::SafeDownCast(this->GetActiveVolumeMapper()))
+  auto* mapper = vtkMERayVolumeMapper::SafeDownCast(this->GetActiveVolumeMapper());
+  if (result && mapper && request_type == vtkPVView::REQUEST_UPDATE())
+  {
+    // Every cell that reaches into a rank's region goes to that rank (the superclass assigns
+    // each to one region): the rank's rays then cross whole cells up to its region's faces.
+    vtkPVRenderView::SetRedistributionModeToDuplicateBoundaryCells(inInfo, this);
+  }
+  if (result && mapper && request_type == vtkPVView::REQUEST_RENDER())
+  {
+    double region[6];
+    const bool clip =
+      vtkMERayRankRegion::Get(vtkPVRenderView::SafeDownCast(inInfo->Get(vtkPVView::VIEW())), region);
+    mapper->SetRayClipping(clip ? 1 : 0);
+    if (clip)
+    {
+      mapper->SetRayClipBox(region);
+    }
+  }
+  if (result && request_type == vtkPVView::REQUEST_RENDER() && mapper)
   {
     vtkMTimeType dataTime = 0;
     const std::string report = this->CheckScalars(inInfo, dataTime);

@@ -6,7 +6,10 @@
  * ParaView does not call the volume mapper when the grid has no array to colour by (or the
  * chosen array is not numeric): the grid silently disappears, with any mapper. With ME-Ray
  * selected, this subclass reports that as an error (once per dataset and array), so the user
- * sees it in ParaView's output window. Everything else is vtkUnstructuredGridVolumeRepresentation.
+ * sees it in ParaView's output window. With ME-Ray on several ranks it also asks for the cells
+ * that straddle the ranks' regions on both sides (duplicated boundary cells) and clips each
+ * rank's rays to its region (vtkMERayRankRegion), so that the composited picture is the serial
+ * one at the seams too. Everything else is vtkUnstructuredGridVolumeRepresentation.
  *
  * @sa vtkSIMERayVolumeRepresentationProxy vtkPVMERayVolumeMapper
  */

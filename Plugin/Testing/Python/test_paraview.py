@@ -25,6 +25,7 @@ BUILD = Path(os.environ.get("MERAY_BUILD", SOURCE / "build"))
 OUT = Path(os.environ.get("MERAY_TEST_OUTPUT", BUILD / "paraview" / "Testing" / "Temporary"))
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(SOURCE / "Testing" / "Python"))
+import meshes  # noqa: E402  (the VTK module's test meshes)
 import xscreen  # noqa: E402  (the VTK module's screen reader)
 SCENE = HERE / "paraview_scene.py"
 
@@ -238,6 +239,63 @@ def test04_two_ranks_equal_serial(serial):
     cells = [c[0] for c in counts.values()]
     assert sum(cells) == 40000 and min(cells) > 0, f"cells per rank {cells}, not 40,000 split"
     assert all(c[1] > 0 and c[2] > 0 for c in counts.values()), f"rays, peak KiB: {counts}"
+
+
+# Parallel against serial at the seams, exact clipping (bytes): each rank's image is rounded to
+# bytes before ParaView composites them, which alone gives up to 2/255.
+SEAM_TOL = 2.0
+SEAM_SCENE = HERE / "seam_scene.py"
+# The eye in the plane x = 0, looking along +y: ParaView's first cut (the median in x of these
+# meshes) runs down the middle of the image, and with 3 and 4 ranks the cuts in y lie across
+# the view.
+SEAM_CAMERA = "0,-30,0.5,0,0,0.5"
+
+
+@pytest.fixture(scope="module")
+def seam_grids():
+    OUT.mkdir(parents=True, exist_ok=True)
+    grids = {"delaunay": meshes.delaunay_grid(), "hollow": meshes.hollow_grid(),
+             "hexahedra": meshes.warped_hexahedra()}
+    paths = {}
+    for name, grid in grids.items():
+        paths[name] = OUT / f"seam_{name}.vtu"
+        writer = vtk.vtkXMLUnstructuredGridWriter()
+        writer.SetFileName(str(paths[name]))
+        writer.SetInputData(grid)
+        writer.Write()
+    return paths
+
+
+def seam_images(paths, prefix, ranks=None):
+    args = ["pvbatch", *(["--np", ranks] if ranks else []), SEAM_SCENE, "--out", OUT / prefix,
+            f"--camera={SEAM_CAMERA}", "--set", "MERayMaximumOpacity=1.0"]
+    for name, path in paths.items():
+        args += ["--grid", f"{name}={path}"]
+    result = run(args)
+    assert result.returncode == 0, f"pvbatch failed ({result.returncode}):\n{result.stderr[-3000:]}"
+    return {name: read_png(OUT / f"{prefix}_{name}.png") for name in paths}
+
+
+def test12_ranks_equal_serial_at_the_seams(seam_grids, figures):
+    """pvbatch --mpi on 2, 3 and 4 ranks against serial, with ME-Ray on meshes whose large cells
+    straddle the ranks' regions (a coarse Delaunay ball, the same with a cavity and a slot, warped
+    hexahedra), seen with the eye in the first cut plane: every pixel within SEAM_TOL bytes. The
+    representation asks for duplicated boundary cells and clips each rank's rays to its region;
+    with ParaView's own assignment of each cell to one region these seams were off by up to
+    25/255 (16 on the Delaunay ball; 111/255 with a denser transfer function,
+    docs/paraview_seams.md)."""
+    serial = seam_images(seam_grids, "seam_serial")
+    for name, image in serial.items():
+        assert image.max() > 100 and (image.max(axis=-1) > 10).mean() > 0.2, f"{name}: framing"
+    worst = {}
+    for ranks in (2, 3, 4):
+        parallel = seam_images(seam_grids, f"seam_np{ranks}", ranks)
+        for name, image in parallel.items():
+            err = np.abs(image - serial[name])
+            worst[(name, ranks)] = (err.max(), int((err.max(axis=-1) > SEAM_TOL).sum()))
+    figures("P seams", ", ".join(f"{n} np{r} max {e:.0f}/255" for (n, r), (e, _) in worst.items()))
+    bad = {key: v for key, v in worst.items() if v[0] > SEAM_TOL}
+    assert not bad, f"parallel vs serial beyond {SEAM_TOL}/255 (max, pixels): {bad}"
 
 
 @pytest.mark.parametrize(
