@@ -224,7 +224,8 @@ def test04_two_ranks_equal_serial(serial):
         f"2 ranks vs serial: max {err.max():.1f}/255 (tolerance {MPI_TOL_MAX}), "
         f"mean {err.mean():.3f}/255 (tolerance {MPI_TOL_MEAN})")
     # Every rank's timer log, gathered by ParaView to rank 0, has the mapper's entries: both
-    # ranks rendered with ME-Ray, and their parts together are the whole grid.
+    # ranks rendered with ME-Ray, and their parts together cover the whole grid: each has the
+    # cells of its region and those straddling its faces (duplicated boundary cells).
     logs = record["timer_logs"]["first"]
     assert sorted(logs) == ["0", "1"], f"timer logs of ranks {sorted(logs)}"
     counts = {}
@@ -237,7 +238,8 @@ def test04_two_ranks_equal_serial(serial):
         assert marks, f"rank {rank}: no ME-Ray rank entry in its timer log"
         counts[rank] = [int(v) for v in marks[-1].groups()]
     cells = [c[0] for c in counts.values()]
-    assert sum(cells) == 40000 and min(cells) > 0, f"cells per rank {cells}, not 40,000 split"
+    assert 40000 <= sum(cells) <= 46000 and max(cells) < 40000, (
+        f"cells per rank {cells}: not 40,000 split with a layer of shared boundary cells")
     assert all(c[1] > 0 and c[2] > 0 for c in counts.values()), f"rays, peak KiB: {counts}"
 
 
@@ -496,6 +498,13 @@ def test10_gui_drag_then_still_frame(slow_gui, figures):
         time.sleep(0.4)
         gui.x.xdotool("mousemove", x + 20 * step, y + 4 * step)
     gui.x.xdotool("mouseup", "1")
+    released = time.time()
+    # The still frame after the drag takes seconds (more on a loaded machine): wait for it.
+    deadline = time.monotonic() + 240
+    while not any(f["time"] > released and f["sample_distance"] == 1.0 for f in gui.frames()):
+        assert time.monotonic() < deadline, f"no still frame after the drag:\n{gui.output()}"
+        assert gui.process.poll() is None, f"paraview exited:\n{gui.output()}"
+        time.sleep(0.5)
     frames = gui.settle()[len(before):]
     moved = [f for prev, f in zip(before[-1:] + frames, frames) if f["camera"] != prev["camera"]]
     spacing = [f["sample_distance"] for f in moved]
@@ -522,7 +531,7 @@ def test11_gui_window_screenshot(gui, figures):
     its left panels widened (a drag of the splitter) and the Properties panel scrolled to Select
     Mapper and the ME-Ray group: the view, now of another size, still equals the VTK module's
     picture within GUI_TOL. The screen is kept as OUT/paraview_gui.png; with MERAY_UPDATE_DOCS=1
-    also as docs/paraview_gui.png, the README's picture."""
+    also as docs/paraview-gui.png, the README's picture."""
     gui.settle()
     found = subprocess.run(["xdotool", "search", "--onlyvisible", "--name", "^ParaView 5"],
                            env=gui.x.env(), capture_output=True, text=True, timeout=60)
@@ -549,7 +558,7 @@ def test11_gui_window_screenshot(gui, figures):
     err = np.abs(view - reference)
     save_png(screen, OUT / "paraview_gui.png")
     if os.environ.get("MERAY_UPDATE_DOCS") == "1":
-        save_png(screen, SOURCE / "docs" / "paraview_gui.png")
+        save_png(screen, SOURCE / "docs" / "paraview-gui.png")
     figures("P GUI window (screen)", f"view {w} x {h} px: max |screen - VTK module| {err.max():.2f}/255")
     assert err.max() <= GUI_TOL, f"max |screen - VTK module| {err.max():.2f}/255; tolerance {GUI_TOL}/255"
     trouble = [line for line in gui.output().splitlines() if GL_TROUBLE.search(line)]
