@@ -3,7 +3,7 @@ over MPI ranks, on the tetrahedralised Wavelet (Plugin/Testing/Python/paraview_s
 
   PYTHONPATH=build/lib/python3/dist-packages:build/lib /usr/bin/python3 scripts/paraview_benchmark.py
       [--extent 10] [--size 256] [--ranks 1 2] [--mappers ME-Ray "Bunyk ray cast" ...] [--frames 3]
-      [--frames-for "Z sweep=1"] [--out docs/paraview]
+      [--frames-for "Z sweep=1"] [--out docs/paraview-accuracy]
 
 Every image is compared with the serial ME-Ray image of the Reference integrator (adaptive
 quadrature, the exact one) and each parallel image with its own serial image. Writes
@@ -70,7 +70,8 @@ def main():
     parser.add_argument("--frames", type=int, default=3, help="later frames timed per run")
     parser.add_argument("--frames-for", action="append", default=[], metavar="MAPPER=N",
                         help="fewer later frames for a slow mapper, e.g. 'Z sweep=1'")
-    parser.add_argument("--out", default=str(ROOT / "docs" / "paraview"))
+    # Not docs/paraview: that is the write-up that cites this study.
+    parser.add_argument("--out", default=str(ROOT / "docs" / "paraview-accuracy"))
     parser.add_argument("--work", default=str(ROOT / "build" / "paraview-benchmark"),
                         help="where the pvbatch images and records go")
     args = parser.parse_args()

@@ -15,6 +15,7 @@ runs towards +x and +y, so it meets the boxes in the order (x-, y-), then (x+, y
 (never both: it crosses each cut plane once), then (x+, y+). With the eye in a cut plane
 (perspective), a ray lies on one side of it: only one box contributes to each pixel.
 """
+import itertools
 import os
 
 import numpy as np
@@ -218,3 +219,51 @@ def test04_clip_box_outside_gives_nothing(delaunay, tools):
     empty = render(m, prop, cam, (100.0, 200.0, -INF, INF, -INF, INF))
     assert np.abs(empty).max() == 0.0, "a box beside the mesh integrates nothing"
     assert np.array_equal(render(m, prop, cam), whole), "clipping off: the whole again"
+
+
+def test05_byte_images_of_three_regions(limb, tools, figures):
+    """Where a ray crosses three regions (an oblique view of the limb cut in x, and its lower
+    half in y, as ParaView's k-d tree cuts it for 3 ranks), the regions' images composited in
+    float equal the whole within EXACT_TOL; rounded to bytes and composited in bytes (rounding
+    after every step, as a compositor of byte images does at best), within 2/255 of the whole
+    image rounded (measured 2). So the 3/255 ParaView shows at 3 ranks on 34 pixels of the limb
+    (docs/paraview.md) is its compositing's, not the rays'."""
+    from vtkmodules.vtkFiltersCore import vtkCellDataToPointData
+
+    to_points = vtkCellDataToPointData()
+    to_points.SetInputData(limb)
+    to_points.Update()
+    grid = to_points.GetOutput()
+    grid.GetPointData().SetActiveScalars("chem_0")
+    lo, hi = grid.GetPointData().GetArray("chem_0").GetRange()
+    prop = tools.make_property((lo, hi), 1.0, tools.diagonal(grid.GetBounds()) / 6)
+    cam = tools.camera(grid.GetBounds(), 30.0, 20.0, False)
+    m = make_mapper(grid, meray.vtkMERayVolumeMapper.PREINTEGRATED_INTEGRATOR,
+                    meray.vtkMERayVolumeMapper.EME, 1)
+    m.SetScalarModeToUsePointFieldData()
+    m.SelectScalarArray("chem_0")
+    whole = render(m, prop, cam)
+    cx, cy = cuts_through(grid, 0.5, 0.5)
+    regions = [(-INF, cx, -INF, cy, -INF, INF), (-INF, cx, cy, INF, -INF, INF),
+               (cx, INF, -INF, INF, -INF, INF)]
+    parts = [render(m, prop, cam, box) for box in regions]
+    to_bytes = lambda x: np.floor(np.clip(x, 0.0, 1.0) * 255.0 + 0.5) / 255.0  # noqa: E731
+    # Each pixel's regions in its ray's order: the order whose float composite is the whole.
+    best_float = np.full(whole.shape[:2], np.inf)
+    best_bytes = np.zeros_like(whole)
+    for order in itertools.permutations(range(3)):
+        acc, acc_bytes = np.zeros_like(whole), np.zeros_like(whole)
+        for k in reversed(order):
+            acc = over(parts[k], acc)
+            acc_bytes = to_bytes(over(to_bytes(parts[k]), acc_bytes))
+        err = np.abs(acc - whole).max(axis=-1)
+        better = err < best_float
+        best_float = np.where(better, err, best_float)
+        best_bytes = np.where(better[..., None], acc_bytes, best_bytes)
+    three = int((np.stack([p[..., 3] > 1e-3 for p in parts]).sum(axis=0) == 3).sum())
+    byte_err = np.abs(best_bytes - to_bytes(whole)).max() * 255.0
+    figures("C three regions in bytes", f"{three} pixels see three regions: float composite "
+            f"{best_float.max():.1e}, byte composite {byte_err:.0f}/255 off the whole")
+    assert three > 20, f"{three} pixels whose ray crosses three regions: the view's framing"
+    assert best_float.max() <= PREINTEGRATED_TOL, f"float composite {best_float.max():.2e}"
+    assert byte_err <= 2.0 + 1e-6, f"byte composite {byte_err:.2f}/255; tolerance 2/255"
