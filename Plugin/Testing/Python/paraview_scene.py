@@ -31,10 +31,12 @@ from paraview.simple import (
     GetActiveViewOrCreate,
     GetColorTransferFunction,
     GetOpacityTransferFunction,
+    Hide,
     Render,
     SaveData,
     SaveScreenshot,
     Show,
+    Slice,
     Tetrahedralize,
     Wavelet,
     _DisableFirstRenderCameraReset,
@@ -56,6 +58,9 @@ parser.add_argument("--gui", action="store_true",
                     help="render in the GUI's view, log its frames, leave the GUI running")
 parser.add_argument("--background", type=int, nargs=3, default=[0, 0, 0],
                     help="the view's background colour in bytes")
+parser.add_argument("--slice", type=float,
+                    help="an opaque plane x = SLICE through the volume; also PREFIX_slice.png, "
+                         "the plane alone")
 parser.add_argument("--timer-log", action="store_true",
                     help="record every rank's timer log per phase and memory use")
 # The GUI runs a --script without arguments: they come from the environment then.
@@ -155,6 +160,18 @@ def plain(value):
     return values[0] if len(values) == 1 else values
 
 
+plane = None
+if args.slice is not None:
+    # Opaque geometry in the same view: the rays must stop at its depth (the z-buffer).
+    plane = Slice(Input=wavelet)
+    plane.SliceType = "Plane"
+    plane.SliceType.Origin = [args.slice, 0.0, 0.0]
+    plane.SliceType.Normal = [1.0, 0.0, 0.0]
+    plane_display = Show(plane, view)
+    ColorBy(plane_display, None)
+    plane_display.AmbientColor = [0.2, 0.8, 0.2]
+    plane_display.DiffuseColor = [0.2, 0.8, 0.2]
+
 # paraview.simple's first Render() renders, fits the camera to the data and renders again:
 # fitting it first gives the same camera with one render.
 view.ResetCamera()
@@ -177,6 +194,11 @@ for _ in range(args.frames):
 if not args.gui:
     SaveScreenshot(args.out + ".png", view, ImageResolution=list(args.size),
                    TransparentBackground=0)
+if plane is not None:
+    Hide(grid, view)
+    SaveScreenshot(args.out + "_slice.png", view, ImageResolution=list(args.size),
+                   TransparentBackground=0)
+    Show(grid, view)
 camera = view.GetActiveCamera()
 record = {
     "representation_ok": representation_ok,

@@ -80,7 +80,7 @@ def window_bytes(rgba):
 
 
 def vtk_module_float(grid_path, record, integrator=meray.vtkMERayVolumeMapper.PREINTEGRATED_INTEGRATOR,
-                     camera=None):
+                     camera=None, clip=None):
     """The same scene with the VTK module: same grid, transfer functions, camera (the record's,
     or `camera` in the record's form) and size. Premultiplied float RGBA, (h, w, 4), rows top
     first."""
@@ -92,6 +92,9 @@ def vtk_module_float(grid_path, record, integrator=meray.vtkMERayVolumeMapper.PR
     mapper.SetScalarModeToUsePointFieldData()
     mapper.SelectScalarArray("RTData")
     mapper.SetIntegrator(integrator)
+    if clip is not None:
+        mapper.RayClippingOn()
+        mapper.SetRayClipBox(*clip)
     lo, hi = record["range"]
     color = vtk.vtkColorTransferFunction()
     color.AddRGBPoint(lo, 0.1, 0.2, 0.9)
@@ -192,6 +195,30 @@ def test03_settings_from_python_take_effect(serial):
     me, record = scene("me", "--set", "MERayMode=ME")
     assert record["properties"]["MERayMode"] == "ME"
     assert np.abs(me - default).max() <= 1.0, "ME and EME: the same image within 1/255"
+
+
+def test13_opaque_slice_stops_the_rays(serial, figures):
+    """An opaque slice through the volume in the same pvbatch view (x = 2, the camera on the
+    +x side): where the plane is, the picture is the volume in front of it (the VTK module's
+    render clipped to x >= 2) over the plane's colour (the plane rendered alone); elsewhere the
+    whole volume. Every pixel within WINDOW_TOL + 1 bytes (the plane's shading and the volume's
+    two roundings)."""
+    image, record = scene("slice", "--slice", "2")
+    plane = read_png(OUT / "slice_slice.png")
+    on_plane = plane.max(axis=-1) > 0
+    whole = vtk_module_float(OUT / "serial.vtu", record)
+    front = vtk_module_float(OUT / "serial.vtu", record,
+                             clip=(2.0, float("inf"), -float("inf"), float("inf"),
+                                   -float("inf"), float("inf")))
+    expected = np.where(on_plane[..., None],
+                        front[..., :3] + (1.0 - front[..., 3:4]) * plane / 255.0, whole[..., :3])
+    expected = np.floor(np.clip(expected, 0.0, 1.0) * 255.0 + 0.5)
+    err = np.abs(image - expected)
+    hidden = on_plane & (np.abs(whole[..., :3] - front[..., :3]).max(axis=-1) > 10 / 255)
+    figures("P opaque slice", f"{int(on_plane.sum())} plane pixels ({int(hidden.sum())} where "
+            f"it hides > 10/255 of the volume): max |pvbatch - model| {err.max():.0f}/255")
+    assert on_plane.sum() > 2000 and hidden.sum() > 500, "the plane must hide part of the volume"
+    assert err.max() <= WINDOW_TOL + 1, f"max |pvbatch - model| {err.max():.0f}/255"
 
 
 def test08_interactive_renders_cast_fewer_rays():
