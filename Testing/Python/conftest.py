@@ -297,6 +297,23 @@ def luminance(rgba):
     return rgba[..., :3].mean(axis=-1)
 
 
+def plane_actor(plane_z):
+    """A black, unlit, opaque rectangle [-2, 0] x [-2, 2] in the plane z = plane_z."""
+    from vtkmodules.vtkFiltersSources import vtkPlaneSource
+    from vtkmodules.vtkRenderingCore import vtkActor, vtkPolyDataMapper
+
+    plane = vtkPlaneSource()
+    plane.SetOrigin(-2.0, -2.0, plane_z)
+    plane.SetPoint1(0.0, -2.0, plane_z)
+    plane.SetPoint2(-2.0, 2.0, plane_z)
+    actor = vtkActor()
+    actor.SetMapper(vtkPolyDataMapper())
+    actor.GetMapper().SetInputConnection(plane.GetOutputPort())
+    actor.GetProperty().SetColor(0.0, 0.0, 0.0)
+    actor.GetProperty().LightingOff()
+    return actor
+
+
 def camera(bounds, azimuth, elevation, parallel, zoom=1.0, view_angle=30.0):
     return meray.fit_camera(bounds, azimuth=azimuth, elevation=elevation, zoom=zoom,
                             parallel=parallel, view_angle=view_angle)
@@ -316,6 +333,7 @@ _TOOLS = types.SimpleNamespace(
     rmse=rmse,
     luminance=luminance,
     camera=camera,
+    plane_actor=plane_actor,
 )
 
 

@@ -573,24 +573,11 @@ def expected_alpha(cam, size, plane_z):
     return (1.0 - np.exp(-SIGMA * length)).reshape(size, size)[::-1]
 
 
-def plane_actor(plane_z):
-    plane = vtkPlaneSource()
-    plane.SetOrigin(-2.0, -2.0, plane_z)
-    plane.SetPoint1(0.0, -2.0, plane_z)
-    plane.SetPoint2(-2.0, 2.0, plane_z)
-    actor = vtkActor()
-    actor.SetMapper(vtkPolyDataMapper())
-    actor.GetMapper().SetInputConnection(plane.GetOutputPort())
-    actor.GetProperty().SetColor(0.0, 0.0, 0.0)
-    actor.GetProperty().LightingOff()
-    return actor
-
-
 def render_with_plane(tools, grid, cam, plane_z, intermix):
     m = mapper_for(grid)
     m.SetIntermixIntersectingGeometry(intermix)
     win = tools.Window(GEO_SIZE)
-    win.renderer.AddActor(plane_actor(plane_z))
+    win.renderer.AddActor(tools.plane_actor(plane_z))
     win.add_volume(m, tools.constant_property((0.0, 2.0), SIGMA))
     image = win.render(cam)
     win.close()

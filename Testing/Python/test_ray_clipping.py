@@ -226,7 +226,8 @@ def test05_byte_images_of_three_regions(limb, tools, figures):
     half in y, as ParaView's k-d tree cuts it for 3 ranks), the regions' images composited in
     float equal the whole within EXACT_TOL; rounded to bytes and composited in bytes (rounding
     after every step, as a compositor of byte images does at best), within 2/255 of the whole
-    image rounded (measured 2). So the 3/255 ParaView shows at 3 ranks on 34 pixels of the limb
+    image rounded (measured 2); with an integer over that truncates, as a byte compositor may,
+    within 3/255. So the 3/255 ParaView shows at 3 ranks on 34 pixels of the limb
     (docs/paraview.md) is its compositing's, not the rays'."""
     from vtkmodules.vtkFiltersCore import vtkCellDataToPointData
 
@@ -250,20 +251,27 @@ def test05_byte_images_of_three_regions(limb, tools, figures):
     to_bytes = lambda x: np.floor(np.clip(x, 0.0, 1.0) * 255.0 + 0.5) / 255.0  # noqa: E731
     # Each pixel's regions in its ray's order: the order whose float composite is the whole.
     best_float = np.full(whole.shape[:2], np.inf)
-    best_bytes = np.zeros_like(whole)
+    best_bytes, best_truncated = np.zeros_like(whole), np.zeros_like(whole)
     for order in itertools.permutations(range(3)):
-        acc, acc_bytes = np.zeros_like(whole), np.zeros_like(whole)
+        acc, acc_bytes, acc_truncated = (np.zeros_like(whole) for _ in range(3))
         for k in reversed(order):
             acc = over(parts[k], acc)
             acc_bytes = to_bytes(over(to_bytes(parts[k]), acc_bytes))
+            # An integer over that truncates, dst * (255 - src_a) / 255 + src, in bytes.
+            src = to_bytes(parts[k]) * 255.0
+            acc_truncated = np.floor(acc_truncated * (255.0 - src[..., 3:4]) / 255.0) + src
         err = np.abs(acc - whole).max(axis=-1)
         better = err < best_float
         best_float = np.where(better, err, best_float)
         best_bytes = np.where(better[..., None], acc_bytes, best_bytes)
+        best_truncated = np.where(better[..., None], acc_truncated, best_truncated)
     three = int((np.stack([p[..., 3] > 1e-3 for p in parts]).sum(axis=0) == 3).sum())
     byte_err = np.abs(best_bytes - to_bytes(whole)).max() * 255.0
+    truncated_err = np.abs(best_truncated - to_bytes(whole) * 255.0).max()
     figures("C three regions in bytes", f"{three} pixels see three regions: float composite "
-            f"{best_float.max():.1e}, byte composite {byte_err:.0f}/255 off the whole")
+            f"{best_float.max():.1e}, byte composite {byte_err:.0f}/255 off the whole "
+            f"({truncated_err:.0f}/255 with a truncating integer over)")
     assert three > 20, f"{three} pixels whose ray crosses three regions: the view's framing"
     assert best_float.max() <= PREINTEGRATED_TOL, f"float composite {best_float.max():.2e}"
     assert byte_err <= 2.0 + 1e-6, f"byte composite {byte_err:.2f}/255; tolerance 2/255"
+    assert truncated_err <= 3.0, f"truncating composite {truncated_err:.0f}/255"

@@ -28,8 +28,6 @@ import meray
 import xscreen
 from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.vtkCommonDataModel import vtkImageData
-from vtkmodules.vtkFiltersSources import vtkPlaneSource
-from vtkmodules.vtkRenderingCore import vtkActor, vtkPolyDataMapper
 from vtkmodules.vtkRenderingVolume import (
     vtkUnstructuredGridHomogeneousRayIntegrator,
     vtkUnstructuredGridVolumeRayCastMapper,
@@ -261,16 +259,8 @@ def test07_screen_with_opaque_geometry(box, tools, figures):
     test_mapper's test11 checks against the analytic path lengths."""
     prop = tools.constant_property((0.0, 2.0), SIGMA)
     cam = oblique_camera(tools, box)
-    plane = vtkPlaneSource()
-    plane.SetOrigin(-2.0, -2.0, 0.3)
-    plane.SetPoint1(0.0, -2.0, 0.3)
-    plane.SetPoint2(-2.0, 2.0, 0.3)
-    actor = vtkActor()
-    actor.SetMapper(vtkPolyDataMapper())
-    actor.GetMapper().SetInputConnection(plane.GetOutputPort())
-    actor.GetProperty().SetColor(0.0, 0.0, 0.0)
-    actor.GetProperty().LightingOff()
-    screen, readback, free = screen_and_float(tools, box, prop, cam, (0.0, 0.0, 0.0), actor=actor)
+    screen, readback, free = screen_and_float(tools, box, prop, cam, (0.0, 0.0, 0.0),
+                                              actor=tools.plane_actor(0.3))
     shortened = (free[..., 0] - screen[..., 0]) > 5.0 / 255
     excess = (screen[..., 0] - free[..., 0]).max()
     figures("W screen with a plane",
