@@ -327,6 +327,33 @@ def test12_ranks_equal_serial_at_the_seams(seam_grids, figures):
     assert not bad, f"parallel vs serial beyond {SEAM_TOL}/255 (max, pixels): {bad}"
 
 
+def test14_seams_study_runs(figures):
+    """scripts/paraview_seams.py --quick (the worst case at 2 ranks, 160², ME-Ray and Projected
+    tetra) runs through and writes its report, and in it ME-Ray's parallel image equals its
+    serial one within SEAM_TOL where Projected tetra's, with each cell on one rank, does not
+    (measured 19/255 at 400²)."""
+    out = OUT / "seams-study"
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    env["MERAY_BUILD_DIR"] = str(BUILD)
+    result = subprocess.run(
+        [sys.executable, str(SOURCE / "scripts" / "paraview_seams.py"), "--quick",
+         "--mappers", "ME-Ray", "Projected tetra", "--output-dir", str(out)],
+        env=env, capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, f"paraview_seams.py failed:\n{result.stderr[-3000:]}"
+    doc = json.loads((out / "paraview_seams.json").read_text())
+    assert (out / "paraview_seams.md").read_text().startswith("`"), "the report's command line"
+    runs = doc["scenes"]["worst"]["runs"]
+    parallel = [run for run in (runs.values() if isinstance(runs, dict) else runs)
+                if run.get("ranks") == 2]
+    assert parallel, f"no 2-rank run in {list(runs)}"
+    mappers = parallel[0]["mappers"]
+    me, pt = mappers["ME-Ray"]["vs_serial"]["max"], mappers["Projected tetra"]["vs_serial"]["max"]
+    figures("P seams study --quick", f"worst case, 2 ranks: ME-Ray {me:.0f}/255, Projected tetra "
+            f"{pt:.0f}/255")
+    assert me <= SEAM_TOL, f"ME-Ray 2 ranks vs serial {me}/255; tolerance {SEAM_TOL}"
+    assert pt > SEAM_TOL, f"Projected tetra {pt}/255: the scene no longer has a seam to get wrong"
+
+
 @pytest.mark.parametrize(
     "case, message",
     [
