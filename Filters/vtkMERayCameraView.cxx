@@ -124,10 +124,13 @@ float vtkMERayCameraView::NearestWindowDepth(vtkCamera* camera, vtkVolume* vol, 
       1.0 };
     double out[4];
     worldToNdc->MultiplyPoint(corner, out);
-    if (out[3] != 0.0)
+    if (!(out[3] > 0.0))
     {
-      minimum = std::min(minimum, out[2] / out[3]);
+      // A corner at or behind the eye: the volume may reach the near plane, so test there
+      // (geometry in front of the rays still stops them through the depth limits).
+      return 0.0f;
     }
+    minimum = std::min(minimum, out[2] / out[3]);
   }
   return static_cast<float>(std::max(0.0, minimum));
 }

@@ -429,8 +429,14 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     this->Fail("Render needs a renderer and a volume");
     return;
   }
-  // Before anything that may report progress (the input's update, the topology, the rays).
+  // Before anything that may report progress (the input's update, the topology, the rays);
+  // every way out sets the window's GL state back (Draw() does it first, the guard then none).
   in.WindowImage.Capture(ren);
+  struct RestoreOnExit
+  {
+    vtkMERayWindowImage& Image;
+    ~RestoreOnExit() { this->Image.Restore(); }
+  } restoreOnExit{ in.WindowImage };
   if (auto* alg = this->GetInputAlgorithm())
   {
     alg->UpdateWholeExtent();

@@ -8,6 +8,7 @@
 #include "vtkRenderer.h"
 #include "vtkShaderProgram.h"
 #include "vtkTextureObject.h"
+#include "vtkWeakPointer.h"
 #include "vtk_glew.h"
 
 #include <algorithm>
@@ -58,14 +59,11 @@ struct vtkMERayWindowImage::Internals
   vtkNew<vtkTextureObject> Texture;
   vtkNew<vtkTextureObject> Under; // the framebuffer's pixels under the viewport
   std::unique_ptr<vtkOpenGLQuadHelper> Quad;
-  vtkOpenGLRenderWindow* QuadWindow = nullptr; // the window Quad was built in
+  vtkWeakPointer<vtkOpenGLRenderWindow> QuadWindow; // the window Quad was built in
 
-  // What the renderer had set up when its volume pass reached the mapper.
-  vtkOpenGLRenderWindow* CapturedWindow = nullptr;
-  GLint DrawFramebuffer = 0, ReadFramebuffer = 0;
-  int Viewport[4] = { 0, 0, 0, 0 };
-  int Scissor[4] = { 0, 0, 0, 0 };
-  bool ScissorTest = false;
+  // The window whose GL state Capture() pushed (vtkOpenGLState::Push), until Restore() pops it.
+  vtkWeakPointer<vtkOpenGLRenderWindow> CapturedWindow;
+  bool Pushed = false;
 
   std::vector<float> Tile; // a tile's texels when the viewport exceeds the largest texture
 };
@@ -87,41 +85,37 @@ vtkMERayWindowImage::~vtkMERayWindowImage() = default;
 void vtkMERayWindowImage::Capture(vtkRenderer* ren)
 {
   Internals& in = *this->Internal;
+  this->Restore(); // a Capture() never restored (cannot happen with the mapper's guard)
   in.CapturedWindow = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
   if (in.CapturedWindow)
   {
-    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &in.DrawFramebuffer);
-    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &in.ReadFramebuffer);
-    vtkOpenGLState* state = in.CapturedWindow->GetState();
-    state->vtkglGetIntegerv(GL_VIEWPORT, in.Viewport);
-    state->vtkglGetIntegerv(GL_SCISSOR_BOX, in.Scissor);
-    in.ScissorTest = state->GetEnumState(GL_SCISSOR_TEST);
+    in.CapturedWindow->GetState()->Push();
+    in.Pushed = true;
   }
 }
 
 //------------------------------------------------------------------------------
-void vtkMERayWindowImage::Restore(vtkOpenGLRenderWindow* window)
+void vtkMERayWindowImage::Restore()
 {
   Internals& in = *this->Internal;
-  // Two ways the bindings change under the rays: Qt making its widget's context current binds
-  // the widget's framebuffer behind VTK's state cache, and Qt repainting the widget blits into
-  // it through the cache. Either way the actual binding and the cache are set back together.
-  GLint draw = 0, read = 0;
-  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw);
-  glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read);
-  unsigned int cachedDraw = 0, cachedDrawBuffer = 0;
-  vtkOpenGLState* state = window->GetState();
-  state->GetCurrentDrawFramebufferState(cachedDraw, cachedDrawBuffer);
-  if (draw != in.DrawFramebuffer || read != in.ReadFramebuffer ||
-    cachedDraw != static_cast<unsigned int>(in.DrawFramebuffer))
+  if (!in.Pushed)
   {
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, static_cast<GLuint>(in.DrawFramebuffer));
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(in.ReadFramebuffer));
-    state->ResetFramebufferBindings();
+    return;
   }
-  state->vtkglViewport(in.Viewport[0], in.Viewport[1], in.Viewport[2], in.Viewport[3]);
-  state->vtkglScissor(in.Scissor[0], in.Scissor[1], in.Scissor[2], in.Scissor[3]);
-  state->SetEnumState(GL_SCISSOR_TEST, in.ScissorTest);
+  in.Pushed = false;
+  vtkOpenGLRenderWindow* window = in.CapturedWindow;
+  if (!window)
+  {
+    return; // the window went away with its context and state
+  }
+  // What may have happened under the rays: Qt made its own context current, bound its widget's
+  // framebuffer behind VTK's state cache, or repainted the widget (a state Reset and a blit).
+  // Pop sets GL and the cache back to what Capture() pushed, framebuffers included.
+  if (!window->IsCurrent())
+  {
+    window->MakeCurrent();
+  }
+  window->GetState()->Pop();
 }
 
 //------------------------------------------------------------------------------
@@ -135,22 +129,28 @@ bool vtkMERayWindowImage::Draw(
     error = "the render window is not an OpenGL render window: nothing drawn";
     return false;
   }
+  // A quad built in another window that still exists is released in that window's context,
+  // before this one's state is restored (making a Qt window current rebinds its framebuffer).
+  if (in.Quad && in.QuadWindow && in.QuadWindow != window)
+  {
+    vtkOpenGLRenderWindow* old = in.QuadWindow;
+    old->MakeCurrent();
+    this->ReleaseGraphicsResources(old);
+  }
+  if (in.Quad && (!in.QuadWindow || !in.Quad->Program))
+  {
+    in.Quad.reset(); // its window and context are gone, and its GL objects with them
+  }
   // The rays' progress observers may have run another context's drawing (see the class doc).
-  if (!window->IsCurrent())
+  if (in.CapturedWindow == window)
+  {
+    this->Restore();
+  }
+  else if (!window->IsCurrent())
   {
     window->MakeCurrent();
   }
-  if (window == in.CapturedWindow)
-  {
-    this->Restore(window);
-  }
-  in.CapturedWindow = nullptr;
 
-  // A quad whose window went away (its program released with it) is built again.
-  if (in.Quad && (in.QuadWindow != window || !in.Quad->Program))
-  {
-    this->ReleaseGraphicsResources(in.QuadWindow);
-  }
   if (!in.Quad)
   {
     in.Quad.reset(new vtkOpenGLQuadHelper(window, nullptr, FragmentShader, ""));

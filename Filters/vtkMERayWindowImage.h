@@ -10,16 +10,18 @@
  * blend rounded once (GL's own blending into 8-bit buffers would round the image to bytes
  * first); where the framebuffer cannot be copied (multisampled, or read and draw framebuffers
  * differ) GL blends (`GL_ONE, GL_ONE_MINUS_SRC_ALPHA`). With a depth in [0, 1] the quad is
- * depth-tested there without writing depth (opaque geometry in front hides the volume). Every
- * GL setting it changes is restored through the window's vtkOpenGLState. Viewports wider or
+ * depth-tested there without writing depth (opaque geometry in front hides the volume). The
+ * blend and depth settings it changes are restored through the window's vtkOpenGLState; like
+ * VTK's own passes it leaves its program bound. Viewports wider or
  * taller than the largest texture are drawn in tiles.
  *
  * Capture() must be called before the rays are cast: a ProgressEvent observer may run a GUI's
  * event loop (ParaView's Qt client does), whose widgets then make their own GL context
- * current, bind their own framebuffer or repaint the view's widget (a blit through VTK's state
- * into the widget's framebuffer). Draw() makes the window's context current again and sets the
- * framebuffers, viewport and scissor back to what Capture() saw, in GL and in VTK's state cache
- * alike, so the picture goes where the rest of VTK's frame goes. VTK 9.1's vtkOpenGLRayCastImageDisplayHelper did neither, which left ParaView's GUI
+ * current, bind their own framebuffer or repaint the view's widget (a state reset and a blit
+ * into the widget's framebuffer). Capture() pushes the GL state VTK tracks; Draw() (or
+ * Restore(), when a render ends without drawing) makes the window's context current again and
+ * pops it, in GL and in VTK's state cache alike, so the picture and the rest of VTK's frame go
+ * where they went before the rays. VTK 9.1's vtkOpenGLRayCastImageDisplayHelper did neither, which left ParaView's GUI
  * view empty ("Invalid operation") with ME-Ray and with VTK's own Bunyk mapper.
  *
  * A plain C++ class, not wrapped: vtkMERayVolumeMapper's private helper.
@@ -44,8 +46,14 @@ public:
   vtkMERayWindowImage(const vtkMERayWindowImage&) = delete;
   vtkMERayWindowImage& operator=(const vtkMERayWindowImage&) = delete;
 
-  /// Records the framebuffers `ren`'s window draws into now (its context is current).
+  /// Saves the GL state of `ren`'s window as VTK tracks it (vtkOpenGLState::Push; its context
+  /// is current): framebuffers, viewport, scissor, blending, depth, program, textures.
   void Capture(vtkRenderer* ren);
+
+  /// Makes the captured window's context current again and sets its GL state back to what
+  /// Capture() saved (vtkOpenGLState::Pop); nothing when there is nothing captured. Draw()
+  /// calls it first; a render that ends without drawing must call it too.
+  void Restore();
 
   /// Blends `rgba` (`width` x `height`, the renderer's viewport in pixels) over the window's
   /// framebuffer; `depth` in [0, 1] is the window depth to test at, below 0 none. False, with
@@ -56,8 +64,6 @@ public:
   void ReleaseGraphicsResources(vtkWindow* win);
 
 private:
-  // Sets the framebuffers, viewport and scissor back to what Capture() saw.
-  void Restore(vtkOpenGLRenderWindow* window);
   // Copies the framebuffer under the viewport into a texture, for the blend in the shader;
   // false where it cannot be copied (the blend is then GL's).
   bool CopyUnder(vtkOpenGLRenderWindow* window, const int viewport[4]);

@@ -224,7 +224,8 @@ def test04_clip_box_outside_gives_nothing(delaunay, tools):
 def test05_byte_images_of_three_regions(limb, tools, figures):
     """Where a ray crosses three regions (an oblique view of the limb cut in x, and its lower
     half in y, as ParaView's k-d tree cuts it for 3 ranks), the regions' images composited in
-    float equal the whole within EXACT_TOL; rounded to bytes and composited in bytes (rounding
+    float equal the whole within PREINTEGRATED_TOL (each pixel in the region order that fits it
+    best: its ray's order; a wrong clip fits in no order); rounded to bytes and composited in bytes (rounding
     after every step, as a compositor of byte images does at best), within 2/255 of the whole
     image rounded (measured 2); with an integer over that truncates, as a byte compositor may,
     within 3/255. So the 3/255 ParaView shows at 3 ranks on 34 pixels of the limb

@@ -220,7 +220,9 @@ def screen_and_float(tools, grid, prop, cam, background, sample_distance=1.0, ac
     win.add_volume(m, prop)
     try:
         readback = win.render(cam)
-        screen = xscreen.grab(os.environ["DISPLAY"], xscreen.window_id(win.window))
+        display = os.environ.get("DISPLAY")
+        assert display, "an on-screen window needs an X display (ctest runs this under xvfb-run)"
+        screen = xscreen.grab(display, xscreen.window_id(win.window))
     finally:
         win.close()
     assert m.GetLastErrorMessage() == "", m.GetLastErrorMessage()
@@ -264,8 +266,13 @@ def test07_screen_with_opaque_geometry(box, tools, figures):
     shortened = (free[..., 0] - screen[..., 0]) > 5.0 / 255
     excess = (screen[..., 0] - free[..., 0]).max()
     figures("W screen with a plane",
-            f"{int(shortened.sum())} pixels where the plane stops the rays; largest excess over "
-            f"the volume without it {excess * 255:.3f}/255")
+            f"{int(shortened.sum())} pixels where the plane stops the rays, "
+            f"{float((screen[..., 0][shortened] >= 2.0 / 255).mean()):.0%} of them with volume "
+            f"in front of it; largest excess over the volume without it {excess * 255:.3f}/255")
     assert np.array_equal(screen, readback[..., :3]), "the screen shows what the window read back"
     assert shortened.sum() > 1000, f"{int(shortened.sum())} > 1000 pixels cut by the plane"
+    # The volume in front of the plane stays: most cut pixels keep some of it (those where the
+    # plane passes in front of the whole box, beside it, keep none).
+    kept = float((screen[..., 0][shortened] >= 2.0 / 255).mean())
+    assert kept > 0.5, f"{kept:.0%} of the cut pixels keep volume in front of the plane"
     assert excess <= ROUNDING, f"the plane added volume: {excess * 255:.3f}/255 (tolerance 0.5)"

@@ -6,6 +6,7 @@ a forwarded display or a screenshot shows. `xwd` (package x11-apps) dumps them; 
 the dump (X Window Dump format, version 7) without any image library.
 """
 import os
+import select
 import struct
 import subprocess
 import time
@@ -79,12 +80,15 @@ class Xvfb:
         self.process = subprocess.Popen(
             ["Xvfb", "-displayfd", str(write), "-screen", "0", f"{width}x{height}x24",
              "-noreset", "-nolisten", "tcp"],
-            pass_fds=(write,), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+            pass_fds=(write,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         os.close(write)
         number = b""
         deadline = time.monotonic() + 30
-        with os.fdopen(read, "rb") as pipe:
-            while not number.endswith(b"\n") and time.monotonic() < deadline:
+        with os.fdopen(read, "rb", buffering=0) as pipe:
+            while not number.endswith(b"\n"):
+                left = deadline - time.monotonic()
+                if left <= 0 or not select.select([pipe], [], [], left)[0]:
+                    break
                 chunk = pipe.read(1)
                 if not chunk:
                     break

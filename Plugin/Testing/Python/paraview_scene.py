@@ -290,6 +290,8 @@ if args.interactive and args.mapper == "ME-Ray":
     record["still_render_after"] = last_render()
 if args.gui:
     log_frames(args.out + ".frames")  # before the record, which tells the test to start
-with open(args.out + ".json", "w") as f:
+# Written whole, then renamed: the GUI test starts reading as soon as the name exists.
+with open(args.out + ".json.part", "w") as f:
     json.dump(record, f, indent=1)
+os.replace(args.out + ".json.part", args.out + ".json")
 print("wrote", args.out + (".json" if args.gui else ".png"), flush=True)

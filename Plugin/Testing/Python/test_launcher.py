@@ -2,7 +2,8 @@
 the VTK-module build's lib/ (its VTK 9.1 libmerayFilters.so, as after building the README's C++
 consumer) and PYTHONPATH holding Debian's dist-packages (VTK 9.1's vtkmodules). Neither may
 reach ParaView (VTK 9.2): either one loaded into pvbatch crashes it. The plugin must render with
-ME-Ray exactly as in a clean environment, and the user's other paths must stay.
+ME-Ray exactly as in a clean environment, and the user's other paths must stay. A folder with
+another ParaView build of meray's libraries is dropped from LD_LIBRARY_PATH.
 
 Run by ctest from the plugin build (Plugin/Testing/CMakeLists.txt) with /usr/bin/python3:
   MERAY_SOURCE_DIR  the repository
@@ -11,6 +12,7 @@ Run by ctest from the plugin build (Plugin/Testing/CMakeLists.txt) with /usr/bin
 """
 import json
 import os
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -53,8 +55,12 @@ with open(record_path, "w") as f:
 '''
 
 VTK_MODULE_LIB = str(BUILD / "lib")
+# Another ParaView build of meray (a second checkout, an install): its -pv5.11 libraries have the
+# plugin's names, so on LD_LIBRARY_PATH they would be loaded instead of the plugin's own.
+OTHER_PLUGIN_LIB = OUT / "other-plugin-lib"
 CASES = {
     "ld_library_path": {"LD_LIBRARY_PATH": f"{VTK_MODULE_LIB}:{USER_LIB}"},
+    "other_plugin": {"LD_LIBRARY_PATH": f"{OTHER_PLUGIN_LIB}:{USER_LIB}"},
     "pythonpath": {"PYTHONPATH": f"{DEBIAN_SITE}:{USER_PYTHON}"},
     # What a user of the VTK module's Python and C++ API has set (README): both at once.
     "both": {
@@ -85,6 +91,11 @@ def scene(name, env_vars):
     OUT.mkdir(parents=True, exist_ok=True)
     USER_LIB.mkdir(exist_ok=True)
     USER_PYTHON.mkdir(exist_ok=True)
+    OTHER_PLUGIN_LIB.mkdir(exist_ok=True)
+    for library in PLUGIN_DIR.glob("libmeray*-pv*.so*"):
+        target = OTHER_PLUGIN_LIB / library.name
+        if not target.exists():
+            shutil.copy2(library, target)
     probe = OUT / "launcher_probe.py"
     probe.write_text(PROBE)
     prefix = OUT / name
@@ -139,9 +150,12 @@ def test02_user_environment(clean, case):
     assert image.shape == reference.shape and np.array_equal(image, reference), (
         f"{case}: image differs from the clean environment's in "
         f"{int((image != reference).any(axis=-1).sum())} pixels")
-    if "LD_LIBRARY_PATH" in env_vars:
-        # The VTK module's lib/ holds meray libraries: dropped; the rest stays, in order.
+    if case == "other_plugin":
+        # The other build's folder is dropped; the rest stays, in order.
         assert probe["LD_LIBRARY_PATH"] == str(USER_LIB), probe["LD_LIBRARY_PATH"]
+    elif "LD_LIBRARY_PATH" in env_vars:
+        # The VTK module's libmerayFilters.so has another name than the plugin's: it stays.
+        assert probe["LD_LIBRARY_PATH"] == env_vars["LD_LIBRARY_PATH"], probe["LD_LIBRARY_PATH"]
     else:
         assert probe["LD_LIBRARY_PATH"] is None, probe["LD_LIBRARY_PATH"]
     user_python = env_vars.get("PYTHONPATH")

@@ -423,14 +423,18 @@ class Gui:
         self.log = open(prefix.with_suffix(".log"), "w")
         self.process = subprocess.Popen([str(SOURCE / "bin" / "meray"), "paraview", str(SCENE)],
                                         env=env, stdout=self.log, stderr=subprocess.STDOUT)
-        record = prefix.with_suffix(".json")
-        deadline = time.monotonic() + 300
-        while not record.exists():
-            assert self.process.poll() is None, f"paraview exited ({self.process.returncode}):\n{self.output()}"
-            assert time.monotonic() < deadline, f"no scene after 300 s:\n{self.output()}"
-            time.sleep(0.5)
-        time.sleep(0.5)  # the file is written in one call; let it close
-        self.record = json.loads(record.read_text())
+        try:
+            record = prefix.with_suffix(".json")  # renamed into place once complete
+            deadline = time.monotonic() + 300
+            while not record.exists():
+                assert self.process.poll() is None, (
+                    f"paraview exited ({self.process.returncode}):\n{self.output()}")
+                assert time.monotonic() < deadline, f"no scene after 300 s:\n{self.output()}"
+                time.sleep(0.5)
+            self.record = json.loads(record.read_text())
+        except BaseException:
+            self.close()  # the GUI stays up by design: never leave it (or its X server) behind
+            raise
 
     def output(self):
         self.log.flush()
