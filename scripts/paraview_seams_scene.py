@@ -27,6 +27,7 @@ import hashlib
 import json
 import math
 import os
+import sys
 import time
 
 from paraview import servermanager
@@ -34,9 +35,6 @@ from vtkmodules.util import numpy_support
 from paraview.simple import (
     CellDatatoPointData,
     ColorBy,
-    CreateRenderView,
-    GetColorTransferFunction,
-    GetOpacityTransferFunction,
     LegacyVTKReader,
     Render,
     SaveScreenshot,
@@ -44,6 +42,10 @@ from paraview.simple import (
     XMLUnstructuredGridReader,
     _DisableFirstRenderCameraReset,
 )
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "Plugin",
+                                "Testing", "Python"))
+from pvscene import comparison_view, fixed_ramps  # noqa: E402
 
 DATA = os.environ.get("MERAY_DATA") or os.path.join(
     os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "Data")
@@ -153,26 +155,13 @@ if grid is not None and hasattr(grid, "GetCellType"):
         digest.update(numpy_support.vtk_to_numpy(data).tobytes())
     input_digest = digest.hexdigest()
 
-view = CreateRenderView()
-view.ViewSize = list(args.size)
-view.OrientationAxesVisibility = 0
-view.UseColorPaletteForBackground = 0
-view.Background = [0.0, 0.0, 0.0]
-# ParaView applies FXAA after compositing on ranks but before the volumes in serial: tens of
-# bytes at silhouettes that are no seam.
-view.UseFXAA = 0
+view = comparison_view(args.size)
 
 display = Show(source, view)
 representation_ok = bool(display.SetRepresentationType("Volume"))
 available = list(display.GetProperty("SelectMapper").Available)
 ColorBy(display, ("POINTS", array))
-color = GetColorTransferFunction(array)
-color.AutomaticRescaleRangeMode = "Never"
-color.ColorSpace = "RGB"
-color.Discretize = 0
-color.RGBPoints = [lo, 0.1, 0.2, 0.9, hi, 0.9, 0.4, 0.1]
-opacity = GetOpacityTransferFunction(array)
-opacity.Points = [lo, 0.0, 0.5, 0.0, hi, 1.0, 0.5, 0.0]
+fixed_ramps(array, lo, hi)
 centre = [(bounds[2 * i] + bounds[2 * i + 1]) / 2.0 for i in range(3)]
 sides = [bounds[2 * i + 1] - bounds[2 * i] for i in range(3)]
 unit_distance = (args.unit_distance or UNIT_DISTANCE[args.scene]) * max(sides)

@@ -13,16 +13,15 @@ import argparse
 
 from paraview.simple import (
     ColorBy,
-    CreateRenderView,
     Delete,
-    GetColorTransferFunction,
-    GetOpacityTransferFunction,
     Hide,
     Render,
     SaveScreenshot,
     Show,
     XMLUnstructuredGridReader,
 )
+
+from pvscene import comparison_view, fixed_ramps
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--out", required=True)
@@ -36,14 +35,7 @@ parser.add_argument("--set", action="append", default=[], help="display property
 args = parser.parse_args()
 camera = [float(v) for v in args.camera.split(",")]
 
-view = CreateRenderView()
-view.ViewSize = list(args.size)
-view.OrientationAxesVisibility = 0
-view.UseColorPaletteForBackground = 0
-view.Background = [0.0, 0.0, 0.0]
-# ParaView applies FXAA after compositing on ranks but before volumes in serial: off, so that
-# serial and parallel images differ only by how the volume was rendered.
-view.UseFXAA = 0
+view = comparison_view(args.size)
 view.CameraPosition = camera[:3]
 view.CameraFocalPoint = camera[3:]
 view.CameraViewUp = [0.0, 0.0, 1.0]
@@ -57,14 +49,7 @@ for spec in args.grid:
     assert display.SetRepresentationType("Volume")
     display.SelectMapper = args.mapper
     ColorBy(display, ("POINTS", "s"))
-    lo, hi = reader.PointData["s"].GetRange()
-    color = GetColorTransferFunction("s")
-    color.AutomaticRescaleRangeMode = "Never"
-    color.ColorSpace = "RGB"
-    color.Discretize = 0
-    color.RGBPoints = [lo, 0.1, 0.2, 0.9, hi, 0.9, 0.4, 0.1]
-    opacity = GetOpacityTransferFunction("s")
-    opacity.Points = [lo, 0.0, 0.5, 0.0, hi, 1.0, 0.5, 0.0]
+    fixed_ramps("s", *reader.PointData["s"].GetRange())
     display.ScalarOpacityUnitDistance = args.unit_distance
     for assignment in args.set:
         key, value = assignment.split("=", 1)

@@ -1,0 +1,31 @@
+"""What the pvbatch scenes that compare images set up alike (seam_scene.py,
+scripts/paraview_seams_scene.py): a view with nothing that differs between serial and parallel
+renders, and the fixed transfer functions the VTK-module references build too. Imported inside
+pvbatch, which puts a script's folder on sys.path (the GUI does not: paraview_scene.py, which
+also runs there, keeps its own copy of the ramps).
+"""
+from paraview.simple import CreateRenderView, GetColorTransferFunction, GetOpacityTransferFunction
+
+
+def comparison_view(size):
+    """A render view of `size` pixels: black background, no orientation axes, no FXAA."""
+    view = CreateRenderView()
+    view.ViewSize = list(size)
+    view.OrientationAxesVisibility = 0
+    view.UseColorPaletteForBackground = 0
+    view.Background = [0.0, 0.0, 0.0]
+    # ParaView applies FXAA after compositing on ranks but before the volumes in serial: tens of
+    # bytes at silhouettes that are no seam.
+    view.UseFXAA = 0
+    return view
+
+
+def fixed_ramps(array, lo, hi):
+    """Blue to orange in RGB, opacity 0 to 1, over [lo, hi]: two points each, not discretised."""
+    color = GetColorTransferFunction(array)
+    color.AutomaticRescaleRangeMode = "Never"
+    color.ColorSpace = "RGB"
+    color.Discretize = 0
+    color.RGBPoints = [lo, 0.1, 0.2, 0.9, hi, 0.9, 0.4, 0.1]
+    opacity = GetOpacityTransferFunction(array)
+    opacity.Points = [lo, 0.0, 0.5, 0.0, hi, 1.0, 0.5, 0.0]
