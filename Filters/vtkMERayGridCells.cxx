@@ -1,10 +1,11 @@
 #include "vtkMERayGridCells.h"
 
+#include "vtkMERayVolumeMapper.h"
+
 #include "CellShapes.h"
 #include "ExactPredicates.h"
 #include "UnstructuredMesh.h"
 
-#include "vtkCell.h"
 #include "vtkCellArray.h"
 #include "vtkCellType.h"
 #include "vtkCellTypes.h"
@@ -25,13 +26,12 @@ bool IsRendered(int type)
 }
 
 // Counts the vertices, lines and 2D cells (left out); false, with `error`, at the first cell of
-// another type that is not rendered.
+// another type that is not rendered. Kinds come from the type id: VTK has no cell object for
+// some types, and a grid may hold any byte as a type.
 bool CountLowerDimensionalCells(
   vtkUnstructuredGrid* input, const std::uint8_t* typeCodes, vtkIdType& skipped, std::string& error)
 {
   skipped = 0;
-  int dimension[256]; // per cell type, asked of the first cell of that type
-  std::fill(dimension, dimension + 256, -1);
   for (vtkIdType c = 0; c < input->GetNumberOfCells(); ++c)
   {
     const int type = typeCodes[c];
@@ -39,16 +39,20 @@ bool CountLowerDimensionalCells(
     {
       continue;
     }
-    if (dimension[type] < 0)
-    {
-      dimension[type] = type == VTK_EMPTY_CELL ? 0 : input->GetCell(c)->GetCellDimension();
-    }
-    if (dimension[type] < 3)
+    const int dimension = vtkMERayVolumeMapper::GetCellTypeDimension(type);
+    if (dimension >= 0 && dimension < 3)
     {
       ++skipped;
       continue;
     }
     std::ostringstream msg;
+    if (dimension < 0)
+    {
+      msg << "cell " << c << " has cell type " << type
+          << ", which is no VTK cell type: the grid is damaged";
+      error = msg.str();
+      return false;
+    }
     msg
       << "cell " << c << " is a " << vtkCellTypes::GetClassNameFromTypeId(type)
       << " (VTK cell type " << type

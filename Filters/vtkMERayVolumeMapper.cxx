@@ -87,6 +87,29 @@ const char* vtkMERayVolumeMapper::GetCellInterpolationAsString()
 }
 
 //------------------------------------------------------------------------------
+int vtkMERayVolumeMapper::GetCellTypeDimension(int type)
+{
+  // vtkCellType.h's ids: 0-16 linear, 21-37 quadratic and cubic, 41-42 point sets and
+  // polyhedra, 51-56 parametric, 60-67 higher order, 68-74 Lagrange, 75-81 Bezier.
+  static const signed char dimensions[82] = {
+    0, 0, 0, 1, 1, 2, 2, 2, 2, 2,     // empty, vertex, poly vertex, line, poly line, 2D
+    3, 3, 3, 3, 3, 3, 3,              // tetra, voxel, hexahedron, wedge, pyramid, prisms
+    -1, -1, -1, -1,                   // 17-20
+    1, 2, 2, 3, 3, 3, 3, 2, 3, 2,     // 21-30 quadratic
+    3, 3, 3, 2, 1, 2, 3,              // 31-37
+    -1, -1, -1,                       // 38-40
+    3, 3,                             // convex point set, polyhedron
+    -1, -1, -1, -1, -1, -1, -1, -1,   // 43-50
+    1, 2, 2, 2, 3, 3,                 // 51-56 parametric
+    -1, -1, -1,                       // 57-59
+    1, 2, 2, 2, 3, 3, 3, 3,           // 60-67 higher order
+    1, 2, 2, 3, 3, 3, 3,              // 68-74 Lagrange
+    1, 2, 2, 3, 3, 3, 3               // 75-81 Bezier
+  };
+  return type >= 0 && type < 82 ? dimensions[type] : -1;
+}
+
+//------------------------------------------------------------------------------
 vtkIdType vtkMERayVolumeMapper::GetNumberOfCellsOfType(int type)
 {
   if (!this->Internal->Input.HasTopology() || type < VTK_TETRA || type > VTK_PYRAMID)

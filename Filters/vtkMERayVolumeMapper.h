@@ -357,6 +357,14 @@ public:
   vtkIdType GetNumberOfTangledCells();
 
   /**
+   * The dimension of VTK cell type `type` decided from the type id alone (0 to 3), or -1 for
+   * an id that is no VTK cell type. Grids can hold any byte as a cell type, and VTK has no cell
+   * object for some types (GetCell() returns null), so the mapper and the command-line tool
+   * never ask a cell object.
+   */
+  static int GetCellTypeDimension(int type);
+
+  /**
    * Number of rendered cells of a VTK cell type (VTK_TETRA, VTK_VOXEL, VTK_HEXAHEDRON,
    * VTK_WEDGE, VTK_PYRAMID) in the current topology, after ComputeMeshStatistics() or a render.
    */

@@ -296,3 +296,19 @@ def test14_constant_field_is_a_homogeneous_medium(tmp_path):
     assert_rendered(result, tmp_path / "c.png", (48, 48))
     assert "is constant (7): rendered as a homogeneous medium" in result.stdout, result.stdout
     assert "blank" not in result.stderr, result.stderr
+
+
+def test15_cell_type_without_a_vtk_cell_class(tmp_path):
+    """Issue 25 item 1, the literal file: a legacy .vtk with one cell of type 200 (no VTK cell
+    type) made `meray render` and `meray info` end in a traceback (`'NoneType' object has no
+    attribute 'GetCellDimension'`) and the mapper segfault. Now a one-line error, exit 1."""
+    path = tmp_path / "type200.vtk"
+    path.write_text("# vtk DataFile Version 3.0\nbad type\nASCII\nDATASET UNSTRUCTURED_GRID\n"
+                    "POINTS 4 float\n0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1 5\n4 0 1 2 3\n"
+                    "CELL_TYPES 1\n200\nPOINT_DATA 4\nSCALARS s float 1\nLOOKUP_TABLE default\n"
+                    "0 1 2 3\n")
+    for command in ("render", "info"):
+        args = [command, str(path)] + (["-o", str(tmp_path / "out.png")] if command == "render"
+                                       else [])
+        assert_clean_failure(run(*args), 1, "type200.vtk", "cell 0 has cell type 200",
+                             "no VTK cell type")

@@ -840,3 +840,37 @@ def test17_me_tetrahedra_equal_eme_bit_for_bit(combustion, tools, figures, walk,
     assert np.array_equal(images["ME"], images["EME"]), (
         f"max |ME - EME| = {float(np.abs(images['ME'] - images['EME']).max()):.3g}; tolerance 0")
     assert per_tet["ME"] <= 64.0, f"ME auxiliary bytes/tet {per_tet['ME']:.2f}; target <= 64"
+
+
+@pytest.mark.parametrize("cell_type", [17, 20, 38, 43, 60, 67, 74, 81, 200, 255])
+def test_cell_type_without_a_vtk_cell_class(rt20, cell_type):
+    """Issue 25 item 1, literally: a valid 40,000-tet grid plus one InsertNextCell(type, ...)
+    of a type VTK has no cell object for crashed RenderToImage (exit 139: the mapper asked
+    GetCell(c)->GetCellDimension() of a null cell). Now the kind comes from the type id: a 3D
+    cell meray does not render, or an id that is no VTK cell type, is a MERayError naming the
+    cell and the type; a lower-dimensional one (type 60, a higher-order edge) is left out with
+    the mapper's warning, as 2D cells are. The mapper renders the valid grid afterwards."""
+    from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
+
+    grid = vtkUnstructuredGrid()
+    grid.DeepCopy(rt20)
+    grid.InsertNextCell(cell_type, 4, [0, 1, 2, 3])
+    m = meray.vtkMERayVolumeMapper()
+    m.SetInputData(grid)
+    lo, hi = rt20.GetPointData().GetScalars().GetRange()
+    prop = meray.transfer_property([(lo, (1, 1, 1)), (hi, (1, 1, 1))], [(lo, 0.0), (hi, 1.0)], 5.0)
+    cam = meray.fit_camera(grid.GetBounds())
+    dimension = meray.vtkMERayVolumeMapper.GetCellTypeDimension(cell_type)
+    if 0 <= dimension < 3:
+        image = meray.render_array(m, meray.make_volume(m, prop), cam, 32, 32)
+        assert image[..., 3].max() > 0.1, "the tetrahedra render, the edge is left out"
+        assert m.GetLastErrorMessage() == ""
+    else:
+        with pytest.raises(meray.MERayError) as error:
+            meray.render_array(m, meray.make_volume(m, prop), cam, 32, 32)
+        message = str(error.value)
+        assert "cell 40000" in message and f"type {cell_type}" in message, message
+        assert ("no VTK cell type" in message) == (dimension < 0), message
+    m.SetInputData(rt20)
+    image = meray.render_array(m, meray.make_volume(m, prop), cam, 32, 32)
+    assert image[..., 3].max() > 0.1, "the valid grid renders after the error"

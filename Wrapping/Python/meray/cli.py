@@ -619,6 +619,7 @@ def _check_cells(grid, source, tetrahedralize):
     which warns), anything else only with --tetrahedralize."""
     from vtkmodules.vtkCommonDataModel import vtkCellTypes
 
+    _check_cell_types(grid, source)
     summary = _cell_type_summary(grid)
     if tetrahedralize and list(summary) != ["tetra"]:
         import meray
@@ -631,7 +632,7 @@ def _check_cells(grid, source, tetrahedralize):
     for t in range(256):
         name = vtkCellTypes.GetClassNameFromTypeId(t) or ""
         short = name[3:].lower() if name.startswith("vtk") else name
-        if short in summary and short not in LINEAR_3D and _dimension(grid, t) == 3:
+        if short in summary and short not in LINEAR_3D and _dimension(t) == 3:
             others[short] = summary[short]
     if others:
         listed = ", ".join(f"{name}: {n:,}" for name, n in others.items())
@@ -646,11 +647,28 @@ def _check_cells(grid, source, tetrahedralize):
     return grid, False
 
 
-def _dimension(grid, cell_type):
-    for c in range(grid.GetNumberOfCells()):
-        if grid.GetCellType(c) == cell_type:
-            return grid.GetCell(c).GetCellDimension()
-    return 0
+def _check_cell_types(grid, source):
+    """A one-line error at the first cell whose type id is no VTK cell type (a damaged file)."""
+    import numpy as np
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    types = grid.GetCellTypesArray()
+    if types is None or types.GetNumberOfTuples() == 0:
+        return
+    ids = vtk_to_numpy(types)
+    for t in np.unique(ids):
+        if _dimension(t) < 0:
+            c = int(np.argmax(ids == t))
+            raise CLIError(f"{source}: cell {c} has cell type {int(t)}, which is no VTK cell "
+                           "type: the grid is damaged")
+
+
+def _dimension(cell_type):
+    """A VTK cell type's dimension from its id (-1: no VTK cell type): VTK has no cell object
+    for some types, so none is asked."""
+    import meray
+
+    return meray.vtkMERayVolumeMapper.GetCellTypeDimension(int(cell_type))
 
 
 def _describe_cells(grid):
