@@ -312,3 +312,28 @@ def test15_cell_type_without_a_vtk_cell_class(tmp_path):
                                        else [])
         assert_clean_failure(run(*args), 1, "type200.vtk", "cell 0 has cell type 200",
                              "no VTK cell type")
+
+
+HUGE_PIECE_VTU = """<?xml version="1.0"?>
+<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">
+<UnstructuredGrid><Piece NumberOfPoints="999999999999" NumberOfCells="999999999999">
+<Points><DataArray type="Float32" NumberOfComponents="3" format="ascii">0 0 0</DataArray></Points>
+<Cells><DataArray type="Int64" Name="connectivity" format="ascii">0</DataArray>
+<DataArray type="Int64" Name="offsets" format="ascii">1</DataArray>
+<DataArray type="UInt8" Name="types" format="ascii">1</DataArray></Cells>
+</Piece></UnstructuredGrid></VTKFile>
+"""
+
+
+def test16_vtu_declaring_more_than_it_holds(tmp_path):
+    """Issue 25 item 3, the literal file: a 540-byte .vtu whose <Piece> declares 999,999,999,999
+    points and cells made VTK's XML reader throw std::bad_alloc inside `meray render` and
+    `meray info` (SIGABRT, exit 134). The declared sizes are checked against the file's size
+    first: a one-line error, exit 1."""
+    path = tmp_path / "huge.vtu"
+    path.write_text(HUGE_PIECE_VTU)
+    for command in ("render", "info"):
+        args = [command, str(path)] + (["-o", str(tmp_path / "out.png")] if command == "render"
+                                       else [])
+        assert_clean_failure(run(*args), 1, "huge.vtu", "declares 999,999,999,999 points",
+                             "damaged")

@@ -9,6 +9,7 @@ if build:
     sys.path.insert(0, os.path.join(build, "lib", "python3", "dist-packages"))
 
 import meray  # noqa: E402
+import pytest  # noqa: E402
 
 
 def test01_combustion_chamber_table3():
@@ -64,3 +65,22 @@ def test05_tetgen_holes_with_a_decimal_max_volume(tmp_path):
     grid = meray.data.tetgen_holes(2e-3, cache_dir=str(tmp_path))
     assert 500 <= grid.GetNumberOfCells() <= 20000, grid.GetNumberOfCells()
     assert grid.GetPointData().GetScalars() is not None
+
+
+def test_read_grid_rejects_declared_sizes_beyond_the_file(tmp_path):
+    """meray.data.read_grid: a .vtu that declares more points or cells than its size can hold
+    (even compressed) is a ValueError before VTK's reader tries to allocate them (it aborted the
+    process); the bundled .vtu still reads."""
+    from test_cli import HUGE_PIECE_VTU
+
+    path = tmp_path / "huge.vtu"
+    path.write_text(HUGE_PIECE_VTU)
+    with pytest.raises(ValueError, match="declares 999,999,999,999 points"):
+        meray.data.read_grid(str(path))
+    cells_only = tmp_path / "cells.vtu"
+    cells_only.write_text(HUGE_PIECE_VTU.replace('NumberOfPoints="999999999999"',
+                                                 'NumberOfPoints="1"'))
+    with pytest.raises(ValueError, match="declares 999,999,999,999 cells"):
+        meray.data.read_grid(str(cells_only))
+    grid = meray.data.read_grid(os.path.join(meray.data.data_dir(), "mixed_cells.vtu"))
+    assert grid.GetNumberOfCells() == 189

@@ -182,6 +182,31 @@ def _update(reader, progress):
         reader.Update()
 
 
+# The most a VTK XML file's data can be compressed (zlib's limit is about 1032:1, LZMA's more on
+# constant data) and the fewest bytes a point or a cell takes uncompressed (three 1-byte values):
+# a file that declares more than fits in its size this way is damaged, and VTK's XML reader
+# would try to allocate what it declares (std::bad_alloc aborts the process, uncatchable here).
+_XML_MAX_COMPRESSION = 10000
+_XML_MIN_BYTES_PER_ITEM = 3
+
+
+def _check_xml_declared_sizes(path):
+    """ValueError when a .vtu's <Piece> declares more points or cells than its size can hold."""
+    import re
+
+    size = os.path.getsize(path)
+    with open(path, "rb") as f:
+        head = f.read(1 << 20).decode("latin-1")
+    limit = size * _XML_MAX_COMPRESSION // _XML_MIN_BYTES_PER_ITEM
+    for piece in re.finditer(r"<Piece\b[^>]*>", head):
+        for what in ("Points", "Cells"):
+            declared = re.search(rf'NumberOf{what}\s*=\s*["\']\s*(-?\d+)', piece.group(0))
+            if declared and not 0 <= int(declared.group(1)) <= limit:
+                raise ValueError(
+                    f"{path}: declares {int(declared.group(1)):,} {what.lower()} in a "
+                    f"{size:,}-byte file: the file is damaged")
+
+
 def read_grid(path, progress=None):
     """Reads a ``.vtu``, legacy ``.vtk`` or ``.off`` (vtkMERayOFFReader) unstructured grid;
     raises ValueError when it cannot. ``progress``: a meray.progress.Progress bar that the
@@ -190,6 +215,7 @@ def read_grid(path, progress=None):
         raise FileNotFoundError(f"no such file: {path}")
     lower = path.lower()
     if lower.endswith(".vtu"):
+        _check_xml_declared_sizes(path)
         reader = vtkXMLUnstructuredGridReader()
         reader.SetFileName(path)
         _update(reader, progress)
