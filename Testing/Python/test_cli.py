@@ -337,3 +337,20 @@ def test16_vtu_declaring_more_than_it_holds(tmp_path):
                                        else [])
         assert_clean_failure(run(*args), 1, "huge.vtu", "declares 999,999,999,999 points",
                              "damaged")
+
+
+def test17_half_read_file_is_an_error(tmp_path):
+    """Issue 25 item 6, the literal case: a legacy .vtk whose SCALARS hold `inf` is read in part
+    (VTK's reader stops at the token and says so), and `meray render` wrote a PNG from the
+    partly read array (its range was uninitialised memory) with exit 0. Any error or warning of
+    the reader is now the command's error: one line with the reader's words, exit 1."""
+    path = tmp_path / "infs.vtk"
+    path.write_text("# vtk DataFile Version 3.0\ninf scalars\nASCII\nDATASET UNSTRUCTURED_GRID\n"
+                    "POINTS 4 float\n0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1 5\n4 0 1 2 3\n"
+                    "CELL_TYPES 1\n10\nPOINT_DATA 4\nSCALARS s float 1\nLOOKUP_TABLE default\n"
+                    "0 inf 2 3\n")
+    png = tmp_path / "out.png"
+    assert_clean_failure(run("render", str(path), "-o", str(png)), 1, "infs.vtk",
+                         "the reader reported")
+    assert not png.exists(), "no picture from a half-read file"
+    assert_clean_failure(run("info", str(path)), 1, "infs.vtk", "the reader reported")

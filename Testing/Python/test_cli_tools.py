@@ -225,7 +225,7 @@ def test09_info_thesis_table3_and_json():
     assert "cells:    tetra 215,040" in text
     assert re.search(r"Density \(point, active\): \[0\.19781\d*, 0\.71041\d*\]", text), text
     # The README shows this output: all but the measured memory must be current.
-    readme = open(os.path.join(ROOT, "README.md")).read()
+    readme = open(os.path.join(ROOT, "README.md"), encoding="utf-8").read()
     shown = readme[readme.index("$ bin/meray info\n") + len("$ bin/meray info\n"):]
     head = text[:text.index("memory:")]
     assert shown.startswith(head), "README's 'meray info' output is stale"

@@ -172,14 +172,49 @@ def rt_analytic(n=60, tetrahedra=True):
     return tetrahedralise(image) if tetrahedra else _as_unstructured(image)
 
 
-def _update(reader, progress):
-    if progress is None:
-        reader.Update()
-        return
-    from .progress import algorithm_progress
+class _ReaderMessages:
+    """The errors and warnings a reader reports while it reads (observed, so VTK does not print
+    them): a file read in part is no file read."""
 
-    with algorithm_progress(reader, progress):
-        reader.Update()
+    def __init__(self, reader):
+        from vtkmodules.util.misc import calldata_type
+        from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand
+
+        self.messages = []
+
+        @calldata_type(VTK_STRING)
+        def record(obj, event, text):
+            self.messages.append(" ".join(str(text or event).split()))
+
+        self.reader = reader
+        self.tags = [reader.AddObserver(e, record)
+                     for e in (vtkCommand.ErrorEvent, vtkCommand.WarningEvent)]
+
+    def close(self):
+        for tag in self.tags:
+            self.reader.RemoveObserver(tag)
+
+
+def _update(reader, progress, path):
+    messages = _ReaderMessages(reader)
+    try:
+        if progress is None:
+            reader.Update()
+        else:
+            from .progress import algorithm_progress
+
+            with algorithm_progress(reader, progress):
+                reader.Update()
+    finally:
+        messages.close()
+    if messages.messages:
+        import re
+
+        # VTK's text: "ERROR: In <source file>, line <n>\n<class> (<address>): <message>".
+        text = re.sub(r"^.*?\(0x[0-9a-fA-F]+\):\s*", "", messages.messages[0])
+        # meray's own OFF reader names the file and the line already.
+        raise ValueError(text if text.startswith(f"{path}:") else
+                         f"{path}: the reader reported: {text}")
 
 
 # The most a VTK XML file's data can be compressed (zlib's limit is about 1032:1, LZMA's more on
@@ -218,21 +253,21 @@ def read_grid(path, progress=None):
         _check_xml_declared_sizes(path)
         reader = vtkXMLUnstructuredGridReader()
         reader.SetFileName(path)
-        _update(reader, progress)
+        _update(reader, progress, path)
         grid = reader.GetOutput()
     elif lower.endswith(".vtk"):
         reader = vtkUnstructuredGridReader()
         reader.SetFileName(path)
         if not reader.IsFileUnstructuredGrid():
             raise ValueError(f"{path} is not a legacy VTK unstructured grid")
-        _update(reader, progress)
+        _update(reader, progress, path)
         grid = reader.GetOutput()
     elif lower.endswith(".off"):  # the thesis' / ZSweep's volume format
         from .merayFilters import vtkMERayOFFReader
 
         reader = vtkMERayOFFReader()
         reader.SetFileName(path)
-        _update(reader, progress)
+        _update(reader, progress, path)
         if reader.GetLastErrorMessage():
             raise ValueError(reader.GetLastErrorMessage())
         grid = reader.GetOutput()
