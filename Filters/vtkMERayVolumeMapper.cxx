@@ -22,6 +22,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <iomanip>
+#include <new>
+#include <sstream>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -168,6 +172,12 @@ void FillIntegratorOptions(
 
 //------------------------------------------------------------------------------
 int vtkMERayVolumeMapper::ComputeMeshStatistics(vtkIdType counts[5])
+{
+  return this->Guard("ComputeMeshStatistics", 0, 0, [&] { return this->MeshStatistics(counts); });
+}
+
+//------------------------------------------------------------------------------
+int vtkMERayVolumeMapper::MeshStatistics(vtkIdType counts[5])
 {
   this->BeginProgress(1.0);
   // Topology only: scalars and the transfer function are not needed for counts.
@@ -360,6 +370,14 @@ bool vtkMERayVolumeMapper::ClipRays(
 int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int width, int height,
   vtkFloatArray* rgba, vtkFloatArray* pathLength)
 {
+  return this->Guard("RenderToImage", width, height,
+    [&] { return this->RenderImage(vol, camera, width, height, rgba, pathLength); });
+}
+
+//------------------------------------------------------------------------------
+int vtkMERayVolumeMapper::RenderImage(vtkVolume* vol, vtkCamera* camera, int width, int height,
+  vtkFloatArray* rgba, vtkFloatArray* pathLength)
+{
   Internals& in = *this->Internal;
   const double start = vtkTimerLog::GetUniversalTime();
   if (!vol || !camera || !rgba)
@@ -394,6 +412,13 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
   {
     pathLength->SetNumberOfComponents(1);
     pathLength->SetNumberOfTuples(static_cast<vtkIdType>(width) * height);
+  }
+  // A VTK array that cannot allocate says so and stays empty: never write through it.
+  const vtkIdType pixels = static_cast<vtkIdType>(width) * height;
+  if (rgba->GetNumberOfTuples() != pixels ||
+    (pathLength && pathLength->GetNumberOfTuples() != pixels))
+  {
+    throw std::bad_alloc();
   }
   float* out = rgba->GetPointer(0);
   float* outLength = pathLength ? pathLength->GetPointer(0) : nullptr;
@@ -444,6 +469,23 @@ float vtkMERayVolumeMapper::ComputeWindowSampleDistance(vtkVolume* vol)
 
 //------------------------------------------------------------------------------
 void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
+{
+  int width = 0, height = 0;
+  if (ren)
+  {
+    int originX, originY;
+    ren->GetTiledSizeAndOrigin(&width, &height, &originX, &originY);
+  }
+  this->Guard("Render", width, height,
+    [&]
+    {
+      this->RenderWindow(ren, vol);
+      return 1;
+    });
+}
+
+//------------------------------------------------------------------------------
+void vtkMERayVolumeMapper::RenderWindow(vtkRenderer* ren, vtkVolume* vol)
 {
   Internals& in = *this->Internal;
   const double start = vtkTimerLog::GetUniversalTime();
@@ -537,6 +579,40 @@ void vtkMERayVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   }
   in.RenderSeconds = vtkTimerLog::GetUniversalTime() - start;
   in.WindowSeconds = in.RenderSeconds;
+}
+
+//------------------------------------------------------------------------------
+int vtkMERayVolumeMapper::Guard(
+  const char* call, int width, int height, const std::function<int()>& body)
+{
+  try
+  {
+    return body();
+  }
+  catch (const std::bad_alloc&)
+  {
+    // Whatever was half-built is rebuilt by the next call (the topology is marked invalid
+    // before it is built, the frame's buffers are resized again).
+    std::ostringstream message;
+    message << call << ": out of memory";
+    const vtkIdType cells = this->GetInput() ? this->GetInput()->GetNumberOfCells() : 0;
+    if (cells > 0)
+    {
+      message << " rendering " << cells << " cells";
+    }
+    if (width > 0 && height > 0)
+    {
+      const double gib = 16.0 * width * height / (1024.0 * 1024.0 * 1024.0);
+      message << " at " << width << " x " << height << " (the image alone takes "
+              << std::setprecision(gib < 10 ? 2 : 3) << gib
+              << " GiB of float RGBA; the topology and the rays need more)";
+    }
+    return this->Fail(message.str());
+  }
+  catch (const std::exception& e)
+  {
+    return this->Fail(std::string(call) + ": " + e.what());
+  }
 }
 
 //------------------------------------------------------------------------------

@@ -60,8 +60,9 @@
 #include "merayFiltersModule.h" // for export macro
 #include "vtkUnstructuredGridVolumeMapper.h"
 
-#include <memory> // for std::unique_ptr
-#include <string> // for std::string
+#include <functional> // for std::function
+#include <memory>     // for std::unique_ptr
+#include <string>     // for std::string
 
 class vtkCamera;
 class vtkFloatArray;
@@ -520,6 +521,14 @@ private:
   bool PrepareInput(vtkVolume* vol);
   // Records and reports an error; returns 0.
   int Fail(const std::string& message);
+  // Runs a public call's body; an exception escaping it (std::bad_alloc above all: a render
+  // that cannot allocate) becomes the call's error, with the image's size in it.
+  int Guard(const char* call, int width, int height, const std::function<int()>& body);
+  // The bodies of Render(), RenderToImage() and ComputeMeshStatistics().
+  void RenderWindow(vtkRenderer* ren, vtkVolume* vol);
+  int RenderImage(vtkVolume* vol, vtkCamera* camera, int width, int height, vtkFloatArray* rgba,
+    vtkFloatArray* pathLength);
+  int MeshStatistics(vtkIdType counts[5]);
   // Fail(), or when an observer set AbortExecute, records that the call was aborted; returns 0.
   int FailOrAbort(const std::string& message);
   // A frame that lost or missed rays looks plausible and is wrong at those pixels: say so.

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <exception>
 #include <thread>
 #include <vector>
 
@@ -25,7 +26,9 @@ inline int ResolveThreadCount(int requested)
   return hardware == 0 ? 1 : static_cast<int>(hardware);
 }
 
-/// Calls body(begin, end, thread) on `threads` contiguous blocks of [0, n).
+/// Calls body(begin, end, thread) on `threads` contiguous blocks of [0, n). An exception in any
+/// block (std::bad_alloc, say) is rethrown to the caller once every thread has finished: one
+/// escaping a worker would end the process (std::terminate).
 template <typename Body>
 void ParallelForBlocks(std::int64_t n, int threads, Body&& body)
 {
@@ -35,16 +38,42 @@ void ParallelForBlocks(std::int64_t n, int threads, Body&& body)
     body(std::int64_t(0), n, 0);
     return;
   }
+  std::vector<std::exception_ptr> failures(threads);
   std::vector<std::thread> pool;
   pool.reserve(threads - 1);
   for (int t = 1; t < threads; ++t)
   {
-    pool.emplace_back([&, t] { body(n * t / threads, n * (t + 1) / threads, t); });
+    pool.emplace_back(
+      [&, t]
+      {
+        try
+        {
+          body(n * t / threads, n * (t + 1) / threads, t);
+        }
+        catch (...)
+        {
+          failures[t] = std::current_exception();
+        }
+      });
   }
-  body(std::int64_t(0), n / threads, 0);
+  try
+  {
+    body(std::int64_t(0), n / threads, 0);
+  }
+  catch (...)
+  {
+    failures[0] = std::current_exception();
+  }
   for (auto& worker : pool)
   {
     worker.join();
+  }
+  for (const std::exception_ptr& failure : failures)
+  {
+    if (failure)
+    {
+      std::rethrow_exception(failure);
+    }
   }
 }
 

@@ -354,3 +354,25 @@ def test17_half_read_file_is_an_error(tmp_path):
                          "the reader reported")
     assert not png.exists(), "no picture from a half-read file"
     assert_clean_failure(run("info", str(path)), 1, "infs.vtk", "the reader reported")
+
+
+def test18_out_of_memory(tmp_path):
+    """Issue 25 item 2 through the CLI: `--size 65536x65536` passed the size check and needed
+    64 GiB for the output alone; it is now refused before anything is read, with the figure.
+    `--size 16384x16384` under a 1.5 GB address-space limit (prlimit) aborted with
+    std::bad_alloc (exit 134); now one line saying out of memory, exit 1."""
+    png = tmp_path / "big.png"
+    line = assert_clean_failure(run("render", "--size", "65536x65536", "-o", str(png)), 1,
+                                "65536 x 65536", "GiB")
+    assert "available" in line, line
+    env = dict(os.environ, MERAY_DATA=DATA)
+    build = os.environ.get("MERAY_BUILD")
+    if build:
+        env["MERAY_BUILD_DIR"] = build
+    limited = subprocess.run(["prlimit", f"--as={1500 * 2**20}", "env", "-u", "DISPLAY", LAUNCHER,
+                              "render", "--size", "16384x16384", "-o", str(png)],
+                             env=env, capture_output=True, text=True, timeout=300)
+    line = assert_clean_failure(limited, 1, "16384 x 16384")
+    # On a machine with less than the image's 9 GiB available the early check answers first.
+    assert "out of memory" in line or "available" in line, line
+    assert not png.exists()

@@ -6,6 +6,9 @@ Window-less images come from meray.render_array: (h, w, 4) float32 premultiplied
 top first. Window images are read back with vtkWindowToImageFilter (bytes / 255).
 """
 
+import os
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -874,3 +877,41 @@ def test_cell_type_without_a_vtk_cell_class(rt20, cell_type):
     m.SetInputData(rt20)
     image = meray.render_array(m, meray.make_volume(m, prop), cam, 32, 32)
     assert image[..., 3].max() > 0.1, "the valid grid renders after the error"
+
+
+OUT_OF_MEMORY_SCRIPT = """
+import resource, sys
+import meray
+grid = meray.data.combustion_chamber()
+m = meray.vtkMERayVolumeMapper()
+m.SetInputData(grid)
+lo, hi = grid.GetPointData().GetScalars().GetRange()
+prop = meray.transfer_property([(lo, (1, 1, 1)), (hi, (1, 1, 1))], [(lo, 0.0), (hi, 1.0)], 1.0)
+volume = meray.make_volume(m, prop)
+cam = meray.fit_camera(grid.GetBounds())
+soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+resource.setrlimit(resource.RLIMIT_AS, (1500 * 2**20, hard))
+try:
+    meray.render_array(m, volume, cam, 16384, 16384)
+    print("RENDERED")
+except meray.MERayError as error:
+    print("ERROR", error)
+resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+image = meray.render_array(m, volume, cam, 64, 64)
+print("AGAIN", float(image[..., 3].max()))
+"""
+
+
+def test_out_of_memory_is_an_error_and_the_mapper_renders_again(tmp_path):
+    """Issue 25 item 2, the literal case: a 16384^2 render of the chamber in a process limited
+    to 1.5 GB of address space ended in SIGABRT (std::bad_alloc escaping RenderToImage, from a
+    worker thread too). Now MERayError saying out of memory with the image's size and what it
+    takes, and once the limit is lifted the same mapper renders."""
+    result = subprocess.run([sys.executable, "-c", OUT_OF_MEMORY_SCRIPT], capture_output=True,
+                            text=True, timeout=600, env=dict(os.environ))
+    assert result.returncode == 0, f"exit {result.returncode}:\n{result.stderr[-2000:]}"
+    lines = result.stdout.splitlines()
+    error = next((line for line in lines if line.startswith("ERROR")), "")
+    assert "out of memory" in error and "16384 x 16384" in error and "GiB" in error, lines
+    again = next(line for line in lines if line.startswith("AGAIN"))
+    assert float(again.split()[1]) > 0.1, "the mapper renders again once memory is there"

@@ -747,12 +747,42 @@ def _setup_mapper(grid, args, assoc, index, array):
     return mapper
 
 
+# What one pixel of `meray render` takes at least: the mapper's float RGBA, its NumPy copy
+# (rows flipped) and the PNG's bytes.
+RENDER_BYTES_PER_PIXEL = 16 + 16 + 4
+
+
+def _available_memory():
+    """Bytes the kernel says a process can still have (MemAvailable), or None where unknown."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+def _check_image_memory(width, height):
+    """A one-line error before anything is read when the image alone cannot fit in memory."""
+    need = RENDER_BYTES_PER_PIXEL * width * height
+    available = _available_memory()
+    if available is not None and need > available:
+        gib = 1024.0 ** 3
+        raise CLIError(
+            f"a {width} x {height} image needs about {need / gib:.1f} GiB of memory "
+            f"({RENDER_BYTES_PER_PIXEL} bytes a pixel: float RGBA, its copy, the PNG's bytes), "
+            f"more than the {available / gib:.1f} GiB available: use a smaller --size")
+
+
 def run_render(args, out=sys.stdout):
     import meray
 
     width, height = args.size
     width = args.width or width
     height = args.height or height
+    _check_image_memory(width, height)
     if args.range is not None and not args.range[0] < args.range[1]:
         raise UsageError(f"--range {args.range[0]:g} {args.range[1]:g}: LO must be less than HI")
 
