@@ -72,6 +72,78 @@ vtkMERayVolumeMapper::vtkMERayVolumeMapper()
 //------------------------------------------------------------------------------
 vtkMERayVolumeMapper::~vtkMERayVolumeMapper() = default;
 
+namespace
+{
+// A clamped setter that refuses NaN (NaN fails every comparison, so a clamp lets it through
+// and the picture goes blank or wrong); true when the value changed.
+template <class T>
+bool SetClamped(vtkObject* self, const char* name, T& member, T value, T lo, T hi)
+{
+  if (std::isnan(value))
+  {
+    vtkErrorWithObjectMacro(self, << "Set" << name << ": NaN is not a value; " << name
+                                  << " stays " << member);
+    return false;
+  }
+  const T clamped = std::min(hi, std::max(lo, value));
+  if (member == clamped)
+  {
+    return false;
+  }
+  member = clamped;
+  self->Modified();
+  return true;
+}
+}
+
+void vtkMERayVolumeMapper::SetCellInterpolationTolerance(double tolerance)
+{
+  SetClamped(this, "CellInterpolationTolerance", this->CellInterpolationTolerance, tolerance,
+    0.0, 1.0);
+}
+void vtkMERayVolumeMapper::SetMaximumOpacity(double opacity)
+{
+  SetClamped(this, "MaximumOpacity", this->MaximumOpacity, opacity, 0.0, 1.0);
+}
+void vtkMERayVolumeMapper::SetImageSampleDistance(float distance)
+{
+  SetClamped(this, "ImageSampleDistance", this->ImageSampleDistance, distance, 0.1f, 100.0f);
+}
+void vtkMERayVolumeMapper::SetMinimumImageSampleDistance(float distance)
+{
+  SetClamped(
+    this, "MinimumImageSampleDistance", this->MinimumImageSampleDistance, distance, 0.1f, 100.0f);
+}
+void vtkMERayVolumeMapper::SetMaximumImageSampleDistance(float distance)
+{
+  SetClamped(
+    this, "MaximumImageSampleDistance", this->MaximumImageSampleDistance, distance, 0.1f, 100.0f);
+}
+void vtkMERayVolumeMapper::SetRayOffset(double offset)
+{
+  SetClamped(this, "RayOffset", this->RayOffset, offset, 0.0, 1.0);
+}
+void vtkMERayVolumeMapper::SetRayClipBox(
+  double xmin, double xmax, double ymin, double ymax, double zmin, double zmax)
+{
+  const double bounds[6] = { xmin, xmax, ymin, ymax, zmin, zmax };
+  this->SetRayClipBox(bounds);
+}
+void vtkMERayVolumeMapper::SetRayClipBox(const double bounds[6])
+{
+  // Infinite faces are allowed (a face pushed out of the way); NaN bounds clip nothing sensibly.
+  if (std::any_of(bounds, bounds + 6, [](double b) { return std::isnan(b); }))
+  {
+    vtkErrorMacro(<< "SetRayClipBox: NaN is not a bound; the box stays as it was");
+    return;
+  }
+  if (!std::equal(bounds, bounds + 6, this->RayClipBox))
+  {
+    std::copy(bounds, bounds + 6, this->RayClipBox);
+    this->Modified();
+  }
+}
+
 //------------------------------------------------------------------------------
 const char* vtkMERayVolumeMapper::GetModeAsString()
 {

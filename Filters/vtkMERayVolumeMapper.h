@@ -32,6 +32,9 @@
  * RenderToImage()'s image rounded once to the framebuffer's bytes) or, with RenderToImage(),
  * with no window or display at all.
  *
+ * The floating-point settings are clamped to their ranges like VTK's (vtkSetClampMacro), and
+ * NaN, which a clamp lets through, is refused: an error, the setting unchanged.
+ *
  * Work is redone only when its input changed, judged by modification times: the topology when
  * the cell array, its connectivity or offsets, or the cell types change; the view-space points
  * when the camera, the volume's matrix or the points change; the tables when the property or
@@ -167,7 +170,7 @@ public:
    * CellMaximumSubdivisions times), and how many times an interval may be split in three
    * (default 3: at most 81 pieces per cell; in [0, 8]).
    */
-  vtkSetClampMacro(CellInterpolationTolerance, double, 0.0, 1.0);
+  virtual void SetCellInterpolationTolerance(double tolerance); // in [0, 1]
   vtkGetMacro(CellInterpolationTolerance, double);
   vtkSetClampMacro(CellMaximumSubdivisions, int, 0, 8);
   vtkGetMacro(CellMaximumSubdivisions, int);
@@ -188,7 +191,7 @@ public:
    * Early ray termination: a ray stops once its opacity reaches this value, in [0, 1].
    * Default 0.99 (as vtkUnstructuredGridVolumeRayCastMapper); 1 integrates every ray fully.
    */
-  vtkSetClampMacro(MaximumOpacity, double, 0.0, 1.0);
+  virtual void SetMaximumOpacity(double opacity); // in [0, 1]
   vtkGetMacro(MaximumOpacity, double);
   ///@}
 
@@ -264,7 +267,7 @@ public:
    * Distance between rays in screen pixels, in [0.1, 100] (default 1). Values above 1 render a
    * coarser image that is scaled up bilinearly, the same way in a window and by RenderToImage().
    */
-  vtkSetClampMacro(ImageSampleDistance, float, 0.1f, 100.0f);
+  virtual void SetImageSampleDistance(float distance); // in [0.1, 100]
   vtkGetMacro(ImageSampleDistance, float);
   ///@}
 
@@ -282,9 +285,9 @@ public:
   vtkSetMacro(AutoAdjustSampleDistances, vtkTypeBool);
   vtkGetMacro(AutoAdjustSampleDistances, vtkTypeBool);
   vtkBooleanMacro(AutoAdjustSampleDistances, vtkTypeBool);
-  vtkSetClampMacro(MinimumImageSampleDistance, float, 0.1f, 100.0f);
+  virtual void SetMinimumImageSampleDistance(float distance); // in [0.1, 100]
   vtkGetMacro(MinimumImageSampleDistance, float);
-  vtkSetClampMacro(MaximumImageSampleDistance, float, 0.1f, 100.0f);
+  virtual void SetMaximumImageSampleDistance(float distance); // in [0.1, 100]
   vtkGetMacro(MaximumImageSampleDistance, float);
   /// The distance between rays the last window render used.
   float GetLastImageSampleDistance();
@@ -313,7 +316,9 @@ public:
   vtkSetMacro(RayClipping, vtkTypeBool);
   vtkGetMacro(RayClipping, vtkTypeBool);
   vtkBooleanMacro(RayClipping, vtkTypeBool);
-  vtkSetVector6Macro(RayClipBox, double);
+  virtual void SetRayClipBox(double xmin, double xmax, double ymin, double ymax, double zmin,
+    double zmax);
+  virtual void SetRayClipBox(const double bounds[6]);
   vtkGetVector6Macro(RayClipBox, double);
   ///@}
 
@@ -323,7 +328,7 @@ public:
    * (default) casts through pixel centres; 0 matches vtkUnstructuredGridVolumeRayCastMapper,
    * whose rays pass through pixel corners (useful for pixel-by-pixel comparisons).
    */
-  vtkSetClampMacro(RayOffset, double, 0.0, 1.0);
+  virtual void SetRayOffset(double offset); // in [0, 1]
   vtkGetMacro(RayOffset, double);
   ///@}
 

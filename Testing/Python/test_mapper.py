@@ -915,3 +915,39 @@ def test_out_of_memory_is_an_error_and_the_mapper_renders_again(tmp_path):
     assert "out of memory" in error and "16384 x 16384" in error and "GiB" in error, lines
     again = next(line for line in lines if line.startswith("AGAIN"))
     assert float(again.split()[1]) > 0.1, "the mapper renders again once memory is there"
+
+
+@pytest.mark.parametrize("setter, value", [
+    ("SetImageSampleDistance", 2.0), ("SetMinimumImageSampleDistance", 2.0),
+    ("SetMaximumImageSampleDistance", 3.0), ("SetMaximumOpacity", 0.5), ("SetRayOffset", 0.25),
+    ("SetCellInterpolationTolerance", 0.01)])
+def test_nan_settings_are_refused(setter, value):
+    """Issue 25 item 7, the setters: NaN passed vtkSetClampMacro (a sample distance of NaN
+    rendered as if 100, MaximumOpacity or RayOffset NaN rendered blank). Now an error naming
+    the setting, and the setting unchanged; clamping is as before."""
+    m = meray.vtkMERayVolumeMapper()
+    getter = getattr(m, "G" + setter[1:])
+    getattr(m, setter)(value)
+    before, mtime = getter(), m.GetMTime()
+    errors = []
+
+    @calldata_type(VTK_STRING)
+    def on_error(obj, event, text):
+        errors.append(text)
+
+    m.AddObserver(vtkCommand.ErrorEvent, on_error)
+    getattr(m, setter)(float("nan"))
+    assert getter() == before and m.GetMTime() == mtime, "the setting must stay"
+    assert len(errors) == 1 and "NaN" in errors[0] and setter[3:] in errors[0], errors
+    getattr(m, setter)(1e9)
+    assert getter() < 1e9, "still clamped"
+
+
+def test_nan_clip_box_is_refused():
+    m = meray.vtkMERayVolumeMapper()
+    m.SetRayClipBox(0, 1, float("-inf"), float("inf"), 0, 1)
+    errors = []
+    m.AddObserver(vtkCommand.ErrorEvent, lambda obj, event: errors.append(event))
+    m.SetRayClipBox(0, float("nan"), 0, 1, 0, 1)
+    assert m.GetRayClipBox() == (0.0, 1.0, float("-inf"), float("inf"), 0.0, 1.0)
+    assert errors == ["ErrorEvent"]
