@@ -84,7 +84,7 @@ add_library(meray::Core ALIAS merayCore)
 
 # CLASSES are wrapped in Python and installed; PRIVATE_CLASSES are the mapper's plain C++ helpers.
 vtk_module_add_module(meray::Filters
-  CLASSES         vtkMERayVolumeMapper vtkMERayOFFReader vtkMERayOFFWriter
+  CLASSES         vtkMERayVolumeMapper vtkMERayOFFReader vtkMERayOFFWriter vtkMERayGuardedUpdate
   PRIVATE_CLASSES
     vtkMERayCameraView
     vtkMERayGridCells

@@ -77,6 +77,7 @@ set(meray_python_tests
   test_cli
   test_cli_tools
   test_data
+  test_file_fuzz
   test_image_agreement
   test_integrators
   test_mapper

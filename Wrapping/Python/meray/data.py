@@ -196,17 +196,22 @@ class _ReaderMessages:
 
 
 def _update(reader, progress, path):
+    from .merayFilters import vtkMERayGuardedUpdate
+
     messages = _ReaderMessages(reader)
+    guard = vtkMERayGuardedUpdate()
     try:
         if progress is None:
-            reader.Update()
+            updated = guard.Update(reader)
         else:
             from .progress import algorithm_progress
 
             with algorithm_progress(reader, progress):
-                reader.Update()
+                updated = guard.Update(reader)
     finally:
         messages.close()
+    if not updated:
+        raise ValueError(f"{path}: {guard.GetLastError()}: the file is damaged")
     if messages.messages:
         import re
 
