@@ -286,6 +286,9 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
   if (!this->ViewValid || !detail::SameViewFrame(view, this->LastView))
   {
     const auto viewStart = Clock::now();
+    // Invalid until the transform is whole: an allocation that throws below must not leave
+    // the last view's flag on points half transformed for this one.
+    this->ViewValid = false;
     this->ViewPoints.resize(3 * nPoints);
     if (this->PointsF)
     {
@@ -324,8 +327,10 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
   }
   if (options.Mode == TraversalMode::ME && !this->Cache)
   {
-    this->Cache.reset(new FaceCache);
-    this->Cache->Build(this->Mesh, threads);
+    // Kept only once built: a build that throws (out of memory) leaves no half-built cache.
+    std::unique_ptr<FaceCache> cache(new FaceCache);
+    cache->Build(this->Mesh, threads);
+    this->Cache = std::move(cache);
   }
   if (options.Mode == TraversalMode::ME && !this->Cache->CellRecords.empty() &&
     !this->CellScalars && !this->Cache->PointRecordsValid)
