@@ -670,7 +670,7 @@ int vtkMERayVolumeMapper::Guard(
     const vtkIdType cells = this->GetInput() ? this->GetInput()->GetNumberOfCells() : 0;
     if (cells > 0)
     {
-      message << " rendering " << cells << " cells";
+      message << (width > 0 ? " rendering " : " building the topology of ") << cells << " cells";
     }
     if (width > 0 && height > 0)
     {

@@ -171,6 +171,8 @@ public:
    * (default 3: at most 81 pieces per cell; in [0, 8]).
    */
   virtual void SetCellInterpolationTolerance(double tolerance); // in [0, 1]
+  double GetCellInterpolationToleranceMinValue() { return 0.0; }
+  double GetCellInterpolationToleranceMaxValue() { return 1.0; }
   vtkGetMacro(CellInterpolationTolerance, double);
   vtkSetClampMacro(CellMaximumSubdivisions, int, 0, 8);
   vtkGetMacro(CellMaximumSubdivisions, int);
@@ -192,6 +194,8 @@ public:
    * Default 0.99 (as vtkUnstructuredGridVolumeRayCastMapper); 1 integrates every ray fully.
    */
   virtual void SetMaximumOpacity(double opacity); // in [0, 1]
+  double GetMaximumOpacityMinValue() { return 0.0; }
+  double GetMaximumOpacityMaxValue() { return 1.0; }
   vtkGetMacro(MaximumOpacity, double);
   ///@}
 
@@ -268,6 +272,8 @@ public:
    * coarser image that is scaled up bilinearly, the same way in a window and by RenderToImage().
    */
   virtual void SetImageSampleDistance(float distance); // in [0.1, 100]
+  float GetImageSampleDistanceMinValue() { return 0.1f; }
+  float GetImageSampleDistanceMaxValue() { return 100.0f; }
   vtkGetMacro(ImageSampleDistance, float);
   ///@}
 
@@ -286,8 +292,12 @@ public:
   vtkGetMacro(AutoAdjustSampleDistances, vtkTypeBool);
   vtkBooleanMacro(AutoAdjustSampleDistances, vtkTypeBool);
   virtual void SetMinimumImageSampleDistance(float distance); // in [0.1, 100]
+  float GetMinimumImageSampleDistanceMinValue() { return 0.1f; }
+  float GetMinimumImageSampleDistanceMaxValue() { return 100.0f; }
   vtkGetMacro(MinimumImageSampleDistance, float);
   virtual void SetMaximumImageSampleDistance(float distance); // in [0.1, 100]
+  float GetMaximumImageSampleDistanceMinValue() { return 0.1f; }
+  float GetMaximumImageSampleDistanceMaxValue() { return 100.0f; }
   vtkGetMacro(MaximumImageSampleDistance, float);
   /// The distance between rays the last window render used.
   float GetLastImageSampleDistance();
@@ -329,6 +339,8 @@ public:
    * whose rays pass through pixel corners (useful for pixel-by-pixel comparisons).
    */
   virtual void SetRayOffset(double offset); // in [0, 1]
+  double GetRayOffsetMinValue() { return 0.0; }
+  double GetRayOffsetMaxValue() { return 1.0; }
   vtkGetMacro(RayOffset, double);
   ///@}
 

@@ -40,6 +40,7 @@ set(meray_cxx_tests
   TestIntegrator
   TestMissingRays
   TestOverlap
+  TestParallel
   TestProgress
   TestPredicates
   TestRenderer

@@ -72,9 +72,9 @@ void Renderer::FaceCache::Clear()
 bool Renderer::FaceCache::UpdateForView(const detail::Context& ctx, const View& view, int threads)
 {
   const bool update = this->AllocatedChunks > 0 && !detail::SameViewFrame(this->RecordsView, view);
-  this->RecordsView = view;
   if (!update)
   {
+    this->RecordsView = view;
     return false;
   }
   ParallelForBlocks(this->Mesh->GetNumberOfCells(), threads,
@@ -102,6 +102,7 @@ bool Renderer::FaceCache::UpdateForView(const detail::Context& ctx, const View& 
         }
       }
     });
+  this->RecordsView = view; // only once every record is for it (the loop may throw)
   return true;
 }
 

@@ -41,28 +41,42 @@ void ParallelForBlocks(std::int64_t n, int threads, Body&& body)
   std::vector<std::exception_ptr> failures(threads);
   std::vector<std::thread> pool;
   pool.reserve(threads - 1);
-  for (int t = 1; t < threads; ++t)
+  bool started = true;
+  for (int t = 1; t < threads && started; ++t)
   {
-    pool.emplace_back(
-      [&, t]
-      {
-        try
+    try
+    {
+      pool.emplace_back(
+        [&, t]
         {
-          body(n * t / threads, n * (t + 1) / threads, t);
-        }
-        catch (...)
-        {
-          failures[t] = std::current_exception();
-        }
-      });
+          try
+          {
+            body(n * t / threads, n * (t + 1) / threads, t);
+          }
+          catch (...)
+          {
+            failures[t] = std::current_exception();
+          }
+        });
+    }
+    catch (...)
+    {
+      // No thread to be had (std::system_error): the blocks from t on are not done, which
+      // the rethrow below reports; the threads already running are joined first.
+      failures[t] = std::current_exception();
+      started = false;
+    }
   }
-  try
+  if (started)
   {
-    body(std::int64_t(0), n / threads, 0);
-  }
-  catch (...)
-  {
-    failures[0] = std::current_exception();
+    try
+    {
+      body(std::int64_t(0), n / threads, 0);
+    }
+    catch (...)
+    {
+      failures[0] = std::current_exception();
+    }
   }
   for (auto& worker : pool)
   {

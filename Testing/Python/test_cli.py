@@ -362,6 +362,12 @@ def test18_out_of_memory(tmp_path):
     `--size 16384x16384` under a 1.5 GB address-space limit (prlimit) aborted with
     std::bad_alloc (exit 134); now one line saying out of memory, exit 1."""
     png = tmp_path / "big.png"
+    from meray.cli import RENDER_BYTES_PER_PIXEL, _available_memory
+
+    available = _available_memory()
+    if available is not None and available >= RENDER_BYTES_PER_PIXEL * 65536 ** 2:
+        pytest.skip(f"this machine has {available / 2**30:.0f} GiB available: a 65536^2 image "
+                    "fits, the refusal cannot be shown here")
     line = assert_clean_failure(run("render", "--size", "65536x65536", "-o", str(png)), 1,
                                 "65536 x 65536", "GiB")
     assert "available" in line, line
@@ -370,7 +376,8 @@ def test18_out_of_memory(tmp_path):
     if build:
         env["MERAY_BUILD_DIR"] = build
     limited = subprocess.run(["prlimit", f"--as={1500 * 2**20}", "env", "-u", "DISPLAY", LAUNCHER,
-                              "render", "--size", "16384x16384", "-o", str(png)],
+                              "render", "--size", "16384x16384", "--threads", "2", "-o",
+                              str(png)],
                              env=env, capture_output=True, text=True, timeout=300)
     line = assert_clean_failure(limited, 1, "16384 x 16384")
     # On a machine with less than the image's 9 GiB available the early check answers first.

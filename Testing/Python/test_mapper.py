@@ -885,12 +885,16 @@ import meray
 grid = meray.data.combustion_chamber()
 m = meray.vtkMERayVolumeMapper()
 m.SetInputData(grid)
+m.SetNumberOfThreads(2)  # thread stacks count against the limit: the same on every machine
 lo, hi = grid.GetPointData().GetScalars().GetRange()
 prop = meray.transfer_property([(lo, (1, 1, 1)), (hi, (1, 1, 1))], [(lo, 0.0), (hi, 1.0)], 1.0)
 volume = meray.make_volume(m, prop)
 cam = meray.fit_camera(grid.GetBounds())
 soft, hard = resource.getrlimit(resource.RLIMIT_AS)
-resource.setrlimit(resource.RLIMIT_AS, (1500 * 2**20, hard))
+size = next(int(line.split()[1]) * 1024 for line in open("/proc/self/status")
+            if line.startswith("VmSize:"))
+# 1 GiB above what the process has mapped now: far below the 4 GiB image, whatever the start.
+resource.setrlimit(resource.RLIMIT_AS, (size + 2**30, hard))
 try:
     meray.render_array(m, volume, cam, 16384, 16384)
     print("RENDERED")
@@ -904,7 +908,7 @@ print("AGAIN", float(image[..., 3].max()))
 
 def test_out_of_memory_is_an_error_and_the_mapper_renders_again(tmp_path):
     """Issue 25 item 2, the literal case: a 16384^2 render of the chamber in a process limited
-    to 1.5 GB of address space ended in SIGABRT (std::bad_alloc escaping RenderToImage, from a
+    in address space (here 1 GiB above what it has mapped) ended in SIGABRT (std::bad_alloc escaping RenderToImage, from a
     worker thread too). Now MERayError saying out of memory with the image's size and what it
     takes, and once the limit is lifted the same mapper renders."""
     result = subprocess.run([sys.executable, "-c", OUT_OF_MEMORY_SCRIPT], capture_output=True,

@@ -656,11 +656,11 @@ def _check_cell_types(grid, source):
     if types is None or types.GetNumberOfTuples() == 0:
         return
     ids = vtk_to_numpy(types)
-    for t in np.unique(ids):
-        if _dimension(t) < 0:
-            c = int(np.argmax(ids == t))
-            raise CLIError(f"{source}: cell {c} has cell type {int(t)}, which is no VTK cell "
-                           "type: the grid is damaged")
+    bad = [int(t) for t in np.unique(ids) if _dimension(t) < 0]
+    if bad:
+        c = int(np.argmax(np.isin(ids, bad)))
+        raise CLIError(f"{source}: cell {c} has cell type {int(ids[c])}, which is no VTK cell "
+                       "type: the grid is damaged")
 
 
 def _dimension(cell_type):
@@ -748,7 +748,8 @@ def _setup_mapper(grid, args, assoc, index, array):
 
 
 # What one pixel of `meray render` takes at least: the mapper's float RGBA, its NumPy copy
-# (rows flipped) and the PNG's bytes.
+# (rows flipped) and the PNG's bytes (the compositing over the background takes more for a
+# moment: a MemoryError there is one line too).
 RENDER_BYTES_PER_PIXEL = 16 + 16 + 4
 
 
@@ -782,9 +783,9 @@ def run_render(args, out=sys.stdout):
     width, height = args.size
     width = args.width or width
     height = args.height or height
-    _check_image_memory(width, height)
     if args.range is not None and not args.range[0] < args.range[1]:
         raise UsageError(f"--range {args.range[0]:g} {args.range[1]:g}: LO must be less than HI")
+    _check_image_memory(width, height)
 
     output = _check_output(args)
 
@@ -1123,6 +1124,10 @@ def main(argv=None):
 
         if isinstance(e, (meray.MERayError, ValueError, OSError)):
             print(f"meray {args.command}: error: {e}", file=sys.stderr)
+            return 1
+        if isinstance(e, MemoryError):  # NumPy's copies of an image that just fitted
+            print(f"meray {args.command}: error: out of memory: use a smaller --size",
+                  file=sys.stderr)
             return 1
         raise
 

@@ -211,7 +211,8 @@ def _update(reader, progress, path):
     finally:
         messages.close()
     if not updated:
-        raise ValueError(f"{path}: {guard.GetLastError()}: the file is damaged")
+        raise ValueError(f"{path}: {guard.GetLastError()}: the file is damaged, or larger than "
+                         "the memory available")
     if messages.messages:
         import re
 
