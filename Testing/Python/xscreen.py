@@ -110,10 +110,15 @@ class Xvfb:
         subprocess.run(["xdotool", *map(str, args)], env=self.env(), check=True, timeout=60)
 
     def close(self):
-        if self.process.poll() is None:
-            self.process.terminate()
-            try:
-                self.process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait()
+        stop(self.process)
+
+
+def stop(process, timeout=10):
+    """Ends a child process: terminate, then kill if it has not gone within `timeout` s."""
+    if process.poll() is None:
+        process.terminate()
+        try:
+            process.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()

@@ -468,13 +468,7 @@ class Gui:
         return screen[top:bottom, left:right].astype(np.float64), screen, box
 
     def close(self):
-        if self.process.poll() is None:
-            self.process.terminate()
-            try:
-                self.process.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait()
+        xscreen.stop(self.process, timeout=20)
         self.log.close()
         self.x.close()
 
