@@ -10,6 +10,7 @@ set(meray_core_sources
   Core/EyeLocation.cxx
   Core/ExactPredicates.cxx
   Core/FaceCache.cxx
+  Core/Fingerprint.cxx
   Core/FrameSetup.cxx
   Core/Integrator.cxx
   Core/MissingRays.cxx
@@ -28,6 +29,7 @@ set(meray_core_headers
   Core/CompilerHints.h
   Core/ExactPredicates.h
   Core/FaceCache.h
+  Core/Fingerprint.h
   Core/FrameSetup.h
   Core/FrameStatistics.h
   Core/HugePages.h

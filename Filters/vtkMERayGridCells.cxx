@@ -25,6 +25,54 @@ bool IsRendered(int type)
   return type >= VTK_TETRA && type <= VTK_PYRAMID;
 }
 
+// Whether `offsets` (n + 1 of them) run from 0 to `size` without decreasing: what every read of
+// a cell's points (vtkCellArray::GetCellAtId, the core's mesh) trusts. A grid built by hand or
+// edited in place may hold anything there.
+template <typename T>
+bool OffsetsAreOrdered(const T* offsets, vtkIdType n, vtkIdType size, std::string& error)
+{
+  std::ostringstream msg;
+  if (offsets[0] != 0)
+  {
+    msg << "the input grid's cell array is damaged: the first cell offset is " << offsets[0]
+        << ", not 0";
+  }
+  for (vtkIdType c = 0; c < n && msg.tellp() == 0; ++c)
+  {
+    if (offsets[c + 1] < offsets[c])
+    {
+      msg << "the input grid's cell array is damaged: cell " << c << " ends at offset "
+          << offsets[c + 1] << ", before it starts (" << offsets[c] << ")";
+    }
+  }
+  if (msg.tellp() == 0 && offsets[n] != size)
+  {
+    msg << "the input grid's cell array is damaged: its cells end at offset " << offsets[n]
+        << " but it holds " << size << " point ids";
+  }
+  error = msg.str();
+  return error.empty();
+}
+
+bool CellArrayIsOrdered(vtkCellArray* cells, vtkIdType nCells, std::string& error)
+{
+  vtkDataArray* offsets = cells->GetOffsetsArray();
+  if (!offsets || offsets->GetNumberOfValues() != nCells + 1)
+  {
+    std::ostringstream msg;
+    msg << "the input grid's cell array is damaged: " << (offsets ? offsets->GetNumberOfValues() : 0)
+        << " cell offsets for " << nCells << " cells (expected " << nCells + 1 << ")";
+    error = msg.str();
+    return false;
+  }
+  const vtkIdType size = cells->GetConnectivityArray()->GetNumberOfValues();
+  if (cells->IsStorage64Bit())
+  {
+    return OffsetsAreOrdered(cells->GetOffsetsArray64()->GetPointer(0), nCells, size, error);
+  }
+  return OffsetsAreOrdered(cells->GetOffsetsArray32()->GetPointer(0), nCells, size, error);
+}
+
 // Counts the vertices, lines and 2D cells (left out); false, with `error`, at the first cell of
 // another type that is not rendered. Kinds come from the type id: VTK has no cell object for
 // some types, and a grid may hold any byte as a type.
@@ -108,6 +156,10 @@ bool vtkMERayGridCells::Convert(
   if (!cells || !types || types->GetNumberOfTuples() != nCells)
   {
     return this->Fail("the input grid has no cell array or no cell types");
+  }
+  if (!CellArrayIsOrdered(cells, nCells, this->Error))
+  {
+    return false;
   }
   const std::uint8_t* typeCodes = types->GetPointer(0);
   vtkIdType skipped = 0;

@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 namespace
 {
@@ -77,6 +78,18 @@ bool AllFinite(vtkDataArray* array, int component)
   return true;
 }
 
+// The memory of an array stored as one block (an SOA or implicit array has none: the tracker
+// copies those, so an edit of one leaves a stale picture, never a read out of bounds).
+std::pair<const void*, std::size_t> Memory(vtkDataArray* array)
+{
+  if (!array || !array->HasStandardMemoryLayout() || array->GetNumberOfValues() == 0)
+  {
+    return { nullptr, 0 };
+  }
+  return { array->GetVoidPointer(0),
+    static_cast<std::size_t>(array->GetNumberOfValues()) * array->GetDataTypeSize() };
+}
+
 std::string ArrayName(vtkDataArray* array)
 {
   return array->GetName() ? array->GetName() : "";
@@ -91,33 +104,63 @@ vtkMERayInputTracker::vtkMERayInputTracker(meray::Renderer& renderer, vtkObject*
 }
 
 //------------------------------------------------------------------------------
-void vtkMERayInputTracker::BeginFrame()
+void vtkMERayInputTracker::BeginFrame(int numberOfThreads)
 {
+  this->Threads = numberOfThreads;
   this->Error.clear();
   this->RebuiltTopology = this->RebuiltFunction = false;
   this->CellSeconds = this->TopologySeconds = this->ArraySeconds = 0.0;
 }
 
 //------------------------------------------------------------------------------
-bool vtkMERayInputTracker::UpdateTopology(
-  vtkUnstructuredGrid* input, bool packNeighbors, int numberOfThreads)
+meray::ArrayFingerprint vtkMERayInputTracker::Take(vtkDataArray* array) const
+{
+  const auto memory = Memory(array);
+  return meray::ArrayFingerprint::Of(memory.first, memory.second, this->Threads);
+}
+
+//------------------------------------------------------------------------------
+bool vtkMERayInputTracker::Unchanged(
+  const meray::ArrayFingerprint& taken, vtkDataArray* array, const char* what)
+{
+  const auto memory = Memory(array);
+  if (taken.Matches(memory.first, memory.second, this->Threads))
+  {
+    return true;
+  }
+  vtkWarningWithObjectMacro(this->Reporter,
+    << "the " << what
+    << " of the input grid changed without a Modified() call (VTK 9.1's "
+       "vtkCellArray::ReplaceCellAtId, SetValue or a write through a NumPy view call none): "
+       "meray redoes what it derived from them. Call Modified() on what you edit in place.");
+  return false;
+}
+
+//------------------------------------------------------------------------------
+bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packNeighbors)
 {
   const vtkIdType nPoints = input->GetNumberOfPoints();
   vtkCellArray* cells = input->GetCells();
   vtkMTimeType cellTime = input->GetCellTypesArray() ? input->GetCellTypesArray()->GetMTime() : 0;
   const void* cellArrays[3] = { cells, nullptr, nullptr };
+  vtkDataArray* contents[3] = { input->GetCellTypesArray(), nullptr, nullptr };
   if (cells)
   {
     cellTime = std::max(cellTime, cells->GetMTime());
     cellArrays[1] = cells->GetConnectivityArray();
     cellArrays[2] = cells->GetOffsetsArray();
+    contents[1] = cells->GetConnectivityArray();
+    contents[2] = cells->GetOffsetsArray();
     cellTime = std::max(cellTime, cells->GetConnectivityArray()->GetMTime());
     cellTime = std::max(cellTime, cells->GetOffsetsArray()->GetMTime());
   }
   if (this->TopologyValid && this->TopologyInput == input && this->TopologyTime == cellTime &&
     this->TopologyPoints == nPoints &&
     std::equal(cellArrays, cellArrays + 3, this->TopologyArrays) &&
-    this->TopologyPacked == packNeighbors)
+    this->TopologyPacked == packNeighbors &&
+    this->Unchanged(this->TopologyContent[0], contents[0], "cell types") &&
+    this->Unchanged(this->TopologyContent[1], contents[1], "cell connectivity") &&
+    this->Unchanged(this->TopologyContent[2], contents[2], "cell offsets"))
   {
     return true;
   }
@@ -132,7 +175,7 @@ bool vtkMERayInputTracker::UpdateTopology(
   this->Mesh.SetNumberOfPoints(nPoints);
   this->Mesh.SetPackNeighbors(packNeighbors);
   this->TopologyPacked = packNeighbors;
-  const bool built = this->Mesh.Build(false, numberOfThreads);
+  const bool built = this->Mesh.Build(false, this->Threads);
   this->TopologySeconds = vtkTimerLog::GetUniversalTime() - converted;
   if (!built)
   {
@@ -142,6 +185,10 @@ bool vtkMERayInputTracker::UpdateTopology(
   this->TopologyInput = input;
   this->TopologyTime = cellTime;
   std::copy(cellArrays, cellArrays + 3, this->TopologyArrays);
+  for (int k = 0; k < 3; ++k)
+  {
+    this->TopologyContent[k] = this->Take(contents[k]);
+  }
   this->TopologyPoints = nPoints;
   this->TopologyValid = true;
   this->RebuiltTopology = true;
@@ -158,7 +205,8 @@ bool vtkMERayInputTracker::UpdatePoints(vtkUnstructuredGrid* input)
   {
     return this->Fail("the input grid has no 3D points");
   }
-  if (points == this->PointsArray && points->GetMTime() == this->PointsTime)
+  if (points == this->PointsArray && points->GetMTime() == this->PointsTime &&
+    this->Unchanged(this->PointsContent, points, "point coordinates"))
   {
     return true;
   }
@@ -171,6 +219,7 @@ bool vtkMERayInputTracker::UpdatePoints(vtkUnstructuredGrid* input)
   this->ReferencePoints(points);
   this->PointsArray = points;
   this->PointsTime = points->GetMTime();
+  this->PointsContent = this->Take(points);
   this->TangledCells = vtkMERayGridCells::CountTangledCells(this->Mesh, points);
   if (this->TangledCells > 0)
   {
@@ -282,7 +331,7 @@ bool vtkMERayInputTracker::UpdateScalars(vtkUnstructuredGrid* input, int scalarM
     return this->Fail(msg.str());
   }
   if (scalars == this->ScalarArray && scalars->GetMTime() == this->ScalarTime &&
-    perCell == this->CellScalars)
+    perCell == this->CellScalars && this->Unchanged(this->ScalarContent, scalars, "scalars"))
   {
     return true;
   }
@@ -303,6 +352,7 @@ bool vtkMERayInputTracker::UpdateScalars(vtkUnstructuredGrid* input, int scalarM
   this->CheckConstantField = true;
   this->ScalarArray = scalars;
   this->ScalarTime = scalars->GetMTime();
+  this->ScalarContent = this->Take(scalars);
   this->CellScalars = perCell;
   this->ArraySeconds += vtkTimerLog::GetUniversalTime() - start;
   return true;

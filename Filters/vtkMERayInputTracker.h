@@ -17,6 +17,12 @@
  * - UpdateTransferFunction(): the property or one of its functions changed -> the tables are
  *   rebuilt (vtkMERayTransferFunction).
  *
+ * Modification times are not all: an edit in place that calls no Modified() (VTK 9.1's
+ * vtkCellArray::ReplaceCellAtId, SetValue, a write through a NumPy view) is found by the
+ * arrays' fingerprints (meray::Fingerprint), taken when they are used and compared every
+ * frame, and redone like any change, with a warning: the renderer reads these arrays in
+ * place, and a topology built from other point ids than it reads would read out of bounds.
+ *
  * A rebuilt topology makes the points and scalars be redone too. Each tracker returns false,
  * with GetError() set, on input meray cannot render; warnings are events of the reporter.
  *
@@ -29,6 +35,7 @@
 
 #include "vtkMERayGridCells.h"
 
+#include "Fingerprint.h"
 #include "TransferFunction.h"
 #include "UnstructuredMesh.h"
 
@@ -54,10 +61,10 @@ public:
   /// Sets the arrays of `renderer` (which must outlive this); warnings go to `reporter`.
   vtkMERayInputTracker(meray::Renderer& renderer, vtkObject* reporter);
 
-  /// Clears the error and what the last frame rebuilt.
-  void BeginFrame();
+  /// Clears the error and what the last frame rebuilt; the frame's checks use `numberOfThreads`.
+  void BeginFrame(int numberOfThreads);
 
-  bool UpdateTopology(vtkUnstructuredGrid* input, bool packNeighbors, int numberOfThreads);
+  bool UpdateTopology(vtkUnstructuredGrid* input, bool packNeighbors);
   bool UpdatePoints(vtkUnstructuredGrid* input);
   /// The scalars as vtkAbstractMapper::GetScalars() selects them.
   bool UpdateScalars(vtkUnstructuredGrid* input, int scalarMode, int arrayAccessMode, int arrayId,
@@ -94,6 +101,9 @@ private:
   bool Fail(const std::string& message);
   void ReferencePoints(vtkDataArray* points);
   void ReferenceScalars(vtkDataArray* scalars, bool perCell);
+  // Whether `array` holds what it held at `taken`; warns, naming `what`, when it does not.
+  bool Unchanged(const meray::ArrayFingerprint& taken, vtkDataArray* array, const char* what);
+  meray::ArrayFingerprint Take(vtkDataArray* array) const;
 
   meray::Renderer& Renderer;
   vtkObject* Reporter;
@@ -107,17 +117,21 @@ private:
   bool RebuiltFunction = false;
   double CellSeconds = 0.0, TopologySeconds = 0.0, ArraySeconds = 0.0;
 
+  int Threads = 1;
   vtkUnstructuredGrid* TopologyInput = nullptr;
   const void* TopologyArrays[3] = { nullptr, nullptr, nullptr };
   vtkMTimeType TopologyTime = 0;
+  meray::ArrayFingerprint TopologyContent[3]; // cell types, connectivity, offsets
   vtkIdType TopologyPoints = -1;
   bool TopologyValid = false;
   bool TopologyPacked = true;
   vtkIdType TangledCells = 0;
   vtkDataArray* PointsArray = nullptr;
   vtkMTimeType PointsTime = 0;
+  meray::ArrayFingerprint PointsContent;
   vtkDataArray* ScalarArray = nullptr;
   vtkMTimeType ScalarTime = 0;
+  meray::ArrayFingerprint ScalarContent;
   bool CellScalars = false;
   double ScalarRange[2] = { 0.0, 0.0 };
   double Origin[3] = { 0.0, 0.0, 0.0 };

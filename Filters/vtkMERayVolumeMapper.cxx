@@ -350,7 +350,7 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
   Internals& in = *this->Internal;
   vtkMERayInputTracker& tracker = in.Input;
   in.Error.clear();
-  tracker.BeginFrame();
+  tracker.BeginFrame(this->NumberOfThreads);
   const double start = vtkTimerLog::GetUniversalTime();
   vtkUnstructuredGrid* input = vtkUnstructuredGrid::SafeDownCast(this->GetInput());
   if (!input)
@@ -362,7 +362,7 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
   {
     return this->Fail("the input grid is empty (no cells or no points)");
   }
-  bool ok = tracker.UpdateTopology(input, this->PackNeighbors != 0, this->NumberOfThreads) &&
+  bool ok = tracker.UpdateTopology(input, this->PackNeighbors != 0) &&
     tracker.UpdatePoints(input);
   if (ok && vol)
   {

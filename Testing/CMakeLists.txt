@@ -79,6 +79,7 @@ set(meray_python_tests
   test_cli_tools
   test_data
   test_file_fuzz
+  test_in_place_edits
   test_image_agreement
   test_integrators
   test_mapper

@@ -1,0 +1,48 @@
+/**
+ * @file Fingerprint.h
+ * @brief A 64-bit fingerprint of a block of memory, to tell an array edited in place from one
+ * left alone when nothing else says so.
+ *
+ * The renderer reads its caller's arrays in place and keeps what it derived from them (the
+ * topology from the connectivity, the checks of the points and scalars). An edit that tells
+ * no one (VTK 9.1's vtkCellArray::ReplaceCellAtId, SetValue on an array, a write through a
+ * NumPy view) would leave those stale, and stale point ids read out of bounds. The fingerprint
+ * is the sum over the 8-byte words w_i of w_i xor (i * K): any one changed word changes it,
+ * and it reads memory at the bus' speed: a later frame of 1.08 M tetrahedra checks its
+ * connectivity, types, points and scalars in 1.5 ms on one thread and 1.0 ms on two, against
+ * ~0.9 s for its rays (docs/robustness.md).
+ */
+#ifndef meray_Fingerprint_h
+#define meray_Fingerprint_h
+
+#include <cstddef>
+#include <cstdint>
+
+namespace meray
+{
+
+/// The fingerprint of the `bytes` bytes at `data` (null or 0 bytes: 0), on `threads` threads.
+std::uint64_t Fingerprint(const void* data, std::size_t bytes, int threads);
+
+/// What a reader holds of an array: where it is, its size and its fingerprint.
+struct ArrayFingerprint
+{
+  const void* Data = nullptr;
+  std::size_t Bytes = 0;
+  std::uint64_t Sum = 0;
+
+  static ArrayFingerprint Of(const void* data, std::size_t bytes, int threads)
+  {
+    return { data, bytes, Fingerprint(data, bytes, threads) };
+  }
+  /// Whether `data` is the same memory, of the same size, holding what it held.
+  bool Matches(const void* data, std::size_t bytes, int threads) const
+  {
+    return data == this->Data && bytes == this->Bytes &&
+      Fingerprint(data, bytes, threads) == this->Sum;
+  }
+};
+
+} // namespace meray
+
+#endif
