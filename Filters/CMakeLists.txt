@@ -92,11 +92,12 @@ vtk_module_add_module(meray::Filters
     vtkMERayGridCells
     vtkMERayImageScaling
     vtkMERayInputTracker
+    vtkMERayPythonLock
     vtkMERayTransferFunction
     vtkMERayWindowImage
   PRIVATE_HEADERS ${meray_core_headers})
 vtk_module_compile_features(meray::Filters PUBLIC cxx_std_17)
-vtk_module_link(meray::Filters PRIVATE merayCore Threads::Threads)
+vtk_module_link(meray::Filters PRIVATE merayCore Threads::Threads ${CMAKE_DL_LIBS})
 
 # The OpenGL2 factory overrides registered inside the library: a C++ program that links only
 # meray::Filters would otherwise get no vtkRayCastImageDisplayHelper and crash in a window.

@@ -1,5 +1,6 @@
 #include "vtkMERayInputTracker.h"
 
+#include "vtkMERayPythonLock.h"
 #include "vtkMERayTransferFunction.h"
 
 #include "Renderer.h"
@@ -175,7 +176,11 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
   this->Mesh.SetNumberOfPoints(nPoints);
   this->Mesh.SetPackNeighbors(packNeighbors);
   this->TopologyPacked = packNeighbors;
-  const bool built = this->Mesh.Build(false, this->Threads);
+  bool built;
+  {
+    const vtkMERayPythonLock::Released python;
+    built = this->Mesh.Build(false, this->Threads);
+  }
   this->TopologySeconds = vtkTimerLog::GetUniversalTime() - converted;
   if (!built)
   {

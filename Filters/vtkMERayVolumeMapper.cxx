@@ -3,6 +3,7 @@
 #include "vtkMERayCameraView.h"
 #include "vtkMERayImageScaling.h"
 #include "vtkMERayInputTracker.h"
+#include "vtkMERayPythonLock.h"
 #include "vtkMERayWindowImage.h"
 
 #include "BoxDepths.h"
@@ -291,6 +292,7 @@ void vtkMERayVolumeMapper::BeginProgress(double topologyShare)
   in.Input.SetTopologyProgress(
     [this](double fraction)
     {
+      const vtkMERayPythonLock::Taken python; // observers may be Python
       Internals& state = *this->Internal;
       if (!state.BuiltTopology)
       {
@@ -313,6 +315,7 @@ void vtkMERayVolumeMapper::SetRayProgress(meray::RenderOptions& options)
   this->SetProgressText("Casting rays");
   options.Progress = [this, start](double fraction)
   {
+    const vtkMERayPythonLock::Taken python; // observers may be Python
     this->UpdateProgress(start + (1.0 - start) * fraction);
     return !this->AbortExecute;
   };
@@ -498,8 +501,13 @@ int vtkMERayVolumeMapper::RenderImage(vtkVolume* vol, vtkCamera* camera, int wid
   const bool direct = w == width && h == height;
   std::vector<float> image(direct ? 0 : 4 * static_cast<std::size_t>(w) * h);
   std::vector<float> lengths(direct || !pathLength ? 0 : static_cast<std::size_t>(w) * h);
-  if (!in.Renderer.Render(view.GetView(), options, direct ? out : image.data(),
-        direct ? outLength : (pathLength ? lengths.data() : nullptr)))
+  bool rendered;
+  {
+    const vtkMERayPythonLock::Released python;
+    rendered = in.Renderer.Render(view.GetView(), options, direct ? out : image.data(),
+      direct ? outLength : (pathLength ? lengths.data() : nullptr));
+  }
+  if (!rendered)
   {
     return this->FailOrAbort(in.Renderer.Error());
   }
@@ -617,7 +625,12 @@ void vtkMERayVolumeMapper::RenderWindow(vtkRenderer* ren, vtkVolume* vol)
   }
   this->SetRayProgress(options);
   in.ImageF.resize(4 * static_cast<std::size_t>(w) * h);
-  if (!in.Renderer.Render(view.GetView(), options, in.ImageF.data(), nullptr))
+  bool rendered;
+  {
+    const vtkMERayPythonLock::Released python;
+    rendered = in.Renderer.Render(view.GetView(), options, in.ImageF.data(), nullptr);
+  }
+  if (!rendered)
   {
     this->FailOrAbort(in.Renderer.Error());
     return;

@@ -87,6 +87,7 @@ set(meray_python_tests
   test_scale
   test_off_io
   test_progress
+  test_python_threads
   test_ray_clipping
   test_render_oracle
   test_skipping
