@@ -8,8 +8,89 @@
 #include "vtkVolume.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <limits>
+#include <sstream>
+
+namespace
+{
+bool AllFinite(vtkMatrix4x4* m)
+{
+  const double* e = m->GetData();
+  return std::all_of(e, e + 16, [](double v) { return std::isfinite(v); });
+}
+
+bool RowIsZero(vtkMatrix4x4* m, int row)
+{
+  return m->GetElement(row, 0) == 0.0 && m->GetElement(row, 1) == 0.0 &&
+    m->GetElement(row, 2) == 0.0;
+}
+
+std::string Point(const double* p)
+{
+  std::ostringstream out;
+  out << "(" << p[0] << ", " << p[1] << ", " << p[2] << ")";
+  return out.str();
+}
+} // namespace
+
+//------------------------------------------------------------------------------
+bool vtkMERayCameraView::Diagnose(
+  vtkCamera* camera, vtkVolume* vol, std::string& error, std::string& blank)
+{
+  blank.clear();
+  vtkMatrix4x4* volume = vol->GetMatrix();
+  if (!AllFinite(volume))
+  {
+    error = "the volume's matrix (its position, orientation, scale, origin or user matrix) "
+            "holds NaN or an infinity";
+    return false;
+  }
+  vtkMatrix4x4* viewMatrix = camera->GetViewTransformMatrix();
+  const double* eye = camera->GetPosition();
+  const double* up = camera->GetViewUp();
+  if (!std::isfinite(eye[0] + eye[1] + eye[2]) || !AllFinite(viewMatrix) ||
+    !std::isfinite(up[0] + up[1] + up[2]))
+  {
+    error = "the camera's position, focal point or view-up holds NaN or an infinity (a camera "
+            "fitted to coordinates beyond ~1e150 overflows: then rescale the data)";
+    return false;
+  }
+  // vtkCamera leaves the view matrix's rotation zero where its frame is undefined: all of it
+  // when the focal point is the position, the first two rows when the view-up lies along the
+  // direction of view.
+  if (RowIsZero(viewMatrix, 2))
+  {
+    error = "the camera's focal point is its position " + Point(eye) +
+      ": it has no direction of view. Set the focal point elsewhere or reset the camera "
+      "(vtkRenderer::ResetCamera)";
+    return false;
+  }
+  if (camera->GetParallelProjection() && !(camera->GetParallelScale() > 0.0))
+  {
+    std::ostringstream msg;
+    msg << "the camera's ParallelScale is " << camera->GetParallelScale()
+        << ": a parallel view needs a positive height (vtkCamera::SetParallelScale)";
+    error = msg.str();
+    return false;
+  }
+  if (RowIsZero(viewMatrix, 0) || RowIsZero(viewMatrix, 1))
+  {
+    blank = "the camera's view-up " + Point(up) + " lies along its direction of view " +
+      Point(camera->GetDirectionOfProjection()) +
+      ", so the image has no up and no side: the view is undefined and the image blank. Set a "
+      "view-up across the direction of view (vtkCamera::OrthogonalizeViewUp after SetViewUp)";
+    return true;
+  }
+  if (volume->Determinant() == 0.0)
+  {
+    blank = "the volume's matrix is singular (scaled by 0 along some direction?): it flattens "
+            "the mesh to a plane, a line or a point, which has no inside to integrate, so the "
+            "image is blank";
+  }
+  return true;
+}
 
 //------------------------------------------------------------------------------
 vtkMERayCameraView::vtkMERayCameraView(vtkCamera* camera, vtkVolume* vol, int width, int height,

@@ -17,6 +17,7 @@
 
 #include "Renderer.h"
 
+#include <string>
 #include <vector>
 
 class vtkCamera;
@@ -48,6 +49,15 @@ public:
    */
   void ComputeDepthLimits(const float* zbuffer, int windowWidth, int windowHeight,
     float sampleDistance, std::vector<double>& limits) const;
+
+  /**
+   * What is wrong with `camera` looking at `vol` before any view is built: false, with `error`,
+   * for a view that does not exist (NaN or infinite matrices, the focal point at the camera's
+   * position, a parallel scale of 0); true otherwise, with `blank` naming why the image is
+   * blank by construction (a view-up along the direction of view, a volume matrix that flattens
+   * the mesh) or empty.
+   */
+  static bool Diagnose(vtkCamera* camera, vtkVolume* vol, std::string& error, std::string& blank);
 
   /// Window depth in [0, 1] of the corner of `vol`'s bounds nearest to `camera`.
   static float NearestWindowDepth(vtkCamera* camera, vtkVolume* vol, double aspect);

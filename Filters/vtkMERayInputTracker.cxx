@@ -235,13 +235,7 @@ bool vtkMERayInputTracker::UpdatePoints(vtkUnstructuredGrid* input)
                          "well-defined inside); rays through them may be integrated wrongly. "
                          "Untangle the mesh.");
   }
-  if (vtkMERayGridCells::AllCellsFlat(this->Mesh, points))
-  {
-    vtkWarningWithObjectMacro(this->Reporter,
-      << "all " << this->Mesh.GetNumberOfCells()
-      << " cells of the input grid have zero volume (the points of each lie in one plane): "
-         "there is no inside to integrate, so the image is blank");
-  }
+  this->Flat = vtkMERayGridCells::AllCellsFlat(this->Mesh, points);
   this->ArraySeconds += vtkTimerLog::GetUniversalTime() - start;
   return true;
 }
@@ -354,7 +348,7 @@ bool vtkMERayInputTracker::UpdateScalars(vtkUnstructuredGrid* input, int scalarM
   }
   this->ReferenceScalars(scalars, perCell);
   scalars->GetRange(this->ScalarRange, 0);
-  this->CheckConstantField = true;
+  this->CheckVisibility = true;
   this->ScalarArray = scalars;
   this->ScalarTime = scalars->GetMTime();
   this->ScalarContent = this->Take(scalars);
@@ -433,35 +427,38 @@ bool vtkMERayInputTracker::UpdateTransferFunction(vtkVolumeProperty* property)
   this->FunctionTime = functionTime;
   this->FunctionValid = true;
   this->RebuiltFunction = true;
-  this->CheckConstantField = true;
+  this->CheckVisibility = true;
   return true;
 }
 
 //------------------------------------------------------------------------------
-void vtkMERayInputTracker::WarnIfConstantFieldIsInvisible()
+void vtkMERayInputTracker::WarnIfFieldIsInvisible()
 {
   // A constant field is a homogeneous medium, rendered as such where the transfer function
   // gives it an opacity; only a blank picture is worth a warning.
-  if (!this->CheckConstantField || !this->ScalarArray)
+  if (!this->CheckVisibility || !this->ScalarArray)
   {
     return;
   }
-  this->CheckConstantField = false;
-  const double value = this->ScalarRange[0];
-  if (this->ScalarRange[1] != value)
+  this->CheckVisibility = false;
+  const double lo = this->ScalarRange[0], hi = this->ScalarRange[1];
+  if (!this->Function.IsTransparentOn(lo, hi))
   {
     return;
   }
-  double rgb[3], tau;
-  this->Function.Evaluate(value, rgb, tau);
-  if (tau > 0.0)
+  const std::string name = ArrayName(this->ScalarArray);
+  if (lo == hi)
   {
+    vtkWarningWithObjectMacro(this->Reporter,
+      << "scalar array '" << name << "' is constant (every value is " << lo
+      << ") and the opacity transfer function is 0 there: the image is blank. Give that "
+      << "value an opacity (a homogeneous medium) or render another array");
     return;
   }
   vtkWarningWithObjectMacro(this->Reporter,
-    << "scalar array '" << ArrayName(this->ScalarArray) << "' is constant (every value is " << value
-    << ") and the opacity transfer function is 0 there: the image is blank. Give that "
-    << "value an opacity (a homogeneous medium) or render another array");
+    << "the opacity transfer function is 0 over the whole range [" << lo << ", " << hi
+    << "] of scalar array '" << name << "' (no opacity node above 0 there, or none at all): the "
+    << "image is blank. Give that range an opacity (vtkPiecewiseFunction::AddPoint)");
 }
 
 //------------------------------------------------------------------------------

@@ -70,9 +70,10 @@ public:
   bool UpdateScalars(vtkUnstructuredGrid* input, int scalarMode, int arrayAccessMode, int arrayId,
     const char* arrayName);
   bool UpdateTransferFunction(vtkVolumeProperty* property);
-  /// After UpdateScalars and UpdateTransferFunction: warns when a constant scalar field meets
-  /// zero opacity (the image would be blank), once per change of either.
-  void WarnIfConstantFieldIsInvisible();
+  /// After UpdateScalars and UpdateTransferFunction: warns when the opacity is zero over the
+  /// whole range of the scalars (a constant field's value, say: the image would be blank),
+  /// once per change of either.
+  void WarnIfFieldIsInvisible();
 
   const std::string& GetError() const { return this->Error; }
   const meray::UnstructuredMesh& GetMesh() const { return this->Mesh; }
@@ -85,6 +86,8 @@ public:
   bool GetRebuiltTopology() const { return this->RebuiltTopology; }
   bool GetRebuiltTransferFunction() const { return this->RebuiltFunction; }
   vtkIdType GetNumberOfTangledCells() const { return this->TangledCells; }
+  /// Whether every cell has zero volume at the current points (the image is blank).
+  bool IsFlat() const { return this->Flat; }
   /// Seconds of the last frame's cell conversion and topology build (0 when the topology was
   /// kept), and of its point and scalar checks and copies (0 when both were kept).
   double GetCellSeconds() const { return this->CellSeconds; }
@@ -126,6 +129,7 @@ private:
   bool TopologyValid = false;
   bool TopologyPacked = true;
   vtkIdType TangledCells = 0;
+  bool Flat = false;
   vtkDataArray* PointsArray = nullptr;
   vtkMTimeType PointsTime = 0;
   meray::ArrayFingerprint PointsContent;
@@ -136,7 +140,7 @@ private:
   double ScalarRange[2] = { 0.0, 0.0 };
   double Origin[3] = { 0.0, 0.0, 0.0 };
   bool Relative = false;
-  bool CheckConstantField = false;
+  bool CheckVisibility = false;
   vtkVolumeProperty* FunctionProperty = nullptr;
   vtkMTimeType FunctionTime = 0;
   bool FunctionValid = false;

@@ -7,7 +7,11 @@
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
+#include <limits>
+#include <sstream>
+#include <string>
 #include <vector>
 
 namespace
@@ -105,6 +109,40 @@ void PiecewiseNodes(
     [pwf](double s, double* v) { v[0] = pwf->GetValue(s); } };
   ExtractNodes(src, scale, x, y);
 }
+
+// The first node of `function` (`components` values from node[1]) whose position is not finite
+// or whose value is outside [0, `top`]: an error naming it, or empty. A NaN colour became 0 and
+// a colour of 1e30 flowed into the image.
+template <typename Function>
+std::string BadNode(Function* function, int components, double top, const char* what)
+{
+  const int n = function ? function->GetSize() : 0;
+  for (int i = 0; i < n; ++i)
+  {
+    double node[6];
+    function->GetNodeValue(i, node);
+    bool bad = !std::isfinite(node[0]);
+    for (int c = 1; c <= components; ++c)
+    {
+      bad = bad || !(node[c] >= 0.0 && node[c] <= top);
+    }
+    if (!bad)
+    {
+      continue;
+    }
+    std::ostringstream msg;
+    msg << "the " << what << " transfer function's node " << i << " (scalar " << node[0]
+        << ") has " << (components > 1 ? "(" : "");
+    for (int c = 1; c <= components; ++c)
+    {
+      msg << (c > 1 ? ", " : "") << node[c];
+    }
+    msg << (components > 1 ? ")" : "") << ": node scalars must be finite and " << what
+        << (top > 1.0 ? " values finite and at least 0" : " values in [0, 1]");
+    return msg.str();
+  }
+  return std::string();
+}
 } // namespace
 
 //------------------------------------------------------------------------------
@@ -119,6 +157,16 @@ bool vtkMERayTransferFunction::Convert(
   }
   vtkPiecewiseFunction* opacity = property->GetScalarOpacity(0);
   const bool gray = property->GetColorChannels(0) == 1;
+  error = gray ? BadNode(property->GetGrayTransferFunction(0), 1, 1.0, "gray")
+               : BadNode(property->GetRGBTransferFunction(0), 3, 1.0, "colour");
+  if (error.empty())
+  {
+    error = BadNode(opacity, 1, std::numeric_limits<double>::max(), "opacity");
+  }
+  if (!error.empty())
+  {
+    return false;
+  }
   std::vector<double> cx, crgb, ox, otau;
   bool clampColor = true;
   if (gray)

@@ -50,6 +50,7 @@ struct vtkMERayVolumeMapper::Internals
 
   // Last frame.
   std::string Error;
+  std::string BlankCause; // why the last frame was blank by construction, as warned; or empty
   double PreprocessSeconds = 0.0, RenderSeconds = 0.0;
   float WindowSampleDistance = 0.0f; // of the last window render (0: none yet)
   double WindowSeconds = 0.0;        // time of the last window render
@@ -348,6 +349,37 @@ void vtkMERayVolumeMapper::WarnIfRaysDropped()
 }
 
 //------------------------------------------------------------------------------
+bool vtkMERayVolumeMapper::CheckView(vtkCamera* camera, vtkVolume* vol, bool& blank)
+{
+  std::string error, cause;
+  if (!vtkMERayCameraView::Diagnose(camera, vol, error, cause))
+  {
+    return this->Fail(error);
+  }
+  if (cause.empty() && this->Internal->Input.IsFlat())
+  {
+    cause = "all " + std::to_string(this->Internal->Input.GetMesh().GetNumberOfCells()) +
+      " cells of the input grid have zero volume (the points of each lie in one plane, or all "
+      "at one place): there is no inside to integrate, so the image is blank";
+  }
+  if (cause.empty() && this->MaximumOpacity == 0.0)
+  {
+    cause = "MaximumOpacity is 0: every ray stops before it takes any colour, so the image is "
+            "blank";
+  }
+  blank = !cause.empty();
+  if (cause != this->Internal->BlankCause)
+  {
+    if (blank)
+    {
+      vtkWarningMacro(<< cause);
+    }
+    this->Internal->BlankCause = cause;
+  }
+  return true;
+}
+
+//------------------------------------------------------------------------------
 bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
 {
   Internals& in = *this->Internal;
@@ -374,7 +406,7 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
       tracker.UpdateTransferFunction(vol->GetProperty());
     if (ok)
     {
-      tracker.WarnIfConstantFieldIsInvisible();
+      tracker.WarnIfFieldIsInvisible();
     }
   }
   if (!ok)
@@ -464,7 +496,8 @@ int vtkMERayVolumeMapper::RenderImage(vtkVolume* vol, vtkCamera* camera, int wid
     return this->Fail("RenderToImage: image size must be in [1, 65536]");
   }
   this->BeginProgress(0.5);
-  if (!this->PrepareInput(vol))
+  bool blank = false;
+  if (!this->PrepareInput(vol) || !this->CheckView(camera, vol, blank))
   {
     return 0;
   }
@@ -497,6 +530,16 @@ int vtkMERayVolumeMapper::RenderImage(vtkVolume* vol, vtkCamera* camera, int wid
   }
   float* out = rgba->GetPointer(0);
   float* outLength = pathLength ? pathLength->GetPointer(0) : nullptr;
+  if (blank)
+  {
+    std::fill(out, out + 4 * pixels, 0.0f);
+    if (outLength)
+    {
+      std::fill(outLength, outLength + pixels, 0.0f);
+    }
+    in.RenderSeconds = vtkTimerLog::GetUniversalTime() - start;
+    return 1;
+  }
   // At full resolution the rays write straight into the caller's arrays.
   const bool direct = w == width && h == height;
   std::vector<float> image(direct ? 0 : 4 * static_cast<std::size_t>(w) * h);
@@ -587,7 +630,8 @@ void vtkMERayVolumeMapper::RenderWindow(vtkRenderer* ren, vtkVolume* vol)
     alg->UpdateWholeExtent();
   }
   this->BeginProgress(0.5);
-  if (!this->PrepareInput(vol))
+  bool blank = false;
+  if (!this->PrepareInput(vol) || !this->CheckView(ren->GetActiveCamera(), vol, blank) || blank)
   {
     return;
   }

@@ -550,6 +550,10 @@ private:
   int FailOrAbort(const std::string& message);
   // A frame that lost or missed rays looks plausible and is wrong at those pixels: say so.
   void WarnIfRaysDropped();
+  // Whether `camera` on `vol` makes a view (false: error reported); `blank` is set when its
+  // image is blank by construction (a degenerate view-up or volume matrix, MaximumOpacity 0),
+  // warned once per cause.
+  bool CheckView(vtkCamera* camera, vtkVolume* vol, bool& blank);
   // Starts the progress of a call (AbortExecute cleared); a topology build in it reports in
   // [0, topologyShare]. Observers only: without ProgressEvent observers nothing is reported.
   void BeginProgress(double topologyShare);

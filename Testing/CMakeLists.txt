@@ -73,6 +73,7 @@ endforeach ()
 
 set(meray_python_tests
   test_bench
+  test_blank_by_construction
   test_cells
   test_changes
   test_cli

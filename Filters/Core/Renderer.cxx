@@ -312,8 +312,10 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
     if (!(largest <= MaxCoordinate) || !(extent >= MinExtent))
     {
       this->ViewValid = false;
-      this->ErrorMessage = "the mesh's view-space coordinates are outside [1e-60, 1e60] in "
-                           "magnitude, where the exact predicates hold: rescale the data";
+      this->ErrorMessage = extent == 0.0
+        ? "all the mesh's points are at one place in the view: it has no extent to render"
+        : "the mesh's view-space coordinates are outside [1e-60, 1e60] in magnitude, where "
+          "the exact predicates hold: rescale the data";
       return false;
     }
     this->Statistics.TransformedPoints = true;

@@ -383,3 +383,29 @@ def test18_out_of_memory(tmp_path):
     # On a machine with less than the image's 9 GiB available the early check answers first.
     assert "out of memory" in line or "available" in line, line
     assert not png.exists()
+
+
+@pytest.mark.parametrize("kind", ["fifo", "dev-zero", "broken-link"])
+@pytest.mark.parametrize("command", ["render", "info"])
+def test19_not_a_regular_file_says_what_it_is(tmp_path, kind, command):
+    """Issue 25 item 7: a FIFO, a link to /dev/zero and a link to nothing said "no such file": now one line
+    that says what the path is, exit 1, and no hang (a FIFO with no writer blocks a reader)."""
+    path = tmp_path / ("input.vtu" if kind != "dev-zero" else "input.vtk")
+    if kind == "fifo":
+        os.mkfifo(path)
+        expected = "is a FIFO"
+    elif kind == "dev-zero":
+        os.symlink("/dev/zero", path)
+        expected = "is a character device (through a link to /dev/zero)"
+    else:
+        os.symlink(tmp_path / "gone.vtu", path)
+        expected = "a symbolic link to"
+    args = [command, str(path)] + (["-o", str(tmp_path / "out.png")] if command == "render" else [])
+    result = run(*args, timeout=60)
+    assert result.returncode == 1, (result.returncode, result.stderr)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and expected in lines[0] and "no such file" not in lines[0], lines
+    import meray
+
+    with pytest.raises((ValueError, FileNotFoundError), match=expected.split(" (")[0]):
+        meray.data.read_grid(str(path))

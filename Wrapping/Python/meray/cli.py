@@ -434,16 +434,11 @@ def _load(args, vtk_messages):
                          "or an XYZ FILE with --q")
 
     path = args.file
-    if not os.path.exists(path):
-        raise CLIError(f"{path}: no such file")
-    if os.path.isdir(path):
-        raise CLIError(f"{path}: is a directory, expected a .vtu, .vtk or .off file")
+    _check_file(path, "a .vtu, .vtk or .off file")
     if not path.lower().endswith((".vtu", ".vtk", ".off")):
         raise CLIError(
             f"{path}: unsupported file type, expected a .vtu or .vtk unstructured grid, a .off "
             "volume file, or a PLOT3D XYZ file with its Q file given by --q")
-    if not os.access(path, os.R_OK):
-        raise CLIError(f"{path}: permission denied")
     try:
         grid = _read_with_progress(path)
     except (ValueError, OSError) as e:
@@ -476,12 +471,7 @@ def _load_plot3d(args):
             raise CLIError(str(e)) from None
         return grid, f"bundled combustion chamber (NASA PLOT3D, {cells})"
     for option, path in (("", args.file), ("--q ", args.q)):
-        if not os.path.exists(path):
-            raise CLIError(f"{option}{path}: no such file")
-        if os.path.isdir(path):
-            raise CLIError(f"{option}{path}: is a directory, expected a PLOT3D file")
-        if not os.access(path, os.R_OK):
-            raise CLIError(f"{option}{path}: permission denied")
+        _check_file(path, "a PLOT3D file", option)
     try:
         grid = meray.data.read_plot3d(args.file, args.q, number, tetrahedra=not args.hexahedra)
     except (ValueError, OSError) as e:
@@ -542,6 +532,16 @@ def _orbit_frame_line(args, index, stats, path):
         text += f"preprocess incl. topology {stats['preprocess']:.3f} s, "
     text += f"rays {stats['rays']:.3f} s) -> {path}"
     return text
+
+
+def _check_file(path, expected, option=""):
+    """meray.data.check_file as a one-line CLI error."""
+    import meray
+
+    try:
+        meray.data.check_file(path, expected)
+    except (OSError, ValueError) as e:
+        raise CLIError(f"{option}{e}") from None
 
 
 def _read_with_progress(path):

@@ -8,6 +8,7 @@ overrides it).
 import math
 import os
 import re
+import stat
 
 from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
 from vtkmodules.vtkFiltersCore import vtkAppendFilter
@@ -90,6 +91,28 @@ def plot3d_function(function):
     raise ValueError(f"unknown PLOT3D function '{function}' (known: {known})")
 
 
+def check_file(path, expected="a mesh file"):
+    """Raises, with a message that says what ``path`` is, unless it is a regular file that can
+    be read: FileNotFoundError (nothing there, or a broken link), IsADirectoryError,
+    ValueError for a FIFO, device or socket (readers would block on one or read /dev/zero
+    forever, and none has a size to check declared counts against), PermissionError."""
+    if not os.path.lexists(path):
+        raise FileNotFoundError(f"{path}: no such file")
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"{path}: a symbolic link to {os.readlink(path)}, which does not exist")
+    mode = os.stat(path).st_mode
+    if stat.S_ISDIR(mode):
+        raise IsADirectoryError(f"{path}: is a directory, expected {expected}")
+    if not stat.S_ISREG(mode):
+        kinds = [(stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
+                 (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket")]
+        kind = next((name for test, name in kinds if test(mode)), "not a regular file")
+        target = f" (through a link to {os.path.realpath(path)})" if os.path.islink(path) else ""
+        raise ValueError(f"{path}: is {kind}{target}, not a regular file: expected {expected}")
+    if not os.access(path, os.R_OK):
+        raise PermissionError(f"{path}: permission denied")
+
+
 def read_plot3d(xyz_path, q_path, function=100, tetrahedra=True):
     """The first block of a PLOT3D XYZ + Q file pair (vtkMultiBlockPLOT3DReader, format
     detected from the files) as a vtkUnstructuredGrid whose active point scalars are the scalar
@@ -100,8 +123,7 @@ def read_plot3d(xyz_path, q_path, function=100, tetrahedra=True):
 
     number = plot3d_function(function)
     for path in (xyz_path, q_path):
-        if not os.path.isfile(path):
-            raise FileNotFoundError(f"no such file: {path}")
+        check_file(path, "a PLOT3D file")
     reader = vtkMultiBlockPLOT3DReader()
     # Without detection a file that is not PLOT3D can crash the reader; the bundled files read
     # identically with it.
@@ -252,8 +274,7 @@ def read_grid(path, progress=None):
     """Reads a ``.vtu``, legacy ``.vtk`` or ``.off`` (vtkMERayOFFReader) unstructured grid;
     raises ValueError when it cannot. ``progress``: a meray.progress.Progress bar that the
     reader's progress events move."""
-    if not os.path.isfile(path):
-        raise FileNotFoundError(f"no such file: {path}")
+    check_file(path, "a .vtu, .vtk or .off file")
     lower = path.lower()
     if lower.endswith(".vtu"):
         _check_xml_declared_sizes(path)
