@@ -38,9 +38,22 @@
  * Work is redone only when its input changed, judged by modification times: the topology when
  * the cell array, its connectivity or offsets, or the cell types change; the view-space points
  * when the camera, the volume's matrix or the points change; the tables when the property or
- * its functions change. (vtkCellArray::ReplaceCellAtId changes no modification time in VTK
- * 9.1: call Modified() on the cell array after such edits.) The camera's clipping range is not
- * applied: rays integrate the whole mesh in front of the eye, up to opaque geometry.
+ * its functions change. Edits in place that change no modification time (VTK 9.1's
+ * vtkCellArray::ReplaceCellAtId, SetValue, writes through NumPy views) are found too, by a
+ * fingerprint of each array the renderer reads in place, compared every frame (under 1 % of a
+ * frame), and redone with a warning: call Modified() after such edits. The camera's clipping
+ * range is not applied: rays integrate the whole mesh in front of the eye, up to opaque
+ * geometry.
+ *
+ * A scene whose picture is blank by construction (MaximumOpacity 0, an opacity function that
+ * is 0 over the scalars' range, a view-up along the direction of view, a singular volume
+ * matrix, cells that all have zero volume) renders transparent with one warning per cause; a
+ * camera with no view (its focal point at its position, ParallelScale 0, NaN) and colour nodes
+ * outside [0, 1] are errors.
+ *
+ * From Python, the topology build and the ray casting run without the interpreter lock, so
+ * other Python threads (a GUI's, a server's, another mapper's render) go on meanwhile;
+ * progress observers are called with the lock held.
  *
  * Progress and abort follow VTK's algorithm conventions. When the mapper has ProgressEvent
  * observers, Render(), RenderToImage() and ComputeMeshStatistics() call UpdateProgress():

@@ -8,9 +8,8 @@
  * no one (VTK 9.1's vtkCellArray::ReplaceCellAtId, SetValue on an array, a write through a
  * NumPy view) would leave those stale, and stale point ids read out of bounds. The fingerprint
  * is the sum over the 8-byte words w_i of w_i xor (i * K): any one changed word changes it,
- * and it reads memory at the bus' speed: a later frame of 1.08 M tetrahedra checks its
- * connectivity, types, points and scalars in 1.5 ms on one thread and 1.0 ms on two, against
- * ~0.9 s for its rays (docs/robustness.md).
+ * and it reads memory at the bus' speed: a later 512² frame of 1.08 M tetrahedra checks its
+ * connectivity, types, points and scalars in under 1 % of the frame (scripts/input_check_cost.py).
  */
 #ifndef meray_Fingerprint_h
 #define meray_Fingerprint_h
