@@ -15,6 +15,7 @@ set(meray_core_sources
   Core/Integrator.cxx
   Core/MissingRays.cxx
   Core/PreIntegrationTable.cxx
+  Core/QuadraticCells.cxx
   Core/Renderer.cxx
   Core/TransferFunction.cxx
   Core/Transmittance.cxx
@@ -37,6 +38,7 @@ set(meray_core_headers
   Core/MissingRays.h
   Core/Parallel.h
   Core/PreIntegrationTable.h
+  Core/QuadraticCells.h
   Core/RayWalker.h
   Core/Rays.h
   Core/RenderOptions.h

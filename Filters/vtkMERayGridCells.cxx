@@ -4,6 +4,7 @@
 
 #include "CellShapes.h"
 #include "ExactPredicates.h"
+#include "QuadraticCells.h"
 #include "UnstructuredMesh.h"
 
 #include "vtkCellArray.h"
@@ -16,6 +17,7 @@
 #include "vtkUnstructuredGrid.h"
 
 #include <algorithm>
+#include <numeric>
 #include <sstream>
 
 namespace
@@ -23,6 +25,12 @@ namespace
 bool IsRendered(int type)
 {
   return type >= VTK_TETRA && type <= VTK_PYRAMID;
+}
+
+bool IsSubdivided(int type)
+{
+  int count, nodes;
+  return meray::GetLinearPieces(type, count, nodes) != nullptr;
 }
 
 // Whether `offsets` (n + 1 of them) run from 0 to `size` without decreasing: what every read of
@@ -73,18 +81,37 @@ bool CellArrayIsOrdered(vtkCellArray* cells, vtkIdType nCells, std::string& erro
   return OffsetsAreOrdered(cells->GetOffsetsArray32()->GetPointer(0), nCells, size, error);
 }
 
-// Counts the vertices, lines and 2D cells (left out); false, with `error`, at the first cell of
-// another type that is not rendered. Kinds come from the type id: VTK has no cell object for
-// some types, and a grid may hold any byte as a type.
-bool CountLowerDimensionalCells(
-  vtkUnstructuredGrid* input, const std::uint8_t* typeCodes, vtkIdType& skipped, std::string& error)
+// Counts the vertices, lines and 2D cells (left out) and the quadratic cells (cut into linear
+// pieces, per type in `subdivided`, their pieces in `pieces`); false, with `error`, at the first
+// cell of another type that is not rendered, or a quadratic cell with the wrong number of
+// nodes. Kinds come from the type id: VTK has no cell object for some types, and a grid may
+// hold any byte as a type.
+bool CountCells(vtkUnstructuredGrid* input, const std::uint8_t* typeCodes, vtkIdType& skipped,
+  vtkIdType (&subdivided)[256], vtkIdType& pieces, std::string& error)
 {
-  skipped = 0;
+  skipped = pieces = 0;
+  std::fill(subdivided, subdivided + 256, 0);
+  vtkCellArray* cells = input->GetCells();
   for (vtkIdType c = 0; c < input->GetNumberOfCells(); ++c)
   {
     const int type = typeCodes[c];
     if (IsRendered(type))
     {
+      continue;
+    }
+    int count, nodes;
+    if (meray::GetLinearPieces(type, count, nodes))
+    {
+      if (cells->GetCellSize(c) != nodes)
+      {
+        std::ostringstream msg;
+        msg << "cell " << c << " (a " << vtkCellTypes::GetClassNameFromTypeId(type) << ") has "
+            << cells->GetCellSize(c) << " points instead of " << nodes;
+        error = msg.str();
+        return false;
+      }
+      ++subdivided[type];
+      pieces += count;
       continue;
     }
     const int dimension = vtkMERayVolumeMapper::GetCellTypeDimension(type);
@@ -101,11 +128,11 @@ bool CountLowerDimensionalCells(
       error = msg.str();
       return false;
     }
-    msg
-      << "cell " << c << " is a " << vtkCellTypes::GetClassNameFromTypeId(type)
-      << " (VTK cell type " << type
-      << "); meray renders linear 3D cells (tetrahedra, hexahedra, voxels, wedges, "
-      << "pyramids): tessellate the grid first (vtkTessellatorFilter or vtkDataSetTriangleFilter)";
+    msg << "cell " << c << " is a " << vtkCellTypes::GetClassNameFromTypeId(type)
+        << " (VTK cell type " << type
+        << "); meray renders linear 3D cells (tetrahedra, hexahedra, voxels, wedges, "
+        << "pyramids) and the quadratic ones of 10, 12, 13, 15, 18, 20 and 27 nodes: "
+        << "tessellate the grid first (vtkTessellatorFilter or vtkDataSetTriangleFilter)";
     error = msg.str();
     return false;
   }
@@ -162,11 +189,13 @@ bool vtkMERayGridCells::Convert(
     return false;
   }
   const std::uint8_t* typeCodes = types->GetPointer(0);
-  vtkIdType skipped = 0;
-  if (!CountLowerDimensionalCells(input, typeCodes, skipped, this->Error))
+  vtkIdType skipped = 0, pieces = 0;
+  if (!CountCells(input, typeCodes, skipped, this->Subdivided, pieces, this->Error))
   {
     return false;
   }
+  const vtkIdType subdivided =
+    std::accumulate(this->Subdivided, this->Subdivided + 256, vtkIdType(0));
   if (skipped == nCells)
   {
     return this->Fail("the input grid has no 3D cells (only vertices, lines or 2D cells)");
@@ -188,7 +217,7 @@ bool vtkMERayGridCells::Convert(
       << collapsed << " hexahedra with repeated points are rendered as wedges or pyramids");
   }
   static_assert(sizeof(vtkTypeInt64) == sizeof(std::int64_t), "64-bit ids");
-  const bool copyShapes = skipped > 0 || collapsed > 0;
+  const bool copyShapes = skipped > 0 || collapsed > 0 || subdivided > 0;
   if (!copyShapes && cells->IsStorage64Bit())
   {
     mesh.SetCells(
@@ -198,9 +227,10 @@ bool vtkMERayGridCells::Convert(
   }
   else
   {
-    this->CopyCells(input, nCells - skipped, collapsed > 0, copyShapes);
+    const vtkIdType rendered = nCells - skipped - subdivided + pieces;
+    this->CopyCells(input, rendered, collapsed > 0, copyShapes);
     mesh.SetCells(this->Connectivity.data(), this->Offsets.data(),
-      copyShapes ? this->Shapes.data() : typeCodes, nCells - skipped);
+      copyShapes ? this->Shapes.data() : typeCodes, rendered);
   }
   mesh.SetNumberOfPoints(input->GetNumberOfPoints());
   return true;
@@ -211,7 +241,8 @@ void vtkMERayGridCells::CopyCells(
   vtkUnstructuredGrid* input, vtkIdType rendered, bool collapse, bool copyShapes)
 {
   const vtkIdType nCells = input->GetNumberOfCells();
-  const bool skipSome = rendered < nCells;
+  const bool mapped = rendered != nCells ||
+    std::any_of(this->Subdivided, this->Subdivided + 256, [](vtkIdType n) { return n > 0; });
   vtkCellArray* cells = input->GetCells();
   const std::uint8_t* typeCodes = input->GetCellTypesArray()->GetPointer(0);
   this->Offsets.reserve(rendered + 1);
@@ -220,19 +251,49 @@ void vtkMERayGridCells::CopyCells(
   {
     this->Shapes.reserve(rendered);
   }
-  if (skipSome)
+  if (mapped)
   {
     this->CellIds.reserve(rendered);
   }
+  auto add = [&](const auto* ids, vtkIdType n, int shape, vtkIdType c)
+  {
+    this->Connectivity.insert(this->Connectivity.end(), ids, ids + n);
+    this->Offsets.push_back(static_cast<std::int64_t>(this->Connectivity.size()));
+    if (copyShapes)
+    {
+      this->Shapes.push_back(static_cast<std::uint8_t>(shape));
+    }
+    if (mapped)
+    {
+      this->CellIds.push_back(c);
+    }
+  };
   for (vtkIdType c = 0; c < nCells; ++c)
   {
     int type = typeCodes[c];
+    vtkIdType npts;
+    const vtkIdType* pts;
+    int count, nodes;
+    if (const meray::LinearPiece* pieces = meray::GetLinearPieces(type, count, nodes))
+    {
+      cells->GetCellAtId(c, npts, pts);
+      for (int p = 0; p < count; ++p)
+      {
+        const int shape = pieces[p].Shape;
+        const int n = shape == VTK_TETRA ? 4 : shape == VTK_PYRAMID ? 5 : shape == VTK_WEDGE ? 6 : 8;
+        std::int64_t ids[8];
+        for (int k = 0; k < n; ++k)
+        {
+          ids[k] = pts[pieces[p].Nodes[k]];
+        }
+        add(ids, n, shape, c);
+      }
+      continue;
+    }
     if (!IsRendered(type))
     {
       continue;
     }
-    vtkIdType npts;
-    const vtkIdType* pts;
     cells->GetCellAtId(c, npts, pts);
     if (type == VTK_HEXAHEDRON && npts == 8 && collapse)
     {
@@ -240,21 +301,10 @@ void vtkMERayGridCells::CopyCells(
       std::copy(pts, pts + 8, ids);
       type = meray::CollapseHexahedron(ids, out);
       npts = type == VTK_WEDGE ? 6 : (type == VTK_PYRAMID ? 5 : 8);
-      this->Connectivity.insert(this->Connectivity.end(), out, out + npts);
+      add(out, npts, type, c);
+      continue;
     }
-    else
-    {
-      this->Connectivity.insert(this->Connectivity.end(), pts, pts + npts);
-    }
-    this->Offsets.push_back(static_cast<std::int64_t>(this->Connectivity.size()));
-    if (copyShapes)
-    {
-      this->Shapes.push_back(static_cast<std::uint8_t>(type));
-    }
-    if (skipSome)
-    {
-      this->CellIds.push_back(c);
-    }
+    add(pts, npts, type, c);
   }
   this->Connectivity.shrink_to_fit();
 }

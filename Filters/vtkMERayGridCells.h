@@ -4,8 +4,9 @@
  *
  * Convert() points a meray::UnstructuredMesh at the grid's connectivity, offsets and cell
  * types: in place when the grid stores 64-bit ids and every cell is rendered as it is, else
- * through copies kept here. Vertices, lines and 2D cells are left out with a warning (then
- * GetCellIds() maps each rendered cell to its input cell); hexahedra with repeated points that
+ * through copies kept here. Vertices, lines and 2D cells are left out with a warning;
+ * quadratic cells are cut into linear cells of their own nodes (meray::GetLinearPieces); then
+ * GetCellIds() maps each rendered cell to its input cell. Hexahedra with repeated points that
  * are wedges or pyramids are rendered as such; any other cell is refused, since a silently
  * missing cell would be a hole in the picture.
  *
@@ -43,7 +44,15 @@ public:
 
   const std::string& GetError() const { return this->Error; }
 
-  /// Input cell id of each rendered cell when cells were left out; empty when none were.
+  /// Input cells of VTK type `type` (a quadratic cell) rendered as linear pieces by the last
+  /// Convert().
+  vtkIdType GetNumberOfSubdividedCells(int type) const
+  {
+    return type >= 0 && type < 256 ? this->Subdivided[type] : 0;
+  }
+
+  /// Input cell id of each rendered cell when cells were left out or cut into pieces; empty
+  /// when every input cell is one rendered cell.
   const std::vector<vtkIdType>& GetCellIds() const { return this->CellIds; }
 
   /// Bytes of the copies (none when the grid's arrays are used in place).
@@ -73,6 +82,7 @@ private:
   std::vector<std::int64_t> Offsets;
   std::vector<std::uint8_t> Shapes;
   std::vector<vtkIdType> CellIds;
+  vtkIdType Subdivided[256] = {};
 };
 
 #endif

@@ -83,6 +83,10 @@ public:
     this->Mesh.SetProgress(std::move(progress));
   }
   bool HasTopology() const { return this->TopologyValid; }
+  vtkIdType GetNumberOfSubdividedCells(int type) const
+  {
+    return this->Cells.GetNumberOfSubdividedCells(type);
+  }
   bool GetRebuiltTopology() const { return this->RebuiltTopology; }
   bool GetRebuiltTransferFunction() const { return this->RebuiltFunction; }
   vtkIdType GetNumberOfTangledCells() const { return this->TangledCells; }

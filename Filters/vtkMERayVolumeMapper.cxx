@@ -8,6 +8,7 @@
 
 #include "BoxDepths.h"
 #include "PreIntegrationTable.h"
+#include "QuadraticCells.h"
 #include "Renderer.h"
 
 #include "vtkCamera.h"
@@ -195,6 +196,20 @@ vtkIdType vtkMERayVolumeMapper::GetNumberOfCellsOfType(int type)
     return 0;
   }
   return static_cast<vtkIdType>(this->Internal->Input.GetMesh().GetShapeCounts()[type - VTK_TETRA]);
+}
+
+//------------------------------------------------------------------------------
+int vtkMERayVolumeMapper::GetNumberOfLinearPieces(int type)
+{
+  int count, nodes;
+  return meray::GetLinearPieces(type, count, nodes) ? count : 0;
+}
+
+//------------------------------------------------------------------------------
+vtkIdType vtkMERayVolumeMapper::GetNumberOfSubdividedCellsOfType(int type)
+{
+  return this->Internal->Input.HasTopology() ? this->Internal->Input.GetNumberOfSubdividedCells(type)
+                                             : 0;
 }
 
 //------------------------------------------------------------------------------

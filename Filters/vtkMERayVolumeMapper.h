@@ -13,8 +13,10 @@
  * Tetrahedra, hexahedra (curved faces included), voxels, wedges and pyramids are rendered
  * natively, in any mix, without tetrahedralising: each quadrilateral face is crossed as two
  * triangles split along the diagonal through its smallest point id, a rule both cells of the
- * face apply alike, so there are no cracks between cells. Vertices, lines and 2D cells in the
- * grid are left out with a warning; other 3D cells (quadratic, polyhedra) are refused with an
+ * face apply alike, so there are no cracks between cells. Quadratic cells (10, 12, 13, 15, 18,
+ * 20 and 27 nodes) are rendered as linear cells of their own nodes (GetNumberOfLinearPieces()):
+ * exact where their edges are straight. Vertices, lines and 2D cells in the grid are left out
+ * with a warning; other 3D cells (Lagrange and Bezier cells, polyhedra) are refused with an
  * error (tessellate them first, e.g. with vtkTessellatorFilter).
  *
  * Scalars are chosen like VTK's other mappers (SetScalarMode, SelectScalarArray, default
@@ -397,9 +399,25 @@ public:
 
   /**
    * Number of rendered cells of a VTK cell type (VTK_TETRA, VTK_VOXEL, VTK_HEXAHEDRON,
-   * VTK_WEDGE, VTK_PYRAMID) in the current topology, after ComputeMeshStatistics() or a render.
+   * VTK_WEDGE, VTK_PYRAMID) in the current topology, after ComputeMeshStatistics() or a render;
+   * the linear pieces of quadratic cells are counted as what they are.
    */
   vtkIdType GetNumberOfCellsOfType(int type);
+
+  /**
+   * Quadratic cells are rendered as linear cells of their own nodes, without a flag: the
+   * number of such pieces a cell of VTK type `type` is cut into (VTK_QUADRATIC_TETRA 8,
+   * VTK_QUADRATIC_HEXAHEDRON 18, VTK_QUADRATIC_WEDGE 13, VTK_QUADRATIC_PYRAMID 11,
+   * VTK_TRIQUADRATIC_HEXAHEDRON 8, VTK_QUADRATIC_LINEAR_WEDGE 4,
+   * VTK_BIQUADRATIC_QUADRATIC_WEDGE 8), or 0 for a type that is not cut.
+   */
+  static int GetNumberOfLinearPieces(int type);
+
+  /**
+   * Number of input cells of VTK cell type `type` (a quadratic cell) rendered as linear pieces
+   * in the current topology, after ComputeMeshStatistics() or a render.
+   */
+  vtkIdType GetNumberOfSubdividedCellsOfType(int type);
 
   /// Message of the last error, or an empty string after a successful render.
   const char* GetLastErrorMessage();

@@ -89,6 +89,7 @@ set(meray_python_tests
   test_off_io
   test_progress
   test_python_threads
+  test_quadratic_cells
   test_ray_clipping
   test_render_oracle
   test_skipping

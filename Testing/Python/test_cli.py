@@ -168,9 +168,9 @@ def test08_other_cells(tmp_path):
                  "--size", "40x40", "-o", str(out))
     assert_rendered(result, out, (40, 40))
     assert "tetrahedralised with --tetrahedralize" in result.stdout
-    # A quadratic cell is refused with advice that works.
+    # A quadratic cell renders without a flag; a Lagrange cell is refused with advice that works.
     from vtkmodules.vtkCommonCore import vtkPoints, vtkDoubleArray
-    from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid, VTK_QUADRATIC_TETRA
+    from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkUnstructuredGrid, VTK_QUADRATIC_TETRA
     from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
     corners = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)]
     mids = [(0.5, 0, 0), (0.5, 0.5, 0), (0, 0.5, 0), (0, 0, 0.5), (0.5, 0, 0.5), (0, 0.5, 0.5)]
@@ -189,9 +189,21 @@ def test08_other_cells(tmp_path):
     writer.SetFileName(str(path))
     writer.SetInputData(grid)
     writer.Write()
-    result = run("render", str(path), "-o", str(tmp_path / "x.png"))
-    assert_clean_failure(result, 1, "quadratic.vtu", "quadratictetra: 1", "--tetrahedralize")
     out = tmp_path / "quadratic.png"
+    result = run("render", str(path), "--size", "40x40", "-o", str(out))
+    assert_rendered(result, out, (40, 40))
+    assert "1 QuadraticTetra cells into 8 each" in result.stdout
+    grid.GetCells().Initialize()
+    grid.GetCellTypesArray().Initialize()
+    grid.SetCells(71, vtkCellArray())  # VTK_LAGRANGE_TETRAHEDRON
+    grid.InsertNextCell(71, 10, list(range(10)))
+    path = tmp_path / "lagrange.vtu"
+    writer.SetFileName(str(path))
+    writer.SetInputData(grid)
+    writer.Write()
+    result = run("render", str(path), "-o", str(tmp_path / "x.png"))
+    assert_clean_failure(result, 1, "lagrange.vtu", "lagrangetetra: 1", "--tetrahedralize")
+    out = tmp_path / "lagrange.png"
     result = run("render", str(path), "--tetrahedralize", "--size", "40x40", "-o", str(out))
     assert_rendered(result, out, (40, 40))
 

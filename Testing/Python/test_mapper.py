@@ -22,7 +22,6 @@ from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.vtkConstants import VTK_STRING
 from vtkmodules.vtkCommonCore import vtkCommand, vtkPoints, vtkStringArray
 from vtkmodules.vtkCommonDataModel import (
-    VTK_QUADRATIC_TETRA,
     VTK_TRIANGLE,
     vtkCellArray,
     vtkImageData,
@@ -243,11 +242,11 @@ def _nan_points(small_grid, hexahedra):
     return g, None
 
 
-def _quadratic(small_grid, hexahedra):
-    # The analytic grid with one quadratic tetrahedron appended (its corners and mid-edge
-    # points taken from the grid's points): refused, not silently left out.
+def _lagrange(small_grid, hexahedra):
+    # The analytic grid with one Lagrange tetrahedron appended (quadratic cells are rendered:
+    # test_quadratic_cells): refused, not silently left out.
     g = copy_grid(small_grid)
-    g.InsertNextCell(VTK_QUADRATIC_TETRA, 10, list(range(10)))
+    g.InsertNextCell(71, 10, list(range(10)))  # VTK_LAGRANGE_TETRAHEDRON
     return g, None
 
 
@@ -280,7 +279,7 @@ BAD_INPUTS = [
     ("missing_array", _missing_array, ["'no_such_array'", "missing"], SIZE),
     ("nan_scalars", _nan_scalars, ["NaN"], SIZE),
     ("nan_points", _nan_points, ["NaN", "point coordinates"], SIZE),
-    ("quadratic_cell", _quadratic, ["vtkQuadraticTetra (VTK cell type 24)", "tessellate"], SIZE),
+    ("lagrange_cell", _lagrange, ["vtkLagrangeTetra (VTK cell type 71)", "tessellate"], SIZE),
     ("only_2d_cells", _only_2d, ["no 3D cells"], SIZE),
     ("non_manifold_face", _non_manifold, ["non-manifold face", "more than two cells"], SIZE),
     ("zero_unit_distance", _zero_unit_distance, ["ScalarOpacityUnitDistance must be positive"], SIZE),

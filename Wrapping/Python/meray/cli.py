@@ -632,19 +632,55 @@ def _check_cells(grid, source, tetrahedralize):
     for t in range(256):
         name = vtkCellTypes.GetClassNameFromTypeId(t) or ""
         short = name[3:].lower() if name.startswith("vtk") else name
-        if short in summary and short not in LINEAR_3D and _dimension(t) == 3:
+        if short in summary and short not in LINEAR_3D and _dimension(t) == 3 and \
+                not _linear_pieces(t):
             others[short] = summary[short]
     if others:
         listed = ", ".join(f"{name}: {n:,}" for name, n in others.items())
         raise CLIError(
             f"{source}: {sum(others.values()):,} of {grid.GetNumberOfCells():,} cells are not "
             f"linear 3D cells ({listed}); meray renders tetrahedra, hexahedra, voxels, wedges "
-            "and pyramids: re-run with --tetrahedralize"
+            "and pyramids, and the quadratic cells of 10, 12, 13, 15, 18, 20 and 27 nodes: "
+            "re-run with --tetrahedralize"
         )
-    if not any(name in LINEAR_3D for name in summary):
+    if not any(name in LINEAR_3D or name in _quadratic_names() for name in summary):
         raise CLIError(f"{source}: no 3D cells to render ("
                        + ", ".join(f"{name}: {n:,}" for name, n in summary.items()) + ")")
     return grid, False
+
+
+def _linear_pieces(cell_type):
+    """The linear pieces a quadratic cell of this type is rendered as (0: not cut)."""
+    import meray
+
+    return meray.vtkMERayVolumeMapper.GetNumberOfLinearPieces(int(cell_type))
+
+
+def _quadratic_names():
+    from vtkmodules.vtkCommonDataModel import vtkCellTypes
+
+    names = (vtkCellTypes.GetClassNameFromTypeId(t) for t in range(256) if _linear_pieces(t))
+    return {name[3:].lower() for name in names if name}
+
+
+def _subdivision_note(grid):
+    """'note:' text for the quadratic cells rendered as linear pieces of their nodes, or None."""
+    import numpy as np
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkCommonDataModel import vtkCellTypes
+
+    counts = np.bincount(vtk_to_numpy(grid.GetCellTypesArray()), minlength=256)
+    parts, pieces = [], 0
+    for t in np.nonzero(counts)[0]:
+        k = _linear_pieces(t)
+        if k:
+            name = vtkCellTypes.GetClassNameFromTypeId(int(t))[3:]
+            parts.append(f"{int(counts[t]):,} {name} cells into {k} each")
+            pieces += k * int(counts[t])
+    if not parts:
+        return None
+    return (f"quadratic cells rendered as {pieces:,} linear cells of their own nodes ("
+            + ", ".join(parts) + "): straight edges between the nodes, the field linear in each")
 
 
 def _check_cell_types(grid, source):
@@ -806,6 +842,9 @@ def run_render(args, out=sys.stdout):
         say(f"          {grid.GetNumberOfPoints():,} points, {_describe_cells(grid)}, "
             f"{_fmt_bytes(grid.GetActualMemorySize() * 1024)} in VTK arrays, "
             f"read in {load_seconds:.2f} s")
+        note = _subdivision_note(grid)
+        if note:
+            say(f"note:     {note}")
         say(f"array:    {name} ({assoc} data, {why}), range [{lo:.6g}, {hi:.6g}]"
             + (f", component 0 of {comps}" if comps > 1 else ""))
         if not (math.isfinite(lo) and math.isfinite(hi)):
@@ -1034,6 +1073,7 @@ def _info_report(args, vtk_messages):
         "input": source + (" (tetrahedralised with --tetrahedralize)" if split else ""),
         "table3": {key: int(n) for (key, _), n in zip(TABLE3, counts)},
         "cell_types": _cell_type_summary(grid),
+        "subdivision": _subdivision_note(grid),
         "arrays": _array_report(grid),
         "grid_bytes": grid.GetActualMemorySize() * 1024,
         "memory_array": {"name": array.GetName() or f"#{index}", "association": assoc},
@@ -1052,6 +1092,8 @@ def _print_info(report, say):
     for key, label in TABLE3:
         say(f"          {label + ':':19s}{report['table3'][key]:>12,}")
     say("cells:    " + ", ".join(f"{name} {n:,}" for name, n in report["cell_types"].items()))
+    if report.get("subdivision"):
+        say(f"note:     {report['subdivision']}")
     for i, a in enumerate(report["arrays"]):
         extra = ", active" if a["active"] else ""
         if a["components"] > 1:
