@@ -7,6 +7,7 @@
 
 set(meray_core_sources
   Core/BoxDepths.cxx
+  Core/CollapsedCells.cxx
   Core/EyeLocation.cxx
   Core/ExactPredicates.cxx
   Core/FaceCache.cxx
@@ -27,6 +28,7 @@ set(meray_core_headers
   Core/BoxDepths.h
   Core/CellExits.h
   Core/CellShapes.h
+  Core/CollapsedCells.h
   Core/CompilerHints.h
   Core/ExactPredicates.h
   Core/FaceCache.h

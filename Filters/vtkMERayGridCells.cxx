@@ -3,6 +3,7 @@
 #include "vtkMERayVolumeMapper.h"
 
 #include "CellShapes.h"
+#include "CollapsedCells.h"
 #include "ExactPredicates.h"
 #include "QuadraticCells.h"
 #include "UnstructuredMesh.h"
@@ -139,15 +140,16 @@ bool CountCells(vtkUnstructuredGrid* input, const std::uint8_t* typeCodes, vtkId
   return true;
 }
 
-// Counts the hexahedra with repeated points that are wedges or pyramids; false, with `error`, at
-// the first that is neither.
-bool CountCollapsedHexahedra(vtkCellArray* cells, const std::uint8_t* typeCodes, vtkIdType nCells,
-  vtkIdType& collapsed, std::string& error)
+// Counts the linear cells with repeated points: `collapsed` are another cell (a hexahedron
+// that is a wedge, a wedge that is a tetrahedron, ...), `flat` have no volume and are left
+// out; false, with `error`, at the first that is neither.
+bool CountCollapsedCells(vtkCellArray* cells, const std::uint8_t* typeCodes, vtkIdType nCells,
+  vtkIdType& collapsed, vtkIdType& flat, std::string& error)
 {
-  collapsed = 0;
+  collapsed = flat = 0;
   for (vtkIdType c = 0; c < nCells; ++c)
   {
-    if (typeCodes[c] != VTK_HEXAHEDRON)
+    if (!IsRendered(typeCodes[c]))
     {
       continue;
     }
@@ -155,17 +157,23 @@ bool CountCollapsedHexahedra(vtkCellArray* cells, const std::uint8_t* typeCodes,
     const vtkIdType* pts;
     cells->GetCellAtId(c, npts, pts);
     std::int64_t ids[8], out[8];
-    std::copy(pts, pts + std::min<vtkIdType>(npts, 8), ids);
-    const int shape = npts == 8 ? meray::CollapseHexahedron(ids, out) : VTK_HEXAHEDRON;
+    const int n = static_cast<int>(std::min<vtkIdType>(npts, 8));
+    std::copy(pts, pts + n, ids);
+    if (npts != meray::GetShapeFaces(typeCodes[c])->Points || !meray::HasRepeatedPoints(ids, n))
+    {
+      continue; // a wrong point count is the topology build's to report
+    }
+    const int shape = meray::CollapseCell(typeCodes[c], ids, out);
     if (shape == 0)
     {
       std::ostringstream msg;
-      msg << "cell " << c << " is a hexahedron with repeated points that is neither a wedge nor "
-          << "a pyramid: tetrahedralise the grid first (vtkDataSetTriangleFilter)";
+      msg << "cell " << c << " is a " << vtkCellTypes::GetClassNameFromTypeId(typeCodes[c])
+          << " whose repeated points make none of the linear cells: tetrahedralise the grid "
+             "first (vtkDataSetTriangleFilter)";
       error = msg.str();
       return false;
     }
-    collapsed += shape != VTK_HEXAHEDRON ? 1 : 0;
+    (shape == meray::CollapsedFlat ? flat : collapsed) += 1;
   }
   return true;
 }
@@ -206,18 +214,25 @@ bool vtkMERayGridCells::Convert(
       reporter, << skipped << " of " << nCells
                 << " cells are vertices, lines or 2D cells; they are not rendered");
   }
-  vtkIdType collapsed = 0;
-  if (!CountCollapsedHexahedra(cells, typeCodes, nCells, collapsed, this->Error))
+  vtkIdType collapsed = 0, flat = 0;
+  if (!CountCollapsedCells(cells, typeCodes, nCells, collapsed, flat, this->Error))
   {
     return false;
   }
   if (collapsed > 0)
   {
     vtkWarningWithObjectMacro(reporter,
-      << collapsed << " hexahedra with repeated points are rendered as wedges or pyramids");
+      << collapsed << " cells with repeated points are rendered as the cells they collapse to "
+      << "(hexahedra as wedges or pyramids, wedges as pyramids or tetrahedra, ...)");
+  }
+  if (flat > 0)
+  {
+    vtkWarningWithObjectMacro(reporter,
+      << flat << " cells with repeated points have no volume (fewer than 4 distinct points, or "
+      << "faces that close on each other); they are left out");
   }
   static_assert(sizeof(vtkTypeInt64) == sizeof(std::int64_t), "64-bit ids");
-  const bool copyShapes = skipped > 0 || collapsed > 0 || subdivided > 0;
+  const bool copyShapes = skipped > 0 || collapsed > 0 || flat > 0 || subdivided > 0;
   if (!copyShapes && cells->IsStorage64Bit())
   {
     mesh.SetCells(
@@ -227,8 +242,8 @@ bool vtkMERayGridCells::Convert(
   }
   else
   {
-    const vtkIdType rendered = nCells - skipped - subdivided + pieces;
-    this->CopyCells(input, rendered, collapsed > 0, copyShapes);
+    const vtkIdType rendered = nCells - skipped - flat - subdivided + pieces;
+    this->CopyCells(input, rendered, collapsed + flat > 0, copyShapes);
     mesh.SetCells(this->Connectivity.data(), this->Offsets.data(),
       copyShapes ? this->Shapes.data() : typeCodes, rendered);
   }
@@ -295,14 +310,19 @@ void vtkMERayGridCells::CopyCells(
       continue;
     }
     cells->GetCellAtId(c, npts, pts);
-    if (type == VTK_HEXAHEDRON && npts == 8 && collapse)
+    if (collapse && npts == meray::GetShapeFaces(type)->Points)
     {
       std::int64_t ids[8], out[8];
-      std::copy(pts, pts + 8, ids);
-      type = meray::CollapseHexahedron(ids, out);
-      npts = type == VTK_WEDGE ? 6 : (type == VTK_PYRAMID ? 5 : 8);
-      add(out, npts, type, c);
-      continue;
+      std::copy(pts, pts + npts, ids);
+      if (meray::HasRepeatedPoints(ids, static_cast<int>(npts)))
+      {
+        type = meray::CollapseCell(type, ids, out);
+        if (type != meray::CollapsedFlat)
+        {
+          add(out, meray::GetShapeFaces(type)->Points, type, c);
+        }
+        continue;
+      }
     }
     add(pts, npts, type, c);
   }

@@ -6,9 +6,10 @@
  * types: in place when the grid stores 64-bit ids and every cell is rendered as it is, else
  * through copies kept here. Vertices, lines and 2D cells are left out with a warning;
  * quadratic cells are cut into linear cells of their own nodes (meray::GetLinearPieces); then
- * GetCellIds() maps each rendered cell to its input cell. Hexahedra with repeated points that
- * are wedges or pyramids are rendered as such; any other cell is refused, since a silently
- * missing cell would be a hole in the picture.
+ * GetCellIds() maps each rendered cell to its input cell. Cells with repeated points are
+ * rendered as the cells they collapse to, or left out where they have no volume
+ * (meray::CollapseCell), with a warning counting them; any other cell is refused, since a
+ * silently missing cell would be a hole in the picture.
  *
  * A plain C++ class, not wrapped: vtkMERayVolumeMapper's private helper.
  *

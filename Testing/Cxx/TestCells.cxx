@@ -6,6 +6,7 @@
  * ME's face records updated on a view change.
  */
 #include "CellShapes.h"
+#include "CollapsedCells.h"
 #include "ExactPredicates.h"
 #include "TestHelpers.h"
 
@@ -1326,29 +1327,35 @@ void test12_collapsed_hexahedra()
   // Hexahedra with repeated points: pyramids and wedges in any of the three directions.
   std::int64_t out[8];
   const std::int64_t hex[8] = { 0, 1, 2, 3, 4, 5, 6, 7 };
-  MERAY_CHECK(CollapseHexahedron(hex, out) == ShapeHexahedron && std::equal(out, out + 8, hex));
+  MERAY_CHECK(CollapseCell(ShapeHexahedron, hex, out) == ShapeHexahedron && std::equal(out, out + 8, hex));
   const std::int64_t top[8] = { 0, 1, 2, 3, 4, 4, 4, 4 };
-  MERAY_CHECK(CollapseHexahedron(top, out) == ShapePyramid);
-  MERAY_CHECK(out[0] == 0 && out[1] == 1 && out[2] == 2 && out[3] == 3 && out[4] == 4);
+  MERAY_CHECK(CollapseCell(ShapeHexahedron, top, out) == ShapePyramid);
+  // The base in its cyclic order (either way round: the walk takes either orientation).
+  MERAY_CHECK(out[4] == 4);
+  for (int k = 0; k < 4; ++k)
+  {
+    const std::int64_t step = (out[(k + 1) % 4] - out[k] + 4) % 4;
+    MERAY_CHECK(out[k] < 4 && (step == 1 || step == 3));
+  }
   const std::int64_t side[8] = { 0, 9, 9, 3, 4, 9, 9, 7 }; // face {1, 2, 6, 5} to one point
-  MERAY_CHECK(CollapseHexahedron(side, out) == ShapePyramid && out[4] == 9);
+  MERAY_CHECK(CollapseCell(ShapeHexahedron, side, out) == ShapePyramid && out[4] == 9);
   std::int64_t sorted[5];
   std::copy(out, out + 5, sorted);
   std::sort(sorted, sorted + 4);
   MERAY_CHECK(sorted[0] == 0 && sorted[1] == 3 && sorted[2] == 4 && sorted[3] == 7);
   const std::int64_t wedge[8] = { 0, 1, 2, 2, 4, 5, 6, 6 }; // VTK's wedge-as-hexahedron
-  MERAY_CHECK(CollapseHexahedron(wedge, out) == ShapeWedge);
+  MERAY_CHECK(CollapseCell(ShapeHexahedron, wedge, out) == ShapeWedge);
   // Bottom triangle {0, 1, 2}, top {4, 5, 6}, matched along the hexahedron's vertical edges.
   for (int i = 0; i < 3; ++i)
   {
     MERAY_CHECK(out[i] < 3 && out[i + 3] == out[i] + 4);
   }
   const std::int64_t wedgeX[8] = { 0, 1, 2, 3, 0, 5, 6, 3 }; // edges 0-4 and 3-7 collapsed
-  MERAY_CHECK(CollapseHexahedron(wedgeX, out) == ShapeWedge);
+  MERAY_CHECK(CollapseCell(ShapeHexahedron, wedgeX, out) == ShapeWedge);
   const std::int64_t odd[8] = { 0, 0, 0, 3, 4, 5, 6, 7 }; // three points into one
-  MERAY_CHECK(CollapseHexahedron(odd, out) == 0);
+  MERAY_CHECK(CollapseCell(ShapeHexahedron, odd, out) == 0);
   const std::int64_t twisted[8] = { 0, 1, 2, 2, 4, 4, 6, 7 }; // edges not on opposite faces
-  MERAY_CHECK(CollapseHexahedron(twisted, out) == 0);
+  MERAY_CHECK(CollapseCell(ShapeHexahedron, twisted, out) == 0);
 }
 } // namespace
 

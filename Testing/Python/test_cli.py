@@ -421,3 +421,54 @@ def test19_not_a_regular_file_says_what_it_is(tmp_path, kind, command):
 
     with pytest.raises((ValueError, FileNotFoundError), match=expected.split(" (")[0]):
         meray.data.read_grid(str(path))
+
+
+def _legacy_42(tmp_path, binary):
+    """rt_analytic(2) (27 points, 40 tetrahedra) as a legacy file of the 4.2 layout."""
+    import meray
+    from vtkmodules.vtkIOLegacy import vtkUnstructuredGridWriter
+
+    path = tmp_path / ("base-binary.vtk" if binary else "base.vtk")
+    writer = vtkUnstructuredGridWriter()
+    writer.SetInputData(meray.data.rt_analytic(2))
+    writer.SetFileName(str(path))
+    writer.SetFileVersion(42)
+    writer.SetFileTypeToBinary() if binary else writer.SetFileTypeToASCII()
+    assert writer.Write() == 1
+    return path.read_bytes()
+
+
+@pytest.mark.parametrize("case, expected", [
+    ("ascii-size-small", "CELLS declares 40 cells but its 150 numbers end after 30"),
+    ("binary-size-big", "CELLS declares 260 numbers but its 40 cells take 200"),
+    ("binary-npts-huge", "cell 0 of CELLS has 2,147,483,647 points"),
+])
+@pytest.mark.parametrize("command", ["render", "info"])
+def test20_legacy_cell_list_that_does_not_tile(tmp_path, case, expected, command):
+    """Issue 25, found by the audit of the same bug classes: a legacy .vtk (4.2 layout) whose
+    CELLS line declares another number of ids than its cells hold (`CELLS 40 150` for 200 ids,
+    or `CELLS 40 260` in a binary file), or whose first cell claims 0x7fffffff points, made
+    VTK's reader write past its arrays: `meray render` and `info` ended in SIGSEGV (exit 139).
+    Now checked before the reader: one line, exit 1."""
+    import struct
+
+    import meray
+
+    binary = case.startswith("binary")
+    data = _legacy_42(tmp_path, binary)
+    assert b"CELLS 40 200" in data
+    if case == "ascii-size-small":
+        data = data.replace(b"CELLS 40 200", b"CELLS 40 150", 1)
+    elif case == "binary-size-big":
+        data = data.replace(b"CELLS 40 200", b"CELLS 40 260", 1)
+    else:
+        at = data.index(b"CELLS 40 200\n") + len(b"CELLS 40 200\n")
+        assert struct.unpack(">i", data[at:at + 4])[0] == 4
+        data = data[:at] + struct.pack(">i", 0x7FFFFFFF) + data[at + 4:]
+    path = tmp_path / f"{case}.vtk"
+    path.write_bytes(data)
+    args = [command, str(path)] + (["-o", str(tmp_path / "out.png")] if command == "render" else [])
+    result = run(*args, timeout=60)
+    assert_clean_failure(result, 1, f"{case}.vtk", expected)
+    with pytest.raises(ValueError, match="the file is damaged"):
+        meray.data.read_grid(str(path))

@@ -270,6 +270,57 @@ def _check_xml_declared_sizes(path):
                     f"{size:,}-byte file: the file is damaged")
 
 
+def _check_legacy_cells(path):
+    """ValueError when a legacy .vtk's cell list (the format before 5.0: CELLS n size, then per
+    cell its point count and ids) does not hold n cells in exactly size numbers: VTK's reader
+    trusts both and writes past its arrays (a segfault, or garbage cell types)."""
+    import numpy as np
+
+    with open(path, "rb") as f:
+        data = f.read()
+    header = re.search(rb"^CELLS[ \t]+(-?\d+)[ \t]+(-?\d+)[ \t]*\r?\n", data, re.MULTILINE)
+    if not header:
+        return
+    cells, size = int(header.group(1)), int(header.group(2))
+    start = header.end()
+    if data[start:start + 7].upper() == b"OFFSETS":  # the 5.x layout: VTK checks it
+        return
+    if cells < 0 or size < 0 or size > len(data):
+        raise ValueError(f"{path}: CELLS declares {cells:,} cells in {size:,} numbers in a "
+                         f"{len(data):,}-byte file: the file is damaged")
+    binary = re.search(rb"^BINARY\s*$", data[:start], re.MULTILINE) is not None
+    if binary:
+        raw = data[start:start + 4 * size]
+        values = np.frombuffer(raw[:len(raw) - len(raw) % 4], dtype=">i4").astype(np.int64)
+    else:
+        text = data[start:].decode("latin-1")
+        words = text.split(maxsplit=size)[:size]
+        end = next((i for i, w in enumerate(words) if not w.lstrip("-").isdigit()), len(words))
+        values = np.array(words[:end], dtype=np.int64)
+    if len(values) < size:
+        raise ValueError(f"{path}: CELLS declares {size:,} numbers for its {cells:,} cells but "
+                         f"the file holds {len(values):,}: the file is damaged")
+    # Each cell: its point count, then that many ids; the counts must tile the list exactly.
+    first = int(values[0]) if size else 0
+    if cells and size == cells * (first + 1) and np.all(values[::first + 1] == first):
+        return  # every cell of one size: the common case, checked without a loop
+    position = 0
+    counts = values.tolist()
+    for c in range(cells):
+        if position >= size:
+            raise ValueError(f"{path}: CELLS declares {cells:,} cells but its {size:,} numbers "
+                             f"end after {c:,}: the file is damaged")
+        n = counts[position]
+        if n < 0 or position + 1 + n > size:
+            raise ValueError(f"{path}: cell {c} of CELLS has {n:,} points, "
+                             + ("a negative count" if n < 0 else
+                                f"past the {size:,} numbers declared") + ": the file is damaged")
+        position += 1 + n
+    if position != size:
+        raise ValueError(f"{path}: CELLS declares {size:,} numbers but its {cells:,} cells take "
+                         f"{position:,}: the file is damaged")
+
+
 def read_grid(path, progress=None):
     """Reads a ``.vtu``, legacy ``.vtk`` or ``.off`` (vtkMERayOFFReader) unstructured grid;
     raises ValueError when it cannot. ``progress``: a meray.progress.Progress bar that the
@@ -283,6 +334,7 @@ def read_grid(path, progress=None):
         _update(reader, progress, path)
         grid = reader.GetOutput()
     elif lower.endswith(".vtk"):
+        _check_legacy_cells(path)
         reader = vtkUnstructuredGridReader()
         reader.SetFileName(path)
         if not reader.IsFileUnstructuredGrid():

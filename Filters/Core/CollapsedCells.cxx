@@ -1,0 +1,199 @@
+#include "CollapsedCells.h"
+
+#include "CellShapes.h"
+
+#include <algorithm>
+#include <array>
+
+namespace meray
+{
+
+namespace
+{
+// A merged face: up to 4 distinct corner ids in the face's cyclic order.
+struct Face
+{
+  int Size = 0;
+  std::int64_t Ids[4] = { 0, 0, 0, 0 };
+
+  std::array<std::int64_t, 4> Sorted() const
+  {
+    std::array<std::int64_t, 4> s = { -1, -1, -1, -1 };
+    std::copy(this->Ids, this->Ids + this->Size, s.begin());
+    std::sort(s.begin(), s.begin() + this->Size);
+    return s;
+  }
+  bool Has(std::int64_t id) const
+  {
+    return std::find(this->Ids, this->Ids + this->Size, id) != this->Ids + this->Size;
+  }
+  // Whether a then b are consecutive in the face's cycle, in either direction.
+  bool HasEdge(std::int64_t a, std::int64_t b) const
+  {
+    for (int k = 0; k < this->Size; ++k)
+    {
+      const std::int64_t p = this->Ids[k], q = this->Ids[(k + 1) % this->Size];
+      if ((p == a && q == b) || (p == b && q == a))
+      {
+        return true;
+      }
+    }
+    return false;
+  }
+};
+
+// The face with consecutive repeats dropped; Size 0 when it has no area (fewer than three
+// distinct corners, or a corner met twice: the face folded onto itself).
+Face Merge(const std::int64_t* cell, const int* local, int size)
+{
+  Face f;
+  for (int k = 0; k < size; ++k)
+  {
+    const std::int64_t id = cell[local[k]];
+    if (f.Size == 0 || f.Ids[f.Size - 1] != id)
+    {
+      f.Ids[f.Size++] = id;
+    }
+  }
+  if (f.Size > 1 && f.Ids[0] == f.Ids[f.Size - 1])
+  {
+    --f.Size;
+  }
+  std::array<std::int64_t, 4> s = f.Sorted();
+  if (f.Size < 3 || std::adjacent_find(s.begin(), s.begin() + f.Size) != s.begin() + f.Size)
+  {
+    f.Size = 0;
+  }
+  return f;
+}
+} // namespace
+
+bool HasRepeatedPoints(const std::int64_t* ids, int n)
+{
+  for (int i = 1; i < n; ++i)
+  {
+    for (int j = 0; j < i; ++j)
+    {
+      if (ids[i] == ids[j])
+      {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+int CollapseCell(int shape, const std::int64_t* in, std::int64_t out[8])
+{
+  const ShapeFaces* table = GetShapeFaces(shape);
+  if (!table)
+  {
+    return 0;
+  }
+  const int n = table->Points;
+  if (!HasRepeatedPoints(in, n))
+  {
+    std::copy(in, in + n, out);
+    return shape;
+  }
+  std::int64_t distinct[8];
+  std::copy(in, in + n, distinct);
+  std::sort(distinct, distinct + n);
+  const int points = static_cast<int>(std::unique(distinct, distinct + n) - distinct);
+  if (points < 4)
+  {
+    return CollapsedFlat;
+  }
+  Face faces[6];
+  int count = 0;
+  for (int f = 0; f < table->Faces; ++f)
+  {
+    const Face merged = Merge(in, table->Vertex[f], table->Size[f]);
+    if (merged.Size == 0)
+    {
+      continue;
+    }
+    // Two faces on the same corners enclose nothing between them: both go.
+    const auto key = merged.Sorted();
+    auto twin = std::find_if(faces, faces + count, [&](const Face& g) { return g.Sorted() == key; });
+    if (twin != faces + count)
+    {
+      *twin = faces[--count];
+      continue;
+    }
+    faces[count++] = merged;
+  }
+  if (count == 0)
+  {
+    return CollapsedFlat;
+  }
+  int triangles = 0, quads = 0;
+  for (int f = 0; f < count; ++f)
+  {
+    (faces[f].Size == 3 ? triangles : quads) += 1;
+  }
+  if (points == 4 && triangles == 4 && quads == 0)
+  {
+    std::copy(distinct, distinct + 4, out);
+    return ShapeTetra;
+  }
+  if (points == 5 && triangles == 4 && quads == 1)
+  {
+    const Face& base = *std::find_if(faces, faces + count, [](const Face& g) { return g.Size == 4; });
+    const std::int64_t apex =
+      *std::find_if(distinct, distinct + 5, [&](std::int64_t id) { return !base.Has(id); });
+    for (int f = 0; f < count; ++f)
+    {
+      if (faces[f].Size == 3 && !faces[f].Has(apex))
+      {
+        return 0;
+      }
+    }
+    std::copy(base.Ids, base.Ids + 4, out);
+    out[4] = apex;
+    return ShapePyramid;
+  }
+  if (points == 6 && triangles == 2 && quads == 3)
+  {
+    const Face* ends[2];
+    int e = 0;
+    for (int f = 0; f < count; ++f)
+    {
+      if (faces[f].Size == 3)
+      {
+        ends[e++] = &faces[f];
+      }
+    }
+    for (int k = 0; k < 3; ++k)
+    {
+      if (ends[1]->Has(ends[0]->Ids[k]))
+      {
+        return 0; // the triangles touch: no prism between them
+      }
+    }
+    // Each corner of one triangle is joined to its partner in the other by a quad's edge.
+    for (int k = 0; k < 3; ++k)
+    {
+      const std::int64_t a = ends[0]->Ids[k];
+      out[k] = a;
+      bool joined = false;
+      for (int j = 0; j < 3 && !joined; ++j)
+      {
+        const std::int64_t b = ends[1]->Ids[j];
+        for (int f = 0; f < count && !joined; ++f)
+        {
+          joined = faces[f].Size == 4 && faces[f].HasEdge(a, b);
+        }
+        out[k + 3] = b;
+      }
+      if (!joined)
+      {
+        return 0;
+      }
+    }
+    return ShapeWedge;
+  }
+  return 0;
+}
+
+} // namespace meray
