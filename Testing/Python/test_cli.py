@@ -472,3 +472,22 @@ def test20_legacy_cell_list_that_does_not_tile(tmp_path, case, expected, command
     assert_clean_failure(result, 1, f"{case}.vtk", expected)
     with pytest.raises(ValueError, match="the file is damaged"):
         meray.data.read_grid(str(path))
+
+
+def test21_view_angle_is_used(tmp_path):
+    """Found by the issue 25 audit: `--view-angle 1`, `30` and `179` gave byte-identical
+    images (meray.fit_camera set the angle, and VTK 9.1's ResetCamera set it back to 30).
+    Now the angle holds, and the mesh still fits: a narrower angle puts the camera farther."""
+    import meray
+
+    bounds = (0.0, 1.0, 0.0, 2.0, 0.0, 3.0)
+    narrow, wide = meray.fit_camera(bounds, view_angle=10.0), meray.fit_camera(bounds, view_angle=60.0)
+    assert narrow.GetViewAngle() == 10.0 and wide.GetViewAngle() == 60.0
+    assert narrow.GetDistance() > 3.0 * wide.GetDistance()
+    images = []
+    for angle in ("10", "60"):
+        out = tmp_path / f"angle{angle}.png"
+        result = run("render", "--size", "48x48", "--view-angle", angle, "-o", str(out))
+        assert_rendered(result, out, (48, 48))
+        images.append(read_png(out))
+    assert np.abs(images[0].astype(int) - images[1].astype(int)).max() > 10, "the angle shows"

@@ -1,6 +1,8 @@
 """Convenience layer over vtkMERayVolumeMapper: transfer functions, window-less rendering to
 NumPy, PNG output, and errors raised as Python exceptions."""
 
+import math
+
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkCommand, vtkFloatArray
@@ -65,6 +67,11 @@ def fit_camera(bounds, azimuth=0.0, elevation=0.0, zoom=1.0, parallel=False, vie
     camera.Elevation(elevation)
     camera.OrthogonalizeViewUp()
     ren.ResetCamera(bounds)
+    # VTK 9.1's ResetCamera sets the view angle to 30 degrees and fits the bounding sphere for
+    # that (distance r / sin 15 deg): moved to the distance that fits it at the angle asked.
+    if not parallel:
+        camera.Dolly(math.sin(math.radians(view_angle) / 2) / math.sin(math.radians(15.0)))
+        camera.SetViewAngle(view_angle)
     camera.Zoom(zoom)
     ren.ResetCameraClippingRange(bounds)
     return camera
