@@ -52,10 +52,13 @@ void ExtractNodes(
   {
     for (int i = 0; i < src.Size; ++i)
     {
-      const double position = src.Node(i, node);
+      double position = src.Node(i, node);
       if (!x.empty() && position <= x.back())
       {
-        continue; // duplicate node positions: keep the first
+        // A repeated position (AllowDuplicateScalars) is a step: the next node one ulp
+        // above, as VTK evaluates it (the left value up to the position, the right one past
+        // it); the core integrates such a narrow piece exactly.
+        position = std::nextafter(x.back(), std::numeric_limits<double>::infinity());
       }
       x.push_back(position);
       for (int c = 0; c < nc; ++c)

@@ -268,6 +268,10 @@ int vtkMERayVolumeMapper::ComputeMeshStatistics(vtkIdType counts[5])
 //------------------------------------------------------------------------------
 int vtkMERayVolumeMapper::MeshStatistics(vtkIdType counts[5])
 {
+  if (auto* alg = this->GetInputAlgorithm())
+  {
+    alg->UpdateWholeExtent();
+  }
   this->BeginProgress(1.0);
   // Topology only: scalars and the transfer function are not needed for counts.
   if (!this->PrepareInput(nullptr))
@@ -510,6 +514,11 @@ int vtkMERayVolumeMapper::RenderImage(vtkVolume* vol, vtkCamera* camera, int wid
   {
     return this->Fail("RenderToImage: image size must be in [1, 65536]");
   }
+  // As Render() does: an input connection's pipeline is brought up to date first.
+  if (auto* alg = this->GetInputAlgorithm())
+  {
+    alg->UpdateWholeExtent();
+  }
   this->BeginProgress(0.5);
   bool blank = false;
   if (!this->PrepareInput(vol) || !this->CheckView(camera, vol, blank))
@@ -652,6 +661,10 @@ void vtkMERayVolumeMapper::RenderWindow(vtkRenderer* ren, vtkVolume* vol)
   }
   int width, height, originX, originY;
   ren->GetTiledSizeAndOrigin(&width, &height, &originX, &originY);
+  if (width <= 0 || height <= 0)
+  {
+    return; // a viewport of no area: nothing to draw, nothing wrong
+  }
   const float sampleDistance = this->ComputeWindowSampleDistance(vol);
   in.WindowSampleDistance = sampleDistance;
   const int w = std::max(1, static_cast<int>(width / sampleDistance));
@@ -748,8 +761,15 @@ int vtkMERayVolumeMapper::Guard(
     {
       const double gib = 16.0 * width * height / (1024.0 * 1024.0 * 1024.0);
       message << " at " << width << " x " << height << " (the image alone takes "
-              << std::setprecision(gib < 10 ? 2 : 3) << gib
-              << " GiB of float RGBA; the topology and the rays need more)";
+              << std::setprecision(gib < 10 ? 2 : 3) << gib << " GiB of float RGBA";
+      if (this->ImageSampleDistance < 1.0f)
+      {
+        const double rays = (width / this->ImageSampleDistance) * (height / this->ImageSampleDistance);
+        message << ", and its rays, ImageSampleDistance " << this->ImageSampleDistance
+                << " apart, " << std::setprecision(3) << 16.0 * rays / (1024.0 * 1024.0 * 1024.0)
+                << " GiB more";
+      }
+      message << "; the topology and the rays need more)";
     }
     return this->Fail(message.str());
   }

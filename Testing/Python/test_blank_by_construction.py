@@ -217,3 +217,40 @@ def test05_degenerate_camera_says_what_is_wrong(edit, expected):
     assert expected in message, message
     if edit in (focal_point_at_position, parallel_scale_zero):
         assert "rescale" not in message, message
+
+
+@pytest.mark.parametrize("channel", ["opacity", "colour"])
+def test06_repeated_node_position_is_a_step(channel):
+    """Found by the issue 25 audit: an opacity or colour function with two nodes at one scalar
+    (AllowDuplicateScalarsOn: a step, as VTK evaluates it) kept only the first, so the step
+    became a ramp (0.835 off). Now the picture equals the near-step with the second node 1e-9
+    of the range above (tolerance 1e-5)."""
+    from vtkmodules.vtkCommonDataModel import vtkPiecewiseFunction
+    from vtkmodules.vtkRenderingCore import vtkColorTransferFunction
+
+    s = Scene()
+    lo, hi = s.lo, s.hi
+    mid, eps = 0.5 * (lo + hi), 1e-9 * (hi - lo)
+
+    def image(second):
+        opacity = vtkPiecewiseFunction()
+        opacity.AllowDuplicateScalarsOn()
+        color = vtkColorTransferFunction()
+        color.AllowDuplicateScalarsOn()
+        if channel == "opacity":
+            for x, y in ((lo, 0.0), (mid, 0.0), (second, 1.0), (hi, 1.0)):
+                opacity.AddPoint(x, y)
+            color.AddRGBPoint(lo, 1, 1, 1)
+            color.AddRGBPoint(hi, 1, 1, 1)
+        else:
+            opacity.AddPoint(lo, 0.5)
+            opacity.AddPoint(hi, 0.5)
+            for x, rgb in ((lo, (1, 0, 0)), (mid, (1, 0, 0)), (second, (0, 0, 1)), (hi, (0, 0, 1))):
+                color.AddRGBPoint(x, *rgb)
+        s.prop.SetScalarOpacity(opacity)
+        s.prop.SetColor(color)
+        return s.render()
+
+    step, near = image(mid), image(mid + eps)
+    assert (near[..., 3] > 0.01).sum() > 300
+    assert np.abs(step - near).max() <= 1e-5, float(np.abs(step - near).max())

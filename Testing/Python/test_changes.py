@@ -137,3 +137,38 @@ def test03_auto_adjust_sample_distances(rt20, tools):
         assert mapper.GetLastImageSampleDistance() == 2.0
     finally:
         win.close()
+
+
+def test04_render_to_image_updates_an_input_connection():
+    """Found by the issue 25 audit: with SetInputConnection, RenderToImage never updated the
+    pipeline (Render() in a window did): before any Update() it failed with "the input grid
+    is empty", and after the source changed it returned the old picture. Now it updates the
+    pipeline first, as Render() does: the picture follows the source (tolerance 0 against a
+    mapper given the updated output)."""
+    from vtkmodules.vtkImagingCore import vtkRTAnalyticSource
+
+    source = vtkRTAnalyticSource()
+    source.SetWholeExtent(-2, 2, -2, 2, -2, 2)
+    tri = vtkDataSetTriangleFilter()
+    tri.SetInputConnection(source.GetOutputPort())
+    m = meray.vtkMERayVolumeMapper()
+    m.SetInputConnection(tri.GetOutputPort())
+    prop = meray.transfer_property([(37, (0, 0, 1)), (277, (1, 0.5, 0))], [(37, 0), (277, 1)], 1.0)
+    volume = meray.make_volume(m, prop)
+    camera = meray.fit_camera((-2, 2, -2, 2, -2, 2), 30, 20)
+
+    def reference():
+        tri.Update()
+        grid = vtkUnstructuredGrid()
+        grid.DeepCopy(tri.GetOutput())
+        fresh = meray.vtkMERayVolumeMapper()
+        fresh.SetInputData(grid)
+        return meray.render_array(fresh, meray.make_volume(fresh, prop), camera, 64, 64)
+
+    first = meray.render_array(m, volume, camera, 64, 64)  # no Update() anywhere before
+    assert (first[..., 3] > 0.01).sum() > 500
+    assert np.array_equal(first, reference())
+    source.SetWholeExtent(-1, 1, -1, 1, -1, 1)
+    smaller = meray.render_array(m, volume, camera, 64, 64)
+    assert not np.array_equal(smaller, first), "the source changed: so does the picture"
+    assert np.array_equal(smaller, reference())
