@@ -254,3 +254,23 @@ def test06_repeated_node_position_is_a_step(channel):
     step, near = image(mid), image(mid + eps)
     assert (near[..., 3] > 0.01).sum() > 300
     assert np.abs(step - near).max() <= 1e-5, float(np.abs(step - near).max())
+
+
+def test07_viewport_of_no_area_draws_nothing_without_an_error():
+    """Found by the issue 25 audit: a renderer whose viewport has no area raised "the camera's
+    pixel mapping is zero …" every frame. Now nothing is drawn and nothing reported."""
+    s = Scene()
+    errors = []
+    s.mapper.AddObserver(vtkCommand.ErrorEvent, lambda obj, event: errors.append(event))
+    ren = vtkRenderer()
+    ren.SetViewport(0.5, 0.0, 0.5, 1.0)
+    ren.AddVolume(s.volume)
+    ren.SetActiveCamera(s.camera)
+    win = vtkRenderWindow()
+    win.SetOffScreenRendering(1)
+    win.SetSize(SIZE, SIZE)
+    win.AddRenderer(ren)
+    win.Render()
+    win.Render()
+    assert not errors and s.mapper.GetLastErrorMessage() == "", s.mapper.GetLastErrorMessage()
+    win.Finalize()

@@ -894,12 +894,15 @@ size = next(int(line.split()[1]) * 1024 for line in open("/proc/self/status")
             if line.startswith("VmSize:"))
 # 1 GiB above what the process has mapped now: far below the 4 GiB image, whatever the start.
 resource.setrlimit(resource.RLIMIT_AS, (size + 2**30, hard))
+m.SetImageSampleDistance(float(sys.argv[2]) if len(sys.argv) > 2 else 1.0)
+size = int(sys.argv[1]) if len(sys.argv) > 1 else 16384
 try:
-    meray.render_array(m, volume, cam, 16384, 16384)
+    meray.render_array(m, volume, cam, size, size)
     print("RENDERED")
 except meray.MERayError as error:
     print("ERROR", error)
 resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+m.SetImageSampleDistance(1.0)
 image = meray.render_array(m, volume, cam, 64, 64)
 print("AGAIN", float(image[..., 3].max()))
 """
@@ -918,6 +921,17 @@ def test_out_of_memory_is_an_error_and_the_mapper_renders_again(tmp_path):
     assert "out of memory" in error and "16384 x 16384" in error and "GiB" in error, lines
     again = next(line for line in lines if line.startswith("AGAIN"))
     assert float(again.split()[1]) > 0.1, "the mapper renders again once memory is there"
+
+
+def test_out_of_memory_message_counts_the_rays_of_a_fine_sample_distance():
+    """Found by the issue 25 audit: at ImageSampleDistance 0.1 the failing allocation is the
+    ray image, 100 times the output's; the message named only the output (0.73 GiB at 7000²).
+    Here 3000² at 0.1: 0.13 GiB of output, 13.4 GiB of rays, 1 GiB allowed."""
+    result = subprocess.run([sys.executable, "-c", OUT_OF_MEMORY_SCRIPT, "3000", "0.1"],
+                            capture_output=True, text=True, timeout=600, env=dict(os.environ))
+    assert result.returncode == 0, f"exit {result.returncode}:\n{result.stderr[-2000:]}"
+    error = next((line for line in result.stdout.splitlines() if line.startswith("ERROR")), "")
+    assert "out of memory" in error and "ImageSampleDistance 0.1" in error and "13.4 GiB" in error, error
 
 
 @pytest.mark.parametrize("setter, value", [
