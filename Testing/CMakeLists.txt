@@ -78,6 +78,7 @@ set(meray_python_tests
   test_changes
   test_cli
   test_cli_tools
+  test_collapsed_cells
   test_data
   test_file_fuzz
   test_in_place_edits

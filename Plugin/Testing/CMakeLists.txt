@@ -19,7 +19,7 @@ function (meray_add_plugin_test name)
 endfunction ()
 
 set(meray_groups
-  "serial:test01 or test02 or test03 or test08 or test09 or test13"
+  "serial:test01 or test02 or test03 or test08 or test09 or test13 or test15"
   "mpi:test04 or test12 or test14"
   "bad_input:test05 or test06"
   "gui:test07 or test11"

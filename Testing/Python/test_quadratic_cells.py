@@ -45,12 +45,14 @@ NAMES = {24: "tetra10", 25: "hexahedron20", 29: "hexahedron27", 26: "wedge15", 3
 PIECES = {24: 8, 25: 18, 29: 8, 26: 13, 31: 4, 32: 8, 27: 11}
 
 
-def elevate(linear, choose):
+def elevate(linear, choose, array=None):
     """``linear`` with every cell of a type in ``choose`` ({linear type: quadratic type}) made
     quadratic: extra nodes at the mean of the corners they stand for (shared between cells),
-    point scalars there the mean of the corners' (the field stays linear on every edge)."""
+    point scalars (the active ones, or the point array named ``array``) there the mean of the
+    corners' (the field stays linear on every edge)."""
     xyz = vtk_to_numpy(linear.GetPoints().GetData()).astype(np.float64)
-    values = vtk_to_numpy(linear.GetPointData().GetScalars()).astype(np.float64)
+    source = linear.GetPointData().GetArray(array) if array else linear.GetPointData().GetScalars()
+    values = vtk_to_numpy(source).astype(np.float64)
     points, scalars, made = list(xyz), list(values), {}
     out = vtkUnstructuredGrid()
     for c in range(linear.GetNumberOfCells()):
@@ -73,9 +75,9 @@ def elevate(linear, choose):
     vp.SetDataTypeToDouble()
     vp.SetData(numpy_to_vtk(np.array(points), deep=True))
     out.SetPoints(vp)
-    array = numpy_to_vtk(np.array(scalars), deep=True)
-    array.SetName("s")
-    out.GetPointData().SetScalars(array)
+    scalars = numpy_to_vtk(np.array(scalars), deep=True)
+    scalars.SetName(array or "s")
+    out.GetPointData().SetScalars(scalars)
     for k in range(linear.GetCellData().GetNumberOfArrays()):
         out.GetCellData().AddArray(linear.GetCellData().GetArray(k))
     return out

@@ -51,6 +51,8 @@ parser.add_argument("--azimuth", type=float, default=30.0)
 parser.add_argument("--elevation", type=float, default=20.0)
 parser.add_argument("--frames", type=int, default=1, help="extra still frames to time")
 parser.add_argument("--save-grid", help="write the tetrahedralised grid to this .vtu")
+parser.add_argument("--grid", help="render this .vtu (point array RTData, made from the Wavelet "
+                                   "of --extent) instead of the tetrahedralised Wavelet")
 parser.add_argument("--set", action="append", default=[], help="display property NAME=VALUE")
 parser.add_argument("--interactive", action="store_true",
                     help="after the screenshot: record an interactive and a still render")
@@ -90,9 +92,12 @@ def rank_memory():
     return {str(info.GetRank(i)): info.GetProcMemoryUse(i) for i in range(info.GetSize())}
 
 
-wavelet = Wavelet()
-wavelet.WholeExtent = [-args.extent, args.extent] * 3
-grid = Tetrahedralize(Input=wavelet)
+if args.grid:
+    grid = XMLUnstructuredGridReader(FileName=[args.grid])
+else:
+    wavelet = Wavelet()
+    wavelet.WholeExtent = [-args.extent, args.extent] * 3
+    grid = Tetrahedralize(Input=wavelet)
 if args.save_grid:
     SaveData(args.save_grid, proxy=grid)
 

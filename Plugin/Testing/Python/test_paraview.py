@@ -221,6 +221,34 @@ def test13_opaque_slice_stops_the_rays(serial, figures):
     assert err.max() <= WINDOW_TOL + 1, f"max |pvbatch - model| {err.max():.0f}/255"
 
 
+def test15_quadratic_cells_through_the_representation(serial):
+    """Issue 24 item 2 in ParaView: the serial scene's grid with its tetrahedra made 10-node
+    (mid-edge nodes at the middle, RTData there the mean of the ends), loaded in pvbatch and
+    shown as Volume with ME-Ray, no setting changed: the window equals the VTK module's
+    RenderToImage of the same file (WINDOW_TOL bytes) and the linear grid's picture within a
+    byte (the same geometry and field, cut into smaller cells)."""
+    from test_quadratic_cells import elevate
+
+    image, record = serial
+    reader = vtk.vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(OUT / "serial.vtu"))
+    reader.Update()
+    quadratic = elevate(reader.GetOutput(), {10: 24}, array="RTData")
+    path = OUT / "quadratic.vtu"
+    writer = vtk.vtkXMLUnstructuredGridWriter()
+    writer.SetFileName(str(path))
+    writer.SetInputData(quadratic)
+    assert writer.Write() == 1
+    shown, shown_record = scene("quadratic", "--grid", path)
+    assert shown_record["range"] == record["range"]
+    reference = vtk_module_render(path, shown_record)
+    err = np.abs(shown - reference)
+    assert reference.max() > 100 and err.max() <= WINDOW_TOL, (
+        f"max |ParaView - VTK module| {err.max():.2f}/255; tolerance {WINDOW_TOL}/255")
+    linear = np.abs(shown - image)
+    assert linear.max() <= 1.0, f"max |10-node - 4-node| {linear.max():.2f}/255; tolerance 1/255"
+
+
 def test08_interactive_renders_cast_fewer_rays():
     """ParaView's interactive renders (camera moving) give the volume about 1/5 s: ME-Ray casts
     rays further apart (up to MERayInteractiveSampleDistance, 4 px), and the next still render
