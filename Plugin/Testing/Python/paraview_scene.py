@@ -32,6 +32,7 @@ from paraview.simple import (
     GetColorTransferFunction,
     GetOpacityTransferFunction,
     Hide,
+    OpenDataFile,
     Render,
     SaveData,
     SaveScreenshot,
@@ -93,7 +94,7 @@ def rank_memory():
 
 
 if args.grid:
-    grid = XMLUnstructuredGridReader(FileName=[args.grid])
+    grid = OpenDataFile(args.grid)
 else:
     wavelet = Wavelet()
     wavelet.WholeExtent = [-args.extent, args.extent] * 3
