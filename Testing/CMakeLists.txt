@@ -81,6 +81,7 @@ set(meray_python_tests
   test_collapsed_cells
   test_data
   test_file_fuzz
+  test_formats
   test_in_place_edits
   test_image_agreement
   test_integrators

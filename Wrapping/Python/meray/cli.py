@@ -166,8 +166,11 @@ def _add_render_parser(commands):
         "file",
         nargs="?",
         metavar="FILE",
-        help="a .vtu (XML) or .vtk (legacy) unstructured grid, or a .off volume file, of linear 3D "
-        "cells, or a PLOT3D XYZ file with --q (default: the bundled combustion chamber)",
+        help="a mesh file: .vtu, .vtk, .pvtu, .vtm, Exodus II (.e, .exo, .ex2, .g), CGNS, "
+        "Fluent (.cas), OpenFOAM (a case folder, .foam or controlDict), Tecplot, EnSight "
+        "(.case), .off; through meshio gmsh (.msh), Abaqus (.inp), Nastran (.bdf, .nas), MED, "
+        "Medit, ... (see --format); or a PLOT3D XYZ file with --q (default: the bundled "
+        "combustion chamber)",
     )
 
     g = p.add_argument_group("data")
@@ -190,8 +193,9 @@ def _add_render_parser(commands):
         "--tetrahedralize",
         action="store_true",
         help="split all 3D cells into tetrahedra first (vtkDataSetTriangleFilter); needed for "
-        "quadratic cells and polyhedra, optional otherwise",
+        "Lagrange cells and polyhedra, optional otherwise",
     )
+    _add_file_arguments(g)
     _add_plot3d_arguments(g)
 
     g = p.add_argument_group("image and camera")
@@ -281,6 +285,23 @@ def _add_render_parser(commands):
     return p
 
 
+def _add_file_arguments(group):
+    from meray.formats import formats
+
+    group.add_argument(
+        "--format", choices=list(formats()), metavar="NAME",
+        help="read FILE as this format instead of by its extension: "
+        + ", ".join(formats()))
+    group.add_argument(
+        "--time", type=int, metavar="STEP",
+        help="the time step to read (from 0) of a file with several: Exodus, CGNS, OpenFOAM, "
+        "EnSight (default 0)")
+    group.add_argument(
+        "--block", action="append", metavar="NAME_OR_INDEX",
+        help="read only this block (element block, zone, piece: by name or index; repeat for "
+        "several; default all, merged into one grid)")
+
+
 def _add_plot3d_arguments(group):
     group.add_argument(
         "--q", metavar="Q_FILE",
@@ -326,6 +347,7 @@ def _add_info_parser(commands):
     p.add_argument("file", nargs="?", metavar="FILE",
                    help="any grid 'meray render' reads (default: the bundled combustion chamber)")
     g = p.add_argument_group("data")
+    _add_file_arguments(g)
     g.add_argument("--array", metavar="NAME",
                    help="array whose transfer function the memory frames use (default as in "
                    "'meray render')")
@@ -425,6 +447,10 @@ def _load(args, vtk_messages):
     import meray
 
     if args.file is None or args.q is not None:
+        for option, value in (("--format", args.format), ("--time", args.time),
+                              ("--block", args.block)):
+            if value is not None:
+                raise UsageError(f"{option} applies to a mesh FILE, not to PLOT3D input")
         return _load_plot3d(args)
     if args.hexahedra:
         raise UsageError("--hexahedra applies to PLOT3D input: give no FILE (the bundled data) "
@@ -434,19 +460,25 @@ def _load(args, vtk_messages):
                          "or an XYZ FILE with --q")
 
     path = args.file
-    _check_file(path, "a .vtu, .vtk or .off file")
-    if not path.lower().endswith((".vtu", ".vtk", ".off")):
-        raise CLIError(
-            f"{path}: unsupported file type, expected a .vtu or .vtk unstructured grid, a .off "
-            "volume file, or a PLOT3D XYZ file with its Q file given by --q")
+    from meray import formats
+
     try:
-        grid = _read_with_progress(path)
+        kind = formats.detect(path, args.format)
+    except ValueError as e:
+        if not os.path.lexists(path):
+            _check_file(path, "a mesh file")
+        raise CLIError(f"{e}; a PLOT3D XYZ file needs its Q file given by --q") from None
+    if kind != "openfoam" or not os.path.isdir(path):
+        _check_file(path, f"a {formats.formats()[kind][1]} file")
+    try:
+        result = _read_with_progress(path, args)
     except (ValueError, OSError) as e:
         # The first message is the cause; the pipeline's "returned failure" ones add nothing.
         details = [m for m in vtk_messages.messages()
                    if "returned failure for request" not in m and str(e) not in m]
         raise CLIError(str(e) + (f" (VTK: {details[0]})" if details else "")) from None
-    return grid, path
+    args.read_notes = result.notes
+    return result.grid, path
 
 
 def _load_plot3d(args):
@@ -544,13 +576,13 @@ def _check_file(path, expected, option=""):
         raise CLIError(f"{option}{e}") from None
 
 
-def _read_with_progress(path):
-    """meray.data.read_grid with a bar on a terminal (large files take seconds)."""
-    import meray
+def _read_with_progress(path, args):
+    """meray.formats.read with a bar on a terminal (large files take seconds)."""
+    from meray import formats
     from meray.progress import Progress
 
-    with Progress(f"reading {os.path.basename(path)}") as bar:
-        return meray.data.read_grid(path, progress=bar)
+    with Progress(f"reading {os.path.basename(os.path.normpath(path))}") as bar:
+        return formats.read(path, args.format, args.time, args.block, progress=bar)
 
 
 class _RenderProgress:
@@ -842,9 +874,9 @@ def run_render(args, out=sys.stdout):
         say(f"          {grid.GetNumberOfPoints():,} points, {_describe_cells(grid)}, "
             f"{_fmt_bytes(grid.GetActualMemorySize() * 1024)} in VTK arrays, "
             f"read in {load_seconds:.2f} s")
-        note = _subdivision_note(grid)
-        if note:
-            say(f"note:     {note}")
+        for note in getattr(args, "read_notes", []) + [_subdivision_note(grid)]:
+            if note:
+                say(f"note:     {note}")
         say(f"array:    {name} ({assoc} data, {why}), range [{lo:.6g}, {hi:.6g}]"
             + (f", component 0 of {comps}" if comps > 1 else ""))
         if not (math.isfinite(lo) and math.isfinite(hi)):
@@ -1074,6 +1106,7 @@ def _info_report(args, vtk_messages):
         "table3": {key: int(n) for (key, _), n in zip(TABLE3, counts)},
         "cell_types": _cell_type_summary(grid),
         "subdivision": _subdivision_note(grid),
+        "read_notes": getattr(args, "read_notes", []),
         "arrays": _array_report(grid),
         "grid_bytes": grid.GetActualMemorySize() * 1024,
         "memory_array": {"name": array.GetName() or f"#{index}", "association": assoc},
@@ -1092,8 +1125,9 @@ def _print_info(report, say):
     for key, label in TABLE3:
         say(f"          {label + ':':19s}{report['table3'][key]:>12,}")
     say("cells:    " + ", ".join(f"{name} {n:,}" for name, n in report["cell_types"].items()))
-    if report.get("subdivision"):
-        say(f"note:     {report['subdivision']}")
+    for note in report.get("read_notes", []) + [report.get("subdivision")]:
+        if note:
+            say(f"note:     {note}")
     for i, a in enumerate(report["arrays"]):
         extra = ", active" if a["active"] else ""
         if a["components"] > 1:

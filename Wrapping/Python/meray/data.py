@@ -321,19 +321,27 @@ def _check_legacy_cells(path):
                          f"{position:,}: the file is damaged")
 
 
-def read_grid(path, progress=None):
-    """Reads a ``.vtu``, legacy ``.vtk`` or ``.off`` (vtkMERayOFFReader) unstructured grid;
-    raises ValueError when it cannot. ``progress``: a meray.progress.Progress bar that the
-    reader's progress events move."""
-    check_file(path, "a .vtu, .vtk or .off file")
-    lower = path.lower()
-    if lower.endswith(".vtu"):
+def read_grid(path, progress=None, format=None, time=None, blocks=None):
+    """Reads a mesh file into one vtkUnstructuredGrid: ``.vtu``, legacy ``.vtk``, ``.off``
+    (vtkMERayOFFReader) and every format of meray.formats (Exodus II, CGNS, ``.pvtu``,
+    ``.vtm``, gmsh, Abaqus, ...: by extension, or ``format``; ``time`` and ``blocks`` as
+    there); raises ValueError with the reader's reason when it cannot. ``progress``: a
+    meray.progress.Progress bar that the reader's progress events move. meray.formats.read
+    also tells what was merged."""
+    from . import formats
+
+    return formats.read(path, format, time, blocks, progress).grid
+
+
+def read_simple(path, kind, progress=None):
+    """A ``.vtu``, legacy ``.vtk`` or ``.off`` file (``kind``) as a vtkUnstructuredGrid."""
+    if kind == "vtu":
         _check_xml_declared_sizes(path)
         reader = vtkXMLUnstructuredGridReader()
         reader.SetFileName(path)
         _update(reader, progress, path)
         grid = reader.GetOutput()
-    elif lower.endswith(".vtk"):
+    elif kind == "vtk":
         _check_legacy_cells(path)
         reader = vtkUnstructuredGridReader()
         reader.SetFileName(path)
@@ -341,7 +349,7 @@ def read_grid(path, progress=None):
             raise ValueError(f"{path} is not a legacy VTK unstructured grid")
         _update(reader, progress, path)
         grid = reader.GetOutput()
-    elif lower.endswith(".off"):  # the thesis' / ZSweep's volume format
+    else:  # the thesis' / ZSweep's volume format
         from .merayFilters import vtkMERayOFFReader
 
         reader = vtkMERayOFFReader()
@@ -350,8 +358,6 @@ def read_grid(path, progress=None):
         if reader.GetLastErrorMessage():
             raise ValueError(reader.GetLastErrorMessage())
         grid = reader.GetOutput()
-    else:
-        raise ValueError(f"{path}: expected a .vtu, .vtk or .off unstructured grid")
     if grid is None or grid.GetNumberOfCells() == 0:
         raise ValueError(f"{path}: no cells could be read")
     out = vtkUnstructuredGrid()
