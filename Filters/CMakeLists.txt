@@ -14,6 +14,7 @@ set(meray_core_sources
   Core/Fingerprint.cxx
   Core/FrameSetup.cxx
   Core/Integrator.cxx
+  Core/JoinPoints.cxx
   Core/MissingRays.cxx
   Core/PreIntegrationTable.cxx
   Core/QuadraticCells.cxx
@@ -37,6 +38,7 @@ set(meray_core_headers
   Core/FrameStatistics.h
   Core/HugePages.h
   Core/Integrator.h
+  Core/JoinPoints.h
   Core/MissingRays.h
   Core/Parallel.h
   Core/PreIntegrationTable.h
@@ -91,6 +93,7 @@ add_library(meray::Core ALIAS merayCore)
 # CLASSES are wrapped in Python and installed; PRIVATE_CLASSES are the mapper's plain C++ helpers.
 vtk_module_add_module(meray::Filters
   CLASSES         vtkMERayVolumeMapper vtkMERayOFFReader vtkMERayOFFWriter vtkMERayGuardedUpdate
+                  vtkMERayMergeBlocks
   PRIVATE_CLASSES
     vtkMERayCameraView
     vtkMERayGridCells

@@ -252,3 +252,70 @@ def test07_vtk_readers_of_avs_ucd_and_tecplot(tmp_path, mixed, name, path, colla
     else:
         assert np.array_equal(cell_types(grid), cell_types(mixed))
     same_picture(grid, mixed)
+
+
+def halves(grid):
+    """The two halves (by cell id) of ``grid`` as vtkUnstructuredGrids, each with its own
+    copy of the points it uses."""
+    from vtkmodules.vtkCommonCore import vtkIdList
+    from vtkmodules.vtkFiltersExtraction import vtkExtractCells
+
+    out = []
+    half = grid.GetNumberOfCells() // 2
+    for ids in (range(half), range(half, grid.GetNumberOfCells())):
+        extract = vtkExtractCells()
+        extract.SetInputData(grid)
+        keep = vtkIdList()
+        for c in ids:
+            keep.InsertNextId(c)
+        extract.SetCellList(keep)
+        extract.Update()
+        out.append(extract.GetOutput())
+    return out
+
+
+@pytest.mark.parametrize("kind", ["multiblock", "partitioned", "collection"])
+def test08_composite_input_through_the_merge_filter(mixed, kind):
+    """Issue 24 item 5: a vtkMultiBlockDataSet, vtkPartitionedDataSet or
+    vtkPartitionedDataSetCollection of unstructured grids rendered as one volume in VTK
+    Python, through meray.vtkMERayMergeBlocks in the pipeline: the points the halves share are
+    joined (the whole mesh's count again) and the picture is the whole mesh's (1e-5)."""
+    from vtkmodules.vtkCommonDataModel import (
+        vtkMultiBlockDataSet, vtkPartitionedDataSet, vtkPartitionedDataSetCollection)
+
+    a, b = halves(mixed)
+    if kind == "multiblock":
+        data = vtkMultiBlockDataSet()
+        data.SetBlock(0, a)
+        data.SetBlock(1, b)
+    else:
+        parts = vtkPartitionedDataSet()
+        parts.SetPartition(0, a)
+        parts.SetPartition(1, b)
+        data = parts
+        if kind == "collection":
+            data = vtkPartitionedDataSetCollection()
+            data.SetPartitionedDataSet(0, parts)
+    merge = meray.vtkMERayMergeBlocks()
+    merge.SetInputData(data)
+    merge.Update()
+    assert merge.GetNumberOfMergedBlocks() == 2
+    shared = a.GetNumberOfPoints() + b.GetNumberOfPoints() - mixed.GetNumberOfPoints()
+    assert shared > 0 and merge.GetNumberOfJoinedPoints() == shared
+    assert merge.GetOutput().GetNumberOfPoints() == mixed.GetNumberOfPoints()
+    m = meray.vtkMERayVolumeMapper()
+    m.SetInputConnection(merge.GetOutputPort())
+    m.SetScalarModeToUsePointFieldData()
+    m.SelectScalarArray("s")
+    lo, hi = mixed.GetPointData().GetArray("s").GetRange()
+    prop = meray.transfer_property([(lo, (1, 0.5, 0.2)), (hi, (0.2, 0.5, 1))],
+                                   [(lo, 0.2), (hi, 1.0)], 0.5)
+    camera = meray.fit_camera(mixed.GetBounds(), 27.0, 19.0)
+    image = meray.render_array(m, meray.make_volume(m, prop), camera, SIZE, SIZE)
+    m2 = meray.vtkMERayVolumeMapper()
+    m2.SetInputData(mixed)
+    m2.SetScalarModeToUsePointFieldData()
+    m2.SelectScalarArray("s")
+    reference = meray.render_array(m2, meray.make_volume(m2, prop), camera, SIZE, SIZE)
+    assert (reference[..., 3] > 0.01).sum() > 2000
+    assert np.abs(image - reference).max() <= 1e-5, float(np.abs(image - reference).max())

@@ -319,7 +319,6 @@ def merge(data_object, blocks=None, path="", skip_surfaces=False, pieces=False):
     coincident points joined (also within one leaf that is a reader's appended ``pieces``);
     (grid, notes)."""
     from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
-    from vtkmodules.vtkFiltersCore import vtkAppendFilter
 
     named = [(n, d) for n, d in leaves(data_object) if d.GetNumberOfCells() > 0]
     named = _select(named, blocks, path)
@@ -337,14 +336,23 @@ def merge(data_object, blocks=None, path="", skip_surfaces=False, pieces=False):
         grid = vtkUnstructuredGrid()
         grid.ShallowCopy(named[0][1])
         return grid, notes
-    append = vtkAppendFilter()
-    for _, d in named:
-        append.AddInputData(d)
-    append.Update()
-    grid = _join_points(append.GetOutput())  # blocks and pieces share their interface points
+    from vtkmodules.vtkCommonDataModel import vtkMultiBlockDataSet
+
+    from .merayFilters import vtkMERayMergeBlocks
+
+    blocks_in = vtkMultiBlockDataSet()
+    for i, (_, d) in enumerate(named):
+        blocks_in.SetBlock(i, d)
+    join = vtkMERayMergeBlocks()
+    join.SetNodeNumberArray(_NODE_NUMBERS)  # blocks and pieces share their interface points
+    join.SetInputData(blocks_in)
+    join.Update()
+    grid = vtkUnstructuredGrid()
+    grid.ShallowCopy(join.GetOutput())
+    for name in _READER_NUMBERS:
+        grid.GetPointData().RemoveArray(name)
     if pieces:
-        before = sum(d.GetNumberOfPoints() for _, d in named)
-        notes.append(f"pieces merged: {before - grid.GetNumberOfPoints():,} points they shared "
+        notes.append(f"pieces merged: {join.GetNumberOfJoinedPoints():,} points they shared "
                      f"joined, {grid.GetNumberOfPoints():,} points")
     if len(named) > 1:
         listed = ", ".join(f"{n} ({d.GetNumberOfCells():,} cells)" for n, d in named[:8])
@@ -356,61 +364,9 @@ def merge(data_object, blocks=None, path="", skip_surfaces=False, pieces=False):
     return grid, notes
 
 
-# Point arrays the Exodus reader makes (not the file's fields): node numbers used to join blocks.
+# Point arrays the Exodus reader makes (not the file's fields): its node numbers join blocks.
 _NODE_NUMBERS = "GlobalNodeId"
 _READER_NUMBERS = (_NODE_NUMBERS, "PedigreeNodeId")
-
-
-def _join_points(grid):
-    """``grid`` with points at exactly the same place made one (the first one's point data
-    kept), the cells' ids renumbered: a conforming mesh again where blocks or pieces met."""
-    import numpy as np
-    from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray, vtk_to_numpy
-    from vtkmodules.vtkCommonCore import vtkPoints
-    from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkUnstructuredGrid
-
-    out = vtkUnstructuredGrid()
-    if grid.GetNumberOfPoints() == 0:
-        out.ShallowCopy(grid)
-        return out
-    xyz = vtk_to_numpy(grid.GetPoints().GetData())
-    numbers = grid.GetPointData().GetArray(_NODE_NUMBERS)
-    if numbers is not None:
-        # The file's own node numbers (Exodus): joined by them, in the file's order, so that
-        # point ids, and the quadrilaterals' split by the smallest id, are the file's.
-        unique, first, inverse = np.unique(vtk_to_numpy(numbers), return_index=True,
-                                           return_inverse=True)
-        order = np.arange(len(unique))
-    else:
-        unique, first, inverse = np.unique(xyz, axis=0, return_index=True, return_inverse=True)
-        order = np.argsort(first)  # keep the points in the order they first appear
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    points = vtkPoints()
-    points.SetData(numpy_to_vtk(np.ascontiguousarray(xyz[first[order]]), deep=True))
-    out.SetPoints(points)
-    cells = grid.GetCells()
-    connectivity = rank[inverse.ravel()][vtk_to_numpy(cells.GetConnectivityArray())]
-    joined = vtkCellArray()
-    joined.SetData(numpy_to_vtkIdTypeArray(vtk_to_numpy(cells.GetOffsetsArray()).astype(np.int64),
-                                           deep=True),
-                   numpy_to_vtkIdTypeArray(connectivity.astype(np.int64), deep=True))
-    out.SetCells(grid.GetCellTypesArray(), joined)
-    out.GetCellData().ShallowCopy(grid.GetCellData())
-    kept = first[order]
-    source = grid.GetPointData()
-    for i in range(source.GetNumberOfArrays()):
-        array = source.GetArray(i)
-        if array is None or array.GetName() in _READER_NUMBERS:
-            continue
-        values = vtk_to_numpy(source.GetArray(i))[kept]
-        copy = numpy_to_vtk(np.ascontiguousarray(values), deep=True)
-        copy.SetName(array.GetName())
-        out.GetPointData().AddArray(copy)
-    scalars = source.GetScalars()
-    if scalars is not None and scalars.GetName():
-        out.GetPointData().SetActiveScalars(scalars.GetName())
-    return out
 
 
 def _arrays_not_everywhere(named):
