@@ -491,3 +491,70 @@ def test21_view_angle_is_used(tmp_path):
         assert_rendered(result, out, (48, 48))
         images.append(read_png(out))
     assert np.abs(images[0].astype(int) - images[1].astype(int)).max() > 10, "the angle shows"
+
+
+def _decades_grid(tmp_path, decades=6.0):
+    """rt_analytic(12) with a point array 'stress' = 10^(decades * (RTData - min) / range): a
+    field spanning `decades` decades, as stresses near a notch do."""
+    import meray
+    from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
+
+    grid = meray.data.rt_analytic(12)
+    r = vtk_to_numpy(grid.GetPointData().GetScalars()).astype(np.float64)
+    stress = numpy_to_vtk(10.0 ** (decades * (r - r.min()) / (r.max() - r.min())), deep=True)
+    stress.SetName("stress")
+    grid.GetPointData().AddArray(stress)
+    path = tmp_path / "stress.vtu"
+    writer = vtkXMLUnstructuredGridWriter()
+    writer.SetFileName(str(path))
+    writer.SetInputData(grid)
+    assert writer.Write() == 1
+    return path
+
+
+def test22_field_spanning_decades_gets_a_log_scale(tmp_path):
+    """Issue 24 item 6: a field of 6 decades rendered almost black with the linear ramp (all
+    but the top decade at the bottom colour and no opacity). The default now picks a log scale
+    for more than 3 decades and says so on the transfer line; the picture shows the field: far
+    more pixels with colour than the linear ramp's (5,518 against 1,004 at 96², 5.5x; threshold 2x)."""
+    path = _decades_grid(tmp_path)
+    lit = {}
+    for scale in ("auto", "linear"):
+        out = tmp_path / f"{scale}.png"
+        result = run("render", str(path), "--array", "stress", "--size", "96x96", "--scale", scale,
+                     "-o", str(out))
+        assert_rendered(result, out, (96, 96))
+        transfer = next(line for line in result.stdout.splitlines() if line.startswith("transfer:"))
+        expected = "log scale (6.0 decades)" if scale == "auto" else "linear scale (6.0 decades)"
+        assert expected in transfer, transfer
+        lit[scale] = int((read_png(out)[..., :3].max(axis=-1) > 40).sum())
+    assert lit["auto"] > 2 * lit["linear"] and lit["auto"] > 500, lit
+
+
+def test23_percentile_ramp_and_named_colour_maps(tmp_path):
+    """--ramp percentiles puts the ramp over the 2nd to 98th percentiles (said on the transfer
+    line, the range numpy's percentiles of the array); each named colour map renders and
+    differs from the default; --scale log on a range reaching 0 is a one-line error."""
+    import meray
+
+    path = _decades_grid(tmp_path)
+    result = run("render", str(path), "--array", "stress", "--size", "48x48", "--ramp",
+                 "percentiles", "--scale", "linear", "-o", str(tmp_path / "p.png"))
+    assert result.returncode == 0, result.stderr
+    grid = meray.data.read_grid(str(path))
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    lo, hi = np.percentile(vtk_to_numpy(grid.GetPointData().GetArray("stress")), [2, 98])
+    assert f"range [{lo:.6g}, {hi:.6g}] (its 2nd to 98th percentiles)" in result.stdout, result.stdout
+    images = {}
+    for name in ("default", "Cool to Warm", "Viridis", "Inferno"):
+        out = tmp_path / f"{name.replace(' ', '_')}.png"
+        result = run("render", "--size", "48x48", "--colormap", name, "-o", str(out))
+        assert_rendered(result, out, (48, 48))
+        assert f"colour map {name}," in result.stdout
+        images[name] = read_png(out).astype(int)
+    for name in ("Cool to Warm", "Viridis", "Inferno"):
+        assert np.abs(images[name] - images["default"]).max() > 20, name
+    result = run("render", "--scale", "log", "--range", "0", "1", "-o", str(tmp_path / "x.png"))
+    assert_clean_failure(result, 1, "--scale log needs positive values")

@@ -35,6 +35,7 @@ DEFAULT_AZIMUTH = -40.0
 DEFAULT_ELEVATION = 25.0
 DEFAULT_ZOOM = 1.1
 DEFAULT_VIEW_ANGLE = 30.0
+COLORMAP_CHOICES = ("default", "Cool to Warm", "Viridis", "Inferno")
 DEFAULT_OPACITY = 1.0
 # The opacity unit distance defaults to this fraction of the grid's bounding-box diagonal, so
 # a grid looks the same whatever its length unit.
@@ -244,7 +245,18 @@ def _add_render_parser(commands):
                    f"{DEFAULT_UNIT_DISTANCE_FRACTION:g} x the bounding-box diagonal)")
     g.add_argument("--range", type=_number(float, what="range bound"), nargs=2,
                    metavar=("LO", "HI"),
-                   help="scalar range of the transfer function (default: the array's range)")
+                   help="scalar range of the transfer function (default: the array's range, "
+                   "or its percentiles with --ramp percentiles)")
+    g.add_argument("--scale", choices=("auto", "linear", "log"), default="auto",
+                   help="colour and opacity linear in the value or in its logarithm (default "
+                   "auto: log for a positive field spanning more than 3 decades)")
+    g.add_argument("--ramp", choices=("range", "percentiles"), default="range",
+                   help="the opacity ramp and colour map over the array's whole range, or over "
+                   "its 2nd to 98th percentiles, so that a few outliers do not flatten the "
+                   "picture (default range)")
+    g.add_argument("--colormap", choices=COLORMAP_CHOICES, default="default", metavar="NAME",
+                   help="colour map: " + ", ".join(f"'{c}'" for c in COLORMAP_CHOICES)
+                   + " (default: meray's blue-white-orange)")
 
     g = p.add_argument_group("mapper")
     g.add_argument("--mode", type=str.upper, choices=tuple(MODES), default="EME",
@@ -882,7 +894,18 @@ def run_render(args, out=sys.stdout):
         if not (math.isfinite(lo) and math.isfinite(hi)):
             raise CLIError(f"array '{name}' holds NaN or infinite values")
 
+        from meray import transfer
+
+        why = "--range" if args.range is not None else "the array's range"
         tf_lo, tf_hi = args.range if args.range is not None else (lo, hi)
+        try:
+            scale = transfer.choose_scale(args.scale, tf_lo, tf_hi)
+        except ValueError as e:
+            raise CLIError(str(e)) from None
+        if args.range is None and args.ramp == "percentiles":
+            found = transfer.percentile_range(array, positive=scale == "log")
+            if found and found[1] > found[0]:
+                (tf_lo, tf_hi), why = found, "its 2nd to 98th percentiles"
         if not tf_hi > tf_lo:
             # A constant field is a homogeneous medium: the ramp ends at its value, so that it
             # gets the full opacity (a ramp starting there would give it none: a blank image).
@@ -893,9 +916,17 @@ def run_render(args, out=sys.stdout):
         bounds = grid.GetBounds()
         diagonal = math.hypot(*(bounds[2 * i + 1] - bounds[2 * i] for i in range(3)))  # no overflow
         unit = args.unit_distance or (DEFAULT_UNIT_DISTANCE_FRACTION * diagonal or 1.0)
-        prop = meray.default_property((tf_lo, tf_hi), opacity=args.opacity, unit_distance=unit)
-        say(f"transfer: range [{tf_lo:.6g}, {tf_hi:.6g}], opacity 0 -> {args.opacity:g}, "
-            f"unit distance {unit:.4g}")
+        if scale == "log" and not tf_lo > 0:
+            scale = "linear"  # a constant field's widened range
+        try:
+            prop = transfer.field_property(tf_lo, tf_hi, scale, args.colormap, args.opacity, unit)
+        except ValueError as e:
+            raise CLIError(str(e)) from None
+        spans = transfer.decades(tf_lo, tf_hi)
+        scale_text = (f"log scale ({spans:.1f} decades)" if scale == "log" else "linear scale"
+                      + (f" ({spans:.1f} decades)" if spans else ""))
+        say(f"transfer: range [{tf_lo:.6g}, {tf_hi:.6g}] ({why}), {scale_text}, colour map "
+            f"{args.colormap}, opacity 0 -> {args.opacity:g}, unit distance {unit:.4g}")
 
         mapper = _setup_mapper(grid, args, assoc, index, array)
         volume = meray.make_volume(mapper, prop)
