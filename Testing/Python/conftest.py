@@ -42,6 +42,19 @@ def _ensure_meray_importable():
                 return
 
 
+def meray_cli(*args, timeout=120):
+    """bin/meray with these arguments as a user runs it (no DISPLAY, the build tree ctest
+    names): the CompletedProcess, text output."""
+    import subprocess
+
+    env = dict(os.environ)
+    if os.environ.get("MERAY_BUILD"):
+        env["MERAY_BUILD_DIR"] = os.environ["MERAY_BUILD"]
+    return subprocess.run(["env", "-u", "DISPLAY", os.path.join(_SOURCE_ROOT, "bin", "meray"),
+                           *map(str, args)], capture_output=True, text=True, env=env,
+                          timeout=timeout)
+
+
 _ensure_meray_importable()
 if not os.environ.get("MERAY_DATA") and os.path.isdir(os.path.join(_SOURCE_ROOT, "Data")):
     os.environ["MERAY_DATA"] = os.path.join(_SOURCE_ROOT, "Data")

@@ -9,18 +9,17 @@ once each (blocks and pieces joined where they meet), the same cells, and the sa
 """
 
 import os
-import subprocess
 
 import numpy as np
 import pytest
 
 import meray
 import oracle_scenes
+from conftest import meray_cli
 from meray import formats
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 SIZE = 128
-ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 
 
 def picture(grid, array="s"):
@@ -115,21 +114,11 @@ def test02_pvtu_pieces_are_joined(tmp_path):
 def test03_vtm_blocks_are_merged(tmp_path, mixed):
     """A multi-block file of two halves of the mixed box (cut between cells): one grid again."""
     from vtkmodules.vtkCommonDataModel import vtkMultiBlockDataSet
-    from vtkmodules.vtkFiltersExtraction import vtkExtractCells
-    from vtkmodules.vtkCommonCore import vtkIdList
     from vtkmodules.vtkIOXML import vtkXMLMultiBlockDataWriter
 
     blocks = vtkMultiBlockDataSet()
-    half = mixed.GetNumberOfCells() // 2
-    for b, ids in enumerate((range(half), range(half, mixed.GetNumberOfCells()))):
-        extract = vtkExtractCells()
-        extract.SetInputData(mixed)
-        keep = vtkIdList()
-        for c in ids:
-            keep.InsertNextId(c)
-        extract.SetCellList(keep)
-        extract.Update()
-        blocks.SetBlock(b, extract.GetOutput())
+    for b, half in enumerate(halves(mixed)):
+        blocks.SetBlock(b, half)
     path = str(tmp_path / "halves.vtm")
     writer = vtkXMLMultiBlockDataWriter()
     writer.SetFileName(path)
@@ -187,14 +176,6 @@ def test05_unknown_and_damaged_files_say_why(tmp_path):
         formats.read(str(broken))
 
 
-def run_cli(*args):
-    env = dict(os.environ)
-    if os.environ.get("MERAY_BUILD"):
-        env["MERAY_BUILD_DIR"] = os.environ["MERAY_BUILD"]
-    return subprocess.run(["env", "-u", "DISPLAY", os.path.join(ROOT, "bin", "meray"), *args],
-                          capture_output=True, text=True, env=env, timeout=120)
-
-
 def test06_cli_renders_an_exodus_file_and_says_what_it_merged(tmp_path, mixed):
     """`meray render mixed.e` (no option): rendered, with a note line for the merge; a damaged
     Exodus file is one line and exit 1."""
@@ -206,13 +187,13 @@ def test06_cli_renders_an_exodus_file_and_says_what_it_merged(tmp_path, mixed):
     writer.SetInputData(mixed)
     assert writer.Write() == 1
     out = tmp_path / "mixed.png"
-    result = run_cli("render", path, "--array", "s", "--size", "64x64", "-o", str(out))
+    result = meray_cli("render", path, "--array", "s", "--size", "64x64", "-o", str(out))
     assert result.returncode == 0, result.stderr
     assert "note:     merged 4 blocks" in result.stdout, result.stdout
     assert os.path.getsize(out) > 100
     damaged = tmp_path / "damaged.e"
     damaged.write_bytes(open(path, "rb").read()[:300])
-    result = run_cli("render", str(damaged), "-o", str(tmp_path / "x.png"))
+    result = meray_cli("render", str(damaged), "-o", str(tmp_path / "x.png"))
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert result.returncode == 1 and len(lines) == 1 and "damaged.e" in lines[0], result.stderr
     assert "Traceback" not in result.stderr

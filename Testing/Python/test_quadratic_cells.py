@@ -234,7 +234,7 @@ def test04_quadratic_cell_with_the_wrong_number_of_points_is_an_error():
 def test05_cli_renders_quadratic_tetrahedra_without_a_flag(tmp_path):
     """`meray render` on a .vtu of 10-node tetrahedra: rendered (no --tetrahedralize), with a
     note line saying what they were cut into."""
-    import subprocess
+    from conftest import meray_cli
     from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
 
     path = tmp_path / "tetra10.vtu"
@@ -242,13 +242,7 @@ def test05_cli_renders_quadratic_tetrahedra_without_a_flag(tmp_path):
     writer.SetFileName(str(path))
     writer.SetInputData(elevate(meray.data.rt_analytic(4), {10: 24}))
     assert writer.Write() == 1
-    root = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", ".."))
-    env = dict(os.environ)
-    if os.environ.get("MERAY_BUILD"):
-        env["MERAY_BUILD_DIR"] = os.environ["MERAY_BUILD"]
-    result = subprocess.run(["env", "-u", "DISPLAY", os.path.join(root, "bin", "meray"), "render",
-                             str(path), "--size", "64x64", "-o", str(tmp_path / "out.png")],
-                            capture_output=True, text=True, env=env, timeout=120)
+    result = meray_cli("render", path, "--size", "64x64", "-o", tmp_path / "out.png")
     assert result.returncode == 0, result.stderr
     assert ("note:     quadratic cells rendered as 2,560 linear cells of their own nodes "
             "(320 QuadraticTetra cells into 8 each)") in result.stdout, result.stdout

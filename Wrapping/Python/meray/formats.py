@@ -144,72 +144,40 @@ class _stderr_kept:
         return False
 
 
+# name: (VTK module, reader class, the methods that switch on every block and array, called
+# once the reader has read the file's information).
+_VTK_READERS = {
+    "pvtu": ("vtkIOXML", "vtkXMLPUnstructuredGridReader", ()),
+    "vtm": ("vtkIOXML", "vtkXMLMultiBlockDataReader", ()),
+    "exodus": ("vtkIOExodus", "vtkExodusIIReader", ("GenerateGlobalNodeIdArrayOn",)),
+    "cgns": ("vtkIOCGNSReader", "vtkCGNSReader",
+             ("EnableAllBases", "EnableAllPointArrays", "EnableAllCellArrays")),
+    "fluent": ("vtkIOGeometry", "vtkFLUENTReader", ()),
+    "openfoam": ("vtkIOGeometry", "vtkOpenFOAMReader",
+                 ("EnableAllCellArrays", "EnableAllPointArrays", "CreateCellToPointOn")),
+    "tecplot": ("vtkIOGeometry", "vtkTecplotReader", ()),
+    "avsucd": ("vtkIOGeometry", "vtkAVSucdReader", ("EnableAllPointArrays", "EnableAllCellArrays")),
+    "ensight": ("vtkIOEnSight", "vtkGenericEnSightReader", ()),
+}
+
+
 def _vtk_reader(name, path):
     """The VTK reader for ``name`` set up to read everything (all blocks, all arrays), and the
     time values it offers."""
-    if name == "pvtu":
-        from vtkmodules.vtkIOXML import vtkXMLPUnstructuredGridReader
+    import importlib
 
-        reader = vtkXMLPUnstructuredGridReader()
-    elif name == "vtm":
-        from vtkmodules.vtkIOXML import vtkXMLMultiBlockDataReader
-
-        reader = vtkXMLMultiBlockDataReader()
-    elif name == "exodus":
-        from vtkmodules.vtkIOExodus import vtkExodusIIReader
-
-        reader = vtkExodusIIReader()
-        reader.SetFileName(path)
-        _information(reader, path)
-        for kind in (reader.NODAL, reader.ELEM_BLOCK):
-            reader.SetAllArrayStatus(kind, 1)
-        reader.GenerateGlobalNodeIdArrayOn()  # the file's node numbers: blocks joined by them
-        return reader, []  # its time steps are numbered (SetTimeStep): see _choose_time
-    elif name == "cgns":
-        from vtkmodules.vtkIOCGNSReader import vtkCGNSReader
-
-        reader = vtkCGNSReader()
-        reader.SetFileName(path)
-        _information(reader, path)
-        reader.EnableAllBases()
-        reader.EnableAllPointArrays()
-        reader.EnableAllCellArrays()
-    elif name == "fluent":
-        from vtkmodules.vtkIOGeometry import vtkFLUENTReader
-
-        reader = vtkFLUENTReader()
-    elif name == "openfoam":
-        from vtkmodules.vtkIOGeometry import vtkOpenFOAMReader
-
-        reader = vtkOpenFOAMReader()
-        reader.SetFileName(path)
-        _information(reader, path)
-        reader.EnableAllCellArrays()
-        reader.EnableAllPointArrays()
-        reader.CreateCellToPointOn()
-    elif name == "tecplot":
-        from vtkmodules.vtkIOGeometry import vtkTecplotReader
-
-        reader = vtkTecplotReader()
-    elif name == "avsucd":
-        from vtkmodules.vtkIOGeometry import vtkAVSucdReader
-
-        reader = vtkAVSucdReader()
-        reader.SetFileName(path)
-        _information(reader, path)
-        reader.EnableAllPointArrays()
-        reader.EnableAllCellArrays()
-    elif name == "ensight":
-        from vtkmodules.vtkIOEnSight import vtkGenericEnSightReader
-
-        reader = vtkGenericEnSightReader()
-        reader.SetCaseFileName(path)
-        _information(reader, path)
-        return reader, _pipeline_times(reader)
-    else:
+    if name not in _VTK_READERS:
         raise ValueError(f"{path}: no reader for format '{name}'")
-    reader.SetFileName(path)
+    module, cls, switches = _VTK_READERS[name]
+    reader = getattr(importlib.import_module(f"vtkmodules.{module}"), cls)()
+    (reader.SetCaseFileName if name == "ensight" else reader.SetFileName)(path)
     _information(reader, path)
+    for switch in switches:
+        getattr(reader, switch)()
+    if name == "exodus":
+        for kind in (reader.NODAL, reader.ELEM_BLOCK):  # nodal and element variables
+            reader.SetAllArrayStatus(kind, 1)
+        return reader, []  # its time steps are numbered (SetTimeStep): see _choose_time
     return reader, _pipeline_times(reader)
 
 
