@@ -254,7 +254,7 @@ def test10_bad_arguments(args, needle, tmp_path):
 def test11_bad_files(tmp_path):
     text = tmp_path / "mesh.txt"
     text.write_text("not a mesh\n")
-    assert_clean_failure(run("render", str(text)), 1, "mesh.txt", ".vtu or .vtk")
+    assert_clean_failure(run("render", str(text)), 1, "mesh.txt", "unknown file type", ".vtu, .vtk")
     broken = tmp_path / "broken.vtu"
     broken.write_text("<VTKFile garbage\n")
     assert_clean_failure(run("render", str(broken)), 1, "broken.vtu")
