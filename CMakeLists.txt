@@ -104,6 +104,32 @@ find_package(VTK 9 REQUIRED COMPONENTS
   Python)
 find_package(Threads REQUIRED)
 
+# pip's VTK wheels are built with libstdc++'s old string ABI (manylinux2014): code built with
+# the new one links but fails at import (undefined ..._ZNK9vtkObject20GetObjectDescriptionB5cxx11Ev).
+# Take the ABI that links against the VTK in use, and pass it on to consumers of meray::Filters.
+include(CheckCXXSourceCompiles)
+set(meray_abi_probe "#include <string>\n#include <vtkLogger.h>\nint main() { std::string n = vtkLogger::GetThreadName(); return n.empty() ? 0 : 1; }")
+set(CMAKE_REQUIRED_LIBRARIES VTK::CommonCore)
+set(CMAKE_REQUIRED_QUIET ON)
+check_cxx_source_compiles("${meray_abi_probe}" MERAY_VTK_LINKS_WITH_DEFAULT_ABI)
+set(MERAY_OLD_CXX_ABI OFF)
+if (NOT MERAY_VTK_LINKS_WITH_DEFAULT_ABI)
+  set(CMAKE_REQUIRED_DEFINITIONS -D_GLIBCXX_USE_CXX11_ABI=0)
+  check_cxx_source_compiles("${meray_abi_probe}" MERAY_VTK_LINKS_WITH_OLD_ABI)
+  unset(CMAKE_REQUIRED_DEFINITIONS)
+  if (NOT MERAY_VTK_LINKS_WITH_OLD_ABI)
+    message(FATAL_ERROR "meray: a program calling VTK (${VTK_DIR}) links with neither C++ string "
+      "ABI: see CMakeFiles/CMakeError.log")
+  endif ()
+  set(MERAY_OLD_CXX_ABI ON)
+  add_compile_definitions(_GLIBCXX_USE_CXX11_ABI=0)
+endif ()
+unset(CMAKE_REQUIRED_LIBRARIES)
+# VTK >= 9.4 derives its SPDX file destination from it (an absolute path without it).
+if (NOT DEFINED CMAKE_INSTALL_DATAROOTDIR)
+  set(CMAKE_INSTALL_DATAROOTDIR "share")
+endif ()
+
 set(MERAY_HAVE_CGAL OFF)
 if (MERAY_ENABLE_CGAL OR MERAY_REQUIRE_CGAL)
   set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE ON)
@@ -139,7 +165,11 @@ if (MERAY_ENABLE_TETGEN OR MERAY_REQUIRE_TETGEN)
   endif ()
 endif ()
 
-message(STATUS "meray: VTK ${VTK_VERSION} from ${VTK_DIR}, Python ${Python3_EXECUTABLE}")
+message(STATUS "meray: VTK ${VTK_VERSION} from ${VTK_DIR}, Python ${Python3_EXECUTABLE}, "
+  "old C++ string ABI: ${MERAY_OLD_CXX_ABI}")
+# bin/meray runs the CLI with the interpreter this build is for (Debian's, or a venv's with
+# pip's vtk).
+file(WRITE "${CMAKE_BINARY_DIR}/python-interpreter" "${Python3_EXECUTABLE}\n")
 message(STATUS "meray: CGAL in tests: ${MERAY_HAVE_CGAL}, TetGen in tests: ${MERAY_HAVE_TETGEN}")
 
 # ---------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "vtkMERayGridCells.h"
 
+#include "vtkMERayGridAccess.h"
 #include "vtkMERayVolumeMapper.h"
 
 #include "CellShapes.h"
@@ -75,11 +76,21 @@ bool CellArrayIsOrdered(vtkCellArray* cells, vtkIdType nCells, std::string& erro
     return false;
   }
   const vtkIdType size = cells->GetConnectivityArray()->GetNumberOfValues();
-  if (cells->IsStorage64Bit())
+  if (const vtkTypeInt64* o64 = vtkMERayGridAccess::Offsets64(cells))
   {
-    return OffsetsAreOrdered(cells->GetOffsetsArray64()->GetPointer(0), nCells, size, error);
+    return OffsetsAreOrdered(o64, nCells, size, error);
   }
-  return OffsetsAreOrdered(cells->GetOffsetsArray32()->GetPointer(0), nCells, size, error);
+  if (const vtkTypeInt32* o32 = vtkMERayGridAccess::Offsets32(cells))
+  {
+    return OffsetsAreOrdered(o32, nCells, size, error);
+  }
+  // Another storage (implicit offsets of cells of one size, VTK >= 9.6): read value by value.
+  std::vector<vtkTypeInt64> values(static_cast<std::size_t>(nCells) + 1);
+  for (vtkIdType c = 0; c <= nCells; ++c)
+  {
+    values[c] = static_cast<vtkTypeInt64>(offsets->GetComponent(c, 0));
+  }
+  return OffsetsAreOrdered(values.data(), nCells, size, error);
 }
 
 // Counts the vertices, lines and 2D cells (left out) and the quadratic cells (cut into linear
@@ -106,7 +117,7 @@ bool CountCells(vtkUnstructuredGrid* input, const std::uint8_t* typeCodes, vtkId
       if (cells->GetCellSize(c) != nodes)
       {
         std::ostringstream msg;
-        msg << "cell " << c << " (a " << vtkCellTypes::GetClassNameFromTypeId(type) << ") has "
+        msg << "cell " << c << " (a " << vtkMERayGridAccess::CellClassName(type) << ") has "
             << cells->GetCellSize(c) << " points instead of " << nodes;
         error = msg.str();
         return false;
@@ -129,7 +140,7 @@ bool CountCells(vtkUnstructuredGrid* input, const std::uint8_t* typeCodes, vtkId
       error = msg.str();
       return false;
     }
-    msg << "cell " << c << " is a " << vtkCellTypes::GetClassNameFromTypeId(type)
+    msg << "cell " << c << " is a " << vtkMERayGridAccess::CellClassName(type)
         << " (VTK cell type " << type
         << "); meray renders linear 3D cells (tetrahedra, hexahedra, voxels, wedges, "
         << "pyramids) and the quadratic ones of 10, 12, 13, 15, 18, 20 and 27 nodes: "
@@ -167,7 +178,7 @@ bool CountCollapsedCells(vtkCellArray* cells, const std::uint8_t* typeCodes, vtk
     if (shape == 0)
     {
       std::ostringstream msg;
-      msg << "cell " << c << " is a " << vtkCellTypes::GetClassNameFromTypeId(typeCodes[c])
+      msg << "cell " << c << " is a " << vtkMERayGridAccess::CellClassName(typeCodes[c])
           << " whose repeated points make none of the linear cells: tetrahedralise the grid "
              "first (vtkDataSetTriangleFilter)";
       error = msg.str();
@@ -186,7 +197,7 @@ bool vtkMERayGridCells::Convert(
   this->Error.clear();
   const vtkIdType nCells = input->GetNumberOfCells();
   vtkCellArray* cells = input->GetCells();
-  vtkUnsignedCharArray* types = input->GetCellTypesArray();
+  vtkDataArray* types = vtkMERayGridAccess::CellTypes(input);
   this->ReleaseCopies();
   if (!cells || !types || types->GetNumberOfTuples() != nCells)
   {
@@ -196,7 +207,8 @@ bool vtkMERayGridCells::Convert(
   {
     return false;
   }
-  const std::uint8_t* typeCodes = types->GetPointer(0);
+  const std::uint8_t* typeCodes = vtkMERayGridAccess::CellTypeCodes(input, this->TypeCodes);
+  this->Types = typeCodes;
   vtkIdType skipped = 0, pieces = 0;
   if (!CountCells(input, typeCodes, skipped, this->Subdivided, pieces, this->Error))
   {
@@ -233,12 +245,12 @@ bool vtkMERayGridCells::Convert(
   }
   static_assert(sizeof(vtkTypeInt64) == sizeof(std::int64_t), "64-bit ids");
   const bool copyShapes = skipped > 0 || collapsed > 0 || flat > 0 || subdivided > 0;
-  if (!copyShapes && cells->IsStorage64Bit())
+  const vtkTypeInt64* connectivity64 = vtkMERayGridAccess::Connectivity64(cells);
+  const vtkTypeInt64* offsets64 = vtkMERayGridAccess::Offsets64(cells);
+  if (!copyShapes && connectivity64 && offsets64)
   {
-    mesh.SetCells(
-      reinterpret_cast<const std::int64_t*>(cells->GetConnectivityArray64()->GetPointer(0)),
-      reinterpret_cast<const std::int64_t*>(cells->GetOffsetsArray64()->GetPointer(0)), typeCodes,
-      nCells);
+    mesh.SetCells(reinterpret_cast<const std::int64_t*>(connectivity64),
+      reinterpret_cast<const std::int64_t*>(offsets64), typeCodes, nCells);
   }
   else
   {
@@ -259,7 +271,7 @@ void vtkMERayGridCells::CopyCells(
   const bool mapped = rendered != nCells ||
     std::any_of(this->Subdivided, this->Subdivided + 256, [](vtkIdType n) { return n > 0; });
   vtkCellArray* cells = input->GetCells();
-  const std::uint8_t* typeCodes = input->GetCellTypesArray()->GetPointer(0);
+  const std::uint8_t* typeCodes = this->Types;
   this->Offsets.reserve(rendered + 1);
   this->Offsets.push_back(0);
   if (copyShapes)

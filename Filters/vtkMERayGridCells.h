@@ -83,6 +83,8 @@ private:
   std::vector<std::int64_t> Offsets;
   std::vector<std::uint8_t> Shapes;
   std::vector<vtkIdType> CellIds;
+  std::vector<std::uint8_t> TypeCodes; // the cell types when the grid holds no byte array of them
+  const std::uint8_t* Types = nullptr; // the cell types of the last Convert()
   vtkIdType Subdivided[256] = {};
 };
 

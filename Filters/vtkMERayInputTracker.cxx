@@ -1,5 +1,6 @@
 #include "vtkMERayInputTracker.h"
 
+#include "vtkMERayGridAccess.h"
 #include "vtkMERayPythonLock.h"
 #include "vtkMERayTransferFunction.h"
 
@@ -142,9 +143,10 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
 {
   const vtkIdType nPoints = input->GetNumberOfPoints();
   vtkCellArray* cells = input->GetCells();
-  vtkMTimeType cellTime = input->GetCellTypesArray() ? input->GetCellTypesArray()->GetMTime() : 0;
+  vtkDataArray* types = vtkMERayGridAccess::CellTypes(input);
+  vtkMTimeType cellTime = types ? types->GetMTime() : 0;
   const void* cellArrays[3] = { cells, nullptr, nullptr };
-  vtkDataArray* contents[3] = { input->GetCellTypesArray(), nullptr, nullptr };
+  vtkDataArray* contents[3] = { types, nullptr, nullptr };
   if (cells)
   {
     cellTime = std::max(cellTime, cells->GetMTime());

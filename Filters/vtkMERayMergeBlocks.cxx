@@ -1,5 +1,7 @@
 #include "vtkMERayMergeBlocks.h"
 
+#include "vtkMERayGridAccess.h"
+
 #include "JoinPoints.h"
 
 #include "vtkAppendFilter.h"
@@ -21,6 +23,7 @@
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -94,9 +97,20 @@ bool Rebuild(vtkUnstructuredGrid* in, const meray::JoinedPoints& joined, const c
   const vtkIdType count = ids->GetNumberOfValues();
   connectivity->SetNumberOfValues(count);
   vtkIdType* renumberedIds = connectivity->GetPointer(0);
-  const bool inRange = cells->IsStorage64Bit()
-    ? Renumber(cells->GetConnectivityArray64()->GetPointer(0), count, joined.Map, renumberedIds)
-    : Renumber(cells->GetConnectivityArray32()->GetPointer(0), count, joined.Map, renumberedIds);
+  const vtkTypeInt64* ids64 = vtkMERayGridAccess::Connectivity64(cells);
+  const vtkTypeInt32* ids32 = vtkMERayGridAccess::Connectivity32(cells);
+  std::vector<vtkTypeInt64> copied;
+  if (!ids64 && !ids32)
+  {
+    copied.resize(static_cast<std::size_t>(count));
+    for (vtkIdType i = 0; i < count; ++i)
+    {
+      copied[i] = static_cast<vtkTypeInt64>(ids->GetComponent(i, 0));
+    }
+    ids64 = copied.data();
+  }
+  const bool inRange = ids64 ? Renumber(ids64, count, joined.Map, renumberedIds)
+                             : Renumber(ids32, count, joined.Map, renumberedIds);
   if (!inRange)
   {
     return false;
@@ -105,7 +119,12 @@ bool Rebuild(vtkUnstructuredGrid* in, const meray::JoinedPoints& joined, const c
   offsets->DeepCopy(cells->GetOffsetsArray());
   vtkNew<vtkCellArray> renumbered;
   renumbered->SetData(offsets, connectivity);
-  out->SetCells(in->GetCellTypesArray(), renumbered);
+  vtkNew<vtkUnsignedCharArray> types;
+  std::vector<std::uint8_t> scratch;
+  const std::uint8_t* codes = vtkMERayGridAccess::CellTypeCodes(in, scratch);
+  types->SetNumberOfValues(in->GetNumberOfCells());
+  std::copy(codes, codes + in->GetNumberOfCells(), types->GetPointer(0));
+  out->SetCells(types, renumbered);
   out->GetCellData()->ShallowCopy(in->GetCellData());
   out->GetFieldData()->ShallowCopy(in->GetFieldData());
   return true;

@@ -1,5 +1,9 @@
 #include "vtkMERayOFFWriter.h"
+
+#include "vtkMERayGridAccess.h"
+
 #include "VolumeFile.h"
+
 #include "vtkCellData.h"
 #include "vtkCellType.h"
 #include "vtkCellTypes.h"
@@ -49,7 +53,7 @@ void vtkMERayOFFWriter::Fail(unsigned long code, const std::string& message)
   vtkErrorMacro(<< message);
 }
 
-void vtkMERayOFFWriter::WriteData()
+bool vtkMERayOFFWriter::WriteFile()
 {
   this->LastErrorMessage.clear();
   this->SetErrorCode(vtkErrorCode::NoError);
@@ -57,13 +61,13 @@ void vtkMERayOFFWriter::WriteData()
   if (fileName.empty())
   {
     this->Fail(vtkErrorCode::NoFileNameError, "no file name set");
-    return;
+    return false;
   }
   vtkDataSet* input = this->GetInput();
   if (!input)
   {
     this->Fail(vtkErrorCode::UnknownError, fileName + ": no input");
-    return;
+    return false;
   }
 
   meray::VolumeFile file;
@@ -77,10 +81,10 @@ void vtkMERayOFFWriter::WriteData()
     {
       this->Fail(vtkErrorCode::UnknownError,
         fileName + ": cell " + std::to_string(c) + " is a " +
-          vtkCellTypes::GetClassNameFromTypeId(type) +
+          vtkMERayGridAccess::CellClassName(type) +
           "; the format holds only tetrahedra and hexahedra (voxels are written as "
           "hexahedra): tetrahedralise the grid first (vtkDataSetTriangleFilter)");
-      return;
+      return false;
     }
     input->GetCellPoints(c, ids);
     if (type == VTK_VOXEL)
@@ -137,7 +141,7 @@ void vtkMERayOFFWriter::WriteData()
       fileName +
         ": the grid has no one-component point array; the format needs at least one "
         "scalar per vertex (vtkCellDataToPointData converts cell scalars)");
-    return;
+    return false;
   }
   if (input->GetCellData()->GetNumberOfArrays() > 0)
   {
@@ -164,5 +168,19 @@ void vtkMERayOFFWriter::WriteData()
   if (!file.WriteFile(fileName, this->WriteArrayNames))
   {
     this->Fail(vtkErrorCode::CannotOpenFileError, fileName + ": " + file.GetErrorMessage());
+    return false;
   }
+  return true;
 }
+
+#if VTK_VERSION_NUMBER >= VTK_VERSION_CHECK(9, 7, 0)
+bool vtkMERayOFFWriter::WriteDataAndReturn()
+{
+  return this->WriteFile();
+}
+#else
+void vtkMERayOFFWriter::WriteData()
+{
+  this->WriteFile();
+}
+#endif

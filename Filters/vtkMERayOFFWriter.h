@@ -27,6 +27,7 @@
 #define vtkMERayOFFWriter_h
 
 #include "merayFiltersModule.h" // for export macro
+#include "vtkVersionMacros.h" // for VTK_VERSION_NUMBER
 #include "vtkWriter.h"
 
 #include <string> // for std::string
@@ -65,7 +66,12 @@ protected:
   vtkMERayOFFWriter();
   ~vtkMERayOFFWriter() override;
 
+  // VTK 9.7's vtkWriter calls WriteDataAndReturn(), earlier ones WriteData().
+#if VTK_VERSION_NUMBER >= VTK_VERSION_CHECK(9, 7, 0)
+  bool WriteDataAndReturn() override;
+#else
   void WriteData() override;
+#endif
   int FillInputPortInformation(int port, vtkInformation* info) override;
 
   char* FileName = nullptr;
@@ -73,6 +79,8 @@ protected:
 
 private:
   vtkMERayOFFWriter(const vtkMERayOFFWriter&) = delete;
+  // Writes the file; false (error set) when it cannot.
+  bool WriteFile();
   void operator=(const vtkMERayOFFWriter&) = delete;
 
   void Fail(unsigned long code, const std::string& message);

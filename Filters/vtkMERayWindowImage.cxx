@@ -9,7 +9,11 @@
 #include "vtkShaderProgram.h"
 #include "vtkTextureObject.h"
 #include "vtkWeakPointer.h"
+#if __has_include("vtk_glad.h") // VTK >= 9.4 loads OpenGL with glad, before with GLEW
+#include "vtk_glad.h"
+#else
 #include "vtk_glew.h"
+#endif
 
 #include <algorithm>
 #include <cstddef>

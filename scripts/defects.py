@@ -190,10 +190,11 @@ def load_mesh(meray, spec):
 
 def is_tetrahedral(grid):
     import numpy as np
+    from meray.vtkcompat import cell_types_array
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.vtkCommonDataModel import VTK_TETRA
 
-    return bool(np.all(vtk_to_numpy(grid.GetCellTypesArray()) == VTK_TETRA))
+    return bool(np.all(vtk_to_numpy(cell_types_array(grid)) == VTK_TETRA))
 
 
 def make_camera(kind, bounds):
@@ -393,7 +394,9 @@ def write_scene(path, grid, camera, size):
         if not tets:
             offsets = vtk_to_numpy(grid.GetCells().GetOffsetsArray()).astype(np.int64)
             f.write(offsets.astype("<i8").tobytes())
-            f.write(vtk_to_numpy(grid.GetCellTypesArray()).astype(np.uint8).tobytes())
+            from meray.vtkcompat import cell_types_array
+
+            f.write(vtk_to_numpy(cell_types_array(grid)).astype(np.uint8).tobytes())
 
 
 def read_oracle(path):

@@ -37,6 +37,7 @@ import time
 
 from meray import bench, benchtools
 from meray.benchtools import GIB
+from meray.vtkcompat import cell_types_array
 RENDERERS = ["meray-EME-preint", "meray-ME-preint", "vtk-bunyk", "vtk-zsweep"]
 LABELS = {
     "meray-EME-preint": "meray EME (preint)",
@@ -81,7 +82,7 @@ def mesh_worker(n):
         "points": array_bytes(grid.GetPoints().GetData()),
         "connectivity": array_bytes(cells.GetConnectivityArray()),
         "offsets": array_bytes(cells.GetOffsetsArray()),
-        "cell_types": array_bytes(grid.GetCellTypesArray()),
+        "cell_types": array_bytes(cell_types_array(grid)),
         "point_scalars": array_bytes(grid.GetPointData().GetScalars()),
     }
     return {

@@ -10,17 +10,33 @@ namespace meray
 
 namespace
 {
+// Sorts a few values in place (std::sort on a short array draws GCC 12's false -Warray-bounds).
+void SortFew(std::int64_t* v, int n)
+{
+  for (int k = 1; k < n; ++k)
+  {
+    const std::int64_t x = v[k];
+    int j = k;
+    for (; j > 0 && v[j - 1] > x; --j)
+    {
+      v[j] = v[j - 1];
+    }
+    v[j] = x;
+  }
+}
+
 // A merged face: up to 4 distinct corner ids in the face's cyclic order.
 struct Face
 {
   int Size = 0;
   std::int64_t Ids[4] = { 0, 0, 0, 0 };
 
+  // The ids in increasing order, -1 after them: the face's corner set, as a key.
   std::array<std::int64_t, 4> Sorted() const
   {
     std::array<std::int64_t, 4> s = { -1, -1, -1, -1 };
-    std::copy(this->Ids, this->Ids + this->Size, s.begin());
-    std::sort(s.begin(), s.begin() + this->Size);
+    std::copy(this->Ids, this->Ids + std::min(this->Size, 4), s.begin());
+    SortFew(s.data(), std::min(this->Size, 4));
     return s;
   }
   bool Has(std::int64_t id) const
@@ -59,8 +75,13 @@ Face Merge(const std::int64_t* cell, const int* local, int size)
   {
     --f.Size;
   }
-  std::array<std::int64_t, 4> s = f.Sorted();
-  if (f.Size < 3 || std::adjacent_find(s.begin(), s.begin() + f.Size) != s.begin() + f.Size)
+  const std::array<std::int64_t, 4> s = f.Sorted();
+  bool repeats = false;
+  for (int k = 1; k < f.Size && k < 4; ++k)
+  {
+    repeats = repeats || s[k] == s[k - 1];
+  }
+  if (f.Size < 3 || repeats)
   {
     f.Size = 0;
   }
@@ -90,7 +111,7 @@ int CollapseCell(int shape, const std::int64_t* in, std::int64_t out[8])
   {
     return 0;
   }
-  const int n = table->Points;
+  const int n = std::min(table->Points, MaxCellPoints);
   if (!HasRepeatedPoints(in, n))
   {
     std::copy(in, in + n, out);
@@ -98,7 +119,7 @@ int CollapseCell(int shape, const std::int64_t* in, std::int64_t out[8])
   }
   std::int64_t distinct[8];
   std::copy(in, in + n, distinct);
-  std::sort(distinct, distinct + n);
+  SortFew(distinct, n);
   const int points = static_cast<int>(std::unique(distinct, distinct + n) - distinct);
   if (points < 4)
   {

@@ -29,6 +29,8 @@ meray_run("configure" "${CMAKE_COMMAND}"
   "-DCMAKE_C_COMPILER=${CONSUMER_C_COMPILER}"
   "-DCMAKE_CXX_COMPILER=${CONSUMER_CXX_COMPILER}"
   "-DCMAKE_BUILD_TYPE=${CONSUMER_BUILD_TYPE}"
+  # The interpreter meray was built for: a wheel's VTK SDK finds its wheel through it.
+  "-DPython3_EXECUTABLE=${PYTHON_EXECUTABLE}"
   "-Dmeray_DIR=${meray_DIR}")
 meray_run("build" "${CMAKE_COMMAND}" --build "${CONSUMER_BINARY_DIR}/build")
 # Exits 0 if the mapper is a vtkUnstructuredGridVolumeMapper.

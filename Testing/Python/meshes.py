@@ -9,7 +9,8 @@ from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkIdList, vtkPoints
 from vtkmodules.vtkCommonDataModel import vtkImageData, vtkPolyData
 from vtkmodules.vtkFiltersCore import vtkAppendFilter, vtkDelaunay3D
-from vtkmodules.vtkFiltersExtraction import vtkExtractCells
+
+from meray.vtkcompat import extract_cells
 
 
 def _scalar(xyz, radius):
@@ -48,7 +49,7 @@ def hollow_grid(points=600, seed=11, radius=6.0, hole=2.8):
     ids = vtkIdList()
     for c in keep.tolist():
         ids.InsertNextId(c)
-    extract = vtkExtractCells()
+    extract = extract_cells()
     extract.SetInputData(grid)
     extract.SetCellList(ids)
     extract.Update()

@@ -23,6 +23,8 @@ import subprocess
 
 import numpy as np
 
+from meray.vtkcompat import cell_types_array
+
 _HERE = os.path.dirname(os.path.abspath(__file__))
 _SOURCE_ROOT = os.path.normpath(os.path.join(_HERE, os.pardir, os.pardir))
 
@@ -84,7 +86,7 @@ def _is_tetrahedral(grid):
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.vtkCommonDataModel import VTK_TETRA
 
-    return bool(np.all(vtk_to_numpy(grid.GetCellTypesArray()) == VTK_TETRA))
+    return bool(np.all(vtk_to_numpy(cell_types_array(grid)) == VTK_TETRA))
 
 
 def write_scene(path, grid, view):
@@ -109,7 +111,7 @@ def write_scene(path, grid, view):
         if not tets:
             offsets = vtk_to_numpy(cells.GetOffsetsArray()).astype(np.int64)
             f.write(offsets.astype("<i8").tobytes())
-            f.write(vtk_to_numpy(grid.GetCellTypesArray()).astype(np.uint8).tobytes())
+            f.write(vtk_to_numpy(cell_types_array(grid)).astype(np.uint8).tobytes())
 
 
 def read_result(path):

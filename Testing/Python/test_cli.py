@@ -193,9 +193,7 @@ def test08_other_cells(tmp_path):
     result = run("render", str(path), "--size", "40x40", "-o", str(out))
     assert_rendered(result, out, (40, 40))
     assert "1 QuadraticTetra cells into 8 each" in result.stdout
-    grid.GetCells().Initialize()
-    grid.GetCellTypesArray().Initialize()
-    grid.SetCells(71, vtkCellArray())  # VTK_LAGRANGE_TETRAHEDRON
+    grid.SetCells(71, vtkCellArray())  # VTK_LAGRANGE_TETRAHEDRON, no cells yet
     grid.InsertNextCell(71, 10, list(range(10)))
     path = tmp_path / "lagrange.vtu"
     writer.SetFileName(str(path))
@@ -361,11 +359,14 @@ def test17_half_read_file_is_an_error(tmp_path):
                     "POINTS 4 float\n0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1 5\n4 0 1 2 3\n"
                     "CELL_TYPES 1\n10\nPOINT_DATA 4\nSCALARS s float 1\nLOOKUP_TABLE default\n"
                     "0 inf 2 3\n")
+    from meray.vtkcompat import VERSION
+
+    # VTK 9.7's reader parses `inf` (and the array holding it is refused instead).
+    reason = "holds NaN or infinite values" if VERSION >= (9, 7) else "the reader reported"
     png = tmp_path / "out.png"
-    assert_clean_failure(run("render", str(path), "-o", str(png)), 1, "infs.vtk",
-                         "the reader reported")
+    assert_clean_failure(run("render", str(path), "-o", str(png)), 1, "infs.vtk", reason)
     assert not png.exists(), "no picture from a half-read file"
-    assert_clean_failure(run("info", str(path)), 1, "infs.vtk", "the reader reported")
+    assert_clean_failure(run("info", str(path)), 1, "infs.vtk", reason)
 
 
 def test18_out_of_memory(tmp_path):

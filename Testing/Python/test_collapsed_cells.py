@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import meray
+from meray.vtkcompat import cell_types_array
 import oracle_scenes
 from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.numpy_support import vtk_to_numpy
@@ -84,7 +85,7 @@ def test01_exporters_collapsed_cells_render_as_the_proper_mesh(tmp_path, paralle
     (1e-5), and one warning counts the collapsed cells."""
     proper = meray.data.mixed_box(3, warp=0.0)
     collapsed = rewritten(proper, as_exporters_write)
-    types = vtk_to_numpy(proper.GetCellTypesArray())
+    types = vtk_to_numpy(cell_types_array(proper))
     camera = meray.fit_camera(proper.GetBounds(), 27.0, 19.0, parallel=parallel)
     m, image, length, warnings = render(collapsed, camera)
     _, reference, _, _ = render(proper, camera)

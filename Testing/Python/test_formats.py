@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import meray
+from meray.vtkcompat import cell_types_array
 import oracle_scenes
 from conftest import meray_cli
 from meray import formats
@@ -46,7 +47,7 @@ def same_picture(a, b):
 
 
 def cell_types(grid):
-    return np.bincount(vtk_to_numpy(grid.GetCellTypesArray()), minlength=16)
+    return np.bincount(vtk_to_numpy(cell_types_array(grid)), minlength=16)
 
 
 @pytest.fixture(scope="module")
@@ -201,7 +202,7 @@ def test06_cli_renders_an_exodus_file_and_says_what_it_merged(tmp_path, mixed):
 
 def meshio_blocks(grid):
     """The linear cells of ``grid`` as meshio cell blocks."""
-    types = vtk_to_numpy(grid.GetCellTypesArray())
+    types = vtk_to_numpy(cell_types_array(grid))
     offsets = vtk_to_numpy(grid.GetCells().GetOffsetsArray())
     conn = vtk_to_numpy(grid.GetCells().GetConnectivityArray())
     blocks = []
@@ -238,13 +239,13 @@ def test07_vtk_readers_of_avs_ucd_and_tecplot(tmp_path, mixed, name, path, colla
 def halves(grid):
     """The two halves (by cell id) of ``grid`` as vtkUnstructuredGrids, each with its own
     copy of the points it uses."""
+    from meray.vtkcompat import extract_cells
     from vtkmodules.vtkCommonCore import vtkIdList
-    from vtkmodules.vtkFiltersExtraction import vtkExtractCells
 
     out = []
     half = grid.GetNumberOfCells() // 2
     for ids in (range(half), range(half, grid.GetNumberOfCells())):
-        extract = vtkExtractCells()
+        extract = extract_cells()
         extract.SetInputData(grid)
         keep = vtkIdList()
         for c in ids:

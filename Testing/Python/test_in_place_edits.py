@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import meray
+from meray.vtkcompat import cell_types_array
 from meray.options import MODES
 from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.numpy_support import vtk_to_numpy
@@ -162,7 +163,7 @@ def test06_cell_types_and_offsets_of_a_mixed_grid(mode):
     connectivity are refused, never read."""
     grid = meray.data.mixed_box(3, warp=0.0)
     scene = Scene(grid, mode)
-    types = vtk_to_numpy(grid.GetCellTypesArray())
+    types = vtk_to_numpy(cell_types_array(grid))
     cell = int(np.flatnonzero(types == 12)[0])
     offsets = vtk_to_numpy(grid.GetCells().GetOffsetsArray())
     connectivity = vtk_to_numpy(grid.GetCells().GetConnectivityArray())

@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import meray  # noqa: E402
+from meray.vtkcompat import cell_types_array  # noqa: E402
 from vtkmodules.util.misc import calldata_type  # noqa: E402
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
 from vtkmodules.util.vtkConstants import VTK_STRING  # noqa: E402
@@ -136,7 +137,7 @@ def write(grid, path, names=True):
 
 def cell_arrays(grid):
     cells = grid.GetCells()
-    return (vtk_to_numpy(grid.GetCellTypesArray()), vtk_to_numpy(cells.GetOffsetsArray()),
+    return (vtk_to_numpy(cell_types_array(grid)), vtk_to_numpy(cells.GetOffsetsArray()),
             vtk_to_numpy(cells.GetConnectivityArray()))
 
 

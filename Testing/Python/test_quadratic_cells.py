@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import meray
+from meray.vtkcompat import cell_types_array
 import oracle_scenes
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkPoints
@@ -183,7 +184,7 @@ def test01_straight_quadratic_mesh_is_its_linear_mesh(tmp_path, name, parallel):
     assert j.covered > 3000, j.summary()
     assert unbalanced == 0 and j.wrong == 0 and j.missing == 0 and j.spurious == 0, j.summary()
     assert m.GetLastLostRayCount() == 0 and m.GetLastMissingRayCount() == 0
-    types = vtk_to_numpy(linear.GetCellTypesArray())
+    types = vtk_to_numpy(cell_types_array(linear))
     pieces = 0
     for lin, quad in choose.items():
         n = int((types == lin).sum())

@@ -22,6 +22,7 @@ import sys
 import time
 
 from meray.options import INTEGRATORS, INTERPOLATIONS, MODES, Parser
+from meray.vtkcompat import cell_class_name, cell_types
 
 EXAMPLE = (
     "bin/meray render Data/limb_ugrid.vtk --array chem_0 --size 800x600 "
@@ -644,13 +645,12 @@ def _cell_type_summary(grid):
     """{cell type name: count} of the grid's cells."""
     import numpy as np
     from vtkmodules.util.numpy_support import vtk_to_numpy
-    from vtkmodules.vtkCommonDataModel import vtkCellTypes
 
-    types = vtk_to_numpy(grid.GetCellTypesArray())
+    types = cell_types(grid)
     counts = np.bincount(types)
     summary = {}
     for t in np.nonzero(counts)[0]:
-        name = vtkCellTypes.GetClassNameFromTypeId(int(t)) or f"type {t}"
+        name = cell_class_name(int(t)) or f"type {t}"
         summary[name[3:].lower() if name.startswith("vtk") else name] = int(counts[t])
     return summary
 
@@ -661,7 +661,6 @@ LINEAR_3D = ("tetra", "voxel", "hexahedron", "wedge", "pyramid")
 def _check_cells(grid, source, tetrahedralize):
     """The grid to render: linear 3D cells as they are (2D cells are left out by the mapper,
     which warns), anything else only with --tetrahedralize."""
-    from vtkmodules.vtkCommonDataModel import vtkCellTypes
 
     _check_cell_types(grid, source)
     summary = _cell_type_summary(grid)
@@ -674,7 +673,7 @@ def _check_cells(grid, source, tetrahedralize):
         return out, True
     others = {}
     for t in range(256):
-        name = vtkCellTypes.GetClassNameFromTypeId(t) or ""
+        name = cell_class_name(t) or ""
         short = name[3:].lower() if name.startswith("vtk") else name
         if short in summary and short not in LINEAR_3D and _dimension(t) == 3 and \
                 not _linear_pieces(t):
@@ -701,9 +700,8 @@ def _linear_pieces(cell_type):
 
 
 def _quadratic_names():
-    from vtkmodules.vtkCommonDataModel import vtkCellTypes
 
-    names = (vtkCellTypes.GetClassNameFromTypeId(t) for t in range(256) if _linear_pieces(t))
+    names = (cell_class_name(t) for t in range(256) if _linear_pieces(t))
     return {name[3:].lower() for name in names if name}
 
 
@@ -711,14 +709,13 @@ def _subdivision_note(grid):
     """'note:' text for the quadratic cells rendered as linear pieces of their nodes, or None."""
     import numpy as np
     from vtkmodules.util.numpy_support import vtk_to_numpy
-    from vtkmodules.vtkCommonDataModel import vtkCellTypes
 
-    counts = np.bincount(vtk_to_numpy(grid.GetCellTypesArray()), minlength=256)
+    counts = np.bincount(cell_types(grid), minlength=256)
     parts, pieces = [], 0
     for t in np.nonzero(counts)[0]:
         k = _linear_pieces(t)
         if k:
-            name = vtkCellTypes.GetClassNameFromTypeId(int(t))[3:]
+            name = cell_class_name(int(t))[3:]
             parts.append(f"{int(counts[t]):,} {name} cells into {k} each")
             pieces += k * int(counts[t])
     if not parts:
@@ -730,12 +727,10 @@ def _subdivision_note(grid):
 def _check_cell_types(grid, source):
     """A one-line error at the first cell whose type id is no VTK cell type (a damaged file)."""
     import numpy as np
-    from vtkmodules.util.numpy_support import vtk_to_numpy
 
-    types = grid.GetCellTypesArray()
-    if types is None or types.GetNumberOfTuples() == 0:
+    ids = cell_types(grid)
+    if ids.size == 0:
         return
-    ids = vtk_to_numpy(types)
     bad = [int(t) for t in np.unique(ids) if _dimension(t) < 0]
     if bad:
         c = int(np.argmax(np.isin(ids, bad)))
@@ -892,7 +887,7 @@ def run_render(args, out=sys.stdout):
         say(f"array:    {name} ({assoc} data, {why}), range [{lo:.6g}, {hi:.6g}]"
             + (f", component 0 of {comps}" if comps > 1 else ""))
         if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise CLIError(f"array '{name}' holds NaN or infinite values")
+            raise CLIError(f"{source}: array '{name}' holds NaN or infinite values")
 
         from meray import transfer
 
@@ -1126,7 +1121,7 @@ def _info_report(args, vtk_messages):
     assoc, index, array, why = _choose_array(grid, args.array, args.association)
     lo, hi = array.GetRange(0)
     if not (math.isfinite(lo) and math.isfinite(hi)):
-        raise CLIError(f"array '{array.GetName()}' holds NaN or infinite values")
+        raise CLIError(f"{source}: array '{array.GetName()}' holds NaN or infinite values")
     mapper = _setup_mapper(grid, _info_settings(args, "EME"), assoc, index, array)
     counts = [0] * 5
     if not mapper.ComputeMeshStatistics(counts):

@@ -256,16 +256,19 @@ def leaves(data_object):
 
 
 def _has_3d_cells(dataset):
+    from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
+
     from . import merayFilters
 
     dim = merayFilters.vtkMERayVolumeMapper.GetCellTypeDimension
     if dataset.GetNumberOfCells() == 0:
         return False
-    if hasattr(dataset, "GetCellTypesArray") and dataset.GetCellTypesArray() is not None:
-        from vtkmodules.util.numpy_support import vtk_to_numpy
+    if isinstance(dataset, vtkUnstructuredGrid):
         import numpy as np
 
-        return any(dim(int(t)) == 3 for t in np.unique(vtk_to_numpy(dataset.GetCellTypesArray())))
+        from .vtkcompat import cell_types
+
+        return any(dim(int(t)) == 3 for t in np.unique(cell_types(dataset)))
     return dataset.GetMaxCellSize() >= 4 and dataset.GetCell(0).GetCellDimension() == 3
 
 
