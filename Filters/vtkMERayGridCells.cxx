@@ -6,6 +6,7 @@
 #include "CellShapes.h"
 #include "CollapsedCells.h"
 #include "ExactPredicates.h"
+#include "Parallel.h"
 #include "QuadraticCells.h"
 #include "UnstructuredMesh.h"
 
@@ -47,13 +48,19 @@ bool OffsetsAreOrdered(const T* offsets, vtkIdType n, vtkIdType size, std::strin
     msg << "the input grid's cell array is damaged: the first cell offset is " << offsets[0]
         << ", not 0";
   }
-  for (vtkIdType c = 0; c < n && msg.tellp() == 0; ++c)
+  vtkIdType backwards = n;
+  for (vtkIdType c = 0; c < n; ++c)
   {
     if (offsets[c + 1] < offsets[c])
     {
-      msg << "the input grid's cell array is damaged: cell " << c << " ends at offset "
-          << offsets[c + 1] << ", before it starts (" << offsets[c] << ")";
+      backwards = c;
+      break;
     }
+  }
+  if (msg.tellp() == 0 && backwards < n)
+  {
+    msg << "the input grid's cell array is damaged: cell " << backwards << " ends at offset "
+        << offsets[backwards + 1] << ", before it starts (" << offsets[backwards] << ")";
   }
   if (msg.tellp() == 0 && offsets[n] != size)
   {
@@ -155,21 +162,56 @@ bool CountCells(vtkUnstructuredGrid* input, const std::uint8_t* typeCodes, vtkId
 // that is a wedge, a wedge that is a tetrahedron, ...), `flat` have no volume and are left
 // out; false, with `error`, at the first that is neither.
 bool CountCollapsedCells(vtkCellArray* cells, const std::uint8_t* typeCodes, vtkIdType nCells,
-  vtkIdType& collapsed, vtkIdType& flat, std::string& error)
+  int threads, vtkIdType& collapsed, vtkIdType& flat, std::string& error)
 {
   collapsed = flat = 0;
+  // In place where the ids are 64-bit, else through the cell array. The first frame of a large
+  // mesh pays for this pass: with 64-bit ids it first looks, on every thread, whether any cell
+  // repeats a point at all (almost no mesh has one), and only then walks the cells one by one.
+  const vtkTypeInt64* connectivity = vtkMERayGridAccess::Connectivity64(cells);
+  const vtkTypeInt64* offsets = vtkMERayGridAccess::Offsets64(cells);
+  if (connectivity && offsets)
+  {
+    std::vector<char> found(static_cast<std::size_t>(meray::ResolveThreadCount(threads)), 0);
+    meray::ParallelForBlocks(nCells, static_cast<int>(found.size()),
+      [&](std::int64_t begin, std::int64_t end, int t)
+      {
+        bool any = false;
+        for (std::int64_t c = begin; c < end; ++c)
+        {
+          const vtkIdType npts = offsets[c + 1] - offsets[c];
+          any |= IsRendered(typeCodes[c]) && npts <= 8 &&
+            meray::HasRepeatedPoints(
+              reinterpret_cast<const std::int64_t*>(connectivity + offsets[c]), static_cast<int>(npts));
+        }
+        found[t] = any;
+      });
+    if (std::find(found.begin(), found.end(), 1) == found.end())
+    {
+      return true;
+    }
+  }
   for (vtkIdType c = 0; c < nCells; ++c)
   {
     if (!IsRendered(typeCodes[c]))
     {
       continue;
     }
-    vtkIdType npts;
-    const vtkIdType* pts;
-    cells->GetCellAtId(c, npts, pts);
     std::int64_t ids[8], out[8];
+    vtkIdType npts;
+    if (connectivity && offsets)
+    {
+      npts = offsets[c + 1] - offsets[c];
+      std::copy(connectivity + offsets[c], connectivity + offsets[c] + std::min<vtkIdType>(npts, 8),
+        ids);
+    }
+    else
+    {
+      const vtkIdType* pts;
+      cells->GetCellAtId(c, npts, pts);
+      std::copy(pts, pts + std::min<vtkIdType>(npts, 8), ids);
+    }
     const int n = static_cast<int>(std::min<vtkIdType>(npts, 8));
-    std::copy(pts, pts + n, ids);
     if (npts != meray::GetShapeFaces(typeCodes[c])->Points || !meray::HasRepeatedPoints(ids, n))
     {
       continue; // a wrong point count is the topology build's to report
@@ -192,7 +234,7 @@ bool CountCollapsedCells(vtkCellArray* cells, const std::uint8_t* typeCodes, vtk
 
 //------------------------------------------------------------------------------
 bool vtkMERayGridCells::Convert(
-  vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh, vtkObject* reporter)
+  vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh, vtkObject* reporter, int threads)
 {
   this->Error.clear();
   const vtkIdType nCells = input->GetNumberOfCells();
@@ -227,7 +269,7 @@ bool vtkMERayGridCells::Convert(
                 << " cells are vertices, lines or 2D cells; they are not rendered");
   }
   vtkIdType collapsed = 0, flat = 0;
-  if (!CountCollapsedCells(cells, typeCodes, nCells, collapsed, flat, this->Error))
+  if (!CountCollapsedCells(cells, typeCodes, nCells, threads, collapsed, flat, this->Error))
   {
     return false;
   }

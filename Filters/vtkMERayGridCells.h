@@ -37,11 +37,12 @@ class vtkMERayGridCells
 {
 public:
   /**
-   * Sets `mesh`'s cells and number of points from `input`. Warnings (cells left out or
-   * collapsed) are reported by `reporter`. Returns false, with GetError() set, when the grid
+   * Sets `mesh`'s cells and number of points from `input` (its checks on `threads` threads).
+   * Warnings (cells left out or collapsed) are reported by `reporter`. Returns false, with GetError() set, when the grid
    * has a cell meray cannot render or no 3D cell at all.
    */
-  bool Convert(vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh, vtkObject* reporter);
+  bool Convert(
+    vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh, vtkObject* reporter, int threads);
 
   const std::string& GetError() const { return this->Error; }
 

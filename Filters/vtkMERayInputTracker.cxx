@@ -169,7 +169,7 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
   }
   this->TopologyValid = false;
   const double start = vtkTimerLog::GetUniversalTime();
-  if (!this->Cells.Convert(input, this->Mesh, this->Reporter))
+  if (!this->Cells.Convert(input, this->Mesh, this->Reporter, this->Threads))
   {
     return this->Fail(this->Cells.GetError());
   }

@@ -4,7 +4,10 @@
 # A venv with vtk==VERSION (and the tests' numpy, pytest, matplotlib, meshio, h5py) from PyPI, the
 # wheel SDK of the same version (vtk-sdk-VERSION-cp311-linux_x86_64.tar.xz, looked for in
 # $MERAY_VTK_SDK_DIR, then ../shared/vtk-sdk next to the repository), a build tree
-# build-vtkVERSION configured against them, then ctest in it. Exits with CTest's status.
+# build-vtkVERSION configured against them, then ctest in it. Exits with CTest's status. The venv
+# lives outside the repository (${XDG_CACHE_HOME:-~/.cache}/meray): CMake leaves link
+# directories inside the project out of the install tree's RPATH, and the installed library
+# must find the wheel's.
 # Needs scripts/setup.sh's Debian packages first (compilers, CGAL, TetGen, Xvfb).
 set -euo pipefail
 
@@ -24,9 +27,10 @@ if [ -z "$sdk_dir" ]; then
 fi
 
 work="$root/build-vtk$version"
-venv="$work/venv"
+venv="${XDG_CACHE_HOME:-$HOME/.cache}/meray/venv-vtk$version"
 mkdir -p "$work"
 if [ ! -x "$venv/bin/python" ]; then
+  mkdir -p "$(dirname "$venv")"
   /usr/bin/python3 -m venv "$venv"
 fi
 "$venv/bin/python" -m pip install -q "vtk==$version" numpy pytest matplotlib meshio h5py

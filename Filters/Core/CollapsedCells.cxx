@@ -91,6 +91,12 @@ Face Merge(const std::int64_t* cell, const int* local, int size)
 
 bool HasRepeatedPoints(const std::int64_t* ids, int n)
 {
+  if (n == 4)
+  {
+    // Tetrahedra, the common case of a first frame's pass over every cell: without branches.
+    const std::int64_t a = ids[0], b = ids[1], c = ids[2], d = ids[3];
+    return ((a == b) | (a == c) | (a == d) | (b == c) | (b == d) | (c == d)) != 0;
+  }
   for (int i = 1; i < n; ++i)
   {
     for (int j = 0; j < i; ++j)
