@@ -35,19 +35,38 @@ option(MERAY_REQUIRE_TETGEN "Fail the configure when TetGen is not found" OFF)
 
 # lib, not GNUInstallDirs' lib/<multiarch>: merayConfig.cmake finds the Python package at
 # ../../python3/dist-packages from its own directory, in the build and the install tree alike.
-set(MERAY_INSTALL_LIBDIR "lib")
+# A wheel (scikit-build-core sets SKBUILD) is the package alone: the library beside the
+# extension, once, and both find VTK's libraries in the vtk wheel's vtkmodules folder.
+if (SKBUILD)
+  set(MERAY_INSTALL_LIBDIR "meray")
+  set(MERAY_PYTHON_SITEDIR ".")
+  set(BUILD_TESTING OFF CACHE BOOL "" FORCE)
+  if (NOT VTK_DIR AND DEFINED ENV{VTK_DIR})
+    set(VTK_DIR "$ENV{VTK_DIR}")
+  endif ()
+else ()
+  set(MERAY_INSTALL_LIBDIR "lib")
+endif ()
 set(MERAY_INSTALL_INCLUDEDIR "include/meray")
 set(MERAY_INSTALL_CMAKEDIR "${MERAY_INSTALL_LIBDIR}/cmake/meray")
 # Where Debian's VTK has its own Python package (VTK_PYTHONPATH).
-set(MERAY_PYTHON_SITEDIR "${MERAY_INSTALL_LIBDIR}/python3/dist-packages")
+if (NOT SKBUILD)
+  set(MERAY_PYTHON_SITEDIR "${MERAY_INSTALL_LIBDIR}/python3/dist-packages")
+endif ()
 set(MERAY_PYTHON_PACKAGE_DIR "${CMAKE_BINARY_DIR}/${MERAY_PYTHON_SITEDIR}/meray")
 
 # Binaries find meray's libraries relative to themselves (build and install tree; the
 # ConsumerInstallTree test checks the installed ones); RPATHs to libraries outside the system
 # paths, such as a custom VTK, are kept.
 set(CMAKE_BUILD_RPATH_USE_ORIGIN ON)
-set(CMAKE_INSTALL_RPATH "$ORIGIN")
-set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
+if (SKBUILD)
+  # No path of the build machine in a wheel: the vtk wheel is installed beside it.
+  set(CMAKE_INSTALL_RPATH "$ORIGIN;$ORIGIN/../vtkmodules")
+  set(CMAKE_INSTALL_RPATH_USE_LINK_PATH OFF)
+else ()
+  set(CMAKE_INSTALL_RPATH "$ORIGIN")
+  set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
+endif ()
 
 # ---------------------------------------------------------------------------
 # Dependencies
@@ -103,6 +122,11 @@ find_package(VTK 9 REQUIRED COMPONENTS
   WrappingPythonCore
   Python)
 find_package(Threads REQUIRED)
+# A wheel pins the vtk wheel it is built against (wrapped modules must match it exactly).
+if (SKBUILD AND MERAY_WHEEL_VTK_VERSION AND NOT VTK_VERSION VERSION_EQUAL MERAY_WHEEL_VTK_VERSION)
+  message(FATAL_ERROR "meray: the wheel pins vtk==${MERAY_WHEEL_VTK_VERSION} but VTK "
+    "${VTK_VERSION} was found (${VTK_DIR}): build against that version's SDK (VTK_DIR)")
+endif ()
 
 # pip's VTK wheels are built with libstdc++'s old string ABI (manylinux2014): code built with
 # the new one links but fails at import (undefined ..._ZNK9vtkObject20GetObjectDescriptionB5cxx11Ev).
@@ -183,14 +207,20 @@ vtk_module_scan(
   # The tests are in Testing/, outside VTK's per-module test machinery.
   ENABLE_TESTS     OFF)
 
+# SONAME major.minor: each 0.x minor release may break the ABI. (VTK ignores a SOVERSION of
+# plain "0": it tests it with if().) A wheel has no symbolic links, so a versioned library would
+# be in it twice: there the library is unversioned, and no source path is compiled in.
+set(meray_library_version VERSION "${PROJECT_VERSION}"
+  SOVERSION "${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}")
+if (SKBUILD)
+  set(meray_library_version)
+  add_compile_options("-ffile-prefix-map=${CMAKE_CURRENT_SOURCE_DIR}/=")
+endif ()
 vtk_module_build(
   MODULES             ${meray_modules}
   PACKAGE             meray
   INSTALL_EXPORT      merayTargets
-  # SONAME major.minor: each 0.x minor release may break the ABI. (VTK ignores a SOVERSION of
-  # plain "0": it tests it with if().)
-  VERSION             "${PROJECT_VERSION}"
-  SOVERSION           "${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}"
+  ${meray_library_version}
   ARCHIVE_DESTINATION "${MERAY_INSTALL_LIBDIR}"
   LIBRARY_DESTINATION "${MERAY_INSTALL_LIBDIR}"
   RUNTIME_DESTINATION "bin"
@@ -254,8 +284,18 @@ install(FILES ${meray_python_files}
 set(meray_paths_py "# Written by meray's CMakeLists.txt.\nDATA_DIR = \"${CMAKE_CURRENT_SOURCE_DIR}/Data\"\nDOCS_DIR = \"${CMAKE_CURRENT_SOURCE_DIR}/docs\"\n")
 file(GENERATE OUTPUT "${MERAY_PYTHON_PACKAGE_DIR}/_paths.py"
   CONTENT "${meray_paths_py}BUILD_DIR = \"${CMAKE_BINARY_DIR}\"\n")
-file(GENERATE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/install/_paths.py"
-  CONTENT "${meray_paths_py}BUILD_DIR = None\n")
+if (SKBUILD)
+  # The wheel carries the bundled datasets in meray/data.
+  file(GENERATE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/install/_paths.py"
+    CONTENT "# Written by meray's CMakeLists.txt (a wheel).\nimport os\nDATA_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), \"data\")\nDOCS_DIR = None\nBUILD_DIR = None\n")
+  install(FILES Data/combxyz.bin Data/combq.bin Data/limb_ugrid.vtk Data/ugrid.vtk
+    Data/mixed_cells.vtu
+    DESTINATION "meray/data"
+    COMPONENT   python)
+else ()
+  file(GENERATE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/install/_paths.py"
+    CONTENT "${meray_paths_py}BUILD_DIR = None\n")
+endif ()
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/install/_paths.py"
   DESTINATION "${MERAY_PYTHON_SITEDIR}/meray"
   COMPONENT   python)
