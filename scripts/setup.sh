@@ -18,7 +18,7 @@ packages=(
   libvtk9-dev python3-vtk9 vtk9 python3-numpy
   libcgal-dev libgmp-dev libmpfr-dev libtet1.5-dev tetgen
   xvfb xauth x11-apps xdotool cmake ninja-build g++
-  python3-pytest python3-matplotlib python3-meshio python3-h5py python3-netcdf4
+  python3-pytest python3-matplotlib python3-meshio python3-h5py python3-netcdf4 python3-venv
 )
 
 log_dir="$build_dir/setup-logs"
