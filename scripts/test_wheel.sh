@@ -10,17 +10,9 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 version=9.7.0
 archive="vtk-sdk-${version}-cp311-linux_x86_64.tar.xz"
-sdk_dir=""
-for dir in "${MERAY_VTK_SDK_DIR:-}" "$root/../shared/vtk-sdk"; do
-  if [ -n "$dir" ] && [ -f "$dir/$archive" ]; then
-    sdk_dir="$(cd "$dir" && pwd)"
-    break
-  fi
-done
-if [ -z "$sdk_dir" ]; then
-  echo "test_wheel.sh: $archive not found (set MERAY_VTK_SDK_DIR to its folder)" >&2
-  exit 1
-fi
+# shellcheck source=vtk_sdk.sh
+source "$root/scripts/vtk_sdk.sh"
+sdk_dir="$(vtk_sdk_dir "$version")"
 work="${XDG_CACHE_HOME:-$HOME/.cache}/meray/wheel"
 rm -rf "$work"
 mkdir -p "$work/sdk" "$work/dist"

@@ -46,6 +46,14 @@ def same_picture(a, b):
     assert np.abs(image_a - image_b).max() <= 1e-5, float(np.abs(image_a - image_b).max())
 
 
+def written(writer, data, path):
+    """``data`` written to ``path`` by the VTK writer ``writer``; the path as a string."""
+    writer.SetFileName(str(path))
+    writer.SetInputData(data)
+    assert writer.Write() == 1, f"{writer.GetClassName()} could not write {path}"
+    return str(path)
+
+
 def cell_types(grid):
     return np.bincount(vtk_to_numpy(cell_types_array(grid)), minlength=16)
 
@@ -62,11 +70,7 @@ def test01_exodus_blocks_are_merged(tmp_path, mixed):
     kind, both arrays, the same picture; one block by --block."""
     from vtkmodules.vtkIOExodus import vtkExodusIIWriter
 
-    path = str(tmp_path / "mixed.e")
-    writer = vtkExodusIIWriter()
-    writer.SetFileName(path)
-    writer.SetInputData(mixed)
-    assert writer.Write() == 1
+    path = written(vtkExodusIIWriter(), mixed, tmp_path / "mixed.e")
     read = formats.read(path)
     grid = read.grid
     assert grid.GetNumberOfPoints() == mixed.GetNumberOfPoints() == 114
@@ -120,11 +124,7 @@ def test03_vtm_blocks_are_merged(tmp_path, mixed):
     blocks = vtkMultiBlockDataSet()
     for b, half in enumerate(halves(mixed)):
         blocks.SetBlock(b, half)
-    path = str(tmp_path / "halves.vtm")
-    writer = vtkXMLMultiBlockDataWriter()
-    writer.SetFileName(path)
-    writer.SetInputData(blocks)
-    assert writer.Write() == 1
+    path = written(vtkXMLMultiBlockDataWriter(), blocks, tmp_path / "halves.vtm")
     read = formats.read(path)
     assert read.grid.GetNumberOfPoints() == mixed.GetNumberOfPoints()
     assert read.notes[0].startswith("merged 2 blocks"), read.notes
@@ -182,11 +182,7 @@ def test06_cli_renders_an_exodus_file_and_says_what_it_merged(tmp_path, mixed):
     Exodus file is one line and exit 1."""
     from vtkmodules.vtkIOExodus import vtkExodusIIWriter
 
-    path = str(tmp_path / "mixed.e")
-    writer = vtkExodusIIWriter()
-    writer.SetFileName(path)
-    writer.SetInputData(mixed)
-    assert writer.Write() == 1
+    path = written(vtkExodusIIWriter(), mixed, tmp_path / "mixed.e")
     out = tmp_path / "mixed.png"
     result = meray_cli("render", path, "--array", "s", "--size", "64x64", "-o", str(out))
     assert result.returncode == 0, result.stderr
