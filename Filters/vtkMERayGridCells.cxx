@@ -296,8 +296,21 @@ bool vtkMERayGridCells::Convert(
   }
   else
   {
-    const vtkIdType rendered = nCells - skipped - flat - subdivided + pieces;
-    this->CopyCells(input, rendered, collapsed + flat > 0, copyShapes);
+    const vtkIdType estimate = nCells - skipped - flat - subdivided + pieces;
+    vtkIdType collapsedPieces = 0, flatPieces = 0;
+    if (!this->CopyCells(input, estimate, collapsed + flat > 0, copyShapes, collapsedPieces,
+          flatPieces))
+    {
+      return false;
+    }
+    if (collapsedPieces + flatPieces > 0)
+    {
+      vtkWarningWithObjectMacro(reporter,
+        << "quadratic cells with repeated nodes: " << collapsedPieces
+        << " of their linear pieces are rendered as the cells they collapse to, " << flatPieces
+        << " have no volume and are left out");
+    }
+    const auto rendered = static_cast<vtkIdType>(this->Offsets.size()) - 1;
     mesh.SetCells(this->Connectivity.data(), this->Offsets.data(),
       copyShapes ? this->Shapes.data() : typeCodes, rendered);
   }
@@ -306,8 +319,8 @@ bool vtkMERayGridCells::Convert(
 }
 
 //------------------------------------------------------------------------------
-void vtkMERayGridCells::CopyCells(
-  vtkUnstructuredGrid* input, vtkIdType rendered, bool collapse, bool copyShapes)
+bool vtkMERayGridCells::CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered, bool collapse,
+  bool copyShapes, vtkIdType& collapsedPieces, vtkIdType& flatPieces)
 {
   const vtkIdType nCells = input->GetNumberOfCells();
   const bool mapped = rendered != nCells ||
@@ -348,14 +361,37 @@ void vtkMERayGridCells::CopyCells(
       cells->GetCellAtId(c, npts, pts);
       for (int p = 0; p < count; ++p)
       {
-        const int shape = pieces[p].Shape;
-        const int n = shape == VTK_TETRA ? 4 : shape == VTK_PYRAMID ? 5 : shape == VTK_WEDGE ? 6 : 8;
-        std::int64_t ids[8];
+        int shape = pieces[p].Shape;
+        const int n = meray::GetShapeFaces(shape)->Points;
+        std::int64_t ids[8], out[8];
         for (int k = 0; k < n; ++k)
         {
           ids[k] = pts[pieces[p].Nodes[k]];
         }
-        add(ids, n, shape, c);
+        if (!meray::HasRepeatedPoints(ids, n))
+        {
+          add(ids, n, shape, c);
+          continue;
+        }
+        // A degenerate quadratic cell (FEA codes export wedges and tetrahedra so): each piece is
+        // what it collapses to, or nothing.
+        shape = meray::CollapseCell(shape, ids, out);
+        if (shape == 0)
+        {
+          std::ostringstream msg;
+          msg << "cell " << c << " is a " << vtkMERayGridAccess::CellClassName(type)
+              << " whose repeated nodes make a piece that is none of the linear cells: "
+                 "tessellate the grid first (vtkTessellatorFilter)";
+          this->Error = msg.str();
+          return false;
+        }
+        if (shape == meray::CollapsedFlat)
+        {
+          ++flatPieces;
+          continue;
+        }
+        ++collapsedPieces;
+        add(out, meray::GetShapeFaces(shape)->Points, shape, c);
       }
       continue;
     }
@@ -381,6 +417,7 @@ void vtkMERayGridCells::CopyCells(
     add(pts, npts, type, c);
   }
   this->Connectivity.shrink_to_fit();
+  return true;
 }
 
 //------------------------------------------------------------------------------

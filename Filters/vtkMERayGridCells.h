@@ -76,8 +76,12 @@ public:
 private:
   bool Fail(const std::string& message);
   void ReleaseCopies();
-  // The `rendered` cells of `input`, hexahedra collapsed when `collapse`, into the copies.
-  void CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered, bool collapse, bool copyShapes);
+  // The cells of `input` (about `rendered` of them) into the copies: linear cells collapsed
+  // when `collapse`, quadratic cells cut into pieces, each collapsed where its nodes repeat
+  // (counted in `collapsedPieces` and `flatPieces`). False, with the error, at a piece that
+  // collapses to no linear cell.
+  bool CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered, bool collapse, bool copyShapes,
+    vtkIdType& collapsedPieces, vtkIdType& flatPieces);
 
   std::string Error;
   std::vector<std::int64_t> Connectivity;

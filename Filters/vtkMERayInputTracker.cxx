@@ -22,6 +22,7 @@
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <sstream>
 #include <utility>
@@ -186,7 +187,7 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
   this->TopologySeconds = vtkTimerLog::GetUniversalTime() - converted;
   if (!built)
   {
-    return this->Fail("bad mesh: " + this->Mesh.Error());
+    return this->Fail("bad mesh: " + this->NameInputCell(this->Mesh.Error()));
   }
   this->Renderer.SetMesh(&this->Mesh);
   this->TopologyInput = input;
@@ -202,6 +203,35 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
   this->PointsArray = nullptr;
   this->ScalarArray = nullptr;
   return true;
+}
+
+//------------------------------------------------------------------------------
+std::string vtkMERayInputTracker::NameInputCell(const std::string& message) const
+{
+  // The topology numbers the cells it was given: where cells were left out or cut into pieces,
+  // the first "cell N" of its message is one of those, not the input's cell N.
+  const std::vector<vtkIdType>& ids = this->Cells.GetCellIds();
+  const std::size_t at = message.find("cell ");
+  if (ids.empty() || at == std::string::npos)
+  {
+    return message;
+  }
+  std::size_t end = at + 5;
+  while (end < message.size() && std::isdigit(static_cast<unsigned char>(message[end])))
+  {
+    ++end;
+  }
+  if (end == at + 5)
+  {
+    return message;
+  }
+  const auto rendered = std::stoull(message.substr(at + 5, end - at - 5));
+  if (rendered >= ids.size())
+  {
+    return message;
+  }
+  return message.substr(0, end) + " (rendered from the input's cell " +
+    std::to_string(ids[rendered]) + ")" + message.substr(end);
 }
 
 //------------------------------------------------------------------------------

@@ -106,6 +106,8 @@ public:
 
 private:
   bool Fail(const std::string& message);
+  // A topology message with its cell number also given as the input's cell.
+  std::string NameInputCell(const std::string& message) const;
   void ReferencePoints(vtkDataArray* points);
   void ReferenceScalars(vtkDataArray* scalars, bool perCell);
   // Whether `array` holds what it held at `taken`; warns, naming `what`, when it does not.

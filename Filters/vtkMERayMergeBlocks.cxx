@@ -80,11 +80,12 @@ bool Rebuild(vtkUnstructuredGrid* in, const meray::JoinedPoints& joined, const c
   points->SetNumberOfPoints(kept);
   vtkPointData* pdIn = in->GetPointData();
   vtkPointData* pdOut = out->GetPointData();
-  pdOut->CopyAllocate(pdIn, kept);
   if (skip)
   {
-    pdOut->RemoveArray(skip);
+    // Before CopyAllocate, which decides by the output's flags: CopyData copies arrays by position.
+    pdOut->CopyFieldOff(skip);
   }
+  pdOut->CopyAllocate(pdIn, kept);
   for (vtkIdType k = 0; k < kept; ++k)
   {
     points->SetPoint(k, in->GetPoint(joined.Kept[k]));

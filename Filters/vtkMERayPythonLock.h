@@ -7,7 +7,8 @@
  * has no hint to release it. The mapper releases it itself around the work that touches no
  * Python object: the topology build and the ray casting. The few Python functions it needs are
  * looked up in the running process, so the module does not link Python: in a C++ program, or
- * on a thread that does not hold the lock, a Released scope does nothing.
+ * on a thread that does not hold the lock, a Released scope does nothing. Other threads may
+ * then run Python, not change what the render reads (the input's arrays, the mapper).
  *
  * A plain C++ class, not wrapped: vtkMERayVolumeMapper's private helper.
  *

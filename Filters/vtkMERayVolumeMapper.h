@@ -42,7 +42,7 @@
  * when the camera, the volume's matrix or the points change; the tables when the property or
  * its functions change. Edits in place that change no modification time (VTK 9.1's
  * vtkCellArray::ReplaceCellAtId, SetValue, writes through NumPy views) are found too, by a
- * fingerprint of each array the renderer reads in place, compared every frame (under 1 % of a
+ * fingerprint of each array the renderer reads in place, compared every frame (about 1.5 % of a
  * frame), and redone with a warning: call Modified() after such edits. The camera's clipping
  * range is not applied: rays integrate the whole mesh in front of the eye, up to opaque
  * geometry.
@@ -55,7 +55,8 @@
  *
  * From Python, the topology build and the ray casting run without the interpreter lock, so
  * other Python threads (a GUI's, a server's, another mapper's render) go on meanwhile;
- * progress observers are called with the lock held.
+ * progress observers are called with the lock held. As in C++, another thread must then not
+ * change the input grid's arrays nor use the same mapper until the render returns.
  *
  * Progress and abort follow VTK's algorithm conventions. When the mapper has ProgressEvent
  * observers, Render(), RenderToImage() and ComputeMeshStatistics() call UpdateProgress():

@@ -12,6 +12,16 @@ namespace
 {
 constexpr std::uint64_t Step = 0x9E3779B97F4A7C15ull; // 2^64 / golden ratio: odd, well mixed
 
+// SplitMix64's finaliser: every input bit moves every output bit, so that edits of several
+// words do not cancel in the sum (with w xor key alone, two sign flips of doubles, bit 63 of
+// two words, added 2 * 2^63 = 0: a mirrored mesh looked unchanged).
+inline std::uint64_t Mix(std::uint64_t z)
+{
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
 std::uint64_t SumWords(const unsigned char* bytes, std::int64_t begin, std::int64_t end)
 {
   std::uint64_t sum = 0;
@@ -20,7 +30,7 @@ std::uint64_t SumWords(const unsigned char* bytes, std::int64_t begin, std::int6
   {
     std::uint64_t word;
     std::memcpy(&word, bytes + 8 * i, sizeof(word));
-    sum += word ^ key;
+    sum += Mix(word ^ key);
     key += Step;
   }
   return sum;
@@ -47,7 +57,7 @@ std::uint64_t Fingerprint(const void* data, std::size_t bytes, int threads)
   }
   std::uint64_t tail = 0;
   std::memcpy(&tail, p + 8 * words, bytes % 8);
-  return sum + (tail ^ (static_cast<std::uint64_t>(words) * Step)) + bytes;
+  return sum + Mix(tail ^ (static_cast<std::uint64_t>(words) * Step)) + bytes;
 }
 
 } // namespace meray

@@ -7,9 +7,10 @@
  * topology from the connectivity, the checks of the points and scalars). An edit that tells
  * no one (VTK 9.1's vtkCellArray::ReplaceCellAtId, SetValue on an array, a write through a
  * NumPy view) would leave those stale, and stale point ids read out of bounds. The fingerprint
- * is the sum over the 8-byte words w_i of w_i xor (i * K): any one changed word changes it,
- * and it reads memory at the bus' speed: a later 512² frame of 1.08 M tetrahedra checks its
- * connectivity, types, points and scalars in under 1 % of the frame (scripts/input_check_cost.py).
+ * is the sum over the 8-byte words w_i of mix(w_i xor (i * K)), mix a 64-bit finaliser: any one
+ * changed word changes it, and several only by a 2^-64 chance; a later 512² frame of 1.08 M
+ * tetrahedra checks its connectivity, types, points and scalars in about 1 % of the frame
+ * (scripts/input_check_cost.py).
  */
 #ifndef meray_Fingerprint_h
 #define meray_Fingerprint_h

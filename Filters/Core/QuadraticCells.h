@@ -12,9 +12,14 @@
  *   13-node pyramid): each corner is cut off by the plane of its mid-edge nodes (a tetrahedron,
  *   or a pyramid at the pyramid's apex), and the convex polytope of the mid-edge nodes left
  *   (an octahedron, a cuboctahedron, ...) is triangulated from its first vertex: one tetrahedron
- *   or pyramid per face that does not hold it. The faces on the cell's boundary are its faces'
- *   own 4 triangles (or 4 corner triangles and a central quadrilateral), which depend on that
- *   face's nodes only: the two cells sharing a face cut it alike, with no crack.
+ *   or pyramid per face that does not hold it. A boundary face is cut into its 4 corner
+ *   triangles and its central triangle or quadrilateral, which depend on that face's nodes
+ *   only, except the central quadrilaterals through that first vertex (2 of a 20-node
+ *   hexahedron's faces, 1 of a 15-node wedge's, a 13-node pyramid's base): those are split
+ *   through it, and a neighbour that keeps the quadrilateral whole does not share that face.
+ *   The renderer then walks the interface as two boundaries that touch, exactly (the oracle
+ *   tests of test_quadratic_cells), but the mesh has more boundary faces than it would have;
+ *   10-node tetrahedra and the lattice cells share every face.
  * What this approximates: the cell's curved edges and faces by the straight ones through its
  * nodes, and the quadratic field inside by the linear one of each piece (docs/quadratic.md).
  */

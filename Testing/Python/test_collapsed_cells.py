@@ -172,3 +172,33 @@ def test04_a_collapse_that_is_no_cell_is_an_error():
                                                "make none of the linear cells"):
         meray.render_array(m, meray.make_volume(m, meray.default_property((0.0, 300.0))),
                            meray.fit_camera(grid.GetBounds()), 16, 16)
+
+
+def test05_collapsed_quadratic_hexahedron_is_its_wedge(tmp_path):
+    """Found by review: a 20-node hexahedron with repeated nodes (an FEA code's 15-node wedge:
+    corners 3 -> 2 and 7 -> 6, the mid-edge nodes of the collapsed edges onto those corners and
+    edge 3-7's onto edge 2-6's) was refused ("bad mesh: cell 2 repeats point 2": a piece's
+    index). Each piece is now the cell it collapses to, or nothing: the path lengths are the
+    linear wedge's by the exact oracle (0 wrong, 0 missing)."""
+    from conftest import tet_grid
+
+    corners = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1],
+                        [0, 1, 1]], dtype=float)
+    edges = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5), (2, 6),
+             (3, 7)]
+    corners[3], corners[7] = corners[2], corners[6]
+    points = [tuple(p) for p in corners] + [tuple((corners[a] + corners[b]) / 2) for a, b in edges]
+    ids = list(range(20))
+    ids[3], ids[7], ids[10], ids[14], ids[19] = 2, 6, 2, 6, 18
+    values = [p[0] + 2 * p[1] for p in points]
+    quadratic = tet_grid(points, [], values)
+    quadratic.InsertNextCell(25, 20, ids)
+    wedge = tet_grid(points, [], values)
+    wedge.InsertNextCell(WEDGE, 6, [0, 1, 2, 4, 5, 6])
+    camera = meray.fit_camera(wedge.GetBounds(), 33.0, 21.0)
+    m, _, length, warnings = render(quadratic, camera)
+    exact, _ = oracle_scenes.exact_lengths(wedge, camera, SIZE, SIZE, m.GetRayOffset(),
+                                           str(tmp_path))
+    j = oracle_scenes.judge(exact, length, 1e-9 * oracle_scenes.diagonal(wedge.GetBounds()))
+    assert j.covered > 1000 and j.wrong == 0 and j.missing == 0, j.summary()
+    assert any("quadratic cells with repeated nodes" in w for w in warnings), warnings

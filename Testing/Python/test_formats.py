@@ -297,3 +297,60 @@ def test08_composite_input_through_the_merge_filter(mixed, kind):
     reference = meray.render_array(m2, meray.make_volume(m2, prop), camera, SIZE, SIZE)
     assert (reference[..., 3] > 0.01).sum() > 2000
     assert np.abs(image - reference).max() <= 1e-5, float(np.abs(image - reference).max())
+
+
+def test09_merge_by_node_numbers_keeps_every_other_array():
+    """Found by review: a node-number array before other point arrays made the merge copy each
+    array into its neighbour and the last past its end (a segfault). Two tetrahedra sharing
+    the face with node numbers 1, 2, 3, each block with the numbers first and two arrays after:
+    5 points joined by their numbers, T and U the nodes' own values, the numbers not passed on."""
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    from vtkmodules.vtkCommonCore import vtkPoints
+    from vtkmodules.vtkCommonDataModel import VTK_TETRA, vtkMultiBlockDataSet, vtkUnstructuredGrid
+
+    corners = {0: (0, 0, 0), 1: (1, 0, 0), 2: (0, 1, 0), 3: (0, 0, 1), 4: (1, 1, 1)}
+    blocks = vtkMultiBlockDataSet()
+    for b, nodes in enumerate(([0, 1, 2, 3], [1, 2, 3, 4])):
+        grid = vtkUnstructuredGrid()
+        points = vtkPoints()
+        for n in nodes:
+            points.InsertNextPoint(corners[n])
+        grid.SetPoints(points)
+        grid.InsertNextCell(VTK_TETRA, 4, [0, 1, 2, 3])
+        for name, values in (("GlobalNodeId", np.array(nodes, dtype=np.int64)),
+                             ("T", np.array(nodes, dtype=np.float64) + 0.5),
+                             ("U", 10.0 * np.array(nodes, dtype=np.float64))):
+            array = numpy_to_vtk(values, deep=True)
+            array.SetName(name)
+            grid.GetPointData().AddArray(array)
+        blocks.SetBlock(b, grid)
+    merge = meray.vtkMERayMergeBlocks()
+    merge.SetInputData(blocks)
+    merge.Update()
+    out = merge.GetOutput()
+    assert out.GetNumberOfPoints() == 5 and merge.GetNumberOfJoinedPoints() == 3
+    assert out.GetPointData().GetArray("GlobalNodeId") is None
+    t = vtk_to_numpy(out.GetPointData().GetArray("T"))
+    u = vtk_to_numpy(out.GetPointData().GetArray("U"))
+    assert np.array_equal(t, np.arange(5) + 0.5) and np.array_equal(u, 10.0 * np.arange(5)), (t, u)
+
+
+def test10_block_by_index_is_one_block(tmp_path, mixed):
+    """Found by review: --block 1 on a multi-block file of unnamed blocks took two (one by its
+    name, its flat index, and one by its position). Names of unnamed blocks are their
+    positions now, and a value picks one block: by name, else by position."""
+    from vtkmodules.vtkCommonDataModel import vtkMultiBlockDataSet
+    from vtkmodules.vtkIOXML import vtkXMLMultiBlockDataWriter
+
+    blocks = vtkMultiBlockDataSet()
+    for b in range(3):
+        blocks.SetBlock(b, mixed)
+    path = written(vtkXMLMultiBlockDataWriter(), blocks, tmp_path / "three.vtm")
+    one = formats.read(path, blocks=["1"])
+    assert one.grid.GetNumberOfCells() == mixed.GetNumberOfCells(), one.notes
+    with pytest.raises(ValueError, match="--block 3: no such block"):
+        formats.read(path, blocks=["3"])
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
+
+    with pytest.raises(ValueError, match="--time 2: a VTK XML unstructured grid file has one"):
+        formats.read(written(vtkXMLUnstructuredGridWriter(), mixed, tmp_path / "m.vtu"), time=2)

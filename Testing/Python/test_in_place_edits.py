@@ -127,13 +127,31 @@ def test02_replaced_cell_in_range_is_rendered_as_edited(mode):
     scene.check_follows_edit("cell connectivity")
 
 
-@pytest.mark.parametrize("mode", ["ME", "EME"])
-def test03_points_written_through_numpy(mode):
-    """Points moved through a NumPy view of the coordinates (no Modified()): transformed from
-    the new coordinates, as a fresh mapper does, not from the kept checks."""
-    scene = Scene(copy_of(meray.data.rt_analytic(10)), mode)
-    points = vtk_to_numpy(scene.grid.GetPoints().GetData())
+def _stretch(points):
     points[:, 0] *= 1.5
+
+
+def _mirror(points):
+    # Found by review: every x and y negated flips bit 63 of an even number of words, which a
+    # plain sum of the words never saw (the frame stayed the old one, 0.98 off).
+    points[:, 0] *= -1.0
+    points[:, 1] *= -1.0
+
+
+@pytest.mark.parametrize("edit", [_stretch, _mirror], ids=["stretch", "mirror"])
+@pytest.mark.parametrize("mode", ["ME", "EME"])
+def test03_points_written_through_numpy(mode, edit):
+    """Points moved through a NumPy view of the (double) coordinates (no Modified()):
+    transformed from the new coordinates, as a fresh mapper does, not from the kept checks."""
+    from vtkmodules.vtkCommonCore import vtkPoints
+
+    grid = copy_of(meray.data.rt_analytic(10))
+    doubles = vtkPoints()
+    doubles.SetDataTypeToDouble()
+    doubles.DeepCopy(grid.GetPoints())
+    grid.SetPoints(doubles)
+    scene = Scene(grid, mode)
+    edit(vtk_to_numpy(scene.grid.GetPoints().GetData()))
     scene.check_follows_edit("point coordinates")
 
 

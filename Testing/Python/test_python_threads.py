@@ -126,7 +126,7 @@ def test02_two_threads_render_two_grids_as_one_after_the_other(grid):
 def test03_python_progress_observer_during_a_released_render(grid):
     """A Python observer of the mapper's progress, called while the lock is released: the
     mapper takes it back for the call (without, Python would run without its lock and crash),
-    from a thread that is not the main one, beside the counter."""
+    from a thread that is not the main one."""
     m, vol, cam = scene(grid)
     seen = []
     m.AddObserver(vtkCommand.ProgressEvent, lambda obj, event: seen.append(obj.GetProgress()))

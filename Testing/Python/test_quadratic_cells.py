@@ -4,8 +4,9 @@ FEA meshes are mostly quadratic: 10-node tetrahedra, 20-node hexahedra, 15-node 
 mapper cuts each into linear cells of its nodes (Filters/Core/QuadraticCells.h) without a flag.
 A quadratic cell whose edges are straight (its mid-edge nodes at the middle) is exactly the
 linear cell of its corners, so the exact oracle judges its path lengths against that linear
-mesh: a piece missing or overlapping, or two neighbours cutting a shared face differently,
-shows as wrong or missing pixels. Quadratic meshes are made here from linear ones by adding the
+mesh: a piece missing or overlapping shows as wrong or missing pixels. (Two neighbours that cut
+a shared face differently, as 20-node hexahedra do through their first mid-edge node, do not:
+the renderer walks such an interface as two touching boundaries, exactly.) Quadratic meshes are made here from linear ones by adding the
 mid-edge (face, centre) nodes once per edge (face, cell), shared as an FEA mesher shares them.
 """
 

@@ -91,9 +91,14 @@ def read(path, format=None, time=None, blocks=None, progress=None):
         path = os.path.join(path, "system", "controlDict")
     if name != "openfoam" or not os.path.isdir(path):
         data.check_file(path, f"a {formats()[name][1]} file")
+    if name in MESHIO_FORMATS or name in ("vtu", "vtk", "off"):
+        if time not in (None, 0):
+            raise ValueError(f"{path}: --time {time}: a {formats()[name][1]} file has one time step")
     if name in MESHIO_FORMATS:
         return _read_meshio(path, name, blocks)
     if name in ("vtu", "vtk", "off"):
+        if blocks:
+            raise ValueError(f"{path}: --block: a {formats()[name][1]} file is one block")
         grid = data.read_simple(path, name, progress)
         return Read(grid, [])
     try:
@@ -245,7 +250,7 @@ def leaves(data_object):
     while not iterator.IsDoneWithTraversal():
         leaf = iterator.GetCurrentDataObject()
         if isinstance(leaf, vtkDataSet):
-            name = str(iterator.GetCurrentFlatIndex())
+            name = str(len(out))  # unnamed: its index among the leaves, as --block counts
             if iterator.HasCurrentMetaData():
                 meta = iterator.GetCurrentMetaData()
                 if meta.Has(vtkCompositeDataSet.NAME()):
@@ -277,11 +282,14 @@ def _select(named, blocks, path):
         return named
     chosen = []
     for wanted in blocks:
-        match = [(n, d) for i, (n, d) in enumerate(named) if wanted in (n, str(i))]
+        # A block's name first; else its index among the blocks: one block either way.
+        match = [(n, d) for n, d in named if n == wanted]
+        if not match and wanted.isdigit() and int(wanted) < len(named):
+            match = [named[int(wanted)]]
         if not match:
             raise ValueError(f"{path}: --block {wanted}: no such block (blocks: "
-                             + ", ".join(f"{i} {n}" for i, (n, _) in enumerate(named)) + ")")
-        chosen += [m for m in match if m not in chosen]
+                             + ", ".join(f"#{i} '{n}'" for i, (n, _) in enumerate(named)) + ")")
+        chosen += [m for m in match[:1] if m not in chosen]
     return chosen
 
 
