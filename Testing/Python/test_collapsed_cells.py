@@ -77,6 +77,13 @@ def render(grid, camera):
     return m, image, length, warnings.messages
 
 
+def judged(proper, camera, length, mapper, tmp_path):
+    """The path lengths judged by the exact oracle on ``proper`` (1e-9 of the diagonal)."""
+    exact, _ = oracle_scenes.exact_lengths(proper, camera, SIZE, SIZE, mapper.GetRayOffset(),
+                                           str(tmp_path))
+    return oracle_scenes.judge(exact, length, 1e-9 * oracle_scenes.diagonal(proper.GetBounds()))
+
+
 @pytest.mark.parametrize("parallel", [False, True], ids=["perspective", "parallel"])
 def test01_exporters_collapsed_cells_render_as_the_proper_mesh(tmp_path, parallel):
     """meray.data.mixed_box(3) (hexahedra, pyramids, wedges, tetrahedra sharing faces) with
@@ -134,9 +141,7 @@ def test02_one_collapse_is_the_cell_it_makes(tmp_path, case):
     proper.InsertNextCell(proper_kind, len(proper_ids), proper_ids)
     camera = meray.fit_camera(proper.GetBounds(), 33.0, 21.0)
     m, _, length, warnings = render(collapsed, camera)
-    exact, _ = oracle_scenes.exact_lengths(proper, camera, SIZE, SIZE, m.GetRayOffset(),
-                                           str(tmp_path))
-    j = oracle_scenes.judge(exact, length, 1e-9 * oracle_scenes.diagonal(proper.GetBounds()))
+    j = judged(proper, camera, length, m, tmp_path)
     assert j.covered > 1000 and j.wrong == 0 and j.missing == 0, j.summary()
     assert m.GetNumberOfCellsOfType(proper_kind) == 1
     assert any("): 1 cells with repeated points" in w for w in warnings), warnings
@@ -197,8 +202,6 @@ def test05_collapsed_quadratic_hexahedron_is_its_wedge(tmp_path):
     wedge.InsertNextCell(WEDGE, 6, [0, 1, 2, 4, 5, 6])
     camera = meray.fit_camera(wedge.GetBounds(), 33.0, 21.0)
     m, _, length, warnings = render(quadratic, camera)
-    exact, _ = oracle_scenes.exact_lengths(wedge, camera, SIZE, SIZE, m.GetRayOffset(),
-                                           str(tmp_path))
-    j = oracle_scenes.judge(exact, length, 1e-9 * oracle_scenes.diagonal(wedge.GetBounds()))
+    j = judged(wedge, camera, length, m, tmp_path)
     assert j.covered > 1000 and j.wrong == 0 and j.missing == 0, j.summary()
     assert any("quadratic cells with repeated nodes" in w for w in warnings), warnings
