@@ -97,6 +97,12 @@ set(meray_python_tests
   test_skipping
   test_vector_walk
   test_window_display)
+# pyvista needs a newer VTK than Debian's 9.1: its test runs where it imports (pip's vtk).
+execute_process(COMMAND "${Python3_EXECUTABLE}" -c "import pyvista"
+  RESULT_VARIABLE meray_no_pyvista OUTPUT_QUIET ERROR_QUIET)
+if (meray_no_pyvista EQUAL 0)
+  list(APPEND meray_python_tests test_pyvista)
+endif ()
 set(meray_pythonpath "${CMAKE_BINARY_DIR}/${MERAY_PYTHON_SITEDIR}:${CMAKE_BINARY_DIR}/${MERAY_INSTALL_LIBDIR}")
 foreach (meray_test IN LISTS meray_python_tests)
   # -p no:cacheprovider and PYTHONDONTWRITEBYTECODE keep .pytest_cache and __pycache__ out of

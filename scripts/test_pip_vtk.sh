@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds meray against pip's VTK wheel and runs the whole suite on it:
 #   bash scripts/test_pip_vtk.sh [VERSION]        (VERSION 9.5.0 or 9.7.0; default 9.7.0)
-# A venv with vtk==VERSION (and the tests' numpy, pytest, matplotlib, meshio, h5py) from PyPI, the
+# A venv with vtk==VERSION (and the tests' numpy, pytest, matplotlib, meshio, h5py, pyvista) from PyPI, the
 # wheel SDK of the same version (vtk-sdk-VERSION-cp311-linux_x86_64.tar.xz, looked for in
 # $MERAY_VTK_SDK_DIR, then ../shared/vtk-sdk next to the repository), a build tree
 # build-vtkVERSION configured against them, then ctest in it. Exits with CTest's status. The venv
@@ -25,7 +25,7 @@ if [ ! -x "$venv/bin/python" ]; then
   mkdir -p "$(dirname "$venv")"
   /usr/bin/python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install -q "vtk==$version" numpy pytest matplotlib meshio h5py
+"$venv/bin/python" -m pip install -q "vtk==$version" numpy pytest matplotlib meshio h5py pyvista
 if [ ! -d "$work/sdk/vtk-sdk-${version}-cp311-linux_x86_64" ]; then
   mkdir -p "$work/sdk"
   tar -C "$work/sdk" -xJf "$sdk_dir/$archive"
