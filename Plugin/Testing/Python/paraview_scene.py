@@ -77,6 +77,17 @@ if args.timer_log:
     timer_log = servermanager.ProxyManager().NewProxy("misc", "TimerLog")
 
 
+def camera_record(camera):
+    """A vtkCamera as the JSON record's "camera": what the VTK-module render sets up again."""
+    return {
+        "position": list(camera.GetPosition()),
+        "focal_point": list(camera.GetFocalPoint()),
+        "view_up": list(camera.GetViewUp()),
+        "view_angle": camera.GetViewAngle(),
+        "clipping_range": list(camera.GetClippingRange()),
+    }
+
+
 def rank_logs():
     """Every rank's timer log since the last call, by rank; then empty logs on all ranks."""
     logbase.get_logs()
@@ -215,13 +226,7 @@ record = {
     "unit_distance": plain(display.ScalarOpacityUnitDistance),
     "size": list(view.GetRenderWindow().GetSize()) if args.gui else list(args.size),
     "background": list(args.background),
-    "camera": {
-        "position": list(camera.GetPosition()),
-        "focal_point": list(camera.GetFocalPoint()),
-        "view_up": list(camera.GetViewUp()),
-        "view_angle": camera.GetViewAngle(),
-        "clipping_range": list(camera.GetClippingRange()),
-    },
+    "camera": camera_record(camera),
     "properties": {
         name: plain(getattr(display, name))
         for name in display.ListProperties()
@@ -261,13 +266,7 @@ def log_frames(path):
             "sample_distance": marks[-1],
             "volume_frames": len(marks),
             "size": list(window.GetSize()),
-            "camera": {
-                "position": list(cam.GetPosition()),
-                "focal_point": list(cam.GetFocalPoint()),
-                "view_up": list(cam.GetViewUp()),
-                "view_angle": cam.GetViewAngle(),
-                "clipping_range": list(cam.GetClippingRange()),
-            },
+            "camera": camera_record(cam),
         }
         with open(path, "a") as f:
             f.write(json.dumps(entry) + "\n")

@@ -13,17 +13,13 @@ Run by ctest from the plugin build (Plugin/Testing/CMakeLists.txt) with /usr/bin
 import json
 import os
 import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
-import vtk
-from vtkmodules.util.numpy_support import vtk_to_numpy
 
-SOURCE = Path(os.environ.get("MERAY_SOURCE_DIR", Path(__file__).resolve().parents[3]))
-BUILD = Path(os.environ.get("MERAY_BUILD", SOURCE / "build"))
-OUT = Path(os.environ.get("MERAY_TEST_OUTPUT", BUILD / "paraview" / "Testing" / "Temporary"))
+from plugin_support import BUILD, OUT, SOURCE, read_png, run_meray
+
 SCENE = Path(__file__).resolve().parent / "paraview_scene.py"
 PLUGIN_DIR = BUILD / "paraview" / "lib" / "paraview-5.11" / "plugins" / "MERay"
 PARAVIEW_SITE = BUILD / "paraview-python" / "usr" / "lib" / "python3" / "dist-packages"
@@ -73,17 +69,8 @@ CASES = {
 
 def run(args, env_vars, timeout=600):
     """bin/meray with exactly env_vars of the variables under test (not this interpreter's)."""
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("PYTHONPATH", "PYTHONHOME", "LD_LIBRARY_PATH")}
-    env["MERAY_BUILD_DIR"] = str(BUILD)
-    env.update(env_vars)
-    return subprocess.run(
-        [str(SOURCE / "bin" / "meray"), *map(str, args)],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
+    return run_meray(args, env_vars, drop=("PYTHONPATH", "PYTHONHOME", "LD_LIBRARY_PATH"),
+                     timeout=timeout)
 
 
 def scene(name, env_vars):
@@ -106,15 +93,6 @@ def scene(name, env_vars):
     return (read_png(prefix.with_suffix(".png")),
             json.loads(prefix.with_suffix(".json").read_text()),
             json.loads(prefix.with_suffix(".env.json").read_text()))
-
-
-def read_png(path):
-    reader = vtk.vtkPNGReader()
-    reader.SetFileName(str(path))
-    reader.Update()
-    image = reader.GetOutput()
-    w, h, _ = image.GetDimensions()
-    return vtk_to_numpy(image.GetPointData().GetScalars()).reshape(h, w, -1)[::-1].copy()
 
 
 @pytest.fixture(scope="module")

@@ -20,9 +20,8 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import meray
 
-SOURCE = Path(os.environ.get("MERAY_SOURCE_DIR", Path(__file__).resolve().parents[3]))
-BUILD = Path(os.environ.get("MERAY_BUILD", SOURCE / "build"))
-OUT = Path(os.environ.get("MERAY_TEST_OUTPUT", BUILD / "paraview" / "Testing" / "Temporary"))
+from plugin_support import BUILD, OUT, SOURCE, read_png as read_png_bytes, run_meray
+
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(SOURCE / "Testing" / "Python"))
 import meshes  # noqa: E402  (the VTK module's test meshes)
@@ -40,15 +39,7 @@ MPI_TOL_MEAN = 0.5
 
 def run(args, timeout=600):
     """bin/meray with ParaView's environment only: this interpreter's PYTHONPATH holds VTK 9.1."""
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
-    env["MERAY_BUILD_DIR"] = str(BUILD)
-    return subprocess.run(
-        [str(SOURCE / "bin" / "meray"), *map(str, args)],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
+    return run_meray(args, timeout=timeout)
 
 
 def scene(name, *extra, ranks=None):
@@ -62,13 +53,8 @@ def scene(name, *extra, ranks=None):
 
 
 def read_png(path):
-    reader = vtk.vtkPNGReader()
-    reader.SetFileName(str(path))
-    reader.Update()
-    image = reader.GetOutput()
-    w, h, _ = image.GetDimensions()
-    pixels = vtk_to_numpy(image.GetPointData().GetScalars()).reshape(h, w, -1)[::-1]
-    return pixels[..., :3].astype(np.float64)
+    """A PNG's RGB in float byte units, rows top first."""
+    return read_png_bytes(path)[..., :3].astype(np.float64)
 
 
 def window_bytes(rgba):
