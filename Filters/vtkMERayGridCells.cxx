@@ -30,11 +30,6 @@ bool IsRendered(int type)
   return type >= VTK_TETRA && type <= VTK_PYRAMID;
 }
 
-bool IsSubdivided(int type)
-{
-  int count, nodes;
-  return meray::GetLinearPieces(type, count, nodes) != nullptr;
-}
 
 // Whether `offsets` (n + 1 of them) run from 0 to `size` without decreasing: what every read of
 // a cell's points (vtkCellArray::GetCellAtId, the core's mesh) trusts. A grid built by hand or

@@ -473,19 +473,11 @@ def _load(args, vtk_messages):
                          "or an XYZ FILE with --q")
 
     path = args.file
-    from meray import formats
-
-    try:
-        kind = formats.detect(path, args.format)
-    except ValueError as e:
-        if not os.path.lexists(path):
-            _check_file(path, "a mesh file")
-        raise CLIError(f"{e}; a PLOT3D XYZ file needs its Q file given by --q") from None
-    if kind != "openfoam" or not os.path.isdir(path):
-        _check_file(path, f"a {formats.formats()[kind][1]} file")
     try:
         result = _read_with_progress(path, args)
     except (ValueError, OSError) as e:
+        if "unknown file type" in str(e):
+            raise CLIError(f"{e}; a PLOT3D XYZ file needs its Q file given by --q") from None
         # The first message is the cause; the pipeline's "returned failure" ones add nothing.
         details = [m for m in vtk_messages.messages()
                    if "returned failure for request" not in m and str(e) not in m]

@@ -86,11 +86,12 @@ def read(path, format=None, time=None, blocks=None, progress=None):
     reader's reason when it cannot."""
     from . import data
 
+    if not os.path.lexists(path):
+        data.check_file(path)  # "no such file" (or a broken link) before any format question
     name = detect(path, format)
     if name == "openfoam" and os.path.isdir(path):
         path = os.path.join(path, "system", "controlDict")
-    if name != "openfoam" or not os.path.isdir(path):
-        data.check_file(path, f"a {formats()[name][1]} file")
+    data.check_file(path, f"a {formats()[name][1]} file")
     if name in MESHIO_FORMATS or name in ("vtu", "vtk", "off"):
         if time not in (None, 0):
             raise ValueError(f"{path}: --time {time}: a {formats()[name][1]} file has one time step")
