@@ -98,10 +98,6 @@ constexpr Entry Entries[] = { { 24, 10, Count(QuadraticTetra), QuadraticTetra },
   { 31, 12, Count(QuadraticLinearWedge), QuadraticLinearWedge },
   { 32, 18, Count(BiQuadraticQuadraticWedge), BiQuadraticQuadraticWedge } };
 
-int ShapePoints(int shape)
-{
-  return shape == ShapeTetra ? 4 : shape == ShapePyramid ? 5 : shape == ShapeWedge ? 6 : 8;
-}
 } // namespace
 
 const LinearPiece* GetLinearPieces(int type, int& count, int& nodes)
@@ -117,18 +113,6 @@ const LinearPiece* GetLinearPieces(int type, int& count, int& nodes)
   }
   count = nodes = 0;
   return nullptr;
-}
-
-int GetLinearPieceIds(int type)
-{
-  int count, nodes;
-  const LinearPiece* pieces = GetLinearPieces(type, count, nodes);
-  int ids = 0;
-  for (int p = 0; p < count && pieces; ++p)
-  {
-    ids += ShapePoints(pieces[p].Shape);
-  }
-  return ids;
 }
 
 } // namespace meray

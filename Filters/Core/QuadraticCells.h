@@ -43,9 +43,6 @@ struct LinearPiece
 /// `count` is the number of pieces and `nodes` the cell's number of nodes.
 const LinearPiece* GetLinearPieces(int type, int& count, int& nodes);
 
-/// The number of point ids the pieces of a cell of VTK type `type` take (0: not known).
-int GetLinearPieceIds(int type);
-
 } // namespace meray
 
 #endif
