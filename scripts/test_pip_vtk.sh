@@ -3,7 +3,7 @@
 #   bash scripts/test_pip_vtk.sh [VERSION]        (VERSION 9.5.0 or 9.7.0; default 9.7.0)
 # A venv with vtk==VERSION (and the tests' numpy, pytest, matplotlib, meshio, h5py, pyvista) from PyPI, the
 # wheel SDK of the same version (vtk-sdk-VERSION-cp311-linux_x86_64.tar.xz, looked for in
-# $MERAY_VTK_SDK_DIR, then ../shared/vtk-sdk next to the repository), a build tree
+# $MERAY_VTK_SDK_DIR, then third_party/vtk-sdk, then ../shared/vtk-sdk), a build tree
 # build-vtkVERSION configured against them, then ctest in it. Exits with CTest's status. The venv
 # lives outside the repository (${XDG_CACHE_HOME:-~/.cache}/meray): CMake leaves link
 # directories inside the project out of the install tree's RPATH, and the installed library

@@ -3,8 +3,9 @@
 # it into a clean venv with nothing but what it depends on, and checks that `meray render` there
 # writes the same PNG, byte for byte, as this checkout's Debian build (build/):
 #   bash scripts/test_wheel.sh
-# The wheel SDK vtk-sdk-9.7.0-cp311-linux_x86_64.tar.xz comes from $MERAY_VTK_SDK_DIR or
-# ../shared/vtk-sdk; PyPI gives scikit-build-core, vtk and numpy. Exits non-zero on a difference.
+# The wheel SDK vtk-sdk-9.7.0-cp311-linux_x86_64.tar.xz comes from $MERAY_VTK_SDK_DIR,
+# third_party/vtk-sdk or ../shared/vtk-sdk; PyPI gives scikit-build-core, vtk and numpy. Exits
+# non-zero on a difference.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
