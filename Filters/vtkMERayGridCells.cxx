@@ -27,7 +27,7 @@ namespace
 {
 bool IsRendered(int type)
 {
-  return type >= VTK_TETRA && type <= VTK_PYRAMID;
+  return type >= VTK_TETRA && type <= VTK_HEXAGONAL_PRISM;
 }
 
 
@@ -175,7 +175,7 @@ bool CountCollapsedCells(vtkCellArray* cells, const std::uint8_t* typeCodes, vtk
         for (std::int64_t c = begin; c < end; ++c)
         {
           const vtkIdType npts = offsets[c + 1] - offsets[c];
-          any |= IsRendered(typeCodes[c]) && npts <= 8 &&
+          any |= IsRendered(typeCodes[c]) && npts <= meray::MaxCellPoints &&
             meray::HasRepeatedPoints(
               reinterpret_cast<const std::int64_t*>(connectivity + offsets[c]), static_cast<int>(npts));
         }
@@ -192,21 +192,21 @@ bool CountCollapsedCells(vtkCellArray* cells, const std::uint8_t* typeCodes, vtk
     {
       continue;
     }
-    std::int64_t ids[8], out[8];
+    std::int64_t ids[meray::MaxCellPoints], out[meray::MaxCellPoints];
     vtkIdType npts;
     if (connectivity && offsets)
     {
       npts = offsets[c + 1] - offsets[c];
-      std::copy(connectivity + offsets[c], connectivity + offsets[c] + std::min<vtkIdType>(npts, 8),
-        ids);
+      std::copy(connectivity + offsets[c],
+        connectivity + offsets[c] + std::min<vtkIdType>(npts, meray::MaxCellPoints), ids);
     }
     else
     {
       const vtkIdType* pts;
       cells->GetCellAtId(c, npts, pts);
-      std::copy(pts, pts + std::min<vtkIdType>(npts, 8), ids);
+      std::copy(pts, pts + std::min<vtkIdType>(npts, meray::MaxCellPoints), ids);
     }
-    const int n = static_cast<int>(std::min<vtkIdType>(npts, 8));
+    const int n = static_cast<int>(std::min<vtkIdType>(npts, meray::MaxCellPoints));
     if (npts != meray::GetShapeFaces(typeCodes[c])->Points || !meray::HasRepeatedPoints(ids, n))
     {
       continue; // a wrong point count is the topology build's to report
@@ -358,7 +358,7 @@ bool vtkMERayGridCells::CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered
       {
         int shape = pieces[p].Shape;
         const int n = meray::GetShapeFaces(shape)->Points;
-        std::int64_t ids[8], out[8];
+        std::int64_t ids[meray::MaxCellPoints], out[meray::MaxCellPoints];
         for (int k = 0; k < n; ++k)
         {
           ids[k] = pts[pieces[p].Nodes[k]];
@@ -397,7 +397,7 @@ bool vtkMERayGridCells::CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered
     cells->GetCellAtId(c, npts, pts);
     if (collapse && npts == meray::GetShapeFaces(type)->Points)
     {
-      std::int64_t ids[8], out[8];
+      std::int64_t ids[meray::MaxCellPoints], out[meray::MaxCellPoints];
       std::copy(pts, pts + npts, ids);
       if (meray::HasRepeatedPoints(ids, static_cast<int>(npts)))
       {

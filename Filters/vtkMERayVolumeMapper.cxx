@@ -191,7 +191,7 @@ int vtkMERayVolumeMapper::GetCellTypeDimension(int type)
 //------------------------------------------------------------------------------
 vtkIdType vtkMERayVolumeMapper::GetNumberOfCellsOfType(int type)
 {
-  if (!this->Internal->Input.HasTopology() || type < VTK_TETRA || type > VTK_PYRAMID)
+  if (!this->Internal->Input.HasTopology() || type < VTK_TETRA || type > VTK_HEXAGONAL_PRISM)
   {
     return 0;
   }

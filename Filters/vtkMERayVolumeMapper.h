@@ -400,7 +400,7 @@ public:
 
   /**
    * Number of rendered cells of a VTK cell type (VTK_TETRA, VTK_VOXEL, VTK_HEXAHEDRON,
-   * VTK_WEDGE, VTK_PYRAMID) in the current topology, after ComputeMeshStatistics() or a render;
+   * VTK_WEDGE, VTK_PYRAMID, VTK_PENTAGONAL_PRISM, VTK_HEXAGONAL_PRISM) in the current topology, after ComputeMeshStatistics() or a render;
    * the linear pieces of quadratic cells are counted as what they are.
    */
   vtkIdType GetNumberOfCellsOfType(int type);

@@ -65,6 +65,10 @@ public:
         return this->FindExitPolyhedron<8, 6, true>(w, shape);
       case ShapeWedge:
         return this->FindExitPolyhedron<6, 5, false>(w, shape);
+      case ShapePentagonalPrism:
+        return this->FindExitPolyhedron<10, 7, false>(w, shape);
+      case ShapeHexagonalPrism:
+        return this->FindExitPolyhedron<12, 8, false>(w, shape);
       default:
         return this->FindExitPolyhedron<5, 5, false>(w, shape);
     }
@@ -285,21 +289,22 @@ private:
     const bool sameOrder =
       (position[1] - position[0] + size) % size < (position[2] - position[0] + size) % size;
     const int leaving = sameOrder ? -w.Sigma : w.Sigma;
-    // Edge sides: the faces' boundary edges and the diagonal each quad is split along.
-    double value[MaxCellPoints * 3 + 2 * MaxCellFaces];
-    int sign[MaxCellPoints * 3 + 2 * MaxCellFaces];
+    // Edge sides: the faces' boundary edges and the diagonals of the fan each face is split
+    // into.
+    double value[MaxShapeEdges];
+    int sign[MaxShapeEdges];
     // The entry triangle's three edges are known (the same canonical evaluations).
-    std::uint32_t known = 0;
+    std::uint64_t known = 0;
     for (int k = 0; k < 3; ++k)
     {
       const int i = entry[k], j = entry[(k + 1) % 3], e = edges.Index[i][j];
       sign[e] = i < j ? w.Sigma : -w.Sigma;
       value[e] = i < j ? w.Values[k] : -w.Values[k];
-      known |= 1u << e;
+      known |= std::uint64_t(1) << e;
     }
     auto evaluate = [&](int e)
     {
-      if (known & (1u << e))
+      if (known & (std::uint64_t(1) << e))
       {
         return;
       }
@@ -311,14 +316,14 @@ private:
     {
       evaluate(e);
     }
-    int diagonal[MaxCellFaces];
+    int diagonal[MaxCellFaces]; // the fan choice of each face (FanChoice)
     for (int f = 0; f < Faces; ++f)
     {
-      diagonal[f] = 0;
-      if (Quads || faces.Size[f] == 4)
+      const int size = Quads ? 4 : faces.Size[f];
+      diagonal[f] = FanChoice(faces.Vertex[f], size, cp);
+      for (int k = 0; k < size - 3; ++k)
       {
-        diagonal[f] = QuadDiagonal(faces.Vertex[f], cp);
-        evaluate(edges.Diagonal[f][diagonal[f]]);
+        evaluate(edges.Diagonals[f][diagonal[f]][k]);
       }
     }
     struct Candidate
@@ -334,7 +339,7 @@ private:
     for (int f = 0; f < Faces; ++f)
     {
       const int d = diagonal[f];
-      for (int t = 0; t < ((Quads || faces.Size[f] == 4) ? 2 : 1); ++t)
+      for (int t = 0; t < (Quads ? 2 : faces.Size[f] - 2); ++t)
       {
         const std::int8_t* v = edges.V[f][d][t];
         const std::int8_t* e = edges.E[f][d][t];
@@ -493,13 +498,13 @@ private:
     const std::int8_t* exit = edges.V[chosen.Face][diagonal[chosen.Face]][chosen.Triangle];
     w.ExitFace = chosen.Face;
     w.ExitHalf = 0;
-    if (Quads || faces.Size[chosen.Face] == 4)
+    if (Quads || faces.Size[chosen.Face] > 3)
     {
-      // Half 0 holds the smaller id of the two vertices off the diagonal (CellShapes.h).
-      const int* q = faces.Vertex[chosen.Face];
-      const int d = diagonal[chosen.Face];
-      const std::int64_t first = cp[q[d + 1]], second = cp[q[(d + 3) % 4]];
-      w.ExitHalf = (chosen.Triangle == 0) == (first < second) ? 0 : 1;
+      // Parts are counted from the smaller neighbour of the fan's vertex (CellShapes.h); for
+      // a quad either end of the diagonal is the fan's vertex.
+      const int size = Quads ? 4 : faces.Size[chosen.Face];
+      const bool fromNext = FanFromNext(faces.Vertex[chosen.Face], size, diagonal[chosen.Face], cp);
+      w.ExitHalf = fromNext ? chosen.Triangle : size - 3 - chosen.Triangle;
     }
     w.Next = this->Ctx.Neighbor(w.Cell, chosen.Face);
     w.NextSigma = leaving;

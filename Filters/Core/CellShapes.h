@@ -4,20 +4,26 @@
  * interpolation functions.
  *
  * Shapes are numbered like VTK's cell types (VTK_TETRA = 10, VTK_VOXEL = 11,
- * VTK_HEXAHEDRON = 12, VTK_WEDGE = 13, VTK_PYRAMID = 14), so a grid's cell-type array can be
- * used as it is; the local vertex orders are VTK's too.
+ * VTK_HEXAHEDRON = 12, VTK_WEDGE = 13, VTK_PYRAMID = 14, VTK_PENTAGONAL_PRISM = 15,
+ * VTK_HEXAGONAL_PRISM = 16), so a grid's cell-type array can be used as it is; the local vertex
+ * orders and face lists are VTK's too.
  *
  * Every face is listed with the same orientation relative to its cell (all outward for a cell
  * with VTK's positive orientation, all inward for an inverted one); the walk only relies on
- * this consistency, never on the absolute orientation. A quadrilateral face is crossed as two
- * triangles split along the diagonal through its smallest global vertex id: a rule that both
- * cells sharing the quad apply to the same four ids, so they split it identically and a ray
- * crossing the quad crosses the same triangle from either side (no crack, no double count).
- * Triangles are numbered 2 * face + half; `half` is 0 for the triangle holding the smaller of
- * the two vertices off the diagonal, so the number does not depend on the face's orientation.
+ * this consistency, never on the absolute orientation. A face of n > 3 vertices is crossed as
+ * the n - 2 triangles of the fan from its smallest global vertex id (for a quadrilateral: the
+ * two triangles either side of the diagonal through that id): a rule that both cells sharing
+ * the face apply to the same ids, so they split it identically and a ray crossing the face
+ * crosses the same triangle from either side (no crack, no double count). The triangles of a
+ * fan are its parts, counted from the side of the smaller of the fan vertex's two neighbours,
+ * so a part's number does not depend on the face's orientation. A cell's triangles are
+ * numbered by slot: 2 * face + part for the first two parts of each face, then the further
+ * parts of its pentagons and hexagons (TriangleSlot).
  */
 #ifndef meray_CellShapes_h
 #define meray_CellShapes_h
+
+#include "PrismFunctions.h"
 
 #include <cmath>
 #include <cstdint>
@@ -31,16 +37,27 @@ enum CellShape : std::uint8_t
   ShapeVoxel = 11,
   ShapeHexahedron = 12,
   ShapeWedge = 13,
-  ShapePyramid = 14
+  ShapePyramid = 14,
+  ShapePentagonalPrism = 15,
+  ShapeHexagonalPrism = 16
 };
+
+/// Shapes, indexed shape - ShapeTetra.
+constexpr int NumberOfShapes = 7;
+
+/// Largest numbers over all shapes (the hexagonal prism's).
+constexpr int MaxCellPoints = 12;
+constexpr int MaxCellFaces = 8;
+constexpr int MaxFaceSize = 6;
+constexpr int MaxCellTriangles = 20;
 
 /// Faces of one shape: vertex counts and local vertex ids (cyclic, consistently oriented).
 struct ShapeFaces
 {
   int Points;
   int Faces;
-  int Size[6];
-  int Vertex[6][4];
+  int Size[MaxCellFaces];
+  int Vertex[MaxCellFaces][MaxFaceSize];
 };
 
 /// Local vertex indices of face f of a tetrahedron (face f is opposite vertex f). The order is
@@ -78,6 +95,12 @@ inline const ShapeFaces* GetShapeFaces(int shape)
     { { 0, 1, 2 }, { 3, 5, 4 }, { 0, 3, 4, 1 }, { 1, 4, 5, 2 }, { 2, 5, 3, 0 } } };
   static const ShapeFaces pyramid = { 5, 5, { 4, 3, 3, 3, 3 },
     { { 0, 3, 2, 1 }, { 0, 1, 4 }, { 1, 2, 4 }, { 2, 3, 4 }, { 3, 0, 4 } } };
+  static const ShapeFaces pentagonalPrism = { 10, 7, { 5, 5, 4, 4, 4, 4, 4 },
+    { { 0, 4, 3, 2, 1 }, { 5, 6, 7, 8, 9 }, { 0, 1, 6, 5 }, { 1, 2, 7, 6 }, { 2, 3, 8, 7 },
+      { 3, 4, 9, 8 }, { 4, 0, 5, 9 } } };
+  static const ShapeFaces hexagonalPrism = { 12, 8, { 6, 6, 4, 4, 4, 4, 4, 4 },
+    { { 0, 5, 4, 3, 2, 1 }, { 6, 7, 8, 9, 10, 11 }, { 0, 1, 7, 6 }, { 1, 2, 8, 7 },
+      { 2, 3, 9, 8 }, { 3, 4, 10, 9 }, { 4, 5, 11, 10 }, { 5, 0, 6, 11 } } };
   switch (shape)
   {
     case ShapeTetra:
@@ -90,75 +113,128 @@ inline const ShapeFaces* GetShapeFaces(int shape)
       return &wedge;
     case ShapePyramid:
       return &pyramid;
+    case ShapePentagonalPrism:
+      return &pentagonalPrism;
+    case ShapeHexagonalPrism:
+      return &hexagonalPrism;
     default:
       return nullptr;
   }
 }
 
-/// Largest numbers over all shapes.
-constexpr int MaxCellPoints = 8;
-constexpr int MaxCellFaces = 6;
-constexpr int MaxCellTriangles = 12;
-/// Face keys are cell * KeyStride + triangle (2 * face + half).
-constexpr int KeyStride = 16;
+/// Face keys are cell * stride + triangle slot: 16 slots hold every shape's triangles but the
+/// hexagonal prism's 20, so a mesh with hexagonal prisms takes the wide stride (and half the
+/// cells in 32-bit keys).
+constexpr int NarrowKeyStride = 16;
+constexpr int WideKeyStride = 32;
+
+/// The triangle slot of part `part` of face `f` (TriangleSlots).
+inline int TriangleSlot(const ShapeFaces& faces, int f, int part)
+{
+  if (part < 2)
+  {
+    return 2 * f + part;
+  }
+  int slot = 2 * faces.Faces;
+  for (int g = 0; g < f; ++g)
+  {
+    slot += faces.Size[g] > 4 ? faces.Size[g] - 4 : 0;
+  }
+  return slot + part - 2;
+}
+
+/// The face and part of triangle slot t; false for a slot the shape does not use.
+inline bool SlotTriangle(const ShapeFaces& faces, int t, int& f, int& part)
+{
+  if (t < 2 * faces.Faces)
+  {
+    f = t >> 1;
+    part = t & 1;
+    return part < faces.Size[f] - 2;
+  }
+  int slot = 2 * faces.Faces;
+  for (int g = 0; g < faces.Faces; ++g)
+  {
+    const int extra = faces.Size[g] - 4;
+    if (extra > 0 && t < slot + extra)
+    {
+      f = g;
+      part = 2 + t - slot;
+      return true;
+    }
+    slot += extra > 0 ? extra : 0;
+  }
+  return false;
+}
+
+/// One past the largest triangle slot of a shape.
+inline int TriangleSlots(const ShapeFaces& faces)
+{
+  int slots = 2 * faces.Faces;
+  for (int g = 0; g < faces.Faces; ++g)
+  {
+    slots += faces.Size[g] > 4 ? faces.Size[g] - 4 : 0;
+  }
+  return slots;
+}
 
 /// One triangle of a cell's surface, as local vertex indices in the face's orientation.
 struct CellTriangle
 {
   std::int8_t V[3];
   std::int8_t Face;
-  std::int8_t Half;
+  std::int8_t Part;
 };
 
-/// The local vertices of the two triangles of quad `q` (local ids) of a cell with global
-/// point ids `ids`: split along the diagonal through the smallest global id; triangle `half`.
-inline void QuadTriangle(const int q[4], const std::int64_t* ids, int half, int out[3])
+/// Position in face `q` (n local ids) of the vertex with the smallest global id: the fan's.
+inline int FanVertex(const int* q, int n, const std::int64_t* ids)
 {
   int m = 0;
-  for (int k = 1; k < 4; ++k)
+  for (int k = 1; k < n; ++k)
   {
     if (ids[q[k]] < ids[q[m]])
     {
       m = k;
     }
   }
-  // Off-diagonal vertices m+1 and m+3: half 0 holds the smaller global id of the two.
-  const int p = q[(m + 1) % 4], r = q[(m + 3) % 4];
-  const bool firstIsP = ids[p] < ids[r];
-  if ((half == 0) == firstIsP)
-  {
-    out[0] = q[m];
-    out[1] = p;
-    out[2] = q[(m + 2) % 4];
-  }
-  else
-  {
-    out[0] = q[m];
-    out[1] = q[(m + 2) % 4];
-    out[2] = r;
-  }
+  return m;
 }
 
-/// Local vertices of triangle t (2 * face + half) of a cell; false if the cell has none.
+/// Whether the parts of the fan from q[c] are counted from its next vertex (the smaller of the
+/// two neighbours of q[c]) rather than from its previous one.
+inline bool FanFromNext(const int* q, int n, int c, const std::int64_t* ids)
+{
+  return ids[q[(c + 1) % n]] < ids[q[(c + n - 1) % n]];
+}
+
+/// The local vertices of part `part` of face `q` (n local ids, n >= 4) of a cell with global
+/// point ids `ids`, in the face's orientation (the fan from the smallest global id).
+inline void PolygonTriangle(const int* q, int n, const std::int64_t* ids, int part, int out[3])
+{
+  const int m = FanVertex(q, n, ids);
+  // Triangle i of the fan, in the face's order, is (m, m + i, m + i + 1).
+  const int i = FanFromNext(q, n, m, ids) ? part + 1 : n - 2 - part;
+  out[0] = q[m];
+  out[1] = q[(m + i) % n];
+  out[2] = q[(m + i + 1) % n];
+}
+
+/// Local vertices of the triangle in slot t of a cell; false if the cell has none.
 inline bool GetCellTriangle(const ShapeFaces& faces, const std::int64_t* ids, int t, int out[3])
 {
-  const int f = t >> 1, half = t & 1;
-  if (f >= faces.Faces)
+  int f, part;
+  if (!SlotTriangle(faces, t, f, part))
   {
     return false;
   }
   if (faces.Size[f] == 3)
   {
-    if (half != 0)
-    {
-      return false;
-    }
     out[0] = faces.Vertex[f][0];
     out[1] = faces.Vertex[f][1];
     out[2] = faces.Vertex[f][2];
     return true;
   }
-  QuadTriangle(faces.Vertex[f], ids, half, out);
+  PolygonTriangle(faces.Vertex[f], faces.Size[f], ids, part, out);
   return true;
 }
 
@@ -168,15 +244,15 @@ inline int GetCellTriangles(const ShapeFaces& faces, const std::int64_t* ids, Ce
   int n = 0;
   for (int f = 0; f < faces.Faces; ++f)
   {
-    for (int half = 0; half < (faces.Size[f] == 4 ? 2 : 1); ++half)
+    for (int half = 0; half < faces.Size[f] - 2; ++half)
     {
       int v[3] = { 0, 0, 0 };
-      GetCellTriangle(faces, ids, 2 * f + half, v);
+      GetCellTriangle(faces, ids, TriangleSlot(faces, f, half), v);
       out[n].V[0] = static_cast<std::int8_t>(v[0]);
       out[n].V[1] = static_cast<std::int8_t>(v[1]);
       out[n].V[2] = static_cast<std::int8_t>(v[2]);
       out[n].Face = static_cast<std::int8_t>(f);
-      out[n].Half = static_cast<std::int8_t>(half);
+      out[n].Part = static_cast<std::int8_t>(half);
       ++n;
     }
   }
@@ -184,21 +260,40 @@ inline int GetCellTriangles(const ShapeFaces& faces, const std::int64_t* ids, Ce
 }
 
 /// Edges of a shape's triangulated surface for the ray walk: the boundary edges of its faces,
-/// then both diagonals of every quad (only one is used by a given cell), and for every face,
-/// diagonal choice and triangle the local vertices, the edge indices and whether each edge is
+/// then the diagonals of every face's fans (a given cell uses one fan per face), and for every
+/// face, fan choice and triangle the local vertices, the edge indices and whether each edge is
 /// traversed from its lower to its higher local index (+1) or the reverse (-1).
+constexpr int MaxShapeEdges = 48; // the hexagonal prism: 18 sides, 12 quad and 18 hexagon diagonals
 struct ShapeEdges
 {
   int Count = 0;
-  std::int8_t A[MaxCellPoints * 3 + 2 * MaxCellFaces], B[MaxCellPoints * 3 + 2 * MaxCellFaces];
-  /// [face][diagonal choice][triangle]: choice 0 splits along face vertices 0-2, 1 along 1-3.
-  std::int8_t V[MaxCellFaces][2][2][3];
-  std::int8_t E[MaxCellFaces][2][2][3];
-  std::int8_t O[MaxCellFaces][2][2][3];
-  std::int8_t Diagonal[MaxCellFaces][2]; ///< edge index of each diagonal (-1: triangle face)
+  std::int8_t A[MaxShapeEdges], B[MaxShapeEdges];
+  /// [face][fan choice][triangle of the fan, in the face's order]. The choice of a quad is 0
+  /// for the split along face vertices 0-2 and 1 along 1-3 (FanChoice); of a larger polygon
+  /// the position of the fan's vertex.
+  std::int8_t V[MaxCellFaces][MaxFaceSize][MaxFaceSize - 2][3];
+  std::int8_t E[MaxCellFaces][MaxFaceSize][MaxFaceSize - 2][3];
+  std::int8_t O[MaxCellFaces][MaxFaceSize][MaxFaceSize - 2][3];
+  /// Edge indices of the diagonals of each fan (n - 3 of them; none for a triangle).
+  std::int8_t Diagonals[MaxCellFaces][MaxFaceSize][MaxFaceSize - 3];
   int BaseCount = 0;                     ///< boundary edges come first
   std::int8_t Index[MaxCellPoints][MaxCellPoints]; ///< edge of a local vertex pair, or -1
 };
+
+/// The fan choice of face `q` (n local ids) of a cell with global ids `ids` (ShapeEdges::V).
+inline int FanChoice(const int* q, int n, const std::int64_t* ids)
+{
+  if (n == 3)
+  {
+    return 0;
+  }
+  if (n == 4)
+  {
+    const std::int64_t a = ids[q[0]], b = ids[q[1]], c = ids[q[2]], d = ids[q[3]];
+    return (b < d ? b : d) < (a < c ? a : c) ? 1 : 0;
+  }
+  return FanVertex(q, n, ids);
+}
 
 namespace detail
 {
@@ -238,32 +333,25 @@ inline ShapeEdges BuildShapeEdges(const ShapeFaces& faces)
   for (int f = 0; f < faces.Faces; ++f)
   {
     const int* q = faces.Vertex[f];
-    for (int d = 0; d < 2; ++d)
+    const int n = faces.Size[f];
+    const int choices = n == 3 ? 1 : (n == 4 ? 2 : n);
+    for (int c = 0; c < choices; ++c)
     {
-      int tris[2][3];
-      int count = 1;
-      if (faces.Size[f] == 3)
+      // The fan from q[c], in the face's orientation: (q[c], q[c + i], q[c + i + 1]).
+      for (int t = 0; t < n - 2; ++t)
       {
-        tris[0][0] = q[0], tris[0][1] = q[1], tris[0][2] = q[2];
-        e.Diagonal[f][d] = -1;
-      }
-      else
-      {
-        count = 2;
-        // Around the diagonal q[d] - q[d + 2], in the face's orientation.
-        tris[0][0] = q[d], tris[0][1] = q[d + 1], tris[0][2] = q[(d + 2) % 4];
-        tris[1][0] = q[d], tris[1][1] = q[(d + 2) % 4], tris[1][2] = q[(d + 3) % 4];
-        e.Diagonal[f][d] = static_cast<std::int8_t>(edge(q[d], q[d + 2]));
-      }
-      for (int t = 0; t < 2; ++t)
-      {
+        const int tri[3] = { q[c], q[(c + t + 1) % n], q[(c + t + 2) % n] };
         for (int k = 0; k < 3; ++k)
         {
-          const int a = tris[t < count ? t : 0][k], b = tris[t < count ? t : 0][(k + 1) % 3];
-          e.V[f][d][t][k] = static_cast<std::int8_t>(a);
-          e.E[f][d][t][k] = static_cast<std::int8_t>(edge(a, b));
-          e.O[f][d][t][k] = static_cast<std::int8_t>(a < b ? 1 : -1);
+          const int a = tri[k], b = tri[(k + 1) % 3];
+          e.V[f][c][t][k] = static_cast<std::int8_t>(a);
+          e.E[f][c][t][k] = static_cast<std::int8_t>(edge(a, b));
+          e.O[f][c][t][k] = static_cast<std::int8_t>(a < b ? 1 : -1);
         }
+      }
+      for (int k = 0; k < n - 3; ++k)
+      {
+        e.Diagonals[f][c][k] = static_cast<std::int8_t>(edge(q[c], q[(c + k + 2) % n]));
       }
     }
   }
@@ -274,20 +362,16 @@ inline ShapeEdges BuildShapeEdges(const ShapeFaces& faces)
 /// The edge tables of a shape (built once).
 inline const ShapeEdges& GetShapeEdges(int shape)
 {
-  static const ShapeEdges tables[5] = { detail::BuildShapeEdges(*GetShapeFaces(ShapeTetra)),
+  static const ShapeEdges tables[NumberOfShapes] = {
+    detail::BuildShapeEdges(*GetShapeFaces(ShapeTetra)),
     detail::BuildShapeEdges(*GetShapeFaces(ShapeVoxel)),
     detail::BuildShapeEdges(*GetShapeFaces(ShapeHexahedron)),
     detail::BuildShapeEdges(*GetShapeFaces(ShapeWedge)),
-    detail::BuildShapeEdges(*GetShapeFaces(ShapePyramid)) };
+    detail::BuildShapeEdges(*GetShapeFaces(ShapePyramid)),
+    detail::BuildShapeEdges(*GetShapeFaces(ShapePentagonalPrism)),
+    detail::BuildShapeEdges(*GetShapeFaces(ShapeHexagonalPrism))
+  };
   return tables[shape - ShapeTetra];
-}
-
-/// Which diagonal a quad (local ids q, global ids `ids`) is split along: 0 through q[0] and
-/// q[2], 1 through q[1] and q[3] (the diagonal through the smallest global id).
-inline int QuadDiagonal(const int q[4], const std::int64_t* ids)
-{
-  const std::int64_t a = ids[q[0]], b = ids[q[1]], c = ids[q[2]], d = ids[q[3]];
-  return (b < d ? b : d) < (a < c ? a : c) ? 1 : 0;
 }
 
 /// Interpolation functions of a shape at parametric point r (VTK's conventions) and, when
@@ -367,6 +451,12 @@ inline void ShapeFunctions(int shape, const double r[3], double* weights, double
       }
       return;
     }
+    case ShapePentagonalPrism:
+      detail::PrismFunctions(5, r, weights, derivatives);
+      return;
+    case ShapeHexagonalPrism:
+      detail::PrismFunctions(6, r, weights, derivatives);
+      return;
     default: // tetrahedron: barycentric
     {
       weights[0] = 1.0 - x - y - z;
@@ -398,6 +488,13 @@ inline void ShapeCorner(int shape, int k, double r[3])
   static const double pyramid[5][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 1, 1, 0 }, { 0, 1, 0 },
     { 0.5, 0.5, 1 } };
   static const double tetra[4][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
+  if (shape == ShapePentagonalPrism || shape == ShapeHexagonalPrism)
+  {
+    const int n = shape == ShapePentagonalPrism ? 5 : 6;
+    detail::PolygonVertex(n, k % n, r);
+    r[2] = k < n ? 0.0 : 1.0;
+    return;
+  }
   const double* c = shape == ShapeHexahedron ? hexahedron[k]
     : shape == ShapeVoxel                    ? voxel[k]
     : shape == ShapeWedge                    ? wedge[k]
@@ -481,12 +578,35 @@ inline void ShapeCenter(int shape, double r[3])
 }
 
 /// Moves parametric point r into the shape's domain (the nearest point for boxes, a
-/// projection for the wedge's and tetrahedron's triangles).
+/// projection for the wedge's and tetrahedron's triangles, towards the centre for a prism's
+/// polygon).
 inline void ClampToShape(int shape, double r[3])
 {
   for (int k = 0; k < 3; ++k)
   {
     r[k] = r[k] < 0.0 ? 0.0 : (r[k] > 1.0 ? 1.0 : r[k]);
+  }
+  if (shape == ShapePentagonalPrism || shape == ShapeHexagonalPrism)
+  {
+    // The centre's edge areas are all positive; the point's negative ones say how far along
+    // the segment from the centre the polygon ends.
+    const int n = shape == ShapePentagonalPrism ? 5 : 6;
+    double keep = 1.0;
+    for (int k = 0; k < n; ++k)
+    {
+      double p[2], q[2];
+      detail::PolygonVertex(n, k, p);
+      detail::PolygonVertex(n, (k + 1) % n, q);
+      auto area = [&](double x, double y)
+      { return (p[0] - x) * (q[1] - y) - (q[0] - x) * (p[1] - y); };
+      const double inside = area(0.5, 0.5), here = area(r[0], r[1]);
+      if (here < 0.0)
+      {
+        keep = std::fmin(keep, inside / (inside - here));
+      }
+    }
+    r[0] = 0.5 + keep * (r[0] - 0.5);
+    r[1] = 0.5 + keep * (r[1] - 0.5);
   }
   if (shape == ShapeWedge && r[0] + r[1] > 1.0)
   {

@@ -25,18 +25,19 @@ void SortFew(std::int64_t* v, int n)
   }
 }
 
-// A merged face: up to 4 distinct corner ids in the face's cyclic order.
+// A merged face: up to MaxFaceSize distinct corner ids in the face's cyclic order.
 struct Face
 {
   int Size = 0;
-  std::int64_t Ids[4] = { 0, 0, 0, 0 };
+  std::int64_t Ids[MaxFaceSize] = {};
 
   // The ids in increasing order, -1 after them: the face's corner set, as a key.
-  std::array<std::int64_t, 4> Sorted() const
+  std::array<std::int64_t, MaxFaceSize> Sorted() const
   {
-    std::array<std::int64_t, 4> s = { -1, -1, -1, -1 };
-    std::copy(this->Ids, this->Ids + std::min(this->Size, 4), s.begin());
-    SortFew(s.data(), std::min(this->Size, 4));
+    std::array<std::int64_t, MaxFaceSize> s;
+    s.fill(-1);
+    std::copy(this->Ids, this->Ids + std::min(this->Size, MaxFaceSize), s.begin());
+    SortFew(s.data(), std::min(this->Size, MaxFaceSize));
     return s;
   }
   bool Has(std::int64_t id) const
@@ -75,9 +76,9 @@ Face Merge(const std::int64_t* cell, const int* local, int size)
   {
     --f.Size;
   }
-  const std::array<std::int64_t, 4> s = f.Sorted();
+  const std::array<std::int64_t, MaxFaceSize> s = f.Sorted();
   bool repeats = false;
-  for (int k = 1; k < f.Size && k < 4; ++k)
+  for (int k = 1; k < f.Size && k < MaxFaceSize; ++k)
   {
     repeats = repeats || s[k] == s[k - 1];
   }
@@ -110,7 +111,7 @@ bool HasRepeatedPoints(const std::int64_t* ids, int n)
   return false;
 }
 
-int CollapseCell(int shape, const std::int64_t* in, std::int64_t out[8])
+int CollapseCell(int shape, const std::int64_t* in, std::int64_t out[MaxCellPoints])
 {
   const ShapeFaces* table = GetShapeFaces(shape);
   if (!table)
@@ -123,7 +124,7 @@ int CollapseCell(int shape, const std::int64_t* in, std::int64_t out[8])
     std::copy(in, in + n, out);
     return shape;
   }
-  std::int64_t distinct[8];
+  std::int64_t distinct[MaxCellPoints];
   std::copy(in, in + n, distinct);
   SortFew(distinct, n);
   const int points = static_cast<int>(std::unique(distinct, distinct + n) - distinct);
@@ -131,7 +132,7 @@ int CollapseCell(int shape, const std::int64_t* in, std::int64_t out[8])
   {
     return CollapsedFlat;
   }
-  Face faces[6];
+  Face faces[MaxCellFaces];
   int count = 0;
   for (int f = 0; f < table->Faces; ++f)
   {
@@ -154,10 +155,10 @@ int CollapseCell(int shape, const std::int64_t* in, std::int64_t out[8])
   {
     return CollapsedFlat;
   }
-  int triangles = 0, quads = 0;
+  int triangles = 0, quads = 0, polygons = 0;
   for (int f = 0; f < count; ++f)
   {
-    (faces[f].Size == 3 ? triangles : quads) += 1;
+    (faces[f].Size == 3 ? triangles : (faces[f].Size == 4 ? quads : polygons)) += 1;
   }
   if (points == 4 && triangles == 4 && quads == 0)
   {
@@ -180,47 +181,72 @@ int CollapseCell(int shape, const std::int64_t* in, std::int64_t out[8])
     out[4] = apex;
     return ShapePyramid;
   }
-  if (points == 6 && triangles == 2 && quads == 3)
+  // Prisms: two disjoint n-gons (the ends) joined by n quads; for n = 4 every face is a quad,
+  // and the ends are the first one and the one it shares no corner with.
+  int sides = 0;
+  if (points == 6 && triangles == 2 && quads == 3 && polygons == 0)
   {
-    const Face* ends[2];
-    int e = 0;
-    for (int f = 0; f < count; ++f)
-    {
-      if (faces[f].Size == 3)
-      {
-        ends[e++] = &faces[f];
-      }
-    }
-    for (int k = 0; k < 3; ++k)
-    {
-      if (ends[1]->Has(ends[0]->Ids[k]))
-      {
-        return 0; // the triangles touch: no prism between them
-      }
-    }
-    // Each corner of one triangle is joined to its partner in the other by a quad's edge.
-    for (int k = 0; k < 3; ++k)
-    {
-      const std::int64_t a = ends[0]->Ids[k];
-      out[k] = a;
-      bool joined = false;
-      for (int j = 0; j < 3 && !joined; ++j)
-      {
-        const std::int64_t b = ends[1]->Ids[j];
-        for (int f = 0; f < count && !joined; ++f)
-        {
-          joined = faces[f].Size == 4 && faces[f].HasEdge(a, b);
-        }
-        out[k + 3] = b;
-      }
-      if (!joined)
-      {
-        return 0;
-      }
-    }
-    return ShapeWedge;
+    sides = 3;
   }
-  return 0;
+  else if (points == 8 && triangles == 0 && quads == 6 && polygons == 0)
+  {
+    sides = 4;
+  }
+  else if (points == 10 && triangles == 0 && quads == 5 && polygons == 2)
+  {
+    sides = 5;
+  }
+  if (sides == 0)
+  {
+    return 0;
+  }
+  const Face* ends[2] = { nullptr, nullptr };
+  for (int f = 0; f < count && !ends[1]; ++f)
+  {
+    if (faces[f].Size != sides)
+    {
+      continue;
+    }
+    bool disjoint = true;
+    for (int k = 0; ends[0] && k < sides; ++k)
+    {
+      disjoint = disjoint && !faces[f].Has(ends[0]->Ids[k]);
+    }
+    if (!ends[0])
+    {
+      ends[0] = &faces[f];
+    }
+    else if (disjoint)
+    {
+      ends[1] = &faces[f];
+    }
+  }
+  if (!ends[1])
+  {
+    return 0; // the ends touch: no prism between them
+  }
+  // Each corner of one end is joined to its partner in the other by a side quad's edge.
+  for (int k = 0; k < sides; ++k)
+  {
+    const std::int64_t a = ends[0]->Ids[k];
+    out[k] = a;
+    bool joined = false;
+    for (int j = 0; j < sides && !joined; ++j)
+    {
+      const std::int64_t b = ends[1]->Ids[j];
+      for (int f = 0; f < count && !joined; ++f)
+      {
+        joined = faces[f].Size == 4 && &faces[f] != ends[0] && &faces[f] != ends[1] &&
+          faces[f].HasEdge(a, b);
+      }
+      out[k + sides] = b;
+    }
+    if (!joined)
+    {
+      return 0;
+    }
+  }
+  return sides == 3 ? ShapeWedge : (sides == 4 ? ShapeHexahedron : ShapePentagonalPrism);
 }
 
 } // namespace meray

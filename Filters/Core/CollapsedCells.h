@@ -10,7 +10,8 @@
  * corners, or folded onto itself, has no area and goes), faces that cancel in pairs (the same
  * corners: nothing between them) go too, and what is left is matched against the linear cells
  * by its faces: one quadrilateral and four triangles around an apex make a pyramid, two
- * disjoint triangles joined by three quadrilaterals a wedge, four triangles a tetrahedron. The
+ * disjoint triangles joined by three quadrilaterals a wedge (two quadrilaterals or pentagons
+ * joined by four or five a hexahedron or a pentagonal prism), four triangles a tetrahedron. The
  * result depends on the ids alone, so a collapsed cell and its neighbours agree on every face.
  */
 #ifndef meray_CollapsedCells_h
@@ -30,7 +31,7 @@ constexpr int CollapsedFlat = -1;
  * its corners in that shape's VTK order in `out` (`in` unchanged when no id repeats);
  * CollapsedFlat; or 0 when the repeated ids make a polyhedron that is none of the linear cells.
  */
-int CollapseCell(int shape, const std::int64_t* in, std::int64_t out[8]);
+int CollapseCell(int shape, const std::int64_t* in, std::int64_t out[12]); // 12: MaxCellPoints
 
 /// Whether some corner id of the cell repeats (the cheap test before CollapseCell).
 bool HasRepeatedPoints(const std::int64_t* ids, int n);

@@ -149,7 +149,7 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
         {
           int ahead = 0;
           bool onSurface = false;
-          for (int t = 0; t < 2 * faces.Faces && !onSurface; ++t)
+          for (int t = 0; t < TriangleSlots(faces) && !onSurface; ++t)
           {
             std::int64_t ids[3];
             if (!detail::CellTriangleIds(ctx, c, t, ids))

@@ -37,7 +37,8 @@ void Renderer::FaceCache::Build(const UnstructuredMesh* mesh, int threads)
     return;
   }
   // At most 4 triangles per tetrahedron, 12 per other cell: 63 * 4 and 15 * 12 fit a byte.
-  this->BlockShift = mesh->IsTetrahedral() ? 6 : 4;
+  // Offsets within a block fit a byte: 15 cells of 16 triangles, or 7 hexagonal prisms of 20.
+  this->BlockShift = mesh->IsTetrahedral() ? 6 : (mesh->GetKeyStride() == NarrowKeyStride ? 4 : 3);
   this->BlockBase.assign(((nCells - 1) >> this->BlockShift) + 1, 0);
   this->BlockOffset.resize(nCells);
   std::int64_t count = 0;
@@ -83,14 +84,17 @@ bool Renderer::FaceCache::UpdateForView(const detail::Context& ctx, const View& 
       for (std::int64_t c = begin; c < end; ++c)
       {
         const ShapeFaces& faces = *GetShapeFaces(ctx.Shape(c));
-        std::int64_t slot = this->FaceBase(c);
-        for (int t = 0; t < 2 * faces.Faces; ++t)
+        // Slots run over the owned faces' triangles in face and part order (Slot).
+        for (int t = 0; t < TriangleSlots(faces); ++t)
         {
+          int f, part;
           std::int64_t ids[3];
-          if (!this->Owns(c, t >> 1) || !detail::CellTriangleIds(ctx, c, t, ids))
+          if (!SlotTriangle(faces, t, f, part) || !this->Owns(c, f) ||
+            !detail::CellTriangleIds(ctx, c, t, ids))
           {
             continue;
           }
+          const std::int64_t slot = this->FaceBase(c) + this->OwnedBefore(c, f) + part;
           Component* record = this->Find(slot);
           if (record &&
             record[0].load(std::memory_order_relaxed) == record[0].load(std::memory_order_relaxed))
@@ -98,7 +102,6 @@ bool Renderer::FaceCache::UpdateForView(const detail::Context& ctx, const View& 
             detail::FaceRecord values;
             Store(record, detail::ComputeFaceRecord(ctx, ids, values), values);
           }
-          ++slot;
         }
       }
     });

@@ -45,7 +45,7 @@ FaceState ComputeFaceRecord(const Context& ctx, const std::int64_t ids[3], FaceR
 } // namespace detail
 
 // ME face cache: a triangle is numbered by its owner (the lower id of its two cells, or its
-// only cell), through a prefix count of owned triangles (a quad owns two): an int64 per block
+// only cell), through a prefix count of owned triangles (an n-gon owns n - 2): an int64 per block
 // of cells plus a byte per cell within its block. Records live in chunks allocated the first
 // time a triangle of the chunk is needed, each component an atomic double: NaN = not
 // computed, +inf in G[0] = degenerate (use the barycentric weights), finite = ready. A record
@@ -58,7 +58,7 @@ struct Renderer::FaceCache
   using Component = std::atomic<double>;
 
   const UnstructuredMesh* Mesh = nullptr;
-  int BlockShift = 6;                    // 64 cells per block for tetrahedra, 16 otherwise:
+  int BlockShift = 6;                    // 64 cells per block for tetrahedra, 16 or 8 otherwise:
   std::vector<std::int64_t> BlockBase;   // owned triangles before the block
   std::vector<std::uint8_t> BlockOffset; // ... and before the cell within its block (< 256)
   // Tetrahedral meshes (ids below 2^31): per cell its four point ids and its four face
@@ -104,7 +104,7 @@ struct Renderer::FaceCache
     std::int64_t count = 0;
     for (int f = 0; f < face; ++f)
     {
-      count += this->Owns(cell, f) ? (faces.Size[f] == 4 ? 2 : 1) : 0;
+      count += this->Owns(cell, f) ? faces.Size[f] - 2 : 0;
     }
     return count;
   }

@@ -10,10 +10,10 @@ namespace detail
 bool MakeFrontFace(
   const Context& ctx, const View& view, std::int32_t cellFace, bool bounded, FrontFace& ff)
 {
-  const std::int64_t cell = cellFace / KeyStride;
+  const std::int64_t cell = cellFace / ctx.KeyStride;
   std::int64_t ids[3];
   int inner;
-  if (!CellTriangleIds(ctx, cell, cellFace % KeyStride, ids, &inner))
+  if (!CellTriangleIds(ctx, cell, cellFace % ctx.KeyStride, ids, &inner))
   {
     return false;
   }

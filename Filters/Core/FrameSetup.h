@@ -38,7 +38,7 @@ struct Entry
   std::int32_t Pixel;
   std::int32_t Sigma;
   double T, S;
-  std::int64_t CellFace; // cell * KeyStride + triangle
+  std::int64_t CellFace; // cell * Context::KeyStride + triangle slot
 };
 
 // Tests the ray against boundary face `ff`; on an entering crossing fills `entry`.
@@ -49,11 +49,12 @@ bool EntryTest(const Context& ctx, const Ray& ray, const FrontFace& ff, Entry& e
   std::int64_t ids[3];
   if (ctx.Tetrahedral)
   {
-    const std::int64_t* cp = ctx.Connectivity + 4 * (ff.CellFace / KeyStride);
-    const int* face = TetFaceVertices[(ff.CellFace % KeyStride) >> 1];
+    // Tetrahedral meshes have the narrow stride: a shift and a mask.
+    const std::int64_t* cp = ctx.Connectivity + 4 * (ff.CellFace / NarrowKeyStride);
+    const int* face = TetFaceVertices[(ff.CellFace % NarrowKeyStride) >> 1];
     ids[0] = cp[face[0]], ids[1] = cp[face[1]], ids[2] = cp[face[2]];
   }
-  else if (!CellTriangleIds(ctx, ff.CellFace / KeyStride, ff.CellFace % KeyStride, ids))
+  else if (!CellTriangleIds(ctx, ff.CellFace / ctx.KeyStride, ff.CellFace % ctx.KeyStride, ids))
   {
     return false;
   }

@@ -73,7 +73,7 @@ bool PixelRange(double xmin, double xmax, double x0, double dx, double offset, i
 // cross it.
 bool Project(const Context& ctx, const View& view, std::int32_t key, ProjectedTriangle& tri)
 {
-  if (!CellTriangleIds(ctx, key / KeyStride, key % KeyStride, tri.Ids))
+  if (!CellTriangleIds(ctx, key / ctx.KeyStride, key % ctx.KeyStride, tri.Ids))
   {
     return false;
   }

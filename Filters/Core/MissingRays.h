@@ -36,7 +36,7 @@ namespace detail
 struct Context;
 
 /// Pixels with walked[pixel] == 0 (row-major, Width x Height) whose ray crosses one of the
-/// boundary triangles `faces` (cell * KeyStride + triangle) in front of the eye and before
+/// boundary triangles `faces` (cell * the mesh's key stride + triangle slot) in front of the eye and before
 /// its depth limit (`depthLimit`: per pixel, or null).
 std::uint64_t CountMissingRays(const Context& ctx, const View& view,
   const std::vector<std::int32_t>& faces, const std::uint8_t* walked, const double* depthLimit,

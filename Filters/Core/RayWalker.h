@@ -425,8 +425,8 @@ public:
 
   bool Start(const Entry& e, Walk& w)
   {
-    w.Cell = e.CellFace / KeyStride;
-    const int t = static_cast<int>(e.CellFace % KeyStride);
+    w.Cell = e.CellFace / this->Ctx.KeyStride;
+    const int t = static_cast<int>(e.CellFace % this->Ctx.KeyStride);
     if (!CellTriangleIds(this->Ctx, w.Cell, t, w.Ids))
     {
       return false;
@@ -475,7 +475,7 @@ public:
     // it) nearest to it; the line's crossings alternate, so it exists when the eye is inside.
     const int entering = shape == ShapeTetra ? 0 : EnteringSign(this->Ctx, cell);
     double nearest = -Infinity;
-    for (int t = 0; t < 2 * faces.Faces && (!found || shape != ShapeTetra); ++t)
+    for (int t = 0; t < TriangleSlots(faces) && (!found || shape != ShapeTetra); ++t)
     {
       std::int64_t ids[3];
       int inner;

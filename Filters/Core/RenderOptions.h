@@ -80,7 +80,7 @@ struct RenderOptions
   /// triangles and exact side tests at the unwalked pixels near the silhouette (about 1 % of
   /// a frame, measured on 135k and 1.08 M tetrahedra).
   bool CountMissingRays = true;
-  /// Testing only: boundary triangles (cell * KeyStride + triangle) for which this returns
+  /// Testing only: boundary triangles (cell * the mesh's key stride + triangle slot) for which this returns
   /// true get no entries, so that tests can show rays vanishing and the missing-ray count
   /// seeing them. Empty in every real use.
   std::function<bool(std::int32_t)> DropEntryFaceForTesting;

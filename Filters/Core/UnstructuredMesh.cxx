@@ -105,6 +105,10 @@ const char* ShapeName(int shape)
       return "wedge";
     case ShapePyramid:
       return "pyramid";
+    case ShapePentagonalPrism:
+      return "pentagonal prism";
+    case ShapeHexagonalPrism:
+      return "hexagonal prism";
     default:
       return "cell";
   }
@@ -145,7 +149,8 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   this->BoundaryFaces.clear();
   this->UseSetOffsets.clear();
   this->UseSetCells.clear();
-  std::fill(this->ShapeCounts, this->ShapeCounts + 5, 0);
+  std::fill(this->ShapeCounts, this->ShapeCounts + NumberOfShapes, 0);
+  this->KeyStride = NarrowKeyStride;
   const std::int64_t nCells = this->NumberOfCells;
   const std::int64_t nPoints = this->NumberOfPoints;
   if (nCells <= 0 || this->Connectivity == nullptr)
@@ -153,13 +158,6 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     this->ErrorMessage = "the grid has no 3D cells";
     return false;
   }
-  // Neighbour ids are 32-bit (half the memory of VTK ids); face keys cell * 16 + triangle too.
-  if (nCells > std::numeric_limits<std::int32_t>::max() / KeyStride)
-  {
-    this->ErrorMessage = "too many cells for 32-bit face keys";
-    return false;
-  }
-
   if (this->Offsets && this->Offsets[0] != 0)
   {
     this->ErrorMessage = "cell offsets must start at 0";
@@ -174,12 +172,12 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   { return this->Shapes ? static_cast<int>(this->Shapes[c]) : static_cast<int>(ShapeTetra); };
   auto badShape = [&](std::int64_t c, const ShapeFaces* faces)
   { return !faces || (this->Offsets && this->Offsets[c + 1] - this->Offsets[c] != faces->Points); };
-  std::vector<std::int64_t> blockCounts(5 * static_cast<std::size_t>(threads), 0);
+  std::vector<std::int64_t> blockCounts(NumberOfShapes * static_cast<std::size_t>(threads), 0);
   std::vector<char> blockBad(threads, 0);
   ParallelForBlocks(nCells, threads,
     [&](std::int64_t begin, std::int64_t end, int thread)
     {
-      std::int64_t* counts = blockCounts.data() + 5 * thread;
+      std::int64_t* counts = blockCounts.data() + NumberOfShapes * thread;
       for (std::int64_t c = begin; c < end; ++c)
       {
         const int shape = shapeOf(c);
@@ -220,10 +218,18 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   }
   for (int t = 0; t < threads; ++t)
   {
-    for (int k = 0; k < 5; ++k)
+    for (int k = 0; k < NumberOfShapes; ++k)
     {
-      this->ShapeCounts[k] += blockCounts[5 * t + k];
+      this->ShapeCounts[k] += blockCounts[NumberOfShapes * t + k];
     }
+  }
+  // Neighbour ids are 32-bit (half the memory of VTK ids); face keys cell * stride + slot too.
+  this->KeyStride =
+    this->ShapeCounts[ShapeHexagonalPrism - ShapeTetra] > 0 ? WideKeyStride : NarrowKeyStride;
+  if (nCells > std::numeric_limits<std::int32_t>::max() / this->KeyStride)
+  {
+    this->ErrorMessage = "too many cells for 32-bit face keys";
+    return false;
   }
   this->Uniform = this->ShapeCounts[this->UniformShape - ShapeTetra] == nCells;
   if (!this->Uniform && !this->Offsets)
@@ -381,7 +387,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
       for (int f = 0; f < faces.Faces; ++f)
       {
         const int n = faces.Size[f];
-        std::int64_t ids[4];
+        std::int64_t ids[MaxFaceSize];
         std::int64_t scan = -1;
         for (int k = 0; k < n; ++k)
         {
@@ -422,7 +428,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
         }
         if (found > 1 && nonManifold[thread] < 0)
         {
-          nonManifold[thread] = c * KeyStride + f;
+          nonManifold[thread] = c * MaxCellFaces + f;
         }
       }
     }
@@ -545,8 +551,8 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   {
     if (bad >= 0)
     {
-      const std::int64_t cell = bad / KeyStride;
-      const int f = static_cast<int>(bad % KeyStride);
+      const std::int64_t cell = bad / MaxCellFaces;
+      const int f = static_cast<int>(bad % MaxCellFaces);
       const std::int64_t* p = this->GetCellPoints(cell);
       const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(cell));
       std::ostringstream msg;
@@ -571,15 +577,12 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
       {
         const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
         const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
-        for (int f = 0; f < faces.Faces; ++f)
+        for (int t = 0; t < TriangleSlots(faces); ++t)
         {
-          if (n[f] < 0)
+          int f, part;
+          if (SlotTriangle(faces, t, f, part) && n[f] < 0)
           {
-            boundary[thread].push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f));
-            if (faces.Size[f] == 4)
-            {
-              boundary[thread].push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f + 1));
-            }
+            boundary[thread].push_back(static_cast<std::int32_t>(c * this->KeyStride + t));
           }
         }
       }

@@ -138,8 +138,11 @@ public:
   /// The face of `neighbor` shared with `cell`, or -1.
   int FindSharedFace(std::int64_t cell, std::int64_t neighbor) const;
 
-  /// Boundary triangles as cell * KeyStride + 2 * face + half, in increasing order.
+  /// Boundary triangles as cell * GetKeyStride() + triangle slot (CellShapes.h), in increasing
+  /// order.
   const std::vector<std::int32_t>& GetBoundaryFaces() const { return this->BoundaryFaces; }
+  /// The stride of face keys: WideKeyStride when the mesh has hexagonal prisms.
+  int GetKeyStride() const { return this->KeyStride; }
 
   /// Use-sets (only while kept): cells incident on `point` are
   /// UseSetCells[UseSetOffsets[point] .. UseSetOffsets[point + 1]).
@@ -180,7 +183,8 @@ private:
   int UniformShape = ShapeTetra;
   int UniformPoints = 4;
   int UniformFaces = 4;
-  std::int64_t ShapeCounts[5] = { 0, 0, 0, 0, 0 };
+  std::int64_t ShapeCounts[NumberOfShapes] = {};
+  int KeyStride = NarrowKeyStride;
   // Build() fills Neighbors (one int32 per face slot), then packs them and releases it.
   std::vector<std::int32_t> Neighbors;
   HugePageVector<std::uint8_t> Packed;

@@ -95,6 +95,7 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
   std::vector<std::vector<std::int32_t>> perThread(threads);
   const std::uint64_t* mask = v.Mask.data();
   detail::Context visibleCtx = ctx;
+  const std::int64_t stride = ctx.KeyStride;
   visibleCtx.Visible = mask;
   ParallelForBlocks(nCells, threads,
     [&](std::int64_t begin, std::int64_t end, int thread)
@@ -107,16 +108,17 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
           continue;
         }
         const ShapeFaces& shape = *GetShapeFaces(ctx.Shape(c));
-        for (int f = 0; f < shape.Faces; ++f)
+        for (int t = 0; t < TriangleSlots(shape); ++t)
         {
+          int f, part;
+          if (!SlotTriangle(shape, t, f, part))
+          {
+            continue;
+          }
           const std::int64_t n = ctx.Neighbor(c, f);
           if (n < 0 || !visibleCtx.IsVisible(n))
           {
-            faces.push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f));
-            if (shape.Size[f] == 4)
-            {
-              faces.push_back(static_cast<std::int32_t>(c * KeyStride + 2 * f + 1));
-            }
+            faces.push_back(static_cast<std::int32_t>(c * stride + t));
           }
         }
       }

@@ -31,7 +31,7 @@ struct Walk
   double NextValues[3];
   int NextSigma;        // crossing sign of NextIds (differs from Sigma only after non-tetrahedra)
   int ExitFace;         // local index of the exit face in Cell
-  int ExitHalf;         // which triangle of a quadrilateral exit face
+  int ExitHalf;         // which triangle (part, CellShapes.h) of a polygonal exit face
   ScalarSample Sample0; // transfer function at the current position
   double R[3];          // native interpolation: parametric point at T0, if RValid
   bool RValid;

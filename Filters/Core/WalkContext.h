@@ -48,6 +48,7 @@ struct Context
   int NeighborWidth = 0, NeighborShift = 0;
   std::int32_t NeighborEscape = 0;
   std::int64_t NumberOfCells = 0;
+  int KeyStride = NarrowKeyStride; // of face keys (UnstructuredMesh::GetKeyStride)
   // A point's view-frame coordinates at ViewPoints + ViewStride * id, its scalar at ScalarsF[id]
   // or ScalarsD[ScalarStride * id]: 3 and 1 in the plain arrays; ME's point records hold both,
   // 4 doubles a point, so that a scalar step reads the lines the lanes just read.
@@ -171,6 +172,7 @@ public:
   {
     Context& c = this->Ctx;
     c.Mesh = &mesh;
+    c.KeyStride = mesh.GetKeyStride();
     c.Connectivity = mesh.GetConnectivity();
     c.PackedNeighbors = mesh.GetPackedNeighbors();
     c.NeighborWidth = mesh.GetPackedNeighborWidth();
@@ -231,7 +233,7 @@ private:
   Context Ctx;
 };
 
-// Global point ids of triangle t (2 * face + half) of `cell`, in the face's orientation, and
+// Global point ids of the triangle in slot t of `cell`, in the face's orientation, and
 // the local index of a cell vertex off the face on the cell's inner side (for tetrahedra the
 // opposite vertex): the sign a ray must cross the triangle with to enter the cell is the
 // orientation of (triangle, that vertex). Returns false for a triangle the cell does not have.
@@ -253,8 +255,8 @@ inline bool CellTriangleIds(
     return (t & 1) == 0 && f < 4;
   }
   const ShapeFaces& faces = *GetShapeFaces(shape);
-  int v[3];
-  if (!GetCellTriangle(faces, cp, t, v))
+  int v[3], f, part;
+  if (!SlotTriangle(faces, t, f, part) || !GetCellTriangle(faces, cp, t, v))
   {
     return false;
   }
@@ -268,7 +270,6 @@ inline bool CellTriangleIds(
   }
   // The vertex off the face farthest from the triangle's plane (by the rounded volume; its
   // exact sign is taken by the caller): robust for warped faces of convex cells.
-  const int f = t >> 1;
   const double* a = ctx.ViewPoint(ids[0]);
   const double* b = ctx.ViewPoint(ids[1]);
   const double* c = ctx.ViewPoint(ids[2]);

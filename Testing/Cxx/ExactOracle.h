@@ -288,7 +288,7 @@ private:
   {
     const double* p = &this->P[3 * ids[0]];
     NT sum = 0;
-    for (int t = 0; t < 2 * faces.Faces; ++t)
+    for (int t = 0; t < meray::TriangleSlots(faces); ++t)
     {
       int v[3];
       if (!meray::GetCellTriangle(faces, ids, t, v))
@@ -348,7 +348,7 @@ private:
       {
         continue;
       }
-      for (int t = 0; t < 2 * faces.Faces; ++t)
+      for (int t = 0; t < meray::TriangleSlots(faces); ++t)
       {
         int v[3];
         if (!meray::GetCellTriangle(faces, ids, t, v))

@@ -242,7 +242,7 @@ public:
     this->HasBoundaryFace.assign(this->Mesh.GetNumberOfCells(), false);
     for (std::int32_t cf : this->Mesh.GetBoundaryFaces())
     {
-      this->HasBoundaryFace[cf / meray::KeyStride] = true;
+      this->HasBoundaryFace[cf / this->Mesh.GetKeyStride()] = true;
     }
   }
   Judge(const Judge&) = delete;
@@ -255,9 +255,10 @@ public:
   {
     for (std::int32_t cf : this->Mesh.GetBoundaryFaces())
     {
-      const std::int64_t cell = cf / meray::KeyStride;
-      const int face = (cf % meray::KeyStride) >> 1;
+      const std::int64_t cell = cf / this->Mesh.GetKeyStride();
       const meray::ShapeFaces& faces = *meray::GetShapeFaces(this->Mesh.GetCellShape(cell));
+      int face, part;
+      meray::SlotTriangle(faces, static_cast<int>(cf % this->Mesh.GetKeyStride()), face, part);
       for (int k = 0; k < faces.Size[face]; ++k)
       {
         if (this->Mesh.GetCellPoints(cell)[faces.Vertex[face][k]] == p)

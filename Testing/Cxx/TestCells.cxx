@@ -220,11 +220,15 @@ void test01_face_tables()
 {
   // Every shape's triangulated surface is closed and consistently oriented for any global ids
   // (each directed edge once, its reverse once), and encloses the cell's volume.
-  const int shapes[5] = { ShapeTetra, ShapeVoxel, ShapeHexahedron, ShapeWedge, ShapePyramid };
-  const double volumes[5] = { 1.0 / 6.0, 1.0, 1.0, 0.5, 1.0 / 3.0 };
+  const int shapes[7] = { ShapeTetra, ShapeVoxel, ShapeHexahedron, ShapeWedge, ShapePyramid,
+    ShapePentagonalPrism, ShapeHexagonalPrism };
+  // The prisms stand on regular polygons of circumradius 1/2 (VTK's parametric cells).
+  const double pi = 3.14159265358979323846;
+  const double volumes[7] = { 1.0 / 6.0, 1.0, 1.0, 0.5, 1.0 / 3.0,
+    2.5 * 0.25 * std::sin(2.0 * pi / 5.0), 1.5 * std::sqrt(3.0) * 0.25 };
   const double identity[12] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0 };
   std::mt19937 rng(7);
-  for (int s = 0; s < 5; ++s)
+  for (int s = 0; s < 7; ++s)
   {
     const ShapeFaces& faces = *GetShapeFaces(shapes[s]);
     const CellMesh cell = SingleCell(shapes[s], identity);
@@ -260,21 +264,25 @@ void test01_face_tables()
       }
       MERAY_CHECK(closed);
       MERAY_CHECK_CLOSE(std::fabs(volume), volumes[s], 1e-14);
-      // Triangle numbering does not depend on the face orientation: the reversed quad gives
-      // the same vertex sets for halves 0 and 1.
+      // Triangle numbering does not depend on the face orientation: the reversed polygon
+      // gives the same vertex sets for every part.
       for (int f = 0; f < faces.Faces; ++f)
       {
-        if (faces.Size[f] != 4)
+        const int n = faces.Size[f];
+        if (n < 4)
         {
           continue;
         }
-        const int reversed[4] = { faces.Vertex[f][3], faces.Vertex[f][2], faces.Vertex[f][1],
-          faces.Vertex[f][0] };
-        for (int half = 0; half < 2; ++half)
+        int reversed[MaxFaceSize];
+        for (int k = 0; k < n; ++k)
+        {
+          reversed[k] = faces.Vertex[f][n - 1 - k];
+        }
+        for (int part = 0; part < n - 2; ++part)
         {
           int a[3], b[3];
-          QuadTriangle(faces.Vertex[f], ids.data(), half, a);
-          QuadTriangle(reversed, ids.data(), half, b);
+          PolygonTriangle(faces.Vertex[f], n, ids.data(), part, a);
+          PolygonTriangle(reversed, n, ids.data(), part, b);
           std::sort(a, a + 3);
           std::sort(b, b + 3);
           MERAY_CHECK(std::equal(a, a + 3, b));
@@ -288,14 +296,15 @@ void test02_single_cells()
 {
   // Exact chords through one cell of each shape (planar faces, after an affine map with a
   // negative determinant too: inverted orientation), parallel and perspective, ME and EME.
-  const int shapes[5] = { ShapeTetra, ShapeVoxel, ShapeHexahedron, ShapeWedge, ShapePyramid };
+  const int shapes[7] = { ShapeTetra, ShapeVoxel, ShapeHexahedron, ShapeWedge, ShapePyramid,
+    ShapePentagonalPrism, ShapeHexagonalPrism };
   const double maps[2][12] = { { 1.3, 0.2, 0.1, 0.3, -0.1, 0.9, 0.3, -0.2, 0.2, 0.1, 1.1, 0.5 },
     { 0.9, 0.1, 0.0, 0.1, 0.2, -1.2, 0.1, 0.4, 0.1, 0.3, 0.8, -0.3 } };
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-0.2, 1.6);
   int rays = 0, hits = 0;
   double worst = 0.0;
-  for (int s = 0; s < 5; ++s)
+  for (int s = 0; s < 7; ++s)
   {
     for (const auto& map : maps)
     {
@@ -939,10 +948,10 @@ void test09_tetgen_beside_hexahedra()
   int inside = 0;
   for (std::int32_t key : cr.Mesh.GetBoundaryFaces())
   {
-    const std::int64_t cell = key / KeyStride;
+    const std::int64_t cell = key / cr.Mesh.GetKeyStride();
     int v[3];
-    GetCellTriangle(
-      *GetShapeFaces(cr.Mesh.GetCellShape(cell)), cr.Mesh.GetCellPoints(cell), key % KeyStride, v);
+    GetCellTriangle(*GetShapeFaces(cr.Mesh.GetCellShape(cell)), cr.Mesh.GetCellPoints(cell),
+      key % cr.Mesh.GetKeyStride(), v);
     bool onBox = false;
     for (int a = 0; a < 3 && !onBox; ++a)
     {

@@ -143,7 +143,8 @@ def _add_render_parser(commands):
         "render",
         help="render a grid to a PNG or PPM (bundled combustion chamber by default)",
         description="Render an unstructured grid of linear 3D cells (tetrahedra, hexahedra,\n"
-        "voxels, wedges, pyramids, mixed) with vtkMERayVolumeMapper into a PNG or PPM, with no\n"
+        "voxels, wedges, pyramids, prisms, mixed) with vtkMERayVolumeMapper into a PNG or PPM, "
+        "with no\n"
         "window and no X server, and report the render time, the rays cast and the memory used.\n"
         "Without FILE it renders the bundled combustion chamber (Density, 215,040 tetrahedra,\n"
         "or 43,008 hexahedra with --hexahedra); FILE with --q Q_FILE is a PLOT3D pair.",
@@ -647,7 +648,8 @@ def _cell_type_summary(grid):
     return summary
 
 
-LINEAR_3D = ("tetra", "voxel", "hexahedron", "wedge", "pyramid")
+LINEAR_3D = ("tetra", "voxel", "hexahedron", "wedge", "pyramid", "pentagonalprism",
+             "hexagonalprism")
 
 
 def _check_cells(grid, source, tetrahedralize):
@@ -674,8 +676,9 @@ def _check_cells(grid, source, tetrahedralize):
         listed = ", ".join(f"{name}: {n:,}" for name, n in others.items())
         raise CLIError(
             f"{source}: {sum(others.values()):,} of {grid.GetNumberOfCells():,} cells are not "
-            f"linear 3D cells ({listed}); meray renders tetrahedra, hexahedra, voxels, wedges "
-            "and pyramids, and the quadratic cells of 10, 12, 13, 15, 18, 20 and 27 nodes: "
+            f"linear 3D cells ({listed}); meray renders tetrahedra, hexahedra, voxels, wedges, "
+            "pyramids and pentagonal and hexagonal prisms, and the quadratic cells of 10, 12, "
+            "13, 15, 18, 20 and 27 nodes: "
             "re-run with --tetrahedralize"
         )
     if not any(name in LINEAR_3D or name in _quadratic_names() for name in summary):
@@ -741,7 +744,8 @@ def _dimension(cell_type):
 def _describe_cells(grid):
     summary = _cell_type_summary(grid)
     plural = {"tetra": "tetrahedra", "hexahedron": "hexahedra", "voxel": "voxels",
-              "wedge": "wedges", "pyramid": "pyramids"}
+              "wedge": "wedges", "pyramid": "pyramids",
+              "pentagonalprism": "pentagonal prisms", "hexagonalprism": "hexagonal prisms"}
     return ", ".join(f"{n:,} {plural.get(name, name + ' cells')}" for name, n in summary.items())
 
 

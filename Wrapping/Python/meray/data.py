@@ -445,6 +445,72 @@ def mixed_box(n=3, warp=0.3, seed=5):
     return grid
 
 
+def honeycomb(n=3, layers=2, warp=0.0, seed=3):
+    """A conforming mesh of pentagonal and hexagonal prisms and wedges: n x n hexagons of a
+    honeycomb (unit edges), every third one cut along a diagonal into a pentagon and a
+    triangle, extruded in ``layers`` unit layers along z. Points of the inner layers move by up
+    to ``warp`` along each axis (warped caps and sides, split by the smallest-id rule), and the
+    point ids are shuffled (seeded), so the fans of the faces start anywhere. Point scalars
+    ``s`` = x y + z and ``linear`` = x + 2 y + 3 z; cell scalar ``kind`` = the VTK cell type."""
+    import numpy as np
+    from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkIntArray, vtkPoints
+    from vtkmodules.vtkCommonDataModel import (
+        VTK_HEXAGONAL_PRISM, VTK_PENTAGONAL_PRISM, VTK_WEDGE)
+
+    rng = np.random.default_rng(seed)
+    corners, index = [], {}
+
+    def corner(x, y):
+        key = (round(x, 6), round(y, 6))
+        if key not in index:
+            index[key] = len(corners)
+            corners.append((x, y))
+        return index[key]
+
+    polygons = []
+    for i in range(n):
+        for j in range(n):
+            cx, cy = 1.5 * i, np.sqrt(3.0) * (j + 0.5 * (i % 2))
+            hexagon = [corner(cx + np.cos(a), cy + np.sin(a))
+                       for a in np.arange(6) * np.pi / 3.0]  # counter-clockwise
+            if (i + 2 * j) % 3 == 0:
+                polygons += [hexagon[:5], [hexagon[4], hexagon[5], hexagon[0]]]
+            else:
+                polygons.append(hexagon)
+    layer = len(corners)
+    xyz = np.array([(x, y, float(k)) for k in range(layers + 1) for x, y in corners])
+    inner = (xyz[:, 2] > 0) & (xyz[:, 2] < layers)
+    xyz[inner] += rng.uniform(-warp, warp, (int(inner.sum()), 3))
+    order = rng.permutation(len(xyz))  # new id of each point
+    points = np.empty_like(xyz)
+    points[order] = xyz
+    kinds = {3: VTK_WEDGE, 5: VTK_PENTAGONAL_PRISM, 6: VTK_HEXAGONAL_PRISM}
+    grid = vtkUnstructuredGrid()
+    pts = vtkPoints()
+    pts.SetDataTypeToDouble()
+    for p in points:
+        pts.InsertNextPoint(p)
+    grid.SetPoints(pts)
+    kind = vtkIntArray()
+    kind.SetName("kind")
+    for k in range(layers):
+        for polygon in polygons:
+            ids = [int(order[k * layer + v]) for v in polygon] + \
+                [int(order[(k + 1) * layer + v]) for v in polygon]
+            grid.InsertNextCell(kinds[len(polygon)], len(ids), ids)
+            kind.InsertNextValue(kinds[len(polygon)])
+    grid.GetCellData().AddArray(kind)
+    for name, values in (("s", points[:, 0] * points[:, 1] + points[:, 2]),
+                         ("linear", points[:, 0] + 2 * points[:, 1] + 3 * points[:, 2])):
+        array = vtkDoubleArray()
+        array.SetName(name)
+        for value in values:
+            array.InsertNextValue(float(value))
+        grid.GetPointData().AddArray(array)
+    grid.GetPointData().SetActiveScalars("s")
+    return grid
+
+
 def mixed_cells():
     """Data/mixed_cells.vtu: mixed_box(3, 0.3, 5) as saved by Data/make_mixed_cells.py."""
     return read_grid(os.path.join(data_dir(), "mixed_cells.vtu"))
