@@ -8,6 +8,7 @@
 set(meray_core_sources
   Core/BoxDepths.cxx
   Core/CollapsedCells.cxx
+  Core/Polyhedra.cxx
   Core/EyeLocation.cxx
   Core/ExactPredicates.cxx
   Core/FaceCache.cxx
@@ -30,6 +31,7 @@ set(meray_core_headers
   Core/CellExits.h
   Core/CellShapes.h
   Core/CollapsedCells.h
+  Core/Polyhedra.h
   Core/CompilerHints.h
   Core/ExactPredicates.h
   Core/FaceCache.h

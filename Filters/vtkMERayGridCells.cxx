@@ -7,6 +7,7 @@
 #include "CollapsedCells.h"
 #include "ExactPredicates.h"
 #include "Parallel.h"
+#include "Polyhedra.h"
 #include "QuadraticCells.h"
 #include "UnstructuredMesh.h"
 
@@ -18,6 +19,9 @@
 #include "vtkSetGet.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
+#include "vtkIdList.h"
+#include "vtkNew.h"
+#include "vtkPoints.h"
 
 #include <algorithm>
 #include <numeric>
@@ -113,6 +117,11 @@ bool CountCells(vtkUnstructuredGrid* input, const std::uint8_t* typeCodes, vtkId
     {
       continue;
     }
+    if (type == VTK_POLYHEDRON)
+    {
+      ++subdivided[type]; // into tetrahedra, as many as its faces' fans make (CopyCells)
+      continue;
+    }
     int count, nodes;
     if (meray::GetLinearPieces(type, count, nodes))
     {
@@ -145,7 +154,8 @@ bool CountCells(vtkUnstructuredGrid* input, const std::uint8_t* typeCodes, vtkId
     msg << "cell " << c << " is a " << vtkMERayGridAccess::CellClassName(type)
         << " (VTK cell type " << type
         << "); meray renders linear 3D cells (tetrahedra, hexahedra, voxels, wedges, "
-        << "pyramids) and the quadratic ones of 10, 12, 13, 15, 18, 20 and 27 nodes: "
+        << "pyramids, pentagonal and hexagonal prisms), polyhedra, and the quadratic ones of "
+        << "10, 12, 13, 15, 18, 20 and 27 nodes: "
         << "tessellate the grid first (vtkTessellatorFilter or vtkDataSetTriangleFilter)";
     error = msg.str();
     return false;
@@ -332,6 +342,7 @@ bool vtkMERayGridCells::CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered
   {
     this->CellIds.reserve(rendered);
   }
+  std::vector<std::int64_t> tets;
   auto add = [&](const auto* ids, vtkIdType n, int shape, vtkIdType c)
   {
     this->Connectivity.insert(this->Connectivity.end(), ids, ids + n);
@@ -351,6 +362,18 @@ bool vtkMERayGridCells::CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered
     vtkIdType npts;
     const vtkIdType* pts;
     int count, nodes;
+    if (type == VTK_POLYHEDRON)
+    {
+      if (!this->AddPolyhedron(input, c, tets))
+      {
+        return false;
+      }
+      for (std::size_t k = 0; k < tets.size(); k += 4)
+      {
+        add(tets.data() + k, 4, meray::ShapeTetra, c);
+      }
+      continue;
+    }
     if (const meray::LinearPiece* pieces = meray::GetLinearPieces(type, count, nodes))
     {
       cells->GetCellAtId(c, npts, pts);
@@ -413,6 +436,58 @@ bool vtkMERayGridCells::CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered
   }
   this->Connectivity.shrink_to_fit();
   return true;
+}
+
+//------------------------------------------------------------------------------
+bool vtkMERayGridCells::AddPolyhedron(
+  vtkUnstructuredGrid* input, vtkIdType c, std::vector<std::int64_t>& tets)
+{
+  tets.clear();
+  vtkNew<vtkIdList> stream;
+  input->GetFaceStream(c, stream);
+  const vtkIdType size = stream->GetNumberOfIds(), nPoints = input->GetNumberOfPoints();
+  std::vector<std::vector<std::int64_t>> faces;
+  std::string why;
+  vtkIdType k = 1;
+  if (size == 0)
+  {
+    why = "the grid has no faces for it (a polyhedron is stored with its face stream)";
+  }
+  for (vtkIdType f = 0; why.empty() && f < stream->GetId(0); ++f)
+  {
+    const vtkIdType n = k < size ? stream->GetId(k) : -1;
+    if (n < 0 || k + 1 + n > size)
+    {
+      why = "its face stream is shorter than it says";
+      break;
+    }
+    faces.emplace_back();
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      const vtkIdType id = stream->GetId(k + 1 + i);
+      if (id < 0 || id >= nPoints)
+      {
+        std::ostringstream msg;
+        msg << "a face refers to point " << id << ", outside [0, " << nPoints << ")";
+        why = msg.str();
+        break;
+      }
+      faces.back().push_back(id);
+    }
+    k += 1 + n;
+  }
+  vtkPoints* points = input->GetPoints();
+  if (why.empty() &&
+    meray::DecomposePolyhedron(
+      faces, [&](std::int64_t id, double* xyz) { points->GetPoint(id, xyz); }, tets, why))
+  {
+    return true;
+  }
+  std::ostringstream msg;
+  msg << "cell " << c << " is a polyhedron meray cannot split into tetrahedra of its vertices: "
+      << why;
+  this->Error = msg.str();
+  return false;
 }
 
 //------------------------------------------------------------------------------

@@ -80,6 +80,8 @@ private:
   // when `collapse`, quadratic cells cut into pieces, each collapsed where its nodes repeat
   // (counted in `collapsedPieces` and `flatPieces`). False, with the error, at a piece that
   // collapses to no linear cell.
+  // The tetrahedra polyhedron `c` is rendered as (Polyhedra.h), or false with Error set.
+  bool AddPolyhedron(vtkUnstructuredGrid* input, vtkIdType c, std::vector<std::int64_t>& tets);
   bool CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered, bool collapse, bool copyShapes,
     vtkIdType& collapsedPieces, vtkIdType& flatPieces);
 

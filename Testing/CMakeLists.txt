@@ -79,6 +79,7 @@ set(meray_python_tests
   test_cli
   test_cli_tools
   test_collapsed_cells
+  test_polyhedra
   test_prisms
   test_data
   test_file_fuzz

@@ -669,19 +669,20 @@ def _check_cells(grid, source, tetrahedralize):
     for t in range(256):
         name = cell_class_name(t) or ""
         short = name[3:].lower() if name.startswith("vtk") else name
-        if short in summary and short not in LINEAR_3D and _dimension(t) == 3 and \
-                not _linear_pieces(t):
+        if short in summary and short not in LINEAR_3D + ("polyhedron",) and \
+                _dimension(t) == 3 and not _linear_pieces(t):
             others[short] = summary[short]
     if others:
         listed = ", ".join(f"{name}: {n:,}" for name, n in others.items())
         raise CLIError(
             f"{source}: {sum(others.values()):,} of {grid.GetNumberOfCells():,} cells are not "
             f"linear 3D cells ({listed}); meray renders tetrahedra, hexahedra, voxels, wedges, "
-            "pyramids and pentagonal and hexagonal prisms, and the quadratic cells of 10, 12, "
-            "13, 15, 18, 20 and 27 nodes: "
+            "pyramids, pentagonal and hexagonal prisms, polyhedra, and the quadratic cells of "
+            "10, 12, 13, 15, 18, 20 and 27 nodes: "
             "re-run with --tetrahedralize"
         )
-    if not any(name in LINEAR_3D or name in _quadratic_names() for name in summary):
+    if not any(name in LINEAR_3D + ("polyhedron",) or name in _quadratic_names()
+               for name in summary):
         raise CLIError(f"{source}: no 3D cells to render ("
                        + ", ".join(f"{name}: {n:,}" for name, n in summary.items()) + ")")
     return grid, False
@@ -713,10 +714,17 @@ def _subdivision_note(grid):
             name = cell_class_name(int(t))[3:]
             parts.append(f"{int(counts[t]):,} {name} cells into {k} each")
             pieces += k * int(counts[t])
-    if not parts:
-        return None
-    return (f"quadratic cells rendered as {pieces:,} linear cells of their own nodes ("
-            + ", ".join(parts) + "): straight edges between the nodes, the field linear in each")
+    notes = []
+    if parts:
+        notes.append(f"quadratic cells rendered as {pieces:,} linear cells of their own nodes ("
+                     + ", ".join(parts)
+                     + "): straight edges between the nodes, the field linear in each")
+    polyhedra = int(counts[42])  # VTK_POLYHEDRON
+    if polyhedra:
+        notes.append(f"{polyhedra:,} polyhedra rendered as tetrahedra of their own vertices "
+                     "(cones from a vertex over their faces' fans: exact, the field linear in "
+                     "each)")
+    return "; ".join(notes) or None
 
 
 def _check_cell_types(grid, source):
@@ -745,7 +753,8 @@ def _describe_cells(grid):
     summary = _cell_type_summary(grid)
     plural = {"tetra": "tetrahedra", "hexahedron": "hexahedra", "voxel": "voxels",
               "wedge": "wedges", "pyramid": "pyramids",
-              "pentagonalprism": "pentagonal prisms", "hexagonalprism": "hexagonal prisms"}
+              "pentagonalprism": "pentagonal prisms", "hexagonalprism": "hexagonal prisms",
+              "polyhedron": "polyhedra"}
     return ", ".join(f"{n:,} {plural.get(name, name + ' cells')}" for name, n in summary.items())
 
 
