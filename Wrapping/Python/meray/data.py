@@ -365,6 +365,22 @@ def read_simple(path, kind, progress=None):
     return out
 
 
+def _grid(points, cells):
+    """A vtkUnstructuredGrid of double ``points`` and ``cells`` [(VTK type, point ids), ...]."""
+    from vtkmodules.vtkCommonCore import vtkPoints
+
+    grid = vtkUnstructuredGrid()
+    pts = vtkPoints()
+    pts.SetDataTypeToDouble()
+    for p in points:
+        pts.InsertNextPoint(p)
+    grid.SetPoints(pts)
+    grid.Allocate(len(cells))
+    for cell_type, ids in cells:
+        grid.InsertNextCell(cell_type, len(ids), ids)
+    return grid
+
+
 def mixed_box(n=3, warp=0.3, seed=5):
     """A conforming mesh of every linear 3D cell over the box [0, 5] x [0, n] x [0, n]: slabs of
     n x n unit cubes along x, as hexahedra (x in [0, 2], interior points of the plane x = 1
@@ -374,7 +390,7 @@ def mixed_box(n=3, warp=0.3, seed=5):
     ``s`` = x y + z, cell scalar ``region`` = the slab (0..3). The same construction as the C++
     tests' MixedBox, with numpy's seeded generator for the displacements."""
     import numpy as np
-    from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkIntArray, vtkPoints
+    from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkIntArray
     from vtkmodules.vtkCommonDataModel import (
         VTK_HEXAHEDRON, VTK_PYRAMID, VTK_TETRA, VTK_WEDGE)
 
@@ -423,15 +439,7 @@ def mixed_box(n=3, warp=0.3, seed=5):
                     a, b, c, d = q[m], q[(m + 1) % 4], q[(m + 2) % 4], q[(m + 3) % 4]
                     cells += [(VTK_TETRA, [a, b, c, centre]), (VTK_TETRA, [a, c, d, centre])]
                     regions += [region, region]
-    grid = vtkUnstructuredGrid()
-    pts = vtkPoints()
-    pts.SetDataTypeToDouble()
-    for p in points:
-        pts.InsertNextPoint(p)
-    grid.SetPoints(pts)
-    grid.Allocate(len(cells))
-    for cell_type, ids in cells:
-        grid.InsertNextCell(cell_type, len(ids), ids)
+    grid = _grid(points, cells)
     s = vtkDoubleArray()
     s.SetName("s")
     for value in scalars:
@@ -453,7 +461,7 @@ def honeycomb(n=3, layers=2, warp=0.0, seed=3):
     point ids are shuffled (seeded), so the fans of the faces start anywhere. Point scalars
     ``s`` = x y + z and ``linear`` = x + 2 y + 3 z; cell scalar ``kind`` = the VTK cell type."""
     import numpy as np
-    from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkIntArray, vtkPoints
+    from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkIntArray
     from vtkmodules.vtkCommonDataModel import (
         VTK_HEXAGONAL_PRISM, VTK_PENTAGONAL_PRISM, VTK_WEDGE)
 
@@ -485,20 +493,14 @@ def honeycomb(n=3, layers=2, warp=0.0, seed=3):
     points = np.empty_like(xyz)
     points[order] = xyz
     kinds = {3: VTK_WEDGE, 5: VTK_PENTAGONAL_PRISM, 6: VTK_HEXAGONAL_PRISM}
-    grid = vtkUnstructuredGrid()
-    pts = vtkPoints()
-    pts.SetDataTypeToDouble()
-    for p in points:
-        pts.InsertNextPoint(p)
-    grid.SetPoints(pts)
+    cells = [(kinds[len(polygon)], [int(order[k * layer + v]) for v in polygon] +
+              [int(order[(k + 1) * layer + v]) for v in polygon])
+             for k in range(layers) for polygon in polygons]
+    grid = _grid(points, cells)
     kind = vtkIntArray()
     kind.SetName("kind")
-    for k in range(layers):
-        for polygon in polygons:
-            ids = [int(order[k * layer + v]) for v in polygon] + \
-                [int(order[(k + 1) * layer + v]) for v in polygon]
-            grid.InsertNextCell(kinds[len(polygon)], len(ids), ids)
-            kind.InsertNextValue(kinds[len(polygon)])
+    for cell_type, _ in cells:
+        kind.InsertNextValue(cell_type)
     grid.GetCellData().AddArray(kind)
     for name, values in (("s", points[:, 0] * points[:, 1] + points[:, 2]),
                          ("linear", points[:, 0] + 2 * points[:, 1] + 3 * points[:, 2])):
