@@ -319,8 +319,43 @@ bool vtkMERayGridCells::Convert(
     mesh.SetCells(this->Connectivity.data(), this->Offsets.data(),
       copyShapes ? this->Shapes.data() : typeCodes, rendered);
   }
-  mesh.SetNumberOfPoints(input->GetNumberOfPoints());
+  this->InputPoints = input->GetNumberOfPoints();
+  mesh.SetNumberOfPoints(this->InputPoints + this->GetNumberOfCentres());
   return true;
+}
+
+//------------------------------------------------------------------------------
+double vtkMERayGridCells::GetCentreValue(vtkDataArray* values, vtkIdType k) const
+{
+  const std::int64_t* ids = this->CentreIds.data() + this->CentreOffsets[k];
+  return meray::PolyhedronMean(ids,
+    static_cast<std::size_t>(this->CentreOffsets[k + 1] - this->CentreOffsets[k]),
+    [&](std::int64_t id) { return values->GetComponent(id, 0); });
+}
+
+//------------------------------------------------------------------------------
+void vtkMERayGridCells::GetCentre(vtkDataArray* points, vtkIdType k, double xyz[3]) const
+{
+  const std::int64_t* ids = this->CentreIds.data() + this->CentreOffsets[k];
+  const auto n = static_cast<std::size_t>(this->CentreOffsets[k + 1] - this->CentreOffsets[k]);
+  for (int a = 0; a < 3; ++a)
+  {
+    xyz[a] =
+      meray::PolyhedronMean(ids, n, [&](std::int64_t id) { return points->GetComponent(id, a); });
+  }
+}
+
+//------------------------------------------------------------------------------
+void vtkMERayGridCells::GetPoint(vtkDataArray* points, vtkIdType id, double xyz[3]) const
+{
+  if (id < this->InputPoints)
+  {
+    points->GetTuple(id, xyz);
+  }
+  else
+  {
+    this->GetCentre(points, id - this->InputPoints, xyz);
+  }
 }
 
 //------------------------------------------------------------------------------
@@ -477,10 +512,18 @@ bool vtkMERayGridCells::AddPolyhedron(
     k += 1 + n;
   }
   vtkPoints* points = input->GetPoints();
+  std::vector<std::int64_t> centre;
   if (why.empty() &&
     meray::DecomposePolyhedron(
-      faces, [&](std::int64_t id, double* xyz) { points->GetPoint(id, xyz); }, tets, why))
+      faces, [&](std::int64_t id, double* xyz) { points->GetPoint(id, xyz); }, tets, centre, why))
   {
+    if (!centre.empty())
+    {
+      const std::int64_t id = nPoints + this->GetNumberOfCentres();
+      std::replace(tets.begin(), tets.end(), meray::PolyhedronCentre, id);
+      this->CentreIds.insert(this->CentreIds.end(), centre.begin(), centre.end());
+      this->CentreOffsets.push_back(static_cast<std::int64_t>(this->CentreIds.size()));
+    }
     return true;
   }
   std::ostringstream msg;
@@ -525,7 +568,8 @@ vtkIdType vtkMERayGridCells::CountTangledCells(
 }
 
 //------------------------------------------------------------------------------
-bool vtkMERayGridCells::AllCellsFlat(const meray::UnstructuredMesh& mesh, vtkDataArray* points)
+bool vtkMERayGridCells::AllCellsFlat(
+  const meray::UnstructuredMesh& mesh, vtkDataArray* points) const
 {
   for (std::int64_t c = 0; c < mesh.GetNumberOfCells(); ++c)
   {
@@ -535,7 +579,7 @@ bool vtkMERayGridCells::AllCellsFlat(const meray::UnstructuredMesh& mesh, vtkDat
     double xyz[meray::MaxCellPoints][3];
     for (int k = 0; k < faces.Points; ++k)
     {
-      points->GetTuple(ids[k], xyz[k]);
+      this->GetPoint(points, ids[k], xyz[k]);
     }
     if (shape == meray::ShapeTetra)
     {
@@ -569,7 +613,8 @@ std::size_t vtkMERayGridCells::GetCopiedBytes() const
 {
   return this->Connectivity.capacity() * sizeof(std::int64_t) +
     this->Offsets.capacity() * sizeof(std::int64_t) + this->Shapes.capacity() +
-    this->CellIds.capacity() * sizeof(vtkIdType);
+    this->CellIds.capacity() * sizeof(vtkIdType) +
+    (this->CentreOffsets.capacity() + this->CentreIds.capacity()) * sizeof(std::int64_t);
 }
 
 //------------------------------------------------------------------------------
@@ -582,6 +627,8 @@ bool vtkMERayGridCells::Fail(const std::string& message)
 //------------------------------------------------------------------------------
 void vtkMERayGridCells::ReleaseCopies()
 {
+  this->CentreOffsets.assign(1, 0);
+  this->CentreIds.clear();
   this->Connectivity.clear();
   this->Connectivity.shrink_to_fit();
   this->Offsets.clear();

@@ -60,6 +60,18 @@ public:
   /// Bytes of the copies (none when the grid's arrays are used in place).
   std::size_t GetCopiedBytes() const;
 
+  /// Polyhedra coned from their centre (Polyhedra.h) add one point each after the input's:
+  /// point input->GetNumberOfPoints() + k is centre k, the mean of its polyhedron's vertices.
+  vtkIdType GetNumberOfCentres() const
+  {
+    return static_cast<vtkIdType>(this->CentreOffsets.size()) - 1;
+  }
+  /// Centre k's coordinates at `points`, and its value of component 0 of `values`.
+  void GetCentre(vtkDataArray* points, vtkIdType k, double xyz[3]) const;
+  double GetCentreValue(vtkDataArray* values, vtkIdType k) const;
+  /// Point `id` of the rendered mesh at `points`: an input point or a centre.
+  void GetPoint(vtkDataArray* points, vtkIdType id, double xyz[3]) const;
+
   /**
    * Hexahedra and voxels of `mesh` whose corners at `points` are not all oriented alike (the
    * cell folds through itself), decided with exact predicates.
@@ -71,7 +83,7 @@ public:
    * folded so that its signed parts cancel), decided with exact predicates: such a grid has no
    * inside, and its image is blank.
    */
-  static bool AllCellsFlat(const meray::UnstructuredMesh& mesh, vtkDataArray* points);
+  bool AllCellsFlat(const meray::UnstructuredMesh& mesh, vtkDataArray* points) const;
 
 private:
   bool Fail(const std::string& message);
@@ -90,6 +102,8 @@ private:
   std::vector<std::int64_t> Offsets;
   std::vector<std::uint8_t> Shapes;
   std::vector<vtkIdType> CellIds;
+  std::vector<std::int64_t> CentreOffsets{ 0 }, CentreIds; // CSR: each centre's vertices
+  vtkIdType InputPoints = 0;
   std::vector<std::uint8_t> TypeCodes; // the cell types when the grid holds no byte array of them
   const std::uint8_t* Types = nullptr; // the cell types of the last Convert()
   vtkIdType Subdivided[256] = {};

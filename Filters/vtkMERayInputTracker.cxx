@@ -176,7 +176,14 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
   }
   const double converted = vtkTimerLog::GetUniversalTime();
   this->CellSeconds = converted - start;
-  this->Mesh.SetNumberOfPoints(nPoints);
+  this->Mesh.SetNumberOfPoints(nPoints + this->Cells.GetNumberOfCentres());
+  if (this->Cells.GetNumberOfCentres() > 0 || this->Centres > 0)
+  {
+    // The renderer's points and point scalars hold the centres after the input's.
+    this->PointsArray = nullptr;
+    this->ScalarArray = nullptr;
+  }
+  this->Centres = this->Cells.GetNumberOfCentres();
   this->Mesh.SetPackNeighbors(packNeighbors);
   this->TopologyPacked = packNeighbors;
   bool built;
@@ -267,7 +274,7 @@ bool vtkMERayInputTracker::UpdatePoints(vtkUnstructuredGrid* input)
                          "well-defined inside); rays through them may be integrated wrongly. "
                          "Untangle the mesh.");
   }
-  this->Flat = vtkMERayGridCells::AllCellsFlat(this->Mesh, points);
+  this->Flat = this->Cells.AllCellsFlat(this->Mesh, points);
   this->ArraySeconds += vtkTimerLog::GetUniversalTime() - start;
   return true;
 }
@@ -296,15 +303,18 @@ void vtkMERayInputTracker::ReferencePoints(vtkDataArray* points)
     this->Origin[a] = far ? centre : 0.0;
     this->Relative = this->Relative || far;
   }
-  if (this->Relative)
+  const vtkIdType centres = this->Cells.GetNumberOfCentres();
+  if (this->Relative || centres > 0)
   {
     const vtkIdType n = points->GetNumberOfTuples();
-    this->PointsCopy.resize(3 * n);
-    for (vtkIdType i = 0; i < n; ++i)
+    this->PointsCopy.resize(3 * (n + centres));
+    for (vtkIdType i = 0; i < n + centres; ++i)
     {
+      double xyz[3];
+      this->Cells.GetPoint(points, i, xyz);
       for (int a = 0; a < 3; ++a)
       {
-        this->PointsCopy[3 * i + a] = points->GetComponent(i, a) - this->Origin[a];
+        this->PointsCopy[3 * i + a] = xyz[a] - this->Origin[a];
       }
     }
     this->Renderer.SetPoints(this->PointsCopy.data());
@@ -394,7 +404,26 @@ void vtkMERayInputTracker::ReferenceScalars(vtkDataArray* scalars, bool perCell)
 {
   this->ScalarsCopy.clear();
   this->ScalarsCopy.shrink_to_fit();
+  this->ScalarsCopyD.clear();
+  this->ScalarsCopyD.shrink_to_fit();
   const std::vector<vtkIdType>& cellIds = this->Cells.GetCellIds();
+  const vtkIdType centres = this->Cells.GetNumberOfCentres();
+  if (!perCell && centres > 0)
+  {
+    // The centres' values after the input's, in double: no rounding beyond the mean's.
+    const vtkIdType n = scalars->GetNumberOfTuples();
+    this->ScalarsCopyD.resize(n + centres);
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      this->ScalarsCopyD[i] = scalars->GetComponent(i, 0);
+    }
+    for (vtkIdType k = 0; k < centres; ++k)
+    {
+      this->ScalarsCopyD[n + k] = this->Cells.GetCentreValue(scalars, k);
+    }
+    this->Renderer.SetScalars(this->ScalarsCopyD.data(), perCell);
+    return;
+  }
   auto* f = vtkFloatArray::FastDownCast(scalars);
   auto* d = vtkDoubleArray::FastDownCast(scalars);
   if (perCell && !cellIds.empty())
@@ -497,7 +526,7 @@ void vtkMERayInputTracker::WarnIfFieldIsInvisible()
 std::size_t vtkMERayInputTracker::GetCopiedBytes() const
 {
   return this->Cells.GetCopiedBytes() + this->PointsCopy.capacity() * sizeof(double) +
-    this->ScalarsCopy.capacity() * sizeof(float);
+    this->ScalarsCopy.capacity() * sizeof(float) + this->ScalarsCopyD.capacity() * sizeof(double);
 }
 
 //------------------------------------------------------------------------------

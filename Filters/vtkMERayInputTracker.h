@@ -121,8 +121,10 @@ private:
   vtkMERayGridCells Cells;
   std::vector<double> PointsCopy;
   std::vector<float> ScalarsCopy;
+  std::vector<double> ScalarsCopyD; // point scalars followed by polyhedron centres
   std::string Error;
   bool RebuiltTopology = false;
+  vtkIdType Centres = 0; // of the last topology (vtkMERayGridCells::GetNumberOfCentres)
   bool RebuiltFunction = false;
   double CellSeconds = 0.0, TopologySeconds = 0.0, ArraySeconds = 0.0;
 

@@ -111,12 +111,115 @@ bool Orient(std::vector<Face>& faces, std::string& why)
   }
   return true;
 }
+using Points = std::map<std::int64_t, std::array<double, 3>>;
+
+// Appends the triangles of face q, in its orientation: the fan from its smallest id where that
+// fan covers the face once (every triangle turns the face's way: always for a convex face),
+// else ears clipped from the face's cycle in a canonical order (from the smallest id towards
+// the smaller of its neighbours), so that the two cells of a face, which list it in opposite
+// orientations and from any vertex, triangulate it alike.
+void Triangulate(const Face& q, const Points& xyz, std::vector<std::int64_t>& out)
+{
+  const std::size_t n = q.size();
+  const std::size_t m = std::min_element(q.begin(), q.end()) - q.begin();
+  // The canonical cycle and its (Newell) normal.
+  const bool forward = q[(m + 1) % n] < q[(m + n - 1) % n];
+  std::vector<std::int64_t> cycle(n);
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    cycle[k] = q[forward ? (m + k) % n : (m + n - k) % n];
+  }
+  double normal[3] = { 0.0, 0.0, 0.0 };
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const auto& a = xyz.at(cycle[k]);
+    const auto& b = xyz.at(cycle[(k + 1) % n]);
+    normal[0] += (a[1] - b[1]) * (a[2] + b[2]);
+    normal[1] += (a[2] - b[2]) * (a[0] + b[0]);
+    normal[2] += (a[0] - b[0]) * (a[1] + b[1]);
+  }
+  auto turn = [&](std::int64_t i, std::int64_t j, std::int64_t k)
+  {
+    const auto &a = xyz.at(i), &b = xyz.at(j), &c = xyz.at(k);
+    const double u[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
+    const double v[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
+    return normal[0] * (u[1] * v[2] - u[2] * v[1]) + normal[1] * (u[2] * v[0] - u[0] * v[2]) +
+      normal[2] * (u[0] * v[1] - u[1] * v[0]);
+  };
+  // Oriented like q: the canonical cycle runs the other way when !forward.
+  auto emit = [&](std::int64_t a, std::int64_t b, std::int64_t c)
+  {
+    if (forward)
+    {
+      out.insert(out.end(), { a, b, c });
+    }
+    else
+    {
+      out.insert(out.end(), { a, c, b });
+    }
+  };
+  bool fan = true;
+  for (std::size_t i = 1; i + 1 < n && fan; ++i)
+  {
+    fan = turn(cycle[0], cycle[i], cycle[i + 1]) > 0.0;
+  }
+  if (fan || n == 3)
+  {
+    for (std::size_t i = 1; i + 1 < n; ++i)
+    {
+      emit(cycle[0], cycle[i], cycle[i + 1]);
+    }
+    return;
+  }
+  // An ear (a, b, c) turns the face's way and holds no other vertex of what is left.
+  std::vector<std::int64_t> left = cycle;
+  while (left.size() > 3)
+  {
+    const std::size_t size = left.size();
+    std::size_t ear = 0;
+    for (; ear < size; ++ear)
+    {
+      const std::int64_t a = left[(ear + size - 1) % size], b = left[ear],
+                         c = left[(ear + 1) % size];
+      bool empty = turn(a, b, c) > 0.0;
+      for (std::size_t k = 0; k < size && empty; ++k)
+      {
+        const std::int64_t p = left[k];
+        empty = p == a || p == b || p == c ||
+          !(turn(a, b, p) >= 0.0 && turn(b, c, p) >= 0.0 && turn(c, a, p) >= 0.0);
+      }
+      if (empty)
+      {
+        break;
+      }
+    }
+    if (ear == size)
+    {
+      ear = 0; // no ear (a degenerate face): the rest as a fan, which the cones then judge
+    }
+    emit(left[(ear + size - 1) % size], left[ear], left[(ear + 1) % size]);
+    left.erase(left.begin() + static_cast<std::ptrdiff_t>(ear));
+  }
+  emit(left[0], left[1], left[2]);
+}
 } // namespace
+
+double PolyhedronMean(
+  const std::int64_t* ids, std::size_t n, const std::function<double(std::int64_t)>& value)
+{
+  double sum = 0.0;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    sum += value(ids[k]);
+  }
+  return sum / static_cast<double>(n);
+}
 
 bool DecomposePolyhedron(const std::vector<std::vector<std::int64_t>>& input,
   const std::function<void(std::int64_t, double*)>& point, std::vector<std::int64_t>& tets,
-  std::string& why)
+  std::vector<std::int64_t>& centre, std::string& why)
 {
+  centre.clear();
   std::vector<Face> faces;
   for (const Face& face : input)
   {
@@ -138,26 +241,23 @@ bool DecomposePolyhedron(const std::vector<std::vector<std::int64_t>>& input,
     }
     return false;
   }
-  // The fans from each face's smallest id, in the face's orientation.
+  std::map<std::int64_t, std::array<double, 3>> xyz;
+  for (const Face& q : faces)
+  {
+    for (std::int64_t id : q)
+    {
+      if (!xyz.count(id))
+      {
+        std::array<double, 3> p;
+        point(id, p.data());
+        xyz[id] = p;
+      }
+    }
+  }
   std::vector<std::int64_t> triangles;
   for (const Face& q : faces)
   {
-    const std::size_t n = q.size();
-    const std::size_t m = std::min_element(q.begin(), q.end()) - q.begin();
-    for (std::size_t i = 1; i + 1 < n; ++i)
-    {
-      triangles.insert(triangles.end(), { q[m], q[(m + i) % n], q[(m + i + 1) % n] });
-    }
-  }
-  std::map<std::int64_t, std::array<double, 3>> xyz;
-  for (std::int64_t id : triangles)
-  {
-    if (!xyz.count(id))
-    {
-      std::array<double, 3> p;
-      point(id, p.data());
-      xyz[id] = p;
-    }
+    Triangulate(q, xyz, triangles);
   }
   // The orientation of the surface: the sign of its enclosed volume.
   const double* origin = xyz.begin()->second.data();
@@ -183,34 +283,62 @@ bool DecomposePolyhedron(const std::vector<std::vector<std::int64_t>>& input,
     return false;
   }
   const int orientation = volume > 0.0 ? 1 : -1;
-  for (const auto& [apex, p] : xyz) // increasing ids
+  // Whether every cone from `apex` (skipping the triangles that hold `id`) has the
+  // polyhedron's orientation, and some cone has volume.
+  auto starShaped = [&](const double* apex, std::int64_t id)
   {
-    bool star = true, any = false;
-    for (std::size_t t = 0; t < triangles.size() && star; t += 3)
+    bool any = false;
+    for (std::size_t t = 0; t < triangles.size(); t += 3)
     {
-      if (triangles[t] == apex || triangles[t + 1] == apex || triangles[t + 2] == apex)
+      if (triangles[t] == id || triangles[t + 1] == id || triangles[t + 2] == id)
       {
         continue;
       }
-      const int s = Orient3DSign(
-        p.data(), xyz[triangles[t]].data(), xyz[triangles[t + 1]].data(), xyz[triangles[t + 2]].data());
-      star = s == 0 || s == orientation;
+      const int s = Orient3DSign(apex, xyz[triangles[t]].data(), xyz[triangles[t + 1]].data(),
+        xyz[triangles[t + 2]].data());
+      if (s != 0 && s != orientation)
+      {
+        return false;
+      }
       any = any || s != 0;
     }
-    if (!star || !any)
-    {
-      continue;
-    }
+    return any;
+  };
+  auto cones = [&](std::int64_t id)
+  {
     for (std::size_t t = 0; t < triangles.size(); t += 3)
     {
-      if (triangles[t] != apex && triangles[t + 1] != apex && triangles[t + 2] != apex)
+      if (triangles[t] != id && triangles[t + 1] != id && triangles[t + 2] != id)
       {
-        tets.insert(tets.end(), { triangles[t], triangles[t + 1], triangles[t + 2], apex });
+        tets.insert(tets.end(), { triangles[t], triangles[t + 1], triangles[t + 2], id });
       }
     }
+  };
+  for (const auto& [apex, p] : xyz) // increasing ids
+  {
+    if (starShaped(p.data(), apex))
+    {
+      cones(apex);
+      return true;
+    }
+  }
+  for (const auto& [id, p] : xyz)
+  {
+    centre.push_back(id);
+  }
+  double mean[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    mean[k] = PolyhedronMean(
+      centre.data(), centre.size(), [&](std::int64_t id) { return xyz[id][k]; });
+  }
+  if (starShaped(mean, PolyhedronCentre))
+  {
+    cones(PolyhedronCentre);
     return true;
   }
-  why = "it is star-shaped from none of its vertices";
+  centre.clear();
+  why = "it is star-shaped from none of its vertices, nor from its centre";
   return false;
 }
 
