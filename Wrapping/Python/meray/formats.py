@@ -113,7 +113,7 @@ def read(path, format=None, time=None, blocks=None, progress=None):
             return _cgns_through_meshio(path, blocks, f"{e}{printed.text}")
         raise
     output = reader.GetOutputDataObject(0)
-    grid, notes = merge(output, blocks, path, skip_surfaces=name in ("openfoam", "fluent"),
+    grid, notes = merge(output, blocks, path, skip_surfaces=name in ("openfoam", "fluent", "ensight"),
                         pieces=name == "pvtu")
     if step is not None:
         notes.insert(0, step)
@@ -159,8 +159,10 @@ _VTK_READERS = {
     "cgns": ("vtkIOCGNSReader", "vtkCGNSReader",
              ("EnableAllBases", "EnableAllPointArrays", "EnableAllCellArrays")),
     "fluent": ("vtkIOGeometry", "vtkFLUENTReader", ()),
+    # Polyhedra as they are: meray splits them exactly (VTK's decomposition is not).
     "openfoam": ("vtkIOGeometry", "vtkOpenFOAMReader",
-                 ("EnableAllCellArrays", "EnableAllPointArrays", "CreateCellToPointOn")),
+                 ("EnableAllCellArrays", "EnableAllPointArrays", "CreateCellToPointOn",
+                  "DecomposePolyhedraOff")),
     "tecplot": ("vtkIOGeometry", "vtkTecplotReader", ()),
     "avsucd": ("vtkIOGeometry", "vtkAVSucdReader", ("EnableAllPointArrays", "EnableAllCellArrays")),
     "ensight": ("vtkIOEnSight", "vtkGenericEnSightReader", ()),
