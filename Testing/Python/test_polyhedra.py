@@ -158,6 +158,6 @@ def test04_command_line_renders_polyhedra(tmp_path):
     out = tmp_path / "polyhedra.png"
     result = meray_cli("render", path, "--size", "64x64", "-o", out)
     assert result.returncode == 0, result.stderr
-    assert "6 polyhedra rendered as tetrahedra of their own vertices" in result.stdout, \
+    assert "6 polyhedra rendered as tetrahedra (cones over their faces" in result.stdout, \
         result.stdout
     assert "lost rays: 0, missing rays: 0" in result.stdout, result.stdout

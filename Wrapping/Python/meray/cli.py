@@ -344,7 +344,7 @@ def _add_info_parser(commands):
         help="a grid's counts (the thesis' Table 3), cell types, arrays and measured ME/EME memory",
         description="Describe an unstructured grid as the thesis does: its Table 3 columns\n"
         "(vertices, boundary vertices, faces, boundary faces, cells; each face counted once, a\n"
-        "hexahedron's quadrilaterals as one face each), its cells by type, its numeric arrays and\n"
+        "quadrilateral or polygon as one face), its cells by type, its numeric arrays and\n"
         "their ranges, and the auxiliary memory vtkMERayVolumeMapper needs in ME and EME mode at\n"
         "128^2 ... 1024^2 pixels (the thesis' Tables 4 and 5), measured by building the\n"
         "structures and rendering one frame per size with the camera and transfer function of\n"
@@ -721,9 +721,9 @@ def _subdivision_note(grid):
                      + "): straight edges between the nodes, the field linear in each")
     polyhedra = int(counts[42])  # VTK_POLYHEDRON
     if polyhedra:
-        notes.append(f"{polyhedra:,} polyhedra rendered as tetrahedra of their own vertices "
-                     "(cones from a vertex over their faces' fans: exact, the field linear in "
-                     "each)")
+        notes.append(f"{polyhedra:,} polyhedra rendered as tetrahedra (cones over their faces' "
+                     "triangles from a vertex, or from the centre, a new point with the mean "
+                     "value: exact, the field linear in each)")
     return "; ".join(notes) or None
 
 
@@ -799,8 +799,23 @@ def _choose_array(grid, name, association):
         for i in range(data.GetNumberOfArrays()):
             if data.GetArray(i) is not None:
                 return assoc, i, data.GetArray(i), f"the first numeric {assoc} array"
+    if association is None and point.GetNumberOfArrays() == 0 and \
+            cell.GetNumberOfArrays() == 0 and grid.GetNumberOfPoints() > 0:
+        return "point", _add_points_z(grid), point.GetArray("Points_Z"), \
+            "the grid has no arrays (a mesh without results): its points' z, as ParaView's Points_Z"
     where = f"{association} data" if association else "grid"
     raise CLIError(f"the {where} has no numeric array to render")
+
+
+def _add_points_z(grid):
+    """Adds the points' z coordinate as point array 'Points_Z'; returns its index."""
+    import numpy as np
+    from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+
+    z = vtk_to_numpy(grid.GetPoints().GetData())[:, 2].astype(np.float64)
+    array = numpy_to_vtk(np.ascontiguousarray(z), deep=1)
+    array.SetName("Points_Z")
+    return grid.GetPointData().AddArray(array)
 
 
 def _setup_mapper(grid, args, assoc, index, array):
@@ -884,7 +899,7 @@ def run_render(args, out=sys.stdout):
         lo, hi = array.GetRange(0)
         say(f"input:    {source}" + (" (tetrahedralised with --tetrahedralize)" if split else ""))
         say(f"          {grid.GetNumberOfPoints():,} points, {_describe_cells(grid)}, "
-            f"{_fmt_bytes(grid.GetActualMemorySize() * 1024)} in VTK arrays, "
+            f"{_fmt_bytes(_grid_bytes(grid))} in VTK arrays, "
             f"read in {load_seconds:.2f} s")
         for note in getattr(args, "read_notes", []) + [_subdivision_note(grid)]:
             if note:
@@ -1139,10 +1154,32 @@ def _info_report(args, vtk_messages):
         "subdivision": _subdivision_note(grid),
         "read_notes": getattr(args, "read_notes", []),
         "arrays": _array_report(grid),
-        "grid_bytes": grid.GetActualMemorySize() * 1024,
+        "grid_bytes": _grid_bytes(grid),
         "memory_array": {"name": array.GetName() or f"#{index}", "association": assoc},
         "memory": memory,
     }
+
+
+def _grid_bytes(grid):
+    """Bytes of a grid's arrays: points, cells, cell types, polyhedron faces, point and cell
+    data. Not GetActualMemorySize(): VTK 9.1 counts the cell links a reader leaves built
+    (vtkStaticCellLinks) in bytes where the rest is in KiB, 1024 times too much."""
+    arrays = [grid.GetPoints().GetData() if grid.GetPoints() else None]
+    cells = grid.GetCells()
+    if cells is not None:
+        arrays += [cells.GetConnectivityArray(), cells.GetOffsetsArray()]
+    from .vtkcompat import cell_types_array
+
+    arrays.append(cell_types_array(grid))
+    if hasattr(grid, "GetPolyhedronFaces"):  # VTK >= 9.4
+        for faces in (grid.GetPolyhedronFaces(), grid.GetPolyhedronFaceLocations()):
+            if faces is not None:
+                arrays += [faces.GetConnectivityArray(), faces.GetOffsetsArray()]
+    else:
+        arrays += [grid.GetFaces(), grid.GetFaceLocations()]
+    kib = sum(a.GetActualMemorySize() for a in arrays if a is not None)
+    kib += grid.GetPointData().GetActualMemorySize() + grid.GetCellData().GetActualMemorySize()
+    return kib * 1024
 
 
 def _mib(n):
@@ -1151,8 +1188,8 @@ def _mib(n):
 
 def _print_info(report, say):
     say(f"input:    {report['input']}")
-    say("mesh:     the thesis' Table 3 columns (each face once: a triangle, or a hexahedron's "
-        "quadrilateral)")
+    say("mesh:     the thesis' Table 3 columns (each face once: a triangle, or a cell's "
+        "quadrilateral or polygon)")
     for key, label in TABLE3:
         say(f"          {label + ':':19s}{report['table3'][key]:>12,}")
     say("cells:    " + ", ".join(f"{name} {n:,}" for name, n in report["cell_types"].items()))
