@@ -82,6 +82,7 @@ set(meray_python_tests
   test_polyhedra
   test_prisms
   test_data
+  test_external_meshes
   test_file_fuzz
   test_formats
   test_in_place_edits
