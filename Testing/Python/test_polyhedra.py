@@ -19,7 +19,7 @@ from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
 from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
 
 SIZE = 160
-TETRA, HEXAHEDRON, POLYHEDRON = 10, 12, 42
+TETRA, HEXAHEDRON, WEDGE, POLYHEDRON = 10, 12, 13, 42
 
 
 def as_polyhedra(grid):
@@ -161,3 +161,60 @@ def test04_command_line_renders_polyhedra(tmp_path):
     assert "6 polyhedra rendered as tetrahedra (cones over their faces" in result.stdout, \
         result.stdout
     assert "lost rays: 0, missing rays: 0" in result.stdout, result.stdout
+
+
+def star():
+    """An extruded five-pointed star spikier than the pentagram (inner radius 1/4): star-shaped
+    only from around its centre, from none of its 20 vertices; and the same solid as 8 wedges
+    (the 5 spikes and 3 of the inner pentagon)."""
+    outline = []
+    for k in range(5):
+        for radius, angle in ((1.0, 2 * np.pi * k / 5), (0.25, 2 * np.pi * (k + 0.5) / 5)):
+            outline.append((radius * np.cos(angle), radius * np.sin(angle)))
+    points, faces = extruded(outline, shift=(0.0, 0.0))
+    n = len(outline)
+    triangles = [(2 * k, 2 * k + 1, (2 * k - 1) % n) for k in range(5)] + \
+        [(1, 3, 5), (1, 5, 7), (1, 7, 9)]
+    wedges = [(WEDGE, [a, b, c, a + n, b + n, c + n]) for a, b, c in triangles]
+    return grid_of(points, [(POLYHEDRON, faces)]), grid_of(points, wedges)
+
+
+@pytest.mark.parametrize("mode", ["ME", "EME"])
+def test05_a_polyhedron_star_shaped_only_from_its_centre(tmp_path, mode):
+    """The star is coned from its centre (a new point, its value the mean of the vertices'):
+    path lengths exact by the oracle on its 8 wedges, and for a linear field, which the mean
+    reproduces at the centre, the wedges' image (1e-5). Its caps are not convex: split by
+    clipped ears, 8 triangles each."""
+    polyhedron, wedges = star()
+    camera = meray.fit_camera(wedges.GetBounds(), 27.0, 19.0)
+    m, image, length = render(polyhedron, camera, mode)
+    _, reference, _ = render(wedges, camera, mode)
+    exact, unbalanced = oracle_scenes.exact_lengths(wedges, camera, SIZE, SIZE,
+                                                    m.GetRayOffset(), str(tmp_path))
+    j = oracle_scenes.judge(exact, length, 1e-9 * oracle_scenes.diagonal(wedges.GetBounds()))
+    assert j.covered > 3000 and unbalanced == 0 and j.wrong == 0 and j.missing == 0, j.summary()
+    assert np.abs(image - reference).max() <= 1e-5
+    assert m.GetNumberOfCellsOfType(TETRA) == 36  # 2 x 8 cap triangles + 10 x 2 side ones
+
+
+def test06_moving_points_moves_the_centre():
+    """Points of the star moved in place (NumPy, with Modified()): the next frame equals a
+    fresh mapper's (the centre is recomputed from the moved vertices)."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    polyhedron, _ = star()
+    camera = meray.fit_camera(polyhedron.GetBounds(), 27.0, 19.0)
+    m = meray.vtkMERayVolumeMapper()
+    m.SetInputData(polyhedron)
+    prop = meray.transfer_property([(0, (1, 0.5, 0.2)), (10, (0.2, 0.5, 1))], [(0, 0.2), (10, 1)])
+    volume = meray.make_volume(m, prop)
+    meray.render_array(m, volume, camera, 64, 64)
+    xyz = vtk_to_numpy(polyhedron.GetPoints().GetData())
+    xyz[:, 2] *= 1.5
+    polyhedron.GetPoints().GetData().Modified()
+    moved, _ = meray.render_array(m, volume, camera, 64, 64, path_length=True)
+    fresh = meray.vtkMERayVolumeMapper()
+    fresh.SetInputData(polyhedron)
+    expected, _ = meray.render_array(fresh, meray.make_volume(fresh, prop), camera, 64, 64,
+                                     path_length=True)
+    assert np.array_equal(moved, expected)
