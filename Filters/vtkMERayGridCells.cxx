@@ -11,12 +11,15 @@
 #include "QuadraticCells.h"
 #include "UnstructuredMesh.h"
 
+#include "vtkCell.h"
 #include "vtkCellArray.h"
 #include "vtkCellType.h"
 #include "vtkCellTypes.h"
 #include "vtkDataArray.h"
+#include "vtkGenericCell.h"
 #include "vtkObject.h"
 #include "vtkSetGet.h"
+#include "vtkSmartPointer.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
 #include "vtkIdList.h"
@@ -24,11 +27,35 @@
 #include "vtkPoints.h"
 
 #include <algorithm>
+#include <map>
 #include <numeric>
 #include <sstream>
 
 namespace
 {
+// The sign of the volume of a cell of `shape` with point ids `ids` at `xyz` (exact; 0: flat):
+// its surface, split as the renderer splits it, encloses it.
+int ShapeVolumeSign(int shape, const std::int64_t* ids, const double (*xyz)[3])
+{
+  if (shape == meray::ShapeTetra)
+  {
+    return meray::Orient3DSign(xyz[0], xyz[1], xyz[2], xyz[3]);
+  }
+  const meray::ShapeFaces& faces = *meray::GetShapeFaces(shape);
+  meray::CellTriangle triangles[meray::MaxCellTriangles];
+  const int count = meray::GetCellTriangles(faces, ids, triangles);
+  const double* corners[3 * meray::MaxCellTriangles];
+  for (int t = 0; t < count; ++t)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      corners[3 * t + k] = xyz[triangles[t].V[k]];
+    }
+  }
+  double volume;
+  return meray::SurfaceVolumeSign(xyz[0], corners, count, volume);
+}
+
 bool IsRendered(int type)
 {
   return type >= VTK_TETRA && type <= VTK_HEXAGONAL_PRISM;
@@ -568,44 +595,108 @@ vtkIdType vtkMERayGridCells::CountTangledCells(
 }
 
 //------------------------------------------------------------------------------
+int vtkMERayGridCells::VolumeSign(
+  const meray::UnstructuredMesh& mesh, std::int64_t c, vtkDataArray* points) const
+{
+  const int shape = mesh.GetCellShape(c);
+  const meray::ShapeFaces& faces = *meray::GetShapeFaces(shape);
+  const std::int64_t* ids = mesh.GetCellPoints(c);
+  double xyz[meray::MaxCellPoints][3];
+  for (int k = 0; k < faces.Points; ++k)
+  {
+    this->GetPoint(points, ids[k], xyz[k]);
+  }
+  return ShapeVolumeSign(shape, ids, xyz);
+}
+
+//------------------------------------------------------------------------------
 bool vtkMERayGridCells::AllCellsFlat(
   const meray::UnstructuredMesh& mesh, vtkDataArray* points) const
 {
   for (std::int64_t c = 0; c < mesh.GetNumberOfCells(); ++c)
   {
-    const int shape = mesh.GetCellShape(c);
-    const meray::ShapeFaces& faces = *meray::GetShapeFaces(shape);
-    const std::int64_t* ids = mesh.GetCellPoints(c);
-    double xyz[meray::MaxCellPoints][3];
-    for (int k = 0; k < faces.Points; ++k)
-    {
-      this->GetPoint(points, ids[k], xyz[k]);
-    }
-    if (shape == meray::ShapeTetra)
-    {
-      if (meray::Orient3DSign(xyz[0], xyz[1], xyz[2], xyz[3]) != 0)
-      {
-        return false;
-      }
-      continue;
-    }
-    meray::CellTriangle triangles[meray::MaxCellTriangles];
-    const int count = meray::GetCellTriangles(faces, ids, triangles);
-    const double* corners[3 * meray::MaxCellTriangles];
-    for (int t = 0; t < count; ++t)
-    {
-      for (int k = 0; k < 3; ++k)
-      {
-        corners[3 * t + k] = xyz[triangles[t].V[k]];
-      }
-    }
-    double volume;
-    if (meray::SurfaceVolumeSign(xyz[0], corners, count, volume) != 0)
+    if (this->VolumeSign(mesh, c, points) != 0)
     {
       return false;
     }
   }
   return mesh.GetNumberOfCells() > 0;
+}
+
+//------------------------------------------------------------------------------
+vtkIdType vtkMERayGridCells::CountFoldedCells(
+  const meray::UnstructuredMesh& mesh, vtkDataArray* points) const
+{
+  if (std::none_of(this->Subdivided, this->Subdivided + 256, [](vtkIdType n) { return n > 0; }))
+  {
+    return 0;
+  }
+  // A piece's orientation in its cell's parametric shape (VTK's parametric node coordinates),
+  // per quadratic type and piece: pieces are listed in any orientation, so a cell folds where
+  // a piece's sign in the mesh differs from its sign there. Polyhedra's cones all have their
+  // polyhedron's orientation (Polyhedra.h): there, a sign that differs from the others.
+  std::map<int, std::vector<int>> reference;
+  auto referenceSigns = [&](int type) -> const std::vector<int>&
+  {
+    auto found = reference.find(type);
+    if (found != reference.end())
+    {
+      return found->second;
+    }
+    std::vector<int>& signs = reference[type];
+    int count, nodes;
+    const meray::LinearPiece* pieces = meray::GetLinearPieces(type, count, nodes);
+    vtkSmartPointer<vtkCell> cell = vtkSmartPointer<vtkCell>::Take(
+      vtkGenericCell::InstantiateCell(type));
+    const double* pcoords = cell ? cell->GetParametricCoords() : nullptr;
+    for (int p = 0; pieces && pcoords && p < count; ++p)
+    {
+      const int shape = pieces[p].Shape;
+      const meray::ShapeFaces& faces = *meray::GetShapeFaces(shape);
+      double xyz[meray::MaxCellPoints][3];
+      std::int64_t local[meray::MaxCellPoints];
+      for (int k = 0; k < faces.Points; ++k)
+      {
+        std::copy(pcoords + 3 * pieces[p].Nodes[k], pcoords + 3 * pieces[p].Nodes[k] + 3, xyz[k]);
+        local[k] = pieces[p].Nodes[k];
+      }
+      signs.push_back(ShapeVolumeSign(shape, local, xyz));
+    }
+    return signs;
+  };
+  // The pieces of one input cell are consecutive (CopyCells).
+  vtkIdType folded = 0;
+  const std::int64_t n = mesh.GetNumberOfCells();
+  for (std::int64_t c = 0; c < n;)
+  {
+    const vtkIdType input = this->CellIds[c];
+    const int type = this->Types[input];
+    const std::vector<int>* signs = type == VTK_POLYHEDRON ? nullptr : &referenceSigns(type);
+    int count = 0, nodes = 0;
+    const meray::LinearPiece* pieces = meray::GetLinearPieces(type, count, nodes);
+    std::int64_t end = c;
+    while (end < n && this->CellIds[end] == input)
+    {
+      ++end;
+    }
+    // A cell with collapsed pieces (repeated nodes) has them in other shapes and orders: only
+    // its own pieces, as the table lists them, are compared with the table.
+    bool comparable = !signs || (end - c == count && signs->size() == std::size_t(count));
+    for (std::int64_t k = c; comparable && signs && k < end; ++k)
+    {
+      comparable = mesh.GetCellShape(k) == pieces[k - c].Shape;
+    }
+    bool positive = false, negative = false;
+    for (std::int64_t k = c; comparable && k < end; ++k)
+    {
+      const int sign = this->VolumeSign(mesh, k, points) * (signs ? (*signs)[k - c] : 1);
+      positive = positive || sign > 0;
+      negative = negative || sign < 0;
+    }
+    folded += positive && negative ? 1 : 0;
+    c = end;
+  }
+  return folded;
 }
 
 //------------------------------------------------------------------------------

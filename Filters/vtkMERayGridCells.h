@@ -85,6 +85,13 @@ public:
    */
   bool AllCellsFlat(const meray::UnstructuredMesh& mesh, vtkDataArray* points) const;
 
+  /**
+   * Input cells cut into pieces (quadratic cells, polyhedra) whose pieces at `points` are not
+   * all oriented alike, decided with exact predicates: the cell folds through itself, its
+   * nodes misordered (as a reader may leave them) or its curvature inverting it.
+   */
+  vtkIdType CountFoldedCells(const meray::UnstructuredMesh& mesh, vtkDataArray* points) const;
+
 private:
   bool Fail(const std::string& message);
   void ReleaseCopies();
@@ -92,6 +99,8 @@ private:
   // when `collapse`, quadratic cells cut into pieces, each collapsed where its nodes repeat
   // (counted in `collapsedPieces` and `flatPieces`). False, with the error, at a piece that
   // collapses to no linear cell.
+  // The sign of rendered cell c's volume at `points` (exact; 0: flat).
+  int VolumeSign(const meray::UnstructuredMesh& mesh, std::int64_t c, vtkDataArray* points) const;
   // The tetrahedra polyhedron `c` is rendered as (Polyhedra.h), or false with Error set.
   bool AddPolyhedron(vtkUnstructuredGrid* input, vtkIdType c, std::vector<std::int64_t>& tets);
   bool CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered, bool collapse, bool copyShapes,

@@ -274,6 +274,15 @@ bool vtkMERayInputTracker::UpdatePoints(vtkUnstructuredGrid* input)
                          "well-defined inside); rays through them may be integrated wrongly. "
                          "Untangle the mesh.");
   }
+  const vtkIdType folded = this->Cells.CountFoldedCells(this->Mesh, points);
+  if (folded > 0)
+  {
+    vtkWarningWithObjectMacro(this->Reporter,
+      << folded << " quadratic cells or polyhedra fold through themselves (their linear pieces "
+                   "are not all oriented alike: nodes out of VTK's order, or curvature that "
+                   "inverts the cell); rays through them may be integrated wrongly. Check the "
+                   "node order the file was written in.");
+  }
   this->Flat = this->Cells.AllCellsFlat(this->Mesh, points);
   this->ArraySeconds += vtkTimerLog::GetUniversalTime() - start;
   return true;

@@ -5,6 +5,7 @@ user reads it and rendered through RenderToImage; the exact oracle judges the pa
 """
 
 import os
+import re
 
 import numpy as np
 import pytest
@@ -22,6 +23,18 @@ HEXAHEDRON, POLYHEDRON = 12, 42
 
 def external(*parts):
     return os.path.join(meray.data.data_dir(), "external", *parts)
+
+
+def unpacked(tmp_path, *parts):
+    """A gzipped file of Data/external as the tool wrote it, in tmp_path (meshio reads files
+    as they are; they are stored compressed)."""
+    import gzip
+    import shutil
+
+    out = tmp_path / parts[-1][:-3]
+    with gzip.open(external(*parts)) as f, open(out, "wb") as g:
+        shutil.copyfileobj(f, g)
+    return str(out)
 
 
 def with_z(grid):
@@ -104,7 +117,7 @@ def test04_calculix_quadratic_hexahedra(tmp_path):
     nodes: against the oracle on their corner hexahedra, only rays through the curved faces
     differ (the mid-edge nodes sit up to 0.0096 off the chords): no pixel missing, 97 % exact,
     none off by more than 0.1 (paths up to 7.6 long)."""
-    grid = with_z(meray.data.read_grid(external("calculix", "solverfile.inp")))
+    grid = with_z(meray.data.read_grid(unpacked(tmp_path, "calculix", "solverfile.inp.gz")))
     corners = vtkUnstructuredGrid()
     corners.SetPoints(grid.GetPoints())
     corners.GetPointData().ShallowCopy(grid.GetPointData())
@@ -120,12 +133,87 @@ def test04_calculix_quadratic_hexahedra(tmp_path):
 
 
 @pytest.mark.parametrize("name,path", [("calculix wedges", ("calculix", "c3d6.inp")),
-                                       ("gmsh tetrahedra and wedges", ("gmsh", "t3.msh"))])
+                                       ("gmsh tetrahedra and wedges", ("gmsh", "t3.msh.gz"))])
 def test05_linear_meshes_are_exact(tmp_path, name, path):
     """CalculiX's C3D6 wedges and gmsh's extrusion tutorial (tetrahedra and wedges, with its
     surface and line elements left out by the mapper): exact by the oracle."""
-    grid = with_z(meray.data.read_grid(external(*path)))
+    file = unpacked(tmp_path, *path) if path[-1].endswith(".gz") else external(*path)
+    grid = with_z(meray.data.read_grid(file))
     volume = volume_cells(grid)
     tolerance = 1e-9 * oracle_scenes.diagonal(volume.GetBounds())
     _, _, j = judged(grid, volume, tmp_path, tolerance=tolerance)
     assert j.covered > 1000 and j.wrong == 0, j.summary()
+
+
+def corner_cells(grid):
+    """The linear cells of the corners of ``grid``'s quadratic tetrahedra and wedges."""
+    linear = {24: (10, 4), 32: (13, 6), 26: (13, 6)}  # tetra10, wedge18, wedge15
+    out = vtkUnstructuredGrid()
+    out.SetPoints(grid.GetPoints())
+    out.GetPointData().ShallowCopy(grid.GetPointData())
+    for c in range(grid.GetNumberOfCells()):
+        if grid.GetCellType(c) in linear:
+            kind, n = linear[grid.GetCellType(c)]
+            ids = vtkIdList()
+            grid.GetCellPoints(c, ids)
+            out.InsertNextCell(kind, n, [ids.GetId(k) for k in range(n)])
+    return out
+
+
+def test06_gmsh_second_order_mesh(tmp_path):
+    """gmsh -order 2 on its extrusion tutorial: 10-node tetrahedra and 18-node wedges, whose
+    mid-edge nodes gmsh puts on the curved geometry. meshio 5.0 passes the 18-node wedges'
+    nodes in gmsh's order (which tangled every one: 3 lost rays at 96^2, 10 at 200^2, before
+    meray.formats reordered them); now no ray is lost or missing, and the oracle on the corner
+    cells (straight edges) agrees with every path to 10 % of the longest: the curved faces
+    bulge by less. Pixels on the silhouette may be covered by one and not the other (0.5 %)."""
+    grid = with_z(meray.data.read_grid(unpacked(tmp_path, "gmsh", "t3-order2.msh.gz")))
+    assert grid.GetNumberOfCells() > 4000
+    corners = corner_cells(grid)
+    camera = meray.fit_camera(grid.GetBounds(), 27.0, 19.0)
+    m, _, length = render(grid, camera)
+    exact, unbalanced = oracle_scenes.exact_lengths(corners, camera, SIZE, SIZE,
+                                                    m.GetRayOffset(), str(tmp_path))
+    j = oracle_scenes.judge(exact, length, 0.1 * float(length.max()))
+    assert unbalanced == 0 and j.covered > 5000 and j.wrong == 0, j.summary()
+    assert j.missing + j.spurious <= 0.005 * j.covered, j.summary()
+    assert m.GetLastLostRayCount() == 0 and m.GetLastMissingRayCount() == 0
+    assert not folding_warnings(grid)
+
+
+def folding_warnings(grid):
+    """The mapper's warnings about cells that fold, for ``grid`` (scalars ``s``)."""
+    from test_collapsed_cells import Warnings
+
+    m = meray.vtkMERayVolumeMapper()
+    m.SetInputData(grid)
+    grid.GetPointData().SetActiveScalars("s")
+    warnings = Warnings(m)
+    lo, hi = grid.GetPointData().GetScalars().GetRange()
+    prop = meray.transfer_property([(lo, (1, 1, 1)), (hi, (1, 1, 1))], [(lo, 0.1), (hi, 1.0)])
+    meray.render_array(m, meray.make_volume(m, prop),
+                       meray.fit_camera(grid.GetBounds(), 27.0, 19.0), 32, 32)
+    return [w for w in warnings.messages if "fold through themselves" in w]
+
+
+def test07_misordered_quadratic_cells_are_warned_about(tmp_path):
+    """The same wedges with their nodes put back in gmsh's order (as meshio 5.0 delivers them):
+    the mapper warns that they fold through themselves, counting them."""
+    grid = with_z(meray.data.read_grid(unpacked(tmp_path, "gmsh", "t3-order2.msh.gz")))
+    gmsh_order = [0, 1, 2, 3, 4, 5, 6, 8, 12, 7, 13, 14, 9, 11, 10, 15, 17, 16]
+    shuffled = vtkUnstructuredGrid()
+    shuffled.SetPoints(grid.GetPoints())
+    shuffled.GetPointData().ShallowCopy(grid.GetPointData())
+    wedges = 0
+    for c in range(grid.GetNumberOfCells()):
+        ids = vtkIdList()
+        grid.GetCellPoints(c, ids)
+        p = [ids.GetId(k) for k in range(ids.GetNumberOfIds())]
+        if grid.GetCellType(c) == 32:
+            p = [p[k] for k in gmsh_order]
+            wedges += 1
+        shuffled.InsertNextCell(grid.GetCellType(c), len(p), p)
+    folded = folding_warnings(shuffled)
+    assert len(folded) == 1, folded
+    count = int(re.search(r"(\d+) quadratic cells or polyhedra fold", folded[0]).group(1))
+    assert wedges == 1564 and 0.5 * wedges < count <= wedges, folded

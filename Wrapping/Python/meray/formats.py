@@ -372,6 +372,25 @@ def _cgns_through_meshio(path, blocks, vtk_error):
     return result
 
 
+# gmsh's 18-node prism in VTK's node order (VTK_BIQUADRATIC_QUADRATIC_WEDGE): its mid-edge
+# nodes as meshio reorders a 15-node prism, then its quad faces' centres (gmsh: faces 0-1-4-3,
+# 0-2-5-3, 1-2-5-4; VTK: 0-1-4-3, 1-2-5-4, 2-0-3-5). meshio 5.0 passes gmsh's order through,
+# which tangles every such cell (gmsh -order 2 writes them for extruded meshes).
+_GMSH_WEDGE18 = [0, 1, 2, 3, 4, 5, 6, 9, 7, 12, 14, 13, 8, 10, 11, 15, 17, 16]
+
+
+def _meshio_order_fix(name, cell_type):
+    """The permutation to VTK's node order of a meshio cell block of ``cell_type`` read from a
+    file of format ``name``, where this meshio leaves it in the file's order; else None."""
+    if name != "gmsh" or cell_type != "wedge18":
+        return None
+    import numpy as np
+    from meshio.gmsh import common
+
+    probe = common._gmsh_to_meshio_order("wedge18", np.arange(18)[None, :])[0]
+    return _GMSH_WEDGE18 if list(probe) == list(range(18)) else None
+
+
 def _read_meshio(path, name, blocks):
     """A file meshio reads, as a vtkUnstructuredGrid with its point and cell arrays."""
     import numpy as np
@@ -400,6 +419,9 @@ def _read_meshio(path, name, blocks):
         if vtk_type is None:
             raise ValueError(f"{path}: meshio cell type '{block.type}' has no VTK cell type")
         data = np.asarray(block.data, dtype=np.int64)
+        fix = _meshio_order_fix(name, block.type)
+        if fix is not None:
+            data = data[:, fix]
         types.append(np.full(len(data), vtk_type, dtype=np.uint8))
         connectivity.append(data.ravel())
         sizes.append(np.full(len(data), data.shape[1], dtype=np.int64))
