@@ -12,6 +12,7 @@ import pytest
 
 import meray
 import oracle_scenes
+from conftest import meray_cli
 from test_prisms import render
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkIdList
@@ -217,3 +218,18 @@ def test07_misordered_quadratic_cells_are_warned_about(tmp_path):
     assert len(folded) == 1, folded
     count = int(re.search(r"(\d+) quadratic cells or polyhedra fold", folded[0]).group(1))
     assert wedges == 1564 and 0.5 * wedges < count <= wedges, folded
+
+
+def test08_command_line_on_the_openfoam_case(tmp_path):
+    """`meray render` of the case folder: the flow's pressure by default, no ray lost, and the
+    VTK arrays' size as they are (608 KiB: VTK 9.1's GetActualMemorySize() said 287 MiB,
+    counting the reader's cell links in bytes as KiB)."""
+    out = tmp_path / "tjunction.png"
+    result = meray_cli("render", external("openfoam-tjunction"), "--array", "p", "--size",
+                       "64x64", "-o", out)
+    assert result.returncode == 0, result.stderr
+    size = re.search(r"([0-9.]+) (KiB|MiB) in VTK arrays", result.stdout)
+    assert size, result.stdout
+    kib = float(size.group(1)) * (1024 if size.group(2) == "MiB" else 1)
+    assert 300 < kib < 2048, result.stdout
+    assert "lost rays: 0, missing rays: 0" in result.stdout, result.stdout
