@@ -233,3 +233,25 @@ def test08_command_line_on_the_openfoam_case(tmp_path):
     kib = float(size.group(1)) * (1024 if size.group(2) == "MiB" else 1)
     assert 300 < kib < 2048, result.stdout
     assert "lost rays: 0, missing rays: 0" in result.stdout, result.stdout
+
+
+@pytest.mark.parametrize("name,path", [
+    ("pvtu", ("paraview", "tjunction.pvtu")),
+    ("cgns", ("paraview", "tjunction.cgns.gz")),
+    ("exodus", ("paraview", "tjunction.e.gz")),
+])
+def test09_paraviews_files_of_the_case(tmp_path, name, path):
+    """The TJunction flow as ParaView 5.11 writes it: a .pvtu of two pieces written on two MPI
+    ranks (the points they share joined again), CGNS and Exodus II. Each is the OpenFOAM case:
+    the same points and cells, the same cell pressures, and path lengths the oracle computes
+    on the case (1e-9 of the diagonal)."""
+    file = unpacked(tmp_path, *path) if path[-1].endswith(".gz") else external(*path)
+    grid = meray.data.read_grid(file)
+    case = meray.data.read_grid(external("openfoam-tjunction"))
+    assert grid.GetNumberOfCells() == 3875 and grid.GetNumberOfPoints() == 5616
+    p = vtk_to_numpy(grid.GetCellData().GetArray("p"))
+    case_p = vtk_to_numpy(case.GetCellData().GetArray("p"))
+    assert np.abs(np.sort(p) - np.sort(case_p)).max() <= 1e-6 * np.abs(case_p).max()
+    tolerance = 1e-9 * oracle_scenes.diagonal(case.GetBounds())
+    _, _, j = judged(with_z(grid), with_z(case), tmp_path, tolerance=tolerance)
+    assert j.covered > 1500 and j.wrong == 0, j.summary()
