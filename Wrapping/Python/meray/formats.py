@@ -159,10 +159,11 @@ _VTK_READERS = {
     "cgns": ("vtkIOCGNSReader", "vtkCGNSReader",
              ("EnableAllBases", "EnableAllPointArrays", "EnableAllCellArrays")),
     "fluent": ("vtkIOGeometry", "vtkFLUENTReader", ()),
-    # Polyhedra as they are: meray splits them exactly (VTK's decomposition is not).
+    # Polyhedra as they are: meray splits them exactly (VTK's decomposition is not); VTK >= 9.3
+    # has no decomposition left to switch off ("?": where the reader has the method).
     "openfoam": ("vtkIOGeometry", "vtkOpenFOAMReader",
                  ("EnableAllCellArrays", "EnableAllPointArrays", "CreateCellToPointOn",
-                  "DecomposePolyhedraOff")),
+                  "?DecomposePolyhedraOff")),
     "tecplot": ("vtkIOGeometry", "vtkTecplotReader", ()),
     "avsucd": ("vtkIOGeometry", "vtkAVSucdReader", ("EnableAllPointArrays", "EnableAllCellArrays")),
     "ensight": ("vtkIOEnSight", "vtkGenericEnSightReader", ()),
@@ -181,7 +182,8 @@ def _vtk_reader(name, path):
     (reader.SetCaseFileName if name == "ensight" else reader.SetFileName)(path)
     _information(reader, path)
     for switch in switches:
-        getattr(reader, switch)()
+        if not switch.startswith("?") or hasattr(reader, switch[1:]):
+            getattr(reader, switch.lstrip("?"))()
     if name == "exodus":
         for kind in (reader.NODAL, reader.ELEM_BLOCK):  # nodal and element variables
             reader.SetAllArrayStatus(kind, 1)
