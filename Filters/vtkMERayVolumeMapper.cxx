@@ -501,6 +501,56 @@ int vtkMERayVolumeMapper::RenderToImage(vtkVolume* vol, vtkCamera* camera, int w
 }
 
 //------------------------------------------------------------------------------
+int vtkMERayVolumeMapper::ComputeRayView(
+  vtkVolume* vol, vtkCamera* camera, int width, int height, double view[25])
+{
+  return this->Guard("ComputeRayView", width, height,
+    [&] { return this->RayView(vol, camera, width, height, view); });
+}
+
+//------------------------------------------------------------------------------
+int vtkMERayVolumeMapper::RayView(
+  vtkVolume* vol, vtkCamera* camera, int width, int height, double view[25])
+{
+  if (!vol || !camera)
+  {
+    return this->Fail("ComputeRayView needs a volume and a camera");
+  }
+  if (width <= 0 || height <= 0 || width > 65536 || height > 65536)
+  {
+    return this->Fail("ComputeRayView: image size must be in [1, 65536]");
+  }
+  if (auto* alg = this->GetInputAlgorithm())
+  {
+    alg->UpdateWholeExtent();
+  }
+  bool blank = false;
+  if (!this->PrepareInput(vol) || !this->CheckView(camera, vol, blank))
+  {
+    return 0;
+  }
+  // As RenderImage builds it.
+  const int w = std::max(1, static_cast<int>(width / this->ImageSampleDistance));
+  const int h = std::max(1, static_cast<int>(height / this->ImageSampleDistance));
+  const double* origin = this->Internal->Input.GetPointsOrigin();
+  const vtkMERayCameraView cameraView(
+    camera, vol, w, h, static_cast<double>(width) / height, this->RayOffset, origin);
+  const meray::View& v = cameraView.GetView();
+  view[0] = v.Type == meray::Projection::Perspective ? 1.0 : 0.0;
+  view[1] = v.X0;
+  view[2] = v.DX;
+  view[3] = v.Y0;
+  view[4] = v.DY;
+  view[5] = v.PixelOffset;
+  std::copy(v.DataToView, v.DataToView + 16, view + 6);
+  for (int a = 0; a < 3; ++a)
+  {
+    view[22 + a] = origin ? origin[a] : 0.0;
+  }
+  return 1;
+}
+
+//------------------------------------------------------------------------------
 int vtkMERayVolumeMapper::RenderImage(vtkVolume* vol, vtkCamera* camera, int width, int height,
   vtkFloatArray* rgba, vtkFloatArray* pathLength)
 {

@@ -377,6 +377,20 @@ public:
     vtkFloatArray* pathLength = nullptr);
 
   /**
+   * The rays RenderToImage() would cast for `vol` seen by `camera` at width x height, as 25
+   * numbers in `view`: [0] 1 for a perspective view, 0 for a parallel one; ray (i, j) of the
+   * (width / ImageSampleDistance) x (height / ImageSampleDistance) rays goes through
+   * x = [1] + (i + [5]) [2], y = [3] + (j + [5]) [4] of the view frame (perspective: its
+   * direction (x, y, 1) from the eye at the origin; parallel: along z from z = 0), [5] the
+   * RayOffset; [6..21] the row-major 4x4 transform from data coordinates minus the origin
+   * [22..24] to the view frame, whose z looks forward. The origin is 0 but for a mesh far from
+   * the origin against its extent, whose points the renderer takes relative to their centre.
+   * Independent checks (the exact oracle) use it to cast the very same rays. Returns 0 on bad
+   * input (see GetLastErrorMessage()).
+   */
+  int ComputeRayView(vtkVolume* vol, vtkCamera* camera, int width, int height, double view[25]);
+
+  /**
    * Builds (if needed) the topology of the current input and reports its counts: points,
    * boundary points, faces (triangles and quadrilaterals), boundary faces, cells (thesis
    * Table 3). Returns 0 on bad input.
@@ -575,6 +589,7 @@ private:
   int Guard(const char* call, int width, int height, const std::function<int()>& body);
   // The bodies of Render(), RenderToImage() and ComputeMeshStatistics().
   void RenderWindow(vtkRenderer* ren, vtkVolume* vol);
+  int RayView(vtkVolume* vol, vtkCamera* camera, int width, int height, double view[25]);
   int RenderImage(vtkVolume* vol, vtkCamera* camera, int width, int height, vtkFloatArray* rgba,
     vtkFloatArray* pathLength);
   int MeshStatistics(vtkIdType counts[5]);

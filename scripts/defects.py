@@ -244,23 +244,6 @@ def make_camera(kind, bounds):
     return cam
 
 
-def view_of(camera, size):
-    """The mapper's meray::View for `camera` at size x size, RayOffset 0 (BuildView's doubles)."""
-    v = camera.GetViewTransformMatrix()
-    m = [(-1.0 if r == 2 else 1.0) * v.GetElement(r, c) for r in range(4) for c in range(4)]
-    p = camera.GetProjectionTransformMatrix(1.0, -1.0, 1.0)
-    p = [p.GetElement(r, c) for r in range(4) for c in range(4)]
-    if camera.GetParallelProjection():
-        x0, dx = (-1.0 - p[3]) / p[0], 2.0 / (size * p[0])
-        y0, dy = (-1.0 - p[7]) / p[5], 2.0 / (size * p[5])
-        kind = 0
-    else:
-        x0, dx = (-1.0 + p[2]) / p[0], 2.0 / (size * p[0])
-        y0, dy = (-1.0 + p[6]) / p[5], 2.0 / (size * p[5])
-        kind = 1
-    return kind, x0, dx, y0, dy, m
-
-
 def scene_property(meray, sigma, srange):
     # VTK convention: attenuation = opacity value / unit distance (here 1); colour white.
     lo, hi = srange
@@ -376,8 +359,12 @@ def write_scene(path, grid, camera, size):
     import numpy as np
     from vtkmodules.util.numpy_support import vtk_to_numpy
 
-    kind, x0, dx, y0, dy, m = view_of(camera, size)
-    pts = vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64)
+    import meray
+
+    view = meray.grid_ray_view(grid, camera, size, size, ray_offset=0.0)
+    kind, x0, dx, y0, dy, m = (1 if view.perspective else 0, view.x0, view.dx, view.y0,
+                               view.dy, view.matrix)
+    pts = vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64) - np.asarray(view.origin)
     conn = vtk_to_numpy(grid.GetCells().GetConnectivityArray()).astype(np.int64)
     # Version 1: tetrahedra; version 2: any linear cells (offsets and VTK cell types follow).
     tets = is_tetrahedral(grid)

@@ -4,9 +4,9 @@ and the per-pixel judgement of meray's path lengths against the exact ones.
 The tool (``$MERAY_BUILD/bin/TestDefectOracle --scene SCENE --out OUT``, built from
 ``Testing/Cxx/TestDefectOracle.cxx`` when CGAL is found) computes, for every pixel's ray, the
 exact inside length from the mesh's boundary-face crossings (``Testing/Cxx/ExactOracle.h``),
-for the view-frame coordinates the renderer itself computes. This module rebuilds the view
-the mapper builds (``BuildView`` in ``Filters/vtkMERayVolumeMapper.cxx``: the same double
-operations on the same VTK matrices), so the rays and the geometry are exactly the renderer's.
+for the view-frame coordinates the renderer itself computes. This module takes the view from
+the mapper itself (``vtkMERayVolumeMapper::ComputeRayView``, through ``meray.ray_view``), so
+the rays and the geometry are exactly the renderer's.
 
 The format is the tool's (see its header comment): scene "MRSC" version 1 (tetrahedra) or 2
 (any linear cells), result "MROR" with three doubles per pixel: the length for the oracle's
@@ -43,43 +43,13 @@ def tool_path():
     return None
 
 
-class View:
-    """meray::View: projection type, size, ray origins X0 + (i + offset) DX (likewise y) and the
-    row-major 4x4 data-to-view matrix (view z looks forward)."""
+def view_of(grid, camera, width, height, ray_offset, volume=None):
+    """The rays vtkMERayVolumeMapper.RenderToImage casts for ``grid`` seen by ``camera`` at
+    width x height with RayOffset ``ray_offset`` (``volume``: its matrix, identity if None):
+    the mapper's own view, so that the oracle's rays are the renderer's."""
+    import meray
 
-    def __init__(self, perspective, width, height, x0, dx, y0, dy, offset, matrix):
-        self.perspective = perspective
-        self.width, self.height = width, height
-        self.x0, self.dx, self.y0, self.dy = x0, dx, y0, dy
-        self.offset = offset
-        self.matrix = list(matrix)
-
-
-def view_of(camera, width, height, ray_offset, volume=None):
-    """The view vtkMERayVolumeMapper::RenderToImage builds for ``camera`` at width x height
-    with RayOffset ``ray_offset`` (``volume``: its matrix, identity if None)."""
-    from vtkmodules.vtkCommonMath import vtkMatrix4x4
-
-    aspect = float(width) / float(height)
-    proj = camera.GetProjectionTransformMatrix(aspect, -1.0, 1.0)
-    p = [proj.GetElement(r, c) for r in range(4) for c in range(4)]
-    data_to_camera = vtkMatrix4x4()
-    if volume is not None:
-        vtkMatrix4x4.Multiply4x4(camera.GetViewTransformMatrix(), volume.GetMatrix(),
-                                 data_to_camera)
-    else:
-        data_to_camera.DeepCopy(camera.GetViewTransformMatrix())
-    m = [(-1.0 if r == 2 else 1.0) * data_to_camera.GetElement(r, c)
-         for r in range(4) for c in range(4)]
-    if camera.GetParallelProjection():
-        x0, dx = (-1.0 - p[3]) / p[0], 2.0 / (width * p[0])
-        y0, dy = (-1.0 - p[7]) / p[5], 2.0 / (height * p[5])
-        perspective = False
-    else:
-        x0, dx = (-1.0 + p[2]) / p[0], 2.0 / (width * p[0])
-        y0, dy = (-1.0 + p[6]) / p[5], 2.0 / (height * p[5])
-        perspective = True
-    return View(perspective, width, height, x0, dx, y0, dy, ray_offset, m)
+    return meray.grid_ray_view(grid, camera, width, height, ray_offset, volume)
 
 
 def _is_tetrahedral(grid):
@@ -93,7 +63,10 @@ def write_scene(path, grid, view):
     """Writes ``grid`` (a vtkUnstructuredGrid of linear 3D cells) seen in ``view``."""
     from vtkmodules.util.numpy_support import vtk_to_numpy
 
-    pts = vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64).reshape(-1, 3)
+    # The view maps points relative to its origin (0 but for meshes far from it), as the
+    # renderer's own copy holds them: each difference exact there (vtkMERayInputTracker).
+    pts = vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64).reshape(-1, 3) - \
+        np.asarray(view.origin, dtype=np.float64)
     cells = grid.GetCells()
     conn = vtk_to_numpy(cells.GetConnectivityArray()).astype(np.int64)
     tets = _is_tetrahedral(grid)
@@ -135,7 +108,7 @@ def exact_lengths(grid, camera, width, height, ray_offset, workdir, name="scene"
     tool = tool_path()
     if tool is None:
         raise FileNotFoundError("TestDefectOracle is not built (CGAL missing?)")
-    view = view_of(camera, width, height, ray_offset, volume)
+    view = view_of(grid, camera, width, height, ray_offset, volume)
     scene = os.path.join(workdir, name + ".scene")
     out = os.path.join(workdir, name + ".oracle")
     write_scene(scene, grid, view)

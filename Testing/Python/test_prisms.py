@@ -136,7 +136,7 @@ def test03_native_interpolation_is_vtks_pentagonal_prism():
 
     native, length, m = alpha(True)
     faces, _, _ = alpha(False)
-    view = oracle_scenes.view_of(camera, 64, 64, m.GetRayOffset())
+    view = oracle_scenes.view_of(grid, camera, 64, 64, m.GetRayOffset())
     inside = length > 0.999
     assert inside.sum() > 1000
     expected = np.zeros_like(native)

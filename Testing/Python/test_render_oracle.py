@@ -454,7 +454,7 @@ def test02_eye_before_face_1024(distance, walk):
     grid = rt2()
     camera = eye_camera("face", distance)
     size = 1024
-    view = oracle_scenes.view_of(camera, size, size, 0.5)
+    view = oracle_scenes.view_of(grid, camera, size, size, 0.5)
     m = make_mapper(grid, "EME", 0.5, walk)
     volume = meray.make_volume(m, homogeneous_property(grid, 0.25))
     _, length = meray.render_array(m, volume, camera, size, size, path_length=True)
@@ -665,3 +665,38 @@ def test05_bunyk_failures_decided_by_oracle(rt20, tools, figures, projection):
     known = BUNYK_MEASURED[projection]
     assert BUNYK_RANGE[0] * known <= n_vtk <= BUNYK_RANGE[1] * known, (
         f"VTK's fault at {n_vtk} pixels; measured {known}, tolerance {BUNYK_RANGE} x that")
+
+
+@pytest.mark.parametrize("walk", WALKS)
+@pytest.mark.parametrize("parallel", [False, True], ids=["perspective", "parallel"])
+def test_far_mesh_exact_by_the_oracle(tmp_path, walk, parallel):
+    """rt_analytic(3) on the unit box at 1e15: the oracle takes the mapper's own view, points
+    relative to the mesh's centre as the renderer holds them (their differences exact there),
+    and finds every path exact. (The view the tests rebuilt in Python had no such origin: the
+    view transform's ~1e15-sized products carry ~0.1 of rounding.)"""
+    from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
+    from vtkmodules.vtkCommonCore import vtkPoints
+    from vtkmodules.vtkRenderingCore import vtkCamera
+
+    grid = meray.data.rt_analytic(3)
+    xyz = vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64) / 3.0 + 0.5 + 1e15
+    points = vtkPoints()
+    points.SetDataTypeToDouble()
+    points.SetData(numpy_to_vtk(xyz, deep=True))
+    grid.SetPoints(points)
+    centre = 1e15 + 0.5
+    camera = vtkCamera()
+    camera.SetFocalPoint(centre, centre, centre)
+    camera.SetPosition(centre + 2.5, centre + 1.5, centre + 3.5)
+    camera.SetViewUp(0.0, 1.0, 0.0)
+    camera.SetParallelProjection(parallel)
+    camera.SetParallelScale(1.0)
+    camera.SetClippingRange(0.1, 20.0)
+    m = make_mapper(grid, "EME", 0.5, walk)
+    volume = meray.make_volume(m, homogeneous_property(grid, 0.5))
+    _, length = meray.render_array(m, volume, camera, 96, 96, path_length=True)
+    view = oracle_scenes.view_of(grid, camera, 96, 96, 0.5)
+    assert view.origin[0] > 0.9e15  # the renderer took the points relative to the centre
+    exact, unbalanced = oracle_scenes.exact_lengths(grid, camera, 96, 96, 0.5, str(tmp_path))
+    j = oracle_scenes.judge(exact, length, 1e-9 * oracle_scenes.diagonal((0, 1, 0, 1, 0, 1)))
+    assert j.covered > 2000 and unbalanced == 0 and j.wrong == 0 and j.missing == 0, j.summary()

@@ -108,6 +108,61 @@ def render_array(mapper, volume, camera, width, height, path_length=False):
     return image
 
 
+class RayView:
+    """The rays vtkMERayVolumeMapper.ComputeRayView gives: ray (i, j) of width x height goes
+    through x0 + (i + offset) dx, y0 + (j + offset) dy of the view frame (perspective: from the
+    eye at its origin, direction (x, y, 1); parallel: along z), and ``matrix`` (row-major 4x4)
+    maps data coordinates minus ``origin`` into that frame (z forward)."""
+
+    def __init__(self, values, width, height):
+        self.perspective = values[0] != 0.0
+        self.width, self.height = int(width), int(height)
+        self.x0, self.dx, self.y0, self.dy, self.offset = values[1:6]
+        self.matrix = list(values[6:22])
+        self.origin = list(values[22:25])
+
+
+def ray_view(mapper, volume, camera, width, height):
+    """The rays ``mapper.RenderToImage(volume, camera, width, height, ...)`` casts, as a
+    RayView (the image is width x height rays at ImageSampleDistance 1): the view the renderer
+    builds, for independent checks that must cast the very same rays. Raises MERayError."""
+    values = [0.0] * 25
+    catcher = _ErrorCatcher(mapper)
+    try:
+        ok = mapper.ComputeRayView(volume, camera, int(width), int(height), values)
+    finally:
+        catcher.close()
+    if not ok:
+        raise MERayError(mapper.GetLastErrorMessage() or "vtkMERayVolumeMapper failed")
+    scale = mapper.GetImageSampleDistance()
+    return RayView(values, max(1, int(width / scale)), max(1, int(height / scale)))
+
+
+def grid_ray_view(grid, camera, width, height, ray_offset=0.5, volume=None):
+    """ray_view for ``grid`` seen by ``camera`` at width x height with RayOffset
+    ``ray_offset`` (``volume``: its matrix; identity if None), whatever its arrays: the rays
+    depend on its points alone."""
+    from vtkmodules.vtkCommonCore import vtkDoubleArray
+    from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
+
+    from .merayFilters import vtkMERayVolumeMapper
+
+    probe = vtkUnstructuredGrid()
+    probe.CopyStructure(grid)
+    ones = vtkDoubleArray()
+    ones.SetNumberOfValues(grid.GetNumberOfPoints())
+    ones.Fill(1.0)
+    probe.GetPointData().SetScalars(ones)
+    mapper = vtkMERayVolumeMapper()
+    mapper.SetInputData(probe)
+    mapper.SetRayOffset(ray_offset)
+    placed = make_volume(mapper, transfer_property([(0.0, (1, 1, 1)), (2.0, (1, 1, 1))],
+                                                   [(0.0, 1.0), (2.0, 1.0)]))
+    if volume is not None:
+        placed.SetUserMatrix(volume.GetMatrix())
+    return ray_view(mapper, placed, camera, width, height)
+
+
 def composite_over(rgba, background=(0.0, 0.0, 0.0)):
     """Composites premultiplied RGBA over a background colour: (h, w, 3) floats in [0, 1]."""
     bg = np.asarray(background, dtype=np.float64)
