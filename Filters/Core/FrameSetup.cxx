@@ -8,12 +8,12 @@ namespace detail
 {
 
 bool MakeFrontFace(
-  const Context& ctx, const View& view, std::int32_t cellFace, bool bounded, FrontFace& ff)
+  const Context& ctx, const View& view, FaceKey cellFace, bool bounded, FrontFace& ff)
 {
   const std::int64_t cell = cellFace / ctx.KeyStride;
   std::int64_t ids[3];
   int inner;
-  if (!CellTriangleIds(ctx, cell, cellFace % ctx.KeyStride, ids, &inner))
+  if (!CellTriangleIds(ctx, cell, static_cast<int>(cellFace % ctx.KeyStride), ids, &inner))
   {
     return false;
   }
@@ -105,7 +105,7 @@ bool MakeFrontFace(
     full = true; // crosses the eye plane: test every pixel
     xmin = xmax = ymin = ymax = 0.0;
   }
-  ff.CellFace = cellFace;
+  ff.SetCellFace(cellFace);
   ff.Omega = static_cast<std::int8_t>(omega);
   if (full)
   {
@@ -167,7 +167,7 @@ bool MakeFrontFace(
 } // namespace detail
 
 void Renderer::FrameSetup::FindFrontFaces(const detail::Context& ctx, const View& view,
-  const std::vector<std::int32_t>& boundary, int threads)
+  const std::vector<FaceKey>& boundary, int threads)
 {
   std::vector<std::vector<detail::FrontFace>> perThread(threads);
   ParallelForBlocks(static_cast<std::int64_t>(boundary.size()), threads,

@@ -22,13 +22,23 @@ namespace meray
 namespace detail
 {
 
-// 16 bytes: face keys fit 32 bits (UnstructuredMesh caps the cell count), pixel indices 16 bits.
+// 16 bytes: the face key in 40 bits (2^35 cells at the wide stride; UnstructuredMesh caps
+// them at 2^31), pixel indices 16 bits.
 struct FrontFace
 {
-  std::int32_t CellFace;
+  std::uint32_t KeyLow;
   std::uint16_t I0, I1, J0, J1; // inclusive pixel bounds
   std::int8_t Omega;            // sign a ray must cross the face with to enter the cell
+  std::uint8_t KeyHigh;
+
+  FaceKey CellFace() const { return static_cast<FaceKey>(this->KeyLow) | FaceKey(this->KeyHigh) << 32; }
+  void SetCellFace(FaceKey key)
+  {
+    this->KeyLow = static_cast<std::uint32_t>(key);
+    this->KeyHigh = static_cast<std::uint8_t>(key >> 32);
+  }
 };
+static_assert(sizeof(FrontFace) == 16, "a front face is 16 bytes");
 
 // A ray's crossing of a boundary triangle into the mesh. Kept small (32 bytes): the walk
 // recomputes the triangle's three edge sides when it starts from it (the same canonical
@@ -50,11 +60,12 @@ bool EntryTest(const Context& ctx, const Ray& ray, const FrontFace& ff, Entry& e
   if (ctx.Tetrahedral)
   {
     // Tetrahedral meshes have the narrow stride: a shift and a mask.
-    const std::int64_t* cp = ctx.Connectivity + 4 * (ff.CellFace / NarrowKeyStride);
-    const int* face = TetFaceVertices[(ff.CellFace % NarrowKeyStride) >> 1];
+    const std::int64_t* cp = ctx.Connectivity + 4 * (ff.CellFace() / NarrowKeyStride);
+    const int* face = TetFaceVertices[(ff.CellFace() % NarrowKeyStride) >> 1];
     ids[0] = cp[face[0]], ids[1] = cp[face[1]], ids[2] = cp[face[2]];
   }
-  else if (!CellTriangleIds(ctx, ff.CellFace / ctx.KeyStride, ff.CellFace % ctx.KeyStride, ids))
+  else if (!CellTriangleIds(ctx, ff.CellFace() / ctx.KeyStride,
+             static_cast<int>(ff.CellFace() % ctx.KeyStride), ids))
   {
     return false;
   }
@@ -94,7 +105,7 @@ bool EntryTest(const Context& ctx, const Ray& ray, const FrontFace& ff, Entry& e
   t = std::max(t, ray.MinimumDepth());
   entry.T = t;
   entry.S = s;
-  entry.CellFace = ff.CellFace;
+  entry.CellFace = ff.CellFace();
   return true;
 }
 
@@ -102,7 +113,7 @@ bool EntryTest(const Context& ctx, const Ray& ray, const FrontFace& ff, Entry& e
 // entry record: the sign a ray must cross it with (the cell's orientation seen from the face)
 // and, when `bounded`, its pixel bounds (else the whole image).
 bool MakeFrontFace(
-  const Context& ctx, const View& view, std::int32_t cellFace, bool bounded, FrontFace& ff);
+  const Context& ctx, const View& view, FaceKey cellFace, bool bounded, FrontFace& ff);
 
 inline bool EntryLess(const Entry& a, const Entry& b)
 {
@@ -130,7 +141,7 @@ struct Renderer::FrameSetup
 
   // The faces of `boundary` some ray of the view may enter, with their pixel bounds.
   void FindFrontFaces(const detail::Context& ctx, const View& view,
-    const std::vector<std::int32_t>& boundary, int threads);
+    const std::vector<FaceKey>& boundary, int threads);
   // Bins Faces into tiles of tileSize^2 pixels (at least 4^2).
   void BinIntoTiles(const View& view, int tileSize);
   std::int64_t NumberOfTiles() const
@@ -152,12 +163,12 @@ struct Renderer::Visibility
   std::uint64_t FunctionVersion = 0;
   const TransferFunction* Function = nullptr;
   std::vector<std::uint64_t> Mask; // bit c: cell c is walked
-  std::vector<std::int32_t> Faces; // triangles of visible cells facing skipped cells or none
+  std::vector<FaceKey> Faces; // triangles of visible cells facing skipped cells or none
   std::int64_t Count = 0;          // visible cells
   std::size_t Bytes() const
   {
     return this->Mask.capacity() * sizeof(std::uint64_t) +
-      this->Faces.capacity() * sizeof(std::int32_t);
+      this->Faces.capacity() * sizeof(FaceKey);
   }
 };
 

@@ -71,9 +71,9 @@ bool PixelRange(double xmin, double xmax, double x0, double dx, double offset, i
 
 // The triangle of boundary face `key` as the view sees it; false when no ray of the view can
 // cross it.
-bool Project(const Context& ctx, const View& view, std::int32_t key, ProjectedTriangle& tri)
+bool Project(const Context& ctx, const View& view, FaceKey key, ProjectedTriangle& tri)
 {
-  if (!CellTriangleIds(ctx, key / ctx.KeyStride, key % ctx.KeyStride, tri.Ids))
+  if (!CellTriangleIds(ctx, key / ctx.KeyStride, static_cast<int>(key % ctx.KeyStride), tri.Ids))
   {
     return false;
   }
@@ -159,7 +159,7 @@ struct TriangleGrid
   int Cell = 1, CellsX = 1, CellsY = 1;
 
   void Build(
-    const Context& ctx, const View& view, const std::vector<std::int32_t>& faces, int threads)
+    const Context& ctx, const View& view, const std::vector<FaceKey>& faces, int threads)
   {
     std::vector<ProjectedTriangle> all(faces.size());
     std::vector<std::uint8_t> keep(faces.size(), 0);
@@ -298,7 +298,7 @@ std::uint64_t CountWith(const Context& ctx, const View& view, const TriangleGrid
 } // namespace
 
 std::uint64_t CountMissingRays(const Context& ctx, const View& view,
-  const std::vector<std::int32_t>& faces, const std::uint8_t* walked, const double* depthLimit,
+  const std::vector<FaceKey>& faces, const std::uint8_t* walked, const double* depthLimit,
   int threads)
 {
   const std::int64_t pixels = static_cast<std::int64_t>(view.Width) * view.Height;
@@ -314,10 +314,10 @@ std::uint64_t CountMissingRays(const Context& ctx, const View& view,
 }
 
 bool RayCrossesFaces(const Context& ctx, const View& view, int i, int j,
-  const std::vector<std::int32_t>& faces, double tLimit)
+  const std::vector<FaceKey>& faces, double tLimit)
 {
   PredicateCounters counters;
-  for (std::int32_t key : faces)
+  for (FaceKey key : faces)
   {
     ProjectedTriangle tri;
     if (!Project(ctx, view, key, tri))

@@ -83,7 +83,7 @@ struct RenderOptions
   /// Testing only: boundary triangles (cell * the mesh's key stride + triangle slot) for which this returns
   /// true get no entries, so that tests can show rays vanishing and the missing-ray count
   /// seeing them. Empty in every real use.
-  std::function<bool(std::int32_t)> DropEntryFaceForTesting;
+  std::function<bool(std::int64_t)> DropEntryFaceForTesting; // given a FaceKey
 };
 
 } // namespace meray

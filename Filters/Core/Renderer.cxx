@@ -377,12 +377,12 @@ bool Renderer::Render(
   const std::vector<std::int64_t> eyeCells = this->LocateEyeFor(view, threads, visible);
   const detail::Context ctx = this->FrameContext(view, options, visible);
   this->UpdateFaceCache(ctx, view, threads);
-  const std::vector<std::int32_t>& entryFaces = this->EntryFaces(visible);
+  const std::vector<FaceKey>& entryFaces = this->EntryFaces(visible);
   const auto frontStart = Clock::now();
   if (options.DropEntryFaceForTesting)
   {
-    std::vector<std::int32_t> kept;
-    for (std::int32_t face : entryFaces)
+    std::vector<FaceKey> kept;
+    for (FaceKey face : entryFaces)
     {
       if (!options.DropEntryFaceForTesting(face))
       {
@@ -565,7 +565,7 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     using Ray = decltype(rayTag);
     const Ray ray = detail::MakeRay<Ray>(view, i, j);
     std::vector<detail::Entry> entries;
-    for (std::int32_t cellFace : this->EntryFaces(ctx.Visible))
+    for (FaceKey cellFace : this->EntryFaces(ctx.Visible))
     {
       if (options.DropEntryFaceForTesting && options.DropEntryFaceForTesting(cellFace))
       {

@@ -131,7 +131,7 @@ int UnstructuredMesh::FindSharedFace(std::int64_t cell, std::int64_t neighbor) c
 bool UnstructuredMesh::Abort()
 {
   std::vector<std::int32_t>().swap(this->Neighbors);
-  std::vector<std::int32_t>().swap(this->BoundaryFaces);
+  std::vector<FaceKey>().swap(this->BoundaryFaces);
   std::vector<std::int64_t>().swap(this->UseSetOffsets);
   std::vector<std::int32_t>().swap(this->UseSetCells);
   this->ErrorMessage = "the topology build was aborted by its progress callback";
@@ -223,12 +223,12 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
       this->ShapeCounts[k] += blockCounts[NumberOfShapes * t + k];
     }
   }
-  // Neighbour ids are 32-bit (half the memory of VTK ids); face keys cell * stride + slot too.
   this->KeyStride =
     this->ShapeCounts[ShapeHexagonalPrism - ShapeTetra] > 0 ? WideKeyStride : NarrowKeyStride;
-  if (nCells > std::numeric_limits<std::int32_t>::max() / this->KeyStride)
+  // Neighbour ids are 32-bit (half the memory of VTK ids).
+  if (nCells > std::numeric_limits<std::int32_t>::max())
   {
-    this->ErrorMessage = "too many cells for 32-bit face keys";
+    this->ErrorMessage = "too many cells for 32-bit neighbour ids (2,147,483,647 at most)";
     return false;
   }
   this->Uniform = this->ShapeCounts[this->UniformShape - ShapeTetra] == nCells;
@@ -569,7 +569,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   }
 
   // Boundary triangles, per block of cells, joined in order.
-  std::vector<std::vector<std::int32_t>> boundary(threads);
+  std::vector<std::vector<FaceKey>> boundary(threads);
   ParallelForBlocks(nCells, threads,
     [&](std::int64_t begin, std::int64_t end, int thread)
     {
@@ -582,7 +582,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
           int f, part;
           if (SlotTriangle(faces, t, f, part) && n[f] < 0)
           {
-            boundary[thread].push_back(static_cast<std::int32_t>(c * this->KeyStride + t));
+            boundary[thread].push_back(c * this->KeyStride + t);
           }
         }
       }
@@ -597,7 +597,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   {
     this->BoundaryFaces.insert(this->BoundaryFaces.end(), list.begin(), list.end());
   }
-  std::vector<std::vector<std::int32_t>>().swap(boundary);
+  std::vector<std::vector<FaceKey>>().swap(boundary);
   if (!keepUseSets)
   {
     std::vector<std::int64_t>().swap(this->UseSetOffsets);

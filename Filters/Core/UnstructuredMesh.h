@@ -16,8 +16,9 @@
  * cell has the same shape (tetrahedra: 4 per cell, hexahedra: 6, as in the thesis' Table 2),
  * else the cell's connectivity offset: consecutive offsets differ by the cell's point count,
  * never smaller than its face count, so the slots of two cells never overlap and mixed meshes
- * need no face-offset array (a hexahedron then leaves 2 of its 8 slots unused). Face keys are
- * cell * 16 + triangle in 32 bits: at most 134,217,727 cells.
+ * need no face-offset array (a hexahedron then leaves 2 of its 8 slots unused). Neighbour ids
+ * are 32-bit: at most 2,147,483,647 cells. Boundary triangles are 64-bit face keys
+ * (CellShapes.h).
  */
 #ifndef meray_UnstructuredMesh_h
 #define meray_UnstructuredMesh_h
@@ -140,7 +141,7 @@ public:
 
   /// Boundary triangles as cell * GetKeyStride() + triangle slot (CellShapes.h), in increasing
   /// order.
-  const std::vector<std::int32_t>& GetBoundaryFaces() const { return this->BoundaryFaces; }
+  const std::vector<FaceKey>& GetBoundaryFaces() const { return this->BoundaryFaces; }
   /// The stride of face keys: WideKeyStride when the mesh has hexagonal prisms.
   int GetKeyStride() const { return this->KeyStride; }
 
@@ -163,7 +164,7 @@ public:
   }
   std::size_t GetBoundaryFaceBytes() const
   {
-    return this->BoundaryFaces.capacity() * sizeof(std::int32_t);
+    return this->BoundaryFaces.capacity() * sizeof(FaceKey);
   }
   std::size_t GetUseSetBytes() const
   {
@@ -194,7 +195,7 @@ private:
   std::vector<std::int64_t> EscapeSlots; // sorted
   std::vector<std::int32_t> EscapeValues;
   void PackNeighbors(int threads);
-  std::vector<std::int32_t> BoundaryFaces;
+  std::vector<FaceKey> BoundaryFaces;
   std::vector<std::int64_t> UseSetOffsets;
   std::vector<std::int32_t> UseSetCells;
   std::size_t PeakBuildBytes = 0;

@@ -5,7 +5,7 @@
 namespace meray
 {
 
-const std::vector<std::int32_t>& Renderer::EntryFaces(const std::uint64_t* visible) const
+const std::vector<FaceKey>& Renderer::EntryFaces(const std::uint64_t* visible) const
 {
   return visible ? this->Visible->Faces : this->Mesh->GetBoundaryFaces();
 }
@@ -87,12 +87,12 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
   {
     // Nothing to skip: walk with the mesh's own boundary and no mask test.
     v.Mask = std::vector<std::uint64_t>();
-    v.Faces = std::vector<std::int32_t>();
+    v.Faces = std::vector<FaceKey>();
     return this->FinishVisibility();
   }
   // The faces rays enter the visible cells through: theirs that are on the mesh's boundary or
   // shared with a skipped cell (both triangles of a quadrilateral), in increasing order.
-  std::vector<std::vector<std::int32_t>> perThread(threads);
+  std::vector<std::vector<FaceKey>> perThread(threads);
   const std::uint64_t* mask = v.Mask.data();
   detail::Context visibleCtx = ctx;
   const std::int64_t stride = ctx.KeyStride;
@@ -100,7 +100,7 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
   ParallelForBlocks(nCells, threads,
     [&](std::int64_t begin, std::int64_t end, int thread)
     {
-      std::vector<std::int32_t>& faces = perThread[thread];
+      std::vector<FaceKey>& faces = perThread[thread];
       for (std::int64_t c = begin; c < end; ++c)
       {
         if (!visibleCtx.IsVisible(c))
@@ -118,7 +118,7 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
           const std::int64_t n = ctx.Neighbor(c, f);
           if (n < 0 || !visibleCtx.IsVisible(n))
           {
-            faces.push_back(static_cast<std::int32_t>(c * stride + t));
+            faces.push_back(c * stride + t);
           }
         }
       }

@@ -240,7 +240,7 @@ public:
     this->Render.SetTransferFunction(&this->Function);
     // Cells with a boundary face (for the re-entry rule of the adjacency check).
     this->HasBoundaryFace.assign(this->Mesh.GetNumberOfCells(), false);
-    for (std::int32_t cf : this->Mesh.GetBoundaryFaces())
+    for (meray::FaceKey cf : this->Mesh.GetBoundaryFaces())
     {
       this->HasBoundaryFace[cf / this->Mesh.GetKeyStride()] = true;
     }
@@ -253,7 +253,7 @@ public:
   /// Whether point p lies on a boundary face (eyes there make "inside" ambiguous).
   bool IsBoundaryPoint(std::int64_t p) const
   {
-    for (std::int32_t cf : this->Mesh.GetBoundaryFaces())
+    for (meray::FaceKey cf : this->Mesh.GetBoundaryFaces())
     {
       const std::int64_t cell = cf / this->Mesh.GetKeyStride();
       const meray::ShapeFaces& faces = *meray::GetShapeFaces(this->Mesh.GetCellShape(cell));

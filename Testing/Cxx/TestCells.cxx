@@ -946,7 +946,7 @@ void test09_tetgen_beside_hexahedra()
   // Conforming: every boundary face lies on the box [0, 4] x [0, 2]^2 (no face inside is
   // left unmatched between hexahedra, pyramids and tetrahedra).
   int inside = 0;
-  for (std::int32_t key : cr.Mesh.GetBoundaryFaces())
+  for (meray::FaceKey key : cr.Mesh.GetBoundaryFaces())
   {
     const std::int64_t cell = key / cr.Mesh.GetKeyStride();
     int v[3];

@@ -72,7 +72,7 @@ Frame RenderFrame(Scene& scene, const View& view, const RenderOptions& options)
 }
 
 // Every third boundary triangle loses its entries.
-bool DropEveryThird(std::int32_t cellFace)
+bool DropEveryThird(meray::FaceKey cellFace)
 {
   return cellFace % 3 == 0;
 }
