@@ -158,6 +158,13 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     this->ErrorMessage = "the grid has no 3D cells";
     return false;
   }
+  // Neighbour ids are 32-bit (half the memory of VTK ids).
+  if (nCells > std::numeric_limits<std::int32_t>::max())
+  {
+    this->ErrorMessage = "too many cells for 32-bit neighbour ids (2,147,483,647 at most)";
+    return false;
+  }
+
   if (this->Offsets && this->Offsets[0] != 0)
   {
     this->ErrorMessage = "cell offsets must start at 0";
@@ -225,12 +232,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   }
   this->KeyStride =
     this->ShapeCounts[ShapeHexagonalPrism - ShapeTetra] > 0 ? WideKeyStride : NarrowKeyStride;
-  // Neighbour ids are 32-bit (half the memory of VTK ids).
-  if (nCells > std::numeric_limits<std::int32_t>::max())
-  {
-    this->ErrorMessage = "too many cells for 32-bit neighbour ids (2,147,483,647 at most)";
-    return false;
-  }
+
   this->Uniform = this->ShapeCounts[this->UniformShape - ShapeTetra] == nCells;
   if (!this->Uniform && !this->Offsets)
   {

@@ -8,6 +8,7 @@
 #include "CellShapes.h"
 #include "CollapsedCells.h"
 #include "ExactPredicates.h"
+#include "FrameSetup.h"
 #include "TestHelpers.h"
 
 #include <algorithm>
@@ -1329,6 +1330,27 @@ void test08_bad_meshes()
   }
   shifted.Connectivity.insert(shifted.Connectivity.begin(), 1000000);
   MERAY_CHECK(message(shifted).find("offsets must start at 0") != std::string::npos);
+  // The cell count's one limit is the 32-bit neighbour ids (face keys are 64-bit): 2^31
+  // tetrahedra are refused before any cell is read (the connectivity here holds one).
+  UnstructuredMesh huge;
+  const CellMesh one = SingleCell(ShapeTetra, identity);
+  huge.SetCells(one.Connectivity.data(), std::int64_t(1) << 31);
+  huge.SetNumberOfPoints(4);
+  MERAY_CHECK(!huge.Build() &&
+    huge.Error().find("too many cells for 32-bit neighbour ids") != std::string::npos);
+}
+
+void test17_face_keys_past_32_bits()
+{
+  // Boundary triangles of cells past 2^27 (16 slots) or 2^26 (32 slots) have keys beyond
+  // 32 bits: a front face keeps them in 40 bits and gives them back whole.
+  for (const FaceKey key : { FaceKey(0), FaceKey(15), (FaceKey(1) << 31) + 7,
+         FaceKey(253265000) * NarrowKeyStride + 5, (FaceKey(1) << 35) * WideKeyStride - 1 })
+  {
+    detail::FrontFace ff{};
+    ff.SetCellFace(key);
+    MERAY_CHECK(ff.CellFace() == key);
+  }
 }
 
 void test12_collapsed_hexahedra()
@@ -1484,6 +1506,7 @@ int main()
   test14_flat_cap_on_a_solid();
   test15_tangled_hexahedra();
   test16_face_cache_updates();
+  test17_face_keys_past_32_bits();
 #ifdef MERAY_HAVE_TETGEN
   test09_tetgen_beside_hexahedra();
 #endif
