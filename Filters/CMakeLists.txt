@@ -41,6 +41,7 @@ set(meray_core_headers
   Core/HugePages.h
   Core/Integrator.h
   Core/JoinPoints.h
+  Core/FaceKeyList.h
   Core/MissingRays.h
   Core/Parallel.h
   Core/PreIntegrationTable.h

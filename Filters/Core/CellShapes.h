@@ -123,9 +123,9 @@ inline const ShapeFaces* GetShapeFaces(int shape)
 }
 
 /// Face keys are cell * stride + triangle slot: 16 slots hold every shape's triangles but the
-/// hexagonal prism's 20, so a mesh with hexagonal prisms takes the wide stride. Keys are 64-bit:
-/// only boundary triangles carry them (a few bytes per surface triangle), and 32 bits capped
-/// a mesh at 134,217,727 cells.
+/// hexagonal prism's 20, so a mesh with hexagonal prisms takes the wide stride. A key is 64-bit
+/// (32 bits capped a mesh at 134,217,727 cells); lists of them keep 32 bits where every key fits
+/// (FaceKeyList.h).
 using FaceKey = std::int64_t;
 constexpr int NarrowKeyStride = 16;
 constexpr int WideKeyStride = 32;

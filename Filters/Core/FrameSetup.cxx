@@ -167,7 +167,7 @@ bool MakeFrontFace(
 } // namespace detail
 
 void Renderer::FrameSetup::FindFrontFaces(const detail::Context& ctx, const View& view,
-  const std::vector<FaceKey>& boundary, int threads)
+  const FaceKeyList& boundary, int threads)
 {
   std::vector<std::vector<detail::FrontFace>> perThread(threads);
   ParallelForBlocks(static_cast<std::int64_t>(boundary.size()), threads,

@@ -141,7 +141,7 @@ struct Renderer::FrameSetup
 
   // The faces of `boundary` some ray of the view may enter, with their pixel bounds.
   void FindFrontFaces(const detail::Context& ctx, const View& view,
-    const std::vector<FaceKey>& boundary, int threads);
+    const FaceKeyList& boundary, int threads);
   // Bins Faces into tiles of tileSize^2 pixels (at least 4^2).
   void BinIntoTiles(const View& view, int tileSize);
   std::int64_t NumberOfTiles() const
@@ -163,12 +163,12 @@ struct Renderer::Visibility
   std::uint64_t FunctionVersion = 0;
   const TransferFunction* Function = nullptr;
   std::vector<std::uint64_t> Mask; // bit c: cell c is walked
-  std::vector<FaceKey> Faces; // triangles of visible cells facing skipped cells or none
+  FaceKeyList Faces; // triangles of visible cells facing skipped cells or none
   std::int64_t Count = 0;          // visible cells
   std::size_t Bytes() const
   {
     return this->Mask.capacity() * sizeof(std::uint64_t) +
-      this->Faces.capacity() * sizeof(FaceKey);
+      this->Faces.Bytes();
   }
 };
 

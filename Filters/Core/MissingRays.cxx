@@ -159,7 +159,7 @@ struct TriangleGrid
   int Cell = 1, CellsX = 1, CellsY = 1;
 
   void Build(
-    const Context& ctx, const View& view, const std::vector<FaceKey>& faces, int threads)
+    const Context& ctx, const View& view, const FaceKeyList& faces, int threads)
   {
     std::vector<ProjectedTriangle> all(faces.size());
     std::vector<std::uint8_t> keep(faces.size(), 0);
@@ -298,7 +298,7 @@ std::uint64_t CountWith(const Context& ctx, const View& view, const TriangleGrid
 } // namespace
 
 std::uint64_t CountMissingRays(const Context& ctx, const View& view,
-  const std::vector<FaceKey>& faces, const std::uint8_t* walked, const double* depthLimit,
+  const FaceKeyList& faces, const std::uint8_t* walked, const double* depthLimit,
   int threads)
 {
   const std::int64_t pixels = static_cast<std::int64_t>(view.Width) * view.Height;
@@ -314,7 +314,7 @@ std::uint64_t CountMissingRays(const Context& ctx, const View& view,
 }
 
 bool RayCrossesFaces(const Context& ctx, const View& view, int i, int j,
-  const std::vector<FaceKey>& faces, double tLimit)
+  const FaceKeyList& faces, double tLimit)
 {
   PredicateCounters counters;
   for (FaceKey key : faces)

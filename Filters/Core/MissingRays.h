@@ -24,7 +24,7 @@
 #ifndef meray_MissingRays_h
 #define meray_MissingRays_h
 
-#include "CellShapes.h"
+#include "FaceKeyList.h"
 #include "View.h"
 
 #include <cstdint>
@@ -40,13 +40,13 @@ struct Context;
 /// boundary triangles `faces` (cell * the mesh's key stride + triangle slot) in front of the eye and before
 /// its depth limit (`depthLimit`: per pixel, or null).
 std::uint64_t CountMissingRays(const Context& ctx, const View& view,
-  const std::vector<FaceKey>& faces, const std::uint8_t* walked, const double* depthLimit,
+  const FaceKeyList& faces, const std::uint8_t* walked, const double* depthLimit,
   int threads);
 
 /// Whether the ray of pixel (i, j) crosses one of `faces` before depth `tLimit` (every face
 /// tested, no grid: for TraceRay).
 bool RayCrossesFaces(const Context& ctx, const View& view, int i, int j,
-  const std::vector<FaceKey>& faces, double tLimit);
+  const FaceKeyList& faces, double tLimit);
 
 } // namespace detail
 } // namespace meray

@@ -377,7 +377,7 @@ bool Renderer::Render(
   const std::vector<std::int64_t> eyeCells = this->LocateEyeFor(view, threads, visible);
   const detail::Context ctx = this->FrameContext(view, options, visible);
   this->UpdateFaceCache(ctx, view, threads);
-  const std::vector<FaceKey>& entryFaces = this->EntryFaces(visible);
+  const FaceKeyList& entryFaces = this->EntryFaces(visible);
   const auto frontStart = Clock::now();
   if (options.DropEntryFaceForTesting)
   {
@@ -389,7 +389,7 @@ bool Renderer::Render(
         kept.push_back(face);
       }
     }
-    this->Setup->FindFrontFaces(ctx, view, kept, threads);
+    this->Setup->FindFrontFaces(ctx, view, FaceKeyList(kept), threads);
   }
   else
   {

@@ -111,7 +111,7 @@ private:
   // UpdateVisibility's end: records the mask as valid for the current transfer function.
   const std::uint64_t* FinishVisibility();
   // The faces rays enter: the mesh's boundary, or that of the visible cells.
-  const std::vector<FaceKey>& EntryFaces(const std::uint64_t* visible) const;
+  const FaceKeyList& EntryFaces(const std::uint64_t* visible) const;
 
   const UnstructuredMesh* Mesh = nullptr;
   const float* PointsF = nullptr;

@@ -131,7 +131,7 @@ int UnstructuredMesh::FindSharedFace(std::int64_t cell, std::int64_t neighbor) c
 bool UnstructuredMesh::Abort()
 {
   std::vector<std::int32_t>().swap(this->Neighbors);
-  std::vector<FaceKey>().swap(this->BoundaryFaces);
+  this->BoundaryFaces.Clear();
   std::vector<std::int64_t>().swap(this->UseSetOffsets);
   std::vector<std::int32_t>().swap(this->UseSetCells);
   this->ErrorMessage = "the topology build was aborted by its progress callback";
@@ -146,7 +146,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   HugePageVector<std::uint8_t>().swap(this->Packed);
   std::vector<std::int64_t>().swap(this->EscapeSlots);
   std::vector<std::int32_t>().swap(this->EscapeValues);
-  this->BoundaryFaces.clear();
+  this->BoundaryFaces.Clear();
   this->UseSetOffsets.clear();
   this->UseSetCells.clear();
   std::fill(this->ShapeCounts, this->ShapeCounts + NumberOfShapes, 0);
@@ -589,16 +589,12 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
         }
       }
     });
-  std::size_t boundarySize = 0;
+  std::vector<const std::vector<FaceKey>*> parts;
   for (const auto& list : boundary)
   {
-    boundarySize += list.size();
+    parts.push_back(&list);
   }
-  this->BoundaryFaces.reserve(boundarySize);
-  for (const auto& list : boundary)
-  {
-    this->BoundaryFaces.insert(this->BoundaryFaces.end(), list.begin(), list.end());
-  }
+  this->BoundaryFaces.Join(parts);
   std::vector<std::vector<FaceKey>>().swap(boundary);
   if (!keepUseSets)
   {

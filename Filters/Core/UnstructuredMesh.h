@@ -17,13 +17,14 @@
  * else the cell's connectivity offset: consecutive offsets differ by the cell's point count,
  * never smaller than its face count, so the slots of two cells never overlap and mixed meshes
  * need no face-offset array (a hexahedron then leaves 2 of its 8 slots unused). Neighbour ids
- * are 32-bit: at most 2,147,483,647 cells. Boundary triangles are 64-bit face keys
- * (CellShapes.h).
+ * are 32-bit: at most 2,147,483,647 cells. Boundary triangles are face keys (CellShapes.h),
+ * 32-bit where they fit (FaceKeyList.h).
  */
 #ifndef meray_UnstructuredMesh_h
 #define meray_UnstructuredMesh_h
 
 #include "CellShapes.h"
+#include "FaceKeyList.h"
 #include "HugePages.h"
 
 #include <cstdint>
@@ -141,7 +142,7 @@ public:
 
   /// Boundary triangles as cell * GetKeyStride() + triangle slot (CellShapes.h), in increasing
   /// order.
-  const std::vector<FaceKey>& GetBoundaryFaces() const { return this->BoundaryFaces; }
+  const FaceKeyList& GetBoundaryFaces() const { return this->BoundaryFaces; }
   /// The stride of face keys: WideKeyStride when the mesh has hexagonal prisms.
   int GetKeyStride() const { return this->KeyStride; }
 
@@ -164,7 +165,7 @@ public:
   }
   std::size_t GetBoundaryFaceBytes() const
   {
-    return this->BoundaryFaces.capacity() * sizeof(FaceKey);
+    return this->BoundaryFaces.Bytes();
   }
   std::size_t GetUseSetBytes() const
   {
@@ -195,7 +196,7 @@ private:
   std::vector<std::int64_t> EscapeSlots; // sorted
   std::vector<std::int32_t> EscapeValues;
   void PackNeighbors(int threads);
-  std::vector<FaceKey> BoundaryFaces;
+  FaceKeyList BoundaryFaces;
   std::vector<std::int64_t> UseSetOffsets;
   std::vector<std::int32_t> UseSetCells;
   std::size_t PeakBuildBytes = 0;

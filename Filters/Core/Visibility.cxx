@@ -5,7 +5,7 @@
 namespace meray
 {
 
-const std::vector<FaceKey>& Renderer::EntryFaces(const std::uint64_t* visible) const
+const FaceKeyList& Renderer::EntryFaces(const std::uint64_t* visible) const
 {
   return visible ? this->Visible->Faces : this->Mesh->GetBoundaryFaces();
 }
@@ -87,7 +87,7 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
   {
     // Nothing to skip: walk with the mesh's own boundary and no mask test.
     v.Mask = std::vector<std::uint64_t>();
-    v.Faces = std::vector<FaceKey>();
+    v.Faces.Clear();
     return this->FinishVisibility();
   }
   // The faces rays enter the visible cells through: theirs that are on the mesh's boundary or
@@ -123,12 +123,12 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
         }
       }
     });
-  v.Faces.clear();
+  std::vector<const std::vector<FaceKey>*> parts;
   for (const auto& list : perThread)
   {
-    v.Faces.insert(v.Faces.end(), list.begin(), list.end());
+    parts.push_back(&list);
   }
-  v.Faces.shrink_to_fit();
+  v.Faces.Join(parts);
   return this->FinishVisibility();
 }
 

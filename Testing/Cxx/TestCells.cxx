@@ -12,6 +12,7 @@
 #include "TestHelpers.h"
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <random>
 #include <string>
@@ -1351,6 +1352,18 @@ void test17_face_keys_past_32_bits()
     ff.SetCellFace(key);
     MERAY_CHECK(ff.CellFace() == key);
   }
+  // Lists of keys are 4 bytes a key while every key fits 31 bits, 8 once one does not.
+  const std::vector<FaceKey> narrow = { 3, 17, std::numeric_limits<std::int32_t>::max() };
+  const std::vector<FaceKey> wide = { 3, FaceKey(253265000) * NarrowKeyStride + 5, 17 };
+  const FaceKeyList a(narrow), b(wide);
+  MERAY_CHECK(!a.IsWide() && a.Bytes() == 3 * sizeof(std::int32_t) && a[2] == narrow[2]);
+  MERAY_CHECK(b.IsWide() && b.size() == 3 && b[1] == wide[1] && b[2] == 17);
+  std::vector<FaceKey> seen;
+  for (FaceKey key : b)
+  {
+    seen.push_back(key);
+  }
+  MERAY_CHECK(seen == wide && a != b);
 }
 
 void test12_collapsed_hexahedra()
