@@ -255,3 +255,20 @@ def test09_paraviews_files_of_the_case(tmp_path, name, path):
     tolerance = 1e-9 * oracle_scenes.diagonal(case.GetBounds())
     _, _, j = judged(with_z(grid), with_z(case), tmp_path, tolerance=tolerance)
     assert j.covered > 1500 and j.wrong == 0, j.summary()
+
+
+def test10_fluent_case_and_data(tmp_path):
+    """The TJunction flow as a Fluent case and data pair, written by OpenFOAM's
+    foamMeshToFluent and foamDataToFluent (renamed to one base name, as VTK's reader wants):
+    the case's cells, its PRESSURE the case's p (the .dat's ASCII rounding: 1e-6), path
+    lengths exact by the oracle on the case."""
+    unpacked(tmp_path, "fluent-tjunction", "TJunction.dat.gz")
+    grid = meray.data.read_grid(unpacked(tmp_path, "fluent-tjunction", "TJunction.cas.gz"))
+    case = meray.data.read_grid(external("openfoam-tjunction"))
+    assert grid.GetNumberOfCells() == 3875 and grid.GetNumberOfPoints() == 5616
+    pressure = np.sort(vtk_to_numpy(grid.GetCellData().GetArray("PRESSURE")))
+    case_p = np.sort(vtk_to_numpy(case.GetCellData().GetArray("p")))
+    assert np.abs(pressure - case_p).max() <= 1e-6 * np.abs(case_p).max()
+    tolerance = 1e-9 * oracle_scenes.diagonal(case.GetBounds())
+    _, _, j = judged(with_z(grid), with_z(case), tmp_path, tolerance=tolerance)
+    assert j.covered > 1500 and j.wrong == 0, j.summary()
