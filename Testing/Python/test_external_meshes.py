@@ -71,6 +71,20 @@ def judged(grid, oracle_grid, tmp_path, scalars="s", tolerance=1e-9):
     return m, length, j
 
 
+def is_the_case(grid, pressure, tmp_path):
+    """``grid`` (another tool's file of the TJunction flow) is the OpenFOAM case: its points and
+    cells, its cell array ``pressure`` the case's p (1e-6: ASCII files round), and path lengths
+    the oracle computes on the case (1e-9 of the diagonal)."""
+    case = meray.data.read_grid(external("openfoam-tjunction"))
+    assert grid.GetNumberOfCells() == 3875 and grid.GetNumberOfPoints() == 5616
+    theirs = np.sort(vtk_to_numpy(grid.GetCellData().GetArray(pressure)))
+    case_p = np.sort(vtk_to_numpy(case.GetCellData().GetArray("p")))
+    assert np.abs(theirs - case_p).max() <= 1e-6 * np.abs(case_p).max()
+    tolerance = 1e-9 * oracle_scenes.diagonal(case.GetBounds())
+    _, _, j = judged(with_z(grid), with_z(case), tmp_path, tolerance=tolerance)
+    assert j.covered > 1500 and j.wrong == 0, j.summary()
+
+
 def test01_openfoam_case_with_its_flow(tmp_path):
     """The TJunction tutorial case (blockMesh, pimpleFoam): 3,875 hexahedra and the flow's
     pressure as point data; exact by the oracle (1e-9 of the diagonal)."""
@@ -102,15 +116,8 @@ def test03_ensight_export_is_the_openfoam_case(tmp_path):
     """foamToEnsight's EnSight Gold case of the same flow: its boundary patches left out, the
     internal mesh's path lengths those of the OpenFOAM case (judged by the oracle), and its
     cell pressure the case's."""
-    grid = meray.data.read_grid(external("ensight-tjunction", "TJunction.case"))
-    case = meray.data.read_grid(external("openfoam-tjunction"))
-    assert grid.GetNumberOfCells() == 3875
-    ensight_p = vtk_to_numpy(grid.GetCellData().GetArray("p"))
-    case_p = vtk_to_numpy(case.GetCellData().GetArray("p"))
-    assert np.abs(np.sort(ensight_p) - np.sort(case_p)).max() <= 1e-6 * np.abs(case_p).max()
-    tolerance = 1e-9 * oracle_scenes.diagonal(case.GetBounds())
-    _, _, j = judged(with_z(grid), with_z(case), tmp_path, tolerance=tolerance)
-    assert j.covered > 1500 and j.wrong == 0, j.summary()
+    is_the_case(meray.data.read_grid(external("ensight-tjunction", "TJunction.case")), "p",
+                tmp_path)
 
 
 def test04_calculix_quadratic_hexahedra(tmp_path):
@@ -246,15 +253,7 @@ def test09_paraviews_files_of_the_case(tmp_path, name, path):
     the same points and cells, the same cell pressures, and path lengths the oracle computes
     on the case (1e-9 of the diagonal)."""
     file = unpacked(tmp_path, *path) if path[-1].endswith(".gz") else external(*path)
-    grid = meray.data.read_grid(file)
-    case = meray.data.read_grid(external("openfoam-tjunction"))
-    assert grid.GetNumberOfCells() == 3875 and grid.GetNumberOfPoints() == 5616
-    p = vtk_to_numpy(grid.GetCellData().GetArray("p"))
-    case_p = vtk_to_numpy(case.GetCellData().GetArray("p"))
-    assert np.abs(np.sort(p) - np.sort(case_p)).max() <= 1e-6 * np.abs(case_p).max()
-    tolerance = 1e-9 * oracle_scenes.diagonal(case.GetBounds())
-    _, _, j = judged(with_z(grid), with_z(case), tmp_path, tolerance=tolerance)
-    assert j.covered > 1500 and j.wrong == 0, j.summary()
+    is_the_case(meray.data.read_grid(file), "p", tmp_path)
 
 
 def test10_fluent_case_and_data(tmp_path):
@@ -264,11 +263,4 @@ def test10_fluent_case_and_data(tmp_path):
     lengths exact by the oracle on the case."""
     unpacked(tmp_path, "fluent-tjunction", "TJunction.dat.gz")
     grid = meray.data.read_grid(unpacked(tmp_path, "fluent-tjunction", "TJunction.cas.gz"))
-    case = meray.data.read_grid(external("openfoam-tjunction"))
-    assert grid.GetNumberOfCells() == 3875 and grid.GetNumberOfPoints() == 5616
-    pressure = np.sort(vtk_to_numpy(grid.GetCellData().GetArray("PRESSURE")))
-    case_p = np.sort(vtk_to_numpy(case.GetCellData().GetArray("p")))
-    assert np.abs(pressure - case_p).max() <= 1e-6 * np.abs(case_p).max()
-    tolerance = 1e-9 * oracle_scenes.diagonal(case.GetBounds())
-    _, _, j = judged(with_z(grid), with_z(case), tmp_path, tolerance=tolerance)
-    assert j.covered > 1500 and j.wrong == 0, j.summary()
+    is_the_case(grid, "PRESSURE", tmp_path)
