@@ -102,6 +102,7 @@ vtk_module_add_module(meray::Filters
     vtkMERayGridCells
     vtkMERayImageScaling
     vtkMERayInputTracker
+    vtkMERayLagrangeCells
     vtkMERayPythonLock
     vtkMERayTransferFunction
     vtkMERayWindowImage

@@ -1,6 +1,7 @@
 #include "vtkMERayGridCells.h"
 
 #include "vtkMERayGridAccess.h"
+#include "vtkMERayLagrangeCells.h"
 #include "vtkMERayVolumeMapper.h"
 
 #include "CellShapes.h"
@@ -13,6 +14,7 @@
 
 #include "vtkCell.h"
 #include "vtkCellArray.h"
+#include "vtkCellData.h"
 #include "vtkCellType.h"
 #include "vtkCellTypes.h"
 #include "vtkDataArray.h"
@@ -132,8 +134,10 @@ bool CellArrayIsOrdered(vtkCellArray* cells, vtkIdType nCells, std::string& erro
 // nodes. Kinds come from the type id: VTK has no cell object for some types, and a grid may
 // hold any byte as a type.
 bool CountCells(vtkUnstructuredGrid* input, const std::uint8_t* typeCodes, vtkIdType& skipped,
-  vtkIdType (&subdivided)[256], vtkIdType& pieces, std::string& error)
+  vtkIdType (&subdivided)[256], vtkIdType& pieces, vtkMERayLagrangeCells& lagrange,
+  std::string& error)
 {
+  vtkDataArray* degrees = input->GetCellData()->GetHigherOrderDegrees();
   skipped = pieces = 0;
   std::fill(subdivided, subdivided + 256, 0);
   vtkCellArray* cells = input->GetCells();
@@ -148,6 +152,31 @@ bool CountCells(vtkUnstructuredGrid* input, const std::uint8_t* typeCodes, vtkId
     {
       ++subdivided[type]; // into tetrahedra, as many as its faces' fans make (CopyCells)
       continue;
+    }
+    if (vtkMERayLagrangeCells::IsLagrange(type))
+    {
+      std::string why;
+      const auto* lattice = lagrange.GetPieces(type, cells->GetCellSize(c), degrees, c, why);
+      if (!lattice)
+      {
+        std::ostringstream msg;
+        msg << "cell " << c << " (a " << vtkMERayGridAccess::CellClassName(type) << ") " << why;
+        error = msg.str();
+        return false;
+      }
+      ++subdivided[type];
+      pieces += static_cast<vtkIdType>(lattice->size());
+      continue;
+    }
+    if (type >= VTK_BEZIER_TETRAHEDRON && type <= VTK_BEZIER_PYRAMID)
+    {
+      std::ostringstream msg;
+      msg << "cell " << c << " is a " << vtkMERayGridAccess::CellClassName(type)
+          << ": its nodes are control points off the cell (only its corners lie on it), so "
+             "linear cells of its nodes would not be the cell; tessellate the grid first "
+             "(vtkTessellatorFilter)";
+      error = msg.str();
+      return false;
     }
     int count, nodes;
     if (meray::GetLinearPieces(type, count, nodes))
@@ -284,7 +313,8 @@ bool vtkMERayGridCells::Convert(
   const std::uint8_t* typeCodes = vtkMERayGridAccess::CellTypeCodes(input, this->TypeCodes);
   this->Types = typeCodes;
   vtkIdType skipped = 0, pieces = 0;
-  if (!CountCells(input, typeCodes, skipped, this->Subdivided, pieces, this->Error))
+  if (!CountCells(
+        input, typeCodes, skipped, this->Subdivided, pieces, this->Lagrange, this->Error))
   {
     return false;
   }
@@ -424,6 +454,24 @@ bool vtkMERayGridCells::CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered
     vtkIdType npts;
     const vtkIdType* pts;
     int count, nodes;
+    if (vtkMERayLagrangeCells::IsLagrange(type))
+    {
+      std::string why;
+      cells->GetCellAtId(c, npts, pts);
+      const auto* lattice = this->Lagrange.GetPieces(
+        type, npts, input->GetCellData()->GetHigherOrderDegrees(), c, why);
+      for (const vtkMERayLagrangeCells::Piece& piece : *lattice) // checked by CountCells
+      {
+        std::int64_t ids[8];
+        const int n = meray::GetShapeFaces(piece.Shape)->Points;
+        for (int k = 0; k < n; ++k)
+        {
+          ids[k] = pts[piece.Nodes[k]];
+        }
+        add(ids, n, piece.Shape, c);
+      }
+      continue;
+    }
     if (type == VTK_POLYHEDRON)
     {
       if (!this->AddPolyhedron(input, c, tets))
@@ -671,7 +719,10 @@ vtkIdType vtkMERayGridCells::CountFoldedCells(
   {
     const vtkIdType input = this->CellIds[c];
     const int type = this->Types[input];
-    const std::vector<int>* signs = type == VTK_POLYHEDRON ? nullptr : &referenceSigns(type);
+    // Polyhedra's cones and Lagrange cells' lattice pieces all have their cell's orientation.
+    const std::vector<int>* signs =
+      type == VTK_POLYHEDRON || vtkMERayLagrangeCells::IsLagrange(type) ? nullptr
+                                                                        : &referenceSigns(type);
     int count = 0, nodes = 0;
     const meray::LinearPiece* pieces = meray::GetLinearPieces(type, count, nodes);
     std::int64_t end = c;

@@ -18,6 +18,7 @@
 #ifndef vtkMERayGridCells_h
 #define vtkMERayGridCells_h
 
+#include "vtkMERayLagrangeCells.h"
 #include "vtkType.h"
 
 #include <cstddef>
@@ -111,6 +112,7 @@ private:
   std::vector<std::int64_t> Offsets;
   std::vector<std::uint8_t> Shapes;
   std::vector<vtkIdType> CellIds;
+  vtkMERayLagrangeCells Lagrange;
   std::vector<std::int64_t> CentreOffsets{ 0 }, CentreIds; // CSR: each centre's vertices
   vtkIdType InputPoints = 0;
   std::vector<std::uint8_t> TypeCodes; // the cell types when the grid holds no byte array of them

@@ -88,6 +88,7 @@ set(meray_python_tests
   test_in_place_edits
   test_image_agreement
   test_integrators
+  test_lagrange_cells
   test_mapper
   test_mode_benchmark
   test_scale

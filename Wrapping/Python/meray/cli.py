@@ -650,6 +650,9 @@ def _cell_type_summary(grid):
 
 LINEAR_3D = ("tetra", "voxel", "hexahedron", "wedge", "pyramid", "pentagonalprism",
              "hexagonalprism")
+# Rendered as the linear cells of their node lattice (vtkMERayLagrangeCells).
+LAGRANGE_3D = ("lagrangetetra", "lagrangehexahedron", "lagrangewedge")
+LAGRANGE_TYPES = (71, 72, 73)  # VTK_LAGRANGE_TETRAHEDRON, _HEXAHEDRON, _WEDGE
 
 
 def _check_cells(grid, source, tetrahedralize):
@@ -669,7 +672,7 @@ def _check_cells(grid, source, tetrahedralize):
     for t in range(256):
         name = cell_class_name(t) or ""
         short = name[3:].lower() if name.startswith("vtk") else name
-        if short in summary and short not in LINEAR_3D + ("polyhedron",) and \
+        if short in summary and short not in LINEAR_3D + ("polyhedron",) + LAGRANGE_3D and \
                 _dimension(t) == 3 and not _linear_pieces(t):
             others[short] = summary[short]
     if others:
@@ -677,11 +680,11 @@ def _check_cells(grid, source, tetrahedralize):
         raise CLIError(
             f"{source}: {sum(others.values()):,} of {grid.GetNumberOfCells():,} cells are not "
             f"linear 3D cells ({listed}); meray renders tetrahedra, hexahedra, voxels, wedges, "
-            "pyramids, pentagonal and hexagonal prisms, polyhedra, and the quadratic cells of "
-            "10, 12, 13, 15, 18, 20 and 27 nodes: "
+            "pyramids, pentagonal and hexagonal prisms, polyhedra, Lagrange cells, and the "
+            "quadratic cells of 10, 12, 13, 15, 18, 20 and 27 nodes: "
             "re-run with --tetrahedralize"
         )
-    if not any(name in LINEAR_3D + ("polyhedron",) or name in _quadratic_names()
+    if not any(name in LINEAR_3D + ("polyhedron",) + LAGRANGE_3D or name in _quadratic_names()
                for name in summary):
         raise CLIError(f"{source}: no 3D cells to render ("
                        + ", ".join(f"{name}: {n:,}" for name, n in summary.items()) + ")")
@@ -719,6 +722,10 @@ def _subdivision_note(grid):
         notes.append(f"quadratic cells rendered as {pieces:,} linear cells of their own nodes ("
                      + ", ".join(parts)
                      + "): straight edges between the nodes, the field linear in each")
+    lagrange = int(sum(counts[t] for t in LAGRANGE_TYPES))
+    if lagrange:
+        notes.append(f"{lagrange:,} Lagrange cells rendered as the linear cells of their node "
+                     "lattice: straight edges between the nodes, the field linear in each")
     polyhedra = int(counts[42])  # VTK_POLYHEDRON
     if polyhedra:
         notes.append(f"{polyhedra:,} polyhedra rendered as tetrahedra (cones over their faces' "
