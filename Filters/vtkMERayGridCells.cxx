@@ -168,16 +168,6 @@ bool CountCells(vtkUnstructuredGrid* input, const std::uint8_t* typeCodes, vtkId
       pieces += static_cast<vtkIdType>(lattice->size());
       continue;
     }
-    if (type >= VTK_BEZIER_TETRAHEDRON && type <= VTK_BEZIER_PYRAMID)
-    {
-      std::ostringstream msg;
-      msg << "cell " << c << " is a " << vtkMERayGridAccess::CellClassName(type)
-          << ": its nodes are control points off the cell (only its corners lie on it), so "
-             "linear cells of its nodes would not be the cell; tessellate the grid first "
-             "(vtkTessellatorFilter)";
-      error = msg.str();
-      return false;
-    }
     int count, nodes;
     if (meray::GetLinearPieces(type, count, nodes))
     {

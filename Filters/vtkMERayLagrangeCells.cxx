@@ -161,7 +161,8 @@ std::vector<vtkMERayLagrangeCells::Piece> TetraPieces(int p)
 bool vtkMERayLagrangeCells::IsLagrange(int type)
 {
   return type == VTK_LAGRANGE_TETRAHEDRON || type == VTK_LAGRANGE_HEXAHEDRON ||
-    type == VTK_LAGRANGE_WEDGE;
+    type == VTK_LAGRANGE_WEDGE || type == VTK_BEZIER_TETRAHEDRON ||
+    type == VTK_BEZIER_HEXAHEDRON || type == VTK_BEZIER_WEDGE;
 }
 
 //------------------------------------------------------------------------------
@@ -180,6 +181,11 @@ const std::vector<vtkMERayLagrangeCells::Piece>* vtkMERayLagrangeCells::GetPiece
   auto wedge = [](int p) { return vtkIdType(p + 1) * (p + 2) / 2 * (p + 1); };
   auto tetra = [](int p) { return vtkIdType(p + 1) * (p + 2) * (p + 3) / 6; };
   vtkIdType expected = -1;
+  if (type == VTK_BEZIER_TETRAHEDRON || type == VTK_BEZIER_HEXAHEDRON || type == VTK_BEZIER_WEDGE)
+  {
+    // Bezier cells number their control points as Lagrange cells number their nodes.
+    type += VTK_LAGRANGE_TETRAHEDRON - VTK_BEZIER_TETRAHEDRON;
+  }
   if (type == VTK_LAGRANGE_HEXAHEDRON)
   {
     if (order[0] <= 0)

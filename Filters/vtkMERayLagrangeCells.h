@@ -11,6 +11,10 @@
  * cell's orientation in the parametric lattice. Orders come from the grid's
  * HigherOrderDegrees cell array, or from the number of nodes (isotropic).
  *
+ * Bezier cells number their control points the same way and are cut alike: into the cells of
+ * their control net, which is the cell where it is straight (control points on the lattice)
+ * and otherwise bounds it (a curved Bezier cell lies inside its net's hull).
+ *
  * A plain C++ class, not wrapped: vtkMERayGridCells' helper.
  */
 #ifndef vtkMERayLagrangeCells_h
@@ -36,7 +40,8 @@ public:
     std::array<int, 8> Nodes;
   };
 
-  /// Whether `type` is a Lagrange 3D cell rendered this way (VTK 9.1 has no Lagrange pyramid).
+  /// Whether `type` is a Lagrange or Bezier 3D cell rendered this way (not the pyramids:
+  /// VTK 9.1 has no class for them).
   static bool IsLagrange(int type);
 
   /**

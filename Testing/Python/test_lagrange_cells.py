@@ -5,7 +5,7 @@ p^2 r wedges, tetrahedra as p^3 tetrahedra.
 Made here from linear meshes by placing the lattice nodes on the cells' own maps, shared along
 faces as a mesher shares them: such a cell with straight edges is its linear cell, so the exact
 oracle judges it against the linear mesh, and a linear field renders as the linear mesh's.
-Bezier cells are refused: their nodes are control points off the cell.
+Bezier cells are cut into their control net, which is the cell where it is straight.
 """
 
 import numpy as np
@@ -22,6 +22,7 @@ from vtkmodules.vtkCommonDataModel import (
 SIZE = 160
 TETRA, HEXAHEDRON, WEDGE = 10, 12, 13
 LAGRANGE = {TETRA: 71, HEXAHEDRON: 72, WEDGE: 73}
+BEZIER = {TETRA: 78, HEXAHEDRON: 79, WEDGE: 80}
 HEX_CORNERS = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1),
                (0, 1, 1)]
 
@@ -153,23 +154,27 @@ def test01_straight_lagrange_cells_are_their_linear_cells(tmp_path, kind, order)
     assert m.GetNumberOfCellsOfType(kind) == n * order ** 3
 
 
-def test02_bezier_cells_are_refused():
-    """A Bezier hexahedron: an error that says why, no picture."""
-    lagrange = elevated(linear_mesh(HEXAHEDRON), 2)
+@pytest.mark.parametrize("kind", [HEXAHEDRON, WEDGE, TETRA], ids=["hexahedra", "wedges",
+                                                                   "tetrahedra"])
+def test02_straight_bezier_cells_are_their_linear_cells(tmp_path, kind):
+    """Bezier cells of order 2 whose control points sit on the lattice (a straight cell): their
+    control net is the cell, exact by the oracle on the linear mesh."""
+    linear = linear_mesh(kind)
+    lagrange = elevated(linear, 2)
     grid = vtkUnstructuredGrid()
     grid.SetPoints(lagrange.GetPoints())
     grid.GetPointData().ShallowCopy(lagrange.GetPointData())
     for c in range(lagrange.GetNumberOfCells()):
         ids = vtkIdList()
         lagrange.GetCellPoints(c, ids)
-        grid.InsertNextCell(79, ids)  # VTK_BEZIER_HEXAHEDRON
-    m = meray.vtkMERayVolumeMapper()
-    m.SetInputData(grid)
-    prop = meray.transfer_property([(0, (1, 1, 1)), (10, (1, 1, 1))], [(0, 0.1), (10, 1)])
-    with pytest.raises(meray.MERayError) as error:
-        meray.render_array(m, meray.make_volume(m, prop),
-                           meray.fit_camera(grid.GetBounds(), 27.0, 19.0), 32, 32)
-    assert "its nodes are control points off the cell" in str(error.value), str(error.value)
+        grid.InsertNextCell(BEZIER[kind], ids)
+    camera = meray.fit_camera(linear.GetBounds(), 27.0, 19.0)
+    m, _, length = render(grid, camera)
+    exact, unbalanced = oracle_scenes.exact_lengths(linear, camera, SIZE, SIZE,
+                                                    m.GetRayOffset(), str(tmp_path))
+    j = oracle_scenes.judge(exact, length, 1e-9 * oracle_scenes.diagonal(linear.GetBounds()))
+    assert j.covered > 1500 and unbalanced == 0 and j.wrong == 0 and j.missing == 0, j.summary()
+    assert m.GetNumberOfSubdividedCellsOfType(BEZIER[kind]) == linear.GetNumberOfCells()
 
 
 def test03_command_line_says_what_it_did(tmp_path):

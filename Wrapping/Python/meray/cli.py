@@ -651,8 +651,10 @@ def _cell_type_summary(grid):
 LINEAR_3D = ("tetra", "voxel", "hexahedron", "wedge", "pyramid", "pentagonalprism",
              "hexagonalprism")
 # Rendered as the linear cells of their node lattice (vtkMERayLagrangeCells).
-LAGRANGE_3D = ("lagrangetetra", "lagrangehexahedron", "lagrangewedge")
+LAGRANGE_3D = ("lagrangetetra", "lagrangehexahedron", "lagrangewedge", "beziertetra",
+               "bezierhexahedron", "bezierwedge")
 LAGRANGE_TYPES = (71, 72, 73)  # VTK_LAGRANGE_TETRAHEDRON, _HEXAHEDRON, _WEDGE
+BEZIER_TYPES = (78, 79, 80)  # VTK_BEZIER_TETRAHEDRON, _HEXAHEDRON, _WEDGE
 
 
 def _check_cells(grid, source, tetrahedralize):
@@ -680,7 +682,8 @@ def _check_cells(grid, source, tetrahedralize):
         raise CLIError(
             f"{source}: {sum(others.values()):,} of {grid.GetNumberOfCells():,} cells are not "
             f"linear 3D cells ({listed}); meray renders tetrahedra, hexahedra, voxels, wedges, "
-            "pyramids, pentagonal and hexagonal prisms, polyhedra, Lagrange cells, and the "
+            "pyramids, pentagonal and hexagonal prisms, polyhedra, Lagrange and Bezier cells, "
+            "and the "
             "quadratic cells of 10, 12, 13, 15, 18, 20 and 27 nodes: "
             "re-run with --tetrahedralize"
         )
@@ -726,6 +729,10 @@ def _subdivision_note(grid):
     if lagrange:
         notes.append(f"{lagrange:,} Lagrange cells rendered as the linear cells of their node "
                      "lattice: straight edges between the nodes, the field linear in each")
+    bezier = int(sum(counts[t] for t in BEZIER_TYPES))
+    if bezier:
+        notes.append(f"{bezier:,} Bezier cells rendered as the linear cells of their control "
+                     "net: the cell where it is straight, a bound of it where it curves")
     polyhedra = int(counts[42])  # VTK_POLYHEDRON
     if polyhedra:
         notes.append(f"{polyhedra:,} polyhedra rendered as tetrahedra (cones over their faces' "
