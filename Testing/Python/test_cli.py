@@ -168,7 +168,7 @@ def test08_other_cells(tmp_path):
                  "--size", "40x40", "-o", str(out))
     assert_rendered(result, out, (40, 40))
     assert "tetrahedralised with --tetrahedralize" in result.stdout
-    # A quadratic cell renders without a flag; a Lagrange cell is refused with advice that works.
+    # A quadratic cell and a Lagrange cell render without a flag (and with --tetrahedralize).
     from vtkmodules.vtkCommonCore import vtkPoints, vtkDoubleArray
     from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkUnstructuredGrid, VTK_QUADRATIC_TETRA
     from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
@@ -199,8 +199,10 @@ def test08_other_cells(tmp_path):
     writer.SetFileName(str(path))
     writer.SetInputData(grid)
     writer.Write()
-    result = run("render", str(path), "-o", str(tmp_path / "x.png"))
-    assert_clean_failure(result, 1, "lagrange.vtu", "lagrangetetra: 1", "--tetrahedralize")
+    out = tmp_path / "lagrange-flagless.png"
+    result = run("render", str(path), "--size", "40x40", "-o", str(out))
+    assert_rendered(result, out, (40, 40))
+    assert "1 Lagrange cells rendered as the linear cells of their node lattice" in result.stdout
     out = tmp_path / "lagrange.png"
     result = run("render", str(path), "--tetrahedralize", "--size", "40x40", "-o", str(out))
     assert_rendered(result, out, (40, 40))

@@ -243,10 +243,10 @@ def _nan_points(small_grid, hexahedra):
 
 
 def _lagrange(small_grid, hexahedra):
-    # The analytic grid with one Lagrange tetrahedron appended (quadratic cells are rendered:
-    # test_quadratic_cells): refused, not silently left out.
+    # The analytic grid with a Lagrange tetrahedron of 11 nodes appended, which fits no order
+    # (Lagrange cells of a valid count render: test_lagrange_cells): refused, not left out.
     g = copy_grid(small_grid)
-    g.InsertNextCell(71, 10, list(range(10)))  # VTK_LAGRANGE_TETRAHEDRON
+    g.InsertNextCell(71, 11, list(range(11)))  # VTK_LAGRANGE_TETRAHEDRON
     return g, None
 
 
@@ -279,7 +279,7 @@ BAD_INPUTS = [
     ("missing_array", _missing_array, ["'no_such_array'", "missing"], SIZE),
     ("nan_scalars", _nan_scalars, ["NaN"], SIZE),
     ("nan_points", _nan_points, ["NaN", "point coordinates"], SIZE),
-    ("lagrange_cell", _lagrange, ["vtkLagrangeTetra (VTK cell type 71)", "tessellate"], SIZE),
+    ("lagrange_cell", _lagrange, ["(a vtkLagrangeTetra) has 11 points, which fit no order"], SIZE),
     ("only_2d_cells", _only_2d, ["no 3D cells"], SIZE),
     ("non_manifold_face", _non_manifold, ["non-manifold face", "more than two cells"], SIZE),
     ("zero_unit_distance", _zero_unit_distance, ["ScalarOpacityUnitDistance must be positive"], SIZE),
