@@ -114,7 +114,7 @@ def read(path, format=None, time=None, blocks=None, progress=None):
         raise
     output = reader.GetOutputDataObject(0)
     grid, notes = merge(output, blocks, path, skip_surfaces=name in ("openfoam", "fluent", "ensight"),
-                        pieces=name == "pvtu")
+                        pieces=name == "pvtu", cell_zones_only=name == "fluent")
     if step is not None:
         notes.insert(0, step)
     return Read(grid, notes)
@@ -298,15 +298,26 @@ def _select(named, blocks, path):
     return chosen
 
 
-def merge(data_object, blocks=None, path="", skip_surfaces=False, pieces=False):
+# Fluent's cell zone types; its other zones are faces (VTK >= 9.3 names its blocks "name:type"
+# and gives face zones as blocks of the cells beside them, which would double the volume).
+_FLUENT_CELL_ZONES = ("fluid", "solid")
+
+
+def merge(data_object, blocks=None, path="", skip_surfaces=False, pieces=False,
+          cell_zones_only=False):
     """One vtkUnstructuredGrid of the leaves of ``data_object`` (chosen by ``blocks``), their
     coincident points joined (also within one leaf that is a reader's appended ``pieces``);
-    (grid, notes)."""
+    ``cell_zones_only``: a Fluent case's cell zones alone; (grid, notes)."""
     from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
 
     named = [(n, d) for n, d in leaves(data_object) if d.GetNumberOfCells() > 0]
-    named = _select(named, blocks, path)
     notes = []
+    if cell_zones_only:
+        faces = [n for n, _ in named if ":" in n and n.rsplit(":", 1)[1] not in _FLUENT_CELL_ZONES]
+        if faces:
+            notes.append(f"left out {len(faces)} face zones: " + ", ".join(faces))
+        named = [(n, d) for n, d in named if n not in faces]
+    named = _select(named, blocks, path)
     if skip_surfaces:
         volume = [(n, d) for n, d in named if _has_3d_cells(d)]
         if len(volume) < len(named):
