@@ -218,3 +218,27 @@ def test05_collapsed_prisms_are_the_cells_they_make(tmp_path):
         assert m.GetNumberOfCellsOfType(proper_type) == 1
         assert np.abs(image - reference).max() <= 1e-5
 
+
+
+@pytest.mark.parametrize("mode", ["ME", "EME"])
+def test06_eye_inside_the_prisms(tmp_path, mode):
+    """A perspective eye inside the warped honeycomb (at z = 1.41, in a prism of the middle
+    layer) looking across it with a 70-degree view: every ray starts in the prism holding the
+    eye, and the oracle finds every path exact."""
+    from vtkmodules.vtkRenderingCore import vtkCamera
+
+    grid = meray.data.honeycomb(3, 3, warp=0.15)
+    b = grid.GetBounds()
+    eye = ((b[0] + b[1]) / 2 + 0.13, (b[2] + b[3]) / 2 + 0.07, 1.41)
+    camera = vtkCamera()
+    camera.SetPosition(*eye)
+    camera.SetFocalPoint(eye[0] + 3.0, eye[1] + 1.0, eye[2] + 0.4)
+    camera.SetViewUp(0.0, 0.0, 1.0)
+    camera.SetViewAngle(70.0)
+    camera.SetClippingRange(0.001, 100.0)
+    m, _, length = render(grid, camera, mode)
+    exact, unbalanced = oracle_scenes.exact_lengths(grid, camera, SIZE, SIZE, m.GetRayOffset(),
+                                                    str(tmp_path))
+    j = oracle_scenes.judge(exact, length, 1e-9 * oracle_scenes.diagonal(grid.GetBounds()))
+    assert j.covered == SIZE * SIZE and unbalanced == 0 and j.wrong == 0, j.summary()
+    assert m.GetLastLostRayCount() == 0 and m.GetLastMissingRayCount() == 0
