@@ -452,13 +452,36 @@ bool vtkMERayGridCells::CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered
         type, npts, input->GetCellData()->GetHigherOrderDegrees(), c, why);
       for (const vtkMERayLagrangeCells::Piece& piece : *lattice) // checked by CountCells
       {
-        std::int64_t ids[8];
+        std::int64_t ids[meray::MaxCellPoints], out[meray::MaxCellPoints];
         const int n = meray::GetShapeFaces(piece.Shape)->Points;
         for (int k = 0; k < n; ++k)
         {
           ids[k] = pts[piece.Nodes[k]];
         }
-        add(ids, n, piece.Shape, c);
+        if (!meray::HasRepeatedPoints(ids, n))
+        {
+          add(ids, n, piece.Shape, c);
+          continue;
+        }
+        // A degenerate cell (repeated nodes, as exporters write wedges as hexahedra): each
+        // piece is what it collapses to, or nothing.
+        const int shape = meray::CollapseCell(piece.Shape, ids, out);
+        if (shape == 0)
+        {
+          std::ostringstream msg;
+          msg << "cell " << c << " is a " << vtkMERayGridAccess::CellClassName(type)
+              << " whose repeated nodes make a piece that is none of the linear cells: "
+                 "tessellate the grid first (vtkTessellatorFilter)";
+          this->Error = msg.str();
+          return false;
+        }
+        if (shape == meray::CollapsedFlat)
+        {
+          ++flatPieces;
+          continue;
+        }
+        ++collapsedPieces;
+        add(out, meray::GetShapeFaces(shape)->Points, shape, c);
       }
       continue;
     }

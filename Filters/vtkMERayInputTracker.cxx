@@ -9,6 +9,7 @@
 #include "vtkAbstractMapper.h"
 #include "vtkCellArray.h"
 #include "vtkColorTransferFunction.h"
+#include "vtkCellType.h"
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFloatArray.h"
@@ -158,13 +159,20 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
     cellTime = std::max(cellTime, cells->GetConnectivityArray()->GetMTime());
     cellTime = std::max(cellTime, cells->GetOffsetsArray()->GetMTime());
   }
+  // How polyhedra are split depends on their points (the apex a cell is star-shaped from, or
+  // its centre): with polyhedra, moved points are a new topology too.
+  vtkDataArray* points = input->GetPoints() ? input->GetPoints()->GetData() : nullptr;
+  const bool polyhedra = this->Cells.GetNumberOfSubdividedCells(VTK_POLYHEDRON) > 0;
   if (this->TopologyValid && this->TopologyInput == input && this->TopologyTime == cellTime &&
     this->TopologyPoints == nPoints &&
     std::equal(cellArrays, cellArrays + 3, this->TopologyArrays) &&
     this->TopologyPacked == packNeighbors &&
     this->Unchanged(this->TopologyContent[0], contents[0], "cell types") &&
     this->Unchanged(this->TopologyContent[1], contents[1], "cell connectivity") &&
-    this->Unchanged(this->TopologyContent[2], contents[2], "cell offsets"))
+    this->Unchanged(this->TopologyContent[2], contents[2], "cell offsets") &&
+    (!polyhedra ||
+      (points == this->TopologyPointsArray && points->GetMTime() == this->TopologyPointsTime &&
+        this->Unchanged(this->TopologyPointsContent, points, "point coordinates"))))
   {
     return true;
   }
@@ -177,13 +185,6 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
   const double converted = vtkTimerLog::GetUniversalTime();
   this->CellSeconds = converted - start;
   this->Mesh.SetNumberOfPoints(nPoints + this->Cells.GetNumberOfCentres());
-  if (this->Cells.GetNumberOfCentres() > 0 || this->Centres > 0)
-  {
-    // The renderer's points and point scalars hold the centres after the input's.
-    this->PointsArray = nullptr;
-    this->ScalarArray = nullptr;
-  }
-  this->Centres = this->Cells.GetNumberOfCentres();
   this->Mesh.SetPackNeighbors(packNeighbors);
   this->TopologyPacked = packNeighbors;
   bool built;
@@ -205,6 +206,12 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
     this->TopologyContent[k] = this->Take(contents[k]);
   }
   this->TopologyPoints = nPoints;
+  this->TopologyPointsArray = points;
+  this->TopologyPointsTime = points ? points->GetMTime() : 0;
+  if (this->Cells.GetNumberOfSubdividedCells(VTK_POLYHEDRON) > 0)
+  {
+    this->TopologyPointsContent = this->Take(points);
+  }
   this->TopologyValid = true;
   this->RebuiltTopology = true;
   this->PointsArray = nullptr;

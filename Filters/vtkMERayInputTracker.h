@@ -124,7 +124,6 @@ private:
   std::vector<double> ScalarsCopyD; // point scalars followed by polyhedron centres
   std::string Error;
   bool RebuiltTopology = false;
-  vtkIdType Centres = 0; // of the last topology (vtkMERayGridCells::GetNumberOfCentres)
   bool RebuiltFunction = false;
   double CellSeconds = 0.0, TopologySeconds = 0.0, ArraySeconds = 0.0;
 
@@ -134,6 +133,10 @@ private:
   vtkMTimeType TopologyTime = 0;
   meray::ArrayFingerprint TopologyContent[3]; // cell types, connectivity, offsets
   vtkIdType TopologyPoints = -1;
+  // With polyhedra, whose split depends on them: the points the topology was built on.
+  vtkDataArray* TopologyPointsArray = nullptr;
+  vtkMTimeType TopologyPointsTime = 0;
+  meray::ArrayFingerprint TopologyPointsContent;
   bool TopologyValid = false;
   bool TopologyPacked = true;
   vtkIdType TangledCells = 0;

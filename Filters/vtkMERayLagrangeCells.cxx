@@ -208,7 +208,7 @@ const std::vector<vtkMERayLagrangeCells::Piece>* vtkMERayLagrangeCells::GetPiece
     order[0] = order[1] = order[2] = OrderOf(nodes, tetra);
     expected = tetra(order[0]);
   }
-  if (order[0] <= 0 || order[2] <= 0 || expected != nodes)
+  if (order[0] <= 0 || order[1] <= 0 || order[2] <= 0 || expected != nodes)
   {
     std::ostringstream msg;
     msg << "has " << nodes << " points, which fit no order of its type";

@@ -6,6 +6,8 @@
 
 #include "vtkAppendFilter.h"
 #include "vtkCellArray.h"
+#include "vtkCellType.h"
+#include "vtkIdList.h"
 #include "vtkCellData.h"
 #include "vtkCompositeDataIterator.h"
 #include "vtkCompositeDataSet.h"
@@ -125,7 +127,45 @@ bool Rebuild(vtkUnstructuredGrid* in, const meray::JoinedPoints& joined, const c
   const std::uint8_t* codes = vtkMERayGridAccess::CellTypeCodes(in, scratch);
   types->SetNumberOfValues(in->GetNumberOfCells());
   std::copy(codes, codes + in->GetNumberOfCells(), types->GetPointer(0));
-  out->SetCells(types, renumbered);
+  if (std::find(codes, codes + in->GetNumberOfCells(), VTK_POLYHEDRON) ==
+    codes + in->GetNumberOfCells())
+  {
+    out->SetCells(types, renumbered);
+  }
+  else
+  {
+    // Polyhedra carry their faces' point ids outside the cell array: renumbered too, cell by
+    // cell (VTK 9.1's and 9.4's face storage differ; InsertNextCell takes a face stream in both).
+    out->Allocate(in->GetNumberOfCells());
+    vtkNew<vtkIdList> cell;
+    for (vtkIdType c = 0; c < in->GetNumberOfCells(); ++c)
+    {
+      if (codes[c] != VTK_POLYHEDRON)
+      {
+        vtkIdType npts;
+        const vtkIdType* pts;
+        renumbered->GetCellAtId(c, npts, pts);
+        out->InsertNextCell(codes[c], npts, pts);
+        continue;
+      }
+      in->GetFaceStream(c, cell);
+      for (vtkIdType k = 1, f = 0; cell->GetNumberOfIds() > 0 && f < cell->GetId(0); ++f)
+      {
+        const vtkIdType n = cell->GetId(k);
+        for (vtkIdType i = k + 1; i <= k + n && i < cell->GetNumberOfIds(); ++i)
+        {
+          const vtkIdType id = cell->GetId(i);
+          if (id < 0 || id >= static_cast<vtkIdType>(joined.Map.size()))
+          {
+            return false;
+          }
+          cell->SetId(i, joined.Map[id]);
+        }
+        k += n + 1;
+      }
+      out->InsertNextCell(VTK_POLYHEDRON, cell);
+    }
+  }
   out->GetCellData()->ShallowCopy(in->GetCellData());
   out->GetFieldData()->ShallowCopy(in->GetFieldData());
   return true;

@@ -36,8 +36,8 @@ void Renderer::FaceCache::Build(const UnstructuredMesh* mesh, int threads)
     this->Chunks.reset();
     return;
   }
-  // At most 4 triangles per tetrahedron, 12 per other cell: 63 * 4 and 15 * 12 fit a byte.
-  // Offsets within a block fit a byte: 15 cells of 16 triangles, or 7 hexagonal prisms of 20.
+  // Offsets within a block fit a byte: 63 tetrahedra of 4 triangles, 15 other cells of 16, or
+  // 7 hexagonal prisms of 20.
   this->BlockShift = mesh->IsTetrahedral() ? 6 : (mesh->GetKeyStride() == NarrowKeyStride ? 4 : 3);
   this->BlockBase.assign(((nCells - 1) >> this->BlockShift) + 1, 0);
   this->BlockOffset.resize(nCells);

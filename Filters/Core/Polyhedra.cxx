@@ -254,6 +254,14 @@ bool DecomposePolyhedron(const std::vector<std::vector<std::int64_t>>& input,
       }
     }
   }
+  for (const auto& [id, p] : xyz)
+  {
+    if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])))
+    {
+      why = "a vertex has NaN or infinite coordinates";
+      return false;
+    }
+  }
   std::vector<std::int64_t> triangles;
   for (const Face& q : faces)
   {

@@ -218,3 +218,64 @@ def test06_moving_points_moves_the_centre():
     expected, _ = meray.render_array(fresh, meray.make_volume(fresh, prop), camera, 64, 64,
                                      path_length=True)
     assert np.array_equal(moved, expected)
+
+
+def test07_merged_blocks_keep_their_faces(tmp_path):
+    """Polyhedra in two blocks of a multi-block set, merged by vtkMERayMergeBlocks (the path of
+    every .vtm, .pvtu and multi-zone file): the face streams are renumbered with the points, so
+    the merged grid renders as the unsplit one (path lengths equal to 1e-9 of the diagonal)."""
+    from vtkmodules.vtkCommonDataModel import vtkMultiBlockDataSet
+    from vtkmodules.vtkFiltersExtraction import vtkExtractCells
+    from vtkmodules.vtkCommonCore import vtkIdList as Ids
+
+    whole = as_polyhedra(meray.data.honeycomb(2, 2))
+    blocks = vtkMultiBlockDataSet()
+    half = whole.GetNumberOfCells() // 2
+    for b, cells in enumerate((range(0, half), range(half, whole.GetNumberOfCells()))):
+        ids = Ids()
+        for c in cells:
+            ids.InsertNextId(c)
+        pick = vtkExtractCells()
+        pick.SetInputData(whole)
+        pick.SetCellList(ids)
+        pick.Update()
+        blocks.SetBlock(b, pick.GetOutput())
+    merge = meray.vtkMERayMergeBlocks()
+    merge.SetInputData(blocks)
+    merge.Update()
+    merged = merge.GetOutput()
+    assert merged.GetNumberOfCells() == whole.GetNumberOfCells()
+    camera = meray.fit_camera(whole.GetBounds(), 27.0, 19.0)
+    _, _, length = render(merged, camera)
+    _, _, reference = render(whole, camera)
+    tolerance = 1e-9 * oracle_scenes.diagonal(whole.GetBounds())
+    assert (reference > 0).sum() > 3000 and np.abs(length - reference).max() <= tolerance
+
+
+def test08_moving_points_redo_the_split():
+    """The L polyhedron, coned from its vertex 0 at (0, 0), with that vertex moved to
+    (1.5, 0) in place (Modified()): the L is no longer star-shaped from it, its old cones would
+    overlap. The split is redone (from another vertex), and the picture equals a fresh
+    mapper's."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    points, faces = extruded([(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)])
+    grid = grid_of(points, [(POLYHEDRON, faces)])
+    camera = meray.fit_camera((0, 2.3, 0, 2.2, 0, 1), 27.0, 19.0)
+    m = meray.vtkMERayVolumeMapper()
+    m.SetInputData(grid)
+    prop = meray.transfer_property([(0, (1, 0.5, 0.2)), (10, (0.2, 0.5, 1))], [(0, 0.2), (10, 1)])
+    volume = meray.make_volume(m, prop)
+    meray.render_array(m, volume, camera, 64, 64)
+    first = m.GetNumberOfCellsOfType(TETRA)
+    xyz = vtk_to_numpy(grid.GetPoints().GetData())
+    xyz[0, :2] = (1.5, 0.0)  # vertex 0, bottom
+    xyz[6, :2] = (1.7, 0.1)  # ... and top (the top is shifted by (0.2, 0.1))
+    grid.GetPoints().GetData().Modified()
+    moved = meray.render_array(m, volume, camera, 64, 64, path_length=True)
+    fresh = meray.vtkMERayVolumeMapper()
+    fresh.SetInputData(grid)
+    expected = meray.render_array(fresh, meray.make_volume(fresh, prop), camera, 64, 64,
+                                  path_length=True)
+    assert np.array_equal(moved[1], expected[1]) and np.array_equal(moved[0], expected[0])
+    assert m.GetNumberOfCellsOfType(TETRA) == fresh.GetNumberOfCellsOfType(TETRA) != first
