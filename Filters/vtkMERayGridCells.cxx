@@ -438,6 +438,41 @@ bool vtkMERayGridCells::CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered
       this->CellIds.push_back(c);
     }
   };
+  // One linear piece of a cut cell (corners `nodes` into the cell's points `pts`): as it is,
+  // or, where its nodes repeat (FEA codes export wedges and tetrahedra as degenerate cells),
+  // as what it collapses to, or nothing.
+  auto addPiece = [&](int shape, const auto* nodes, const vtkIdType* pts, int type, vtkIdType c)
+  {
+    std::int64_t ids[meray::MaxCellPoints], out[meray::MaxCellPoints];
+    const int n = meray::GetShapeFaces(shape)->Points;
+    for (int k = 0; k < n; ++k)
+    {
+      ids[k] = pts[nodes[k]];
+    }
+    if (!meray::HasRepeatedPoints(ids, n))
+    {
+      add(ids, n, shape, c);
+      return true;
+    }
+    shape = meray::CollapseCell(shape, ids, out);
+    if (shape == 0)
+    {
+      std::ostringstream msg;
+      msg << "cell " << c << " is a " << vtkMERayGridAccess::CellClassName(type)
+          << " whose repeated nodes make a piece that is none of the linear cells: "
+             "tessellate the grid first (vtkTessellatorFilter)";
+      this->Error = msg.str();
+      return false;
+    }
+    if (shape == meray::CollapsedFlat)
+    {
+      ++flatPieces;
+      return true;
+    }
+    ++collapsedPieces;
+    add(out, meray::GetShapeFaces(shape)->Points, shape, c);
+    return true;
+  };
   for (vtkIdType c = 0; c < nCells; ++c)
   {
     int type = typeCodes[c];
@@ -452,36 +487,10 @@ bool vtkMERayGridCells::CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered
         type, npts, input->GetCellData()->GetHigherOrderDegrees(), c, why);
       for (const vtkMERayLagrangeCells::Piece& piece : *lattice) // checked by CountCells
       {
-        std::int64_t ids[meray::MaxCellPoints], out[meray::MaxCellPoints];
-        const int n = meray::GetShapeFaces(piece.Shape)->Points;
-        for (int k = 0; k < n; ++k)
+        if (!addPiece(piece.Shape, piece.Nodes.data(), pts, type, c))
         {
-          ids[k] = pts[piece.Nodes[k]];
-        }
-        if (!meray::HasRepeatedPoints(ids, n))
-        {
-          add(ids, n, piece.Shape, c);
-          continue;
-        }
-        // A degenerate cell (repeated nodes, as exporters write wedges as hexahedra): each
-        // piece is what it collapses to, or nothing.
-        const int shape = meray::CollapseCell(piece.Shape, ids, out);
-        if (shape == 0)
-        {
-          std::ostringstream msg;
-          msg << "cell " << c << " is a " << vtkMERayGridAccess::CellClassName(type)
-              << " whose repeated nodes make a piece that is none of the linear cells: "
-                 "tessellate the grid first (vtkTessellatorFilter)";
-          this->Error = msg.str();
           return false;
         }
-        if (shape == meray::CollapsedFlat)
-        {
-          ++flatPieces;
-          continue;
-        }
-        ++collapsedPieces;
-        add(out, meray::GetShapeFaces(shape)->Points, shape, c);
       }
       continue;
     }
@@ -502,37 +511,10 @@ bool vtkMERayGridCells::CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered
       cells->GetCellAtId(c, npts, pts);
       for (int p = 0; p < count; ++p)
       {
-        int shape = pieces[p].Shape;
-        const int n = meray::GetShapeFaces(shape)->Points;
-        std::int64_t ids[meray::MaxCellPoints], out[meray::MaxCellPoints];
-        for (int k = 0; k < n; ++k)
+        if (!addPiece(pieces[p].Shape, pieces[p].Nodes, pts, type, c))
         {
-          ids[k] = pts[pieces[p].Nodes[k]];
-        }
-        if (!meray::HasRepeatedPoints(ids, n))
-        {
-          add(ids, n, shape, c);
-          continue;
-        }
-        // A degenerate quadratic cell (FEA codes export wedges and tetrahedra so): each piece is
-        // what it collapses to, or nothing.
-        shape = meray::CollapseCell(shape, ids, out);
-        if (shape == 0)
-        {
-          std::ostringstream msg;
-          msg << "cell " << c << " is a " << vtkMERayGridAccess::CellClassName(type)
-              << " whose repeated nodes make a piece that is none of the linear cells: "
-                 "tessellate the grid first (vtkTessellatorFilter)";
-          this->Error = msg.str();
           return false;
         }
-        if (shape == meray::CollapsedFlat)
-        {
-          ++flatPieces;
-          continue;
-        }
-        ++collapsedPieces;
-        add(out, meray::GetShapeFaces(shape)->Points, shape, c);
       }
       continue;
     }

@@ -151,6 +151,32 @@ def tet_grid(points, tets, point_scalars=None):
     return grid
 
 
+def with_cells(grid, cells):
+    """A grid with ``grid``'s points and point data and the cells ``cells``: (VTK type, point
+    ids) pairs (a polyhedron's ids are its face stream)."""
+    from vtkmodules.vtkCommonCore import vtkIdList
+    from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
+
+    out = vtkUnstructuredGrid()
+    out.SetPoints(grid.GetPoints())
+    out.GetPointData().ShallowCopy(grid.GetPointData())
+    for kind, ids in cells:
+        stream = vtkIdList()
+        for i in ids:
+            stream.InsertNextId(int(i))
+        out.InsertNextCell(kind, stream)
+    return out
+
+
+def cell_points(grid, c):
+    """The point ids of cell ``c`` of ``grid``, as a list."""
+    from vtkmodules.vtkCommonCore import vtkIdList
+
+    ids = vtkIdList()
+    grid.GetCellPoints(c, ids)
+    return [ids.GetId(k) for k in range(ids.GetNumberOfIds())]
+
+
 def diagonal(bounds):
     return math.sqrt(sum((bounds[2 * i + 1] - bounds[2 * i]) ** 2 for i in range(3)))
 

@@ -120,6 +120,17 @@ def exact_lengths(grid, camera, width, height, ray_offset, workdir, name="scene"
     return exact[::-1].copy(), unbalanced
 
 
+def judge_lengths(grid, camera, length, ray_offset, workdir, tolerance=None):
+    """meray's path lengths ``length`` (rows top first, as meray.render_array gives them) for
+    ``camera`` judged against the oracle on ``grid``, within ``tolerance`` (default 1e-9 of the
+    diagonal): (Judgement, unbalanced)."""
+    height, width = length.shape
+    exact, unbalanced = exact_lengths(grid, camera, width, height, ray_offset, workdir)
+    if tolerance is None:
+        tolerance = 1e-9 * diagonal(grid.GetBounds())
+    return judge(exact, length, tolerance), unbalanced
+
+
 def diagonal(bounds):
     return math.sqrt(sum((bounds[2 * a + 1] - bounds[2 * a]) ** 2 for a in range(3)))
 

@@ -12,11 +12,9 @@ import pytest
 
 import meray
 import oracle_scenes
-from conftest import meray_cli
+from conftest import cell_points, meray_cli, with_cells
 from test_prisms import render
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-from vtkmodules.vtkCommonCore import vtkIdList
-from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
 
 SIZE = 160
 HEXAHEDRON, POLYHEDRON = 12, 42
@@ -49,15 +47,9 @@ def with_z(grid):
 
 def volume_cells(grid):
     """The 3D cells of ``grid`` (readers keep surface and line elements beside them)."""
-    out = vtkUnstructuredGrid()
-    out.SetPoints(grid.GetPoints())
-    out.GetPointData().ShallowCopy(grid.GetPointData())
-    for c in range(grid.GetNumberOfCells()):
-        if grid.GetCell(c).GetCellDimension() == 3:
-            ids = vtkIdList()
-            grid.GetCellPoints(c, ids)
-            out.InsertNextCell(grid.GetCellType(c), ids)
-    return out
+    return with_cells(grid, [(grid.GetCellType(c), cell_points(grid, c))
+                             for c in range(grid.GetNumberOfCells())
+                             if grid.GetCell(c).GetCellDimension() == 3])
 
 
 def judged(grid, oracle_grid, tmp_path, scalars="s", tolerance=1e-9):
@@ -126,13 +118,8 @@ def test04_calculix_quadratic_hexahedra(tmp_path):
     differ (the mid-edge nodes sit up to 0.0096 off the chords): no pixel missing, 97 % exact,
     none off by more than 0.1 (paths up to 7.6 long)."""
     grid = with_z(meray.data.read_grid(unpacked(tmp_path, "calculix", "solverfile.inp.gz")))
-    corners = vtkUnstructuredGrid()
-    corners.SetPoints(grid.GetPoints())
-    corners.GetPointData().ShallowCopy(grid.GetPointData())
-    for c in range(grid.GetNumberOfCells()):
-        ids = vtkIdList()
-        grid.GetCellPoints(c, ids)
-        corners.InsertNextCell(HEXAHEDRON, 8, [ids.GetId(k) for k in range(8)])
+    corners = with_cells(grid, [(HEXAHEDRON, cell_points(grid, c)[:8])
+                                for c in range(grid.GetNumberOfCells())])
     m, length, j = judged(grid, corners, tmp_path)
     assert j.covered > 3000 and j.wrong <= 0.03 * j.covered, j.summary()
     _, _, loose = judged(grid, corners, tmp_path, tolerance=0.1)
@@ -156,16 +143,10 @@ def test05_linear_meshes_are_exact(tmp_path, name, path):
 def corner_cells(grid):
     """The linear cells of the corners of ``grid``'s quadratic tetrahedra and wedges."""
     linear = {24: (10, 4), 32: (13, 6), 26: (13, 6)}  # tetra10, wedge18, wedge15
-    out = vtkUnstructuredGrid()
-    out.SetPoints(grid.GetPoints())
-    out.GetPointData().ShallowCopy(grid.GetPointData())
-    for c in range(grid.GetNumberOfCells()):
-        if grid.GetCellType(c) in linear:
-            kind, n = linear[grid.GetCellType(c)]
-            ids = vtkIdList()
-            grid.GetCellPoints(c, ids)
-            out.InsertNextCell(kind, n, [ids.GetId(k) for k in range(n)])
-    return out
+    return with_cells(grid, [(linear[grid.GetCellType(c)][0],
+                              cell_points(grid, c)[:linear[grid.GetCellType(c)][1]])
+                             for c in range(grid.GetNumberOfCells())
+                             if grid.GetCellType(c) in linear])
 
 
 def test06_gmsh_second_order_mesh(tmp_path):
@@ -209,18 +190,13 @@ def test07_misordered_quadratic_cells_are_warned_about(tmp_path):
     the mapper warns that they fold through themselves, counting them."""
     grid = with_z(meray.data.read_grid(unpacked(tmp_path, "gmsh", "t3-order2.msh.gz")))
     gmsh_order = [0, 1, 2, 3, 4, 5, 6, 8, 12, 7, 13, 14, 9, 11, 10, 15, 17, 16]
-    shuffled = vtkUnstructuredGrid()
-    shuffled.SetPoints(grid.GetPoints())
-    shuffled.GetPointData().ShallowCopy(grid.GetPointData())
-    wedges = 0
+    cells = []
     for c in range(grid.GetNumberOfCells()):
-        ids = vtkIdList()
-        grid.GetCellPoints(c, ids)
-        p = [ids.GetId(k) for k in range(ids.GetNumberOfIds())]
-        if grid.GetCellType(c) == 32:
-            p = [p[k] for k in gmsh_order]
-            wedges += 1
-        shuffled.InsertNextCell(grid.GetCellType(c), len(p), p)
+        p = cell_points(grid, c)
+        cells.append((grid.GetCellType(c), [p[k] for k in gmsh_order]
+                      if grid.GetCellType(c) == 32 else p))
+    shuffled = with_cells(grid, cells)
+    wedges = sum(1 for kind, _ in cells if kind == 32)
     folded = folding_warnings(shuffled)
     assert len(folded) == 1, folded
     count = int(re.search(r"(\d+) quadratic cells or polyhedra fold", folded[0]).group(1))

@@ -13,9 +13,11 @@ import pytest
 
 import meray
 import oracle_scenes
+from conftest import cell_points, with_cells
+from test_polyhedra import grid_of
 from test_prisms import render
 from vtkmodules.util.numpy_support import vtk_to_numpy
-from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkIdList, vtkPoints
+from vtkmodules.vtkCommonCore import vtkDoubleArray
 from vtkmodules.vtkCommonDataModel import (
     vtkHigherOrderHexahedron, vtkHigherOrderTetra, vtkHigherOrderWedge, vtkUnstructuredGrid)
 
@@ -67,13 +69,10 @@ def cell_map(kind, corners, r):
 def elevated(linear, p):
     """``linear`` (tetrahedra, hexahedra, wedges) as Lagrange cells of order p, nodes shared."""
     points = vtk_to_numpy(linear.GetPoints().GetData()).astype(np.float64)
-    out_points, index = [], {}
-    out = vtkUnstructuredGrid()
+    out_points, index, cells = [], {}, []
     for c in range(linear.GetNumberOfCells()):
         kind = linear.GetCellType(c)
-        ids = vtkIdList()
-        linear.GetCellPoints(c, ids)
-        corners = points[[ids.GetId(k) for k in range(ids.GetNumberOfIds())]]
+        corners = points[cell_points(linear, c)]
         cell = []
         for _, r in lattice(kind, p):
             x = cell_map(kind, corners, r)
@@ -82,17 +81,8 @@ def elevated(linear, p):
                 index[key] = len(out_points)
                 out_points.append(x)
             cell.append(index[key])
-        out.InsertNextCell(LAGRANGE[kind], len(cell), cell)
-    pts = vtkPoints()
-    pts.SetDataTypeToDouble()
-    s = vtkDoubleArray()
-    s.SetName("s")
-    for x in out_points:
-        pts.InsertNextPoint(x)
-        s.InsertNextValue(x[0] + 2 * x[1] + 3 * x[2])
-    out.SetPoints(pts)
-    out.GetPointData().SetScalars(s)
-    return out
+        cells.append((LAGRANGE[kind], cell))
+    return grid_of(out_points, cells)
 
 
 def linear_field(grid):
@@ -143,9 +133,8 @@ def test01_straight_lagrange_cells_are_their_linear_cells(tmp_path, kind, order)
     camera = meray.fit_camera(linear.GetBounds(), 27.0, 19.0)
     m, image, length = render(grid, camera)
     _, reference, _ = render(linear, camera)
-    exact, unbalanced = oracle_scenes.exact_lengths(linear, camera, SIZE, SIZE,
-                                                    m.GetRayOffset(), str(tmp_path))
-    j = oracle_scenes.judge(exact, length, 1e-9 * oracle_scenes.diagonal(linear.GetBounds()))
+    j, unbalanced = oracle_scenes.judge_lengths(linear, camera, length, m.GetRayOffset(),
+                                                str(tmp_path))
     assert j.covered > 1500 and unbalanced == 0 and j.wrong == 0 and j.missing == 0, j.summary()
     assert m.GetLastLostRayCount() == 0 and m.GetLastMissingRayCount() == 0
     assert np.abs(image - reference).max() <= 1e-5
@@ -161,18 +150,12 @@ def test02_straight_bezier_cells_are_their_linear_cells(tmp_path, kind):
     control net is the cell, exact by the oracle on the linear mesh."""
     linear = linear_mesh(kind)
     lagrange = elevated(linear, 2)
-    grid = vtkUnstructuredGrid()
-    grid.SetPoints(lagrange.GetPoints())
-    grid.GetPointData().ShallowCopy(lagrange.GetPointData())
-    for c in range(lagrange.GetNumberOfCells()):
-        ids = vtkIdList()
-        lagrange.GetCellPoints(c, ids)
-        grid.InsertNextCell(BEZIER[kind], ids)
+    grid = with_cells(lagrange, [(BEZIER[kind], cell_points(lagrange, c))
+                                 for c in range(lagrange.GetNumberOfCells())])
     camera = meray.fit_camera(linear.GetBounds(), 27.0, 19.0)
     m, _, length = render(grid, camera)
-    exact, unbalanced = oracle_scenes.exact_lengths(linear, camera, SIZE, SIZE,
-                                                    m.GetRayOffset(), str(tmp_path))
-    j = oracle_scenes.judge(exact, length, 1e-9 * oracle_scenes.diagonal(linear.GetBounds()))
+    j, unbalanced = oracle_scenes.judge_lengths(linear, camera, length, m.GetRayOffset(),
+                                                str(tmp_path))
     assert j.covered > 1500 and unbalanced == 0 and j.wrong == 0 and j.missing == 0, j.summary()
     assert m.GetNumberOfSubdividedCellsOfType(BEZIER[kind]) == linear.GetNumberOfCells()
 

@@ -115,9 +115,8 @@ def test02_a_concave_polyhedron_star_shaped_from_a_vertex(tmp_path):
     polyhedron = grid_of(points, [(POLYHEDRON, faces)])
     camera = meray.fit_camera(hexahedra.GetBounds(), 27.0, 19.0)
     m, _, length = render(polyhedron, camera)
-    exact, unbalanced = oracle_scenes.exact_lengths(hexahedra, camera, SIZE, SIZE,
-                                                    m.GetRayOffset(), str(tmp_path))
-    j = oracle_scenes.judge(exact, length, 1e-9 * oracle_scenes.diagonal(hexahedra.GetBounds()))
+    j, unbalanced = oracle_scenes.judge_lengths(hexahedra, camera, length, m.GetRayOffset(),
+                                                str(tmp_path))
     assert j.covered > 3000 and unbalanced == 0 and j.wrong == 0 and j.missing == 0, j.summary()
 
 
@@ -189,9 +188,8 @@ def test05_a_polyhedron_star_shaped_only_from_its_centre(tmp_path, mode):
     camera = meray.fit_camera(wedges.GetBounds(), 27.0, 19.0)
     m, image, length = render(polyhedron, camera, mode)
     _, reference, _ = render(wedges, camera, mode)
-    exact, unbalanced = oracle_scenes.exact_lengths(wedges, camera, SIZE, SIZE,
-                                                    m.GetRayOffset(), str(tmp_path))
-    j = oracle_scenes.judge(exact, length, 1e-9 * oracle_scenes.diagonal(wedges.GetBounds()))
+    j, unbalanced = oracle_scenes.judge_lengths(wedges, camera, length, m.GetRayOffset(),
+                                                str(tmp_path))
     assert j.covered > 3000 and unbalanced == 0 and j.wrong == 0 and j.missing == 0, j.summary()
     assert np.abs(image - reference).max() <= 1e-5
     assert m.GetNumberOfCellsOfType(TETRA) == 36  # 2 x 8 cap triangles + 10 x 2 side ones
