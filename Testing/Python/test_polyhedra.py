@@ -222,22 +222,19 @@ def test07_merged_blocks_keep_their_faces(tmp_path):
     """Polyhedra in two blocks of a multi-block set, merged by vtkMERayMergeBlocks (the path of
     every .vtm, .pvtu and multi-zone file): the face streams are renumbered with the points, so
     the merged grid renders as the unsplit one (path lengths equal to 1e-9 of the diagonal)."""
+    from conftest import with_cells
     from vtkmodules.vtkCommonDataModel import vtkMultiBlockDataSet
-    from vtkmodules.vtkFiltersExtraction import vtkExtractCells
-    from vtkmodules.vtkCommonCore import vtkIdList as Ids
 
     whole = as_polyhedra(meray.data.honeycomb(2, 2))
     blocks = vtkMultiBlockDataSet()
     half = whole.GetNumberOfCells() // 2
     for b, cells in enumerate((range(0, half), range(half, whole.GetNumberOfCells()))):
-        ids = Ids()
+        streams = []
         for c in cells:
-            ids.InsertNextId(c)
-        pick = vtkExtractCells()
-        pick.SetInputData(whole)
-        pick.SetCellList(ids)
-        pick.Update()
-        blocks.SetBlock(b, pick.GetOutput())
+            stream = vtkIdList()
+            whole.GetFaceStream(c, stream)
+            streams.append((POLYHEDRON, [stream.GetId(k) for k in range(stream.GetNumberOfIds())]))
+        blocks.SetBlock(b, with_cells(whole, streams))  # each block with every point
     merge = meray.vtkMERayMergeBlocks()
     merge.SetInputData(blocks)
     merge.Update()
