@@ -67,45 +67,50 @@ inline const std::uint8_t* CellTypeCodes(vtkUnstructuredGrid* grid, std::vector<
   return scratch.data();
 }
 
-/// The 64-bit connectivity and offsets arrays in memory, or null when stored otherwise.
-inline const vtkTypeInt64* Connectivity64(vtkCellArray* cells)
+/// The first value of a VTK id array, or null for no array.
+template <typename Array>
+auto Values(Array* array) -> decltype(array->GetPointer(0))
 {
-#if MERAY_VTK_AT_LEAST(9, 6)
-  auto* a = cells->GetConnectivityAOSArray64();
-#else
-  auto* a = cells->IsStorage64Bit() ? cells->GetConnectivityArray64() : nullptr;
-#endif
-  return a ? a->GetPointer(0) : nullptr;
-}
-inline const vtkTypeInt64* Offsets64(vtkCellArray* cells)
-{
-#if MERAY_VTK_AT_LEAST(9, 6)
-  auto* a = cells->GetOffsetsAOSArray64();
-#else
-  auto* a = cells->IsStorage64Bit() ? cells->GetOffsetsArray64() : nullptr;
-#endif
-  return a ? a->GetPointer(0) : nullptr;
+  return array ? array->GetPointer(0) : nullptr;
 }
 
-/// The 32-bit ones, or null.
-inline const vtkTypeInt32* Connectivity32(vtkCellArray* cells)
-{
+/// The 64-bit connectivity and offsets arrays in memory, or null when stored otherwise; and
+/// the 32-bit ones. VTK 9.6 names them by their layout (AOS) and gives null for another one.
 #if MERAY_VTK_AT_LEAST(9, 6)
-  auto* a = cells->GetConnectivityAOSArray32();
-#else
-  auto* a = cells->IsStorage64Bit() ? nullptr : cells->GetConnectivityArray32();
-#endif
-  return a ? a->GetPointer(0) : nullptr;
-}
-inline const vtkTypeInt32* Offsets32(vtkCellArray* cells)
+inline const vtkTypeInt64* Connectivity64(vtkCellArray* c)
 {
-#if MERAY_VTK_AT_LEAST(9, 6)
-  auto* a = cells->GetOffsetsAOSArray32();
-#else
-  auto* a = cells->IsStorage64Bit() ? nullptr : cells->GetOffsetsArray32();
-#endif
-  return a ? a->GetPointer(0) : nullptr;
+  return Values(c->GetConnectivityAOSArray64());
 }
+inline const vtkTypeInt64* Offsets64(vtkCellArray* c)
+{
+  return Values(c->GetOffsetsAOSArray64());
+}
+inline const vtkTypeInt32* Connectivity32(vtkCellArray* c)
+{
+  return Values(c->GetConnectivityAOSArray32());
+}
+inline const vtkTypeInt32* Offsets32(vtkCellArray* c)
+{
+  return Values(c->GetOffsetsAOSArray32());
+}
+#else
+inline const vtkTypeInt64* Connectivity64(vtkCellArray* c)
+{
+  return c->IsStorage64Bit() ? Values(c->GetConnectivityArray64()) : nullptr;
+}
+inline const vtkTypeInt64* Offsets64(vtkCellArray* c)
+{
+  return c->IsStorage64Bit() ? Values(c->GetOffsetsArray64()) : nullptr;
+}
+inline const vtkTypeInt32* Connectivity32(vtkCellArray* c)
+{
+  return c->IsStorage64Bit() ? nullptr : Values(c->GetConnectivityArray32());
+}
+inline const vtkTypeInt32* Offsets32(vtkCellArray* c)
+{
+  return c->IsStorage64Bit() ? nullptr : Values(c->GetOffsetsArray32());
+}
+#endif
 
 /// VTK's class name of a cell type ("vtkQuadraticTetra"), or null for an unknown id.
 inline const char* CellClassName(int type)
