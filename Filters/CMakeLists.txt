@@ -16,6 +16,7 @@ set(meray_core_sources
   Core/FrameSetup.cxx
   Core/Integrator.cxx
   Core/JoinPoints.cxx
+  Core/MEData.cxx
   Core/MissingRays.cxx
   Core/PreIntegrationTable.cxx
   Core/QuadraticCells.cxx
@@ -34,6 +35,7 @@ set(meray_core_headers
   Core/Polyhedra.h
   Core/CompilerHints.h
   Core/ExactPredicates.h
+  Core/EyeLocation.h
   Core/FaceCache.h
   Core/Fingerprint.h
   Core/FrameSetup.h
@@ -42,6 +44,7 @@ set(meray_core_headers
   Core/Integrator.h
   Core/JoinPoints.h
   Core/FaceKeyList.h
+  Core/MEData.h
   Core/MissingRays.h
   Core/Parallel.h
   Core/PreIntegrationTable.h
@@ -58,6 +61,7 @@ set(meray_core_headers
   Core/UnstructuredMesh.h
   Core/VectorWalk.h
   Core/View.h
+  Core/Visibility.h
   Core/VolumeFile.h
   Core/Walk.h
   Core/WalkContext.h)

@@ -452,10 +452,6 @@ void vtkMERayVolumeMapper::FillRenderOptions(meray::RenderOptions& options)
   options.SkipEmptyCells = this->SkipEmptyCells != 0;
   options.Vectorized = this->Vectorized != 0;
   options.CountMissingRays = this->CountMissingRays != 0;
-  if (this->Mode == EME)
-  {
-    this->Internal->Renderer.ReleaseFaceCache();
-  }
 }
 
 //------------------------------------------------------------------------------

@@ -1,27 +1,24 @@
-#include "Renderer.h"
+#include "EyeLocation.h"
 
 #include "Parallel.h"
 #include "Rays.h"
-#include "WalkContext.h"
 
 #include <algorithm>
 
 namespace meray
 {
-
-std::vector<std::int64_t> Renderer::LocateEyeFor(
-  const View& view, int threads, const std::uint64_t*& visible)
+namespace detail
 {
-  if (view.Type != Projection::Perspective)
-  {
-    this->Statistics.EyeCell = -1;
-    return {};
-  }
-  std::vector<std::int64_t> found = this->LocateEye(threads);
-  this->Statistics.EyeCell = found.empty() ? -1 : found.front();
-  // Group them by face adjacency: cells of one part around the eye (on a face, edge or
-  // vertex) are face-connected through cells holding it; unconnected parts overlapping at the
-  // eye form separate groups, and each gets its walk. Groups are separated by -1.
+
+namespace
+{
+// The cells holding the eye (in id order) grouped by face adjacency: cells of one part around
+// the eye (on a face, edge or vertex) are face-connected through cells holding it; unconnected
+// parts overlapping at the eye form separate groups, and each gets its walk. Groups are
+// separated by -1.
+std::vector<std::int64_t> GroupByAdjacency(
+  const UnstructuredMesh& mesh, const std::vector<std::int64_t>& found)
+{
   const std::size_t n = found.size();
   std::vector<std::size_t> root(n);
   for (std::size_t k = 0; k < n; ++k)
@@ -38,10 +35,10 @@ std::vector<std::int64_t> Renderer::LocateEyeFor(
   };
   for (std::size_t k = 0; k < n; ++k)
   {
-    const int faces = GetShapeFaces(this->Mesh->GetCellShape(found[k]))->Faces;
+    const int faces = GetShapeFaces(mesh.GetCellShape(found[k]))->Faces;
     for (int f = 0; f < faces; ++f)
     {
-      const std::int64_t other = this->Mesh->GetNeighbor(found[k], f);
+      const std::int64_t other = mesh.GetNeighbor(found[k], f);
       const auto it = std::lower_bound(found.begin(), found.end(), other);
       if (other >= 0 && it != found.end() && *it == other)
       {
@@ -68,33 +65,22 @@ std::vector<std::int64_t> Renderer::LocateEyeFor(
       }
     }
   }
-  // An eye in (or on the boundary of) a skipped cell: the rays start there, in cells the walk
-  // may not enter, and reach the visible ones through faces through the eye, which are never
-  // entries. Skip nothing this frame (the image is the same).
-  for (std::int64_t c : cells)
-  {
-    if (visible && c >= 0 && !detail::MaskBit(visible, c))
-    {
-      visible = nullptr;
-      this->Statistics.VisibleCells = -1;
-      break;
-    }
-  }
   return cells;
 }
+} // namespace
 
-std::vector<std::int64_t> Renderer::LocateEye(int threads) const
+std::vector<std::int64_t> LocateEye(const Context& ctx, int threads)
 {
   // Cheap rejection first: outside the points' bounding box the eye is in no cell.
-  const std::int64_t nPoints = this->Mesh->GetNumberOfPoints();
-  double lo[3] = { detail::Infinity, detail::Infinity, detail::Infinity },
-         hi[3] = { -detail::Infinity, -detail::Infinity, -detail::Infinity };
+  const std::int64_t nPoints = ctx.Mesh->GetNumberOfPoints();
+  double lo[3] = { Infinity, Infinity, Infinity },
+         hi[3] = { -Infinity, -Infinity, -Infinity };
   for (std::int64_t p = 0; p < nPoints; ++p)
   {
     for (int k = 0; k < 3; ++k)
     {
-      lo[k] = std::min(lo[k], this->ViewPoints[3 * p + k]);
-      hi[k] = std::max(hi[k], this->ViewPoints[3 * p + k]);
+      lo[k] = std::min(lo[k], ctx.ViewPoint(p)[k]);
+      hi[k] = std::max(hi[k], ctx.ViewPoint(p)[k]);
     }
   }
   for (int k = 0; k < 3; ++k)
@@ -109,8 +95,7 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
   // non-convex: the forward ray from the eye (u = v = 0, the walk's predicates) crosses
   // their surface an odd number of times in front of the eye when it is inside, and meets it
   // at depth 0 when it is on the surface.
-  const detail::Context ctx = this->Geometry().Rays(Projection::Perspective).Build();
-  const std::int64_t nCells = this->Mesh->GetNumberOfCells();
+  const std::int64_t nCells = ctx.NumberOfCells;
   std::vector<std::vector<std::int64_t>> found(threads);
   ParallelForBlocks(nCells, threads,
     [&](std::int64_t begin, std::int64_t end, int thread)
@@ -125,7 +110,7 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
         bool inside = true;
         for (int a = 0; a < 3 && inside; ++a)
         {
-          double lo = detail::Infinity, hi = -detail::Infinity;
+          double lo = Infinity, hi = -Infinity;
           for (int k = 0; k < faces.Points; ++k)
           {
             lo = std::min(lo, ctx.ViewPoint(cp[k])[a]);
@@ -152,7 +137,7 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
           for (int t = 0; t < TriangleSlots(faces) && !onSurface; ++t)
           {
             std::int64_t ids[3];
-            if (!detail::CellTriangleIds(ctx, c, t, ids))
+            if (!CellTriangleIds(ctx, c, t, ids))
             {
               continue;
             }
@@ -161,7 +146,7 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
             {
               const std::int64_t a = ids[k], b = ids[(k + 1) % 3];
               double value;
-              s[k] = detail::PerspectiveRay{ 0.0, 0.0 }.Side(
+              s[k] = PerspectiveRay{ 0.0, 0.0 }.Side(
                 ctx.ViewPoint(a), ctx.ViewPoint(b), a, b, value, counters);
             }
             if (s[0] != s[1] || s[1] != s[2])
@@ -187,7 +172,8 @@ std::vector<std::int64_t> Renderer::LocateEye(int threads) const
   {
     cells.insert(cells.end(), list.begin(), list.end());
   }
-  return cells;
+  return GroupByAdjacency(*ctx.Mesh, cells);
 }
 
+} // namespace detail
 } // namespace meray

@@ -7,35 +7,13 @@
 
 namespace meray
 {
+namespace detail
+{
 
-void Renderer::FaceCache::Build(const UnstructuredMesh* mesh, int threads)
+void FaceCache::Build(const UnstructuredMesh* mesh)
 {
   this->Mesh = mesh;
   const std::int64_t nCells = mesh->GetNumberOfCells();
-  this->CellRecords = decltype(this->CellRecords)();
-  if (mesh->IsTetrahedral() && nCells <= INT32_MAX && mesh->GetNumberOfPoints() <= INT32_MAX)
-  {
-    this->CellRecords.resize(static_cast<std::size_t>(nCells));
-    const std::int64_t* connectivity = mesh->GetConnectivity();
-    // On the renderer's threads: 1.5 s of ME's first frame at 20.48 M tets on one.
-    ParallelForBlocks(nCells, threads,
-      [&](std::int64_t begin, std::int64_t end, int)
-      {
-        for (std::int64_t c = begin; c < end; ++c)
-        {
-          CellRecord& r = this->CellRecords[c];
-          for (int k = 0; k < 4; ++k)
-          {
-            r.Points[k] = static_cast<std::int32_t>(connectivity[4 * c + k]);
-            r.Neighbors[k] = mesh->GetNeighbor(c, k);
-          }
-        }
-      });
-    this->NumberOfFaces = 0;
-    this->NumberOfChunks = 0;
-    this->Chunks.reset();
-    return;
-  }
   // Offsets within a block fit a byte: 63 tetrahedra of 4 triangles, 15 other cells of 16, or
   // 7 hexagonal prisms of 20.
   this->BlockShift = mesh->IsTetrahedral() ? 6 : (mesh->GetKeyStride() == NarrowKeyStride ? 4 : 3);
@@ -61,7 +39,7 @@ void Renderer::FaceCache::Build(const UnstructuredMesh* mesh, int threads)
   }
 }
 
-void Renderer::FaceCache::Clear()
+void FaceCache::Clear()
 {
   for (std::int64_t k = 0; k < this->NumberOfChunks; ++k)
   {
@@ -70,9 +48,9 @@ void Renderer::FaceCache::Clear()
   this->AllocatedChunks = 0;
 }
 
-bool Renderer::FaceCache::UpdateForView(const detail::Context& ctx, const View& view, int threads)
+bool FaceCache::UpdateForView(const Context& ctx, const View& view, int threads)
 {
-  const bool update = this->AllocatedChunks > 0 && !detail::SameViewFrame(this->RecordsView, view);
+  const bool update = this->AllocatedChunks > 0 && !SameViewFrame(this->RecordsView, view);
   if (!update)
   {
     this->RecordsView = view;
@@ -90,7 +68,7 @@ bool Renderer::FaceCache::UpdateForView(const detail::Context& ctx, const View& 
           int f, part;
           std::int64_t ids[3];
           if (!SlotTriangle(faces, t, f, part) || !this->Owns(c, f) ||
-            !detail::CellTriangleIds(ctx, c, t, ids))
+            !CellTriangleIds(ctx, c, t, ids))
           {
             continue;
           }
@@ -99,8 +77,8 @@ bool Renderer::FaceCache::UpdateForView(const detail::Context& ctx, const View& 
           if (record &&
             record[0].load(std::memory_order_relaxed) == record[0].load(std::memory_order_relaxed))
           {
-            detail::FaceRecord values;
-            Store(record, detail::ComputeFaceRecord(ctx, ids, values), values);
+            FaceRecord values;
+            Store(record, ComputeFaceRecord(ctx, ids, values), values);
           }
         }
       }
@@ -109,7 +87,7 @@ bool Renderer::FaceCache::UpdateForView(const detail::Context& ctx, const View& 
   return true;
 }
 
-void Renderer::FaceCache::Count(std::int64_t& touched, std::int64_t& ready) const
+void FaceCache::Count(std::int64_t& touched, std::int64_t& ready) const
 {
   touched = ready = 0;
   for (std::int64_t slot = 0; slot < this->NumberOfFaces; ++slot)
@@ -125,17 +103,12 @@ void Renderer::FaceCache::Count(std::int64_t& touched, std::int64_t& ready) cons
   }
 }
 
-std::size_t Renderer::FaceCache::Bytes() const
+std::size_t FaceCache::Bytes() const
 {
   return this->BlockBase.capacity() * sizeof(std::int64_t) + this->BlockOffset.capacity() +
-    this->CellRecords.capacity() * sizeof(CellRecord) +
-    this->PointRecords.capacity() * sizeof(PointRecord) +
     static_cast<std::size_t>(this->NumberOfChunks) * sizeof(void*) +
     static_cast<std::size_t>(this->AllocatedChunks.load()) * 2 * ChunkSize * sizeof(Component);
 }
-
-namespace detail
-{
 
 // Computes the record of the face with vertex ids `ids` (any order) for the current view.
 FaceState ComputeFaceRecord(const Context& ctx, const std::int64_t ids[3], FaceRecord& record)

@@ -1,15 +1,14 @@
 /**
  * @file FaceCache.h
- * @brief ME mode: in a tetrahedral mesh the cell and point records the walk reads; otherwise the
- * lazily filled cache of face records (each face's depth as an affine function of the ray
- * coordinates), and the exit depth read from it (internal to the renderer).
+ * @brief ME mode in meshes of other cells than tetrahedra: the lazily filled cache of face
+ * records (each face's depth as an affine function of the ray coordinates), and the exit depth
+ * read from it (internal to the renderer; MEData owns it).
  */
 #ifndef meray_FaceCache_h
 #define meray_FaceCache_h
 
 #include "CompilerHints.h"
 #include "Rays.h"
-#include "Renderer.h"
 #include "WalkContext.h"
 
 #include <atomic>
@@ -42,7 +41,6 @@ enum FaceState : std::uint8_t
 
 // Computes the record of the face with vertex ids `ids` (any order) for the current view.
 FaceState ComputeFaceRecord(const Context& ctx, const std::int64_t ids[3], FaceRecord& record);
-} // namespace detail
 
 // ME face cache: a triangle is numbered by its owner (the lower id of its two cells, or its
 // only cell), through a prefix count of owned triangles (an n-gon owns n - 2): an int64 per block
@@ -52,7 +50,7 @@ FaceState ComputeFaceRecord(const Context& ctx, const std::int64_t ids[3], FaceR
 // depends only on the view and the face, so threads that compute the same one write the same
 // values: a reader that sees a NaN in either component computes it (again); any non-NaN value
 // it sees is the right one. No per-triangle state byte, no locks.
-struct Renderer::FaceCache
+struct FaceCache
 {
   static constexpr std::int64_t ChunkSize = 1024;
   using Component = std::atomic<double>;
@@ -61,28 +59,6 @@ struct Renderer::FaceCache
   int BlockShift = 6;                    // 64 cells per block for tetrahedra, 16 or 8 otherwise:
   std::vector<std::int64_t> BlockBase;   // owned triangles before the block
   std::vector<std::uint8_t> BlockOffset; // ... and before the cell within its block (< 256)
-  // Tetrahedral meshes (ids below 2^31): per cell its four point ids and its four face
-  // neighbours (-1: none) as int32 in one aligned 32-byte block, what a step of the walk reads
-  // of the mesh: one cache line instead of the connectivity's and the packed neighbours'
-  // (whose delta decoding and escapes it also saves). Exit depths there come from the
-  // barycentric weights the step computes anyway for the exit scalar, as in EME: a cached face
-  // record only added work, so these meshes have no face records.
-  struct alignas(32) CellRecord
-  {
-    std::int32_t Points[4];
-    std::int32_t Neighbors[4];
-  };
-  static_assert(sizeof(CellRecord) == 32, "a cell record is 8 int32 (Context::CellRecords)");
-  HugePageVector<CellRecord> CellRecords;
-  // With the cell records and point scalars: per point its view point and scalar, so that the
-  // vectorised walk loads a lane's apex in one 32-byte row instead of four gathers; rebuilt
-  // when the points are transformed again or the scalars change.
-  struct alignas(32) PointRecord
-  {
-    double Values[4];
-  };
-  HugePageVector<PointRecord> PointRecords;
-  bool PointRecordsValid = false;
   std::int64_t NumberOfFaces = 0;
   std::unique_ptr<std::atomic<Component*>[]> Chunks; // 2 * ChunkSize components each
   std::int64_t NumberOfChunks = 0;
@@ -114,7 +90,7 @@ struct Renderer::FaceCache
     return this->BlockBase[cell >> this->BlockShift] + this->BlockOffset[cell];
   }
 
-  void Build(const UnstructuredMesh* mesh, int threads);
+  void Build(const UnstructuredMesh* mesh);
   // Drops every record (the points moved).
   void Clear();
 
@@ -167,34 +143,32 @@ struct Renderer::FaceCache
     return records + 2 * (slot % ChunkSize);
   }
 
-  static void Store(Component* record, detail::FaceState state, const detail::FaceRecord& values)
+  static void Store(Component* record, FaceState state, const FaceRecord& values)
   {
-    const bool ready = state == detail::FaceReady;
+    const bool ready = state == FaceReady;
     record[1].store(ready ? values.G[1] : 0.0, std::memory_order_relaxed);
-    record[0].store(ready ? values.G[0] : detail::Infinity, std::memory_order_relaxed);
+    record[0].store(ready ? values.G[0] : Infinity, std::memory_order_relaxed);
   }
 
-  // A new view: recomputes, in place, the records computed for another view (the cache may
-  // also have been left behind by EME frames in between). Returns whether it had any.
-  bool UpdateForView(const detail::Context& ctx, const View& view, int threads);
+  // A new view: recomputes, in place, the records computed for another view. Returns whether
+  // it had any.
+  bool UpdateForView(const Context& ctx, const View& view, int threads);
 
   // Records computed (ready or degenerate), and those ready.
   void Count(std::int64_t& touched, std::int64_t& ready) const;
   std::size_t Bytes() const;
 };
 
-namespace detail
-{
 // ME: the depth where `ray` crosses triangle `half` of face `face` of `cell` (vertex ids a, b, c),
 // from its cached record (created if needed); false where the record is degenerate.
 template <class Ray>
 MERAY_ALWAYS_INLINE bool CachedExitDepth(const Context& ctx, const Ray& ray, std::int64_t cell,
   int face, int half, std::int64_t a, std::int64_t b, std::int64_t c, double& t1)
 {
-  Renderer::FaceCache& cache = *ctx.Cache;
+  FaceCache& cache = *ctx.Cache;
   const std::int64_t slot = cache.Slot(cell, face, half);
   FaceRecord record;
-  const Renderer::FaceCache::Component* stored = cache.Find(slot);
+  const FaceCache::Component* stored = cache.Find(slot);
   if (stored)
   {
     record.G[0] = stored[0].load(std::memory_order_relaxed);
@@ -206,7 +180,7 @@ MERAY_ALWAYS_INLINE bool CachedExitDepth(const Context& ctx, const Ray& ray, std
     // depend on which thread computes them, so images are thread-count independent.
     const std::int64_t ids[3] = { a, b, c };
     const FaceState computed = ComputeFaceRecord(ctx, ids, record);
-    Renderer::FaceCache::Store(cache.Record(slot), computed, record);
+    FaceCache::Store(cache.Record(slot), computed, record);
     if (computed != FaceReady)
     {
       return false;

@@ -164,19 +164,17 @@ bool MakeFrontFace(
   return true;
 }
 
-} // namespace detail
-
-void Renderer::FrameSetup::FindFrontFaces(const detail::Context& ctx, const View& view,
+void FrameSetup::FindFrontFaces(const Context& ctx, const View& view,
   const FaceKeyList& boundary, int threads)
 {
-  std::vector<std::vector<detail::FrontFace>> perThread(threads);
+  std::vector<std::vector<FrontFace>> perThread(threads);
   ParallelForBlocks(static_cast<std::int64_t>(boundary.size()), threads,
     [&](std::int64_t begin, std::int64_t end, int thread)
     {
       for (std::int64_t k = begin; k < end; ++k)
       {
-        detail::FrontFace ff;
-        if (!detail::MakeFrontFace(ctx, view, boundary[k], true, ff))
+        FrontFace ff;
+        if (!MakeFrontFace(ctx, view, boundary[k], true, ff))
         {
           continue;
         }
@@ -190,7 +188,7 @@ void Renderer::FrameSetup::FindFrontFaces(const detail::Context& ctx, const View
   }
 }
 
-void Renderer::FrameSetup::BinIntoTiles(const View& view, int tileSize)
+void FrameSetup::BinIntoTiles(const View& view, int tileSize)
 {
   const int tile = std::max(4, tileSize);
   this->Tile = tile;
@@ -198,7 +196,7 @@ void Renderer::FrameSetup::BinIntoTiles(const View& view, int tileSize)
   this->TilesY = (view.Height + tile - 1) / tile;
   const std::int64_t tiles = this->NumberOfTiles();
   this->TileOffsets.assign(tiles + 1, 0);
-  for (const detail::FrontFace& ff : this->Faces)
+  for (const FrontFace& ff : this->Faces)
   {
     for (int ty = ff.J0 / tile; ty <= ff.J1 / tile; ++ty)
     {
@@ -216,7 +214,7 @@ void Renderer::FrameSetup::BinIntoTiles(const View& view, int tileSize)
   std::vector<std::int32_t> fill(this->TileOffsets.begin(), this->TileOffsets.end() - 1);
   for (std::size_t k = 0; k < this->Faces.size(); ++k)
   {
-    const detail::FrontFace& ff = this->Faces[k];
+    const FrontFace& ff = this->Faces[k];
     for (int ty = ff.J0 / tile; ty <= ff.J1 / tile; ++ty)
     {
       for (int tx = ff.I0 / tile; tx <= ff.I1 / tile; ++tx)
@@ -228,4 +226,5 @@ void Renderer::FrameSetup::BinIntoTiles(const View& view, int tileSize)
   }
 }
 
+} // namespace detail
 } // namespace meray

@@ -1,14 +1,13 @@
 /**
  * @file FrameSetup.h
  * @brief What a frame prepares before its rays: the boundary faces rays may enter (and the
- * entry test of one ray against one), their bins over the image tiles, and the visible cells
- * (internal to the renderer; the eye's cells are in EyeLocation.cxx).
+ * entry test of one ray against one) and their bins over the image tiles (internal to the
+ * renderer; the visible cells are in Visibility.h, the eye's cells in EyeLocation.h).
  */
 #ifndef meray_FrameSetup_h
 #define meray_FrameSetup_h
 
 #include "Rays.h"
-#include "Renderer.h"
 #include "WalkContext.h"
 
 #include <algorithm>
@@ -128,19 +127,17 @@ inline bool EntryLess(const Entry& a, const Entry& b)
   return a.CellFace < b.CellFace;
 }
 
-} // namespace detail
-
 // The entry faces of the current frame, binned into image tiles (CSR: TileOffsets[t] to
 // TileOffsets[t + 1] index TileFaces, which index Faces).
-struct Renderer::FrameSetup
+struct FrameSetup
 {
-  std::vector<detail::FrontFace> Faces;
+  std::vector<FrontFace> Faces;
   std::vector<std::int32_t> TileOffsets;
   std::vector<std::int32_t> TileFaces;
   int TilesX = 0, TilesY = 0, Tile = 16;
 
   // The faces of `boundary` some ray of the view may enter, with their pixel bounds.
-  void FindFrontFaces(const detail::Context& ctx, const View& view,
+  void FindFrontFaces(const Context& ctx, const View& view,
     const FaceKeyList& boundary, int threads);
   // Bins Faces into tiles of tileSize^2 pixels (at least 4^2).
   void BinIntoTiles(const View& view, int tileSize);
@@ -150,28 +147,12 @@ struct Renderer::FrameSetup
   }
   std::size_t Bytes() const
   {
-    return this->Faces.capacity() * sizeof(detail::FrontFace) +
+    return this->Faces.capacity() * sizeof(FrontFace) +
       (this->TileOffsets.capacity() + this->TileFaces.capacity()) * sizeof(std::int32_t);
   }
 };
 
-// Empty-space skipping: the cells walked, and the faces rays enter them through, for one
-// transfer function (version) and one set of scalars and points.
-struct Renderer::Visibility
-{
-  bool Valid = false;
-  std::uint64_t FunctionVersion = 0;
-  const TransferFunction* Function = nullptr;
-  std::vector<std::uint64_t> Mask; // bit c: cell c is walked
-  FaceKeyList Faces; // triangles of visible cells facing skipped cells or none
-  std::int64_t Count = 0;          // visible cells
-  std::size_t Bytes() const
-  {
-    return this->Mask.capacity() * sizeof(std::uint64_t) +
-      this->Faces.Bytes();
-  }
-};
-
+} // namespace detail
 } // namespace meray
 
 #endif

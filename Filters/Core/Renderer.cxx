@@ -1,11 +1,13 @@
 #include "Renderer.h"
 
-#include "FaceCache.h"
+#include "EyeLocation.h"
 #include "FrameSetup.h"
+#include "MEData.h"
 #include "MissingRays.h"
 #include "Parallel.h"
 #include "Rays.h"
 #include "TileRendering.h"
+#include "Visibility.h"
 #include "WalkContext.h"
 
 #include <algorithm>
@@ -100,8 +102,9 @@ PointBounds BoundViewPoints(const HugePageVector<double>& xyz, int threads)
 } // namespace
 
 Renderer::Renderer()
-  : Setup(new FrameSetup)
-  , Visible(new Visibility)
+  : ME(new detail::MEData)
+  , Setup(new detail::FrameSetup)
+  , Visible(new detail::Visibility)
 {
 }
 
@@ -111,8 +114,8 @@ void Renderer::SetMesh(const UnstructuredMesh* mesh)
 {
   this->Mesh = mesh;
   this->ViewValid = false;
-  this->Cache.reset();
-  this->Visible->Valid = false;
+  this->ME->MeshChanged();
+  this->Visible->Invalidate();
 }
 
 void Renderer::SetPoints(const float* xyz)
@@ -148,28 +151,14 @@ void Renderer::SetScalars(const double* values, bool perCell)
 void Renderer::PointsModified()
 {
   this->ViewValid = false;
-  this->Visible->Valid = false; // flat cells are skipped
-  if (this->Cache)
-  {
-    this->Cache->Clear();
-  }
+  this->Visible->Invalidate(); // flat cells are skipped
+  this->ME->PointsMoved();
 }
 
 void Renderer::ScalarsModified()
 {
-  // Face records hold geometry only (exit scalars come from the barycentric weights), so a
-  // new scalar array or transfer function keeps them. Visible cells and ME's point records
-  // depend on the scalars.
-  this->Visible->Valid = false;
-  if (this->Cache)
-  {
-    this->Cache->PointRecordsValid = false;
-  }
-}
-
-void Renderer::ReleaseFaceCache()
-{
-  this->Cache.reset();
+  this->Visible->Invalidate();
+  this->ME->ScalarsChanged();
 }
 
 std::size_t Renderer::GetViewPointBytes() const
@@ -179,7 +168,7 @@ std::size_t Renderer::GetViewPointBytes() const
 
 std::size_t Renderer::GetFaceCacheBytes() const
 {
-  return this->Cache ? this->Cache->Bytes() : 0;
+  return this->ME->Bytes();
 }
 
 std::size_t Renderer::GetVisibilityBytes() const
@@ -189,12 +178,7 @@ std::size_t Renderer::GetVisibilityBytes() const
 
 std::int64_t Renderer::GetCachedFaceCount() const
 {
-  std::int64_t touched = 0, ready = 0;
-  if (this->Cache)
-  {
-    this->Cache->Count(touched, ready);
-  }
-  return ready;
+  return this->ME->CachedFaceCount();
 }
 
 detail::ContextBuilder Renderer::Geometry() const
@@ -209,24 +193,8 @@ detail::Context Renderer::FrameContext(
   const View& view, const RenderOptions& options, const std::uint64_t* visible) const
 {
   detail::Context ctx =
-    this->Geometry().Rays(view.Type).Options(options, this->Cache.get()).Visible(visible).Build();
-  if (ctx.Cache && !ctx.Cache->CellRecords.empty())
-  {
-    ctx.CellRecords = reinterpret_cast<const std::int32_t*>(ctx.Cache->CellRecords.data());
-    if (ctx.Cache->PointRecordsValid)
-    {
-      // Every reader of a point's view point and scalar takes them from the records: the same
-      // values, on the lines the lanes read, where the plain arrays' lines would be cold (the
-      // exact steps, a few percent of the steps, read four of them each).
-      ctx.PointRecords = ctx.Cache->PointRecords.front().Values;
-      ctx.ViewPoints = ctx.PointRecords;
-      ctx.ViewStride = 4;
-      ctx.ScalarsF = nullptr;
-      ctx.ScalarsD = ctx.PointRecords + 3;
-      ctx.ScalarStride = 4;
-    }
-    ctx.Cache = nullptr;
-  }
+    this->Geometry().Rays(view.Type).Options(options).Visible(visible).Build();
+  this->ME->Wire(ctx);
   return ctx;
 }
 
@@ -282,77 +250,56 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
   }
   this->Statistics = FrameStatistics();
   const int threads = ResolveThreadCount(options.NumberOfThreads);
+  if (!this->UpdateViewPoints(view, threads))
+  {
+    return false;
+  }
+  this->Statistics.UpdatedFaceCache = this->ME->Commit(
+    this->Geometry().Rays(view.Type).Build(), options.Mode, view, threads);
+  return true;
+}
+
+bool Renderer::UpdateViewPoints(const View& view, int threads)
+{
+  if (this->ViewValid && detail::SameViewFrame(view, this->LastView))
+  {
+    return true;
+  }
+  const auto viewStart = Clock::now();
+  // Invalid until the transform is whole: an allocation that throws below must not leave
+  // the last view's flag on points half transformed for this one.
+  this->ViewValid = false;
   const std::int64_t nPoints = this->Mesh->GetNumberOfPoints();
-  if (!this->ViewValid || !detail::SameViewFrame(view, this->LastView))
+  this->ViewPoints.resize(3 * nPoints);
+  if (this->PointsF)
   {
-    const auto viewStart = Clock::now();
-    // Invalid until the transform is whole: an allocation that throws below must not leave
-    // the last view's flag on points half transformed for this one.
-    this->ViewValid = false;
-    this->ViewPoints.resize(3 * nPoints);
-    if (this->PointsF)
-    {
-      TransformPoints(this->PointsF, nPoints, view.DataToView, this->ViewPoints.data(), threads);
-    }
-    else
-    {
-      TransformPoints(this->PointsD, nPoints, view.DataToView, this->ViewPoints.data(), threads);
-    }
-    const PointBounds bounds = BoundViewPoints(this->ViewPoints, threads);
-    const double* lo = bounds.Lo;
-    const double* hi = bounds.Hi;
-    const double largest = bounds.Largest;
-    const double extent = std::max(hi[0] - lo[0], std::max(hi[1] - lo[1], hi[2] - lo[2]));
-    if (!bounds.Finite)
-    {
-      this->ViewValid = false;
-      this->ErrorMessage = "the mesh's points include NaN or infinite coordinates";
-      return false;
-    }
-    if (!(largest <= MaxCoordinate) || !(extent >= MinExtent))
-    {
-      this->ViewValid = false;
-      this->ErrorMessage = extent == 0.0
-        ? "all the mesh's points are at one place in the view: it has no extent to render"
-        : "the mesh's view-space coordinates are outside [1e-60, 1e60] in magnitude, where "
-          "the exact predicates hold: rescale the data";
-      return false;
-    }
-    this->Statistics.TransformedPoints = true;
-    if (this->Cache)
-    {
-      this->Cache->PointRecordsValid = false;
-    }
-    this->ViewValid = true;
-    this->LastView = view;
-    this->Statistics.ViewSeconds = SecondsSince(viewStart);
+    TransformPoints(this->PointsF, nPoints, view.DataToView, this->ViewPoints.data(), threads);
   }
-  if (options.Mode == TraversalMode::ME && !this->Cache)
+  else
   {
-    // Kept only once built: a build that throws (out of memory) leaves no half-built cache.
-    std::unique_ptr<FaceCache> cache(new FaceCache);
-    cache->Build(this->Mesh, threads);
-    this->Cache = std::move(cache);
+    TransformPoints(this->PointsD, nPoints, view.DataToView, this->ViewPoints.data(), threads);
   }
-  if (options.Mode == TraversalMode::ME && !this->Cache->CellRecords.empty() &&
-    !this->CellScalars && !this->Cache->PointRecordsValid)
+  const PointBounds bounds = BoundViewPoints(this->ViewPoints, threads);
+  const double* lo = bounds.Lo;
+  const double* hi = bounds.Hi;
+  const double extent = std::max(hi[0] - lo[0], std::max(hi[1] - lo[1], hi[2] - lo[2]));
+  if (!bounds.Finite)
   {
-    auto& records = this->Cache->PointRecords;
-    records.resize(static_cast<std::size_t>(nPoints));
-    ParallelForBlocks(nPoints, threads,
-      [&](std::int64_t begin, std::int64_t end, int)
-      {
-        for (std::int64_t k = begin; k < end; ++k)
-        {
-          double* r = records[k].Values;
-          r[0] = this->ViewPoints[3 * k];
-          r[1] = this->ViewPoints[3 * k + 1];
-          r[2] = this->ViewPoints[3 * k + 2];
-          r[3] = this->ScalarsF ? static_cast<double>(this->ScalarsF[k]) : this->ScalarsD[k];
-        }
-      });
-    this->Cache->PointRecordsValid = true;
+    this->ErrorMessage = "the mesh's points include NaN or infinite coordinates";
+    return false;
   }
+  if (!(bounds.Largest <= MaxCoordinate) || !(extent >= MinExtent))
+  {
+    this->ErrorMessage = extent == 0.0
+      ? "all the mesh's points are at one place in the view: it has no extent to render"
+      : "the mesh's view-space coordinates are outside [1e-60, 1e60] in magnitude, where "
+        "the exact predicates hold: rescale the data";
+    return false;
+  }
+  this->Statistics.TransformedPoints = true;
+  this->ViewValid = true;
+  this->LastView = view;
+  this->Statistics.ViewSeconds = SecondsSince(viewStart);
   return true;
 }
 
@@ -376,7 +323,6 @@ bool Renderer::Render(
   // before the entry faces: an eye in a skipped cell suspends skipping for the frame).
   const std::vector<std::int64_t> eyeCells = this->LocateEyeFor(view, threads, visible);
   const detail::Context ctx = this->FrameContext(view, options, visible);
-  this->UpdateFaceCache(ctx, view, threads);
   const FaceKeyList& entryFaces = this->EntryFaces(visible);
   const auto frontStart = Clock::now();
   if (options.DropEntryFaceForTesting)
@@ -420,20 +366,12 @@ bool Renderer::Render(
   return true;
 }
 
-void Renderer::UpdateFaceCache(const detail::Context& ctx, const View& view, int threads)
-{
-  if (ctx.Cache && ctx.Cache->UpdateForView(ctx, view, threads))
-  {
-    this->Statistics.UpdatedFaceCache = true;
-  }
-}
-
 void Renderer::RenderTiles(const detail::Context& ctx, const View& view,
   const RenderOptions& options, const std::vector<std::int64_t>& eyeCells, int threads, float* rgba,
   float* pathLength)
 {
   const auto rayStart = Clock::now();
-  const FrameSetup& setup = *this->Setup;
+  const detail::FrameSetup& setup = *this->Setup;
   const int tile = setup.Tile;
   std::vector<detail::ThreadScratch> scratch(threads);
   ScalarWalkReason reason = ScalarWalkReason::None;
@@ -556,7 +494,6 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
   const std::uint64_t* visible = this->UpdateVisibility(options.SkipEmptyCells, 1);
   const std::vector<std::int64_t> eyeCells = this->LocateEyeFor(view, 1, visible);
   const detail::Context ctx = this->FrameContext(view, options, visible);
-  this->UpdateFaceCache(ctx, view, 1);
   detail::ThreadScratch scratch;
   RayAccumulator acc;
   bool ok = true;
@@ -619,6 +556,56 @@ bool Renderer::TraceRay(const View& view, const RenderOptions& options, int i, i
     this->ErrorMessage = "the ray was lost";
   }
   return ok;
+}
+
+const FaceKeyList& Renderer::EntryFaces(const std::uint64_t* visible) const
+{
+  return this->Visible->EntryFaces(*this->Mesh, visible);
+}
+
+const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
+{
+  if (!skip)
+  {
+    return nullptr;
+  }
+  bool rebuilt = false;
+  const std::uint64_t* mask = this->Visible->Update(this->Geometry().Build(), threads, rebuilt);
+  this->Statistics.RebuiltVisibility = rebuilt;
+  this->Statistics.VisibleCells = this->Visible->VisibleCells();
+  return mask;
+}
+
+std::vector<std::int64_t> Renderer::LocateEyeFor(
+  const View& view, int threads, const std::uint64_t*& visible)
+{
+  this->Statistics.EyeCell = -1;
+  if (view.Type != Projection::Perspective)
+  {
+    return {};
+  }
+  const std::vector<std::int64_t> cells =
+    detail::LocateEye(this->Geometry().Rays(Projection::Perspective).Build(), threads);
+  for (std::int64_t c : cells)
+  {
+    if (c >= 0 && (this->Statistics.EyeCell < 0 || c < this->Statistics.EyeCell))
+    {
+      this->Statistics.EyeCell = c;
+    }
+  }
+  // An eye in (or on the boundary of) a skipped cell: the rays start there, in cells the walk
+  // may not enter, and reach the visible ones through faces through the eye, which are never
+  // entries. Skip nothing this frame (the image is the same).
+  for (std::int64_t c : cells)
+  {
+    if (visible && c >= 0 && !detail::MaskBit(visible, c))
+    {
+      visible = nullptr;
+      this->Statistics.VisibleCells = -1;
+      break;
+    }
+  }
+  return cells;
 }
 
 } // namespace meray

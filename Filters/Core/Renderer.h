@@ -36,6 +36,9 @@ namespace detail
 {
 struct Context;
 class ContextBuilder;
+struct FrameSetup;
+class MEData;
+class Visibility;
 }
 
 class Renderer
@@ -72,44 +75,36 @@ public:
   /// True when the last Render() stopped because RenderOptions::Progress returned false.
   bool WasAborted() const { return this->Aborted; }
 
-  /// Bytes held between frames: view-space points, the ME face cache.
+  /// Bytes held between frames: view-space points, ME's records (none after an EME frame).
   std::size_t GetViewPointBytes() const;
   std::size_t GetFaceCacheBytes() const;
   /// Empty-space skipping: the visible-cell mask and the faces where rays enter them.
   std::size_t GetVisibilityBytes() const;
-  /// Faces whose parameters the ME cache holds.
+  /// Faces whose parameters ME's face records hold.
   std::int64_t GetCachedFaceCount() const;
-  /// Releases the ME face cache (e.g. when switching to EME).
-  void ReleaseFaceCache();
-
-  struct FaceCache;
-  struct FrameSetup;
-  struct Visibility;
 
 private:
-  // Checks the inputs and brings the view-space points (and the ME cache) up to date.
+  // Checks the inputs and brings what persists between frames up to date for this one: the
+  // view-space points, then ME's data (MEData::Commit).
   bool Prepare(const View& view, const RenderOptions& options);
+  // Prepare's view-space points: transformed and checked when the view frame changed.
+  bool UpdateViewPoints(const View& view, int threads);
   // What every walk context of this renderer holds: mesh, points, scalars, transfer function.
   detail::ContextBuilder Geometry() const;
   // The walk context of a frame.
   detail::Context FrameContext(
     const View& view, const RenderOptions& options, const std::uint64_t* visible) const;
-  // ME: records computed for another view are recomputed for this one, in place.
-  void UpdateFaceCache(const detail::Context& ctx, const View& view, int threads);
   // Every pixel's ray, tile by tile in parallel (each pixel written by one thread).
   void RenderTiles(const detail::Context& ctx, const View& view, const RenderOptions& options,
     const std::vector<std::int64_t>& eyeCells, int threads, float* rgba, float* pathLength);
-  // The cells containing the perspective eye (the view frame's origin); empty if outside.
-  std::vector<std::int64_t> LocateEye(int threads) const;
-  // LocateEye for a frame (none for parallel views), recorded in the statistics. An eye in a
-  // skipped cell turns skipping off for the frame (`visible` = nullptr).
+  // The cells holding the perspective eye, grouped (EyeLocation.h; none for parallel views),
+  // recorded in the statistics. An eye in a skipped cell turns skipping off for the frame
+  // (`visible` = nullptr).
   std::vector<std::int64_t> LocateEyeFor(
     const View& view, int threads, const std::uint64_t*& visible);
   // Empty-space skipping: brings the visible-cell mask up to date; returns it, or nullptr
   // when every cell is walked (skipping off, or every cell visible).
   const std::uint64_t* UpdateVisibility(bool skip, int threads);
-  // UpdateVisibility's end: records the mask as valid for the current transfer function.
-  const std::uint64_t* FinishVisibility();
   // The faces rays enter: the mesh's boundary, or that of the visible cells.
   const FaceKeyList& EntryFaces(const std::uint64_t* visible) const;
 
@@ -124,9 +119,9 @@ private:
   HugePageVector<double> ViewPoints; // 3 per point, in the view frame
   bool ViewValid = false;
   View LastView;
-  std::unique_ptr<FaceCache> Cache;
-  std::unique_ptr<FrameSetup> Setup;
-  std::unique_ptr<Visibility> Visible;
+  std::unique_ptr<detail::MEData> ME;
+  std::unique_ptr<detail::FrameSetup> Setup;
+  std::unique_ptr<detail::Visibility> Visible;
   std::vector<std::uint8_t> Walked; // RenderOptions::CountMissingRays: pixels walked
   FrameStatistics Statistics;
   std::string ErrorMessage;

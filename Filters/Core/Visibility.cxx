@@ -1,32 +1,26 @@
-#include "FrameSetup.h"
+#include "Visibility.h"
 
 #include "Parallel.h"
 
 namespace meray
 {
-
-const FaceKeyList& Renderer::EntryFaces(const std::uint64_t* visible) const
+namespace detail
 {
-  return visible ? this->Visible->Faces : this->Mesh->GetBoundaryFaces();
-}
 
-const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
+const std::uint64_t* Visibility::Update(const Context& ctx, int threads, bool& rebuilt)
 {
-  Visibility& v = *this->Visible;
-  if (!skip)
+  rebuilt = false;
+  if (this->Valid && this->Function == ctx.Function &&
+    this->FunctionVersion == ctx.Function->GetVersion())
   {
-    return nullptr;
+    return this->Mask.empty() ? nullptr : this->Mask.data();
   }
-  if (v.Valid && v.Function == this->Function && v.FunctionVersion == this->Function->GetVersion())
-  {
-    this->Statistics.VisibleCells = v.Count;
-    return v.Mask.empty() ? nullptr : v.Mask.data();
-  }
-  const std::int64_t nCells = this->Mesh->GetNumberOfCells();
+  rebuilt = true;
+  this->Valid = false; // until the mask and faces are whole (the allocations may throw)
+  const std::int64_t nCells = ctx.NumberOfCells;
   const std::int64_t words = (nCells + 63) / 64;
-  v.Mask.assign(words, 0);
-  const detail::Context ctx = this->Geometry().Build();
-  const TransferFunction& tf = *this->Function;
+  this->Mask.assign(words, 0);
+  const TransferFunction& tf = *ctx.Function;
   // A cell adds nothing when the attenuation is zero over its scalar range: every
   // interpolation used (barycentric, linear between faces, trilinear) stays within the range
   // of its vertices' values. Flat tetrahedra (zero volume on the input coordinates) add no
@@ -74,29 +68,40 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
           }
           bits |= std::uint64_t(1) << (c & 63);
         }
-        v.Mask[word] = bits;
+        this->Mask[word] = bits;
         counts[thread] += __builtin_popcountll(bits);
       }
     });
-  v.Count = 0;
+  this->Count = 0;
   for (std::int64_t n : counts)
   {
-    v.Count += n;
+    this->Count += n;
   }
-  if (v.Count == nCells)
+  if (this->Count == nCells)
   {
     // Nothing to skip: walk with the mesh's own boundary and no mask test.
-    v.Mask = std::vector<std::uint64_t>();
-    v.Faces.Clear();
-    return this->FinishVisibility();
+    this->Mask = std::vector<std::uint64_t>();
+    this->Faces.Clear();
   }
-  // The faces rays enter the visible cells through: theirs that are on the mesh's boundary or
-  // shared with a skipped cell (both triangles of a quadrilateral), in increasing order.
+  else
+  {
+    this->FindEntryFaces(ctx, threads);
+  }
+  this->Valid = true;
+  this->Function = ctx.Function;
+  this->FunctionVersion = ctx.Function->GetVersion();
+  return this->Mask.empty() ? nullptr : this->Mask.data();
+}
+
+void Visibility::FindEntryFaces(const Context& ctx, int threads)
+{
+  // Theirs that are on the mesh's boundary or shared with a skipped cell (both triangles of a
+  // quadrilateral), in increasing order.
+  const std::int64_t nCells = ctx.NumberOfCells;
   std::vector<std::vector<FaceKey>> perThread(threads);
-  const std::uint64_t* mask = v.Mask.data();
-  detail::Context visibleCtx = ctx;
+  Context visibleCtx = ctx;
   const std::int64_t stride = ctx.KeyStride;
-  visibleCtx.Visible = mask;
+  visibleCtx.Visible = this->Mask.data();
   ParallelForBlocks(nCells, threads,
     [&](std::int64_t begin, std::int64_t end, int thread)
     {
@@ -128,19 +133,8 @@ const std::uint64_t* Renderer::UpdateVisibility(bool skip, int threads)
   {
     parts.push_back(&list);
   }
-  v.Faces.Join(parts);
-  return this->FinishVisibility();
+  this->Faces.Join(parts);
 }
 
-const std::uint64_t* Renderer::FinishVisibility()
-{
-  Visibility& v = *this->Visible;
-  v.Valid = true;
-  v.Function = this->Function;
-  v.FunctionVersion = this->Function->GetVersion();
-  this->Statistics.RebuiltVisibility = true;
-  this->Statistics.VisibleCells = v.Count;
-  return v.Mask.empty() ? nullptr : v.Mask.data();
-}
-
+} // namespace detail
 } // namespace meray

@@ -8,7 +8,12 @@
 #define meray_WalkContext_h
 
 #include "CompilerHints.h"
-#include "Renderer.h"
+#include "ExactPredicates.h"
+#include "Integrator.h"
+#include "RenderOptions.h"
+#include "TransferFunction.h"
+#include "UnstructuredMesh.h"
+#include "View.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +25,7 @@ namespace meray
 {
 namespace detail
 {
+struct FaceCache;
 
 // Whether two views put the points at the same place in the view frame.
 inline bool SameViewFrame(const View& a, const View& b)
@@ -61,9 +67,9 @@ struct Context
   const TransferFunction* Function = nullptr;
   IntegratorType Integrator = IntegratorType::Linear;
   double MaxOpacity = 1.0;
-  Renderer::FaceCache* Cache = nullptr; // ME only, where it has face records
+  FaceCache* Cache = nullptr; // ME only, where it has face records (MEData::Wire)
   // ME in a tetrahedral mesh: 8 int32 per cell, its point ids then its face neighbours (-1:
-  // none), 32-byte aligned (Renderer::FaceCache::CellRecords); null otherwise.
+  // none), 32-byte aligned (MEData::CellRecords); null otherwise.
   const std::int32_t* CellRecords = nullptr;
   // ... and per point its view point and scalar (4 doubles, 32-byte aligned), for the
   // vectorised walk's apex loads; null otherwise.
@@ -163,7 +169,8 @@ struct Context
 };
 
 // Builds a Context by naming what it is made of; what is not given keeps its default (no
-// scalars, parallel rays, Linear integrator, no ME cache, every cell visible).
+// scalars, parallel rays, Linear integrator, no ME data, every cell visible). ME's data is
+// wired in by its owner (MEData::Wire), the one place that knows the mode.
 class ContextBuilder
 {
 public:
@@ -206,15 +213,14 @@ public:
     this->Ctx.Type = type;
     return *this;
   }
-  // How the frame integrates; the ME face cache is used in ME mode only. Needs Function().
-  ContextBuilder& Options(const RenderOptions& options, Renderer::FaceCache* cache)
+  // How the frame integrates. Needs Function().
+  ContextBuilder& Options(const RenderOptions& options)
   {
     Context& c = this->Ctx;
     const std::vector<double>& breakpoints = c.Function->GetBreakpoints();
     const double range = breakpoints.size() > 1 ? breakpoints.back() - breakpoints.front() : 1.0;
     c.Integrator = options.Integrator;
     c.MaxOpacity = options.MaxOpacity;
-    c.Cache = options.Mode == TraversalMode::ME ? cache : nullptr;
     c.Native = options.Interpolation == CellInterpolation::Native;
     c.NativeTolerance = std::max(0.0, options.CellTolerance) * (range > 0.0 ? range : 1.0);
     c.NativeMaxDepth = std::max(0, std::min(8, options.CellMaxDepth));

@@ -1,0 +1,157 @@
+#include "MEData.h"
+
+#include "FaceCache.h"
+#include "Parallel.h"
+
+namespace meray
+{
+namespace detail
+{
+
+MEData::MEData() = default;
+MEData::~MEData() = default;
+
+bool MEData::Commit(const Context& geometry, TraversalMode mode, const View& view, int threads)
+{
+  if (mode != TraversalMode::ME)
+  {
+    this->Release();
+    return false;
+  }
+  if (!this->Built)
+  {
+    this->Build(*geometry.Mesh, threads);
+  }
+  if (!this->CellRecords.empty() && !geometry.CellScalars &&
+    !(this->PointRecordsValid && SameViewFrame(this->PointRecordsView, view)))
+  {
+    this->FillPointRecords(geometry, threads);
+    this->PointRecordsView = view;
+  }
+  return this->Faces && this->Faces->UpdateForView(geometry, view, threads);
+}
+
+void MEData::Build(const UnstructuredMesh& mesh, int threads)
+{
+  const std::int64_t nCells = mesh.GetNumberOfCells();
+  // Kept only once built: a build that throws (out of memory) leaves nothing half built.
+  if (mesh.IsTetrahedral() && nCells <= INT32_MAX && mesh.GetNumberOfPoints() <= INT32_MAX)
+  {
+    HugePageVector<CellRecord> records(static_cast<std::size_t>(nCells));
+    const std::int64_t* connectivity = mesh.GetConnectivity();
+    // On the renderer's threads: 1.5 s of ME's first frame at 20.48 M tets on one.
+    ParallelForBlocks(nCells, threads,
+      [&](std::int64_t begin, std::int64_t end, int)
+      {
+        for (std::int64_t c = begin; c < end; ++c)
+        {
+          CellRecord& r = records[c];
+          for (int k = 0; k < 4; ++k)
+          {
+            r.Points[k] = static_cast<std::int32_t>(connectivity[4 * c + k]);
+            r.Neighbors[k] = mesh.GetNeighbor(c, k);
+          }
+        }
+      });
+    this->CellRecords = std::move(records);
+  }
+  else
+  {
+    std::unique_ptr<FaceCache> faces(new FaceCache);
+    faces->Build(&mesh);
+    this->Faces = std::move(faces);
+  }
+  this->Built = true;
+}
+
+void MEData::FillPointRecords(const Context& geometry, int threads)
+{
+  const std::int64_t nPoints = geometry.Mesh->GetNumberOfPoints();
+  this->PointRecordsValid = false;
+  this->PointRecords.resize(static_cast<std::size_t>(nPoints));
+  ParallelForBlocks(nPoints, threads,
+    [&](std::int64_t begin, std::int64_t end, int)
+    {
+      for (std::int64_t k = begin; k < end; ++k)
+      {
+        double* r = this->PointRecords[k].Values;
+        const double* p = geometry.ViewPoint(k);
+        r[0] = p[0];
+        r[1] = p[1];
+        r[2] = p[2];
+        r[3] = geometry.Scalar(k);
+      }
+    });
+  this->PointRecordsValid = true;
+}
+
+void MEData::Wire(Context& ctx) const
+{
+  ctx.Cache = this->Faces.get();
+  if (this->CellRecords.empty())
+  {
+    return;
+  }
+  ctx.CellRecords = reinterpret_cast<const std::int32_t*>(this->CellRecords.data());
+  if (this->PointRecordsValid)
+  {
+    // Every reader of a point's view point and scalar takes them from the records: the same
+    // values, on the lines the lanes read, where the plain arrays' lines would be cold (the
+    // exact steps, a few percent of the steps, read four of them each).
+    ctx.PointRecords = this->PointRecords.front().Values;
+    ctx.ViewPoints = ctx.PointRecords;
+    ctx.ViewStride = 4;
+    ctx.ScalarsF = nullptr;
+    ctx.ScalarsD = ctx.PointRecords + 3;
+    ctx.ScalarStride = 4;
+  }
+}
+
+void MEData::Release()
+{
+  this->Built = false;
+  this->CellRecords = decltype(this->CellRecords)();
+  this->PointRecords = decltype(this->PointRecords)();
+  this->PointRecordsValid = false;
+  this->Faces.reset();
+}
+
+void MEData::MeshChanged()
+{
+  this->Release();
+}
+
+void MEData::PointsMoved()
+{
+  this->PointRecordsValid = false;
+  if (this->Faces)
+  {
+    this->Faces->Clear();
+  }
+}
+
+void MEData::ScalarsChanged()
+{
+  // Face records hold geometry only (exit scalars come from the barycentric weights), so new
+  // scalars or a new transfer function keep them.
+  this->PointRecordsValid = false;
+}
+
+std::size_t MEData::Bytes() const
+{
+  return this->CellRecords.capacity() * sizeof(CellRecord) +
+    this->PointRecords.capacity() * sizeof(PointRecord) + (this->Faces ? this->Faces->Bytes() : 0);
+}
+
+std::int64_t MEData::CachedFaceCount() const
+{
+  std::int64_t touched = 0, ready = 0;
+  if (this->Faces)
+  {
+    this->Faces->Count(touched, ready);
+  }
+  return ready;
+}
+
+} // namespace detail
+} // namespace meray
