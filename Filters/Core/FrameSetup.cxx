@@ -191,7 +191,7 @@ void FrameSetup::FindFrontFaces(const Context& ctx, const View& view,
 void FrameSetup::BinIntoTiles(const View& view, int tileSize)
 {
   const int tile = std::max(4, tileSize);
-  this->Tile = tile;
+  this->TileSize = tile;
   this->TilesX = (view.Width + tile - 1) / tile;
   this->TilesY = (view.Height + tile - 1) / tile;
   const std::int64_t tiles = this->NumberOfTiles();

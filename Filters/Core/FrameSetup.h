@@ -127,6 +127,16 @@ inline bool EntryLess(const Entry& a, const Entry& b)
   return a.CellFace < b.CellFace;
 }
 
+// One tile of the image: its pixels [I0, I1) x [J0, J1) and the front faces binned to it.
+struct Tile
+{
+  int I0, I1, J0, J1;
+  const std::int32_t* Faces; // indices into FrameSetup::Faces
+  std::int32_t FaceCount;
+  int Width() const { return this->I1 - this->I0; }
+  int Pixels() const { return this->Width() * (this->J1 - this->J0); }
+};
+
 // The entry faces of the current frame, binned into image tiles (CSR: TileOffsets[t] to
 // TileOffsets[t + 1] index TileFaces, which index Faces).
 struct FrameSetup
@@ -134,7 +144,7 @@ struct FrameSetup
   std::vector<FrontFace> Faces;
   std::vector<std::int32_t> TileOffsets;
   std::vector<std::int32_t> TileFaces;
-  int TilesX = 0, TilesY = 0, Tile = 16;
+  int TilesX = 0, TilesY = 0, TileSize = 16;
 
   // The faces of `boundary` some ray of the view may enter, with their pixel bounds.
   void FindFrontFaces(const Context& ctx, const View& view,
@@ -144,6 +154,16 @@ struct FrameSetup
   std::int64_t NumberOfTiles() const
   {
     return static_cast<std::int64_t>(this->TilesX) * this->TilesY;
+  }
+  // Tile t (row-major from the bottom row) of BinIntoTiles' view.
+  Tile GetTile(std::int64_t t, const View& view) const
+  {
+    const int tx = static_cast<int>(t % this->TilesX), ty = static_cast<int>(t / this->TilesX);
+    const int i0 = tx * this->TileSize, j0 = ty * this->TileSize;
+    return { i0, std::min(view.Width, i0 + this->TileSize), j0,
+      std::min(view.Height, j0 + this->TileSize),
+      this->TileFaces.data() + this->TileOffsets[t],
+      this->TileOffsets[t + 1] - this->TileOffsets[t] };
   }
   std::size_t Bytes() const
   {

@@ -372,7 +372,6 @@ void Renderer::RenderTiles(const detail::Context& ctx, const View& view,
 {
   const auto rayStart = Clock::now();
   const detail::FrameSetup& setup = *this->Setup;
-  const int tile = setup.Tile;
   std::vector<detail::ThreadScratch> scratch(threads);
   ScalarWalkReason reason = ScalarWalkReason::None;
   if (!options.Vectorized)
@@ -402,32 +401,25 @@ void Renderer::RenderTiles(const detail::Context& ctx, const View& view,
   {
     s.Walked = options.CountMissingRays ? this->Walked.data() : nullptr;
   }
+  const detail::TileFrame frame{ ctx, view, options, setup.Faces, eyeCells, rgba, pathLength };
   auto renderTile = [&](std::int64_t t, int thread)
   {
-    const int tx = static_cast<int>(t % setup.TilesX), ty = static_cast<int>(t / setup.TilesX);
-    const int i0 = tx * tile, j0 = ty * tile;
-    const int i1 = std::min(view.Width, i0 + tile), j1 = std::min(view.Height, j0 + tile);
-    const std::int32_t* list = setup.TileFaces.data() + setup.TileOffsets[t];
-    const std::int32_t count = setup.TileOffsets[t + 1] - setup.TileOffsets[t];
+    const detail::Tile tile = setup.GetTile(t, view);
     if (vector && view.Type == Projection::Parallel)
     {
-      detail::RenderTileVector<detail::OrthoRay>(ctx, view, options, setup.Faces, list, count, i0,
-        i1, j0, j1, eyeCells, scratch[thread], rgba, pathLength);
+      detail::RenderTileVector<detail::OrthoRay>(frame, tile, scratch[thread]);
     }
     else if (vector)
     {
-      detail::RenderTileVector<detail::PerspectiveRay>(ctx, view, options, setup.Faces, list, count,
-        i0, i1, j0, j1, eyeCells, scratch[thread], rgba, pathLength);
+      detail::RenderTileVector<detail::PerspectiveRay>(frame, tile, scratch[thread]);
     }
     else if (view.Type == Projection::Parallel)
     {
-      detail::RenderTile<detail::OrthoRay>(ctx, view, options, setup.Faces, list, count, i0, i1, j0,
-        j1, eyeCells, scratch[thread], rgba, pathLength);
+      detail::RenderTile<detail::OrthoRay>(frame, tile, scratch[thread]);
     }
     else
     {
-      detail::RenderTile<detail::PerspectiveRay>(ctx, view, options, setup.Faces, list, count, i0,
-        i1, j0, j1, eyeCells, scratch[thread], rgba, pathLength);
+      detail::RenderTile<detail::PerspectiveRay>(frame, tile, scratch[thread]);
     }
   };
   const std::int64_t tiles = setup.NumberOfTiles();

@@ -72,17 +72,32 @@ inline void AddStatistics(FrameStatistics& total, const ThreadScratch& s)
   }
 }
 
+// What every tile of a frame reads, and where its pixels go.
+struct TileFrame
+{
+  const Context& Ctx;
+  const View& Camera;
+  const RenderOptions& Options;
+  const std::vector<FrontFace>& Faces;
+  const std::vector<std::int64_t>& EyeCells; // EyeLocation.h
+  float* Rgba;
+  float* PathLength;
+};
+
 // The entries of the tile's pixels' rays into the faces binned to it, sorted by pixel and
 // depth.
 template <class Ray>
-void CollectTileEntries(const Context& ctx, const View& view, const std::vector<FrontFace>& faces,
-  const std::int32_t* tileFaces, std::int32_t tileFaceCount, int i0, int i1, int j0, int j1,
-  ThreadScratch& scratch)
+void CollectTileEntries(const TileFrame& frame, const Tile& tile, ThreadScratch& scratch)
 {
+  const Context& ctx = frame.Ctx;
+  const View& view = frame.Camera;
+  const std::vector<FrontFace>& faces = frame.Faces;
+  const std::int32_t* tileFaces = tile.Faces;
+  const int i0 = tile.I0, i1 = tile.I1, j0 = tile.J0, j1 = tile.J1;
   std::vector<Entry>& entries = scratch.Entries;
   entries.clear();
   const int tileWidth = i1 - i0;
-  for (std::int32_t k = 0; k < tileFaceCount; ++k)
+  for (std::int32_t k = 0; k < tile.FaceCount; ++k)
   {
     const FrontFace& ff = faces[tileFaces[k]];
     const int ja = std::max<int>(j0, ff.J0), jb = std::min<int>(j1 - 1, ff.J1);
@@ -168,15 +183,17 @@ inline void WritePixel(ThreadScratch& scratch, const RayAccumulator& acc, double
 }
 
 template <class Ray>
-void RenderTile(const Context& ctx, const View& view, const RenderOptions& options,
-  const std::vector<FrontFace>& faces, const std::int32_t* tileFaces, std::int32_t tileFaceCount,
-  int i0, int i1, int j0, int j1, const std::vector<std::int64_t>& eyeCells, ThreadScratch& scratch,
-  float* rgba, float* pathLength)
+void RenderTile(const TileFrame& frame, const Tile& tile, ThreadScratch& scratch)
 {
-  CollectTileEntries<Ray>(ctx, view, faces, tileFaces, tileFaceCount, i0, i1, j0, j1, scratch);
+  const Context& ctx = frame.Ctx;
+  const View& view = frame.Camera;
+  const RenderOptions& options = frame.Options;
+  const std::vector<std::int64_t>& eyeCells = frame.EyeCells;
+  const int i0 = tile.I0, j0 = tile.J0;
+  CollectTileEntries<Ray>(frame, tile, scratch);
   const std::vector<Entry>& entries = scratch.Entries;
-  const int tileWidth = i1 - i0;
-  TilePixels pixels(entries, tileWidth * (j1 - j0), !eyeCells.empty());
+  const int tileWidth = tile.Width();
+  TilePixels pixels(entries, tile.Pixels(), !eyeCells.empty());
   int local;
   std::size_t first, last;
   while (pixels.Next(local, first, last))
@@ -191,7 +208,7 @@ void RenderTile(const Context& ctx, const View& view, const RenderOptions& optio
     double length = 0.0;
     walker.Run(entries.data() + first, static_cast<int>(last - first), tStart, tLimit, acc,
       length, &eyeCells);
-    WritePixel(scratch, acc, length, pixel, rgba, pathLength);
+    WritePixel(scratch, acc, length, pixel, frame.Rgba, frame.PathLength);
   }
 }
 
@@ -347,15 +364,19 @@ struct LaneRay
 // runs in the lanes, with the scalar path's arithmetic: the image is RenderTile's bit for bit,
 // whatever the order the lanes take the pixels in.
 template <class Ray>
-void RenderTileVector(const Context& ctx, const View& view, const RenderOptions& options,
-  const std::vector<FrontFace>& faces, const std::int32_t* tileFaces, std::int32_t tileFaceCount,
-  int i0, int i1, int j0, int j1, const std::vector<std::int64_t>& eyeCells, ThreadScratch& scratch,
-  float* rgba, float* pathLength)
+void RenderTileVector(const TileFrame& tileFrame, const Tile& tile, ThreadScratch& scratch)
 {
-  CollectTileEntries<Ray>(ctx, view, faces, tileFaces, tileFaceCount, i0, i1, j0, j1, scratch);
+  const Context& ctx = tileFrame.Ctx;
+  const View& view = tileFrame.Camera;
+  const RenderOptions& options = tileFrame.Options;
+  const std::vector<std::int64_t>& eyeCells = tileFrame.EyeCells;
+  float* const rgba = tileFrame.Rgba;
+  float* const pathLength = tileFrame.PathLength;
+  const int i0 = tile.I0, j0 = tile.J0;
+  CollectTileEntries<Ray>(tileFrame, tile, scratch);
   const std::vector<Entry>& entries = scratch.Entries;
-  const int tileWidth = i1 - i0;
-  TilePixels pixels(entries, tileWidth * (j1 - j0), !eyeCells.empty());
+  const int tileWidth = tile.Width();
+  TilePixels pixels(entries, tile.Pixels(), !eyeCells.empty());
   LaneCalls<Ray> calls{ &ctx, &scratch.Counters };
   LaneBlock block{};
   LaneFrame& frame = block.Frame;
