@@ -236,46 +236,35 @@ vtk_module_build(
 # Python wrapping
 # ---------------------------------------------------------------------------
 
-# Wrap the modules into the Python package "meray" (extension module merayFilters).
 vtk_module_wrap_python(
-  # The modules to wrap.
   MODULES             ${meray_modules}
-  # Receives the list of modules that were actually wrapped.
   WRAPPED_MODULES     meray_wrapped_modules
-  # Python package name: import meray / from meray import merayFilters.
   PYTHON_PACKAGE      meray
-  # Package location relative to the build/install prefix: <prefix>/lib/python3/dist-packages/meray.
   MODULE_DESTINATION  "${MERAY_PYTHON_SITEDIR}"
-  # Where the Python-related module property file is written/installed (next to merayConfig.cmake).
+  # Beside merayConfig.cmake, which includes the Python module properties file from there.
   CMAKE_DESTINATION   "${MERAY_INSTALL_CMAKEDIR}"
-  # Adds an install RPATH from the extension module to <prefix>/lib (where libmerayFilters lives).
+  # Where libmerayFilters is: the extension's install RPATH points there.
   LIBRARY_DESTINATION "${MERAY_INSTALL_LIBDIR}"
-  # Shared extension modules, loaded by the normal interpreter.
   BUILD_STATIC        OFF
   # Unused for shared builds, but VTK's default comes from GNUInstallDirs (which we do not use).
   STATIC_MODULE_DESTINATION "${MERAY_INSTALL_LIBDIR}")
 
-# Our pure-Python files (__init__.py, ...) that go next to the compiled extension.
+# The pure-Python files are copied beside the extension in the build tree too, so that the
+# build tree's package is importable without installing; part of "all" so that a plain build
+# yields it.
 file(GLOB meray_python_files CONFIGURE_DEPENDS
   "${CMAKE_CURRENT_SOURCE_DIR}/Wrapping/Python/meray/*.py")
-# Collects the build-tree copies for the custom target below.
 set(meray_python_outputs)
-# Copy each file into the build-tree package at build time (re-copied when it changes).
 foreach (meray_python_file IN LISTS meray_python_files)
-  # File name inside the package (e.g. __init__.py).
   get_filename_component(meray_python_name "${meray_python_file}" NAME)
-  # Copy when the source is newer; the build-tree package is then importable without installing.
   add_custom_command(
     OUTPUT  "${MERAY_PYTHON_PACKAGE_DIR}/${meray_python_name}"
     DEPENDS "${meray_python_file}"
     COMMAND "${CMAKE_COMMAND}" -E copy_if_different "${meray_python_file}" "${MERAY_PYTHON_PACKAGE_DIR}/${meray_python_name}"
     COMMENT "Copying ${meray_python_name} into the meray Python package")
-  # Remember the output so the target below depends on it.
   list(APPEND meray_python_outputs "${MERAY_PYTHON_PACKAGE_DIR}/${meray_python_name}")
 endforeach ()
-# Part of "all" so that a plain build yields an importable package.
 add_custom_target(meray_python_package ALL DEPENDS ${meray_python_outputs})
-# Install the same files next to the installed extension module.
 install(FILES ${meray_python_files}
   DESTINATION "${MERAY_PYTHON_SITEDIR}/meray"
   COMPONENT   python)
@@ -285,7 +274,6 @@ set(meray_paths_py "# Written by meray's CMakeLists.txt.\nDATA_DIR = \"${CMAKE_C
 file(GENERATE OUTPUT "${MERAY_PYTHON_PACKAGE_DIR}/_paths.py"
   CONTENT "${meray_paths_py}BUILD_DIR = \"${CMAKE_BINARY_DIR}\"\n")
 if (SKBUILD)
-  # The wheel carries the bundled datasets in meray/data.
   file(GENERATE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/install/_paths.py"
     CONTENT "# Written by meray's CMakeLists.txt (a wheel).\nimport os\nDATA_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), \"data\")\nDOCS_DIR = None\nBUILD_DIR = None\n")
   install(FILES Data/combxyz.bin Data/combq.bin Data/limb_ugrid.vtk Data/ugrid.vtk
