@@ -14,6 +14,7 @@ set(meray_core_sources
   Core/FaceCache.cxx
   Core/Fingerprint.cxx
   Core/FrameSetup.cxx
+  Core/FrameStatistics.cxx
   Core/Integrator.cxx
   Core/JoinPoints.cxx
   Core/MEData.cxx

@@ -59,6 +59,7 @@ struct vtkMERayVolumeMapper::Internals
   std::vector<float> ImageScaled; // ImageF scaled up to the viewport (rays > 1 pixel apart)
   std::vector<double> DepthLimit;
   std::vector<double> DepthStart; // RayClipping: where each ray enters the box
+  std::vector<meray::NamedStatistic> Statistics; // GetNumberOfLastStatistics' snapshot
 
   // Progress of the current call: the topology build, when there is one, takes
   // [0, TopologyShare] of it and the rays the rest.
@@ -1027,6 +1028,68 @@ vtkTypeInt64 vtkMERayVolumeMapper::GetImageBytes()
   return static_cast<vtkTypeInt64>(
     (in.ImageF.capacity() + in.ImageScaled.capacity()) * sizeof(float) +
     (in.DepthLimit.capacity() + in.DepthStart.capacity()) * sizeof(double));
+}
+
+//------------------------------------------------------------------------------
+int vtkMERayVolumeMapper::GetNumberOfLastStatistics()
+{
+  std::vector<meray::NamedStatistic>& r = this->Internal->Statistics;
+  r.clear();
+  meray::ListFrameStatistics(this->Internal->Renderer.GetLastFrameStatistics(), r);
+  using Kind = meray::StatisticKind;
+  auto add = [&r](const char* name, Kind kind, double value) { r.push_back({ name, kind, value }); };
+  add("rebuilt_topology", Kind::Flag, this->GetLastFrameRebuiltTopology());
+  add("rebuilt_transfer_function", Kind::Flag, this->GetLastFrameRebuiltTransferFunction());
+  add("seconds.preprocess", Kind::Seconds, this->GetLastPreprocessSeconds());
+  add("seconds.cells", Kind::Seconds, this->GetLastCellConversionSeconds());
+  add("seconds.topology", Kind::Seconds, this->GetLastTopologySeconds());
+  add("seconds.arrays", Kind::Seconds, this->GetLastArraySeconds());
+  add("seconds.total", Kind::Seconds, this->GetLastRenderSeconds());
+  add("bytes.neighbors", Kind::Bytes, static_cast<double>(this->GetNeighborBytes()));
+  add("bytes.view_points", Kind::Bytes, static_cast<double>(this->GetViewPointBytes()));
+  add("bytes.face_cache", Kind::Bytes, static_cast<double>(this->GetFaceCacheBytes()));
+  add("bytes.copied_arrays", Kind::Bytes, static_cast<double>(this->GetCopiedArrayBytes()));
+  add("bytes.preintegration_table", Kind::Bytes,
+    static_cast<double>(this->GetPreIntegrationTableBytes()));
+  add("bytes.visibility", Kind::Bytes, static_cast<double>(this->GetVisibilityBytes()));
+  add("bytes.auxiliary", Kind::Bytes, static_cast<double>(this->GetAuxiliaryBytes()));
+  add("bytes.peak_topology", Kind::Bytes, static_cast<double>(this->GetPeakTopologyBytes()));
+  add("bytes.image", Kind::Bytes, static_cast<double>(this->GetImageBytes()));
+  add("cached_faces", Kind::Count, static_cast<double>(this->GetCachedFaceCount()));
+  return static_cast<int>(r.size());
+}
+
+//------------------------------------------------------------------------------
+const meray::NamedStatistic* vtkMERayVolumeMapper::LastStatistic(int i)
+{
+  const std::vector<meray::NamedStatistic>& r = this->Internal->Statistics;
+  if (i < 0 || static_cast<std::size_t>(i) >= r.size())
+  {
+    vtkErrorMacro("statistic " << i << " does not exist: call GetNumberOfLastStatistics() "
+                               << "first (it lists " << r.size() << ")");
+    return nullptr;
+  }
+  return &r[static_cast<std::size_t>(i)];
+}
+const char* vtkMERayVolumeMapper::GetLastStatisticName(int i)
+{
+  const meray::NamedStatistic* s = this->LastStatistic(i);
+  return s ? s->Name : "";
+}
+int vtkMERayVolumeMapper::GetLastStatisticKind(int i)
+{
+  const meray::NamedStatistic* s = this->LastStatistic(i);
+  return s ? static_cast<int>(s->Kind) : -1;
+}
+double vtkMERayVolumeMapper::GetLastStatisticValue(int i)
+{
+  const meray::NamedStatistic* s = this->LastStatistic(i);
+  return s ? s->Value : 0.0;
+}
+const char* vtkMERayVolumeMapper::GetLastStatisticText(int i)
+{
+  const meray::NamedStatistic* s = this->LastStatistic(i);
+  return s ? s->Text : "";
 }
 
 vtkIdType vtkMERayVolumeMapper::GetCachedFaceCount()

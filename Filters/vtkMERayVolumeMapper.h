@@ -89,6 +89,7 @@ class vtkFloatArray;
 class vtkMERayCameraView;
 namespace meray
 {
+struct NamedStatistic;
 struct RenderOptions;
 }
 #include <vector> // for std::vector
@@ -544,6 +545,21 @@ public:
   vtkTypeInt64 GetImageBytes();
   ///@}
 
+  ///@{
+  /**
+   * The last frame's statistics as one record of named values: every count, flag, time and
+   * byte count of the getters above and the core's other counters, listed by
+   * GetNumberOfLastStatistics() (which takes the snapshot the others read). Kinds: 0 count,
+   * 1 seconds, 2 flag, 3 text (the value is GetLastStatisticText()), 4 bytes. A dotted name is
+   * a member of a group. Python's meray.frame_statistics(mapper) returns it as a dict.
+   */
+  int GetNumberOfLastStatistics();
+  const char* GetLastStatisticName(int i);
+  int GetLastStatisticKind(int i);
+  double GetLastStatisticValue(int i);
+  const char* GetLastStatisticText(int i);
+  ///@}
+
   void ReleaseGraphicsResources(vtkWindow*) override;
 
 protected:
@@ -587,6 +603,8 @@ private:
   // Runs a public call's body; an exception escaping it (std::bad_alloc above all: a render
   // that cannot allocate) becomes the call's error, with the image's size in it.
   int Guard(const char* call, int width, int height, const std::function<int()>& body);
+  // Entry i of the last GetNumberOfLastStatistics() snapshot, or nullptr (with an error).
+  const meray::NamedStatistic* LastStatistic(int i);
   // The bodies of Render(), RenderToImage() and ComputeMeshStatistics().
   void RenderWindow(vtkRenderer* ren, vtkVolume* vol);
   int RayView(vtkVolume* vol, vtkCamera* camera, int width, int height, double view[25]);

@@ -85,7 +85,7 @@ PART_ORDER = [
 # Parts whose instructions are also broken down by the (inlined) function they come from.
 DETAIL_PARTS = ("integration", "fallback: exact step", "face cache (ME)")
 DETAIL_MINOR = 0.02  # functions below this share of their part are summed as "(other)"
-# `meray bench`'s lane hand-back reasons (vtkMERayVolumeMapper::GetLastVectorHandBackCount).
+# The record's vector_hand_backs (meray.frame_statistics), in the order the report lists them.
 HAND_BACKS = ("left_cells", "lost", "opaque", "budget", "entry_ahead", "depth_limit")
 
 CONTROL_SOURCE = r"""
@@ -173,23 +173,13 @@ def worker(args):
             render()
             turn(bench.LATER_AZIMUTH_STEP)
             wall, cpu = render()
-            frames.append({"wall": wall, "cpu": cpu, "rays": mapper.GetLastRaySeconds(),
-                           "steps": mapper.GetLastStepCount()})
+            stats = meray.frame_statistics(mapper)
+            frames.append({"wall": wall, "cpu": cpu, "rays": stats["seconds"]["rays"],
+                           "steps": stats["steps"]})
         out["frames"] = frames
         out["loadavg"] = os.getloadavg()[0]
-    out.update(
-        walk=mapper.GetLastWalkPath(), scalar_walk_reason=mapper.GetLastScalarWalkReason(),
-        rays=mapper.GetLastRayCount(), entries=mapper.GetLastEntryCount(),
-        steps=mapper.GetLastStepCount(), lost_rays=mapper.GetLastLostRayCount(),
-        visible_cells=mapper.GetLastVisibleCellCount(),
-        predicates=mapper.GetLastPredicateCount(),
-        exact_predicates=mapper.GetLastExactPredicateCount(),
-        vector_steps=mapper.GetLastVectorStepCount(),
-        vector_exact_steps=mapper.GetLastVectorExactStepCount(),
-        vector_lanes=mapper.GetLastVectorLaneCount(),
-        hand_backs={name: mapper.GetLastVectorHandBackCount(k + 1)
-                    for k, name in enumerate(HAND_BACKS)},
-    )
+    stats = meray.frame_statistics(mapper)
+    out.update(stats, hand_backs=stats["vector_hand_backs"])
     with open(args.out, "w") as f:
         json.dump(out, f)
 

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace meray
 {
@@ -114,6 +115,32 @@ inline const char* ScalarWalkReasonName(ScalarWalkReason reason)
       return "";
   }
 }
+
+/// How a named statistic reads: Python gives counts and bytes as int, seconds as float, flags as
+/// bool and texts as str.
+enum class StatisticKind
+{
+  Count = 0,
+  Seconds = 1,
+  Flag = 2,
+  Text = 3,
+  Bytes = 4
+};
+
+/// One value of a frame's record. A dotted name ("vector_hand_backs.lost") is a member of a
+/// group (Python's meray.frame_statistics nests it: stats["vector_hand_backs"]["lost"]).
+struct NamedStatistic
+{
+  const char* Name;
+  StatisticKind Kind;
+  double Value;             ///< flags 0 or 1; unused for texts
+  const char* Text = ""; ///< texts only
+};
+
+/// The frame's statistics as named values, appended to `out`: the one table that the VTK glue
+/// (which appends its own: preprocessing, memory), Python, the CLI and the benchmarks read, so
+/// that a new counter is named here and nowhere else.
+void ListFrameStatistics(const FrameStatistics& s, std::vector<NamedStatistic>& out);
 
 /// One piece of a traced ray, for tests and diagnostics.
 struct RaySegment

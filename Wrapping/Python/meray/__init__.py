@@ -36,4 +36,5 @@ from .render import (  # noqa: E402,F401
     write_png,
     write_ppm,
 )
+from .statistics import frame_statistics  # noqa: E402,F401
 from . import data  # noqa: E402,F401

@@ -83,10 +83,6 @@ COVER_THRESHOLD = 2.0  # ... or coverage differs where the brighter image is >= 
 # Worker: one (scene, function, size, renderer) measurement in its own process.
 # --------------------------------------------------------------------------------------------
 
-# vtkMERayVolumeMapper::GetLastVectorHandBackCount's reasons 1, 2, ...
-VECTOR_HAND_BACKS = ("left_cells", "lost", "opaque", "budget", "entry_ahead", "depth_limit")
-# Who integrated the lanes' steps (GetLastVectorIntegrationCount's reasons).
-VECTOR_INTEGRATIONS = ("lanes", "zero_length", "new_piece", "thick", "other_integrator")
 
 
 def load_scene(meray, spec):
@@ -286,35 +282,13 @@ def worker(spec):
         if is_meray:
             if not ok:
                 raise RuntimeError("RenderToImage failed: " + mapper.GetLastErrorMessage())
-            rec.update(
-                mapper_preprocess_seconds=mapper.GetLastPreprocessSeconds(),
-                mapper_ray_seconds=mapper.GetLastRaySeconds(),
-                mapper_phase_seconds={
-                    "cells": mapper.GetLastCellConversionSeconds(),
-                    "topology": mapper.GetLastTopologySeconds(),
-                    "arrays": mapper.GetLastArraySeconds(),
-                    "view": mapper.GetLastViewSeconds(),
-                    "setup": mapper.GetLastSetupSeconds(),
-                    "visibility": mapper.GetLastVisibilitySeconds(),
-                    "front_faces": mapper.GetLastFrontFaceSeconds(),
-                    "missing_rays": mapper.GetLastMissingRaySeconds(),
-                },
-                rays=mapper.GetLastRayCount(),
-                steps=mapper.GetLastStepCount(),
-                lost_rays=mapper.GetLastLostRayCount(),
-                missing_rays=mapper.GetLastMissingRayCount(),
-                visible_cells=mapper.GetLastVisibleCellCount(),
-                rebuilt_visible_cells=mapper.GetLastFrameRebuiltVisibleCells(),
-                walk=mapper.GetLastWalkPath(),
-                scalar_walk_reason=mapper.GetLastScalarWalkReason(),
-                vector_steps=mapper.GetLastVectorStepCount(),
-                vector_exact_steps=mapper.GetLastVectorExactStepCount(),
-                vector_lanes=mapper.GetLastVectorLaneCount(),
-                vector_hand_backs={name: mapper.GetLastVectorHandBackCount(k + 1) for k, name in
-                                   enumerate(VECTOR_HAND_BACKS)},
-                vector_integrations={name: mapper.GetLastVectorIntegrationCount(k) for k, name in
-                                     enumerate(VECTOR_INTEGRATIONS)},
-            )
+            stats = meray.frame_statistics(mapper)
+            seconds = stats.pop("seconds")
+            stats.pop("bytes")  # what the mapper holds is recorded once, after the frames
+            # The record's counts at the top level and its times under the names the reports
+            # (and their JSON, which --from-json re-reads) have always used.
+            rec.update(stats, mapper_preprocess_seconds=seconds["preprocess"],
+                       mapper_ray_seconds=seconds["rays"], mapper_phase_seconds=seconds)
         return rec
 
     first = frame()
@@ -327,14 +301,7 @@ def worker(spec):
     out["first"] = first
     out["later"] = later
     if is_meray:
-        out["meray_bytes"] = {
-            "neighbors": mapper.GetNeighborBytes(),
-            "view_points": mapper.GetViewPointBytes(),
-            "face_cache": mapper.GetFaceCacheBytes(),
-            "entry_lists": mapper.GetEntryListBytes(),
-            "preintegration_table": mapper.GetPreIntegrationTableBytes(),
-            "auxiliary": mapper.GetAuxiliaryBytes(),
-        }
+        out["meray_bytes"] = meray.frame_statistics(mapper)["bytes"]
     elif renderer in VTK_BUNYK:
         integrator = mapper.GetRayIntegrator()
         out["integrator"] = integrator.GetClassName() if integrator else "default (chosen inside Render)"

@@ -565,10 +565,10 @@ def _orbit_frame_line(args, index, stats, path):
     """One line per --orbit frame; the first frame's topology build is shown apart."""
     azimuth = (args.azimuth + 360.0 * index / args.orbit + 180.0) % 360.0 - 180.0
     text = (f"frame {index + 1:{len(str(args.orbit))}d}/{args.orbit}: azimuth {azimuth:7.2f}, "
-            f"{stats['total']:.3f} s (")
-    if stats["topology"]:
-        text += f"preprocess incl. topology {stats['preprocess']:.3f} s, "
-    text += f"rays {stats['rays']:.3f} s) -> {path}"
+            f"{stats['seconds']['total']:.3f} s (")
+    if stats["rebuilt_topology"]:
+        text += f"preprocess incl. topology {stats['seconds']['preprocess']:.3f} s, "
+    text += f"rays {stats['seconds']['rays']:.3f} s) -> {path}"
     return text
 
 
@@ -988,24 +988,7 @@ def run_render(args, out=sys.stdout):
                 raise CLIError(f"{source}: {e}") from None
             if first_image is None:
                 first_image = image
-            frames.append({
-                "total": mapper.GetLastRenderSeconds(),
-                "preprocess": mapper.GetLastPreprocessSeconds(),
-                "setup": mapper.GetLastSetupSeconds(),
-                "rays": mapper.GetLastRaySeconds(),
-                "topology": mapper.GetLastFrameRebuiltTopology(),
-                "ray_count": mapper.GetLastRayCount(),
-                "lost": mapper.GetLastLostRayCount(),
-                "missing": mapper.GetLastMissingRayCount(),
-                "steps": mapper.GetLastStepCount(),
-                "predicates": mapper.GetLastPredicateCount(),
-                "exact": mapper.GetLastExactPredicateCount(),
-                "walk": mapper.GetLastWalkPath(),
-                "scalar_walk_reason": mapper.GetLastScalarWalkReason(),
-                "vector_steps": mapper.GetLastVectorStepCount(),
-                "vector_exact_steps": mapper.GetLastVectorExactStepCount(),
-                "vector_integrated": mapper.GetLastVectorIntegrationCount(0),
-            })
+            frames.append(meray.frame_statistics(mapper))
             if args.orbit:
                 _write_image(output % frame, image, args.background)
                 progress.bar.print(_orbit_frame_line(args, frame, frames[-1], output % frame),
@@ -1013,29 +996,29 @@ def run_render(args, out=sys.stdout):
         progress.close()
 
         f = frames[0]
-        say(f"time:     first frame {f['total']:.3f} s (preprocess {f['preprocess']:.3f} s"
-            + (" incl. topology" if f["topology"] else "")
-            + f", setup {f['setup']:.3f} s, rays {f['rays']:.3f} s)")
+        say(f"time:     first frame {f['seconds']['total']:.3f} s (preprocess {f['seconds']['preprocess']:.3f} s"
+            + (" incl. topology" if f["rebuilt_topology"] else "")
+            + f", setup {f['seconds']['setup']:.3f} s, rays {f['seconds']['rays']:.3f} s)")
         if len(frames) > 1:
             later = frames[1:]
-            totals = [x["total"] for x in later]
+            totals = [x["seconds"]["total"] for x in later]
             step = 360.0 / args.orbit if args.orbit else FRAME_AZIMUTH_STEP
             say(f"          later frames ({len(later)}, {step:g} deg azimuth "
                 f"steps): mean {sum(totals) / len(totals):.3f} s, min {min(totals):.3f} s, "
                 f"max {max(totals):.3f} s (preprocess mean "
-                f"{sum(x['preprocess'] for x in later) / len(later):.3f} s)")
-        lost = sum(x["lost"] for x in frames)
-        missing = sum(max(0, x["missing"]) for x in frames)
+                f"{sum(x['seconds']['preprocess'] for x in later) / len(later):.3f} s)")
+        lost = sum(x["lost_rays"] for x in frames)
+        missing = sum(max(0, x["missing_rays"]) for x in frames)
         pixels = (int(width / args.sample_distance) or 1) * (int(height / args.sample_distance) or 1)
-        say(f"rays:     {f['ray_count']:,} of {pixels:,} pixels hit the mesh, "
+        say(f"rays:     {f['rays']:,} of {pixels:,} pixels hit the mesh, "
             f"{f['steps']:,} cell steps, {f['predicates']:,} side tests "
-            f"({f['exact']:,} exact)")
+            f"({f['exact_predicates']:,} exact)")
         say(f"          lost rays: {lost}, missing rays: {missing}"
             + (" (all frames)" if len(frames) > 1 else ""))
         last = frames[-1]
         if last["walk"] == "avx2":
             share = 100 * last["vector_steps"] / last["steps"] if last["steps"] else 0.0
-            integrated = 100 * last["vector_integrated"] / last["steps"] if last["steps"] else 0.0
+            integrated = 100 * last["vector_integrations"]["lanes"] / last["steps"] if last["steps"] else 0.0
             say(f"walk:     avx2 (4 rays per lane block; {share:.1f} % of cell steps in lanes, "
                 f"{last['vector_exact_steps']:,} exact steps, {integrated:.1f} % integrated "
                 "in lanes)")
