@@ -18,15 +18,9 @@ import math
 import sys
 
 import meray
+from meray.options import INTEGRATORS as INTEGRATOR_CONSTANTS
 
-INTEGRATORS = ("linear", "thesis", "preint", "homogeneous", "reference")
-SET_INTEGRATOR = {
-    "linear": "SetIntegratorToLinear",
-    "thesis": "SetIntegratorToThesis",
-    "preint": "SetIntegratorToPreIntegrated",
-    "homogeneous": "SetIntegratorToHomogeneous",
-    "reference": "SetIntegratorToReference",
-}
+INTEGRATORS = tuple(INTEGRATOR_CONSTANTS)
 
 
 def scenes(quick):
@@ -96,7 +90,7 @@ def main(argv=None):
                                 mapper = meray.vtkMERayVolumeMapper()
                                 mapper.SetInputData(grid)
                                 getattr(mapper, f"SetModeTo{mode}")()
-                                getattr(mapper, SET_INTEGRATOR[integrator])()
+                                mapper.SetIntegrator(INTEGRATOR_CONSTANTS[integrator])
                                 if interpolation == "native":
                                     mapper.SetCellInterpolationToNative()
                                 mapper.SetNumberOfThreads(threads)

@@ -21,8 +21,8 @@
                          command="SetIntegrator"
                          number_of_elements="1"
                          default_values="2">
-        <EnumerationDomain name="enum"><Entry text="Linear" value="0" /><Entry text="Thesis" value="1" /><Entry text="Preintegrated" value="2" /><Entry text="Homogeneous" value="3" /><Entry text="Reference" value="4" /></EnumerationDomain>
-        <Documentation>How each ray segment is integrated: Preintegrated (default; partial pre-integration, within 1/255 of the Reference), Linear (closed form, exact to about 1e-12), Homogeneous (midpoint scalar), Thesis (Pina 2005, low order), Reference (adaptive quadrature, slow).</Documentation>
+        <EnumerationDomain name="enum"><Entry text="Linear" value="0" /><Entry text="Thesis" value="1" /><Entry text="PreIntegrated" value="2" /><Entry text="Homogeneous" value="3" /><Entry text="Reference" value="4" /></EnumerationDomain>
+        <Documentation>How each ray segment is integrated: PreIntegrated (default; partial pre-integration, within 1/255 of the Reference), Linear (closed form, exact to about 1e-12), Homogeneous (midpoint scalar), Thesis (Pina 2005, low order), Reference (adaptive quadrature, slow).</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="MERaySkipEmptyCells"
                          label="ME-Ray Skip Empty Cells"
@@ -70,7 +70,7 @@
                          number_of_elements="1"
                          default_values="128">
         <IntRangeDomain name="range" min="2" max="8192" />
-        <Documentation>Rows and columns of the Preintegrated integrator's table (128: 128 KiB).</Documentation>
+        <Documentation>Rows and columns of the PreIntegrated integrator's table (128: 128 KiB).</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="MERayCellInterpolation"
                          label="ME-Ray Cell Interpolation"

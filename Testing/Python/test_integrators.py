@@ -129,3 +129,26 @@ def test05_preintegration_error_falls_with_table_size(rt20, tools, figures):
             ", ".join(f"{e:.2e}" for e in errors))
     for coarse, fine in zip(errors, errors[1:]):
         assert coarse / fine > 2.5
+
+
+def test06_one_spelling_per_layer():
+    """meray.options.INTEGRATOR_TABLE is the one map between the command line's names, the
+    mapper's constants and the name C++, VTK and ParaView share: the mapper's string and
+    setters and the plugin's list (Plugin/MERay/MERay.xml) must say what it says."""
+    import os
+    import xml.etree.ElementTree as ET
+
+    from meray.options import INTEGRATOR_TABLE
+
+    m = meray.vtkMERayVolumeMapper()
+    for cli, constant, name in INTEGRATOR_TABLE:
+        m.SetIntegrator(constant)
+        assert m.GetIntegratorAsString() == name, (cli, m.GetIntegratorAsString(), name)
+        m.SetIntegrator(-1 if constant else 1)
+        getattr(m, f"SetIntegratorTo{name}")()
+        assert m.GetIntegrator() == constant, (name, m.GetIntegrator(), constant)
+    xml = os.path.join(os.path.dirname(__file__), os.pardir, os.pardir, "Plugin", "MERay",
+                       "MERay.xml")
+    prop = ET.parse(xml).getroot().find(".//IntVectorProperty[@name='MERayIntegrator']")
+    gui = {e.get("text"): int(e.get("value")) for e in prop.iter("Entry")}
+    assert gui == {name: constant for _, constant, name in INTEGRATOR_TABLE}, gui

@@ -194,7 +194,7 @@ def test03_real_meshes_compose_to_the_whole(scene, combustion, limb, mixed, tool
     errs = {}
     for label, integrator, tol in (
             ("linear", meray.vtkMERayVolumeMapper.LINEAR_INTEGRATOR, EXACT_TOL),
-            ("preintegrated", meray.vtkMERayVolumeMapper.PREINTEGRATED_INTEGRATOR,
+            ("preint", meray.vtkMERayVolumeMapper.PREINTEGRATED_INTEGRATOR,
              PREINTEGRATED_TOL)):
         m = make_mapper(grid, integrator, meray.vtkMERayVolumeMapper.EME, 1, interpolation)
         whole = render(m, prop, cam)
@@ -204,7 +204,7 @@ def test03_real_meshes_compose_to_the_whole(scene, combustion, limb, mixed, tool
             tol = NATIVE_TOL
         assert errs[label] <= tol, f"{label}: max |composite - whole| {errs[label]:.2e}; tol {tol}"
     figures(f"C boxes {scene}", f"{grid.GetNumberOfCells()} cells, 4 boxes: max |composite - "
-            f"whole| linear {errs['linear']:.1e}, preintegrated {errs['preintegrated']:.1e}")
+            f"whole| linear {errs['linear']:.1e}, preint {errs['preint']:.1e}")
 
 
 def test04_clip_box_outside_gives_nothing(delaunay, tools):

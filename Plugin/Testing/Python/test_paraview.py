@@ -145,7 +145,7 @@ def test01_plugin_offers_me_ray(serial):
     assert record["properties"] == {
         "MERayCellInterpolation": "Faces",
         "MERayImageSampleDistance": 1.0,
-        "MERayIntegrator": "Preintegrated",
+        "MERayIntegrator": "PreIntegrated",
         "MERayInteractiveSampleDistance": 4.0,
         "MERayMaximumOpacity": 0.99,
         "MERayMode": "EME",
@@ -411,7 +411,7 @@ GUI_BACKGROUND = (40, 60, 90)
 # in float and the framebuffer rounds once (measured max 0.5/255).
 GUI_TOL = 1.0
 GUI_SCENE = ["--gui", "--background", *map(str, GUI_BACKGROUND)]
-INTEGRATORS = {"Preintegrated": meray.vtkMERayVolumeMapper.PREINTEGRATED_INTEGRATOR,
+INTEGRATORS = {"PreIntegrated": meray.vtkMERayVolumeMapper.PREINTEGRATED_INTEGRATOR,
                "Reference": meray.vtkMERayVolumeMapper.REFERENCE_INTEGRATOR}
 # ParaView's log lines (vtkLogger: "WARN|", "ERR|"), VTK's OpenGL error reports.
 GL_TROUBLE = re.compile(r"WARN\||ERR\||OpenGL error|Error in cache state")
@@ -490,7 +490,7 @@ class Gui:
 @pytest.fixture(scope="module")
 def gui(serial):
     """The GUI with the default integrator (frames of a fraction of a second)."""
-    session = Gui(OUT / "gui", "Preintegrated")
+    session = Gui(OUT / "gui", "PreIntegrated")
     yield session
     session.close()
 

@@ -9,13 +9,18 @@ import argparse
 
 from .merayFilters import vtkMERayVolumeMapper as _Mapper
 
-INTEGRATORS = {
-    "linear": _Mapper.LINEAR_INTEGRATOR,
-    "thesis": _Mapper.THESIS_INTEGRATOR,
-    "preint": _Mapper.PREINTEGRATED_INTEGRATOR,
-    "homogeneous": _Mapper.HOMOGENEOUS_INTEGRATOR,
-    "reference": _Mapper.REFERENCE_INTEGRATOR,
-}
+# The one table of the integrators' spellings: the command-line name (meray render, meray
+# bench, the scripts, the tests), the mapper's constant, and the name C++, VTK
+# (GetIntegratorAsString, SetIntegratorTo...) and ParaView (MERayIntegrator) share.
+INTEGRATOR_TABLE = (
+    ("linear", _Mapper.LINEAR_INTEGRATOR, "Linear"),
+    ("thesis", _Mapper.THESIS_INTEGRATOR, "Thesis"),
+    ("preint", _Mapper.PREINTEGRATED_INTEGRATOR, "PreIntegrated"),
+    ("homogeneous", _Mapper.HOMOGENEOUS_INTEGRATOR, "Homogeneous"),
+    ("reference", _Mapper.REFERENCE_INTEGRATOR, "Reference"),
+)
+INTEGRATORS = {cli: constant for cli, constant, _ in INTEGRATOR_TABLE}
+INTEGRATOR_NAMES = {cli: name for cli, _, name in INTEGRATOR_TABLE}
 MODES = {"ME": _Mapper.ME, "EME": _Mapper.EME}
 INTERPOLATIONS = {"faces": _Mapper.FACE_INTERPOLATION, "native": _Mapper.NATIVE_INTERPOLATION}
 
