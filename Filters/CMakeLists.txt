@@ -80,7 +80,7 @@ target_compile_options(merayCore PRIVATE
   $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-fno-math-errno -ffp-contract=off -Wall -Wextra>)
 # GCC stops inlining once a translation unit has grown by its default limit; the ray walk's
 # small helpers (transfer-function lookups, edge sides) then become calls at every step of
-# every ray. Measured with callgrind on a 192^2 render of 69k tets: 5.5 % more instructions.
+# every ray (callgrind counted more instructions per step without it: commit 570503c).
 target_compile_options(merayCore PRIVATE $<$<CXX_COMPILER_ID:GNU>:--param=inline-unit-growth=400>)
 if (MERAY_ENABLE_NATIVE)
   target_compile_options(merayCore PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-march=native>)

@@ -42,8 +42,8 @@
  * when the camera, the volume's matrix or the points change; the tables when the property or
  * its functions change. Edits in place that change no modification time (VTK 9.1's
  * vtkCellArray::ReplaceCellAtId, SetValue, writes through NumPy views) are found too, by a
- * fingerprint of each array the renderer reads in place, compared every frame (about 1.5 % of a
- * frame), and redone with a warning: call Modified() after such edits. The camera's clipping
+ * fingerprint of each array the renderer reads in place, compared every frame (its cost:
+ * docs/robustness.md), and redone with a warning: call Modified() after such edits. The camera's clipping
  * range is not applied: rays integrate the whole mesh in front of the eye, up to opaque
  * geometry.
  *
@@ -128,8 +128,8 @@ public:
   /**
    * Traversal mode: EME (default: no face storage) or ME (memory for speed: in a tetrahedral
    * mesh a 32-byte record per cell, its point ids and neighbours, and per point, its view
-   * position and scalar, about 39 more bytes per tetrahedron, which the walk reads instead of
-   * the separate arrays; in other meshes lazily cached face parameters). Both give the same
+   * position and scalar (32 bytes each; what it adds per tetrahedron is measured in
+   * docs/performance/benchmarks.md), which the walk reads instead of the separate arrays; in other meshes lazily cached face parameters). Both give the same
    * image, bit for bit on tetrahedra. With meray's edge-based exact predicates an exit point
    * costs a few multiplications from values the walk already has, so cached faces would save
    * no work (docs/performance.md).
@@ -149,11 +149,11 @@ public:
    * PREINTEGRATED_INTEGRATOR (default): partial pre-integration (Moreland & Angel 2004):
    * Linear's model and splitting with the transmittance integral looked up in a
    * PreIntegrationTableSize^2 table (error O(1/size^2); optically thin pieces, most of a fine
-   * mesh, take it from a series instead, error < 2.6e-9); the default because it measured 5-8 %
-   * faster than Linear with a largest image error of 0.0012/255 (docs/benchmarks.md).
+   * mesh, take it from a series instead, error < 2.6e-9); the default because it is faster than
+   * Linear for an image error far below 1/255 (docs/integrators.md: the runs and figures).
    * HOMOGENEOUS_INTEGRATOR: colour and attenuation constant per segment (at its midpoint scalar):
    * exact for cell scalars. REFERENCE_INTEGRATOR: split at the nodes and adaptive long-double
-   * quadrature to ~1e-13 per piece; slow, for measuring the others' error (docs/benchmarks.md).
+   * quadrature to ~1e-13 per piece; slow, for measuring the others' error (docs/integrators.md).
    */
   vtkSetClampMacro(Integrator, int, LINEAR_INTEGRATOR, REFERENCE_INTEGRATOR);
   vtkGetMacro(Integrator, int);

@@ -25,7 +25,7 @@ namespace
 // reaches the framebuffer 1:1 whatever the quad's texture coordinates would interpolate to.
 // With `under` (a copy of the framebuffer under the viewport) the premultiplied blend is done
 // here in float and the framebuffer rounds once; GL's blending into an 8-bit framebuffer (the
-// fallback) quantises the source to bytes first: up to 1.2/255 off the float blend.
+// fallback) quantises the source to bytes first, off the float blend (docs/paraview.md).
 // texCoord is read only to keep the quad helper's texCoordIn attribute alive (it binds it).
 const char* const FragmentShader = R"(//VTK::System::Dec
 in vec2 texCoord;

@@ -8,9 +8,8 @@
  * no one (VTK 9.1's vtkCellArray::ReplaceCellAtId, SetValue on an array, a write through a
  * NumPy view) would leave those stale, and stale point ids read out of bounds. The fingerprint
  * is the sum over the 8-byte words w_i of mix(w_i xor (i * K)), mix a 64-bit finaliser: any one
- * changed word changes it, and several only by a 2^-64 chance; a later 512² frame of 1.08 M
- * tetrahedra checks its connectivity, types, points and scalars in about 1 % of the frame
- * (scripts/input_check_cost.py).
+ * changed word changes it, and several only by a 2^-64 chance. Its cost per frame is measured
+ * by scripts/input_check_cost.py (docs/robustness.md quotes it).
  */
 #ifndef meray_Fingerprint_h
 #define meray_Fingerprint_h

@@ -39,7 +39,8 @@ void MEData::Build(const UnstructuredMesh& mesh, int threads)
   {
     HugePageVector<CellRecord> records(static_cast<std::size_t>(nCells));
     const std::int64_t* connectivity = mesh.GetConnectivity();
-    // On the renderer's threads: 1.5 s of ME's first frame at 20.48 M tets on one.
+    // On the renderer's threads: built on one, it was a large part of ME's first frame
+    // (docs/performance.md).
     ParallelForBlocks(nCells, threads,
       [&](std::int64_t begin, std::int64_t end, int)
       {

@@ -77,8 +77,8 @@ struct RenderOptions
   /// Counts missing rays (FrameStatistics::MissingRays): after the rays, every pixel not
   /// walked is tested on an independent path (MissingRays.h) for whether its ray crosses the
   /// boundary of the walked cells in front of its depth limit. Costs a grid over the boundary
-  /// triangles and exact side tests at the unwalked pixels near the silhouette (about 1 % of
-  /// a frame, measured on 135k and 1.08 M tetrahedra).
+  /// triangles and exact side tests at the unwalked pixels near the silhouette (a small part
+  /// of a frame: docs/robustness.md).
   bool CountMissingRays = true;
   /// Testing only: boundary triangles (cell * the mesh's key stride + triangle slot) for which this returns
   /// true get no entries, so that tests can show rays vanishing and the missing-ray count

@@ -14,7 +14,7 @@
                          number_of_elements="1"
                          default_values="1">
         <EnumerationDomain name="enum"><Entry text="ME" value="0" /><Entry text="EME" value="1" /></EnumerationDomain>
-        <Documentation>Traversal mode. EME (default) stores no faces; ME spends memory on what the walk reads: per-cell and per-point records in tetrahedral meshes (about 39 more bytes per tetrahedron), cached face parameters in others. Both give the same image.</Documentation>
+        <Documentation>Traversal mode. EME (default) stores no faces; ME spends memory on what the walk reads: 32-byte per-cell and per-point records in tetrahedral meshes, cached face parameters in others. Both give the same image.</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="MERayIntegrator"
                          label="ME-Ray Integrator"
