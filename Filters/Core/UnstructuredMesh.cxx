@@ -152,7 +152,6 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   std::fill(this->ShapeCounts, this->ShapeCounts + NumberOfShapes, 0);
   this->KeyStride = NarrowKeyStride;
   const std::int64_t nCells = this->NumberOfCells;
-  const std::int64_t nPoints = this->NumberOfPoints;
   if (nCells <= 0 || this->Connectivity == nullptr)
   {
     this->ErrorMessage = "the grid has no 3D cells";
@@ -170,9 +169,59 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     this->ErrorMessage = "cell offsets must start at 0";
     return false;
   }
+  const int threads = ResolveThreadCount(numberOfThreads);
+  if (!this->ClassifyCells(threads))
+  {
+    return false;
+  }
+  if (!report(0.05))
+  {
+    return this->Abort();
+  }
+  if (!this->CheckPointIds(threads))
+  {
+    return false;
+  }
+  if (!report(0.1))
+  {
+    return this->Abort();
+  }
+  this->BuildUseSets(threads);
+  if (!report(0.25))
+  {
+    return this->Abort();
+  }
+  std::vector<std::int64_t> nonManifold;
+  if (!this->FindNeighbors(threads, nonManifold) || !report(0.9))
+  {
+    return this->Abort();
+  }
+  this->PeakBuildBytes += this->GetNeighborBytes();
+  if (!this->CheckNeighbors(nonManifold, threads))
+  {
+    return false;
+  }
+  this->FindBoundaryFaces(threads);
+  if (!keepUseSets)
+  {
+    std::vector<std::int64_t>().swap(this->UseSetOffsets);
+    std::vector<std::int32_t>().swap(this->UseSetCells);
+  }
+  // While packing, both tables are held.
+  const std::size_t unpacked = this->Neighbors.capacity() * sizeof(std::int32_t);
+  this->PackNeighbors(threads);
+  this->PeakBuildBytes = std::max(this->PeakBuildBytes,
+    unpacked + this->GetNeighborBytes() + this->GetBoundaryFaceBytes() + this->GetUseSetBytes());
+  report(1.0);
+  return true;
+}
+
+
+bool UnstructuredMesh::ClassifyCells(int threads)
+{
+  const std::int64_t nCells = this->NumberOfCells;
   // Shapes: one for all cells (no offsets needed) or mixed (offsets required). Counted per
   // block of cells; a bad cell is then looked for in order, so that the first one is reported.
-  const int threads = ResolveThreadCount(numberOfThreads);
   this->UniformShape =
     this->Shapes ? static_cast<int>(this->Shapes[0]) : static_cast<int>(ShapeTetra);
   auto shapeOf = [this](std::int64_t c)
@@ -239,21 +288,19 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     this->ErrorMessage = "a mesh of mixed cell types needs cell offsets";
     return false;
   }
-  if (!report(0.05))
-  {
-    return this->Abort();
-  }
   if (this->Uniform)
   {
     const ShapeFaces* faces = GetShapeFaces(this->UniformShape);
     this->UniformPoints = faces->Points;
     this->UniformFaces = faces->Faces;
   }
-  const std::int64_t connectivitySize =
-    this->Uniform ? this->UniformPoints * nCells : this->Offsets[nCells];
-  const std::int64_t neighborSize =
-    this->Uniform ? this->UniformFaces * nCells : this->Offsets[nCells];
+  return true;
+}
 
+bool UnstructuredMesh::CheckPointIds(int threads)
+{
+  const std::int64_t nCells = this->NumberOfCells;
+  const std::int64_t nPoints = this->NumberOfPoints;
   // Validate ids first, so nothing below can index out of range. The cells are checked in
   // parallel; the first bad one is described.
   auto badIds = [&](std::int64_t c, std::string* message)
@@ -296,12 +343,13 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     badIds(badCell, &this->ErrorMessage);
     return false;
   }
+  return true;
+}
 
-  if (!report(0.1))
-  {
-    return this->Abort();
-  }
-
+void UnstructuredMesh::BuildUseSets(int threads)
+{
+  const std::int64_t nCells = this->NumberOfCells;
+  const std::int64_t nPoints = this->NumberOfPoints;
   // Use-sets in CSR form: count, prefix-sum, fill. Linear in the number of cells. Each
   // thread counts and fills the use-sets of its own range of points, reading all the cells in
   // order, so that every use-set lists its cells in increasing order whatever the threads.
@@ -332,7 +380,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   {
     this->UseSetOffsets[p + 1] += this->UseSetOffsets[p];
   }
-  this->UseSetCells.resize(connectivitySize);
+  this->UseSetCells.resize(this->Uniform ? this->UniformPoints * nCells : this->Offsets[nCells]);
   {
     std::vector<std::int64_t> fill(this->UseSetOffsets.begin(), this->UseSetOffsets.end() - 1);
     ParallelForBlocks(nPoints, threads,
@@ -344,17 +392,18 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
       });
     this->PeakBuildBytes = this->GetUseSetBytes() + fill.capacity() * sizeof(std::int64_t);
   }
+}
 
+bool UnstructuredMesh::FindNeighbors(int threads, std::vector<std::int64_t>& nonManifold)
+{
   // Neighbours: a face's other cell is in the use-set of each of its vertices; scan the
   // smallest. The other cell must have the same face (same vertex set and size): a quad never
   // matches a triangle, so a non-conforming interface is a boundary on both sides, where rays
   // leave one part and re-enter the other through its entry list. More than one other cell
   // means a non-manifold face.
-  if (!report(0.25))
-  {
-    return this->Abort();
-  }
-  this->Neighbors.assign(neighborSize, -1);
+  const std::int64_t nCells = this->NumberOfCells;
+  const std::int64_t nPoints = this->NumberOfPoints;
+  this->Neighbors.assign(this->Uniform ? this->UniformFaces * nCells : this->Offsets[nCells], -1);
   // The search is most of the build (0.25 to 0.9): thread 0, on the caller's thread, reports
   // its share of its block (blocks are equal); every thread polls `stop` as often.
   std::atomic<bool> stop(false);
@@ -374,7 +423,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     }
     return !stop.load(std::memory_order_relaxed);
   };
-  std::vector<std::int64_t> nonManifold(threads, -1);
+  nonManifold.assign(threads, -1);
   auto size = [&](std::int64_t v) { return this->UseSetOffsets[v + 1] - this->UseSetOffsets[v]; };
   // Any linear cells: each face scans the use-set of its vertex with the fewest cells for the
   // cells holding all its vertices, and among their faces for the same one.
@@ -510,11 +559,12 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
       [&](std::int64_t begin, std::int64_t end, int thread)
       { searchFaces(begin, end, thread, true); });
   }
-  if (stop || !report(0.9))
-  {
-    return this->Abort();
-  }
-  this->PeakBuildBytes += this->GetNeighborBytes();
+  return !stop;
+}
+
+bool UnstructuredMesh::CheckNeighbors(const std::vector<std::int64_t>& nonManifold, int threads)
+{
+  const std::int64_t nCells = this->NumberOfCells;
   // Two cells sharing two faces (for tetrahedra: the same four vertices, a duplicated cell)
   // would make a ray bounce between them.
   auto sharesTwoFaces = [&](std::int64_t c, std::string* message)
@@ -569,7 +619,12 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
       return false;
     }
   }
+  return true;
+}
 
+void UnstructuredMesh::FindBoundaryFaces(int threads)
+{
+  const std::int64_t nCells = this->NumberOfCells;
   // Boundary triangles, per block of cells, joined in order.
   std::vector<std::vector<FaceKey>> boundary(threads);
   ParallelForBlocks(nCells, threads,
@@ -596,18 +651,6 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   }
   this->BoundaryFaces.Join(parts);
   std::vector<std::vector<FaceKey>>().swap(boundary);
-  if (!keepUseSets)
-  {
-    std::vector<std::int64_t>().swap(this->UseSetOffsets);
-    std::vector<std::int32_t>().swap(this->UseSetCells);
-  }
-  // While packing, both tables are held.
-  const std::size_t unpacked = this->Neighbors.capacity() * sizeof(std::int32_t);
-  this->PackNeighbors(threads);
-  this->PeakBuildBytes = std::max(this->PeakBuildBytes,
-    unpacked + this->GetNeighborBytes() + this->GetBoundaryFaceBytes() + this->GetUseSetBytes());
-  report(1.0);
-  return true;
 }
 
 void UnstructuredMesh::PackNeighbors(int threads)

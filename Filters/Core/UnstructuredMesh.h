@@ -201,6 +201,20 @@ private:
   std::vector<std::int32_t> UseSetCells;
   std::size_t PeakBuildBytes = 0;
   std::function<bool(double)> Progress;
+  // Build()'s stages, in order; those returning bool set ErrorMessage when they fail
+  // (FindNeighbors only stops, when the progress callback says so).
+  // Shapes, their counts, the key stride; uniform meshes need no offsets.
+  bool ClassifyCells(int threads);
+  // Every point id in range and no cell repeating one (nothing later can index out of range).
+  bool CheckPointIds(int threads);
+  // Each point's cells (CSR), in increasing order whatever the threads.
+  void BuildUseSets(int threads);
+  // Each face's other cell; faces shared by more than two cells in `nonManifold` (per thread).
+  bool FindNeighbors(int threads, std::vector<std::int64_t>& nonManifold);
+  // No two cells sharing two faces, no non-manifold face.
+  bool CheckNeighbors(const std::vector<std::int64_t>& nonManifold, int threads);
+  // The triangles with no neighbour, in key order.
+  void FindBoundaryFaces(int threads);
   // Build() after an abort: releases what it built, sets the message, returns false.
   bool Abort();
   std::string ErrorMessage;
