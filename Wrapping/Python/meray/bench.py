@@ -785,64 +785,49 @@ def finish_doc(doc, out_dir):
     write_markdown(os.path.join(out_dir, "benchmarks.md"), doc)
 
 
-def main(argv=None):
-    argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser()
-    args = parser.parse_args(argv)
-
-    if args.worker:
-        benchtools.emit_result(worker(json.loads(args.worker)))
-        return 0
-
-    if args.from_json:
-        with open(args.from_json) as f:
-            doc = json.load(f)
-        out_dir = args.output_dir or os.path.dirname(os.path.abspath(args.from_json))
-        os.makedirs(out_dir, exist_ok=True)
-        doc["notes"] = doc.get("notes", []) + args.note
-        finish_doc(doc, out_dir)
-        print(f"meray bench: rewrote {out_dir}/benchmarks.md from {args.from_json}")
-        return 0
-
-    if any(r.startswith("vtk-") for r in args.renderers):
-        try:
-            status = benchtools.rerun_under_xvfb([sys.executable, "-m", "meray.bench"] + argv)
-        except OSError as e:
-            print(f"meray bench: error: {e}", file=sys.stderr)
-            return 1
-        if status is not None:
-            return status
-
+def _configuration(args, parser):
+    """The run's sizes, scenes and folders, --quick's defaults applied and every value checked
+    (a bad one is a usage error)."""
     quick = args.quick
-    repeats = args.repeats if args.repeats is not None else (1 if quick else 3)
-    n = args.n if args.n is not None else (4 if quick else 60)
-    sizes = args.sizes if args.sizes is not None else ([32] if quick else [128, 256, 512, 1024])
-    scenes = args.scenes or (["rt"] if quick else SCENES)
-    for value, what in ((repeats, "--repeats"), (n, "--n"), (args.threads, "--threads"), (args.reference_repeats, "--reference-repeats")):
+    c = argparse.Namespace(quick=quick)
+    c.repeats = args.repeats if args.repeats is not None else (1 if quick else 3)
+    c.n = args.n if args.n is not None else (4 if quick else 60)
+    c.sizes = args.sizes if args.sizes is not None else ([32] if quick else [128, 256, 512, 1024])
+    c.scenes = args.scenes or (["rt"] if quick else SCENES)
+    for value, what in ((c.repeats, "--repeats"), (c.n, "--n"), (args.threads, "--threads"), (args.reference_repeats, "--reference-repeats")):
         if value < 1:
             parser.error(f"{what} must be at least 1")
-    if any(z < 1 or z > 8192 for z in sizes + (args.rt_sizes or [])):
+    if any(z < 1 or z > 8192 for z in c.sizes + (args.rt_sizes or [])):
         parser.error("image sizes must be in [1, 8192]")
     if not 2 <= args.preint_size <= 8192:
         parser.error("--preint-size must be in [2, 8192]")
-    out_dir = args.output_dir or (tempfile.mkdtemp(prefix="meray-bench-") if quick else benchtools.docs_dir())
-    os.makedirs(out_dir, exist_ok=True)
-    build_dir = benchtools.build_dir()
-    cache_dir = os.path.join(build_dir or tempfile.gettempdir(), "benchmark-cache")
-    os.makedirs(cache_dir, exist_ok=True)
-    image_dir = tempfile.mkdtemp(prefix="meray-bench-images-")
-
-    scene_defs = {
+    c.scene_repeats = {s: c.repeats for s in c.scenes}
+    for item in args.scene_repeats:
+        name, _, value = item.partition("=")
+        if name not in c.scene_repeats or not value.isdigit() or int(value) < 1:
+            parser.error(f"--scene-repeats: expected SCENE=N with a scene of --scenes and N >= 1, got '{item}'")
+        c.scene_repeats[name] = int(value)
+    c.out_dir = args.output_dir or (tempfile.mkdtemp(prefix="meray-bench-") if quick else benchtools.docs_dir())
+    os.makedirs(c.out_dir, exist_ok=True)
+    c.build_dir = benchtools.build_dir()
+    c.cache_dir = os.path.join(c.build_dir or tempfile.gettempdir(), "benchmark-cache")
+    os.makedirs(c.cache_dir, exist_ok=True)
+    n = c.n
+    c.scene_defs = {
         "rt": {"key": "rt", "short": f"RTAnalytic n={n}", "label": f"{SCENE_LABELS['rt']}, n={n} ({5 * n ** 3:,} tets, point scalars)"},
         "combustion": {"key": "combustion", "short": "combustion", "label": SCENE_LABELS["combustion"] + " (215,040 tets)"},
         "limb": {"key": "limb", "short": "limb", "label": SCENE_LABELS["limb"] + " (58,977 tets)"},
         "holes": {"key": "holes", "short": "TetGen holes", "label": SCENE_LABELS["holes"] + f", `tetgen -pq1.5a{args.holes_max_volume:g}Q`"},
     }
-    sparse_scenes = args.sparse_scenes or scenes
-    groups = []
-    scene_sizes = {}
-    for scene in scenes:
-        zs = (args.rt_sizes or sizes) if scene == "rt" else sizes
+    return c
+
+
+def _groups(args, c):
+    """The (scene, function, size) groups measured, and each scene's image sizes."""
+    sparse_scenes = args.sparse_scenes or c.scenes
+    groups, scene_sizes = [], {}
+    for scene in c.scenes:
+        zs = (args.rt_sizes or c.sizes) if scene == "rt" else c.sizes
         scene_sizes[scene] = zs
         for function in args.functions:
             if function != "dense" and scene not in sparse_scenes:
@@ -851,20 +836,15 @@ def main(argv=None):
                 if function != "dense" and args.sparse_sizes and z not in args.sparse_sizes:
                     continue
                 groups.append((scene, function, z))
-    renderers = list(args.renderers)
-    if REFERENCE not in renderers:
-        print(f"meray bench: warning: {REFERENCE} not among the renderers: no error figures", flush=True)
+    return groups, scene_sizes
 
-    scene_repeats = {s: repeats for s in scenes}
-    for item in args.scene_repeats:
-        name, _, value = item.partition("=")
-        if name not in scene_repeats or not value.isdigit() or int(value) < 1:
-            parser.error(f"--scene-repeats: expected SCENE=N with a scene of --scenes and N >= 1, got '{item}'")
-        scene_repeats[name] = int(value)
-    # Scene by scene (the first scene is complete first), repeats inside a scene.
+
+def _plan(args, c, groups, renderers):
+    """The measurements in order: scene by scene (the first scene is complete first), repeats
+    inside a scene, the renderers rotated between repeats."""
     plan = []
-    for scene in scenes:
-        for rep in range(scene_repeats[scene]):
+    for scene in c.scenes:
+        for rep in range(c.scene_repeats[scene]):
             for g in [g for g in groups if g[0] == scene]:
                 order = renderers[rep % len(renderers):] + renderers[: rep % len(renderers)]
                 if rep == 0 and REFERENCE in order:  # the reference image first: errors as we go
@@ -876,13 +856,86 @@ def main(argv=None):
                     if renderer == "vtk-zsweep" and g[2] > args.zsweep_max_size:
                         continue
                     plan.append((rep, g, renderer))
+    return plan
+
+
+def _meray_line(result):
+    """What a meray measurement's progress line adds: memory, lost rays, the walk."""
+    lost = max(result["first"]["lost_rays"], result["later"]["lost_rays"])
+    missing = benchtools.missing_rays(result)
+    extra = (f", aux {result['meray_bytes']['auxiliary'] / result['cells']:.1f} B/tet"
+             + (f", LOST RAYS {lost}" if lost else "")
+             + (f", MISSING RAYS {missing}" if missing else ""))
+    later = result["later"]
+    extra += f", walk: {later['walk']}"
+    if later["walk"] == "avx2" and later["steps"]:
+        integrated = later["vector_integrations"]
+        extra += (f" ({100 * later['vector_steps'] / later['steps']:.1f} % of steps in lanes, "
+                  f"{later['vector_exact_steps']} exact, "
+                  f"{100 * integrated['lanes'] / later['steps']:.1f} % integrated in lanes)")
+    elif later["scalar_walk_reason"]:
+        extra += f" ({later['scalar_walk_reason']})"
+    return extra
+
+
+def _score(result, rgb, path, references, g, renderer):
+    """The image's error against the group's Reference (once it has one): the line's words."""
+    if renderer == REFERENCE and g not in references:
+        references[g] = (rgb, path)
+    if g not in references:
+        return ""
+    ref_rgb, ref_path = references[g]
+    result["metrics"] = image_metrics(rgb, path if path.size else None, ref_rgb, ref_path,
+                                      result["diagonal"], quantised=not renderer.startswith("meray"))
+    mt = result["metrics"]
+    return f", error RMSE {mt['rmse']:.3g} max {mt['max_error']:.3g}/255, defective {mt['defective_pixels']}"
+
+
+def _from_json(args):
+    with open(args.from_json) as f:
+        doc = json.load(f)
+    out_dir = args.output_dir or os.path.dirname(os.path.abspath(args.from_json))
+    os.makedirs(out_dir, exist_ok=True)
+    doc["notes"] = doc.get("notes", []) + args.note
+    finish_doc(doc, out_dir)
+    print(f"meray bench: rewrote {out_dir}/benchmarks.md from {args.from_json}")
+    return 0
+
+
+def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+
+    if args.worker:
+        benchtools.emit_result(worker(json.loads(args.worker)))
+        return 0
+    if args.from_json:
+        return _from_json(args)
+    if any(r.startswith("vtk-") for r in args.renderers):
+        try:
+            status = benchtools.rerun_under_xvfb([sys.executable, "-m", "meray.bench"] + argv)
+        except OSError as e:
+            print(f"meray bench: error: {e}", file=sys.stderr)
+            return 1
+        if status is not None:
+            return status
+
+    c = _configuration(args, parser)
+    groups, scene_sizes = _groups(args, c)
+    renderers = list(args.renderers)
+    if REFERENCE not in renderers:
+        print(f"meray bench: warning: {REFERENCE} not among the renderers: no error figures", flush=True)
+    plan = _plan(args, c, groups, renderers)
+    image_dir = tempfile.mkdtemp(prefix="meray-bench-images-")
+    out_dir, scene_defs, scene_repeats = c.out_dir, c.scene_defs, c.scene_repeats
 
     command = "bin/meray bench" + (" " + " ".join(shlex.quote(a) for a in argv) if argv else "")
     print(f"meray bench: {len(plan)} measurements in {len(groups)} groups, repeats "
           f"{', '.join(f'{k} {v}' for k, v in scene_repeats.items())}, "
           f"{args.threads} thread(s), output in {out_dir}", flush=True)
     machine = benchtools.machine_description()
-    build = benchtools.build_description(build_dir) if build_dir else {}
+    build = benchtools.build_description(c.build_dir) if c.build_dir else {}
     env = benchtools.worker_env()
     start = time.perf_counter()
     load_start = os.getloadavg()[0]
@@ -898,9 +951,9 @@ def main(argv=None):
             "loadavg_end": os.getloadavg()[0],
             "vtk_default_threads": next((r.get("vtk_default_threads") for r in results if "vtk_default_threads" in r), None),
             "config": {
-                "quick": quick, "repeats": repeats, "scene_repeats": scene_repeats,
-                "reference_repeats": args.reference_repeats, "n": n,
-                "sizes": scene_sizes, "scenes": [scene_defs[s] for s in scenes], "functions": args.functions,
+                "quick": c.quick, "repeats": c.repeats, "scene_repeats": scene_repeats,
+                "reference_repeats": args.reference_repeats, "n": c.n,
+                "sizes": scene_sizes, "scenes": [scene_defs[s] for s in c.scenes], "functions": args.functions,
                 "groups": groups, "renderers": renderers, "threads": args.threads, "preint_size": args.preint_size,
                 "zsweep_max_size": args.zsweep_max_size,
                 "camera": {"azimuth": CAMERA_AZIMUTH, "elevation": CAMERA_ELEVATION, "view_angle": VIEW_ANGLE,
@@ -924,9 +977,9 @@ def main(argv=None):
             bar.print(f"{prefix} {tag}: skipped")
             continue
         image_out = os.path.join(image_dir, f"{i}.npz")
-        spec = {"scene": scene, "function": function, "n": n, "size": size, "renderer": renderer,
+        spec = {"scene": scene, "function": function, "n": c.n, "size": size, "renderer": renderer,
                 "threads": args.threads, "repeat": rep, "preint_size": args.preint_size, "walk": args.walk,
-                "holes_max_volume": args.holes_max_volume, "cache_dir": cache_dir, "image_out": image_out}
+                "holes_max_volume": args.holes_max_volume, "cache_dir": c.cache_dir, "image_out": image_out}
         result = run_one(spec, args.timeout, env)
         del result["spec"]["image_out"]
         results.append(result)
@@ -942,30 +995,9 @@ def main(argv=None):
         with np.load(image_out) as data:
             rgb, path = data["rgb"], data["path"]
         os.remove(image_out)
-        if renderer == REFERENCE and g not in references:
-            references[g] = (rgb, path)
-        extra = ""
-        if g in references:
-            ref_rgb, ref_path = references[g]
-            result["metrics"] = image_metrics(rgb, path if path.size else None, ref_rgb, ref_path,
-                                              result["diagonal"], quantised=not renderer.startswith("meray"))
-            mt = result["metrics"]
-            extra = f", error RMSE {mt['rmse']:.3g} max {mt['max_error']:.3g}/255, defective {mt['defective_pixels']}"
+        extra = _score(result, rgb, path, references, g, renderer)
         if renderer.startswith("meray"):
-            lost = max(result["first"]["lost_rays"], result["later"]["lost_rays"])
-            missing = benchtools.missing_rays(result)
-            extra += (f", aux {result['meray_bytes']['auxiliary'] / result['cells']:.1f} B/tet"
-                      + (f", LOST RAYS {lost}" if lost else "")
-                      + (f", MISSING RAYS {missing}" if missing else ""))
-            later = result["later"]
-            extra += f", walk: {later['walk']}"
-            if later["walk"] == "avx2" and later["steps"]:
-                integrated = later["vector_integrations"]
-                extra += (f" ({100 * later['vector_steps'] / later['steps']:.1f} % of steps in lanes, "
-                          f"{later['vector_exact_steps']} exact, "
-                          f"{100 * integrated['lanes'] / later['steps']:.1f} % integrated in lanes)")
-            elif later["scalar_walk_reason"]:
-                extra += f" ({later['scalar_walk_reason']})"
+            extra += _meray_line(result)
         bar.print(f"{prefix} {tag}: first {result['first']['seconds']:.2f} s, later {result['later']['seconds']:.2f} s, "
                   f"peak ΔRSS {result['peak_delta_bytes'] / 1e6:.0f} MB{extra}")
         if renderer == "vtk-zsweep" and result["worker_seconds"] > args.zsweep_limit:
@@ -974,7 +1006,7 @@ def main(argv=None):
                          f"measurement (> {args.zsweep_limit:g} s): its remaining repeats were skipped.")
     bar.close()
     shutil.rmtree(image_dir, ignore_errors=True)
-    if "vtk-zsweep" in renderers and any(z > args.zsweep_max_size for z in sizes + (args.rt_sizes or [])):
+    if "vtk-zsweep" in renderers and any(z > args.zsweep_max_size for z in c.sizes + (args.rt_sizes or [])):
         notes.append(f"ZSweep ran only at image sizes up to {args.zsweep_max_size}² (--zsweep-max-size).")
 
     doc = make_doc(results, notes, time.perf_counter() - start)
