@@ -886,6 +886,157 @@ def _check_image_memory(width, height):
             f"more than the {available / gib:.1f} GiB available: use a smaller --size")
 
 
+def _transfer_property(args, grid, array, name, lo, hi, say):
+    """The transfer function from the options and the array's range (or percentiles)."""
+    from meray import transfer
+
+    why = "--range" if args.range is not None else "the array's range"
+    tf_lo, tf_hi = args.range if args.range is not None else (lo, hi)
+    try:
+        scale = transfer.choose_scale(args.scale, tf_lo, tf_hi)
+    except ValueError as e:
+        raise CLIError(str(e)) from None
+    if args.range is None and args.ramp == "percentiles":
+        found = transfer.percentile_range(array, positive=scale == "log")
+        if found and found[1] > found[0]:
+            (tf_lo, tf_hi), why = found, "its 2nd to 98th percentiles"
+    if not tf_hi > tf_lo:
+        # A constant field is a homogeneous medium: the ramp ends at its value, so that it
+        # gets the full opacity (a ramp starting there would give it none: a blank image).
+        tf_lo, tf_hi = tf_lo - max(1.0, abs(tf_lo) * 2.0 ** -20), tf_lo
+        say(f"note:     array '{name}' is constant ({tf_hi:.6g}): rendered as a "
+            f"homogeneous medium of opacity {args.opacity:g}; transfer function range "
+            f"[{tf_lo:.6g}, {tf_hi:.6g}]")
+    bounds = grid.GetBounds()
+    diagonal = math.hypot(*(bounds[2 * i + 1] - bounds[2 * i] for i in range(3)))  # no overflow
+    unit = args.unit_distance or (DEFAULT_UNIT_DISTANCE_FRACTION * diagonal or 1.0)
+    if scale == "log" and not tf_lo > 0:
+        scale = "linear"  # a constant field's widened range
+    try:
+        prop = transfer.field_property(tf_lo, tf_hi, scale, args.colormap, args.opacity, unit)
+    except ValueError as e:
+        raise CLIError(str(e)) from None
+    spans = transfer.decades(tf_lo, tf_hi)
+    scale_text = (f"log scale ({spans:.1f} decades)" if scale == "log" else "linear scale"
+                  + (f" ({spans:.1f} decades)" if spans else ""))
+    say(f"transfer: range [{tf_lo:.6g}, {tf_hi:.6g}] ({why}), {scale_text}, colour map "
+        f"{args.colormap}, opacity 0 -> {args.opacity:g}, unit distance {unit:.4g}")
+
+    return prop
+
+
+def _camera(args, volume, width, height, say):
+    """The camera of the first frame, and the render lines."""
+    import meray
+
+    # fit_camera fits the bounding sphere vertically; narrow images also need it to fit
+    # horizontally.
+    zoom = args.zoom * min(1.0, width / height)
+    camera = meray.fit_camera(volume.GetBounds(), azimuth=args.azimuth,
+                              elevation=args.elevation, zoom=zoom, parallel=args.parallel,
+                              view_angle=args.view_angle)
+    projection = "parallel" if args.parallel else f"perspective {args.view_angle:g} deg"
+    threads = args.threads or (os.cpu_count() or 1)
+    say(f"render:   {width} x {height} px, {projection}, azimuth {args.azimuth:g}, "
+        f"elevation {args.elevation:g}, zoom {args.zoom:g}"
+        + (f", sample distance {args.sample_distance:g} px" if args.sample_distance != 1 else ""))
+    say(f"          {args.mode} mode, {args.integrator} integrator, {threads} thread"
+        + ("s" if threads != 1 else "") + (" (all)" if args.threads == 0 else "")
+        + f", {args.interpolation} interpolation in non-tetrahedral cells")
+
+    return camera
+
+
+def _render_frames(args, mapper, volume, camera, width, height, output, source, out):
+    """Every frame's record (meray.frame_statistics) and the first frame's image; --orbit
+    writes each frame as it comes."""
+    import meray
+
+    frames = []
+    first_image = None
+    rays = (int(width / args.sample_distance) or 1) * (int(height / args.sample_distance) or 1)
+    count = args.orbit or args.frames
+    progress = _RenderProgress(mapper, count, rays)
+    for frame in range(count):
+        if frame:
+            camera.Azimuth(360.0 / args.orbit if args.orbit else FRAME_AZIMUTH_STEP)
+        try:
+            image = progress.render(frame, volume, camera, width, height)
+        except meray.MERayError as e:
+            raise CLIError(f"{source}: {e}") from None
+        if first_image is None:
+            first_image = image
+        frames.append(meray.frame_statistics(mapper))
+        if args.orbit:
+            _write_image(output % frame, image, args.background)
+            progress.bar.print(_orbit_frame_line(args, frame, frames[-1], output % frame),
+                               file=out)
+    progress.close()
+
+    return frames, first_image
+
+
+def _report_frames(args, frames, width, height, say):
+    """The time, ray and walk lines of the frames' records."""
+    f = frames[0]
+    say(f"time:     first frame {f['seconds']['total']:.3f} s (preprocess {f['seconds']['preprocess']:.3f} s"
+        + (" incl. topology" if f["rebuilt_topology"] else "")
+        + f", setup {f['seconds']['setup']:.3f} s, rays {f['seconds']['rays']:.3f} s)")
+    if len(frames) > 1:
+        later = frames[1:]
+        totals = [x["seconds"]["total"] for x in later]
+        step = 360.0 / args.orbit if args.orbit else FRAME_AZIMUTH_STEP
+        say(f"          later frames ({len(later)}, {step:g} deg azimuth "
+            f"steps): mean {sum(totals) / len(totals):.3f} s, min {min(totals):.3f} s, "
+            f"max {max(totals):.3f} s (preprocess mean "
+            f"{sum(x['seconds']['preprocess'] for x in later) / len(later):.3f} s)")
+    lost = sum(x["lost_rays"] for x in frames)
+    missing = sum(max(0, x["missing_rays"]) for x in frames)
+    pixels = (int(width / args.sample_distance) or 1) * (int(height / args.sample_distance) or 1)
+    say(f"rays:     {f['rays']:,} of {pixels:,} pixels hit the mesh, "
+        f"{f['steps']:,} cell steps, {f['predicates']:,} side tests "
+        f"({f['exact_predicates']:,} exact)")
+    say(f"          lost rays: {lost}, missing rays: {missing}"
+        + (" (all frames)" if len(frames) > 1 else ""))
+    last = frames[-1]
+    if last["walk"] == "avx2":
+        share = 100 * last["vector_steps"] / last["steps"] if last["steps"] else 0.0
+        integrated = 100 * last["vector_integrations"]["lanes"] / last["steps"] if last["steps"] else 0.0
+        say(f"walk:     avx2 (4 rays per lane block; {share:.1f} % of cell steps in lanes, "
+            f"{last['vector_exact_steps']:,} exact steps, {integrated:.1f} % integrated "
+            "in lanes)")
+    else:
+        say("walk:     scalar" + (f" ({last['scalar_walk_reason']})"
+                              if last["scalar_walk_reason"] else ""))
+
+
+
+def _report_memory(mapper, grid, say):
+    """What the mapper holds beyond the input grid, part by part, and the process's peak."""
+    cells = grid.GetNumberOfCells()
+    total = mapper.GetAuxiliaryBytes()
+    say(f"memory:   auxiliary {_fmt_bytes(total)} = {total / cells:.1f} bytes/cell "
+        f"(beyond the input grid)")
+    parts = [
+        ("neighbours", mapper.GetNeighborBytes(), ""),
+        ("view points", mapper.GetViewPointBytes(), ""),
+        ("face cache", mapper.GetFaceCacheBytes(), f", {mapper.GetCachedFaceCount():,} faces"),
+        ("entry lists", mapper.GetEntryListBytes(), ", peak of the last frame"),
+        ("copies", mapper.GetCopiedArrayBytes(), ""),
+        ("preint table", mapper.GetPreIntegrationTableBytes(),
+         f", {mapper.GetPreIntegrationTableSize()}^2, fixed size"
+         if mapper.GetPreIntegrationTableBytes() else ""),
+    ]
+    for label, nbytes, extra in parts:
+        say(f"          {label + ':':13s}{_fmt_bytes(nbytes):>11s}  "
+            f"{nbytes / cells:6.1f} B/cell{extra}")
+    say(f"          topology build peak {_fmt_bytes(mapper.GetPeakTopologyBytes())}")
+    # ru_maxrss is in KiB on Linux.
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    say(f"          peak RSS {_fmt_bytes(peak)} (whole process)")
+
+
+
 def run_render(args, out=sys.stdout):
     import meray
 
@@ -923,131 +1074,14 @@ def run_render(args, out=sys.stdout):
         if not (math.isfinite(lo) and math.isfinite(hi)):
             raise CLIError(f"{source}: array '{name}' holds NaN or infinite values")
 
-        from meray import transfer
-
-        why = "--range" if args.range is not None else "the array's range"
-        tf_lo, tf_hi = args.range if args.range is not None else (lo, hi)
-        try:
-            scale = transfer.choose_scale(args.scale, tf_lo, tf_hi)
-        except ValueError as e:
-            raise CLIError(str(e)) from None
-        if args.range is None and args.ramp == "percentiles":
-            found = transfer.percentile_range(array, positive=scale == "log")
-            if found and found[1] > found[0]:
-                (tf_lo, tf_hi), why = found, "its 2nd to 98th percentiles"
-        if not tf_hi > tf_lo:
-            # A constant field is a homogeneous medium: the ramp ends at its value, so that it
-            # gets the full opacity (a ramp starting there would give it none: a blank image).
-            tf_lo, tf_hi = tf_lo - max(1.0, abs(tf_lo) * 2.0 ** -20), tf_lo
-            say(f"note:     array '{name}' is constant ({tf_hi:.6g}): rendered as a "
-                f"homogeneous medium of opacity {args.opacity:g}; transfer function range "
-                f"[{tf_lo:.6g}, {tf_hi:.6g}]")
-        bounds = grid.GetBounds()
-        diagonal = math.hypot(*(bounds[2 * i + 1] - bounds[2 * i] for i in range(3)))  # no overflow
-        unit = args.unit_distance or (DEFAULT_UNIT_DISTANCE_FRACTION * diagonal or 1.0)
-        if scale == "log" and not tf_lo > 0:
-            scale = "linear"  # a constant field's widened range
-        try:
-            prop = transfer.field_property(tf_lo, tf_hi, scale, args.colormap, args.opacity, unit)
-        except ValueError as e:
-            raise CLIError(str(e)) from None
-        spans = transfer.decades(tf_lo, tf_hi)
-        scale_text = (f"log scale ({spans:.1f} decades)" if scale == "log" else "linear scale"
-                      + (f" ({spans:.1f} decades)" if spans else ""))
-        say(f"transfer: range [{tf_lo:.6g}, {tf_hi:.6g}] ({why}), {scale_text}, colour map "
-            f"{args.colormap}, opacity 0 -> {args.opacity:g}, unit distance {unit:.4g}")
-
+        prop = _transfer_property(args, grid, array, name, lo, hi, say)
         mapper = _setup_mapper(grid, args, assoc, index, array)
         volume = meray.make_volume(mapper, prop)
-        # fit_camera fits the bounding sphere vertically; narrow images also need it to fit
-        # horizontally.
-        zoom = args.zoom * min(1.0, width / height)
-        camera = meray.fit_camera(volume.GetBounds(), azimuth=args.azimuth,
-                                  elevation=args.elevation, zoom=zoom, parallel=args.parallel,
-                                  view_angle=args.view_angle)
-        projection = "parallel" if args.parallel else f"perspective {args.view_angle:g} deg"
-        threads = args.threads or (os.cpu_count() or 1)
-        say(f"render:   {width} x {height} px, {projection}, azimuth {args.azimuth:g}, "
-            f"elevation {args.elevation:g}, zoom {args.zoom:g}"
-            + (f", sample distance {args.sample_distance:g} px" if args.sample_distance != 1 else ""))
-        say(f"          {args.mode} mode, {args.integrator} integrator, {threads} thread"
-            + ("s" if threads != 1 else "") + (" (all)" if args.threads == 0 else "")
-            + f", {args.interpolation} interpolation in non-tetrahedral cells")
-
-        frames = []
-        first_image = None
-        rays = (int(width / args.sample_distance) or 1) * (int(height / args.sample_distance) or 1)
-        count = args.orbit or args.frames
-        progress = _RenderProgress(mapper, count, rays)
-        for frame in range(count):
-            if frame:
-                camera.Azimuth(360.0 / args.orbit if args.orbit else FRAME_AZIMUTH_STEP)
-            try:
-                image = progress.render(frame, volume, camera, width, height)
-            except meray.MERayError as e:
-                raise CLIError(f"{source}: {e}") from None
-            if first_image is None:
-                first_image = image
-            frames.append(meray.frame_statistics(mapper))
-            if args.orbit:
-                _write_image(output % frame, image, args.background)
-                progress.bar.print(_orbit_frame_line(args, frame, frames[-1], output % frame),
-                                   file=out)
-        progress.close()
-
-        f = frames[0]
-        say(f"time:     first frame {f['seconds']['total']:.3f} s (preprocess {f['seconds']['preprocess']:.3f} s"
-            + (" incl. topology" if f["rebuilt_topology"] else "")
-            + f", setup {f['seconds']['setup']:.3f} s, rays {f['seconds']['rays']:.3f} s)")
-        if len(frames) > 1:
-            later = frames[1:]
-            totals = [x["seconds"]["total"] for x in later]
-            step = 360.0 / args.orbit if args.orbit else FRAME_AZIMUTH_STEP
-            say(f"          later frames ({len(later)}, {step:g} deg azimuth "
-                f"steps): mean {sum(totals) / len(totals):.3f} s, min {min(totals):.3f} s, "
-                f"max {max(totals):.3f} s (preprocess mean "
-                f"{sum(x['seconds']['preprocess'] for x in later) / len(later):.3f} s)")
-        lost = sum(x["lost_rays"] for x in frames)
-        missing = sum(max(0, x["missing_rays"]) for x in frames)
-        pixels = (int(width / args.sample_distance) or 1) * (int(height / args.sample_distance) or 1)
-        say(f"rays:     {f['rays']:,} of {pixels:,} pixels hit the mesh, "
-            f"{f['steps']:,} cell steps, {f['predicates']:,} side tests "
-            f"({f['exact_predicates']:,} exact)")
-        say(f"          lost rays: {lost}, missing rays: {missing}"
-            + (" (all frames)" if len(frames) > 1 else ""))
-        last = frames[-1]
-        if last["walk"] == "avx2":
-            share = 100 * last["vector_steps"] / last["steps"] if last["steps"] else 0.0
-            integrated = 100 * last["vector_integrations"]["lanes"] / last["steps"] if last["steps"] else 0.0
-            say(f"walk:     avx2 (4 rays per lane block; {share:.1f} % of cell steps in lanes, "
-                f"{last['vector_exact_steps']:,} exact steps, {integrated:.1f} % integrated "
-                "in lanes)")
-        else:
-            say("walk:     scalar" + (f" ({last['scalar_walk_reason']})"
-                                  if last["scalar_walk_reason"] else ""))
-
-        cells = grid.GetNumberOfCells()
-        total = mapper.GetAuxiliaryBytes()
-        say(f"memory:   auxiliary {_fmt_bytes(total)} = {total / cells:.1f} bytes/cell "
-            f"(beyond the input grid)")
-        parts = [
-            ("neighbours", mapper.GetNeighborBytes(), ""),
-            ("view points", mapper.GetViewPointBytes(), ""),
-            ("face cache", mapper.GetFaceCacheBytes(), f", {mapper.GetCachedFaceCount():,} faces"),
-            ("entry lists", mapper.GetEntryListBytes(), ", peak of the last frame"),
-            ("copies", mapper.GetCopiedArrayBytes(), ""),
-            ("preint table", mapper.GetPreIntegrationTableBytes(),
-             f", {mapper.GetPreIntegrationTableSize()}^2, fixed size"
-             if mapper.GetPreIntegrationTableBytes() else ""),
-        ]
-        for label, nbytes, extra in parts:
-            say(f"          {label + ':':13s}{_fmt_bytes(nbytes):>11s}  "
-                f"{nbytes / cells:6.1f} B/cell{extra}")
-        say(f"          topology build peak {_fmt_bytes(mapper.GetPeakTopologyBytes())}")
-        # ru_maxrss is in KiB on Linux.
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-        say(f"          peak RSS {_fmt_bytes(peak)} (whole process)")
-
+        camera = _camera(args, volume, width, height, say)
+        frames, first_image = _render_frames(args, mapper, volume, camera, width, height, output,
+                                             source, out)
+        _report_frames(args, frames, width, height, say)
+        _report_memory(mapper, grid, say)
         if args.orbit:
             say(f"wrote:    {args.orbit} frames {output} ({width} x {height})")
         else:
