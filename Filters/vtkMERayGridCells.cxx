@@ -284,6 +284,38 @@ bool CountCollapsedCells(vtkCellArray* cells, const std::uint8_t* typeCodes, vtk
 } // namespace
 
 //------------------------------------------------------------------------------
+bool vtkMERayGridCells::ReadFrom(vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh)
+{
+  // Polyhedra are split by their face streams, higher-order cells by their degrees: arrays
+  // the topology's fingerprints do not cover.
+  if (std::accumulate(this->Subdivided + VTK_POLYHEDRON, this->Subdivided + 256, vtkIdType(0)) > 0)
+  {
+    return false;
+  }
+  vtkCellArray* cells = input->GetCells();
+  const std::uint8_t* typeCodes = vtkMERayGridAccess::CellTypeCodes(input, this->TypeCodes);
+  const vtkTypeInt64* connectivity64 = cells ? vtkMERayGridAccess::Connectivity64(cells) : nullptr;
+  const vtkTypeInt64* offsets64 = cells ? vtkMERayGridAccess::Offsets64(cells) : nullptr;
+  if (!typeCodes || (!this->CopiedCells && (!connectivity64 || !offsets64)))
+  {
+    return false;
+  }
+  this->Types = typeCodes;
+  const std::uint8_t* shapes = this->CopiedShapes ? this->Shapes.data() : typeCodes;
+  if (this->CopiedCells)
+  {
+    mesh.SetCells(this->Connectivity.data(), this->Offsets.data(), shapes,
+      static_cast<std::int64_t>(this->Offsets.size()) - 1);
+  }
+  else
+  {
+    mesh.SetCells(reinterpret_cast<const std::int64_t*>(connectivity64),
+      reinterpret_cast<const std::int64_t*>(offsets64), shapes, input->GetNumberOfCells());
+  }
+  return true;
+}
+
+//------------------------------------------------------------------------------
 bool vtkMERayGridCells::Convert(
   vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh, vtkObject* reporter, int threads)
 {
@@ -341,7 +373,9 @@ bool vtkMERayGridCells::Convert(
   const bool copyShapes = skipped > 0 || collapsed > 0 || flat > 0 || subdivided > 0;
   const vtkTypeInt64* connectivity64 = vtkMERayGridAccess::Connectivity64(cells);
   const vtkTypeInt64* offsets64 = vtkMERayGridAccess::Offsets64(cells);
-  if (!copyShapes && connectivity64 && offsets64)
+  this->CopiedShapes = copyShapes;
+  this->CopiedCells = copyShapes || !connectivity64 || !offsets64;
+  if (!this->CopiedCells)
   {
     mesh.SetCells(reinterpret_cast<const std::int64_t*>(connectivity64),
       reinterpret_cast<const std::int64_t*>(offsets64), typeCodes, nCells);

@@ -58,6 +58,15 @@ public:
   /// when every input cell is one rendered cell.
   const std::vector<vtkIdType>& GetCellIds() const { return this->CellIds; }
 
+  /**
+   * After Convert(input0, mesh): `input` holds the same cells as input0 in other arrays (a
+   * reader's next time step): `mesh` reads them from `input` from now on, where it read
+   * input0's arrays in place, and its topology stays valid. False (nothing changed) for cells
+   * whose copies depend on more than their arrays (polyhedra, whose face streams are not
+   * compared).
+   */
+  bool ReadFrom(vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh);
+
   /// Bytes of the copies (none when the grid's arrays are used in place).
   std::size_t GetCopiedBytes() const;
 
@@ -117,6 +126,8 @@ private:
   vtkIdType InputPoints = 0;
   std::vector<std::uint8_t> TypeCodes; // the cell types when the grid holds no byte array of them
   const std::uint8_t* Types = nullptr; // the cell types of the last Convert()
+  bool CopiedShapes = false;           // the mesh reads Shapes, not the grid's types
+  bool CopiedCells = false;            // the mesh reads Connectivity and Offsets
   vtkIdType Subdivided[256] = {};
 };
 

@@ -124,6 +124,13 @@ meray::ArrayFingerprint vtkMERayInputTracker::Take(vtkDataArray* array) const
 }
 
 //------------------------------------------------------------------------------
+bool vtkMERayInputTracker::SameContent(const meray::ArrayFingerprint& taken, vtkDataArray* array)
+{
+  const auto memory = Memory(array);
+  return taken.SameValues(memory.first, memory.second, this->Threads);
+}
+
+//------------------------------------------------------------------------------
 bool vtkMERayInputTracker::Unchanged(
   const meray::ArrayFingerprint& taken, vtkDataArray* array, const char* what)
 {
@@ -174,6 +181,23 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
       (points == this->TopologyPointsArray && points->GetMTime() == this->TopologyPointsTime &&
         this->Unchanged(this->TopologyPointsContent, points, "point coordinates"))))
   {
+    return true;
+  }
+  // New arrays holding the same cells, as a reader gives for each time step of a simulation
+  // on one mesh: the topology stays (only its arrays change), so a time series costs no
+  // rebuild per step.
+  if (this->TopologyValid && !polyhedra && this->TopologyPoints == nPoints &&
+    this->TopologyPacked == packNeighbors && contents[0] && contents[1] && contents[2] &&
+    this->SameContent(this->TopologyContent[0], contents[0]) &&
+    this->SameContent(this->TopologyContent[1], contents[1]) &&
+    this->SameContent(this->TopologyContent[2], contents[2]) &&
+    this->Cells.ReadFrom(input, this->Mesh))
+  {
+    this->TopologyInput = input;
+    this->TopologyTime = cellTime;
+    std::copy(cellArrays, cellArrays + 3, this->TopologyArrays);
+    this->TopologyPointsArray = points;
+    this->TopologyPointsTime = points ? points->GetMTime() : 0;
     return true;
   }
   this->TopologyValid = false;

@@ -110,6 +110,8 @@ private:
   std::string NameInputCell(const std::string& message) const;
   void ReferencePoints(vtkDataArray* points);
   void ReferenceScalars(vtkDataArray* scalars, bool perCell);
+  // Whether `array` holds what another array held at `taken` (no warning: a new array may).
+  bool SameContent(const meray::ArrayFingerprint& taken, vtkDataArray* array);
   // Whether `array` holds what it held at `taken`; warns, naming `what`, when it does not.
   bool Unchanged(const meray::ArrayFingerprint& taken, vtkDataArray* array, const char* what);
   meray::ArrayFingerprint Take(vtkDataArray* array) const;

@@ -100,6 +100,7 @@ set(meray_python_tests
   test_render_oracle
   test_skipping
   test_statistics
+  test_time_series
   test_vector_walk
   test_window_display)
 # pyvista needs a newer VTK than Debian's 9.1: its test runs where it imports (pip's vtk).

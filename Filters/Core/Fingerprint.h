@@ -34,6 +34,12 @@ struct ArrayFingerprint
   {
     return { data, bytes, Fingerprint(data, bytes, threads) };
   }
+  /// Whether the `bytes` at `data`, anywhere, hold what this memory held (a new array with
+  /// the same values).
+  bool SameValues(const void* data, std::size_t bytes, int threads) const
+  {
+    return bytes == this->Bytes && Fingerprint(data, bytes, threads) == this->Sum;
+  }
   /// Whether `data` is the same memory, of the same size, holding what it held.
   bool Matches(const void* data, std::size_t bytes, int threads) const
   {
