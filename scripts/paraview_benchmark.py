@@ -18,7 +18,6 @@ gives a slow mapper fewer). They are only as good as the machine is idle.
 import argparse
 import json
 import os
-import platform
 import shlex
 import statistics
 import subprocess
@@ -28,9 +27,10 @@ from pathlib import Path
 
 import numpy as np
 
+from meray import benchtools
+from meray.render import read_png
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "Plugin" / "Testing" / "Python"))
-from test_paraview import read_png  # noqa: E402
 
 SCENE = ROOT / "Plugin" / "Testing" / "Python" / "paraview_scene.py"
 PARAVIEW_MAPPERS = ["Projected tetra", "Z sweep", "Bunyk ray cast", "Resample To Image"]
@@ -52,7 +52,7 @@ def pvbatch(out, mapper, ranks, args, extra=(), frames=None):
         raise SystemExit(f"pvbatch failed: {' '.join(command)}")
     record = json.loads(Path(f"{out}.json").read_text())
     record["pvbatch_wall_seconds"] = wall
-    return read_png(f"{out}.png"), record
+    return read_png(f"{out}.png")[..., :3].astype(np.float64), record
 
 
 def errors(image, reference):
@@ -111,8 +111,7 @@ def main():
                    + shlex.join([sys.executable, *sys.argv]),
         "scene": f"Wavelet -{args.extent}..{args.extent} tetrahedralised ({cells} tets), {args.size}^2, "
                  "oblique camera (azimuth 30, elevation 20), 2-point colour and opacity ramps",
-        "machine": f"{platform.node()}, {os.cpu_count()} cores, load average "
-                   f"{load_before[0]:.1f} before and {os.getloadavg()[0]:.1f} after the runs",
+        "machine": benchtools.machine_and_load(load_before),
         "load_average_before": load_before,
         "load_average_after": os.getloadavg(),
         "runs": runs,

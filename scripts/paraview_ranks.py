@@ -23,7 +23,6 @@ phases). --memory-limit stops the run when the pvbatch processes together hold m
 import argparse
 import json
 import os
-import platform
 import re
 import shlex
 import statistics
@@ -34,6 +33,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "Plugin" / "Testing" / "Python" / "paraview_scene.py"
+# The /proc and machine figures come from the meray package of the build whose plugin pvbatch
+# loads (MERAY_BUILD_DIR, as bin/meray); appended, so that a PYTHONPATH naming one still wins.
+_BUILD = Path(os.environ.get("MERAY_BUILD_DIR", "build"))
+sys.path.append(str((_BUILD if _BUILD.is_absolute() else ROOT / _BUILD)
+                    / "lib" / "python3" / "dist-packages"))
+from meray import benchtools  # noqa: E402
 
 # "NAME,  SECONDS seconds" with an optional " (inserted time)"; other lines are marks.
 TIMED = re.compile(r"^(?P<indent> *)(?P<name>.*?),\s+(?P<seconds>[-+0-9.eE]+) seconds")
@@ -106,28 +111,6 @@ def median_parts(frames):
     return {k: statistics.median(f[k] for f in frames) for k in keys}
 
 
-def process_tree_rss(root_pid):
-    """Resident KiB of a process and all its descendants (from /proc)."""
-    parents, rss = {}, {}
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            status = Path(f"/proc/{entry}/status").read_text()
-        except OSError:
-            continue
-        fields = dict(line.split(":", 1) for line in status.splitlines() if ":" in line)
-        parents[int(entry)] = int(fields.get("PPid", "0"))
-        rss[int(entry)] = int(fields.get("VmRSS", "0 kB").split()[0])
-    tree, frontier = {root_pid}, [root_pid]
-    while frontier:
-        pid = frontier.pop()
-        children = [c for c, p in parents.items() if p == pid and c not in tree]
-        tree.update(children)
-        frontier.extend(children)
-    return sum(rss.get(pid, 0) for pid in tree)
-
-
 def run_scene(args, ranks, out):
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
     command = [str(ROOT / "bin" / "meray"), "pvbatch", "--np", str(ranks), str(SCENE),
@@ -140,10 +123,10 @@ def run_scene(args, ranks, out):
                                text=True)
     peak = 0
     while process.poll() is None:
-        peak = max(peak, process_tree_rss(process.pid))
-        if peak > args.memory_limit * 2**20:
+        peak = max(peak, benchtools.tree_rss(process.pid))
+        if peak > args.memory_limit * benchtools.GIB:
             process.kill()
-            raise SystemExit(f"stopped: the pvbatch processes held {peak / 2**20:.1f} GiB "
+            raise SystemExit(f"stopped: the pvbatch processes held {peak / benchtools.GIB:.1f} GiB "
                              f"(--memory-limit {args.memory_limit})")
         time.sleep(1.0)
     stdout, stderr = process.communicate()
@@ -267,7 +250,7 @@ def main():
         runs.append({
             "ranks": ranks,
             "pvbatch_wall_seconds": wall,
-            "watched_peak_mib": peak / 1024,
+            "watched_peak_mib": peak / 2**20,
             "first_frame_seconds": record["first_frame_seconds"],
             "later_frame_seconds": record["later_frame_seconds"],
             "per_rank": summarise(record),
@@ -279,8 +262,7 @@ def main():
         "scene": f"Wavelet -{args.extent}..{args.extent} tetrahedralised ({cells:,} tets), "
                  f"{args.size}², ME-Ray with its defaults (EME, pre-integrated, all threads)",
         "size": args.size,
-        "machine": f"{platform.node()}, {os.cpu_count()} cores, load average "
-                   f"{load_before[0]:.1f} before and {os.getloadavg()[0]:.1f} after the runs",
+        "machine": benchtools.machine_and_load(load_before),
         "load_average_before": load_before,
         "load_average_after": os.getloadavg(),
         "runs": runs,

@@ -24,7 +24,8 @@ line is the command) and paraview_seams.png (the worst case: serial, 2 ranks and
 differences x 10 per mapper). The images stay in --work (default a folder in the system's
 temporary directory), which the figure is redrawn from. MERAY_BUILD_DIR (default build) is the
 build tree whose plugin pvbatch loads; PYTHONPATH and PYTHONHOME are not passed to pvbatch
-(they would load Debian's VTK 9.1 into ParaView). No meray Python package is needed here.
+(they would load Debian's VTK 9.1 into ParaView). This driver reads the screenshots and the
+machine's figures with that build tree's meray package (meray.render, meray.benchtools).
 """
 import argparse
 import datetime
@@ -42,6 +43,14 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+# The build tree pvbatch's plugin comes from also holds the meray package; appended, so that a
+# PYTHONPATH naming one still wins.
+_BUILD = Path(os.environ.get("MERAY_BUILD_DIR", "build"))
+sys.path.append(str((_BUILD if _BUILD.is_absolute() else ROOT / _BUILD)
+                    / "lib" / "python3" / "dist-packages"))
+from meray import benchtools  # noqa: E402
+from meray.render import read_png  # noqa: E402
+
 SCENE_SCRIPT = ROOT / "scripts" / "paraview_seams_scene.py"
 SCENES = ["worst", "limb", "hex", "comb"]
 MAPPERS = ["ME-Ray", "Projected tetra", "Z sweep", "Resample To Image", "Bunyk ray cast"]
@@ -131,11 +140,9 @@ def render_run(scene, ranks, mappers, size, work):
     return merged, sum(walls), (error if merged is None else None), walls
 
 
-def read_png(path):
+def read_rgb(path):
     """A screenshot as float bytes, (h, w, 3), rows top first."""
-    import matplotlib.image
-
-    return np.round(matplotlib.image.imread(str(path))[..., :3].astype(np.float64) * 255.0)
+    return read_png(path)[..., :3].astype(np.float64)
 
 
 # --------------------------------------------------------------------------------------------
@@ -270,17 +277,14 @@ def compare(image, serial, distance):
 # --------------------------------------------------------------------------------------------
 
 def machine():
+    # The keys this report has always had (nproc, not benchtools' cores): older JSON still reads.
     info = {"hostname": platform.node(), "kernel": platform.release(), "nproc": os.cpu_count()}
+    cpu = benchtools.cpu_info()
+    if "cpu_model" in cpu:
+        info["cpu_model"] = cpu["cpu_model"]
     try:
-        lines = Path("/proc/cpuinfo").read_text().splitlines()
-        models = [line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")]
-        if models:
-            info["cpu_model"] = models[0]
-        memory = [line for line in Path("/proc/meminfo").read_text().splitlines()
-                  if line.startswith("MemTotal")]
-        if memory:
-            info["memory_gib"] = round(int(memory[0].split()[1]) / 2**20, 1)
-    except OSError:
+        info["memory_gib"] = round(benchtools.meminfo()["MemTotal"] / benchtools.GIB, 1)
+    except (OSError, KeyError):
         pass
     return info
 
@@ -367,7 +371,7 @@ def analyse(entry, run, record):
         if "error" in m or "png" not in s:
             log(f"    {mapper}: {m.get('error', 'no serial image to compare with')}")
             continue
-        m["vs_serial"] = compare(read_png(m["png"]), read_png(s["png"]), distance)
+        m["vs_serial"] = compare(read_rgb(m["png"]), read_rgb(s["png"]), distance)
         f = m["vs_serial"]
         where = ""
         if "pixels_over_on_seams" in f:
@@ -606,7 +610,7 @@ def plot(doc, out_dir):
     fig, axes = plt.subplots(len(mappers), columns, figsize=(2.7 * columns, 2.8 * len(mappers)),
                              squeeze=False)
     for row, mapper in enumerate(mappers):
-        reference = read_png(serial["mappers"][mapper]["png"])
+        reference = read_rgb(serial["mappers"][mapper]["png"])
         panels = [(reference, f"{mapper}: serial", None)]
         for n in shown:
             run = entry["runs"][str(n)]
@@ -614,7 +618,7 @@ def plot(doc, out_dir):
             if "png" not in m or not Path(m["png"]).exists():
                 panels.append((None, f"{n} ranks: no image", None))
                 continue
-            image = read_png(m["png"])
+            image = read_rgb(m["png"])
             if n == first:
                 panels.append((image, f"{n} ranks", None))
             f = m.get("vs_serial", {})
@@ -702,7 +706,7 @@ def main(argv=None):
         "command": (f"MERAY_BUILD_DIR={shlex.quote(build)} " if build else "")
         + "/usr/bin/python3 scripts/paraview_seams.py" + "".join(" " + shlex.quote(a)
                                                               for a in argv),
-        "commit": git("rev-parse", "--short", "HEAD"),
+        "commit": benchtools.git_commit(str(ROOT)),
         "tracked_changes": [line[3:] for line in git("status", "--porcelain",
                                                      "-uno").splitlines()],
         "build": build_info(),

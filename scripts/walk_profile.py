@@ -572,19 +572,11 @@ def machine_limits(build_dir):
 
 
 def cpu_mhz():
-    with open("/proc/cpuinfo") as f:
-        for line in f:
-            if line.startswith("cpu MHz"):
-                return float(line.split(":")[1])
-    return None
+    """The clock /proc/cpuinfo gives, in MHz, or None."""
+    from meray import benchtools
 
-
-def cpu_model():
-    with open("/proc/cpuinfo") as f:
-        for line in f:
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    return ""
+    mhz = benchtools.cpu_info().get("cpu_mhz")
+    return float(mhz) if mhz else None
 
 
 def profile_mode(mode, n, args, env, control, work):
@@ -852,6 +844,10 @@ def main():
     control = build(args.build_dir)
     site = os.path.join(args.build_dir, "lib", "python3", "dist-packages")
     env = dict(os.environ, PYTHONPATH=site, OMP_NUM_THREADS="1")
+    # The machine and commit figures (cpu_mhz too): the profiled build's own meray package.
+    sys.path.insert(0, site)
+    from meray import benchtools
+
     valgrind_version = run(["valgrind", "--version"]).stdout.strip()
     results = []
     limits = machine_limits(args.build_dir)
@@ -863,9 +859,10 @@ def main():
     argv = [a for a in sys.argv[1:] if a]
     doc = {
         "command": " ".join(["/usr/bin/python3", "scripts/walk_profile.py"] + argv),
-        "commit": run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"]).stdout.strip(),
+        "commit": benchtools.git_commit(ROOT),
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-        "valgrind": valgrind_version, "cpu": cpu_model(), "mhz": cpu_mhz(),
+        "valgrind": valgrind_version, "cpu": benchtools.cpu_info().get("cpu_model", ""),
+        "mhz": cpu_mhz(),
         "size": args.size, "limits": limits, "modes": results,
         "seconds": time.perf_counter() - start,
     }

@@ -8,6 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 from conftest import tet_grid
+from meray.render import read_png
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 LAUNCHER = os.path.join(ROOT, "bin", "meray")
@@ -23,21 +24,6 @@ def run(*args, cwd=None, build=None, timeout=300):
     env["MERAY_DATA"] = DATA
     cmd = ["env", "-u", "DISPLAY", LAUNCHER, *args]
     return subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
-
-
-def read_png(path):
-    """(height, width, components) uint8 array, rows top first."""
-    from vtkmodules.util.numpy_support import vtk_to_numpy
-    from vtkmodules.vtkIOImage import vtkPNGReader
-
-    reader = vtkPNGReader()
-    assert reader.CanReadFile(str(path)), f"{path} is not a PNG"
-    reader.SetFileName(str(path))
-    reader.Update()
-    image = reader.GetOutput()
-    w, h, _ = image.GetDimensions()
-    pixels = vtk_to_numpy(image.GetPointData().GetScalars())
-    return pixels.reshape(h, w, -1)[::-1]
 
 
 def assert_clean_failure(result, status=None, *needles):

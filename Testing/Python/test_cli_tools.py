@@ -9,7 +9,8 @@ import sys
 import numpy as np
 import pytest
 
-from test_cli import DATA, ROOT, assert_clean_failure, read_png, run
+from meray.render import read_png
+from test_cli import DATA, ROOT, assert_clean_failure, run
 
 build = os.environ.get("MERAY_BUILD")
 if build:

@@ -1,13 +1,11 @@
-"""What the plugin's test files share: where the trees are, bin/meray run with ParaView's
-environment, and a PNG read back. Imported by test_paraview.py and test_launcher.py (this
-interpreter: Debian's VTK 9.1), never by the pvbatch scripts."""
+"""What the plugin's test files share: where the trees are and bin/meray run with ParaView's
+environment. Imported by test_paraview.py and test_launcher.py (this interpreter: Debian's VTK
+9.1, with the meray package of MERAY_BUILD, whose meray.render.read_png reads their
+screenshots), never by the pvbatch scripts."""
 
 import os
 import subprocess
 from pathlib import Path
-
-import vtk
-from vtkmodules.util.numpy_support import vtk_to_numpy
 
 SOURCE = Path(os.environ.get("MERAY_SOURCE_DIR", Path(__file__).resolve().parents[3]))
 BUILD = Path(os.environ.get("MERAY_BUILD", SOURCE / "build"))
@@ -22,13 +20,3 @@ def run_meray(args, env_vars=None, drop=("PYTHONPATH", "PYTHONHOME"), timeout=60
     env.update(env_vars or {})
     return subprocess.run([str(SOURCE / "bin" / "meray"), *map(str, args)], env=env,
                           capture_output=True, text=True, timeout=timeout)
-
-
-def read_png(path):
-    """A PNG's pixels, (height, width, components) uint8, rows top first."""
-    reader = vtk.vtkPNGReader()
-    reader.SetFileName(str(path))
-    reader.Update()
-    image = reader.GetOutput()
-    w, h, _ = image.GetDimensions()
-    return vtk_to_numpy(image.GetPointData().GetScalars()).reshape(h, w, -1)[::-1].copy()

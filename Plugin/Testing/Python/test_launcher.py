@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from plugin_support import BUILD, OUT, SOURCE, read_png, run_meray
+from meray.render import read_png
+from plugin_support import BUILD, OUT, SOURCE, run_meray
 
 SCENE = Path(__file__).resolve().parent / "paraview_scene.py"
 PLUGIN_DIR = BUILD / "paraview" / "lib" / "paraview-5.11" / "plugins" / "MERay"

@@ -19,8 +19,9 @@ import vtk
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import meray
+from meray.render import read_png as read_png_bytes
 
-from plugin_support import BUILD, OUT, SOURCE, read_png as read_png_bytes, run_meray
+from plugin_support import BUILD, OUT, SOURCE, run_meray
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(SOURCE / "Testing" / "Python"))

@@ -64,6 +64,30 @@ def rss_of(pid):
         return 0
 
 
+def tree_rss(root_pid):
+    """Resident bytes of a process and all its descendants (an MPI launcher's ranks); 0 once
+    it has gone."""
+    parents, rss = {}, {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/status") as f:
+                status = f.read()
+        except OSError:
+            continue
+        fields = dict(line.split(":", 1) for line in status.splitlines() if ":" in line)
+        parents[int(entry)] = int(fields.get("PPid", "0"))
+        rss[int(entry)] = int(fields.get("VmRSS", "0 kB").split()[0]) * 1024
+    tree, frontier = {root_pid}, [root_pid]
+    while frontier:
+        pid = frontier.pop()
+        children = [c for c, p in parents.items() if p == pid and c not in tree]
+        tree.update(children)
+        frontier.extend(children)
+    return sum(rss.get(pid, 0) for pid in tree)
+
+
 def reset_peak_rss():
     """Resets VmHWM to the current RSS (Linux >= 4.0); False when not possible."""
     try:
@@ -266,19 +290,34 @@ def build_description(build):
     return info
 
 
-def machine_description():
-    """CPU model, clock, cache, cores, memory, kernel and VTK version of this machine."""
-    info = {"hostname": platform.node(), "kernel": platform.release(), "cores": os.cpu_count()}
+def cpu_info():
+    """The first CPU's model name, clock (MHz) and cache size as /proc/cpuinfo gives them
+    (text): keys cpu_model, cpu_mhz, cache, each left out when not there."""
+    info = {}
     try:
         with open("/proc/cpuinfo") as f:
             lines = f.read().splitlines()
-        for key, field in (("model name", "cpu_model"), ("cpu MHz", "cpu_mhz"),
-                           ("cache size", "cache")):
-            found = [line.split(":", 1)[1].strip() for line in lines if line.startswith(key)]
-            if found:
-                info[field] = found[0]
     except OSError:
-        pass
+        return info
+    for key, field in (("model name", "cpu_model"), ("cpu MHz", "cpu_mhz"),
+                       ("cache size", "cache")):
+        found = [line.split(":", 1)[1].strip() for line in lines if line.startswith(key)]
+        if found:
+            info[field] = found[0]
+    return info
+
+
+def machine_and_load(load_before):
+    """One line for a report: host, cores and the load average before (``os.getloadavg()``
+    taken then) and now, after the runs."""
+    return (f"{platform.node()}, {os.cpu_count()} cores, load average "
+            f"{load_before[0]:.1f} before and {os.getloadavg()[0]:.1f} after the runs")
+
+
+def machine_description():
+    """CPU model, clock, cache, cores, memory, kernel and VTK version of this machine."""
+    info = {"hostname": platform.node(), "kernel": platform.release(), "cores": os.cpu_count()}
+    info.update(cpu_info())
     try:
         info["memory_gib"] = round(meminfo()["MemTotal"] / GIB, 1)
     except (OSError, KeyError):

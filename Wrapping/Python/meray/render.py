@@ -1,5 +1,5 @@
 """Convenience layer over vtkMERayVolumeMapper: transfer functions, window-less rendering to
-NumPy, PNG output, and errors raised as Python exceptions."""
+NumPy, PNG output (and a PNG read back), and errors raised as Python exceptions."""
 
 import math
 
@@ -7,7 +7,7 @@ import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkCommand, vtkFloatArray
 from vtkmodules.vtkCommonDataModel import vtkImageData, vtkPiecewiseFunction
-from vtkmodules.vtkIOImage import vtkPNGWriter
+from vtkmodules.vtkIOImage import vtkPNGReader, vtkPNGWriter
 from vtkmodules.vtkRenderingCore import (
     vtkCamera,
     vtkColorTransferFunction,
@@ -188,6 +188,21 @@ def write_png(path, rgb):
     writer.Write()
     if writer.GetErrorCode():
         raise OSError(f"could not write {path}")
+
+
+def read_png(path):
+    """A PNG's pixels (this module's, ParaView's screenshots, anyone's): (height, width,
+    components) uint8, rows top first like write_png() takes them. OSError for a file that is no
+    PNG."""
+    reader = vtkPNGReader()
+    if not reader.CanReadFile(str(path)):
+        raise OSError(f"{path} is not a PNG")
+    reader.SetFileName(str(path))
+    reader.Update()
+    image = reader.GetOutput()
+    w, h, _ = image.GetDimensions()
+    pixels = vtk_to_numpy(image.GetPointData().GetScalars())
+    return pixels.reshape(h, w, -1)[::-1].copy()
 
 
 def write_ppm(path, rgb):
