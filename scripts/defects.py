@@ -33,7 +33,6 @@ import argparse
 import json
 import math
 import os
-import struct
 import subprocess
 import sys
 import tempfile
@@ -128,6 +127,8 @@ FLOAT_RENDERERS = ["float-ME", "float-EME"]
 # --------------------------------------------------------------------------------------------
 def import_meray(build):
     sys.path.insert(0, os.path.join(build, "lib", "python3", "dist-packages"))
+    # The oracle's scene and result formats, shared with the tests (never the tests themselves).
+    sys.path.insert(0, os.path.join(ROOT, "Testing", "Support"))
     import meray
 
     return meray
@@ -186,15 +187,6 @@ def load_mesh(meray, spec):
     if kind == "chamber-hex":
         return meray.data.combustion_chamber(tetrahedra=False)
     raise ValueError(kind)
-
-
-def is_tetrahedral(grid):
-    import numpy as np
-    from meray.vtkcompat import cell_types_array
-    from vtkmodules.util.numpy_support import vtk_to_numpy
-    from vtkmodules.vtkCommonDataModel import VTK_TETRA
-
-    return bool(np.all(vtk_to_numpy(cell_types_array(grid)) == VTK_TETRA))
 
 
 def make_camera(kind, bounds):
@@ -356,45 +348,13 @@ def worker(meray, spec):
 # Driver
 # --------------------------------------------------------------------------------------------
 def write_scene(path, grid, camera, size):
-    import numpy as np
-    from vtkmodules.util.numpy_support import vtk_to_numpy
-
+    """The oracle's scene file for ``grid`` seen by ``camera`` at size^2 rays through pixel
+    corners (RayOffset 0, as VTK's Bunyk casts them)."""
     import meray
+    import oracle_scenes
 
-    view = meray.grid_ray_view(grid, camera, size, size, ray_offset=0.0)
-    kind, x0, dx, y0, dy, m = (1 if view.perspective else 0, view.x0, view.dx, view.y0,
-                               view.dy, view.matrix)
-    pts = vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64) - np.asarray(view.origin)
-    conn = vtk_to_numpy(grid.GetCells().GetConnectivityArray()).astype(np.int64)
-    # Version 1: tetrahedra; version 2: any linear cells (offsets and VTK cell types follow).
-    tets = is_tetrahedral(grid)
-    with open(path, "wb") as f:
-        f.write(b"MRSC")
-        f.write(struct.pack("<iiii", 1 if tets else 2, kind, size, size))
-        f.write(struct.pack("<5d", x0, dx, y0, dy, 0.0))
-        f.write(struct.pack("<16d", *m))
-        f.write(struct.pack("<qq", len(pts), len(conn) // 4 if tets else grid.GetNumberOfCells()))
-        f.write(pts.astype("<f8").tobytes())
-        if not tets:
-            f.write(struct.pack("<q", len(conn)))
-        f.write(conn.astype("<i8").tobytes())
-        if not tets:
-            offsets = vtk_to_numpy(grid.GetCells().GetOffsetsArray()).astype(np.int64)
-            f.write(offsets.astype("<i8").tobytes())
-            from meray.vtkcompat import cell_types_array
-
-            f.write(vtk_to_numpy(cell_types_array(grid)).astype(np.uint8).tobytes())
-
-
-def read_oracle(path):
-    import numpy as np
-
-    with open(path, "rb") as f:
-        data = f.read()
-    assert data[:4] == b"MROR"
-    _, w, h, unbalanced = struct.unpack("<iiiq", data[4:24])
-    exact = np.frombuffer(data[24:], dtype="<f8").reshape(h, w, 3)
-    return exact, unbalanced
+    oracle_scenes.write_scene(path, grid, meray.grid_ray_view(grid, camera, size, size,
+                                                              ray_offset=0.0))
 
 
 def neighbourhood(a, fn):
@@ -449,6 +409,7 @@ def run(args):
     float_build = os.path.abspath(args.float_build)
     have_float = os.path.isdir(os.path.join(float_build, "lib", "python3", "dist-packages", "meray"))
     meray = import_meray(build)
+    import oracle_scenes
     from meray import benchtools
 
     oracle = os.path.join(build, "bin", "TestDefectOracle")
@@ -507,7 +468,7 @@ def run(args):
             write_scene(scene_path, grid, camera, size)
             t = time.perf_counter()
             subprocess.run([oracle, "--scene", scene_path, "--out", out_path, "--threads", "2"], check=True, stdout=subprocess.DEVNULL)
-            exact, unbalanced = read_oracle(out_path)
+            exact, unbalanced = oracle_scenes.read_result(out_path)
             exact = exact.copy()  # writable
             # Rays within one pixel of an unbalanced one pass by the fold where the mesh overlaps
             # itself: there the boundary's inside length and the sum of the cells' chords differ
@@ -528,7 +489,7 @@ def run(args):
             per["oracle_unbalanced"] = int(unbalanced)
             per["oracle_near_unbalanced"] = int(near.sum())
             for r in renderers:
-                if r.startswith("vtk") and not is_tetrahedral(grid):
+                if r.startswith("vtk") and not oracle_scenes.is_tetrahedral(grid):
                     per[r] = {"skipped": "tetrahedra only"}
                     continue
                 if r == "vtk-zsweep" and (

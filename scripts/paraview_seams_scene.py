@@ -43,8 +43,9 @@ from paraview.simple import (
     _DisableFirstRenderCameraReset,
 )
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "Plugin",
-                                "Testing", "Python"))
+# The view and ramps Plugin/Testing/Python/seam_scene.py sets up too.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "Testing",
+                                "Support"))
 from pvscene import comparison_view, fixed_ramps  # noqa: E402
 
 DATA = os.environ.get("MERAY_DATA") or os.path.join(

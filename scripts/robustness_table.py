@@ -3,11 +3,11 @@
 meray ME and EME, VTK's Bunyk ray caster and VTK's ZSweep: docs/robustness_table.{md,json}
 (robustness.md quotes the table).
 
-The scenes are test_render_oracle's own (``SCENES`` in Testing/Python/test_render_oracle.py:
-the literal cases of issue 14 and the seeded random scenes), at their sizes there (16^2 to
-128^2), each with a homogeneous medium (constant attenuation sigma, white), so that a pixel's
-exact opacity is 1 - exp(-sigma L) for the exact inside length L of its ray from the CGAL
-oracle (Testing/Python/oracle_scenes.py).
+The scenes are test_render_oracle's own (``SCENES`` in Testing/Support/render_oracle_scenes.py,
+which the test and this script share: the literal cases of issue 14 and the seeded random
+scenes), at their sizes there (16^2 to 128^2), each with a homogeneous medium (constant
+attenuation sigma, white), so that a pixel's exact opacity is 1 - exp(-sigma L) for the exact
+inside length L of its ray from the CGAL oracle (Testing/Support/oracle_scenes.py).
 
 * meray (ME, EME): RenderToImage with path lengths (``meray.render_array``), RayOffset as in the
   test; per pixel ``oracle_scenes.judge``: *defective* = missing + wrong + spurious path
@@ -20,10 +20,10 @@ oracle (Testing/Python/oracle_scenes.py).
   corners), the camera's clipping range reset to the mesh, each render in its own worker
   process (killed after --timeout seconds: ZSweep with the eye inside the mesh does not
   finish). The exact window image is the oracle's opacity through the display step
-  (conftest.display_resample; for rays in boundary face planes, the range between the
+  (vtk_windows.display_resample; for rays in boundary face planes, the range between the
   oracle's smallest and largest answers). *defective* = pixels off the exact image by more
   than 3/255; *missing* = those of them that are black (the exact image above 3/255)
-  (test_render_oracle's VTK_TOLERANCE: VTK truncates to bytes, works in float32 and maps
+  (render_oracle_scenes.VTK_TOLERANCE, test_render_oracle's too: VTK truncates to bytes, works in float32 and maps
   pixels a little differently). VTK counts no lost rays.
 
 Usage (VTK's Python; without a DISPLAY it re-runs itself under ``xvfb-run -a``):
@@ -43,7 +43,8 @@ import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TESTS = os.path.join(ROOT, "Testing", "Python")
+# What this script shares with the tests (scenes, oracle, windows); never the tests themselves.
+SUPPORT = os.path.join(ROOT, "Testing", "Support")
 COMMAND = "/usr/bin/python3 scripts/robustness_table.py"
 RENDERERS = ["meray-ME", "meray-EME", "vtk-bunyk", "vtk-zsweep"]
 LABELS = {"meray-ME": "meray ME", "meray-EME": "meray EME", "vtk-bunyk": "VTK Bunyk",
@@ -60,14 +61,13 @@ FAMILIES = [
     ("8, 9 and 20 overlapping copies of a cube", r"copies-"),
     ("fuzzer: seeded random meshes and views", r"random-"),
 ]
-VTK_TOLERANCE = 3.0 / 255.0
 
 
 def setup_paths():
     build = os.environ.setdefault("MERAY_BUILD", os.path.join(ROOT, "build"))
     os.environ.setdefault("MERAY_DATA", os.path.join(ROOT, "Data"))
     sys.path.insert(0, os.path.join(build, "lib", "python3", "dist-packages"))
-    sys.path.insert(0, TESTS)
+    sys.path.insert(0, SUPPORT)
 
 
 def family_of(name):
@@ -77,9 +77,9 @@ def family_of(name):
     raise ValueError(f"scene {name} belongs to no family")
 
 
-def scene_geometry(tro, name):
+def scene_geometry(scenes, name):
     """(grid, camera, width, height, RayOffset, what) of a test_render_oracle scene."""
-    mesh, cam, w, h, offset = tro.SCENES[name]
+    mesh, cam, w, h, offset = scenes.SCENES[name]
     if cam is None:
         grid, camera, what = mesh()
     else:
@@ -93,8 +93,8 @@ def scene_geometry(tro, name):
 
 def worker(name, renderer, sigma, out):
     import numpy as np
-    import conftest
-    import test_render_oracle as tro
+    import render_oracle_scenes as scenes
+    import vtk_windows
     from vtkmodules.vtkRenderingVolume import (
         vtkUnstructuredGridHomogeneousRayIntegrator,
         vtkUnstructuredGridLinearRayIntegrator,
@@ -102,7 +102,7 @@ def worker(name, renderer, sigma, out):
         vtkUnstructuredGridVolumeZSweepMapper,
     )
 
-    grid, camera, w, h, _, _ = scene_geometry(tro, name)
+    grid, camera, w, h, _, _ = scene_geometry(scenes, name)
     if renderer == "vtk-bunyk":
         mapper = vtkUnstructuredGridVolumeRayCastMapper()
         mapper.AutoAdjustSampleDistancesOff()
@@ -114,8 +114,8 @@ def worker(name, renderer, sigma, out):
         mapper.SetImageSampleDistance(1.0)
         mapper.SetRayIntegrator(vtkUnstructuredGridHomogeneousRayIntegrator())
     mapper.SetInputData(grid)
-    win = conftest.Window(w, h)
-    win.add_volume(mapper, tro.homogeneous_property(grid, sigma))
+    win = vtk_windows.Window(w, h)
+    win.add_volume(mapper, scenes.homogeneous_property(grid, sigma))
     win.renderer.SetActiveCamera(camera)
     win.renderer.ResetCameraClippingRange(grid.GetBounds())
     win.window.Render()
@@ -127,59 +127,58 @@ def worker(name, renderer, sigma, out):
 # Judging
 # --------------------------------------------------------------------------------------------
 
-def judge_meray(tro, oracle_scenes, grid, camera, w, h, offset, sigma, exact, mode):
+def judge_meray(scenes, oracle_scenes, grid, camera, w, h, offset, sigma, exact, mode):
     import meray
 
     diag = oracle_scenes.diagonal(grid.GetBounds())
-    m = tro.make_mapper(grid, mode, offset)
-    volume = meray.make_volume(m, tro.homogeneous_property(grid, sigma))
+    m = scenes.make_mapper(grid, mode, offset)
+    volume = meray.make_volume(m, scenes.homogeneous_property(grid, sigma))
     _, length = meray.render_array(m, volume, camera, w, h, path_length=True)
-    j = oracle_scenes.judge(exact, length, tro.TOLERANCE * diag)
+    j = oracle_scenes.judge(exact, length, scenes.TOLERANCE * diag)
     return {"covered": j.covered, "lost": int(m.GetLastLostRayCount()),
             "missing": int(m.GetLastMissingRayCount()), "oracle_missing": j.missing,
             "wrong": j.wrong, "spurious": j.spurious,
             "defective": j.missing + j.wrong + j.spurious}
 
 
-def judge_vtk(conftest, oracle_scenes, tro, image, exact, sigma):
+def judge_vtk(vtk_windows, oracle_scenes, scenes, image, exact, sigma):
     import numpy as np
 
-    models = [conftest.display_resample(np.repeat(
+    models = [vtk_windows.display_resample(np.repeat(
         oracle_scenes.homogeneous_alpha(np.nan_to_num(exact[..., k]), sigma)[..., None], 4,
         axis=-1)) for k in (1, 2)]
     lo, hi = np.minimum(models[0], models[1]), np.maximum(models[0], models[1])
     rgb_lo, rgb_hi, rgb = lo[..., :3], hi[..., :3], image[..., :3]
     deviation = np.maximum((rgb_lo - rgb).max(axis=-1), (rgb - rgb_hi).max(axis=-1))
-    covered = rgb_lo.max(axis=-1) > VTK_TOLERANCE
+    covered = rgb_lo.max(axis=-1) > scenes.VTK_TOLERANCE
     missing = covered & (rgb.max(axis=-1) == 0.0)
     return {"covered": int(covered.sum()), "missing": int(missing.sum()),
-            "defective": int((deviation > VTK_TOLERANCE).sum())}
+            "defective": int((deviation > scenes.VTK_TOLERANCE).sum())}
 
 
 def run(args):
     import numpy as np
     import oracle_scenes
-    import test_render_oracle as tro
+    import render_oracle_scenes as scenes
+    import vtk_windows
+    from meray import benchtools
 
-    names = [n for n in tro.SCENES if re.fullmatch(args.scenes, n)]
+    names = [n for n in scenes.SCENES if re.fullmatch(args.scenes, n)]
     doc = {"command": COMMAND, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-           "commit": subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
-                                    capture_output=True, text=True).stdout.strip(),
+           "commit": benchtools.git_commit(ROOT),
            "timeout_seconds": args.timeout, "scenes": []}
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="meray-robustness-") as work:
         for k, name in enumerate(names):
-            grid, camera, w, h, offset, sigma, exact, unbalanced, what = tro.scene(name)
+            grid, camera, w, h, offset, sigma, exact, unbalanced, what = scenes.scene(name)
             entry = {"name": name, "what": what, "family": family_of(name), "width": w,
                      "height": h, "pixels": w * h, "unbalanced": unbalanced, "results": {}}
             for mode in ("ME", "EME"):
                 entry["results"][f"meray-{mode}"] = judge_meray(
-                    tro, oracle_scenes, grid, camera, w, h, offset, sigma, exact, mode)
+                    scenes, oracle_scenes, grid, camera, w, h, offset, sigma, exact, mode)
             exact0 = exact
             if offset != 0.0:
                 exact0, _ = oracle_scenes.exact_lengths(grid, camera, w, h, 0.0, work)
-            import conftest
-
             for renderer in ("vtk-bunyk", "vtk-zsweep"):
                 out = os.path.join(work, f"{name}-{renderer}.npy")
                 cmd = [sys.executable, os.path.abspath(__file__), "--worker", name, renderer,
@@ -195,7 +194,7 @@ def run(args):
                 if failed:
                     entry["results"][renderer] = {"error": reason}
                 else:
-                    entry["results"][renderer] = judge_vtk(conftest, oracle_scenes, tro,
+                    entry["results"][renderer] = judge_vtk(vtk_windows, oracle_scenes, scenes,
                                                            np.load(out), exact0, sigma)
                 entry["results"][renderer]["seconds"] = round(time.perf_counter() - t, 2)
             doc["scenes"].append(entry)
@@ -246,7 +245,7 @@ def write_markdown(path, doc):
         "```",
         "",
         f"Measured at commit **{doc['commit']}** ({doc['date']}). The scenes are "
-        "`test_render_oracle`'s (`SCENES` in `Testing/Python/test_render_oracle.py`), at its "
+        "`test_render_oracle`'s (`SCENES` in `Testing/Support/render_oracle_scenes.py`), at its "
         "sizes (16² to 128²), with a homogeneous medium; the script's docstring defines every "
         "count. Cells: **lost / missing / defective** pixels summed over the family's scenes.",
         "",

@@ -10,6 +10,8 @@ The grids come from a reader on rank 0 (the same cells on every run); ParaView r
 them over the ranks for volume rendering. The array is the point array "s".
 """
 import argparse
+import os
+import sys
 
 from paraview.simple import (
     ColorBy,
@@ -21,7 +23,10 @@ from paraview.simple import (
     XMLUnstructuredGridReader,
 )
 
-from pvscene import comparison_view, fixed_ramps
+# The view and ramps scripts/paraview_seams_scene.py sets up too.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, os.pardir,
+                                os.pardir, "Testing", "Support"))
+from pvscene import comparison_view, fixed_ramps  # noqa: E402
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--out", required=True)

@@ -25,6 +25,8 @@ from plugin_support import BUILD, OUT, SOURCE, run_meray
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(SOURCE / "Testing" / "Python"))
+# What the VTK module's tests import besides each other (test_quadratic_cells: the oracle).
+sys.path.insert(0, str(SOURCE / "Testing" / "Support"))
 import meshes  # noqa: E402  (the VTK module's test meshes)
 import xscreen  # noqa: E402  (the VTK module's screen reader)
 SCENE = HERE / "paraview_scene.py"

@@ -14,6 +14,10 @@ perturbation 0, and the smallest and largest over all its perturbations (they di
 for rays within boundary face planes, where several answers are correct); NaN where the
 boundary crossings do not balance (no exact length). Self-contained on purpose: it depends
 on the tool and on VTK, not on the benchmark scripts.
+
+Why in Testing/Support: the tests judge meray by it, and scripts/robustness_table.py and
+scripts/defects.py judge meray and VTK by it for docs/; one copy of the scene format and of the
+judgement means a report and a test can never disagree about what a defective pixel is.
 """
 
 import math
@@ -52,7 +56,8 @@ def view_of(grid, camera, width, height, ray_offset, volume=None):
     return meray.grid_ray_view(grid, camera, width, height, ray_offset, volume)
 
 
-def _is_tetrahedral(grid):
+def is_tetrahedral(grid):
+    """Whether every cell of ``grid`` is a tetrahedron (the scene format's version 1)."""
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.vtkCommonDataModel import VTK_TETRA
 
@@ -69,7 +74,7 @@ def write_scene(path, grid, view):
         np.asarray(view.origin, dtype=np.float64)
     cells = grid.GetCells()
     conn = vtk_to_numpy(cells.GetConnectivityArray()).astype(np.int64)
-    tets = _is_tetrahedral(grid)
+    tets = is_tetrahedral(grid)
     with open(path, "wb") as f:
         f.write(b"MRSC")
         f.write(struct.pack("<iiii", 1 if tets else 2, 1 if view.perspective else 0,

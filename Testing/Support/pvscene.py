@@ -1,8 +1,12 @@
-"""What the pvbatch scenes that compare images set up alike (seam_scene.py,
+"""What the pvbatch scenes that compare images set up alike (Plugin/Testing/Python/seam_scene.py,
 scripts/paraview_seams_scene.py): a view with nothing that differs between serial and parallel
 renders, and the fixed transfer functions the VTK-module references build too. Imported inside
-pvbatch, which puts a script's folder on sys.path (the GUI does not: paraview_scene.py, which
-also runs there, keeps its own copy of the ramps).
+pvbatch only (ParaView's own VTK: never next to the meray package), by scenes that put this
+folder on sys.path (the GUI runs paraview_scene.py without it, so that one keeps its own copy of
+the ramps).
+
+Why in Testing/Support: a plugin test's scene and a study's scene must agree on the view and
+the ramps, or the study measures something the test does not hold; neither may import the other.
 """
 from paraview.simple import CreateRenderView, GetColorTransferFunction, GetOpacityTransferFunction
 
