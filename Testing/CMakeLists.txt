@@ -34,7 +34,9 @@ endfunction ()
 
 # Core-only: no VTK, no X server.
 set(meray_cxx_tests
+  TestCellImages
   TestCells
+  TestCellShapes
   TestHugePages
   TestDefectOracle
   TestIntegrator
