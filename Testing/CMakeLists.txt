@@ -48,6 +48,7 @@ set(meray_cxx_tests
   TestRenderer
   TestRobustness
   TestRobustnessCells
+  TestRobustnessRegressions
   TestSkipping
   TestThinCells
   TestTopology
