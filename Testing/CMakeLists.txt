@@ -93,6 +93,9 @@ set(meray_python_tests
   test_integrators
   test_lagrange_cells
   test_mapper
+  test_mapper_frames
+  test_mapper_input
+  test_mapper_zbuffer
   test_mode_benchmark
   test_scale
   test_off_io

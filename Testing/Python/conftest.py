@@ -4,8 +4,8 @@
   build's site directory (``$MERAY_BUILD/lib/python3/dist-packages``, or ``build/`` next to
   the sources) is put on ``sys.path``; so is ``Testing/Support`` (the modules the tests share
   with ``scripts/``: the oracle, its scenes, VTK windows).
-* Dataset fixtures (scope=module): the combustion chamber, the limb, a 20^3 analytic grid,
-  the 3-hexahedra ``Data/ugrid.vtk``.
+* Dataset fixtures (scope=module): the combustion chamber, the limb, a 20^3 and a 4^3 analytic
+  grid, the 3-hexahedra ``Data/ugrid.vtk``.
 * ``tools``: helpers to build transfer functions, render in an off-screen render window and
   grab it, and compare images. Measured figures are collected with ``figures`` and printed in
   the terminal summary (and written to ``meray_figures.txt`` next to the build's test output).
@@ -110,6 +110,13 @@ def rt20():
     """vtkRTAnalyticSource on a 20^3-cell grid, 40,000 tetrahedra, point scalars RTData."""
     _require_meray()
     return meray.data.rt_analytic(20)
+
+
+@pytest.fixture(scope="module")
+def small_grid():
+    """A valid 320-tet analytic grid (4^3 cells) used as the base of the bad inputs."""
+    _require_meray()
+    return meray.data.rt_analytic(4)
 
 
 @pytest.fixture(scope="module")
