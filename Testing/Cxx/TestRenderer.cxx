@@ -145,7 +145,7 @@ void test03_depth_limit()
 // ME in a tetrahedral mesh: cell records (point ids and neighbours, 32 B a cell) made once and
 // point records (view point and scalar, 32 B a point) made for each view, no face records, so
 // a new view has no face record to update; the image equals a fresh renderer's.
-// (ME's face records are tested on other cells: TestCells test16.)
+// (ME's face records are tested on other cells: TestCellImages test16.)
 void test04_tetra_cell_records()
 {
   Scene scene(5, true, 1.0);

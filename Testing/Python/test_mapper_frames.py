@@ -95,7 +95,7 @@ def test08_state_reuse_between_frames(combustion, tools, figures, mode, path):
             f"{m.GetFaceCacheBytes()}")
     if mode == "ME":
         # Tetrahedra: ME's cell and point records (32 B a cell, 32 B a point), no face
-        # records; those of other cells and their update by a new view: TestCells test16.
+        # records; those of other cells and their update by a new view: TestCellImages test16.
         n = combustion.GetNumberOfCells() + combustion.GetNumberOfPoints()
         assert first[1] == moved[1] == tf[1] == 0, f"ME keeps no face records for tetrahedra: {first[1]}"
         assert m.GetFaceCacheBytes() == 32 * n, (

@@ -258,7 +258,7 @@ def test07_screen_with_opaque_geometry(box, tools, figures):
     """A black plane cutting the box (IntermixIntersectingGeometry on): on the screen the rays
     stop at the plane where it is in front (less volume there than without it), the plane hides
     nothing of the volume in front of it, and the screen equals the window's read-back, which
-    test_mapper's test11 checks against the analytic path lengths."""
+    test_mapper_zbuffer's test11 checks against the analytic path lengths."""
     prop = tools.constant_property((0.0, 2.0), SIGMA)
     cam = oblique_camera(tools, box)
     screen, readback, free = screen_and_float(tools, box, prop, cam, (0.0, 0.0, 0.0),
