@@ -19,7 +19,7 @@ import vtk
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import meray
-from meray.render import read_png as read_png_bytes
+from meray.render import read_png as read_png_bytes, write_png
 
 from plugin_support import BUILD, OUT, SOURCE, run_meray
 
@@ -517,15 +517,8 @@ def gui_reference(gui, camera, size=None):
 
 
 def save_png(rgb, path):
-    image = vtk.vtkImageData()
-    h, w, _ = rgb.shape
-    image.SetDimensions(w, h, 1)
-    from vtkmodules.util.numpy_support import numpy_to_vtk
-    image.GetPointData().SetScalars(numpy_to_vtk(np.ascontiguousarray(rgb[::-1]).reshape(-1, 3), deep=True))
-    writer = vtk.vtkPNGWriter()
-    writer.SetFileName(str(path))
-    writer.SetInputData(image)
-    writer.Write()
+    """Bytes, (h, w, 3) rows top first: write_png takes them in [0, 1]."""
+    write_png(path, np.asarray(rgb, dtype=np.uint8) / 255.0)
 
 
 def test07_gui_view_shows_me_ray(gui, figures):
