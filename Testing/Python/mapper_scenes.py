@@ -3,8 +3,8 @@ a window-less render, the meshes and views they share.
 
 Why a module of its own: test_mapper, test_mapper_input, test_mapper_frames and
 test_mapper_zbuffer each answer one question about the mapper, and their figures compare only
-while they build mappers and scenes the same way; a test file importing another would collect
-nothing of it but couple the two.
+while they build mappers and scenes the same way; a test file importing another would tie
+the two together, so that renaming or splitting one breaks the other.
 """
 
 import numpy as np
