@@ -34,7 +34,9 @@ endfunction ()
 
 # Core-only: no VTK, no X server.
 set(meray_cxx_tests
+  TestCellImages
   TestCells
+  TestCellShapes
   TestHugePages
   TestDefectOracle
   TestIntegrator
@@ -46,6 +48,7 @@ set(meray_cxx_tests
   TestRenderer
   TestRobustness
   TestRobustnessCells
+  TestRobustnessRegressions
   TestSkipping
   TestThinCells
   TestTopology
@@ -90,6 +93,9 @@ set(meray_python_tests
   test_integrators
   test_lagrange_cells
   test_mapper
+  test_mapper_frames
+  test_mapper_input
+  test_mapper_zbuffer
   test_mode_benchmark
   test_scale
   test_off_io
