@@ -148,7 +148,7 @@ FaceState ComputeFaceRecord(const Context& ctx, const std::int64_t ids[3], FaceR
     // The projected coordinates carry a rounding each (eps |x|), which the differences above
     // do not show: a face whose plane passes through the eye projects onto a line, its edge
     // vectors' cross components are rounding noise, and the test above may pass on noise alone
-    // (TestRobustness test15: ME 1.91 instead of 1.26 for a ray through such a face). The
+    // (TestRobustnessRegressions test15: ME 1.91 instead of 1.26 for a ray through such a face). The
     // slopes' relative error is about eps times `noise` over |det|, and 1/t = z_anchor + G . d
     // inherits it on its variation across the face, at most z_max - z_min against 1/t >= z_min:
     // the record is used while that keeps depths within ~1e-10 (relative).

@@ -56,7 +56,7 @@ bool MakeFrontFace(
     // once through its other face covering that point, into what lies behind (or out again).
     // Every ray crossing the face enters it; the walk then leaves it at the same depth
     // (spurious walks of rays leaving the mesh there add no length). Skipping it instead hid
-    // the mesh behind a flat boundary layer (TestRobustness test12, and the fuzzer's flat
+    // the mesh behind a flat boundary layer (TestRobustnessRegressions test12, and the fuzzer's flat
     // boundary layers).
     if (projected == 0)
     {
