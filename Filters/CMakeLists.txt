@@ -59,6 +59,7 @@ set(meray_core_headers
   Core/TileRendering.h
   Core/TransferFunction.h
   Core/Transmittance.h
+  Core/UninitializedVector.h
   Core/UnstructuredMesh.h
   Core/VectorWalk.h
   Core/View.h

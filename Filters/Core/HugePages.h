@@ -2,6 +2,8 @@
 #define meray_HugePages_h
 
 #include <cstddef>
+#include <type_traits>
+#include <utility>
 #include <cstdint>
 #include <new>
 #include <vector>
@@ -66,6 +68,20 @@ struct HugePageAllocator
     }
 #endif
     return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(alignof(T))));
+  }
+
+  // Elements are default-initialised, so that sizing an array writes nothing: its first
+  // writer (a parallel loop every use of these arrays has) touches its pages, on every thread,
+  // instead of a serial zero-fill that also waits for the kernel's huge pages one by one.
+  template <typename U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible<U>::value)
+  {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args)
+  {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
   }
 
   void deallocate(T* p, std::size_t n)

@@ -130,10 +130,10 @@ int UnstructuredMesh::FindSharedFace(std::int64_t cell, std::int64_t neighbor) c
 
 bool UnstructuredMesh::Abort()
 {
-  std::vector<std::int32_t>().swap(this->Neighbors);
+  decltype(this->Neighbors)().swap(this->Neighbors);
   this->BoundaryFaces.Clear();
-  std::vector<std::int64_t>().swap(this->UseSetOffsets);
-  std::vector<std::int32_t>().swap(this->UseSetCells);
+  decltype(this->UseSetOffsets)().swap(this->UseSetOffsets);
+  decltype(this->UseSetCells)().swap(this->UseSetCells);
   this->ErrorMessage = "the topology build was aborted by its progress callback";
   return false;
 }
@@ -204,8 +204,8 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   this->FindBoundaryFaces(threads);
   if (!keepUseSets)
   {
-    std::vector<std::int64_t>().swap(this->UseSetOffsets);
-    std::vector<std::int32_t>().swap(this->UseSetCells);
+    decltype(this->UseSetOffsets)().swap(this->UseSetOffsets);
+    decltype(this->UseSetCells)().swap(this->UseSetCells);
   }
   // While packing, both tables are held.
   const std::size_t unpacked = this->Neighbors.capacity() * sizeof(std::int32_t);
@@ -369,7 +369,11 @@ void UnstructuredMesh::BuildUseSets(int threads)
       }
     }
   };
-  this->UseSetOffsets.assign(nPoints + 1, 0);
+  this->UseSetOffsets.resize(nPoints + 1);
+  this->UseSetOffsets[0] = 0;
+  ParallelForBlocks(nPoints, threads,
+    [&](std::int64_t p0, std::int64_t p1, int)
+    { std::fill(this->UseSetOffsets.begin() + p0 + 1, this->UseSetOffsets.begin() + p1 + 1, 0); });
   ParallelForBlocks(nPoints, threads,
     [&](std::int64_t p0, std::int64_t p1, int)
     {
@@ -403,7 +407,11 @@ bool UnstructuredMesh::FindNeighbors(int threads, std::vector<std::int64_t>& non
   // means a non-manifold face.
   const std::int64_t nCells = this->NumberOfCells;
   const std::int64_t nPoints = this->NumberOfPoints;
-  this->Neighbors.assign(this->Uniform ? this->UniformFaces * nCells : this->Offsets[nCells], -1);
+  const std::int64_t slots = this->Uniform ? this->UniformFaces * nCells : this->Offsets[nCells];
+  this->Neighbors.resize(slots);
+  ParallelForBlocks(slots, threads,
+    [&](std::int64_t begin, std::int64_t end, int)
+    { std::fill(this->Neighbors.begin() + begin, this->Neighbors.begin() + end, -1); });
   // The search is most of the build (0.25 to 0.9): thread 0, on the caller's thread, reports
   // its share of its block (blocks are equal); every thread polls `stop` as often.
   std::atomic<bool> stop(false);
@@ -705,7 +713,9 @@ void UnstructuredMesh::PackNeighbors(int threads)
     width == 4 ? std::numeric_limits<std::int32_t>::min() : -(std::int32_t(1) << (8 * width - 1));
   const std::int64_t limit = -static_cast<std::int64_t>(this->PackedEscape);
   // 3 padding bytes: the last value is read with a 4-byte load too.
-  this->Packed.assign(static_cast<std::size_t>(width * slots + 3), 0);
+  this->Packed = decltype(this->Packed)(); // resize keeps no old values, so none are copied
+  this->Packed.resize(static_cast<std::size_t>(width * slots + 3));
+  std::fill(this->Packed.end() - 3, this->Packed.end(), std::uint8_t(0));
   // Each block writes its own slots; its escapes are joined in order (slots stay sorted).
   std::vector<std::vector<std::int64_t>> escapeSlots(threads);
   std::vector<std::vector<std::int32_t>> escapeValues(threads);
@@ -753,7 +763,7 @@ void UnstructuredMesh::PackNeighbors(int threads)
     this->EscapeValues.insert(
       this->EscapeValues.end(), escapeValues[t].begin(), escapeValues[t].end());
   }
-  std::vector<std::int32_t>().swap(this->Neighbors);
+  decltype(this->Neighbors)().swap(this->Neighbors);
 }
 
 std::int32_t UnstructuredMesh::EscapedNeighbor(std::int64_t slot) const

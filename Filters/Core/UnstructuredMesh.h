@@ -26,6 +26,7 @@
 #include "CellShapes.h"
 #include "FaceKeyList.h"
 #include "HugePages.h"
+#include "UninitializedVector.h"
 
 #include <cstdint>
 #include <cstring>
@@ -148,8 +149,8 @@ public:
 
   /// Use-sets (only while kept): cells incident on `point` are
   /// UseSetCells[UseSetOffsets[point] .. UseSetOffsets[point + 1]).
-  const std::vector<std::int64_t>& GetUseSetOffsets() const { return this->UseSetOffsets; }
-  const std::vector<std::int32_t>& GetUseSetCells() const { return this->UseSetCells; }
+  const UninitializedVector<std::int64_t>& GetUseSetOffsets() const { return this->UseSetOffsets; }
+  const UninitializedVector<std::int32_t>& GetUseSetCells() const { return this->UseSetCells; }
 
   /// Counts per shape (index CellShape - ShapeTetra) of the last Build().
   const std::int64_t* GetShapeCounts() const { return this->ShapeCounts; }
@@ -187,8 +188,11 @@ private:
   int UniformFaces = 4;
   std::int64_t ShapeCounts[NumberOfShapes] = {};
   int KeyStride = NarrowKeyStride;
-  // Build() fills Neighbors (one int32 per face slot), then packs them and releases it.
-  std::vector<std::int32_t> Neighbors;
+  // Build() fills Neighbors (one int32 per face slot), then packs them and releases it. The
+  // build's own arrays are sized without a serial fill and stay in small pages: huge pages,
+  // faulted in while memory is fragmented, made the kernel compact memory for each (a large part
+  // of a 100 M-tet build: docs/scale.md); the walk's arrays (Packed) keep them.
+  UninitializedVector<std::int32_t> Neighbors;
   HugePageVector<std::uint8_t> Packed;
   int PackedWidth = 4, PackedShift = 0;
   bool PackNeighborsEnabled = true;
@@ -197,8 +201,8 @@ private:
   std::vector<std::int32_t> EscapeValues;
   void PackNeighbors(int threads);
   FaceKeyList BoundaryFaces;
-  std::vector<std::int64_t> UseSetOffsets;
-  std::vector<std::int32_t> UseSetCells;
+  UninitializedVector<std::int64_t> UseSetOffsets;
+  UninitializedVector<std::int32_t> UseSetCells;
   std::size_t PeakBuildBytes = 0;
   std::function<bool(double)> Progress;
   // Build()'s stages, in order; those returning bool set ErrorMessage when they fail
