@@ -495,7 +495,7 @@ def run(args):
                 if r == "vtk-zsweep" and (
                     size > args.zsweep_max_size or (scene["camera"] == "inside" and not args.zsweep_inside)
                 ):
-                    continue  # ZSweep with the eye inside the mesh ran > 10 min at 128^2: opt in
+                    continue  # ZSweep with the eye inside the mesh is too slow for a run (minutes a frame): opt in
                 prefix = os.path.join(work, f"{scene['name']}-{size}-{r}")
                 spec = {
                     "renderer": r,

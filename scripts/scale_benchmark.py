@@ -337,7 +337,7 @@ def write_report(doc, out_dir):
         "non-zero path length; VTK, non-zero pixels of the 8-bit window.")
     lines.append(
         f"- **defective px / max error**: against `{BASE}`'s image of the same mesh (not the "
-        "Reference integrator; in `docs/benchmarks.md` preint is within 0.0012/255 of it), as "
+        "Reference integrator, whose own distance from it `docs/integrators.md` gives), as "
         "`meray bench` counts them: coverage differs where the brighter pixel is ≥ 2/255 (VTK), or "
         "path length off by more than 1e-4 × diagonal (meray); max error in 1/255 over the covered "
         "pixels (VTK's include 8-bit quantisation and its display helper's resampling by up to half "

@@ -15,7 +15,7 @@
  * determinism across thread counts and Render() = TraceRay() per pixel. The literal rays and
  * scenes that once failed (the fuzzer's and the reviews' finds) are TestRobustnessRegressions.
  *
- * Fuzzing: fixed seeds, MERAY_FUZZ_RAYS rays (default 6000, about 10 s here); set it to
+ * Fuzzing: fixed seeds, MERAY_FUZZ_RAYS rays (default 6000, seconds); set it to
  * millions for a long run (`MERAY_FUZZ_RAYS=5000000 bin/TestRobustness`), or pass
  * `--fuzz-rays N` (and `--fuzz-seed S`). Failures print literal coordinates.
  */
