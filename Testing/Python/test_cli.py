@@ -10,34 +10,7 @@ import pytest
 from conftest import tet_grid
 from meray.render import read_png
 
-ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
-LAUNCHER = os.path.join(ROOT, "bin", "meray")
-DATA = os.environ.get("MERAY_DATA") or os.path.join(ROOT, "Data")
-
-
-def run(*args, cwd=None, build=None, timeout=300):
-    """Runs bin/meray with no DISPLAY; returns the CompletedProcess (text output)."""
-    env = dict(os.environ)
-    build = build or os.environ.get("MERAY_BUILD")  # set by ctest
-    if build:
-        env["MERAY_BUILD_DIR"] = build
-    env["MERAY_DATA"] = DATA
-    cmd = ["env", "-u", "DISPLAY", LAUNCHER, *args]
-    return subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
-
-
-def assert_clean_failure(result, status=None, *needles):
-    """Non-zero exit, a one-line message on stderr naming `needles`, no traceback."""
-    assert result.returncode != 0, result.stdout + result.stderr
-    if status is not None:
-        assert result.returncode == status, result.stderr
-    assert "Traceback" not in result.stderr and "Traceback" not in result.stdout
-    lines = [line for line in result.stderr.splitlines() if line.strip()]
-    assert len(lines) == 1, result.stderr
-    assert "error" in lines[0]
-    for needle in needles:
-        assert needle in lines[0], lines[0]
-    return lines[0]
+from cli_runs import DATA, HUGE_PIECE_VTU, LAUNCHER, assert_clean_failure, run
 
 
 def assert_rendered(result, png, size, background=(0, 0, 0), min_fraction=0.05):
@@ -310,17 +283,6 @@ def test15_cell_type_without_a_vtk_cell_class(tmp_path):
                                        else [])
         assert_clean_failure(run(*args), 1, "type200.vtk", "cell 0 has cell type 200",
                              "no VTK cell type")
-
-
-HUGE_PIECE_VTU = """<?xml version="1.0"?>
-<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">
-<UnstructuredGrid><Piece NumberOfPoints="999999999999" NumberOfCells="999999999999">
-<Points><DataArray type="Float32" NumberOfComponents="3" format="ascii">0 0 0</DataArray></Points>
-<Cells><DataArray type="Int64" Name="connectivity" format="ascii">0</DataArray>
-<DataArray type="Int64" Name="offsets" format="ascii">1</DataArray>
-<DataArray type="UInt8" Name="types" format="ascii">1</DataArray></Cells>
-</Piece></UnstructuredGrid></VTKFile>
-"""
 
 
 def test16_vtu_declaring_more_than_it_holds(tmp_path):

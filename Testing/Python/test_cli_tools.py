@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from meray.render import read_png
-from test_cli import DATA, ROOT, assert_clean_failure, run
+from cli_runs import DATA, ROOT, assert_clean_failure, run
 
 build = os.environ.get("MERAY_BUILD")
 if build:

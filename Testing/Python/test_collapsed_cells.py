@@ -14,10 +14,9 @@ import pytest
 import meray
 from meray.vtkcompat import cell_types_array
 import oracle_scenes
-from vtkmodules.util.misc import calldata_type
+from cell_scenes import Warnings  # noqa: F401
 from vtkmodules.util.numpy_support import vtk_to_numpy
-from vtkmodules.util.vtkConstants import VTK_STRING
-from vtkmodules.vtkCommonCore import vtkCommand, vtkIdList
+from vtkmodules.vtkCommonCore import vtkIdList
 from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
 
 SIZE = 160
@@ -50,17 +49,6 @@ def as_exporters_write(kind, ids):
     if kind == TETRA:
         return WEDGE, [ids[0], ids[1], ids[2], ids[3], ids[3], ids[3]]
     return kind, ids
-
-
-class Warnings:
-    def __init__(self, mapper):
-        self.messages = []
-
-        @calldata_type(VTK_STRING)
-        def on_warning(obj, event, text):
-            self.messages.append(text)
-
-        mapper.AddObserver(vtkCommand.WarningEvent, on_warning)
 
 
 def render(grid, camera):

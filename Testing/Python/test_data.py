@@ -71,7 +71,7 @@ def test_read_grid_rejects_declared_sizes_beyond_the_file(tmp_path):
     """meray.data.read_grid: a .vtu that declares more points or cells than its size can hold
     (even compressed) is a ValueError before VTK's reader tries to allocate them (it aborted the
     process); the bundled .vtu still reads."""
-    from test_cli import HUGE_PIECE_VTU
+    from cli_runs import HUGE_PIECE_VTU
 
     path = tmp_path / "huge.vtu"
     path.write_text(HUGE_PIECE_VTU)

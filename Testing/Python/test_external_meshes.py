@@ -13,7 +13,7 @@ import pytest
 import meray
 import oracle_scenes
 from conftest import cell_points, meray_cli, with_cells
-from test_prisms import render
+from cell_scenes import render
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 
 SIZE = 160
@@ -172,7 +172,7 @@ def test06_gmsh_second_order_mesh(tmp_path):
 
 def folding_warnings(grid):
     """The mapper's warnings about cells that fold, for ``grid`` (scalars ``s``)."""
-    from test_collapsed_cells import Warnings
+    from cell_scenes import Warnings
 
     m = meray.vtkMERayVolumeMapper()
     m.SetInputData(grid)

@@ -16,7 +16,7 @@ import subprocess
 import pytest
 
 import meshes
-from test_cli import LAUNCHER, DATA
+from cli_runs import LAUNCHER, DATA
 
 SEED = 2026
 FILES = 40  # damaged files; each is read by `meray info`, every fourth also rendered

@@ -14,8 +14,8 @@ import pytest
 import meray
 import oracle_scenes
 from conftest import cell_points, with_cells
-from test_polyhedra import grid_of
-from test_prisms import render
+from cell_scenes import grid_of
+from cell_scenes import render
 from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkDoubleArray
 from vtkmodules.vtkCommonDataModel import (

@@ -13,8 +13,8 @@ import pytest
 import meray
 import oracle_scenes
 from conftest import meray_cli
-from test_prisms import render
-from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkIdList, vtkPoints
+from cell_scenes import face_stream, grid_of, render  # noqa: F401
+from vtkmodules.vtkCommonCore import vtkIdList
 from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
 from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
 
@@ -33,36 +33,6 @@ def as_polyhedra(grid):
                  for f in range(cell.GetNumberOfFaces())]
         out.InsertNextCell(POLYHEDRON, face_stream(faces))
     return out
-
-
-def face_stream(faces):
-    stream = vtkIdList()
-    stream.InsertNextId(len(faces))
-    for face in faces:
-        stream.InsertNextId(len(face))
-        for p in face:
-            stream.InsertNextId(p)
-    return stream
-
-
-def grid_of(points, cells, scalar=lambda p: p[0] + 2 * p[1] + 3 * p[2]):
-    """A grid of ``points`` and ``cells`` [(type, ids or faces), ...], scalar ``s``."""
-    g = vtkUnstructuredGrid()
-    pts = vtkPoints()
-    pts.SetDataTypeToDouble()
-    s = vtkDoubleArray()
-    s.SetName("s")
-    for p in points:
-        pts.InsertNextPoint(p)
-        s.InsertNextValue(scalar(p))
-    g.SetPoints(pts)
-    g.GetPointData().SetScalars(s)
-    for kind, ids in cells:
-        if kind == POLYHEDRON:
-            g.InsertNextCell(kind, face_stream(ids))
-        else:
-            g.InsertNextCell(kind, len(ids), ids)
-    return g
 
 
 def extruded(polygon, height=1.0, shift=(0.2, 0.1)):

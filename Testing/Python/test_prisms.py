@@ -12,6 +12,7 @@ import pytest
 
 import meray
 import oracle_scenes
+from cell_scenes import render  # noqa: F401
 from conftest import meray_cli
 from meray.vtkcompat import cell_types_array
 from vtkmodules.util.numpy_support import vtk_to_numpy
@@ -20,24 +21,6 @@ from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
 
 SIZE = 160
 WEDGE, PENTAGONAL_PRISM, HEXAGONAL_PRISM = 13, 15, 16
-
-
-def render(grid, camera, mode="EME", interpolation="faces", scalars="s"):
-    m = meray.vtkMERayVolumeMapper()
-    m.SetInputData(grid)
-    grid.GetPointData().SetActiveScalars(scalars)
-    m.SetMode(m.ME if mode == "ME" else m.EME)
-    if interpolation == "native":
-        m.SetCellInterpolationToNative()
-    m.SetMaximumOpacity(1.0)  # the path length is the whole chord
-    m.SetCountMissingRays(1)
-    lo, hi = grid.GetPointData().GetScalars().GetRange()
-    prop = meray.transfer_property([(lo, (1, 0.5, 0.2)), (hi, (0.2, 0.5, 1))],
-                                   [(lo, 0.2), (hi, 1.0)], 0.5)
-    image, length = meray.render_array(m, meray.make_volume(m, prop), camera, SIZE, SIZE,
-                                       path_length=True)
-    assert m.GetLastErrorMessage() == "", m.GetLastErrorMessage()
-    return m, image, length
 
 
 def tetrahedralised(grid):

@@ -18,79 +18,16 @@ import pytest
 import meray
 from meray.vtkcompat import cell_types_array
 import oracle_scenes
+from cell_scenes import _cell_points, elevate  # noqa: F401
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
 
 SIZE = 160
 
-TET_EDGES = [(0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3)]
-HEX_EDGES = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5),
-             (2, 6), (3, 7)]
-HEX_FACES = [(0, 3, 7, 4), (1, 2, 6, 5), (0, 1, 5, 4), (3, 2, 6, 7), (0, 1, 2, 3), (4, 5, 6, 7)]
-WEDGE_EDGES = [(0, 1), (1, 2), (2, 0), (3, 4), (4, 5), (5, 3), (0, 3), (1, 4), (2, 5)]
-WEDGE_QUADS = [(0, 1, 4, 3), (1, 2, 5, 4), (2, 0, 3, 5)]
-PYRAMID_EDGES = [(0, 1), (1, 2), (2, 3), (3, 0), (0, 4), (1, 4), (2, 4), (3, 4)]
-
-# VTK type: (the linear type it is made from, its extra nodes as the corners they average).
-QUADRATIC = {
-    24: (10, TET_EDGES),
-    25: (12, HEX_EDGES),
-    29: (12, HEX_EDGES + HEX_FACES + [tuple(range(8))]),
-    26: (13, WEDGE_EDGES),
-    31: (13, WEDGE_EDGES[:6]),
-    32: (13, WEDGE_EDGES + WEDGE_QUADS),
-    27: (14, PYRAMID_EDGES),
-}
 NAMES = {24: "tetra10", 25: "hexahedron20", 29: "hexahedron27", 26: "wedge15", 31: "wedge12",
          32: "wedge18", 27: "pyramid13"}
 PIECES = {24: 8, 25: 18, 29: 8, 26: 13, 31: 4, 32: 8, 27: 11}
-
-
-def elevate(linear, choose, array=None):
-    """``linear`` with every cell of a type in ``choose`` ({linear type: quadratic type}) made
-    quadratic: extra nodes at the mean of the corners they stand for (shared between cells),
-    point scalars (the active ones, or the point array named ``array``) there the mean of the
-    corners' (the field stays linear on every edge)."""
-    xyz = vtk_to_numpy(linear.GetPoints().GetData()).astype(np.float64)
-    source = linear.GetPointData().GetArray(array) if array else linear.GetPointData().GetScalars()
-    values = vtk_to_numpy(source).astype(np.float64)
-    points, scalars, made = list(xyz), list(values), {}
-    out = vtkUnstructuredGrid()
-    for c in range(linear.GetNumberOfCells()):
-        corner = [int(v) for v in _cell_points(linear, c)]
-        kind = linear.GetCellType(c)
-        if kind not in choose:
-            out.InsertNextCell(kind, len(corner), corner)
-            continue
-        quadratic = choose[kind]
-        nodes = list(corner)
-        for group in QUADRATIC[quadratic][1]:
-            key = tuple(sorted(corner[k] for k in group))
-            if key not in made:
-                made[key] = len(points)
-                points.append(xyz[list(key)].mean(axis=0))
-                scalars.append(values[list(key)].mean())
-            nodes.append(made[key])
-        out.InsertNextCell(quadratic, len(nodes), nodes)
-    vp = vtkPoints()
-    vp.SetDataTypeToDouble()
-    vp.SetData(numpy_to_vtk(np.array(points), deep=True))
-    out.SetPoints(vp)
-    scalars = numpy_to_vtk(np.array(scalars), deep=True)
-    scalars.SetName(array or "s")
-    out.GetPointData().SetScalars(scalars)
-    for k in range(linear.GetCellData().GetNumberOfArrays()):
-        out.GetCellData().AddArray(linear.GetCellData().GetArray(k))
-    return out
-
-
-def _cell_points(grid, c):
-    from vtkmodules.vtkCommonCore import vtkIdList
-
-    ids = vtkIdList()
-    grid.GetCellPoints(c, ids)
-    return [ids.GetId(k) for k in range(ids.GetNumberOfIds())]
 
 
 def hexahedra(n=3, seed=11):

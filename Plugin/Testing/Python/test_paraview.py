@@ -216,7 +216,7 @@ def test15_quadratic_cells_through_the_representation(serial):
     shown as Volume with ME-Ray, no setting changed: the window equals the VTK module's
     RenderToImage of the same file (WINDOW_TOL bytes) and the linear grid's picture within a
     byte (the same geometry and field, cut into smaller cells)."""
-    from test_quadratic_cells import elevate
+    from cell_scenes import elevate
 
     image, record = serial
     reader = vtk.vtkXMLUnstructuredGridReader()
