@@ -1013,24 +1013,25 @@ def _report_frames(args, frames, width, height, say):
 
 def _report_memory(mapper, grid, say):
     """What the mapper holds beyond the input grid, part by part, and the process's peak."""
+    import meray
+
     cells = grid.GetNumberOfCells()
-    total = mapper.GetAuxiliaryBytes()
-    say(f"memory:   auxiliary {_fmt_bytes(total)} = {total / cells:.1f} bytes/cell "
-        f"(beyond the input grid)")
-    parts = [
-        ("neighbours", mapper.GetNeighborBytes(), ""),
-        ("view points", mapper.GetViewPointBytes(), ""),
-        ("face cache", mapper.GetFaceCacheBytes(), f", {mapper.GetCachedFaceCount():,} faces"),
-        ("entry lists", mapper.GetEntryListBytes(), ", peak of the last frame"),
-        ("copies", mapper.GetCopiedArrayBytes(), ""),
-        ("preint table", mapper.GetPreIntegrationTableBytes(),
-         f", {mapper.GetPreIntegrationTableSize()}^2, fixed size"
-         if mapper.GetPreIntegrationTableBytes() else ""),
-    ]
-    for label, nbytes, extra in parts:
-        say(f"          {label + ':':13s}{_fmt_bytes(nbytes):>11s}  "
-            f"{nbytes / cells:6.1f} B/cell{extra}")
-    say(f"          topology build peak {_fmt_bytes(mapper.GetPeakTopologyBytes())}")
+    stats = meray.frame_statistics(mapper)
+    held = stats["bytes"]
+    say(f"memory:   auxiliary {_fmt_bytes(held['auxiliary'])} = "
+        f"{held['auxiliary'] / cells:.1f} bytes/cell (beyond the input grid)")
+    extras = {
+        "face_cache": f", {stats['cached_faces']:,} faces",
+        "entry_lists": ", peak of the last frame",
+        "preint_table": (f", {mapper.GetPreIntegrationTableSize()}^2, fixed size"
+                         if held["preintegration_table"] else ""),
+    }
+    for key, label, name in MEMORY_PARTS:
+        if key == "visibility":
+            continue  # in the auxiliary total; only empty-space skipping holds any
+        say(f"          {label + ':':13s}{_fmt_bytes(held[name]):>11s}  "
+            f"{held[name] / cells:6.1f} B/cell{extras.get(key, '')}")
+    say(f"          topology build peak {_fmt_bytes(held['peak_topology'])}")
     # ru_maxrss is in KiB on Linux.
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     say(f"          peak RSS {_fmt_bytes(peak)} (whole process)")
@@ -1102,14 +1103,16 @@ def run_render(args, out=sys.stdout):
 TABLE3 = (("vertices", "vertices"), ("boundary_vertices", "boundary vertices"),
           ("faces", "faces"), ("boundary_faces", "boundary faces"), ("cells", "cells"))
 # (JSON key, text heading, mapper getter) of each structure the memory table lists.
+# The structures meray info's memory table lists: its JSON key, its heading, and its name in
+# the frame's record (meray.frame_statistics(mapper)["bytes"]).
 MEMORY_PARTS = (
-    ("neighbours", "neighbours", "GetNeighborBytes"),
-    ("view_points", "view points", "GetViewPointBytes"),
-    ("face_cache", "face cache", "GetFaceCacheBytes"),
-    ("entry_lists", "entry lists", "GetEntryListBytes"),
-    ("copies", "copies", "GetCopiedArrayBytes"),
-    ("preint_table", "preint table", "GetPreIntegrationTableBytes"),
-    ("visibility", "visibility", "GetVisibilityBytes"),
+    ("neighbours", "neighbours", "neighbors"),
+    ("view_points", "view points", "view_points"),
+    ("face_cache", "face cache", "face_cache"),
+    ("entry_lists", "entry lists", "entry_lists"),
+    ("copies", "copies", "copied_arrays"),
+    ("preint_table", "preint table", "preintegration_table"),
+    ("visibility", "visibility", "visibility"),
 )
 
 
@@ -1157,11 +1160,13 @@ def _measure_memory(grid, assoc, index, array, args):
                 meray.render_array(mapper, volume, camera, size, size)
             except meray.MERayError as e:
                 raise CLIError(f"{mode} at {size}x{size}: {e}") from None
-            row = {"mode": mode, "size": size, "auxiliary": mapper.GetAuxiliaryBytes()}
-            for key, _, getter in MEMORY_PARTS:
-                row[key] = getattr(mapper, getter)()
-            row["cached_faces"] = mapper.GetCachedFaceCount()
-            row["topology_peak"] = mapper.GetPeakTopologyBytes()
+            stats = meray.frame_statistics(mapper)
+            held = stats["bytes"]
+            row = {"mode": mode, "size": size, "auxiliary": held["auxiliary"]}
+            for key, _, name in MEMORY_PARTS:
+                row[key] = held[name]
+            row["cached_faces"] = stats["cached_faces"]
+            row["topology_peak"] = held["peak_topology"]
             rows.append(row)
     return rows
 
