@@ -42,7 +42,9 @@ from meray import benchtools  # noqa: E402
 
 # "NAME,  SECONDS seconds" with an optional " (inserted time)"; other lines are marks.
 TIMED = re.compile(r"^(?P<indent> *)(?P<name>.*?),\s+(?P<seconds>[-+0-9.eE]+) seconds")
-RANK_MARK = re.compile(r"ME-Ray rank: (\d+) cells, (\d+) rays, peak memory (-?\d+) KiB")
+# vtkPVMERayVolumeMapper's event; the ray spacing ("1 px apart") came later and is optional here.
+RANK_MARK = re.compile(
+    r"ME-Ray rank: (\d+) cells, (\d+) rays, (?:[0-9.]+ px apart, )?peak memory (-?\d+) KiB")
 
 # The phases of a rank's frame, in the order they happen; "seconds" sums them to the frame.
 PHASES = [
