@@ -14,6 +14,7 @@ import pytest
 import vtk
 
 import meray
+import oracle_scenes
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 SIZE = 48
@@ -37,7 +38,7 @@ def fresh(grid, array, grid_range, camera, unit=0.01):
     return render(m, grid_range, camera, unit)[0]
 
 
-def test01_openfoam_time_series_keeps_the_topology():
+def test01_openfoam_time_series_keeps_the_topology(tmp_path):
     from vtkmodules.vtkIOGeometry import vtkOpenFOAMReader
 
     reader = vtkOpenFOAMReader()
@@ -68,6 +69,16 @@ def test01_openfoam_time_series_keeps_the_topology():
         assert np.array_equal(image, want), (
             f"t = {t}: max |kept - fresh| {np.abs(image - want).max():.3g} (tolerance 0)")
         images.append(image)
+    # The kept topology judged by the exact oracle on the last step's grid: its path lengths
+    # (no early termination, so each is the whole chord), 1e-9 of the diagonal.
+    mapper.SetMaximumOpacity(1.0)
+    volume = meray.make_volume(mapper, meray.default_property(grid_range, unit_distance=0.01))
+    _, length = meray.render_array(mapper, volume, camera, SIZE, SIZE, path_length=True)
+    assert meray.frame_statistics(mapper)["rebuilt_topology"] is False
+    j, unbalanced = oracle_scenes.judge_lengths(merge.GetOutput(), camera, length,
+                                                mapper.GetRayOffset(), str(tmp_path))
+    assert j.covered > 100, j.summary()  # the T-junction covers 160 of 48² here
+    assert unbalanced == 0 and j.wrong == 0 and j.missing == 0 and j.spurious == 0, j.summary()
     assert len(cells) > 1, "the reader gave one connectivity array for every step: no new arrays"
     change = max(np.abs(images[k] - images[0]).max() for k in range(1, len(images)))
     assert change > 0.05, f"the steps' images must differ: max change {change:.3g}"
