@@ -193,11 +193,7 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
     this->SameContent(this->TopologyContent[2], contents[2]) &&
     this->Cells.ReadFrom(input, this->Mesh))
   {
-    this->TopologyInput = input;
-    this->TopologyTime = cellTime;
-    std::copy(cellArrays, cellArrays + 3, this->TopologyArrays);
-    this->TopologyPointsArray = points;
-    this->TopologyPointsTime = points ? points->GetMTime() : 0;
+    this->RememberTopologySource(input, cellTime, cellArrays, points);
     return true;
   }
   this->TopologyValid = false;
@@ -222,16 +218,12 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
     return this->Fail("bad mesh: " + this->NameInputCell(this->Mesh.Error()));
   }
   this->Renderer.SetMesh(&this->Mesh);
-  this->TopologyInput = input;
-  this->TopologyTime = cellTime;
-  std::copy(cellArrays, cellArrays + 3, this->TopologyArrays);
+  this->RememberTopologySource(input, cellTime, cellArrays, points);
   for (int k = 0; k < 3; ++k)
   {
     this->TopologyContent[k] = this->Take(contents[k]);
   }
   this->TopologyPoints = nPoints;
-  this->TopologyPointsArray = points;
-  this->TopologyPointsTime = points ? points->GetMTime() : 0;
   if (this->Cells.GetNumberOfSubdividedCells(VTK_POLYHEDRON) > 0)
   {
     this->TopologyPointsContent = this->Take(points);
@@ -241,6 +233,17 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
   this->PointsArray = nullptr;
   this->ScalarArray = nullptr;
   return true;
+}
+
+//------------------------------------------------------------------------------
+void vtkMERayInputTracker::RememberTopologySource(vtkUnstructuredGrid* input,
+  vtkMTimeType cellTime, const void* const cellArrays[3], vtkDataArray* points)
+{
+  this->TopologyInput = input;
+  this->TopologyTime = cellTime;
+  std::copy(cellArrays, cellArrays + 3, this->TopologyArrays);
+  this->TopologyPointsArray = points;
+  this->TopologyPointsTime = points ? points->GetMTime() : 0;
 }
 
 //------------------------------------------------------------------------------

@@ -110,6 +110,10 @@ private:
   std::string NameInputCell(const std::string& message) const;
   void ReferencePoints(vtkDataArray* points);
   void ReferenceScalars(vtkDataArray* scalars, bool perCell);
+  // The grid and arrays the topology was read from (identity and modification times), so
+  // that the next frame can tell whether they changed.
+  void RememberTopologySource(vtkUnstructuredGrid* input, vtkMTimeType cellTime,
+    const void* const cellArrays[3], vtkDataArray* points);
   // Whether `array` holds what another array held at `taken` (no warning: a new array may).
   bool SameContent(const meray::ArrayFingerprint& taken, vtkDataArray* array);
   // Whether `array` holds what it held at `taken`; warns, naming `what`, when it does not.
