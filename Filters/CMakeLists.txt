@@ -7,6 +7,7 @@
 
 set(meray_core_sources
   Core/BoxDepths.cxx
+  Core/CellOrder.cxx
   Core/CollapsedCells.cxx
   Core/Polyhedra.cxx
   Core/EyeLocation.cxx
@@ -31,6 +32,7 @@ set(meray_core_sources
 set(meray_core_headers
   Core/BoxDepths.h
   Core/CellExits.h
+  Core/CellOrder.h
   Core/CellShapes.h
   Core/CollapsedCells.h
   Core/Polyhedra.h

@@ -4,6 +4,7 @@
 #include "vtkMERayLagrangeCells.h"
 #include "vtkMERayVolumeMapper.h"
 
+#include "CellOrder.h"
 #include "CellShapes.h"
 #include "CollapsedCells.h"
 #include "ExactPredicates.h"
@@ -18,6 +19,8 @@
 #include "vtkCellType.h"
 #include "vtkCellTypes.h"
 #include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkFloatArray.h"
 #include "vtkGenericCell.h"
 #include "vtkObject.h"
 #include "vtkSetGet.h"
@@ -301,25 +304,25 @@ bool vtkMERayGridCells::ReadFrom(vtkUnstructuredGrid* input, meray::Unstructured
     return false;
   }
   this->Types = typeCodes;
-  const std::uint8_t* shapes = this->CopiedShapes ? this->Shapes.data() : typeCodes;
   if (this->CopiedCells)
   {
-    mesh.SetCells(this->Connectivity.data(), this->Offsets.data(), shapes,
-      static_cast<std::int64_t>(this->Offsets.size()) - 1);
+    this->SetCopies(mesh);
   }
   else
   {
     mesh.SetCells(reinterpret_cast<const std::int64_t*>(connectivity64),
-      reinterpret_cast<const std::int64_t*>(offsets64), shapes, input->GetNumberOfCells());
+      reinterpret_cast<const std::int64_t*>(offsets64), typeCodes, input->GetNumberOfCells());
   }
   return true;
 }
 
 //------------------------------------------------------------------------------
-bool vtkMERayGridCells::Convert(
-  vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh, vtkObject* reporter, int threads)
+bool vtkMERayGridCells::Convert(vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh,
+  vtkObject* reporter, int threads, int cellOrder)
 {
   this->Error.clear();
+  this->Reordered = this->Permuted = false;
+  this->CellSpread = 0.0;
   const vtkIdType nCells = input->GetNumberOfCells();
   vtkCellArray* cells = input->GetCells();
   vtkDataArray* types = vtkMERayGridAccess::CellTypes(input);
@@ -402,7 +405,99 @@ bool vtkMERayGridCells::Convert(
   }
   this->InputPoints = input->GetNumberOfPoints();
   mesh.SetNumberOfPoints(this->InputPoints + this->GetNumberOfCentres());
+  this->OrderCells(input, mesh, cellOrder, threads);
   return true;
+}
+
+//------------------------------------------------------------------------------
+void vtkMERayGridCells::OrderCells(
+  vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh, int cellOrder, int threads)
+{
+  vtkPoints* points = input->GetPoints();
+  const vtkIdType nPoints = input->GetNumberOfPoints();
+  const std::int64_t rendered = mesh.GetNumberOfCells();
+  // Polyhedra's centres are points of no input array: their cells keep the input's order.
+  if (cellOrder == vtkMERayVolumeMapper::CELL_ORDER_INPUT || !points || rendered < 2 ||
+    this->GetNumberOfCentres() > 0)
+  {
+    return;
+  }
+  auto* f = vtkFloatArray::FastDownCast(points->GetData());
+  auto* d = vtkDoubleArray::FastDownCast(points->GetData());
+  if (!f && !d)
+  {
+    return;
+  }
+  const std::int64_t* connectivity = mesh.GetConnectivity();
+  const std::int64_t* offsets = mesh.GetOffsets(); // null: tetrahedra
+  const std::uint8_t* shapes = mesh.GetShapes();
+  const meray::CellList list{ connectivity, offsets, 4, rendered };
+  this->CellSpread = f ? meray::ConsecutiveCellSpread(list, f->GetPointer(0), nPoints)
+                       : meray::ConsecutiveCellSpread(list, d->GetPointer(0), nPoints);
+  if (cellOrder == vtkMERayVolumeMapper::CELL_ORDER_AUTO &&
+    !(this->CellSpread > meray::ScatteredCellSpread))
+  {
+    return;
+  }
+  const std::vector<std::int64_t> order = f
+    ? meray::MortonCellOrder(list, f->GetPointer(0), nPoints, threads)
+    : meray::MortonCellOrder(list, d->GetPointer(0), nPoints, threads);
+  auto base = [&](std::int64_t c) { return offsets ? offsets[c] : list.UniformPoints * c; };
+  // Tetrahedra only (the common case) need neither offsets nor shapes: 9 bytes a cell less.
+  const bool tetrahedra = !shapes ||
+    std::all_of(shapes, shapes + rendered, [](std::uint8_t s) { return s == meray::ShapeTetra; });
+  std::vector<std::int64_t> newOffsets;
+  if (!tetrahedra)
+  {
+    newOffsets.resize(static_cast<std::size_t>(rendered) + 1);
+    newOffsets[0] = 0;
+    for (std::int64_t r = 0; r < rendered; ++r)
+    {
+      const std::int64_t c = order[r];
+      newOffsets[r + 1] = newOffsets[r] + base(c + 1) - base(c);
+    }
+  }
+  std::vector<std::int64_t> newConnectivity(
+    static_cast<std::size_t>(tetrahedra ? 4 * rendered : newOffsets[rendered]));
+  std::vector<std::uint8_t> newShapes(tetrahedra ? 0 : static_cast<std::size_t>(rendered));
+  std::vector<vtkIdType> newIds(static_cast<std::size_t>(rendered));
+  meray::ParallelForBlocks(rendered, meray::ResolveThreadCount(threads),
+    [&](std::int64_t begin, std::int64_t end, int)
+    {
+      for (std::int64_t r = begin; r < end; ++r)
+      {
+        const std::int64_t c = order[r];
+        std::copy(connectivity + base(c), connectivity + base(c + 1),
+          newConnectivity.begin() + (tetrahedra ? 4 * r : newOffsets[r]));
+        if (!tetrahedra)
+        {
+          newShapes[r] = shapes[c];
+        }
+        newIds[r] = this->CellIds.empty() ? c : this->CellIds[c];
+      }
+    });
+  this->Permuted = this->CellIds.empty();
+  this->Connectivity = std::move(newConnectivity);
+  this->Offsets = std::move(newOffsets);
+  this->Shapes = std::move(newShapes);
+  this->CellIds = std::move(newIds);
+  this->CopiedCells = this->CopiedShapes = true;
+  this->Reordered = true;
+  this->SetCopies(mesh);
+}
+
+//------------------------------------------------------------------------------
+void vtkMERayGridCells::SetCopies(meray::UnstructuredMesh& mesh) const
+{
+  if (this->Offsets.empty()) // reordered tetrahedra (OrderCells)
+  {
+    mesh.SetCells(
+      this->Connectivity.data(), static_cast<std::int64_t>(this->Connectivity.size() / 4));
+    return;
+  }
+  mesh.SetCells(this->Connectivity.data(), this->Offsets.data(),
+    this->CopiedShapes ? this->Shapes.data() : this->Types,
+    static_cast<std::int64_t>(this->Offsets.size()) - 1);
 }
 
 //------------------------------------------------------------------------------

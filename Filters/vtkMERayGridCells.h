@@ -42,8 +42,15 @@ public:
    * Warnings (cells left out or collapsed) are reported by `reporter`. Returns false, with GetError() set, when the grid
    * has a cell meray cannot render or no 3D cell at all.
    */
-  bool Convert(
-    vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh, vtkObject* reporter, int threads);
+  bool Convert(vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh, vtkObject* reporter,
+    int threads, int cellOrder);
+
+  /// The last Convert()'s cells: in a space-filling order (meray::MortonCellOrder), and how
+  /// scattered the input's order was (meray::ConsecutiveCellSpread; 0 when not measured).
+  bool GetReordered() const { return this->Reordered; }
+  /// Whether GetCellIds() only reorders the input's cells (each rendered once, whole).
+  bool GetCellIdsPermute() const { return this->Permuted; }
+  double GetCellSpread() const { return this->CellSpread; }
 
   const std::string& GetError() const { return this->Error; }
 
@@ -115,6 +122,13 @@ private:
   bool AddPolyhedron(vtkUnstructuredGrid* input, vtkIdType c, std::vector<std::int64_t>& tets);
   bool CopyCells(vtkUnstructuredGrid* input, vtkIdType rendered, bool collapse, bool copyShapes,
     vtkIdType& collapsedPieces, vtkIdType& flatPieces);
+  // The cells `mesh` was given, put in a space-filling order when `cellOrder` asks for it
+  // (vtkMERayVolumeMapper's CellOrder: always, or where their order is scattered), into the
+  // copies: CellIds maps them back.
+  void OrderCells(vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh, int cellOrder,
+    int threads);
+  // Points `mesh` at the copies (no offsets: reordered tetrahedra).
+  void SetCopies(meray::UnstructuredMesh& mesh) const;
 
   std::string Error;
   std::vector<std::int64_t> Connectivity;
@@ -128,6 +142,9 @@ private:
   const std::uint8_t* Types = nullptr; // the cell types of the last Convert()
   bool CopiedShapes = false;           // the mesh reads Shapes, not the grid's types
   bool CopiedCells = false;            // the mesh reads Connectivity and Offsets
+  bool Reordered = false;
+  bool Permuted = false;
+  double CellSpread = 0.0;
   vtkIdType Subdivided[256] = {};
 };
 

@@ -148,7 +148,8 @@ bool vtkMERayInputTracker::Unchanged(
 }
 
 //------------------------------------------------------------------------------
-bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packNeighbors)
+bool vtkMERayInputTracker::UpdateTopology(
+  vtkUnstructuredGrid* input, bool packNeighbors, int cellOrder)
 {
   const vtkIdType nPoints = input->GetNumberOfPoints();
   vtkCellArray* cells = input->GetCells();
@@ -173,7 +174,7 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
   if (this->TopologyValid && this->TopologyInput == input && this->TopologyTime == cellTime &&
     this->TopologyPoints == nPoints &&
     std::equal(cellArrays, cellArrays + 3, this->TopologyArrays) &&
-    this->TopologyPacked == packNeighbors &&
+    this->TopologyPacked == packNeighbors && this->TopologyCellOrder == cellOrder &&
     this->Unchanged(this->TopologyContent[0], contents[0], "cell types") &&
     this->Unchanged(this->TopologyContent[1], contents[1], "cell connectivity") &&
     this->Unchanged(this->TopologyContent[2], contents[2], "cell offsets") &&
@@ -187,7 +188,8 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
   // on one mesh: the topology stays (only its arrays change), so a time series costs no
   // rebuild per step.
   if (this->TopologyValid && !polyhedra && this->TopologyPoints == nPoints &&
-    this->TopologyPacked == packNeighbors && contents[0] && contents[1] && contents[2] &&
+    this->TopologyPacked == packNeighbors && this->TopologyCellOrder == cellOrder && contents[0] &&
+    contents[1] && contents[2] &&
     this->SameContent(this->TopologyContent[0], contents[0]) &&
     this->SameContent(this->TopologyContent[1], contents[1]) &&
     this->SameContent(this->TopologyContent[2], contents[2]) &&
@@ -198,7 +200,7 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
   }
   this->TopologyValid = false;
   const double start = vtkTimerLog::GetUniversalTime();
-  if (!this->Cells.Convert(input, this->Mesh, this->Reporter, this->Threads))
+  if (!this->Cells.Convert(input, this->Mesh, this->Reporter, this->Threads, cellOrder))
   {
     return this->Fail(this->Cells.GetError());
   }
@@ -207,6 +209,7 @@ bool vtkMERayInputTracker::UpdateTopology(vtkUnstructuredGrid* input, bool packN
   this->Mesh.SetNumberOfPoints(nPoints + this->Cells.GetNumberOfCentres());
   this->Mesh.SetPackNeighbors(packNeighbors);
   this->TopologyPacked = packNeighbors;
+  this->TopologyCellOrder = cellOrder;
   bool built;
   {
     const vtkMERayPythonLock::Released python;
@@ -270,6 +273,11 @@ std::string vtkMERayInputTracker::NameInputCell(const std::string& message) cons
   if (rendered >= ids.size())
   {
     return message;
+  }
+  if (this->Cells.GetCellIdsPermute())
+  {
+    // Only reordered (vtkMERayVolumeMapper::CellOrder): the rendered number means nothing.
+    return message.substr(0, at + 5) + std::to_string(ids[rendered]) + message.substr(end);
   }
   return message.substr(0, end) + " (rendered from the input's cell " +
     std::to_string(ids[rendered]) + ")" + message.substr(end);
@@ -469,15 +477,25 @@ void vtkMERayInputTracker::ReferenceScalars(vtkDataArray* scalars, bool perCell)
   }
   auto* f = vtkFloatArray::FastDownCast(scalars);
   auto* d = vtkDoubleArray::FastDownCast(scalars);
-  if (perCell && !cellIds.empty())
+  if (perCell && !cellIds.empty() && f)
   {
-    // Cells were left out: the scalars of the rendered ones, gathered.
+    // Cells were left out, cut or reordered: the scalars of the rendered ones, gathered.
     this->ScalarsCopy.resize(cellIds.size());
     for (std::size_t i = 0; i < cellIds.size(); ++i)
     {
-      this->ScalarsCopy[i] = static_cast<float>(scalars->GetComponent(cellIds[i], 0));
+      this->ScalarsCopy[i] = f->GetValue(cellIds[i] * f->GetNumberOfComponents());
     }
     this->Renderer.SetScalars(this->ScalarsCopy.data(), perCell);
+  }
+  else if (perCell && !cellIds.empty())
+  {
+    // In double, as the input's cells would be read in place: a float copy would round them.
+    this->ScalarsCopyD.resize(cellIds.size());
+    for (std::size_t i = 0; i < cellIds.size(); ++i)
+    {
+      this->ScalarsCopyD[i] = scalars->GetComponent(cellIds[i], 0);
+    }
+    this->Renderer.SetScalars(this->ScalarsCopyD.data(), perCell);
   }
   else if (f && f->GetNumberOfComponents() == 1)
   {

@@ -64,7 +64,7 @@ public:
   /// Clears the error and what the last frame rebuilt; the frame's checks use `numberOfThreads`.
   void BeginFrame(int numberOfThreads);
 
-  bool UpdateTopology(vtkUnstructuredGrid* input, bool packNeighbors);
+  bool UpdateTopology(vtkUnstructuredGrid* input, bool packNeighbors, int cellOrder);
   bool UpdatePoints(vtkUnstructuredGrid* input);
   /// The scalars as vtkAbstractMapper::GetScalars() selects them.
   bool UpdateScalars(vtkUnstructuredGrid* input, int scalarMode, int arrayAccessMode, int arrayId,
@@ -88,6 +88,8 @@ public:
     return this->Cells.GetNumberOfSubdividedCells(type);
   }
   bool GetRebuiltTopology() const { return this->RebuiltTopology; }
+  bool GetCellsReordered() const { return this->TopologyValid && this->Cells.GetReordered(); }
+  double GetCellSpread() const { return this->TopologyValid ? this->Cells.GetCellSpread() : 0.0; }
   bool GetRebuiltTransferFunction() const { return this->RebuiltFunction; }
   vtkIdType GetNumberOfTangledCells() const { return this->TangledCells; }
   /// Whether every cell has zero volume at the current points (the image is blank).
@@ -145,6 +147,7 @@ private:
   meray::ArrayFingerprint TopologyPointsContent;
   bool TopologyValid = false;
   bool TopologyPacked = true;
+  int TopologyCellOrder = 0;
   vtkIdType TangledCells = 0;
   bool Flat = false;
   vtkDataArray* PointsArray = nullptr;

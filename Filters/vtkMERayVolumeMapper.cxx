@@ -155,6 +155,32 @@ const char* vtkMERayVolumeMapper::GetModeAsString()
 }
 
 //------------------------------------------------------------------------------
+const char* vtkMERayVolumeMapper::GetCellOrderAsString()
+{
+  switch (this->CellOrder)
+  {
+    case CELL_ORDER_INPUT:
+      return "Input";
+    case CELL_ORDER_SPACE_FILLING:
+      return "SpaceFilling";
+    default:
+      return "Auto";
+  }
+}
+
+//------------------------------------------------------------------------------
+bool vtkMERayVolumeMapper::GetCellsReordered()
+{
+  return this->Internal->Input.GetCellsReordered();
+}
+
+//------------------------------------------------------------------------------
+double vtkMERayVolumeMapper::GetCellSpread()
+{
+  return this->Internal->Input.GetCellSpread();
+}
+
+//------------------------------------------------------------------------------
 float vtkMERayVolumeMapper::GetLastImageSampleDistance()
 {
   return this->Internal->WindowSampleDistance;
@@ -417,7 +443,7 @@ bool vtkMERayVolumeMapper::PrepareInput(vtkVolume* vol)
   {
     return this->Fail("the input grid is empty (no cells or no points)");
   }
-  bool ok = tracker.UpdateTopology(input, this->PackNeighbors != 0) &&
+  bool ok = tracker.UpdateTopology(input, this->PackNeighbors != 0, this->CellOrder) &&
     tracker.UpdatePoints(input);
   if (ok && vol)
   {
@@ -1039,6 +1065,8 @@ int vtkMERayVolumeMapper::GetNumberOfLastStatistics()
   using Kind = meray::StatisticKind;
   auto add = [&r](const char* name, Kind kind, double value) { r.push_back({ name, kind, value }); };
   add("rebuilt_topology", Kind::Flag, this->GetLastFrameRebuiltTopology());
+  add("cells_reordered", Kind::Flag, this->GetCellsReordered());
+  add("cell_spread", Kind::Ratio, this->GetCellSpread());
   add("rebuilt_transfer_function", Kind::Flag, this->GetLastFrameRebuiltTransferFunction());
   add("seconds.preprocess", Kind::Seconds, this->GetLastPreprocessSeconds());
   add("seconds.cells", Kind::Seconds, this->GetLastCellConversionSeconds());
@@ -1118,6 +1146,7 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "SkipEmptyCells: " << onOff(this->SkipEmptyCells) << "\n";
   os << indent << "CountMissingRays: " << onOff(this->CountMissingRays) << "\n";
   os << indent << "PackNeighbors: " << onOff(this->PackNeighbors) << "\n";
+  os << indent << "CellOrder: " << this->GetCellOrderAsString() << "\n";
   os << indent << "Vectorized: " << onOff(this->Vectorized) << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";

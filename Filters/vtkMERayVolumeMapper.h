@@ -123,6 +123,13 @@ public:
     FACE_INTERPOLATION = 0,
     NATIVE_INTERPOLATION = 1
   };
+  /// Values of CellOrder.
+  enum
+  {
+    CELL_ORDER_AUTO = 0,
+    CELL_ORDER_INPUT = 1,
+    CELL_ORDER_SPACE_FILLING = 2
+  };
 
   ///@{
   /**
@@ -260,6 +267,28 @@ public:
   vtkGetMacro(PackNeighbors, vtkTypeBool);
   vtkBooleanMacro(PackNeighbors, vtkTypeBool);
   int GetNeighborBytesPerFace();
+  ///@}
+
+  ///@{
+  /**
+   * The order the walk holds the cells in. CELL_ORDER_AUTO (default): along a space-filling
+   * (Morton) curve of their centroids when the input's order is scattered -- consecutive cells
+   * apart by more than 4 typical edges at the median, as a mesher's insertion order leaves
+   * them (gmsh's) --, else the input's. CELL_ORDER_INPUT: always the input's, no copy.
+   * CELL_ORDER_SPACE_FILLING: always along the curve. The image is the same; a reordered
+   * mesh costs a copy of its cells (about 49 bytes a tetrahedron, in GetCopiedArrayBytes()),
+   * and its neighbours pack narrower. docs/cell-order.md measures both. Changing it rebuilds
+   * the topology. GetCellsReordered() tells what the last topology used, GetCellSpread() the
+   * spread it measured (0: not measured).
+   */
+  vtkSetClampMacro(CellOrder, int, CELL_ORDER_AUTO, CELL_ORDER_SPACE_FILLING);
+  vtkGetMacro(CellOrder, int);
+  void SetCellOrderToAuto() { this->SetCellOrder(CELL_ORDER_AUTO); }
+  void SetCellOrderToInput() { this->SetCellOrder(CELL_ORDER_INPUT); }
+  void SetCellOrderToSpaceFilling() { this->SetCellOrder(CELL_ORDER_SPACE_FILLING); }
+  const char* GetCellOrderAsString();
+  bool GetCellsReordered();
+  double GetCellSpread();
   ///@}
 
   ///@{
@@ -586,6 +615,7 @@ protected:
   vtkTypeBool SkipEmptyCells = 1;
   vtkTypeBool CountMissingRays = 1;
   vtkTypeBool PackNeighbors = 1;
+  int CellOrder = CELL_ORDER_AUTO;
   vtkTypeBool Vectorized = 1;
 
 private:

@@ -35,6 +35,7 @@ endfunction ()
 # Core-only: no VTK, no X server.
 set(meray_cxx_tests
   TestCellImages
+  TestCellOrder
   TestCells
   TestCellShapes
   TestHugePages
@@ -107,6 +108,7 @@ set(meray_python_tests
   test_skipping
   test_statistics
   test_time_series
+  test_cell_order
   test_vector_walk
   test_window_display)
 # pyvista needs a newer VTK than Debian's 9.1: its test runs where it imports (pip's vtk).

@@ -124,7 +124,8 @@ enum class StatisticKind
   Seconds = 1,
   Flag = 2,
   Text = 3,
-  Bytes = 4
+  Bytes = 4,
+  Ratio = 5 // a real number of no unit
 };
 
 /// One value of a frame's record. A dotted name ("vector_hand_backs.lost") is a member of a

@@ -93,6 +93,9 @@ public:
     return this->Connectivity + this->GetPointBase(cell);
   }
   const std::int64_t* GetConnectivity() const { return this->Connectivity; }
+  /// The offsets and shapes SetCells() was given (null: none given).
+  const std::int64_t* GetOffsets() const { return this->Offsets; }
+  const std::uint8_t* GetShapes() const { return this->Shapes; }
   /// Neighbour across face f of `cell`, or -1 on the boundary.
   std::int32_t GetNeighbor(std::int64_t cell, int face) const
   {

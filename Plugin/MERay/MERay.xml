@@ -80,6 +80,15 @@
         <EnumerationDomain name="enum"><Entry text="Faces" value="0" /><Entry text="Native" value="1" /></EnumerationDomain>
         <Documentation>Scalar inside cells that are not tetrahedra: linear between the entry and exit faces (Faces, default) or the cell's own trilinear interpolation (Native). ParaView's Volume representation tetrahedralises its input first, so this matters only for data that reaches the mapper untetrahedralised.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="MERayCellOrder"
+                         label="ME-Ray Cell Order"
+                         command="SetCellOrder"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <EnumerationDomain name="enum"><Entry text="Auto" value="0" /><Entry text="Input" value="1" /><Entry text="SpaceFilling" value="2" /></EnumerationDomain>
+        <Documentation>The order the walk holds the cells in: along a space-filling curve of their centroids where the input's order is scattered, as a mesher's insertion order leaves it (Auto, default: consecutive cells more than 4 typical edges apart), always the input's (Input: no copy of the cells) or always the curve's (SpaceFilling). The image is the same; a reordered mesh costs a copy of its cells (about 40 bytes a tetrahedron) and renders faster.</Documentation>
+      </IntVectorProperty>
       <DoubleVectorProperty name="MERayLastImageSampleDistance"
                             label="ME-Ray Last Image Sample Distance"
                             command="GetLastImageSampleDistance"
@@ -438,6 +447,7 @@
           <Property name="MERayInteractiveSampleDistance" />
           <Property name="MERayPreIntegrationTableSize" />
           <Property name="MERayCellInterpolation" />
+          <Property name="MERayCellOrder" />
           <Property name="MERayLastImageSampleDistance" />
           <Property name="MERayLastRenderSeconds" />
         </ExposedProperties>
@@ -536,6 +546,7 @@
             <Property name="MERayInteractiveSampleDistance" />
             <Property name="MERayPreIntegrationTableSize" />
             <Property name="MERayCellInterpolation" />
+            <Property name="MERayCellOrder" />
             <Hints>
               <PropertyWidgetDecorator type="CompositeDecorator">
                 <Expression type="and">

@@ -27,6 +27,8 @@ GETTERS = {
     "GetLastVectorExactStepCount": "vector_exact_steps",
     "GetLastVectorLaneCount": "vector_lanes",
     "GetLastFrameRebuiltTopology": "rebuilt_topology",
+    "GetCellsReordered": "cells_reordered",
+    "GetCellSpread": "cell_spread",
     "GetLastFrameTransformedPoints": "transformed_points",
     "GetLastFrameRebuiltTransferFunction": "rebuilt_transfer_function",
     "GetLastFrameRebuiltVisibleCells": "rebuilt_visible_cells",

@@ -147,6 +147,7 @@ def test01_plugin_offers_me_ray(serial):
     assert record["mapper"] == "ME-Ray"
     assert record["properties"] == {
         "MERayCellInterpolation": "Faces",
+        "MERayCellOrder": "Auto",
         "MERayImageSampleDistance": 1.0,
         "MERayIntegrator": "PreIntegrated",
         "MERayInteractiveSampleDistance": 4.0,

@@ -21,7 +21,7 @@ import resource
 import sys
 import time
 
-from meray.options import INTEGRATORS, INTERPOLATIONS, MODES, Parser
+from meray.options import CELL_ORDERS, INTEGRATORS, INTERPOLATIONS, MODES, Parser
 from meray.vtkcompat import cell_class_name, cell_types
 
 EXAMPLE = (
@@ -279,6 +279,11 @@ def _add_render_parser(commands):
                    help="the ray walk: vectorised (avx2) where the CPU has AVX2 and the mesh is "
                    "all tetrahedra with point scalars, else scalar (auto, avx2: the default), or "
                    "always scalar; same image")
+    g.add_argument("--cell-order", choices=tuple(CELL_ORDERS), default="auto",
+                   help="the order the walk holds the cells in: along a space-filling curve "
+                   "where the input's is scattered (auto, the default: a mesher's insertion "
+                   "order), always the input's (input: no copy) or always the curve's "
+                   "(space-filling); same image")
     g.add_argument("--sample-distance", type=_number(float, 0.1, 100.0, what="sample distance"),
                    default=1.0, metavar="PX",
                    help="distance between rays in pixels, > 1 renders coarser and scales up "
@@ -852,6 +857,7 @@ def _setup_mapper(grid, args, assoc, index, array):
     mapper.SetIntegrator(INTEGRATORS[args.integrator])
     mapper.SetNumberOfThreads(args.threads)
     mapper.SetVectorized(getattr(args, "walk", "auto") != "scalar")  # meray info has no --walk
+    mapper.SetCellOrder(CELL_ORDERS[getattr(args, "cell_order", "auto")])
     mapper.SetImageSampleDistance(args.sample_distance)
     return mapper
 
@@ -1008,6 +1014,9 @@ def _report_frames(args, frames, width, height, say):
     else:
         say("walk:     scalar" + (f" ({last['scalar_walk_reason']})"
                               if last["scalar_walk_reason"] else ""))
+    spread = f" (consecutive cells {last['cell_spread']:.1f} edges apart)" if last["cell_spread"] else ""
+    say("cells:    " + ("reordered along a space-filling curve" if last["cells_reordered"]
+                        else "in the input's order") + spread)
 
 
 

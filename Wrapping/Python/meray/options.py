@@ -23,6 +23,8 @@ INTEGRATORS = {cli: constant for cli, constant, _ in INTEGRATOR_TABLE}
 INTEGRATOR_NAMES = {cli: name for cli, _, name in INTEGRATOR_TABLE}
 MODES = {"ME": _Mapper.ME, "EME": _Mapper.EME}
 INTERPOLATIONS = {"faces": _Mapper.FACE_INTERPOLATION, "native": _Mapper.NATIVE_INTERPOLATION}
+CELL_ORDERS = {"auto": _Mapper.CELL_ORDER_AUTO, "input": _Mapper.CELL_ORDER_INPUT,
+               "space-filling": _Mapper.CELL_ORDER_SPACE_FILLING}
 
 
 class Parser(argparse.ArgumentParser):

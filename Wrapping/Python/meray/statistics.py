@@ -6,8 +6,8 @@ so that the CLI, ``meray bench`` and the scripts read one record and a new count
 them all without a line here.
 """
 
-# vtkMERayVolumeMapper::GetLastStatisticKind: count, seconds, flag, (3: text), bytes.
-_CONVERT = {0: int, 1: float, 2: bool, 4: int}
+# vtkMERayVolumeMapper::GetLastStatisticKind: count, seconds, flag, (3: text), bytes, ratio.
+_CONVERT = {0: int, 1: float, 2: bool, 4: int, 5: float}
 TEXT = 3
 
 
