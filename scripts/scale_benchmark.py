@@ -180,7 +180,7 @@ def measure(args, doc, env, save):
             base_image = None
             for renderer in args.renderers:
                 tag = f"n={n} {args.size}² {renderer}"
-                spec = {"scene": "rt", "function": "dense", "n": n, "size": args.size,
+                spec = {"scene": "rt", "function": args.function, "n": n, "size": args.size,
                         "renderer": renderer, "threads": args.threads,
                         "preint_size": args.preint_size,
                         "image_out": os.path.join(image_dir, f"{n}-{renderer}.npz")}
@@ -317,10 +317,17 @@ def write_report(doc, out_dir):
     lines.append(f"- Threads: meray {cfg['threads']}, VTK's ray cast mapper {cfg['threads']}; "
                  "ZSweep is single-threaded")
     lines += ["", "## Setup", ""]
+    function = cfg.get("function", "dense")
+    described = {
+        "dense": "opacity ramp 0 → 1 over the scalar range, unit distance 0.25 × the "
+                 "bounding-box diagonal",
+        "sparse": "three opacity tents over a blue-white-orange ramp, most cells transparent "
+                  "(`meray bench --functions sparse`)",
+        "sparse10": "one opacity tent around the value of the middle tenth of the cells, the "
+                    "rest transparent (`meray bench --functions sparse10`)"}[function]
     lines.append(
-        f"- Image {cfg['size']}², the camera and the dense transfer function of `meray bench`'s rt "
-        "scene (perspective 30°, azimuth 30°, elevation 20°, fitted to the bounds; opacity ramp "
-        "0 → 1 over the scalar range, unit distance 0.25 × the bounding-box diagonal), meray with "
+        f"- Image {cfg['size']}², the camera and the {function} transfer function of `meray bench`'s rt "
+        f"scene (perspective 30°, azimuth 30°, elevation 20°, fitted to the bounds; {described}), meray with "
         "`SetRayOffset(0)` and `SetMaximumOpacity(1)` as in the bench, VTK Bunyk with "
         "`AutoAdjustSampleDistances` off and its default integrator "
         "(vtkUnstructuredGridPreIntegration).")
@@ -407,6 +414,8 @@ def build_parser():
     parser.add_argument("--size", type=int, default=None, help="image side (default 1024)")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--preint-size", type=int, default=128)
+    parser.add_argument("--function", choices=("dense", "sparse", "sparse10"), default="dense",
+                        help="meray bench's transfer function (default dense)")
     parser.add_argument("--renderers", nargs="+", choices=RENDERERS, default=RENDERERS)
     parser.add_argument("--memory-limit", type=float, default=20.0,
                         help="kill a worker beyond this RSS, GiB (default 20)")
@@ -463,6 +472,7 @@ def main(argv=None):
         "build": benchtools.build_description(build_dir) if build_dir else {},
         "loadavg_start": os.getloadavg()[0],
         "config": {"n": args.n, "size": args.size, "threads": args.threads,
+                   "function": args.function,
                    "preint_size": args.preint_size, "renderers": args.renderers,
                    "memory_limit_gib": args.memory_limit,
                    "timeouts_min": {"mesh": args.mesh_timeout, "meray": args.meray_timeout,
