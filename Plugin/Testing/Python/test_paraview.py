@@ -562,13 +562,19 @@ def test10_gui_drag_then_still_frame(slow_gui, figures):
         gui.x.xdotool("mousemove", x + 20 * step, y + 4 * step)
     gui.x.xdotool("mouseup", "1")
     released = time.time()
-    # The still frame after the drag takes seconds (more on a loaded machine): wait for it.
+    # The still frame after the drag takes seconds (more on a loaded machine): wait until the
+    # GUI settles on it. On a loaded machine ParaView handles the drag's events late, so a still
+    # frame can come between interactive ones: what must hold is the frame it settles on.
     deadline = time.monotonic() + 240
-    while not any(f["time"] > released and f["sample_distance"] == 1.0 for f in gui.frames()):
-        assert time.monotonic() < deadline, f"no still frame after the drag:\n{gui.output()}"
-        assert gui.process.poll() is None, f"paraview exited:\n{gui.output()}"
+    while True:
+        settled = gui.settle()
+        if settled[-1]["time"] > released and settled[-1]["sample_distance"] == 1.0:
+            break
+        assert time.monotonic() < deadline, (
+            f"the GUI settled on a frame at {settled[-1]['sample_distance']} px, not a still "
+            f"frame after the drag:\n{gui.output()}")
         time.sleep(0.5)
-    frames = gui.settle()[len(before):]
+    frames = settled[len(before):]
     moved = [f for prev, f in zip(before[-1:] + frames, frames) if f["camera"] != prev["camera"]]
     spacing = [f["sample_distance"] for f in moved]
     figures("P GUI drag", f"{len(frames)} frames after the drag started, {len(moved)} moved the "
