@@ -14,7 +14,7 @@ import vtk
 
 import meray
 import oracle_scenes
-from cell_scenes import grid_of
+from cell_scenes import grid_of, use_scalars
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 
 SIZE = 64
@@ -46,12 +46,7 @@ def render(grid, order, mode="EME", cell_array=None, path_length=False, camera=N
     m.SetInputData(grid)
     m.SetCellOrder(order)
     m.SetMode({"EME": m.EME, "ME": m.ME}[mode])
-    if cell_array:
-        m.SetScalarModeToUseCellFieldData()
-        m.SelectScalarArray(cell_array)
-        lo, hi = grid.GetCellData().GetArray(cell_array).GetRange()
-    else:
-        lo, hi = grid.GetPointData().GetScalars().GetRange()
+    lo, hi = use_scalars(m, grid, cell_array)
     camera = camera or meray.fit_camera(grid.GetBounds(), azimuth=27, elevation=19)
     diag = oracle_scenes.diagonal(grid.GetBounds())
     volume = meray.make_volume(m, meray.default_property((lo, hi), unit_distance=0.2 * diag))

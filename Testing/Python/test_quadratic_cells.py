@@ -18,7 +18,7 @@ import pytest
 import meray
 from meray.vtkcompat import cell_types_array
 import oracle_scenes
-from cell_scenes import _cell_points, elevate  # noqa: F401
+from cell_scenes import _cell_points, elevate, use_scalars  # noqa: F401
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
@@ -92,12 +92,7 @@ def render(grid, camera, path_length=True, cell_array=None):
     # No early termination: a ray stops at the end of the cell where it saturates, and the
     # pieces end elsewhere than the linear cells; the path length is then the whole chord.
     m.SetMaximumOpacity(1.0)
-    if cell_array:
-        m.SetScalarModeToUseCellFieldData()
-        m.SelectScalarArray(cell_array)
-        lo, hi = grid.GetCellData().GetArray(cell_array).GetRange()
-    else:
-        lo, hi = grid.GetPointData().GetScalars().GetRange()
+    lo, hi = use_scalars(m, grid, cell_array)
     prop = meray.transfer_property([(lo, (1, 0.5, 0.2)), (hi, (0.2, 0.5, 1))],
                                    [(lo, 0.2), (hi, 1.0)], 0.5)
     result = meray.render_array(m, meray.make_volume(m, prop), camera, SIZE, SIZE,

@@ -18,6 +18,16 @@ SIZE = 160
 POLYHEDRON = 42
 
 
+def use_scalars(mapper, grid, cell_array=None):
+    """Points `mapper` at the cell array `cell_array`, or at the grid's active point scalars
+    (None): returns their range."""
+    if cell_array:
+        mapper.SetScalarModeToUseCellFieldData()
+        mapper.SelectScalarArray(cell_array)
+        return grid.GetCellData().GetArray(cell_array).GetRange()
+    return grid.GetPointData().GetScalars().GetRange()
+
+
 def render(grid, camera, mode="EME", interpolation="faces", scalars="s"):
     m = meray.vtkMERayVolumeMapper()
     m.SetInputData(grid)
