@@ -444,8 +444,14 @@ void vtkMERayGridCells::OrderCells(
     : meray::MortonCellOrder(list, d->GetPointer(0), nPoints, threads);
   auto base = [&](std::int64_t c) { return offsets ? offsets[c] : list.UniformPoints * c; };
   // Tetrahedra only (the common case) need neither offsets nor shapes: 9 bytes a cell less.
-  const bool tetrahedra = !shapes ||
+  // Four ids each too: a "tetrahedron" of another count (which the topology's checks refuse)
+  // keeps its offsets, not to be copied into four slots.
+  bool tetrahedra = !shapes ||
     std::all_of(shapes, shapes + rendered, [](std::uint8_t s) { return s == meray::ShapeTetra; });
+  for (std::int64_t c = 0; tetrahedra && offsets && c < rendered; ++c)
+  {
+    tetrahedra = offsets[c + 1] - offsets[c] == 4;
+  }
   std::vector<std::int64_t> newOffsets;
   if (!tetrahedra)
   {

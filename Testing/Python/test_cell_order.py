@@ -205,3 +205,25 @@ def test07_command_line_says_which_order_ran(tmp_path):
     assert outputs["auto"][1] == outputs["input"][1] == outputs["space-filling"][1]
     bad = cli_runs.run("render", str(mesh), "--cell-order", "hilbert")
     cli_runs.assert_clean_failure(bad, 2, "--cell-order")
+
+
+@pytest.mark.parametrize("count", [5, 3])
+def test08_a_tetrahedron_of_another_point_count_is_refused_not_copied(count):
+    # Regression: a scattered mesh of tetrahedra was copied four ids a cell; a VTK_TETRA of 5
+    # ids wrote past the copy. It keeps its offsets now, and the topology's check names it.
+    grid, _ = scattered_lattice()
+    bad = 40
+    cells = [(grid.GetCellType(c), [grid.GetCell(c).GetPointId(k) for k in range(4)])
+             for c in range(grid.GetNumberOfCells())]
+    cells[bad] = (vtk.VTK_TETRA, (cells[bad][1] + [cells[bad - 1][1][0]])[:count])
+    points = [grid.GetPoint(p) for p in range(grid.GetNumberOfPoints())]
+    grid = grid_of(points, cells)
+    m = meray.vtkMERayVolumeMapper()
+    m.SetInputData(grid)
+    volume = meray.make_volume(m, meray.default_property((0, 30)))
+    rgba = vtk.vtkFloatArray()
+    rgba.SetNumberOfComponents(4)
+    rgba.SetNumberOfTuples(16 * 16)
+    assert not m.RenderToImage(volume, meray.fit_camera(grid.GetBounds()), 16, 16, rgba)
+    message = m.GetLastErrorMessage()
+    assert message.startswith(f"bad mesh: cell {bad} (a tetrahedron) has {count} points"), message
