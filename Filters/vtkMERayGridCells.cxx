@@ -32,6 +32,7 @@
 #include "vtkPoints.h"
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -417,8 +418,9 @@ void vtkMERayGridCells::OrderCells(
   const vtkIdType nPoints = input->GetNumberOfPoints();
   const std::int64_t rendered = mesh.GetNumberOfCells();
   // Polyhedra's centres are points of no input array: their cells keep the input's order.
+  // Past the topology's limit of cells the build refuses the mesh: no copy to make first.
   if (cellOrder == vtkMERayVolumeMapper::CELL_ORDER_INPUT || !points || rendered < 2 ||
-    this->GetNumberOfCentres() > 0)
+    rendered > std::numeric_limits<std::int32_t>::max() || this->GetNumberOfCentres() > 0)
   {
     return;
   }
@@ -431,7 +433,26 @@ void vtkMERayGridCells::OrderCells(
   const std::int64_t* connectivity = mesh.GetConnectivity();
   const std::int64_t* offsets = mesh.GetOffsets(); // null: tetrahedra
   const std::uint8_t* shapes = mesh.GetShapes();
-  const meray::CellList list{ connectivity, offsets, 4, rendered };
+  auto base = [&](std::int64_t c) { return offsets ? offsets[c] : 4 * c; };
+  // The pieces of one input cell (quadratic, Lagrange) stay together and in their order, as
+  // CountFoldedCells reads them: the curve orders input cells, each at all its pieces' points.
+  std::vector<std::int64_t> groupStart, groupOffsets;
+  if (!this->CellIds.empty())
+  {
+    for (std::int64_t c = 0; c < rendered; ++c)
+    {
+      if (c == 0 || this->CellIds[c] != this->CellIds[c - 1])
+      {
+        groupStart.push_back(c);
+        groupOffsets.push_back(base(c));
+      }
+    }
+    groupStart.push_back(rendered);
+    groupOffsets.push_back(base(rendered));
+  }
+  const bool grouped = !groupStart.empty();
+  const std::int64_t groups = grouped ? static_cast<std::int64_t>(groupStart.size()) - 1 : rendered;
+  const meray::CellList list{ connectivity, grouped ? groupOffsets.data() : offsets, 4, groups };
   this->CellSpread = f ? meray::ConsecutiveCellSpread(list, f->GetPointer(0), nPoints)
                        : meray::ConsecutiveCellSpread(list, d->GetPointer(0), nPoints);
   if (cellOrder == vtkMERayVolumeMapper::CELL_ORDER_AUTO &&
@@ -439,10 +460,22 @@ void vtkMERayGridCells::OrderCells(
   {
     return;
   }
-  const std::vector<std::int64_t> order = f
+  std::vector<std::int64_t> order = f
     ? meray::MortonCellOrder(list, f->GetPointer(0), nPoints, threads)
     : meray::MortonCellOrder(list, d->GetPointer(0), nPoints, threads);
-  auto base = [&](std::int64_t c) { return offsets ? offsets[c] : list.UniformPoints * c; };
+  if (grouped)
+  {
+    std::vector<std::int64_t> pieces;
+    pieces.reserve(static_cast<std::size_t>(rendered));
+    for (std::int64_t g : order)
+    {
+      for (std::int64_t c = groupStart[g]; c < groupStart[g + 1]; ++c)
+      {
+        pieces.push_back(c);
+      }
+    }
+    order = std::move(pieces);
+  }
   // Tetrahedra only (the common case) need neither offsets nor shapes: 9 bytes a cell less.
   // Four ids each too: a "tetrahedron" of another count (which the topology's checks refuse)
   // keeps its offsets, not to be copied into four slots.

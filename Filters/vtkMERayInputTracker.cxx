@@ -252,35 +252,67 @@ void vtkMERayInputTracker::RememberTopologySource(vtkUnstructuredGrid* input,
 //------------------------------------------------------------------------------
 std::string vtkMERayInputTracker::NameInputCell(const std::string& message) const
 {
-  // The topology numbers the cells it was given: where cells were left out or cut into pieces,
-  // the first "cell N" of its message is one of those, not the input's cell N.
+  // The topology numbers the cells it was given: where cells were left out, cut into pieces
+  // or reordered, each "cell N" (and "cells N and M") of its message is one of those, not the
+  // input's cell N.
   const std::vector<vtkIdType>& ids = this->Cells.GetCellIds();
-  const std::size_t at = message.find("cell ");
-  if (ids.empty() || at == std::string::npos)
+  if (ids.empty())
   {
     return message;
   }
-  std::size_t end = at + 5;
-  while (end < message.size() && std::isdigit(static_cast<unsigned char>(message[end])))
+  auto name = [&](const std::string& digits)
   {
-    ++end;
-  }
-  if (end == at + 5)
+    const auto rendered = std::stoull(digits);
+    if (rendered >= ids.size())
+    {
+      return digits;
+    }
+    if (this->Cells.GetCellIdsPermute())
+    {
+      // Only reordered (vtkMERayVolumeMapper::CellOrder): the rendered number means nothing.
+      return std::to_string(ids[rendered]);
+    }
+    return digits + " (rendered from the input's cell " + std::to_string(ids[rendered]) + ")";
+  };
+  auto digitsAt = [&](std::size_t i)
   {
-    return message;
-  }
-  const auto rendered = std::stoull(message.substr(at + 5, end - at - 5));
-  if (rendered >= ids.size())
+    std::size_t end = i;
+    while (end < message.size() && end - i < 18 &&
+      std::isdigit(static_cast<unsigned char>(message[end])))
+    {
+      ++end;
+    }
+    return end;
+  };
+  std::string out;
+  std::size_t i = 0;
+  for (std::size_t at = message.find("cell", i); at != std::string::npos;
+       at = message.find("cell", i))
   {
-    return message;
+    std::size_t p = at + 4;
+    p += p < message.size() && message[p] == 's' ? 1 : 0;
+    if (p >= message.size() || message[p] != ' ')
+    {
+      out += message.substr(i, p - i);
+      i = p;
+      continue;
+    }
+    ++p;
+    out += message.substr(i, p - i);
+    i = p;
+    for (std::size_t end = digitsAt(i); end > i; end = digitsAt(i))
+    {
+      out += name(message.substr(i, end - i));
+      i = end;
+      if (message.compare(i, 5, " and ") != 0 || digitsAt(i + 5) == i + 5)
+      {
+        break;
+      }
+      out += " and ";
+      i += 5;
+    }
   }
-  if (this->Cells.GetCellIdsPermute())
-  {
-    // Only reordered (vtkMERayVolumeMapper::CellOrder): the rendered number means nothing.
-    return message.substr(0, at + 5) + std::to_string(ids[rendered]) + message.substr(end);
-  }
-  return message.substr(0, end) + " (rendered from the input's cell " +
-    std::to_string(ids[rendered]) + ")" + message.substr(end);
+  return out + message.substr(i);
 }
 
 //------------------------------------------------------------------------------

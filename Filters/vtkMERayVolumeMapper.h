@@ -276,7 +276,7 @@ public:
    * apart by more than 4 typical edges at the median, as a mesher's insertion order leaves
    * them (gmsh's) --, else the input's. CELL_ORDER_INPUT: always the input's, no copy.
    * CELL_ORDER_SPACE_FILLING: always along the curve. The image is the same; a reordered
-   * mesh costs a copy of its cells (about 49 bytes a tetrahedron, in GetCopiedArrayBytes()),
+   * mesh costs a copy of its cells (40 bytes a tetrahedron, in GetCopiedArrayBytes()),
    * and its neighbours pack narrower. docs/cell-order.md measures both. Changing it rebuilds
    * the topology. GetCellsReordered() tells what the last topology used, GetCellSpread() the
    * spread it measured (0: not measured).

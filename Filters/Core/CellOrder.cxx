@@ -91,8 +91,13 @@ double ConsecutiveCellSpread(
     {
       continue;
     }
-    gaps.push_back(std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-      (a[2] - b[2]) * (a[2] - b[2])));
+    // Non-finite coordinates (refused later, with the points) would break the median's order.
+    const double gap = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+      (a[2] - b[2]) * (a[2] - b[2]));
+    if (std::isfinite(gap))
+    {
+      gaps.push_back(gap);
+    }
     const std::int64_t base = cells.Offsets ? cells.Offsets[c] : cells.UniformPoints * c;
     const std::int64_t p = cells.Connectivity[base], q = cells.Connectivity[base + 1];
     if (p >= 0 && p < points && q >= 0 && q < points)
@@ -103,7 +108,10 @@ double ConsecutiveCellSpread(
         const double d = static_cast<double>(xyz[3 * p + k]) - static_cast<double>(xyz[3 * q + k]);
         d2 += d * d;
       }
-      edges.push_back(std::sqrt(d2));
+      if (std::isfinite(d2))
+      {
+        edges.push_back(std::sqrt(d2));
+      }
     }
   }
   const double edge = Median(edges);
@@ -115,7 +123,9 @@ std::vector<std::int64_t> MortonCellOrder(
   const CellList& cells, const T* xyz, std::int64_t points, int threads)
 {
   threads = ResolveThreadCount(threads);
-  std::vector<std::array<double, 6>> boxes(threads);
+  // A thread with no points leaves its box empty: the bounds do not depend on the threads.
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  std::vector<std::array<double, 6>> boxes(threads, { inf, inf, inf, -inf, -inf, -inf });
   ParallelForBlocks(points, threads,
     [&](std::int64_t begin, std::int64_t end, int thread)
     {

@@ -90,6 +90,12 @@ void test02_morton_order_is_a_permutation_whatever_the_threads()
   {
     MERAY_CHECK(MortonCellOrder(list, g.Points.data(), Points(g), threads) == one);
   }
+  // More threads than points: a thread without points leaves the bounds alone (its box used to
+  // start at the origin, which moved the codes of a mesh away from it).
+  const std::vector<double> far = { 10, 10, 10, 11, 10, 10, 10, 11, 10, 10, 10, 11, 11, 11, 11 };
+  const std::vector<std::int64_t> two = { 0, 1, 2, 3, 1, 2, 3, 4 };
+  const CellList pair{ two.data(), nullptr, 4, 2 };
+  MERAY_CHECK(MortonCellOrder(pair, far.data(), 5, 8) == MortonCellOrder(pair, far.data(), 5, 1));
 }
 
 void test03_tied_cells_keep_their_input_order()
@@ -157,6 +163,8 @@ void test06_bad_coordinates_and_ids_give_an_order_not_a_crash()
   g.Points[3 * 5] = std::numeric_limits<double>::quiet_NaN();
   const CellList list{ g.Cells.data(), nullptr, 4, n };
   MERAY_CHECK(IsPermutation(MortonCellOrder(list, g.Points.data(), Points(g), 2), n));
+  // The spread leaves the NaN's gaps and edges out (a median of NaN would be undefined).
+  MERAY_CHECK(std::isfinite(ConsecutiveCellSpread(list, g.Points.data(), Points(g))));
   // An infinite point makes the bounding cube infinite: every code 0, the input order kept.
   g.Points[3 * 5] = std::numeric_limits<double>::infinity();
   std::vector<std::int64_t> identity(static_cast<std::size_t>(n));

@@ -227,3 +227,66 @@ def test08_a_tetrahedron_of_another_point_count_is_refused_not_copied(count):
     assert not m.RenderToImage(volume, meray.fit_camera(grid.GetBounds()), 16, 16, rgba)
     message = m.GetLastErrorMessage()
     assert message.startswith(f"bad mesh: cell {bad} (a tetrahedron) has {count} points"), message
+
+
+def test09_a_duplicated_cell_is_named_by_its_input_ids():
+    # Regression: "cells A and B have the same vertices" named the two cells by their place in
+    # the space-filling order.
+    grid, _ = scattered_lattice()
+    ids = vtk.vtkIdList()
+    grid.GetCellPoints(57, ids)
+    grid.InsertNextCell(vtk.VTK_TETRA, ids)
+    copy = grid.GetNumberOfCells() - 1
+    m = meray.vtkMERayVolumeMapper()
+    m.SetInputData(grid)
+    volume = meray.make_volume(m, meray.default_property((0, 30)))
+    rgba = vtk.vtkFloatArray()
+    rgba.SetNumberOfComponents(4)
+    rgba.SetNumberOfTuples(16 * 16)
+    assert not m.RenderToImage(volume, meray.fit_camera(grid.GetBounds()), 16, 16, rgba)
+    message = m.GetLastErrorMessage()
+    named = {f"cells 57 and {copy} ", f"cells {copy} and 57 "}
+    assert any(message.startswith("bad mesh: " + n) for n in named), message
+    assert "have the same vertices (a duplicated cell)" in message, message
+
+
+def folding(grid, order):
+    from cell_scenes import Warnings
+
+    m = meray.vtkMERayVolumeMapper()
+    m.SetInputData(grid)
+    m.SetCellOrder(order)
+    warnings = Warnings(m)
+    volume = meray.make_volume(m, meray.default_property(grid.GetPointData().GetScalars().GetRange()))
+    image = meray.render_array(m, volume, meray.fit_camera(grid.GetBounds(), 27.0, 19.0), 32, 32)
+    assert m.GetLastErrorMessage() == "", m.GetLastErrorMessage()
+    return [w for w in warnings.messages if "fold through themselves" in w], image, m
+
+
+def test10_quadratic_cells_keep_their_pieces_together():
+    # Regression: the pieces of each quadratic cell were ordered one by one, so the check of
+    # their orientation against the cell's table compared the wrong pieces: valid cells were
+    # called folded, folded ones not.
+    from cell_scenes import elevate
+
+    linear, _ = scattered_lattice(4)
+    quadratic = elevate(linear, {vtk.VTK_TETRA: 24})  # VTK_QUADRATIC_TETRA
+    warned, image, m = folding(quadratic, SPACE_FILLING)
+    assert m.GetCellsReordered() and warned == [], warned
+    kept_warned, kept, _ = folding(quadratic, INPUT)
+    assert kept_warned == [] and np.array_equal(image, kept)
+    # One quadratic tetrahedron alone, reordered: valid, it is not reported; with two mid-edge
+    # nodes swapped (a misordered cell, as a reader may leave it), it is.
+    corners = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)]
+    one = elevate(grid_of(corners, [(vtk.VTK_TETRA, [0, 1, 2, 3])]), {vtk.VTK_TETRA: 24})
+    assert folding(one, SPACE_FILLING)[0] == []
+    ids = vtk.vtkIdList()
+    one.GetCellPoints(0, ids)
+    a, b = ids.GetId(4), ids.GetId(5)  # the midpoints of edges 0-1 and 1-2
+    ids.SetId(4, b)
+    ids.SetId(5, a)
+    one.GetCells().ReplaceCellAtId(0, ids)
+    one.GetCells().Modified()
+    warned, _, m = folding(one, SPACE_FILLING)
+    assert m.GetCellsReordered()
+    assert len(warned) == 1 and "): 1 quadratic cells or polyhedra fold" in warned[0], warned
