@@ -136,25 +136,27 @@ def scattered_lattice(n=6, seed=2):
     return grid_of(points, [cells[o] for o in order]), order
 
 
-def test05_errors_name_the_input_cell():
-    grid, _ = scattered_lattice()
-    bad = 17  # an input cell: its point id outside the points
-    ids = vtk.vtkIdList()
-    grid.GetCellPoints(bad, ids)
-    connectivity = grid.GetCells().GetConnectivityArray()
-    connectivity.SetValue(4 * bad + 2, grid.GetNumberOfPoints() + 3)
-    connectivity.Modified()
+def refused(grid):
+    """The mapper's refusal of ``grid``: (mapper, its error message)."""
     m = meray.vtkMERayVolumeMapper()
     m.SetInputData(grid)
     volume = meray.make_volume(m, meray.default_property((0, 30)))
-    camera = meray.fit_camera(grid.GetBounds())
     rgba = vtk.vtkFloatArray()
     rgba.SetNumberOfComponents(4)
     rgba.SetNumberOfTuples(16 * 16)
-    assert not m.RenderToImage(volume, camera, 16, 16, rgba)
+    assert not m.RenderToImage(volume, meray.fit_camera(grid.GetBounds()), 16, 16, rgba)
+    return m, m.GetLastErrorMessage()
+
+
+def test05_errors_name_the_input_cell():
+    grid, _ = scattered_lattice()
+    bad = 17  # an input cell: its point id outside the points
+    connectivity = grid.GetCells().GetConnectivityArray()
+    connectivity.SetValue(4 * bad + 2, grid.GetNumberOfPoints() + 3)
+    connectivity.Modified()
+    m, message = refused(grid)
     assert m.GetCellsReordered() is False  # no topology was built
     # The input's cell, not the number it had in the space-filling order.
-    message = m.GetLastErrorMessage()
     want = f"bad mesh: cell {bad} refers to point {grid.GetNumberOfPoints() + 3}, outside"
     assert message.startswith(want), message
 
@@ -218,14 +220,7 @@ def test08_a_tetrahedron_of_another_point_count_is_refused_not_copied(count):
     cells[bad] = (vtk.VTK_TETRA, (cells[bad][1] + [cells[bad - 1][1][0]])[:count])
     points = [grid.GetPoint(p) for p in range(grid.GetNumberOfPoints())]
     grid = grid_of(points, cells)
-    m = meray.vtkMERayVolumeMapper()
-    m.SetInputData(grid)
-    volume = meray.make_volume(m, meray.default_property((0, 30)))
-    rgba = vtk.vtkFloatArray()
-    rgba.SetNumberOfComponents(4)
-    rgba.SetNumberOfTuples(16 * 16)
-    assert not m.RenderToImage(volume, meray.fit_camera(grid.GetBounds()), 16, 16, rgba)
-    message = m.GetLastErrorMessage()
+    _, message = refused(grid)
     assert message.startswith(f"bad mesh: cell {bad} (a tetrahedron) has {count} points"), message
 
 
@@ -237,14 +232,7 @@ def test09_a_duplicated_cell_is_named_by_its_input_ids():
     grid.GetCellPoints(57, ids)
     grid.InsertNextCell(vtk.VTK_TETRA, ids)
     copy = grid.GetNumberOfCells() - 1
-    m = meray.vtkMERayVolumeMapper()
-    m.SetInputData(grid)
-    volume = meray.make_volume(m, meray.default_property((0, 30)))
-    rgba = vtk.vtkFloatArray()
-    rgba.SetNumberOfComponents(4)
-    rgba.SetNumberOfTuples(16 * 16)
-    assert not m.RenderToImage(volume, meray.fit_camera(grid.GetBounds()), 16, 16, rgba)
-    message = m.GetLastErrorMessage()
+    _, message = refused(grid)
     named = {f"cells 57 and {copy} ", f"cells {copy} and 57 "}
     assert any(message.startswith("bad mesh: " + n) for n in named), message
     assert "have the same vertices (a duplicated cell)" in message, message
