@@ -432,7 +432,6 @@ void vtkMERayGridCells::OrderCells(
   }
   const std::int64_t* connectivity = mesh.GetConnectivity();
   const std::int64_t* offsets = mesh.GetOffsets(); // null: tetrahedra
-  const std::uint8_t* shapes = mesh.GetShapes();
   auto base = [&](std::int64_t c) { return offsets ? offsets[c] : 4 * c; };
   // The pieces of one input cell (quadratic, Lagrange) stay together and in their order, as
   // CountFoldedCells reads them: the curve orders input cells, each at all its pieces' points.
@@ -476,6 +475,18 @@ void vtkMERayGridCells::OrderCells(
     }
     order = std::move(pieces);
   }
+  this->CopyInOrder(mesh, order, threads);
+}
+
+//------------------------------------------------------------------------------
+void vtkMERayGridCells::CopyInOrder(
+  meray::UnstructuredMesh& mesh, const std::vector<std::int64_t>& order, int threads)
+{
+  const std::int64_t rendered = mesh.GetNumberOfCells();
+  const std::int64_t* connectivity = mesh.GetConnectivity();
+  const std::int64_t* offsets = mesh.GetOffsets(); // null: tetrahedra
+  const std::uint8_t* shapes = mesh.GetShapes();
+  auto base = [&](std::int64_t c) { return offsets ? offsets[c] : 4 * c; };
   // Tetrahedra only (the common case) need neither offsets nor shapes: 9 bytes a cell less.
   // Four ids each too: a "tetrahedron" of another count (which the topology's checks refuse)
   // keeps its offsets, not to be copied into four slots.

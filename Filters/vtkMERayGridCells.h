@@ -127,6 +127,9 @@ private:
   // copies: CellIds maps them back.
   void OrderCells(vtkUnstructuredGrid* input, meray::UnstructuredMesh& mesh, int cellOrder,
     int threads);
+  // The cells `mesh` was given into the copies, rendered cell r being cell order[r].
+  void CopyInOrder(
+    meray::UnstructuredMesh& mesh, const std::vector<std::int64_t>& order, int threads);
   // Points `mesh` at the copies (no offsets: reordered tetrahedra).
   void SetCopies(meray::UnstructuredMesh& mesh) const;
 

@@ -16,13 +16,14 @@ using namespace meraytest;
 namespace
 {
 
-// The cells of `g` in the order `order` (cell r is g's cell order[r]).
-std::vector<std::int64_t> Permuted(const GridMesh& g, const std::vector<std::int64_t>& order)
+// Tetrahedra `tets` (4 ids each) in the order `order` (cell r is cell order[r]).
+std::vector<std::int64_t> Permuted(
+  const std::vector<std::int64_t>& tets, const std::vector<std::int64_t>& order)
 {
-  std::vector<std::int64_t> cells(g.Cells.size());
+  std::vector<std::int64_t> cells(tets.size());
   for (std::size_t r = 0; r < order.size(); ++r)
   {
-    std::copy_n(g.Cells.begin() + 4 * order[r], 4, cells.begin() + 4 * r);
+    std::copy_n(tets.begin() + 4 * order[r], 4, cells.begin() + 4 * r);
   }
   return cells;
 }
@@ -63,7 +64,7 @@ void test01_spread_tells_structured_from_shuffled()
   const double ordered = ConsecutiveCellSpread(structured, g.Points.data(), Points(g));
   // Five tetrahedra a cube, cubes row by row: consecutive centroids under an edge apart.
   MERAY_CHECK(ordered > 0.0 && ordered < 1.0);
-  const std::vector<std::int64_t> cells = Permuted(g, Shuffled(n, 7));
+  const std::vector<std::int64_t> cells = Permuted(g.Cells, Shuffled(n, 7));
   const CellList shuffled{ cells.data(), nullptr, 4, n };
   const double scattered = ConsecutiveCellSpread(shuffled, g.Points.data(), Points(g));
   MERAY_CHECK(scattered > ScatteredCellSpread);
@@ -82,7 +83,7 @@ void test02_morton_order_is_a_permutation_whatever_the_threads()
 {
   const GridMesh g = MakeGrid(9, false);
   const std::int64_t n = static_cast<std::int64_t>(g.Cells.size() / 4);
-  const std::vector<std::int64_t> cells = Permuted(g, Shuffled(n, 11));
+  const std::vector<std::int64_t> cells = Permuted(g.Cells, Shuffled(n, 11));
   const CellList list{ cells.data(), nullptr, 4, n };
   const std::vector<std::int64_t> one = MortonCellOrder(list, g.Points.data(), Points(g), 1);
   MERAY_CHECK(IsPermutation(one, n));
@@ -129,14 +130,10 @@ void test04_reordered_shuffled_cells_lie_together_again()
 {
   const GridMesh g = MakeGrid(16, true);
   const std::int64_t n = static_cast<std::int64_t>(g.Cells.size() / 4);
-  const std::vector<std::int64_t> cells = Permuted(g, Shuffled(n, 3));
+  const std::vector<std::int64_t> cells = Permuted(g.Cells, Shuffled(n, 3));
   const CellList shuffled{ cells.data(), nullptr, 4, n };
   const std::vector<std::int64_t> order = MortonCellOrder(shuffled, g.Points.data(), Points(g), 2);
-  std::vector<std::int64_t> again(cells.size());
-  for (std::size_t r = 0; r < order.size(); ++r)
-  {
-    std::copy_n(cells.begin() + 4 * order[r], 4, again.begin() + 4 * r);
-  }
+  const std::vector<std::int64_t> again = Permuted(cells, order);
   const double spread =
     ConsecutiveCellSpread(CellList{ again.data(), nullptr, 4, n }, g.Points.data(), Points(g));
   // Along the curve, about an edge apart at the median (1.30 measured; the shuffled order is
