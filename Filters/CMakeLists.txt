@@ -26,7 +26,8 @@ set(meray_core_sources
   Core/TransferFunction.cxx
   Core/Transmittance.cxx
   Core/UnstructuredMesh.cxx
-  Core/VectorWalk.cxx
+  Core/VectorWalkAVX2.cxx
+  Core/VectorWalkAVX512.cxx
   Core/Visibility.cxx
   Core/VolumeFile.cxx)
 set(meray_core_headers
@@ -63,6 +64,7 @@ set(meray_core_headers
   Core/Transmittance.h
   Core/UninitializedVector.h
   Core/UnstructuredMesh.h
+  Core/VectorKernel.h
   Core/VectorWalk.h
   Core/View.h
   Core/Visibility.h

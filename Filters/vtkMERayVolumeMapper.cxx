@@ -478,6 +478,7 @@ void vtkMERayVolumeMapper::FillRenderOptions(meray::RenderOptions& options)
   options.CellMaxDepth = this->CellMaximumSubdivisions;
   options.SkipEmptyCells = this->SkipEmptyCells != 0;
   options.Vectorized = this->Vectorized != 0;
+  options.WideVectors = this->WideVectors != 0;
   options.CountMissingRays = this->CountMissingRays != 0;
 }
 
@@ -1148,6 +1149,7 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "PackNeighbors: " << onOff(this->PackNeighbors) << "\n";
   os << indent << "CellOrder: " << this->GetCellOrderAsString() << "\n";
   os << indent << "Vectorized: " << onOff(this->Vectorized) << "\n";
+  os << indent << "WideVectors: " << onOff(this->WideVectors) << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "ImageSampleDistance: " << this->ImageSampleDistance << "\n";
   os << indent << "AutoAdjustSampleDistances: " << onOff(this->AutoAdjustSampleDistances) << "\n";

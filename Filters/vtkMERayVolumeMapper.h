@@ -305,6 +305,16 @@ public:
 
   ///@{
   /**
+   * With the vectorised walk (default on): eight rays at once where the CPU also has AVX-512
+   * (F and DQ), the same image again. Off keeps the four-lane AVX2 walk.
+   */
+  vtkSetMacro(WideVectors, vtkTypeBool);
+  vtkGetMacro(WideVectors, vtkTypeBool);
+  vtkBooleanMacro(WideVectors, vtkTypeBool);
+  ///@}
+
+  ///@{
+  /**
    * Number of threads rendering tiles, in [0, 1024]; 0 (default) uses all hardware threads.
    * The image does not depend on it.
    */
@@ -488,14 +498,14 @@ public:
 
   ///@{
   /**
-   * The walk of the last frame: "avx2" or "scalar", and why not the vectorised one ("" when it
-   * ran). Vectorised: cell steps the lanes decided, steps whose filter was uncertain (taken by
-   * the exact scalar step), rays loaded into lanes, and why lane runs handed their rays back to
-   * the scalar walk, by `reason`: 1 left the (visible) cells, 2 lost, 3 opaque, 4 stuck-walk
-   * budget, 5 another entry ahead (overlapping walks), 6 depth limit. The lanes' cell steps by
-   * who integrated them, `reason`: 0 the lanes themselves; the scalar code because 1 the step
-   * has no length, 2 the scalar entered another transfer-function piece, 3 the step is optically
-   * thick, 4 the integrator is not PreIntegrated.
+   * The walk of the last frame: "avx512", "avx2" or "scalar", and why not the vectorised one
+   * ("" when it ran). Vectorised: cell steps the lanes decided, steps whose filter was uncertain
+   * (taken by the exact scalar step), rays loaded into lanes, and why lane runs handed their rays
+   * back to the scalar walk, by `reason`: 1 left the (visible) cells, 2 lost, 3 opaque, 4
+   * stuck-walk budget, 5 another entry ahead (overlapping walks), 6 depth limit. The lanes' cell
+   * steps by who integrated them, `reason`: 0 the lanes themselves; the scalar code because 1 the
+   * step has no length, 2 the scalar entered another transfer-function piece, 3 the step is
+   * optically thick, 4 the integrator is not PreIntegrated.
    */
   const char* GetLastWalkPath();
   const char* GetLastScalarWalkReason();
@@ -617,6 +627,7 @@ protected:
   vtkTypeBool PackNeighbors = 1;
   int CellOrder = CELL_ORDER_AUTO;
   vtkTypeBool Vectorized = 1;
+  vtkTypeBool WideVectors = 1;
 
 private:
   vtkMERayVolumeMapper(const vtkMERayVolumeMapper&) = delete;

@@ -8,8 +8,8 @@ the ray, step and lost-ray counts. Run it on the code before and after and diff 
 
     PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 scripts/image_checksums.py > a.txt
 
---walk scalar renders with the vectorised walk off: its output must equal the default's (the
-walk each render took goes to standard error).
+--walk avx2 renders with four lanes at most and --walk scalar with the vectorised walk off: their
+outputs must equal the default's (the walk each render took goes to standard error).
 """
 
 import argparse
@@ -18,7 +18,7 @@ import math
 import sys
 
 import meray
-from meray.options import INTEGRATORS as INTEGRATOR_CONSTANTS
+from meray.options import INTEGRATORS as INTEGRATOR_CONSTANTS, WALKS, set_walk
 
 INTEGRATORS = tuple(INTEGRATOR_CONSTANTS)
 
@@ -71,8 +71,9 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true", help="leave out the larger rt scene")
     parser.add_argument("--scenes", nargs="+", help="only these scenes (rt60, 1.08 M tets, only so)")
     parser.add_argument("--integrators", nargs="+", choices=INTEGRATORS, default=INTEGRATORS)
-    parser.add_argument("--walk", choices=("auto", "scalar"), default="auto",
-                        help="auto: the vectorised walk where it applies (default); scalar: off")
+    parser.add_argument("--walk", choices=WALKS, default="auto",
+                        help="auto: the widest vectorised walk where it applies (default), avx2: "
+                        "four lanes at most, scalar: off")
     args = parser.parse_args(argv)
     size = args.size
     chosen = [(n, f) for n, f in scenes(args.quick)
@@ -94,7 +95,7 @@ def main(argv=None):
                                 if interpolation == "native":
                                     mapper.SetCellInterpolationToNative()
                                 mapper.SetNumberOfThreads(threads)
-                                mapper.SetVectorized(args.walk == "auto")
+                                set_walk(mapper, args.walk)
                                 volume = meray.make_volume(mapper, prop)
                                 camera = meray.fit_camera(volume.GetBounds(), azimuth=30,
                                                           elevation=20, parallel=parallel)

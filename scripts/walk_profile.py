@@ -4,8 +4,9 @@
 This machine has no hardware performance counters, so the profile is valgrind's: callgrind
 counts every instruction of one later frame (the `meray bench` rt scene, dense transfer
 function, after a first frame and a 2-degree azimuth step, 1 thread) with its simulated cache
-(data reads and writes, last-level misses). The vectorised kernel is one function, RunLanes in
-Filters/Core/VectorWalk.cxx: its instructions are attributed by source line, each line to the
+(data reads and writes, last-level misses). valgrind runs no AVX-512, so the walk profiled (and
+timed beside it) is the four-lane AVX2 one. The vectorised kernel is one function, RunLanesOf in
+Filters/Core/VectorKernel.h: its instructions are attributed by source line, each line to the
 section it lies in, the sections being delimited by the marker comments of KERNEL_MARKERS
 (found in the current source at run time: edit the table, not line numbers, when the kernel
 changes). An instruction inlined from another function counts for the kernel line that called it (the
@@ -40,9 +41,9 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # The kernel: its demangled name, its source file, the line that opens its definition.
-KERNEL_FUNCTION = r"\bRunLanes<"
-KERNEL_SOURCE = "Filters/Core/VectorWalk.cxx"
-KERNEL_DEFINITION = r"^\S.*\bvoid RunLanes\s*\("
+KERNEL_FUNCTION = r"\bRunLanesOf<"
+KERNEL_SOURCE = "Filters/Core/VectorKernel.h"
+KERNEL_DEFINITION = r"^\S.*\bvoid RunLanesOf\s*\("
 # Marker regexes (on a source line inside the kernel) -> part. A section runs from its marker
 # to the next marker found; lines before the first marker (entry, constants, the loop's first
 # load) are KERNEL_HEAD_PART. Optional markers may be missing from the source.
@@ -73,7 +74,7 @@ CALLEE_PARTS = [
     (r"\bCollectTileEntries<|\bEntryTest\b", "tile entries"),
     (r"\bRayWalker<", "scalar walk (ray starts, hand-backs)"),
 ]
-HOST_FUNCTIONS = r"\bRenderTileVector<|\bRenderTile<|\bRunLanesAVX2\b"
+HOST_FUNCTIONS = r"\bRenderTileVector<|\bRenderTile<|\bRunLanes\("
 HOST_PART = "lane overhead (refill, hand-back)"
 OUTSIDE_PART = "frame outside the tiles"
 # The order of the table's rows.
@@ -135,6 +136,7 @@ def worker(args):
     mapper = meray.vtkMERayVolumeMapper()
     mapper.SetMode(MODES[args.worker])
     mapper.SetNumberOfThreads(1)
+    mapper.WideVectorsOff()  # valgrind has no AVX-512: the timed run walks the same kernel
     mapper.SetRayOffset(bench.RAY_OFFSET)
     mapper.SetMaximumOpacity(bench.MAXIMUM_OPACITY)
     mapper.CountMissingRaysOff()
@@ -769,7 +771,8 @@ def write_report(doc, md_path):
         f"Scene: `meray bench`'s rt scene, {doc['size']}², dense transfer function, one later "
         "frame (a 2-degree azimuth step after a first frame), 1 thread, missing-ray count off; "
         "built in `build-profile/` (the Release flags plus `-g`). Per step: divided by the "
-        f"frame's cell steps. The kernel (`RunLanes`, `{KERNEL_SOURCE}`) is split by source "
+        f"frame's cell steps. The kernel (`RunLanesOf`, `{KERNEL_SOURCE}`, four lanes: valgrind "
+        "runs no AVX-512) is split by source "
         "line at the marker comments listed in the script's `KERNEL_MARKERS` (an inlined function "
         "counts for the kernel line that calls it; the compiler moves a few instructions across "
         "sections); the callbacks and the code around the lanes by function, with all they "

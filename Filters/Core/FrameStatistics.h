@@ -18,7 +18,8 @@ namespace meray
 enum class WalkPath
 {
   Scalar = 0,
-  AVX2 = 1 ///< the vectorised tetrahedral walk (four rays at once, AVX2 and FMA)
+  AVX2 = 1,  ///< the vectorised tetrahedral walk, four rays at once (AVX2 and FMA)
+  AVX512 = 2 ///< the vectorised tetrahedral walk, eight rays at once (AVX-512 F and DQ)
 };
 
 /// Why a frame that was asked for the vectorised walk ran the scalar one.
@@ -37,7 +38,7 @@ enum class ScalarWalkReason
 struct VectorWalkStatistics
 {
   std::uint64_t Lanes = 0;      ///< times a ray's walk was loaded into a lane
-  std::uint64_t Iterations = 0; ///< lane-block iterations (four lane slots each)
+  std::uint64_t Iterations = 0; ///< lane-block iterations (four or eight lane slots each)
   std::uint64_t Steps = 0;      ///< cell steps whose geometry the lanes decided
   /// Cell steps of lanes whose filtered side tests were uncertain (or whose topology was
   /// broken): taken by the exact scalar step, the lane going on after it.
@@ -90,10 +91,10 @@ struct FrameStatistics
   double MissingRaySeconds = 0.0; ///< the missing-ray count, after the rays
 };
 
-/// "avx2" or "scalar".
+/// "avx512", "avx2" or "scalar".
 inline const char* WalkPathName(WalkPath path)
 {
-  return path == WalkPath::AVX2 ? "avx2" : "scalar";
+  return path == WalkPath::AVX512 ? "avx512" : path == WalkPath::AVX2 ? "avx2" : "scalar";
 }
 
 /// Why the scalar walk ran, in words ("" when it did not).

@@ -74,6 +74,9 @@ struct RenderOptions
   /// the mesh is all tetrahedra with point scalars; it gives the scalar walk's image bit for
   /// bit. Elsewhere, or false, the scalar walk runs; FrameStatistics::Walk says which ran.
   bool Vectorized = true;
+  /// With Vectorized: eight rays at once where the CPU also has AVX-512 (F and DQ), the same
+  /// image again; false keeps the four-lane AVX2 walk.
+  bool WideVectors = true;
   /// Counts missing rays (FrameStatistics::MissingRays): after the rays, every pixel not
   /// walked is tested on an independent path (MissingRays.h) for whether its ray crosses the
   /// boundary of the walked cells in front of its depth limit. Costs a grid over the boundary

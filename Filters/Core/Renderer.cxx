@@ -395,7 +395,8 @@ void Renderer::RenderTiles(const detail::Context& ctx, const View& view,
     reason = ScalarWalkReason::TooLarge;
   }
   const bool vector = reason == ScalarWalkReason::None;
-  this->Statistics.Walk = vector ? WalkPath::AVX2 : WalkPath::Scalar;
+  const bool wide = vector && options.WideVectors && detail::WideVectorWalkSupported();
+  this->Statistics.Walk = wide ? WalkPath::AVX512 : vector ? WalkPath::AVX2 : WalkPath::Scalar;
   this->Statistics.ScalarReason = reason;
   for (detail::ThreadScratch& s : scratch)
   {
@@ -405,13 +406,24 @@ void Renderer::RenderTiles(const detail::Context& ctx, const View& view,
   auto renderTile = [&](std::int64_t t, int thread)
   {
     const detail::Tile tile = setup.GetTile(t, view);
-    if (vector && view.Type == Projection::Parallel)
+    const bool parallel = view.Type == Projection::Parallel;
+    if (wide && parallel)
     {
-      detail::RenderTileVector<detail::OrthoRay>(frame, tile, scratch[thread]);
+      detail::RenderTileVector<detail::OrthoRay, detail::WideLanes>(frame, tile, scratch[thread]);
+    }
+    else if (wide)
+    {
+      detail::RenderTileVector<detail::PerspectiveRay, detail::WideLanes>(
+        frame, tile, scratch[thread]);
+    }
+    else if (vector && parallel)
+    {
+      detail::RenderTileVector<detail::OrthoRay, detail::NarrowLanes>(frame, tile, scratch[thread]);
     }
     else if (vector)
     {
-      detail::RenderTileVector<detail::PerspectiveRay>(frame, tile, scratch[thread]);
+      detail::RenderTileVector<detail::PerspectiveRay, detail::NarrowLanes>(
+        frame, tile, scratch[thread]);
     }
     else if (view.Type == Projection::Parallel)
     {

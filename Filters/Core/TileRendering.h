@@ -226,7 +226,8 @@ inline void RayParameters(const PerspectiveRay& r, double& p, double& q)
 
 // Lane l's integration state from its structs into the fields the lanes integrate on, and
 // back (LaneBlock: Sample, Acc).
-inline void PackIntegration(const TransferFunction& tf, LaneBlock& b, int l)
+template <int Lanes>
+inline void PackIntegration(const TransferFunction& tf, LaneBlock<Lanes>& b, int l)
 {
   const ScalarSample& sample = b.Sample[l];
   const RayAccumulator& acc = b.Acc[l];
@@ -260,7 +261,8 @@ inline void PackIntegration(const TransferFunction& tf, LaneBlock& b, int l)
   b.PieceT0[l] = acc.PieceT0;
   b.Piece[l] = acc.Piece;
 }
-inline void UnpackIntegration(const TransferFunction& tf, LaneBlock& b, int l)
+template <int Lanes>
+inline void UnpackIntegration(const TransferFunction& tf, LaneBlock<Lanes>& b, int l)
 {
   ScalarSample& sample = b.Sample[l];
   RayAccumulator& acc = b.Acc[l];
@@ -283,15 +285,16 @@ inline void UnpackIntegration(const TransferFunction& tf, LaneBlock& b, int l)
 }
 
 // The vectorised walk's callbacks into the scalar code (VectorWalk.h).
-template <class Ray>
+template <class Ray, int Lanes>
 struct LaneCalls
 {
+  using Block = LaneBlock<Lanes>;
   const Context* Ctx;
   PredicateCounters* Counters;
 
-  static Ray LaneRay(const LaneBlock& b, int l) { return Ray{ b.RayP[l], b.RayQ[l] }; }
+  static Ray LaneRay(const Block& b, int l) { return Ray{ b.RayP[l], b.RayQ[l] }; }
 
-  static void Integrate(void* user, LaneBlock& b, int l)
+  static void Integrate(void* user, Block& b, int l)
   {
     const Context& ctx = *static_cast<LaneCalls*>(user)->Ctx;
     UnpackIntegration(*ctx.Function, b, l);
@@ -300,7 +303,7 @@ struct LaneCalls
     PackIntegration(*ctx.Function, b, l);
   }
 
-  static bool Step(void* user, LaneBlock& b, int l)
+  static bool Step(void* user, Block& b, int l)
   {
     LaneCalls& self = *static_cast<LaneCalls*>(user);
     const Context& ctx = *self.Ctx;
@@ -333,7 +336,7 @@ struct LaneCalls
     return true;
   }
 
-  static bool ExitDepth(void* user, const LaneBlock& b, int l, int face, std::int64_t a,
+  static bool ExitDepth(void* user, const Block& b, int l, int face, std::int64_t a,
     std::int64_t bb, std::int64_t p, double& t1)
   {
     const Context& ctx = *static_cast<LaneCalls*>(user)->Ctx;
@@ -358,12 +361,12 @@ struct LaneRay
   std::int64_t Pixel = -1;
 };
 
-// RenderTile with the vectorised walk: four lanes, each walking its own ray; a lane whose ray
-// is done takes the tile's next pixel. A ray's scalar parts (its start, re-entries,
-// overlapping walks, depth limit, opacity) run in RayWalker as in RenderTile; RunTetra's loop
-// runs in the lanes, with the scalar path's arithmetic: the image is RenderTile's bit for bit,
-// whatever the order the lanes take the pixels in.
-template <class Ray>
+// RenderTile with the vectorised walk: Lanes lanes (4: AVX2, 8: AVX-512), each walking its own
+// ray; a lane whose ray is done takes the tile's next pixel. A ray's scalar parts (its start,
+// re-entries, overlapping walks, depth limit, opacity) run in RayWalker as in RenderTile;
+// RunTetra's loop runs in the lanes, with the scalar path's arithmetic: the image is RenderTile's
+// bit for bit, whatever the order the lanes take the pixels in.
+template <class Ray, int Lanes>
 void RenderTileVector(const TileFrame& tileFrame, const Tile& tile, ThreadScratch& scratch)
 {
   const Context& ctx = tileFrame.Ctx;
@@ -377,8 +380,8 @@ void RenderTileVector(const TileFrame& tileFrame, const Tile& tile, ThreadScratc
   const std::vector<Entry>& entries = scratch.Entries;
   const int tileWidth = tile.Width();
   TilePixels pixels(entries, tile.Pixels(), !eyeCells.empty());
-  LaneCalls<Ray> calls{ &ctx, &scratch.Counters };
-  LaneBlock block{};
+  LaneCalls<Ray, Lanes> calls{ &ctx, &scratch.Counters };
+  LaneBlock<Lanes> block{};
   LaneFrame& frame = block.Frame;
   frame.Connectivity = ctx.Connectivity;
   // The kernel gathers from the plain arrays (3 and 1 a point); with ME's point records it
@@ -404,8 +407,9 @@ void RenderTileVector(const TileFrame& tileFrame, const Tile& tile, ThreadScratc
   frame.PieceValues = tf.PieceEnds(1);
   frame.CellRecords = ctx.CellRecords;
   frame.PointRecords = ctx.PointRecords;
-  block.Calls = LaneCallbacks{ &LaneCalls<Ray>::Integrate, &LaneCalls<Ray>::Step,
-    &LaneCalls<Ray>::ExitDepth, &LaneCalls<Ray>::Escaped };
+  using Calls = LaneCalls<Ray, Lanes>;
+  block.Calls =
+    LaneCallbacks<Lanes>{ &Calls::Integrate, &Calls::Step, &Calls::ExitDepth, &Calls::Escaped };
   block.User = &calls;
   LaneRay<Ray> lanes[Lanes];
   VectorWalkStatistics& vs = scratch.Stats.Vector;
@@ -548,7 +552,7 @@ void RenderTileVector(const TileFrame& tileFrame, const Tile& tile, ThreadScratc
   }
   while (running > 0)
   {
-    RunLanesAVX2(block);
+    RunLanes(block);
     for (int l = 0; l < Lanes; ++l)
     {
       if (block.Active[l] == 0 && block.Outcome[l] != LaneRunning)

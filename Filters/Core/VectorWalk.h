@@ -1,8 +1,8 @@
 /**
  * @file VectorWalk.h
- * @brief The vectorised tetrahedral walk: four rays in flight, one per lane, each in its own
- * cell; what the lanes hold and what the lane kernel calls back into (internal to the
- * renderer).
+ * @brief The vectorised tetrahedral walk: four rays in flight (AVX2) or eight (AVX-512), one
+ * per lane, each in its own cell; what the lanes hold and what the lane kernel calls back into
+ * (internal to the renderer).
  *
  * A lane runs RayWalker::RunTetra's loop for its ray: the geometry of every step (the next
  * cell's apex, its projection, the three filtered side tests, the exit face, the exit's depth
@@ -16,8 +16,9 @@
  * face cache, escaped neighbours. A lane leaves at the first loop head where RunTetra would
  * return, and its ray goes on in RayWalker::Run.
  *
- * Only plain data and declarations here: the kernel's translation unit is compiled for AVX2,
- * and any inline function it emitted could be taken by the linker for the baseline code.
+ * Only plain data and declarations here: the kernel's translation units are compiled for AVX2
+ * and AVX-512, and any inline function they emitted could be taken by the linker for the
+ * baseline code.
  */
 #ifndef meray_VectorWalk_h
 #define meray_VectorWalk_h
@@ -31,7 +32,9 @@ namespace meray
 namespace detail
 {
 
-constexpr int Lanes = 4;
+// The lanes of a block: one 256-bit register of doubles (AVX2), or one 512-bit (AVX-512).
+constexpr int NarrowLanes = 4;
+constexpr int WideLanes = 8;
 
 // Why a lane stopped running its ray (the scalar walk goes on from there).
 enum LaneOutcome : std::int32_t
@@ -90,19 +93,21 @@ enum LaneIntegrationReason : int
   IntegrationReasons = 5
 };
 
+template <int Lanes>
 struct LaneBlock;
 
 // The scalar code the kernel calls for one lane; `user` is LaneBlock::User.
+template <int Lanes>
 struct LaneCallbacks
 {
   // Integrates the lane's current cell (T0 to T1, the scalar ending at S1) into its sample and
   // accumulator, as RunTetra does (the lanes' steps the kernel does not integrate itself).
-  void (*Integrate)(void* user, LaneBlock& block, int lane);
+  void (*Integrate)(void* user, LaneBlock<Lanes>& block, int lane);
   // The exact scalar step of the lane's cell (Cell, entry Ids/Values/P, T0, S0); writes the
   // exit into the Exit* fields and T1, S1, TMax; false: no exit (a lost walk).
-  bool (*Step)(void* user, LaneBlock& block, int lane);
+  bool (*Step)(void* user, LaneBlock<Lanes>& block, int lane);
   // ME: the exit depth of (a, b, p), face `face` of the lane's cell, from the face cache.
-  bool (*ExitDepth)(void* user, const LaneBlock& block, int lane, int face, std::int64_t a,
+  bool (*ExitDepth)(void* user, const LaneBlock<Lanes>& block, int lane, int face, std::int64_t a,
     std::int64_t b, std::int64_t p, double& t1);
   // A neighbour stored outside the packed neighbours.
   std::int64_t (*Escaped)(void* user, std::int64_t slot);
@@ -110,7 +115,8 @@ struct LaneCallbacks
 
 // Structure of arrays: field[lane], entry-triangle fields [corner][lane]. The state of
 // RunTetra's loop head for each lane.
-struct alignas(32) LaneBlock
+template <int Lanes>
+struct alignas(64) LaneBlock
 {
   std::int64_t Cell[Lanes], Next[Lanes], Face[Lanes];
   std::int64_t Ids[3][Lanes];
@@ -149,7 +155,7 @@ struct alignas(32) LaneBlock
   double PieceTau0[Lanes], PieceTau1[Lanes];
   double Length[Lanes];
   // Counters of the lanes' work (summed into FrameStatistics by the caller).
-  std::uint64_t Iterations = 0; // kernel loop iterations (four lane slots each)
+  std::uint64_t Iterations = 0; // kernel loop iterations (Lanes lane slots each)
   std::uint64_t VectorSteps = 0;
   std::uint64_t ExactSteps = 0;  // steps whose filter was uncertain: done by Step
   std::uint64_t Evaluations = 0; // side tests the kernel decided (PredicateCounters)
@@ -157,16 +163,20 @@ struct alignas(32) LaneBlock
   // the kernel's steps less these).
   std::uint64_t Integrations[IntegrationReasons] = {};
   LaneFrame Frame;
-  LaneCallbacks Calls;
+  LaneCallbacks<Lanes> Calls;
   void* User = nullptr;
 };
 
 // Whether this build and CPU can run the AVX2 kernel (x86-64 with AVX2 and FMA).
 bool VectorWalkSupported();
+// Whether they can run the AVX-512 kernel (AVX-512 F, DQ and VL).
+bool WideVectorWalkSupported();
 
 // Runs the active lanes' loops until at least one lane stops (its Outcome set, Active
-// cleared); the others stop at a loop head, ready to go on. Only where VectorWalkSupported().
-void RunLanesAVX2(LaneBlock& block);
+// cleared); the others stop at a loop head, ready to go on. Only where VectorWalkSupported(),
+// and WideVectorWalkSupported() for the eight lanes.
+void RunLanes(LaneBlock<NarrowLanes>& block);
+void RunLanes(LaneBlock<WideLanes>& block);
 
 } // namespace detail
 } // namespace meray

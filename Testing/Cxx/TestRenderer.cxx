@@ -436,10 +436,30 @@ View SquareView(double offset, double angle, int size, bool perspective)
   return v;
 }
 
+// The walk a frame asks for: 0 scalar, 1 four lanes (AVX2), 2 the widest the CPU runs.
+RenderOptions WalkOptions(int walk)
+{
+  RenderOptions options;
+  options.Vectorized = walk > 0;
+  options.WideVectors = walk == 2;
+  return options;
+}
+
+// The walk that frame runs where the CPU has what it takes.
+WalkPath ExpectedWalk(int walk)
+{
+  if (walk == 0 || !detail::VectorWalkSupported())
+  {
+    return WalkPath::Scalar;
+  }
+  return walk == 2 && detail::WideVectorWalkSupported() ? WalkPath::AVX512 : WalkPath::AVX2;
+}
+
 } // namespace
 
-// The vectorised walk against the scalar walk, bit for bit, with depth limits (z-buffer) in
-// many pixels: rays handed back to the scalar walk at their limit, others stopped at opacity.
+// Both vectorised walks (four and eight lanes) against the scalar walk, bit for bit, with
+// depth limits (z-buffer) in many pixels: rays handed back to the scalar walk at their limit,
+// others stopped at opacity.
 void test09_vector_walk_equals_scalar()
 {
   Scene scene(6, true, 3.0);
@@ -456,40 +476,40 @@ void test09_vector_walk_equals_scalar()
     {
       for (double opacity : { 1.0, 0.7 })
       {
-        std::vector<float> image[2], lengths[2];
-        FrameStatistics stats[2];
-        for (int vectorized = 0; vectorized < 2; ++vectorized)
+        std::vector<float> image[3], lengths[3];
+        FrameStatistics stats[3];
+        for (int walk = 0; walk < 3; ++walk)
         {
-          RenderOptions options;
+          RenderOptions options = WalkOptions(walk);
           options.Mode = mode;
           options.MaxOpacity = opacity;
           options.NumberOfThreads = 2;
           options.DepthLimit = limit.data();
-          options.Vectorized = vectorized == 1;
-          image[vectorized].resize(4 * 48 * 48);
-          lengths[vectorized].resize(48 * 48);
-          MERAY_CHECK(
-            scene.Render.Render(v, options, image[vectorized].data(), lengths[vectorized].data()));
-          stats[vectorized] = scene.Render.GetLastFrameStatistics();
-          MERAY_CHECK(stats[vectorized].LostRays == 0);
+          image[walk].resize(4 * 48 * 48);
+          lengths[walk].resize(48 * 48);
+          MERAY_CHECK(scene.Render.Render(v, options, image[walk].data(), lengths[walk].data()));
+          stats[walk] = scene.Render.GetLastFrameStatistics();
+          MERAY_CHECK(stats[walk].LostRays == 0);
+          MERAY_CHECK(stats[walk].Walk == ExpectedWalk(walk));
         }
-        MERAY_CHECK(std::memcmp(image[0].data(), image[1].data(), 4 * image[0].size()) == 0);
-        MERAY_CHECK(std::memcmp(lengths[0].data(), lengths[1].data(), 4 * lengths[0].size()) == 0);
-        MERAY_CHECK(stats[0].Steps == stats[1].Steps);
-        MERAY_CHECK(stats[0].Predicates.Evaluations == stats[1].Predicates.Evaluations);
-        MERAY_CHECK(stats[0].Walk == WalkPath::Scalar);
         MERAY_CHECK(stats[0].ScalarReason == ScalarWalkReason::Off);
-        if (detail::VectorWalkSupported())
+        for (int walk = 1; walk < 3; ++walk)
         {
-          MERAY_CHECK(stats[1].Walk == WalkPath::AVX2);
-          MERAY_CHECK(stats[1].Vector.Steps > stats[1].Steps / 2);
-          MERAY_CHECK(stats[1].Vector.DepthLimit > 0);
-          MERAY_CHECK(opacity == 1.0 || stats[1].Vector.Opaque > 0);
-        }
-        else
-        {
-          MERAY_CHECK(stats[1].Walk == WalkPath::Scalar);
-          MERAY_CHECK(stats[1].ScalarReason == ScalarWalkReason::Unsupported);
+          MERAY_CHECK(std::memcmp(image[0].data(), image[walk].data(), 4 * image[0].size()) == 0);
+          MERAY_CHECK(
+            std::memcmp(lengths[0].data(), lengths[walk].data(), 4 * lengths[0].size()) == 0);
+          MERAY_CHECK(stats[0].Steps == stats[walk].Steps);
+          MERAY_CHECK(stats[0].Predicates.Evaluations == stats[walk].Predicates.Evaluations);
+          if (detail::VectorWalkSupported())
+          {
+            MERAY_CHECK(stats[walk].Vector.Steps > stats[walk].Steps / 2);
+            MERAY_CHECK(stats[walk].Vector.DepthLimit > 0);
+            MERAY_CHECK(opacity == 1.0 || stats[walk].Vector.Opaque > 0);
+          }
+          else
+          {
+            MERAY_CHECK(stats[walk].ScalarReason == ScalarWalkReason::Unsupported);
+          }
         }
       }
     }
@@ -512,7 +532,7 @@ void test10_me_equals_eme_tetrahedra()
     const View v = SquareView(0.5, 0.35, 64, perspective != 0);
     for (int skip = 0; skip < 2; ++skip)
     {
-      for (int vectorized = 0; vectorized < 2; ++vectorized)
+      for (int walk = 0; walk < 3; ++walk)
       {
         std::vector<float> image[2], lengths[2];
         FrameStatistics stats[2];
@@ -522,11 +542,10 @@ void test10_me_equals_eme_tetrahedra()
         {
           const int m = mode == TraversalMode::ME ? 1 : 0;
           Scene& scene = *scenes[m];
-          RenderOptions options;
+          RenderOptions options = WalkOptions(walk);
           options.Mode = mode;
           options.NumberOfThreads = 2;
           options.SkipEmptyCells = skip == 1;
-          options.Vectorized = vectorized == 1;
           image[m].resize(4 * 64 * 64);
           lengths[m].resize(64 * 64);
           // Skipping is off where path lengths are asked for: render the image alone then.
@@ -545,16 +564,16 @@ void test10_me_equals_eme_tetrahedra()
         MERAY_CHECK(std::memcmp(lengths[0].data(), lengths[1].data(), 4 * lengths[0].size()) == 0);
         MERAY_CHECK(stats[0].Steps == stats[1].Steps);
         MERAY_CHECK(stats[0].Walk == stats[1].Walk);
-        MERAY_CHECK(
-          !vectorized || !detail::VectorWalkSupported() || stats[1].Walk == WalkPath::AVX2);
+        MERAY_CHECK(stats[1].Walk == ExpectedWalk(walk));
         MERAY_CHECK(stats[1].Rays > 1000);
         MERAY_CHECK(me.Render.GetCachedFaceCount() == 0);
         MERAY_CHECK(bytes[1] <= 64.0);
         MERAY_CHECK(records[0] == 0 &&
           records[1] == 32 * (me.Mesh.GetNumberOfCells() + me.Mesh.GetNumberOfPoints()));
-        std::printf("projection %d, skip %d, vectorized %d: %llu rays, %llu steps; auxiliary "
+        std::printf("projection %d, skip %d, walk %s: %llu rays, %llu steps; auxiliary "
                     "bytes/tet EME %.2f, ME %.2f\n",
-          perspective, skip, vectorized, static_cast<unsigned long long>(stats[1].Rays),
+          perspective, skip, WalkPathName(stats[1].Walk),
+          static_cast<unsigned long long>(stats[1].Rays),
           static_cast<unsigned long long>(stats[1].Steps), bytes[0], bytes[1]);
       }
     }

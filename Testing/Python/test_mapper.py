@@ -13,6 +13,7 @@ import time
 import numpy as np
 import pytest
 
+from meray.options import set_walk
 from mapper_scenes import (
     MESHES,
     PROJECTIONS,
@@ -158,7 +159,7 @@ def test13_image_sample_distance_two(request, tools, figures, mesh):
 
 
 @pytest.mark.parametrize("projection", PROJECTIONS)
-@pytest.mark.parametrize("walk", ["scalar", "avx2"])
+@pytest.mark.parametrize("walk", ["scalar", "avx2", "avx512"])
 def test17_me_tetrahedra_equal_eme_bit_for_bit(combustion, tools, figures, walk, projection):
     """ME walks a tetrahedral mesh through its cell records with EME's arithmetic: the same
     image bit for bit, on either walk, within 64 auxiliary bytes a tetrahedron."""
@@ -168,7 +169,7 @@ def test17_me_tetrahedra_equal_eme_bit_for_bit(combustion, tools, figures, walk,
     images, per_tet = {}, {}
     for mode in ("EME", "ME"):
         m = mapper_for(combustion, mode)
-        m.SetVectorized(walk == "avx2")
+        set_walk(m, walk)
         images[mode] = render(m, prop, cam, 128)
         assert m.GetLastLostRayCount() == 0, f"lost rays {m.GetLastLostRayCount()}; tolerance 0"
         per_tet[mode] = (m.GetAuxiliaryBytes() - m.GetPreIntegrationTableBytes()) / n

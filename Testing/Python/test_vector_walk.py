@@ -1,11 +1,12 @@
-"""The vectorised walk (four rays per AVX2 lane block) against the scalar walk: the same image
-bit for bit, RGBA and path lengths, over tetrahedral and mixed scenes, parallel and
-perspective, ME and EME, several integrators, 1 and 2 threads, the eye inside the mesh,
-overlapping unconnected parts, early ray termination and empty-space skipping; and the
-statistics say which walk ran and why the lanes handed rays back.
+"""The vectorised walks (four rays per AVX2 lane block, eight per AVX-512 one) against the
+scalar walk: the same image bit for bit, RGBA and path lengths, over tetrahedral and mixed
+scenes, parallel and perspective, ME and EME, several integrators, 1 and 2 threads, the eye
+inside the mesh, overlapping unconnected parts, early ray termination and empty-space skipping;
+and the statistics say which walk ran and why the lanes handed rays back.
 
-Where the CPU lacks AVX2 or FMA both renders run the scalar walk: the images still agree and
-the statistics must say so.
+Where the CPU lacks AVX-512 (F and DQ) the wide walk runs the four lanes, and where it lacks
+AVX2 or FMA every render runs the scalar walk: the images still agree and the statistics must
+say which ran (the CPU's flags read from /proc/cpuinfo, not from meray).
 """
 
 import platform
@@ -14,23 +15,33 @@ import numpy as np
 import pytest
 
 import meray
+from meray.options import set_walk
 from vtkmodules.vtkFiltersCore import vtkAppendFilter
 from vtkmodules.vtkFiltersGeneral import vtkTransformFilter
 from vtkmodules.vtkCommonTransforms import vtkTransform
 
 
-def cpu_has_avx2():
+def cpu_flags():
     if platform.machine() not in ("x86_64", "AMD64"):
-        return False
+        return set()
     try:
         with open("/proc/cpuinfo") as f:
-            flags = f.read().split()
+            return set(f.read().split())
     except OSError:
-        return False
-    return "avx2" in flags and "fma" in flags
+        return set()
 
 
-AVX2 = cpu_has_avx2()
+FLAGS = cpu_flags()
+AVX2 = {"avx2", "fma"} <= FLAGS
+AVX512 = AVX2 and {"avx512f", "avx512dq"} <= FLAGS
+VECTOR_WALKS = ("avx512", "avx2")
+
+
+def expected_walk(walk, tetrahedral=True):
+    """The walk a render asking for `walk` runs on this CPU."""
+    if walk == "scalar" or not AVX2 or not tetrahedral:
+        return "scalar"
+    return "avx512" if walk == "avx512" and AVX512 else "avx2"
 
 
 def overlapping_parts():
@@ -78,7 +89,7 @@ def render(grid, walk, mode, integrator, threads, parallel, eye_inside=False, op
     getattr(mapper, f"SetIntegratorTo{integrator}")()
     mapper.SetNumberOfThreads(threads)
     mapper.SetMaximumOpacity(opacity)
-    mapper.SetVectorized(walk == "avx2")
+    set_walk(mapper, walk)
     lo, hi = grid.GetPointData().GetScalars().GetRange()
     b = grid.GetBounds()
     diagonal = float(np.linalg.norm([b[1] - b[0], b[3] - b[2], b[5] - b[4]]))
@@ -97,28 +108,32 @@ def render(grid, walk, mode, integrator, threads, parallel, eye_inside=False, op
 
 
 def check_same(grid, **kwargs):
-    rgba_v, len_v, mv = render(grid, "avx2", **kwargs)
+    """Both vectorised walks against the scalar one; returns their mappers by walk."""
     rgba_s, len_s, ms = render(grid, "scalar", **kwargs)
     assert ms.GetLastWalkPath() == "scalar"
     assert ms.GetLastScalarWalkReason() == "vectorised walk off"
-    expected = "avx2" if AVX2 and all_tetrahedra(grid) else "scalar"
-    assert mv.GetLastWalkPath() == expected, mv.GetLastScalarWalkReason()
-    if expected == "avx2":
-        assert mv.GetLastVectorStepCount() > 0
-        assert mv.GetLastVectorLaneCount() > 0
-    else:
-        assert mv.GetLastVectorStepCount() == 0
-    # Bit for bit: the float32 images compared as bytes.
-    assert rgba_v.tobytes() == rgba_s.tobytes(), (
-        f"RGBA differs in {int((rgba_v != rgba_s).any(axis=-1).sum())} pixels, max "
-        f"{float(np.abs(rgba_v - rgba_s).max()):.3g}")
-    if len_v is not None:
-        assert len_v.tobytes() == len_s.tobytes()
-    assert mv.GetLastStepCount() == ms.GetLastStepCount()
-    assert mv.GetLastRayCount() == ms.GetLastRayCount()
-    assert mv.GetLastPredicateCount() == ms.GetLastPredicateCount()
-    assert mv.GetLastExactPredicateCount() == ms.GetLastExactPredicateCount()
-    return mv
+    mappers = {}
+    for walk in VECTOR_WALKS:
+        rgba_v, len_v, mv = render(grid, walk, **kwargs)
+        expected = expected_walk(walk, all_tetrahedra(grid))
+        assert mv.GetLastWalkPath() == expected, (walk, mv.GetLastScalarWalkReason())
+        if expected != "scalar":
+            assert mv.GetLastVectorStepCount() > 0
+            assert mv.GetLastVectorLaneCount() > 0
+        else:
+            assert mv.GetLastVectorStepCount() == 0
+        # Bit for bit: the float32 images compared as bytes.
+        assert rgba_v.tobytes() == rgba_s.tobytes(), (
+            f"{walk}: RGBA differs in {int((rgba_v != rgba_s).any(axis=-1).sum())} pixels, "
+            f"max {float(np.abs(rgba_v - rgba_s).max()):.3g}")
+        if len_v is not None:
+            assert len_v.tobytes() == len_s.tobytes(), walk
+        assert mv.GetLastStepCount() == ms.GetLastStepCount()
+        assert mv.GetLastRayCount() == ms.GetLastRayCount()
+        assert mv.GetLastPredicateCount() == ms.GetLastPredicateCount()
+        assert mv.GetLastExactPredicateCount() == ms.GetLastExactPredicateCount()
+        mappers[walk] = mv
+    return mappers
 
 
 @pytest.mark.parametrize("threads", [1, 2])
@@ -134,25 +149,28 @@ def test01_same_image_on_both_walks(scene, parallel, mode, integrator, threads):
 @pytest.mark.parametrize("mode", ["EME", "ME"])
 def test02_eye_inside(mode):
     grid = grid_of("rt8")
-    mv = check_same(grid, mode=mode, integrator="Linear", threads=2, parallel=False,
-                    eye_inside=True)
+    mappers = check_same(grid, mode=mode, integrator="Linear", threads=2, parallel=False,
+                         eye_inside=True)
     if AVX2:
-        assert mv.GetLastVectorHandBackCount(1) > 0  # rays leaving the mesh
+        for mv in mappers.values():
+            assert mv.GetLastVectorHandBackCount(1) > 0  # rays leaving the mesh
 
 
 @pytest.mark.parametrize("mode", ["EME", "ME"])
 def test03_hand_backs_by_reason(mode):
     """Each reason a lane hands its ray back is exercised: rays leaving the mesh (1), reaching
     the maximum opacity (3), meeting another part's entry ahead (5); no ray is lost (2)."""
-    mv = check_same(grid_of("overlap"), mode=mode, integrator="Linear", threads=1,
-                    parallel=True, opacity=0.6, path_length=False)
+    mappers = check_same(grid_of("overlap"), mode=mode, integrator="Linear", threads=1,
+                         parallel=True, opacity=0.6, path_length=False)
     if not AVX2:
         pytest.skip("no AVX2/FMA: the scalar walk ran (checked above)")
-    assert mv.GetLastVectorHandBackCount(1) > 0
-    assert mv.GetLastVectorHandBackCount(2) == 0
-    assert mv.GetLastVectorHandBackCount(3) > 0
-    assert mv.GetLastVectorHandBackCount(5) > 0
-    assert mv.GetLastVectorStepCount() + mv.GetLastVectorExactStepCount() <= mv.GetLastStepCount()
+    for mv in mappers.values():
+        assert mv.GetLastVectorHandBackCount(1) > 0
+        assert mv.GetLastVectorHandBackCount(2) == 0
+        assert mv.GetLastVectorHandBackCount(3) > 0
+        assert mv.GetLastVectorHandBackCount(5) > 0
+        assert (mv.GetLastVectorStepCount() + mv.GetLastVectorExactStepCount()
+                <= mv.GetLastStepCount())
 
 
 def test04_empty_space_skipping():
@@ -170,6 +188,9 @@ def test05_switch():
     assert mapper.GetVectorized() == 0
     mapper.VectorizedOn()
     assert mapper.GetVectorized() == 1
+    assert mapper.GetWideVectors() == 1
+    mapper.WideVectorsOff()
+    assert mapper.GetWideVectors() == 0
 
 
 def striped_property(lo, hi, diagonal, nodes):
@@ -195,42 +216,46 @@ def test06_lanes_integrate_and_cross_pieces(parallel):
     b = grid.GetBounds()
     diagonal = float(np.linalg.norm([b[1] - b[0], b[3] - b[2], b[5] - b[4]]))
     images = {}
-    for walk in ("avx2", "scalar"):
+    for walk in (*VECTOR_WALKS, "scalar"):
         for integrator in ("PreIntegrated", "Linear"):
             mapper = meray.vtkMERayVolumeMapper()
             mapper.SetInputData(grid)
             getattr(mapper, f"SetIntegratorTo{integrator}")()
             mapper.SetMaximumOpacity(1.0)
-            mapper.SetVectorized(walk == "avx2")
+            set_walk(mapper, walk)
             volume = meray.make_volume(mapper, striped_property(lo, hi, diagonal, 15))
             camera = meray.fit_camera(volume.GetBounds(), azimuth=30, elevation=20,
                                       parallel=parallel)
             rgba, length = meray.render_array(mapper, volume, camera, 64, 64, path_length=True)
             assert mapper.GetLastLostRayCount() == 0
             assert mapper.GetLastMissingRayCount() == 0
+            assert mapper.GetLastWalkPath() == expected_walk(walk)
             images[walk, integrator] = (rgba.tobytes(), length.tobytes(),
                                         integration_counts(mapper), mapper.GetLastStepCount())
     for integrator in ("PreIntegrated", "Linear"):
-        assert images["avx2", integrator][:2] == images["scalar", integrator][:2]
+        for walk in VECTOR_WALKS:
+            assert images[walk, integrator][:2] == images["scalar", integrator][:2], walk
         assert images["scalar", integrator][2] == [0, 0, 0, 0, 0]
     if not AVX2:
         pytest.skip("no AVX2/FMA: the scalar walk ran (checked above)")
-    counts, steps = images["avx2", "PreIntegrated"][2:]
-    total = sum(counts)
-    # Every lane step is integrated once, by the lanes or by the scalar code; the rays start
-    # and end in the scalar walk, so the lanes' steps are most but not all of the frame's.
-    assert 0.9 * steps < total <= steps
-    # Crossings stay in the lanes: the scalar code integrates the thick steps (3 % here) and
-    # those crossing several breakpoints at once or leaving the outer pieces (1 %); a scalar
-    # crossing would cost two (the crossing, the piece opened after it).
-    assert counts[0] > 0.95 * total, counts
-    assert counts[2] < 0.015 * total, counts
-    assert counts[4] == 0
-    linear, steps = images["avx2", "Linear"][2:]
-    assert linear[4] == sum(linear) > 0.9 * steps and linear[0] == 0
+    for walk in VECTOR_WALKS:
+        counts, steps = images[walk, "PreIntegrated"][2:]
+        total = sum(counts)
+        # Every lane step is integrated once, by the lanes or by the scalar code; the rays
+        # start and end in the scalar walk, so the lanes' steps are most but not all of the
+        # frame's.
+        assert 0.9 * steps < total <= steps
+        # Crossings stay in the lanes: the scalar code integrates the thick steps (3 % here)
+        # and those crossing several breakpoints at once or leaving the outer pieces (1 %); a
+        # scalar crossing would cost two (the crossing, the piece opened after it).
+        assert counts[0] > 0.95 * total, (walk, counts)
+        assert counts[2] < 0.015 * total, (walk, counts)
+        assert counts[4] == 0
+        linear, steps = images[walk, "Linear"][2:]
+        assert linear[4] == sum(linear) > 0.9 * steps and linear[0] == 0
 
 
-@pytest.mark.parametrize("walk", ["avx2", "scalar"])
+@pytest.mark.parametrize("walk", [*VECTOR_WALKS, "scalar"])
 @pytest.mark.parametrize("parallel", [True, False], ids=["parallel", "perspective"])
 @pytest.mark.parametrize("scene", ["rt8", "chamber-tets", "overlap"])
 def test07_me_reads_its_records_to_the_same_image(scene, parallel, walk):
@@ -249,7 +274,17 @@ def test07_me_reads_its_records_to_the_same_image(scene, parallel, walk):
     assert mm.GetLastStepCount() == me.GetLastStepCount()
     assert mm.GetLastPredicateCount() == me.GetLastPredicateCount()
     assert mm.GetLastExactPredicateCount() == me.GetLastExactPredicateCount()
-    if walk == "avx2" and AVX2:
+    assert mm.GetLastWalkPath() == me.GetLastWalkPath() == expected_walk(walk)
+    if walk != "scalar" and AVX2:
         assert mm.GetLastVectorExactStepCount() == me.GetLastVectorExactStepCount()
         if not parallel:  # these parallel views decide every lane step in the filter
             assert mm.GetLastVectorExactStepCount() > 0
+
+
+@pytest.mark.parametrize("size", [1, 3, 5])
+@pytest.mark.parametrize("mode", ["EME", "ME"])
+def test08_fewer_rays_than_lanes(mode, size):
+    """Images of 1, 9 and 25 pixels: a tile with fewer rays than eight (or four) lanes leaves
+    lanes idle from the start; the image is still the scalar walk's."""
+    check_same(grid_of("rt8"), mode=mode, integrator="PreIntegrated", threads=1, parallel=False,
+               size=size)

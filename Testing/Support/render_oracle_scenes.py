@@ -15,6 +15,7 @@ import numpy as np
 
 import meray
 import oracle_scenes
+from meray.options import set_walk
 from vtkmodules.util.numpy_support import numpy_to_vtk, numpy_to_vtkIdTypeArray, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import VTK_TETRA, vtkCellArray, vtkUnstructuredGrid
@@ -308,15 +309,16 @@ def homogeneous_property(grid, sigma):
     return meray.transfer_property([(lo, white), (hi, white)], [(lo, sigma), (hi, sigma)], 1.0)
 
 
-# Both walks are judged: the vectorised one (where the CPU has AVX2 and the mesh is all
-# tetrahedra; elsewhere it runs the scalar walk) and the scalar one.
-WALKS = ["avx2", "scalar"]
+# Every walk is judged: the vectorised ones, eight lanes (AVX-512) and four (AVX2), where the
+# CPU has them and the mesh is all tetrahedra (elsewhere they run a narrower walk or the scalar
+# one), and the scalar one.
+WALKS = ["avx512", "avx2", "scalar"]
 
 
-def make_mapper(grid, mode, offset, walk="avx2"):
+def make_mapper(grid, mode, offset, walk="avx512"):
     m = meray.vtkMERayVolumeMapper()
     m.SetInputData(grid)
-    m.SetVectorized(walk == "avx2")
+    set_walk(m, walk)
     getattr(m, f"SetModeTo{mode}")()
     m.SetRayOffset(offset)
     m.SetMaximumOpacity(1.0)  # no early termination: the path length is the whole chord

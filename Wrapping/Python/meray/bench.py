@@ -43,7 +43,7 @@ import tempfile
 import time
 
 from meray import benchtools
-from meray.options import INTEGRATORS, MODES, Parser
+from meray.options import INTEGRATORS, MODES, VECTOR_LANES, WALKS, Parser, set_walk
 from meray.progress import Progress
 
 MERAY_RENDERERS = [f"meray-{m}-{i}" for m in MODES for i in INTEGRATORS]
@@ -240,7 +240,7 @@ def worker(spec):
         mapper.SetIntegrator(INTEGRATORS[integrator])
         mapper.SetPreIntegrationTableSize(spec["preint_size"])
         mapper.SetNumberOfThreads(spec["threads"])
-        mapper.SetVectorized(spec.get("walk", "auto") != "scalar")
+        set_walk(mapper, spec.get("walk", "auto"))
         # Rays through pixel corners as VTK's, so that images compare pixel by pixel, and no
         # early ray termination, so that the Reference is the exact integral.
         mapper.SetRayOffset(RAY_OFFSET)
@@ -763,8 +763,9 @@ def build_parser():
     parser.add_argument("--sparse-scenes", nargs="+", choices=SCENES, default=None, help="scenes the sparse TF is run on (default all)")
     parser.add_argument("--renderers", nargs="+", choices=ALL_RENDERERS, default=ALL_RENDERERS)
     parser.add_argument("--threads", type=int, default=2, help="threads for meray and VTK's ray cast mapper (default 2)")
-    parser.add_argument("--walk", choices=("auto", "avx2", "scalar"), default="auto",
-                        help="meray's walk: the vectorised (avx2) one where the CPU and mesh allow (auto, default) or scalar")
+    parser.add_argument("--walk", choices=WALKS, default="auto",
+                        help="meray's walk: the widest vectorised one the CPU and mesh allow (auto, "
+                        "avx512: the default), four lanes at most (avx2) or scalar")
     parser.add_argument("--preint-size", type=int, default=128, help="meray's pre-integration table size (default 128)")
     parser.add_argument("--zsweep-max-size", type=int, default=512, help="ZSweep only at sizes up to this (default 512)")
     parser.add_argument("--zsweep-limit", type=float, default=150.0, help="skip further ZSweep repeats of a group once one took longer (s)")
@@ -868,7 +869,7 @@ def _meray_line(result):
              + (f", MISSING RAYS {missing}" if missing else ""))
     later = result["later"]
     extra += f", walk: {later['walk']}"
-    if later["walk"] == "avx2" and later["steps"]:
+    if later["walk"] in VECTOR_LANES and later["steps"]:
         integrated = later["vector_integrations"]
         extra += (f" ({100 * later['vector_steps'] / later['steps']:.1f} % of steps in lanes, "
                   f"{later['vector_exact_steps']} exact, "

@@ -21,7 +21,8 @@ import resource
 import sys
 import time
 
-from meray.options import CELL_ORDERS, INTEGRATORS, INTERPOLATIONS, MODES, Parser
+from meray.options import (CELL_ORDERS, INTEGRATORS, INTERPOLATIONS, MODES, VECTOR_LANES, WALKS,
+                           Parser, set_walk)
 from meray.vtkcompat import cell_class_name, cell_types
 
 EXAMPLE = (
@@ -275,10 +276,11 @@ def _add_render_parser(commands):
                    "scalars) or the slow reference (default preint)")
     g.add_argument("--threads", type=_number(int, 0, 1024, what="thread count"), default=0,
                    metavar="N", help="render threads, 0 = all hardware threads (default 0)")
-    g.add_argument("--walk", choices=("auto", "avx2", "scalar"), default="auto",
-                   help="the ray walk: vectorised (avx2) where the CPU has AVX2 and the mesh is "
-                   "all tetrahedra with point scalars, else scalar (auto, avx2: the default), or "
-                   "always scalar; same image")
+    g.add_argument("--walk", choices=WALKS, default="auto",
+                   help="the ray walk: vectorised where the mesh is all tetrahedra with point "
+                   "scalars, eight rays at once where the CPU has AVX-512 and four where it has "
+                   "AVX2 (auto, avx512: the default), four at most (avx2), or always scalar; "
+                   "same image")
     g.add_argument("--cell-order", choices=tuple(CELL_ORDERS), default="auto",
                    help="the order the walk holds the cells in: along a space-filling curve "
                    "where the input's is scattered (auto, the default: a mesher's insertion "
@@ -856,7 +858,7 @@ def _setup_mapper(grid, args, assoc, index, array):
     mapper.SetCellInterpolation(INTERPOLATIONS[args.interpolation])
     mapper.SetIntegrator(INTEGRATORS[args.integrator])
     mapper.SetNumberOfThreads(args.threads)
-    mapper.SetVectorized(getattr(args, "walk", "auto") != "scalar")  # meray info has no --walk
+    set_walk(mapper, getattr(args, "walk", "auto"))  # meray info has no --walk
     mapper.SetCellOrder(CELL_ORDERS[getattr(args, "cell_order", "auto")])
     mapper.SetImageSampleDistance(args.sample_distance)
     return mapper
@@ -1005,10 +1007,11 @@ def _report_frames(args, frames, width, height, say):
     say(f"          lost rays: {lost}, missing rays: {missing}"
         + (" (all frames)" if len(frames) > 1 else ""))
     last = frames[-1]
-    if last["walk"] == "avx2":
+    if last["walk"] in VECTOR_LANES:
         share = 100 * last["vector_steps"] / last["steps"] if last["steps"] else 0.0
         integrated = 100 * last["vector_integrations"]["lanes"] / last["steps"] if last["steps"] else 0.0
-        say(f"walk:     avx2 (4 rays per lane block; {share:.1f} % of cell steps in lanes, "
+        say(f"walk:     {last['walk']} ({VECTOR_LANES[last['walk']]} rays per lane block; "
+            f"{share:.1f} % of cell steps in lanes, "
             f"{last['vector_exact_steps']:,} exact steps, {integrated:.1f} % integrated "
             "in lanes)")
     else:

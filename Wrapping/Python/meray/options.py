@@ -25,6 +25,16 @@ MODES = {"ME": _Mapper.ME, "EME": _Mapper.EME}
 INTERPOLATIONS = {"faces": _Mapper.FACE_INTERPOLATION, "native": _Mapper.NATIVE_INTERPOLATION}
 CELL_ORDERS = {"auto": _Mapper.CELL_ORDER_AUTO, "input": _Mapper.CELL_ORDER_INPUT,
                "space-filling": _Mapper.CELL_ORDER_SPACE_FILLING}
+# The walks a frame reports (GetLastWalkPath), the vectorised ones with their rays a lane block.
+VECTOR_LANES = {"avx512": 8, "avx2": 4}
+WALKS = ("auto", *VECTOR_LANES, "scalar")
+
+
+def set_walk(mapper, walk):
+    """A --walk choice on the mapper: auto and avx512 the widest the CPU runs, avx2 four
+    lanes at most, scalar none."""
+    mapper.SetVectorized(walk != "scalar")
+    mapper.SetWideVectors(walk in ("auto", "avx512"))
 
 
 class Parser(argparse.ArgumentParser):

@@ -1,221 +1,64 @@
-#include "VectorWalk.h"
-
-#include "RoundOff.h"
-
-// The kernel is compiled for AVX2 and FMA through target attributes on its own functions
-// only, so this file (and the build) stays baseline x86-64: VectorWalkSupported() runs on any
-// CPU. Every kernel function has internal linkage and none calls an inline function of a
-// shared header (the linker could otherwise keep an AVX2 copy for the baseline callers). No
-// FMA is used: every product and sum is rounded as in the scalar step (merayCore is built
-// with -ffp-contract=off), which is what makes the lanes' values bit-identical to it.
-#if (defined(__x86_64__) || defined(_M_X64)) && (defined(__GNUC__) || defined(__clang__))
-#define MERAY_VECTOR_KERNEL 1
-#include <immintrin.h>
+/**
+ * @file VectorKernel.h
+ * @brief The lane kernel's loop, written once for both instruction sets (internal to
+ * VectorWalkAVX2.cxx and VectorWalkAVX512.cxx, which include it).
+ *
+ * The including file defines, in an anonymous namespace: KernelLanes and Block (its
+ * LaneBlock), the vector types D (doubles), I (64-bit integers) and M (a lane mask: I under
+ * AVX2, a mask register under AVX-512), MERAY_KERNEL and MERAY_KERNEL_INLINE (its target
+ * attributes), and the operations on them the kernel calls. Every value is computed with the
+ * scalar step's operations in its order, so that both widths give the scalar path's bits.
+ */
+#ifndef MERAY_KERNEL_INLINE
+#error "VectorKernel.h is included by a vector walk's translation unit, after its operations"
 #endif
 
-namespace meray
-{
-namespace detail
-{
-
-#ifdef MERAY_VECTOR_KERNEL
-
-namespace
-{
-
-#define MERAY_AVX2 __attribute__((target("avx2,fma")))
-#define MERAY_AVX2_INLINE inline __attribute__((target("avx2,fma"), always_inline))
-
-using D = __m256d;
-using I = __m256i;
-
-MERAY_AVX2_INLINE D LoadD(const double* p)
-{
-  return _mm256_loadu_pd(p);
-}
-MERAY_AVX2_INLINE I LoadI(const std::int64_t* p)
-{
-  return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
-}
-MERAY_AVX2_INLINE void StoreD(double* p, D v)
-{
-  _mm256_storeu_pd(p, v);
-}
-MERAY_AVX2_INLINE void StoreI(std::int64_t* p, I v)
-{
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), v);
-}
-MERAY_AVX2_INLINE D AsD(I v)
-{
-  return _mm256_castsi256_pd(v);
-}
-MERAY_AVX2_INLINE I AsI(D v)
-{
-  return _mm256_castpd_si256(v);
-}
-// mask ? a : b, per 64-bit lane (mask all ones or all zeros).
-MERAY_AVX2_INLINE D Select(I mask, D a, D b)
-{
-  return _mm256_blendv_pd(b, a, AsD(mask));
-}
-MERAY_AVX2_INLINE I Select(I mask, I a, I b)
-{
-  return AsI(_mm256_blendv_pd(AsD(b), AsD(a), AsD(mask)));
-}
-// Stores v into the lanes of `mask`, leaving the others as they are.
-MERAY_AVX2_INLINE void Update(double* p, I mask, D v)
-{
-  StoreD(p, Select(mask, v, LoadD(p)));
-}
-MERAY_AVX2_INLINE void Update(std::int64_t* p, I mask, I v)
-{
-  StoreI(p, Select(mask, v, LoadI(p)));
-}
-// Update, or a plain store where every lane takes v (`All`: the common case, no blend).
-template <bool All>
-MERAY_AVX2_INLINE void Put(double* p, I mask, D v)
-{
-  if (All)
-  {
-    StoreD(p, v);
-  }
-  else
-  {
-    Update(p, mask, v);
-  }
-}
-template <bool All>
-MERAY_AVX2_INLINE void Put(std::int64_t* p, I mask, I v)
-{
-  if (All)
-  {
-    StoreI(p, v);
-  }
-  else
-  {
-    Update(p, mask, v);
-  }
-}
-constexpr int AllLanes = (1 << Lanes) - 1; // Bits() of a mask of every lane
+constexpr int AllLanes = (1 << KernelLanes) - 1; // Bits() of a mask of every lane
 
 // v_k of three values v0, v1, v2 for the exit k the masks m0 (k = 0) and m1 (k = 1) select.
-MERAY_AVX2_INLINE D OfK(I m0, I m1, D v0, D v1, D v2)
+MERAY_KERNEL_INLINE D OfK(M m0, M m1, D v0, D v1, D v2)
 {
   return Select(m0, v0, Select(m1, v1, v2));
 }
-MERAY_AVX2_INLINE I OfK(I m0, I m1, I v0, I v1, I v2)
+MERAY_KERNEL_INLINE I OfK(M m0, M m1, I v0, I v1, I v2)
 {
   return Select(m0, v0, Select(m1, v1, v2));
 }
 // The entry's values per corner (v[j]: X_j's) for the next entry (X_k, X_k+1, apex).
-MERAY_AVX2_INLINE void RotateToExit(double (&v)[3][Lanes], I m0, I m1, D apex)
+MERAY_KERNEL_INLINE void RotateToExit(double (&v)[3][KernelLanes], M m0, M m1, D apex)
 {
   const D v0 = LoadD(v[0]), v1 = LoadD(v[1]), v2 = LoadD(v[2]);
   StoreD(v[0], OfK(m0, m1, v0, v1, v2));
   StoreD(v[1], OfK(m0, m1, v1, v2, v0));
   StoreD(v[2], apex);
 }
-MERAY_AVX2_INLINE I And(I a, I b)
+MERAY_KERNEL_INLINE I Times3(I v)
 {
-  return _mm256_and_si256(a, b);
-}
-MERAY_AVX2_INLINE I Or(I a, I b)
-{
-  return _mm256_or_si256(a, b);
-}
-MERAY_AVX2_INLINE I AndNot(I a, I b) // ~a & b
-{
-  return _mm256_andnot_si256(a, b);
-}
-MERAY_AVX2_INLINE I Xor(I a, I b)
-{
-  return _mm256_xor_si256(a, b);
-}
-MERAY_AVX2_INLINE I Equal(I a, I b)
-{
-  return _mm256_cmpeq_epi64(a, b);
-}
-MERAY_AVX2_INLINE I Cmp(D a, D b, const int predicate)
-{
-  return AsI(_mm256_cmp_pd(a, b, predicate));
-}
-MERAY_AVX2_INLINE int Bits(I mask)
-{
-  return _mm256_movemask_pd(AsD(mask));
-}
-MERAY_AVX2_INLINE D Abs(D x)
-{
-  return _mm256_andnot_pd(_mm256_set1_pd(-0.0), x);
-}
-MERAY_AVX2_INLINE D Negate(D x)
-{
-  return _mm256_xor_pd(_mm256_set1_pd(-0.0), x);
-}
-// std::max(a, b) and std::min(a, b), with their NaN and signed-zero behaviour: max is
-// (a < b) ? b : a, and _mm256_max_pd(x, y) is (x > y) ? x : y.
-MERAY_AVX2_INLINE D StdMax(D a, D b)
-{
-  return _mm256_max_pd(b, a);
-}
-MERAY_AVX2_INLINE D StdMin(D a, D b)
-{
-  return _mm256_min_pd(b, a);
-}
-MERAY_AVX2_INLINE D GatherD(const double* base, I index)
-{
-  return _mm256_i64gather_pd(base, index, 8);
-}
-MERAY_AVX2_INLINE D GatherScalar(const LaneFrame& f, I index)
-{
-  if (f.ScalarsF)
-  {
-    return _mm256_cvtps_pd(_mm256_i64gather_ps(f.ScalarsF, index, 4));
-  }
-  return GatherD(f.ScalarsD, index);
-}
-// The 4 x 4 transpose of rows r0..r3 into columns c0..c3.
-MERAY_AVX2_INLINE void Transpose(I r0, I r1, I r2, I r3, I& c0, I& c1, I& c2, I& c3)
-{
-  const I t0 = _mm256_unpacklo_epi64(r0, r1), t1 = _mm256_unpackhi_epi64(r0, r1);
-  const I t2 = _mm256_unpacklo_epi64(r2, r3), t3 = _mm256_unpackhi_epi64(r2, r3);
-  c0 = _mm256_permute2x128_si256(t0, t2, 0x20);
-  c1 = _mm256_permute2x128_si256(t1, t3, 0x20);
-  c2 = _mm256_permute2x128_si256(t0, t2, 0x31);
-  c3 = _mm256_permute2x128_si256(t1, t3, 0x31);
-}
-// The point ids of ME's cell record `cell` (VectorWalk.h, LaneFrame::CellRecords), widened.
-MERAY_AVX2_INLINE I RecordPoints(const std::int32_t* records, std::int64_t cell)
-{
-  return _mm256_cvtepi32_epi64(
-    _mm_load_si128(reinterpret_cast<const __m128i*>(records + 8 * cell)));
-}
-MERAY_AVX2_INLINE I Times3(I v)
-{
-  return _mm256_add_epi64(_mm256_add_epi64(v, v), v);
+  return AddI(AddI(v, v), v);
 }
 
-// A lane's RayPoint, four lanes at once (OrthoRayPoint / PerspectiveRayPoint).
+// A lane's RayPoint, every lane at once (OrthoRayPoint / PerspectiveRayPoint).
 struct Point4
 {
   D X, Y, MX, MY;
 };
 
 template <bool Perspective>
-MERAY_AVX2_INLINE Point4 Project(D ax, D ay, D az, D p, D q)
+MERAY_KERNEL_INLINE Point4 Project(D ax, D ay, D az, D p, D q)
 {
   Point4 r;
   if (Perspective)
   {
-    const D ux = _mm256_mul_pd(p, az), vy = _mm256_mul_pd(q, az);
-    r.X = _mm256_sub_pd(ax, ux);
-    r.Y = _mm256_sub_pd(ay, vy);
-    r.MX = _mm256_add_pd(Abs(ax), Abs(ux));
-    r.MY = _mm256_add_pd(Abs(ay), Abs(vy));
+    const D ux = Mul(p, az), vy = Mul(q, az);
+    r.X = Sub(ax, ux);
+    r.Y = Sub(ay, vy);
+    r.MX = Add(Abs(ax), Abs(ux));
+    r.MY = Add(Abs(ay), Abs(vy));
   }
   else
   {
-    r.X = _mm256_sub_pd(ax, p);
-    r.Y = _mm256_sub_pd(ay, q);
+    r.X = Sub(ax, p);
+    r.Y = Sub(ay, q);
     r.MX = Abs(r.X);
     r.MY = Abs(r.Y);
   }
@@ -225,17 +68,16 @@ MERAY_AVX2_INLINE Point4 Project(D ax, D ay, D az, D p, D q)
 // FilteredRaySide's double path for a -> b: the value, and whether its sign is certain
 // (`positive`, `negative`), as FilteredSign decides it.
 template <bool Perspective>
-MERAY_AVX2_INLINE D Side(const Point4& a, const Point4& b, I& positive, I& negative)
+MERAY_KERNEL_INLINE D Side(const Point4& a, const Point4& b, M& positive, M& negative)
 {
-  const D magnitude = _mm256_add_pd(_mm256_mul_pd(a.MX, b.MY), _mm256_mul_pd(a.MY, b.MX));
-  const D value = _mm256_sub_pd(_mm256_mul_pd(a.X, b.Y), _mm256_mul_pd(a.Y, b.X));
-  const D bound =
-    _mm256_mul_pd(_mm256_set1_pd(Perspective ? PerspectiveSideBound : OrthoSideBound), magnitude);
+  const D magnitude = Add(Mul(a.MX, b.MY), Mul(a.MY, b.MX));
+  const D value = Sub(Mul(a.X, b.Y), Mul(a.Y, b.X));
+  const D bound = Mul(Set(Perspective ? PerspectiveSideBound : OrthoSideBound), magnitude);
 #ifdef MERAY_FILTERED_ONLY
-  const D threshold = _mm256_setzero_pd();
+  const D threshold = ZeroD();
   (void)bound;
 #else
-  const D threshold = _mm256_mul_pd(_mm256_set1_pd(SideRefineFactor), bound);
+  const D threshold = Mul(Set(SideRefineFactor), bound);
 #endif
   positive = Cmp(value, threshold, _CMP_GT_OQ);
   negative = Cmp(Negate(value), threshold, _CMP_GT_OQ);
@@ -243,21 +85,17 @@ MERAY_AVX2_INLINE D Side(const Point4& a, const Point4& b, I& positive, I& negat
 }
 
 // Polynomials in Horner form, rounded step by step as the scalar code writes them.
-MERAY_AVX2_INLINE D MulAdd(D a, D x, D b) // a + x * b
+MERAY_KERNEL_INLINE D MulAdd(D a, D x, D b) // a + x * b
 {
-  return _mm256_add_pd(a, _mm256_mul_pd(x, b));
+  return Add(a, Mul(x, b));
 }
-MERAY_AVX2_INLINE D MulSub(D a, D x, D b) // a - x * b
+MERAY_KERNEL_INLINE D MulSub(D a, D x, D b) // a - x * b
 {
-  return _mm256_sub_pd(a, _mm256_mul_pd(x, b));
-}
-MERAY_AVX2_INLINE D Set(double v)
-{
-  return _mm256_set1_pd(v);
+  return Sub(a, Mul(x, b));
 }
 
 // ExpNegative(x) for x < 0.05: its Taylor polynomial, operation for operation.
-MERAY_AVX2_INLINE D ThinExpNegative(D x)
+MERAY_KERNEL_INLINE D ThinExpNegative(D x)
 {
   D r = MulSub(Set(1.0 / 720.0), x, Set(1.0 / 5040.0));
   r = MulSub(Set(1.0 / 120.0), x, r);
@@ -269,7 +107,7 @@ MERAY_AVX2_INLINE D ThinExpNegative(D x)
 }
 
 // ThinTransmittanceIntegral(x0, x1), operation for operation.
-MERAY_AVX2_INLINE D ThinFactor(D x0, D x1)
+MERAY_KERNEL_INLINE D ThinFactor(D x0, D x1)
 {
   D p0 = MulAdd(Set(-1.0 / 336.0), x1, Set(1.0 / 3456.0));
   p0 = MulAdd(Set(1.0 / 40.0), x1, p0);
@@ -289,44 +127,44 @@ MERAY_AVX2_INLINE D ThinFactor(D x0, D x1)
 
 // IntegrateRegrouped's update of the open piece by a thin part (depth < ThinDepth) from w
 // `fromW` to `toW`: its sum, last w and the alpha.
-MERAY_AVX2_INLINE void ThinPart(
+MERAY_KERNEL_INLINE void ThinPart(
   D depth, D x0, D x1, D fromW, D toW, D& pieceW, D& pieceSum, D& alpha)
 {
-  const I positive = Cmp(depth, _mm256_setzero_pd(), _CMP_GT_OQ);
+  const M positive = Cmp(depth, ZeroD(), _CMP_GT_OQ);
   const D transmittance = Select(positive, ThinExpNegative(depth), Set(1.0));
   const D factor = Select(positive, ThinFactor(x0, x1), Set(1.0));
-  const D transparency = _mm256_sub_pd(Set(1.0), alpha);
-  const D term = MulAdd(_mm256_sub_pd(fromW, pieceW), _mm256_sub_pd(toW, fromW), factor);
+  const D transparency = Sub(Set(1.0), alpha);
+  const D term = MulAdd(Sub(fromW, pieceW), Sub(toW, fromW), factor);
   pieceSum = MulAdd(pieceSum, transparency, term);
   pieceW = toW;
-  alpha = MulAdd(alpha, transparency, _mm256_sub_pd(Set(1.0), transmittance));
+  alpha = MulAdd(alpha, transparency, Sub(Set(1.0), transmittance));
 }
 
 // The lanes' sample moved on by a step of `length` to scalar s (tau and w on its piece).
 template <bool All = false>
-MERAY_AVX2_INLINE void MoveSample(LaneBlock& b, I lanes, D s, D tau, D w, D length)
+MERAY_KERNEL_INLINE void MoveSample(Block& b, M lanes, D s, D tau, D w, D length)
 {
   Put<All>(b.SampleS, lanes, s);
   Put<All>(b.SampleTau, lanes, tau);
   Put<All>(b.SampleW, lanes, w);
-  Put<All>(b.SampleHasRgb, lanes, _mm256_setzero_si256());
-  Put<All>(b.Length, lanes, _mm256_add_pd(LoadD(b.Length), length));
+  Put<All>(b.SampleHasRgb, lanes, ZeroI());
+  Put<All>(b.Length, lanes, Add(LoadD(b.Length), length));
 }
 
 // AttenuationOn on a piece from lo with reciprocal width `inverse` and attenuations tau0, tau1
 // at its ends: the attenuation at s, and w.
-MERAY_AVX2_INLINE D PieceAttenuation(D s, D lo, D inverse, D tau0, D tau1, D& w)
+MERAY_KERNEL_INLINE D PieceAttenuation(D s, D lo, D inverse, D tau0, D tau1, D& w)
 {
-  w = _mm256_mul_pd(_mm256_sub_pd(s, lo), inverse);
-  const D t = MulAdd(tau0, _mm256_sub_pd(tau1, tau0), w);
-  return _mm256_and_pd(t, _mm256_cmp_pd(t, _mm256_setzero_pd(), _CMP_GT_OQ));
+  w = Mul(Sub(s, lo), inverse);
+  const D t = MulAdd(tau0, Sub(tau1, tau0), w);
+  return KeepD(Cmp(t, ZeroD(), _CMP_GT_OQ), t);
 }
 
-MERAY_AVX2_INLINE D Thin(D tau0, D tau1, D length, D& x0, D& x1, I& thin)
+MERAY_KERNEL_INLINE D Thin(D tau0, D tau1, D length, D& x0, D& x1, M& thin)
 {
-  x0 = _mm256_mul_pd(tau0, length);
-  x1 = _mm256_mul_pd(tau1, length);
-  const D depth = _mm256_mul_pd(Set(0.5), _mm256_add_pd(x0, x1));
+  x0 = Mul(tau0, length);
+  x1 = Mul(tau1, length);
+  const D depth = Mul(Set(0.5), Add(x0, x1));
   thin = And(thin, Cmp(depth, Set(ThinDepth), _CMP_LT_OQ));
   return depth;
 }
@@ -335,39 +173,37 @@ MERAY_AVX2_INLINE D Thin(D tau0, D tau1, D length, D& x0, D& x1, I& thin)
 // neighbour q, both parts thin: IntegrateCrossingRegrouped (IntegrateSegment's split, each part
 // regrouped: p's part, ClosePiece, q opened, q's part), operation for operation. Returns the
 // lanes integrated; the others are left as they were.
-MERAY_AVX2_INLINE I CrossLanes(LaneBlock& b, I lanes, D s1, D segment, I opening)
+MERAY_KERNEL_INLINE M CrossLanes(Block& b, M lanes, D s1, D segment, M opening)
 {
   const LaneFrame& f = b.Frame;
-  const D zero = _mm256_setzero_pd();
-  const I one = _mm256_set1_epi64x(1);
+  const D zero = ZeroD();
+  const I one = SetI(1);
   const D s0 = LoadD(b.SampleS), lo = LoadD(b.PieceLo), hi = LoadD(b.PieceHi);
   const I piece = LoadI(b.SampleInterval);
-  const I up = Cmp(s1, hi, _CMP_GT_OQ);
+  const M up = Cmp(s1, hi, _CMP_GT_OQ);
   const D cross = Select(up, hi, lo);
-  const I q = Select(up, _mm256_add_epi64(piece, one), _mm256_sub_epi64(piece, one));
+  const I q = Select(up, AddI(piece, one), SubI(piece, one));
   lanes = And(lanes,
     And(And(Cmp(lo, s0, _CMP_LT_OQ), Cmp(s0, hi, _CMP_LT_OQ)), Or(up, Cmp(s1, lo, _CMP_LT_OQ))));
-  lanes = And(lanes,
-    And(_mm256_cmpgt_epi64(q, _mm256_setzero_si256()),
-      _mm256_cmpgt_epi64(_mm256_set1_epi64x(f.Breaks), q)));
+  lanes = And(lanes, And(Greater(q, ZeroI()), Greater(SetI(f.Breaks), q)));
   if (!Bits(lanes))
   {
     return lanes;
   }
-  const I qIndex = Select(lanes, _mm256_sub_epi64(q, one), _mm256_setzero_si256());
-  const I qEnds = _mm256_slli_epi64(qIndex, 3);
+  const I qIndex = Select(lanes, SubI(q, one), ZeroI());
+  const I qEnds = ShiftLeft(qIndex, 3);
   const D qLo = GatherD(f.Breakpoints, qIndex), qHi = GatherD(f.Breakpoints + 1, qIndex);
   const D qInverse = GatherD(f.InverseWidths, qIndex);
   const D qTau0 = GatherD(f.PieceValues + 3, qEnds), qTau1 = GatherD(f.PieceValues + 7, qEnds);
   lanes = And(lanes, And(Cmp(qLo, s1, _CMP_LT_OQ), Cmp(s1, qHi, _CMP_LT_OQ)));
   // IntegrateSegment's split: the parts' pieces from their midpoints, their lengths.
-  const D mid0 = _mm256_mul_pd(Set(0.5), _mm256_add_pd(s0, cross));
-  const D mid1 = _mm256_mul_pd(Set(0.5), _mm256_add_pd(cross, s1));
+  const D mid0 = Mul(Set(0.5), Add(s0, cross));
+  const D mid1 = Mul(Set(0.5), Add(cross, s1));
   lanes = And(lanes, And(Cmp(lo, mid0, _CMP_LT_OQ), Cmp(mid0, hi, _CMP_LT_OQ)));
   lanes = And(lanes, And(Cmp(qLo, mid1, _CMP_LT_OQ), Cmp(mid1, qHi, _CMP_LT_OQ)));
-  const D toF = _mm256_div_pd(_mm256_sub_pd(cross, s0), _mm256_sub_pd(s1, s0));
-  const D length0 = _mm256_mul_pd(segment, toF);
-  const D length1 = _mm256_mul_pd(segment, _mm256_sub_pd(Set(1.0), toF));
+  const D toF = Div(Sub(cross, s0), Sub(s1, s0));
+  const D length0 = Mul(segment, toF);
+  const D length1 = Mul(segment, Sub(Set(1.0), toF));
   lanes = And(lanes, And(Cmp(length0, zero, _CMP_GT_OQ), Cmp(length1, zero, _CMP_GT_OQ)));
   D w0, wq0, wq1, x0, x1, y0, y1;
   const D tauCross = PieceAttenuation(
@@ -384,23 +220,21 @@ MERAY_AVX2_INLINE I CrossLanes(LaneBlock& b, I lanes, D s1, D segment, I opening
   D alpha = LoadD(b.Alpha);
   const D fromW = LoadD(b.SampleW);
   const D w0Open = Select(opening, fromW, LoadD(b.PieceW0));
-  const D t0Open = Select(opening, _mm256_sub_pd(Set(1.0), alpha), LoadD(b.PieceT0));
+  const D t0Open = Select(opening, Sub(Set(1.0), alpha), LoadD(b.PieceT0));
   D pieceW = Select(opening, fromW, LoadD(b.PieceW));
   D pieceSum = Select(opening, zero, LoadD(b.PieceSum));
   ThinPart(depth0, x0, x1, fromW, w0, pieceW, pieceSum, alpha);
   // ClosePiece(p).
-  const D tk = _mm256_sub_pd(Set(1.0), alpha);
-  const I pEnds =
-    Select(lanes, _mm256_slli_epi64(_mm256_sub_epi64(piece, one), 3), _mm256_setzero_si256());
+  const D tk = Sub(Set(1.0), alpha);
+  const I pEnds = Select(lanes, ShiftLeft(SubI(piece, one), 3), ZeroI());
   for (int k = 0; k < 3; ++k)
   {
     const D ca = GatherD(f.PieceValues + k, pEnds), cb = GatherD(f.PieceValues + 4 + k, pEnds);
-    const D slope = _mm256_sub_pd(cb, ca);
-    const D c = _mm256_add_pd(_mm256_sub_pd(_mm256_mul_pd(t0Open, MulAdd(ca, slope, w0Open)),
-                                _mm256_mul_pd(tk, MulAdd(ca, slope, pieceW))),
-      _mm256_mul_pd(slope, pieceSum));
-    const D positive = _mm256_and_pd(c, _mm256_cmp_pd(c, zero, _CMP_GT_OQ));
-    Update(b.Color[k], lanes, _mm256_add_pd(LoadD(b.Color[k]), positive));
+    const D slope = Sub(cb, ca);
+    const D c = Add(Sub(Mul(t0Open, MulAdd(ca, slope, w0Open)), Mul(tk, MulAdd(ca, slope, pieceW))),
+      Mul(slope, pieceSum));
+    const D positive = KeepD(Cmp(c, zero, _CMP_GT_OQ), c);
+    Update(b.Color[k], lanes, Add(LoadD(b.Color[k]), positive));
   }
   // q opened, its part.
   pieceW = wq0;
@@ -430,43 +264,43 @@ MERAY_AVX2_INLINE I CrossLanes(LaneBlock& b, I lanes, D s1, D segment, I opening
 // IntegrateRegrouped's arithmetic in its order, so bit for bit; every other step (the scalar
 // jumps, a piece other than the open one, a thick segment, several breakpoints) goes to the
 // scalar code.
-MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
+MERAY_KERNEL_INLINE void IntegrateLanes(Block& b, M active)
 {
   const LaneFrame& f = b.Frame;
-  I done = _mm256_setzero_si256();
+  M done = NoLanes();
   if (!f.LaneIntegration)
   {
     b.Integrations[IntegratedOther] += static_cast<std::uint64_t>(__builtin_popcount(Bits(active)));
   }
   else
   {
-    const D zero = _mm256_setzero_pd();
+    const D zero = ZeroD();
     const D t0 = LoadD(b.T0), t1 = LoadD(b.T1), s1 = LoadD(b.S1);
-    const D segment = _mm256_mul_pd(_mm256_sub_pd(t1, t0), LoadD(b.Scale));
-    const I lengthy = And(active, And(Cmp(t1, t0, _CMP_GT_OQ), Cmp(segment, zero, _CMP_GT_OQ)));
+    const D segment = Mul(Sub(t1, t0), LoadD(b.Scale));
+    const M lengthy = And(active, And(Cmp(t1, t0, _CMP_GT_OQ), Cmp(segment, zero, _CMP_GT_OQ)));
     const D lo = LoadD(b.PieceLo), hi = LoadD(b.PieceHi);
     const I piece = LoadI(b.SampleInterval), open = LoadI(b.Piece);
-    const I opening = Equal(open, _mm256_set1_epi64x(-1));
-    const I openable = And(lengthy, Or(Equal(piece, open), opening));
-    const I inside = And(Cmp(lo, s1, _CMP_LT_OQ), Cmp(s1, hi, _CMP_LT_OQ));
-    const I lanes = And(openable, inside);
+    const M opening = Equal(open, SetI(-1));
+    const M openable = And(lengthy, Or(Equal(piece, open), opening));
+    const M inside = And(Cmp(lo, s1, _CMP_LT_OQ), Cmp(s1, hi, _CMP_LT_OQ));
+    const M lanes = And(openable, inside);
     D w;
     const D tau = PieceAttenuation(
       s1, lo, LoadD(b.PieceInverseWidth), LoadD(b.PieceTau0), LoadD(b.PieceTau1), w);
     D x0, x1;
-    I thin = lanes;
+    M thin = lanes;
     const D depth = Thin(LoadD(b.SampleTau), tau, segment, x0, x1, thin);
     if (Bits(thin))
     {
       D alpha = LoadD(b.Alpha);
       const D fromW = LoadD(b.SampleW);
-      const I opens = And(thin, opening);
+      const M opens = And(thin, opening);
       if (Bits(opens))
       {
         Update(b.Piece, opens, piece);
         Update(b.PieceW0, opens, fromW);
         Update(b.PieceW, opens, fromW);
-        Update(b.PieceT0, opens, _mm256_sub_pd(Set(1.0), alpha));
+        Update(b.PieceT0, opens, Sub(Set(1.0), alpha));
         Update(b.PieceSum, opens, zero);
       }
       D pieceW = LoadD(b.PieceW), pieceSum = LoadD(b.PieceSum);
@@ -486,8 +320,8 @@ MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
         MoveSample(b, thin, s1, tau, w, segment);
       }
     }
-    const I crossing = AndNot(inside, openable);
-    const I crossed = Bits(crossing) ? CrossLanes(b, crossing, s1, segment, opening) : crossing;
+    const M crossing = AndNot(inside, openable);
+    const M crossed = Bits(crossing) ? CrossLanes(b, crossing, s1, segment, opening) : crossing;
     done = Or(thin, crossed);
     if (Bits(AndNot(done, active)))
     {
@@ -507,7 +341,7 @@ MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
   {
     return;
   }
-  for (int l = 0; l < Lanes; ++l)
+  for (int l = 0; l < KernelLanes; ++l)
   {
     if (scalarBits & (1 << l))
     {
@@ -517,8 +351,8 @@ MERAY_AVX2_INLINE void IntegrateLanes(LaneBlock& b, I active)
 }
 
 // What RunLanes kept in registers, into the block as it returns.
-MERAY_AVX2_INLINE void FinishRun(
-  LaneBlock& b, std::uint64_t iterations, std::uint64_t decidedSteps, I steps, I budget)
+MERAY_KERNEL_INLINE void FinishRun(
+  Block& b, std::uint64_t iterations, std::uint64_t decidedSteps, I steps, I budget)
 {
   b.Iterations += iterations;
   b.VectorSteps += decidedSteps;
@@ -538,7 +372,7 @@ enum LaneLayout
 };
 
 template <bool Perspective, LaneLayout Layout>
-MERAY_AVX2 void RunLanes(LaneBlock& b)
+MERAY_KERNEL void RunLanesOf(Block& b)
 {
   constexpr bool cellRecords = Layout == LayoutCellRecords || Layout == LayoutRecords;
   constexpr bool pointRecords = Layout == LayoutRecords;
@@ -548,45 +382,38 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
   // registers, written to the block when it returns.
   std::uint64_t iterations = 0, decidedSteps = 0;
   I steps = LoadI(reinterpret_cast<const std::int64_t*>(b.Steps)), budget = LoadI(b.Budget);
-  const I zeroI = _mm256_setzero_si256();
-  const I onesI = _mm256_set1_epi64x(-1);
-  const D zero = _mm256_setzero_pd();
-  const D one = _mm256_set1_pd(1.0);
-  const D infinity = _mm256_set1_pd(__builtin_inf());
-  const __m128i neighborShift = _mm_cvtsi32_si128(f.NeighborShift);
-  const __m128i escape = _mm_set1_epi32(f.NeighborEscape);
-  const I neighborWidth = _mm256_set1_epi64x(f.NeighborWidth);
+  const I zeroI = ZeroI();
+  const I onesI = SetI(-1);
+  const D zero = ZeroD();
+  const D one = Set(1.0);
+  const D infinity = Set(__builtin_inf());
+  const NeighborCodec codec = MakeNeighborCodec(f.NeighborShift, f.NeighborEscape);
+  const I neighborWidth = SetI(f.NeighborWidth);
   const D p = LoadD(b.RayP), q = LoadD(b.RayQ);
   for (;;)
   {
-    I active = LoadI(b.Active);
+    M active = LoadMask(b.Active);
     ++iterations;
     // Integrate(w, w.T1, ...), as RunTetra does it.
     const int activeBits = Bits(active);
     IntegrateLanes(b, active);
     // Step(w, ok): leaving the mesh or its visible cells ends the lane's run.
-    steps = _mm256_sub_epi64(steps, active);
+    steps = CountIf(active, steps);
     const I next = LoadI(b.Next);
-    I walkable = _mm256_cmpgt_epi64(next, _mm256_set1_epi64x(-1));
+    M walkable = Greater(next, SetI(-1));
     if (f.Visible)
     {
-      const I lookup = And(active, walkable);
-      const I word =
-        _mm256_mask_i64gather_epi64(zeroI, reinterpret_cast<const long long*>(f.Visible),
-          _mm256_srli_epi64(And(next, lookup), 6), lookup, 8);
-      const I bit =
-        And(_mm256_srlv_epi64(word, And(next, _mm256_set1_epi64x(63))), _mm256_set1_epi64x(1));
-      walkable = AndNot(Equal(bit, zeroI), walkable);
+      walkable = And(walkable, VisibleBits(f.Visible, next, And(active, walkable)));
     }
-    const I leaving = AndNot(walkable, active);
+    const M leaving = AndNot(walkable, active);
     if (Bits(leaving))
     {
-      Update(b.Outcome, leaving, _mm256_set1_epi64x(LaneLeftCells));
+      Update(b.Outcome, leaving, SetI(LaneLeftCells));
     }
     active = And(active, walkable);
     if (!Bits(active))
     {
-      StoreI(b.Active, active);
+      StoreMask(b.Active, active);
       FinishRun(b, iterations, decidedSteps, steps, budget);
       return;
     }
@@ -601,40 +428,26 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
       t0 = Select(active, t0, LoadD(b.T0));
       s0 = Select(active, s0, LoadD(b.S0));
     }
-    // The four cells' point ids: a row per lane, transposed (four loads, not four gathers).
-    alignas(32) std::int64_t cells[Lanes];
-    StoreI(cells, cell);
+    // The cells' point ids: a row per lane, transposed (a load a lane, not four gathers).
     I c0, c1, c2, c3;
     if (cellRecords)
     {
-      Transpose(RecordPoints(f.CellRecords, cells[0]), RecordPoints(f.CellRecords, cells[1]),
-        RecordPoints(f.CellRecords, cells[2]), RecordPoints(f.CellRecords, cells[3]), c0, c1, c2,
-        c3);
+      RecordPointColumns(f.CellRecords, cell, c0, c1, c2, c3);
     }
     else
     {
-      Transpose(LoadI(f.Connectivity + 4 * cells[0]), LoadI(f.Connectivity + 4 * cells[1]),
-        LoadI(f.Connectivity + 4 * cells[2]), LoadI(f.Connectivity + 4 * cells[3]), c0, c1, c2, c3);
+      ConnectivityColumns(f.Connectivity, cell, c0, c1, c2, c3);
     }
     const I ids0 = LoadI(b.Ids[0]), ids1 = LoadI(b.Ids[1]), ids2 = LoadI(b.Ids[2]);
     const I apex = Xor(Xor(Xor(c0, c1), Xor(c2, c3)), Xor(Xor(ids0, ids1), ids2));
-    const I apexValid =
+    const M apexValid =
       Or(Or(Equal(apex, c0), Equal(apex, c1)), Or(Equal(apex, c2), Equal(apex, c3)));
     const I apexSafe = Select(apexValid, apex, c0);
     D ax, ay, az, sp;
     if (pointRecords)
     {
       // ME: the apex's view point and scalar in one 32-byte record, a row per lane.
-      alignas(32) std::int64_t apexes[Lanes];
-      StoreI(apexes, apexSafe);
-      I x, y, z, s;
-      const double* pr = f.PointRecords;
-      Transpose(AsI(LoadD(pr + 4 * apexes[0])), AsI(LoadD(pr + 4 * apexes[1])),
-        AsI(LoadD(pr + 4 * apexes[2])), AsI(LoadD(pr + 4 * apexes[3])), x, y, z, s);
-      ax = AsD(x);
-      ay = AsD(y);
-      az = AsD(z);
-      sp = AsD(s);
+      PointRecordColumns(f.PointRecords, apexSafe, ax, ay, az, sp);
     }
     else
     {
@@ -648,76 +461,68 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     const Point4 rp = Project<Perspective>(ax, ay, az, p, q);
     // The three sides X_k -> P and the exit face they choose (ChooseTetraExit).
     const D sigma = LoadD(b.Sigma);
-    const I sigmaPositive = Cmp(sigma, zero, _CMP_GT_OQ);
+    const M sigmaPositive = Cmp(sigma, zero, _CMP_GT_OQ);
     D ve[3];
-    I certain = onesI, towards[3];
+    M certain = AllMask(), towards[3];
     for (int k = 0; k < 3; ++k)
     {
       const Point4 pk{ LoadD(b.PX[k]), LoadD(b.PY[k]), LoadD(b.PMX[k]), LoadD(b.PMY[k]) };
-      I positive, negative;
+      M positive, negative;
       ve[k] = Side<Perspective>(pk, rp, positive, negative);
       certain = And(certain, Or(positive, negative));
       towards[k] = Select(sigmaPositive, positive, negative); // e[k] == sigma
     }
     // Exit k where e[k+1] == sigma and e[k] != sigma (ExitOfPattern).
-    const I m0 = AndNot(towards[0], towards[1]);
-    const I m1 = AndNot(towards[1], towards[2]);
-    const I m2 = AndNot(towards[2], towards[0]);
-    const I exitValid = Or(Or(m0, m1), m2);
-    const I k = OfK(m0, m1, zeroI, _mm256_set1_epi64x(1), _mm256_set1_epi64x(2));
+    const M m0 = AndNot(towards[0], towards[1]);
+    const M m1 = AndNot(towards[1], towards[2]);
+    const M m2 = AndNot(towards[2], towards[0]);
+    const M exitValid = Or(Or(m0, m1), m2);
+    const I k = OfK(m0, m1, zeroI, SetI(1), SetI(2));
     const I x = OfK(m0, m1, ids2, ids0, ids1); // ids[k + 2]
     const I face = Select(Equal(x, c0), zeroI,
-      Select(Equal(x, c1), _mm256_set1_epi64x(1),
-        Select(Equal(x, c2), _mm256_set1_epi64x(2),
-          Select(Equal(x, c3), _mm256_set1_epi64x(3), onesI))));
-    const I faceValid = AndNot(Equal(face, onesI), onesI);
-    const I decided = And(And(active, apexValid), And(And(certain, exitValid), faceValid));
-    const I exact = AndNot(decided, active);
+      Select(Equal(x, c1), SetI(1),
+        Select(Equal(x, c2), SetI(2), Select(Equal(x, c3), SetI(3), onesI))));
+    const M faceValid = AndNot(Equal(face, onesI), AllMask());
+    const M decided = And(And(active, apexValid), And(And(certain, exitValid), faceValid));
+    const M exact = AndNot(decided, active);
     // TetraExitPoint: barycentric weights from the sides, depth and scalar at the exit.
     const D sideK1 = OfK(m0, m1, ve[1], ve[2], ve[0]);
     const D sideK = OfK(m0, m1, ve[0], ve[1], ve[2]);
-    const D valueK =
-      OfK(m0, m1, LoadD(b.Values[0]), LoadD(b.Values[1]), LoadD(b.Values[2]));
+    const D valueK = OfK(m0, m1, LoadD(b.Values[0]), LoadD(b.Values[1]), LoadD(b.Values[2]));
     const I a = OfK(m0, m1, ids0, ids1, ids2);
     const I bb = OfK(m0, m1, ids1, ids2, ids0);
-    const D la = _mm256_max_pd(_mm256_mul_pd(sigma, sideK1), zero);
-    const D lb = _mm256_max_pd(_mm256_mul_pd(Negate(sigma), sideK), zero);
-    const D lc = _mm256_max_pd(_mm256_mul_pd(sigma, valueK), zero);
+    const D la = Max(Mul(sigma, sideK1), zero);
+    const D lb = Max(Mul(Negate(sigma), sideK), zero);
+    const D lc = Max(Mul(sigma, valueK), zero);
     const D z0 = LoadD(b.PZ[0]), z1 = LoadD(b.PZ[1]), z2 = LoadD(b.PZ[2]);
     const D za = OfK(m0, m1, z0, z1, z2);
     const D zb = OfK(m0, m1, z1, z2, z0);
     const D zx = OfK(m0, m1, z2, z0, z1);
     const D tMax = StdMax(StdMax(za, zb), StdMax(az, zx));
-    const D sum = _mm256_add_pd(_mm256_add_pd(la, lb), lc);
-    const I weighted = And(Cmp(sum, zero, _CMP_GT_OQ), Cmp(Abs(sum), infinity, _CMP_LT_OQ));
-    const D inverse = _mm256_and_pd(_mm256_div_pd(one, sum), AsD(weighted));
+    const D sum = Add(Add(la, lb), lc);
+    const M weighted = And(Cmp(sum, zero, _CMP_GT_OQ), Cmp(Abs(sum), infinity, _CMP_LT_OQ));
+    const D inverse = KeepD(weighted, Div(one, sum));
     const D scalar0 = LoadD(b.PS[0]), scalar1 = LoadD(b.PS[1]), scalar2 = LoadD(b.PS[2]);
     const D sa = OfK(m0, m1, scalar0, scalar1, scalar2);
     const D sb = OfK(m0, m1, scalar1, scalar2, scalar0);
-    const D s1 = Select(weighted,
-      _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(la, sa), _mm256_mul_pd(lb, sb)),
-                      _mm256_mul_pd(lc, sp)),
-        inverse),
-      s0);
-    D t1 = Select(weighted,
-      _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(la, za), _mm256_mul_pd(lb, zb)),
-                      _mm256_mul_pd(lc, az)),
-        inverse),
-      t0);
+    const D s1 =
+      Select(weighted, Mul(Add(Add(Mul(la, sa), Mul(lb, sb)), Mul(lc, sp)), inverse), s0);
+    D t1 = Select(weighted, Mul(Add(Add(Mul(la, za), Mul(lb, zb)), Mul(lc, az)), inverse), t0);
     StoreI(b.Cell, cell);
     StoreD(b.T0, t0);
     StoreD(b.S0, s0);
     if (faceCache)
     {
-      alignas(32) double depth[Lanes];
-      alignas(32) std::int64_t faces[Lanes], as[Lanes], bs[Lanes], ps[Lanes];
+      alignas(64) double depth[KernelLanes];
+      alignas(64) std::int64_t faces[KernelLanes], as[KernelLanes], bs[KernelLanes],
+        ps[KernelLanes];
       StoreD(depth, t1);
       StoreI(faces, face);
       StoreI(as, a);
       StoreI(bs, bb);
       StoreI(ps, apex);
       const int bits = Bits(decided);
-      for (int l = 0; l < Lanes; ++l)
+      for (int l = 0; l < KernelLanes; ++l)
       {
         double cached;
         if ((bits & (1 << l)) &&
@@ -761,7 +566,7 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
       StoreD(b.ExitPMY, rp.MY);
       StoreD(b.ExitSideK1, sideK1);
       StoreD(b.ExitSideK, sideK);
-      for (int l = 0; l < Lanes; ++l)
+      for (int l = 0; l < KernelLanes; ++l)
       {
         if (exactBits & (1 << l))
         {
@@ -773,7 +578,7 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
           }
         }
       }
-      active = And(active, LoadI(b.Active));
+      active = And(active, LoadMask(b.Active));
       exitApex = LoadI(b.ExitApex);
       exitK = LoadI(b.ExitK);
       exitFace = LoadI(b.ExitFace);
@@ -785,32 +590,26 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
       exitSideK = LoadD(b.ExitSideK);
     }
     // The entry of the next cell: the exit face, the entry with the apex for X_k+2.
-    const I slot = _mm256_add_epi64(_mm256_slli_epi64(cell, 2), exitFace);
+    const I slot = AddI(ShiftLeft(cell, 2), exitFace);
     I neighbor;
     if (cellRecords)
     {
       // The record's neighbour half, on the cache line the points came from.
-      const I index = Select(active,
-        _mm256_add_epi64(
-          _mm256_slli_epi64(cell, 3), _mm256_add_epi64(exitFace, _mm256_set1_epi64x(4))),
-        zeroI);
-      neighbor = _mm256_cvtepi32_epi64(_mm256_i64gather_epi32(f.CellRecords, index, 4));
+      const I index = Select(active, AddI(ShiftLeft(cell, 3), AddI(exitFace, SetI(4))), zeroI);
+      neighbor = GatherInt32(f.CellRecords, index);
     }
     else
     {
-      const I offset = Select(active, _mm256_mul_epu32(slot, neighborWidth), zeroI);
-      const __m128i raw =
-        _mm256_i64gather_epi32(reinterpret_cast<const int*>(f.PackedNeighbors), offset, 1);
-      const __m128i delta = _mm_sra_epi32(_mm_sll_epi32(raw, neighborShift), neighborShift);
-      neighbor = Select(Equal(_mm256_cvtepi32_epi64(delta), zeroI), onesI,
-        _mm256_add_epi64(cell, _mm256_cvtepi32_epi64(delta)));
-      if (const int escaped =
-            _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(delta, escape))) & Bits(active))
+      const I offset = Select(active, MulLow32(slot, neighborWidth), zeroI);
+      int escapes;
+      const I delta = PackedDeltas(codec, f.PackedNeighbors, offset, escapes);
+      neighbor = Select(Equal(delta, zeroI), onesI, AddI(cell, delta));
+      if (const int escaped = escapes & Bits(active))
       {
-        alignas(32) std::int64_t n[Lanes], slots[Lanes];
+        alignas(64) std::int64_t n[KernelLanes], slots[KernelLanes];
         StoreI(n, neighbor);
         StoreI(slots, slot);
-        for (int l = 0; l < Lanes; ++l)
+        for (int l = 0; l < KernelLanes; ++l)
         {
           if (escaped & (1 << l))
           {
@@ -833,9 +632,9 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
       // The next cells' points and neighbours are loaded after the lanes' integration: fetched
       // meanwhile, their lines a lane (no neighbour, -1: cell 0's, so that every address
       // lies in the arrays).
-      alignas(32) std::int64_t n[Lanes];
-      StoreI(n, And(neighbor, _mm256_cmpgt_epi64(neighbor, _mm256_set1_epi64x(-1))));
-      for (int l = 0; l < Lanes; ++l)
+      alignas(64) std::int64_t n[KernelLanes];
+      StoreI(n, Select(Greater(neighbor, SetI(-1)), neighbor, zeroI));
+      for (int l = 0; l < KernelLanes; ++l)
       {
         if (cellRecords)
         {
@@ -877,14 +676,14 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     {
       // In place: the apex in the slot of X_k+2, the exact steps' exits among them.
       Update(b.Face, active, exitFace);
-      const I e0 = Equal(exitK, zeroI), e1 = Equal(exitK, _mm256_set1_epi64x(1));
-      const I e2 = Equal(exitK, _mm256_set1_epi64x(2));
-      const I slotK2[3] = { e1, e2, e0 }; // corner j is X_k+2
-      const I slotK1[3] = { e2, e0, e1 }; // corner j is X_k+1
+      const M e0 = Equal(exitK, zeroI), e1 = Equal(exitK, SetI(1));
+      const M e2 = Equal(exitK, SetI(2));
+      const M slotK2[3] = { e1, e2, e0 }; // corner j is X_k+2
+      const M slotK1[3] = { e2, e0, e1 }; // corner j is X_k+1
       const D sideKOut = Negate(exitSideK);
       for (int j = 0; j < 3; ++j)
       {
-        const I k2 = And(active, slotK2[j]), k1 = And(active, slotK1[j]);
+        const M k2 = And(active, slotK2[j]), k1 = And(active, slotK1[j]);
         Update(b.Ids[j], k2, exitApex);
         Update(b.Values[j], k1, exitSideK1);
         Update(b.Values[j], k2, sideKOut);
@@ -898,24 +697,24 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     }
     // Run's loop head: what is not the common case goes back to it.
     const D t1Out = LoadD(b.T1);
-    const I opaque = Cmp(LoadD(b.Alpha), _mm256_set1_pd(f.MaxOpacity), _CMP_NLT_UQ);
-    const I spent = _mm256_cmpgt_epi64(_mm256_set1_epi64x(1), budget);
-    const I ahead = Cmp(LoadD(b.TEntry), t1Out, _CMP_LT_OQ);
-    const I limit = Cmp(t1Out, LoadD(b.TLimit), _CMP_GE_OQ);
-    const I stop = And(active, Or(Or(opaque, spent), Or(ahead, limit)));
+    const M opaque = Cmp(LoadD(b.Alpha), Set(f.MaxOpacity), _CMP_NLT_UQ);
+    const M spent = Greater(SetI(1), budget);
+    const M ahead = Cmp(LoadD(b.TEntry), t1Out, _CMP_LT_OQ);
+    const M limit = Cmp(t1Out, LoadD(b.TLimit), _CMP_GE_OQ);
+    const M stop = And(active, Or(Or(opaque, spent), Or(ahead, limit)));
     if (Bits(stop))
     {
       // The first reason in the loop head's order.
       I outcome = LoadI(b.Outcome);
-      outcome = Select(limit, _mm256_set1_epi64x(LaneDepthLimit), outcome);
-      outcome = Select(ahead, _mm256_set1_epi64x(LaneEntryAhead), outcome);
-      outcome = Select(spent, _mm256_set1_epi64x(LaneBudget), outcome);
-      outcome = Select(opaque, _mm256_set1_epi64x(LaneOpaque), outcome);
+      outcome = Select(limit, SetI(LaneDepthLimit), outcome);
+      outcome = Select(ahead, SetI(LaneEntryAhead), outcome);
+      outcome = Select(spent, SetI(LaneBudget), outcome);
+      outcome = Select(opaque, SetI(LaneOpaque), outcome);
       StoreI(b.Outcome, Select(stop, outcome, LoadI(b.Outcome)));
     }
-    const I going = AndNot(stop, active);
-    budget = _mm256_add_epi64(budget, going);
-    StoreI(b.Active, going);
+    const M going = AndNot(stop, active);
+    budget = DecrementIf(going, budget);
+    StoreMask(b.Active, going);
     if (Bits(going) != activeBits)
     {
       FinishRun(b, iterations, decidedSteps, steps, budget);
@@ -923,59 +722,3 @@ MERAY_AVX2 void RunLanes(LaneBlock& b)
     }
   }
 }
-
-} // namespace
-
-bool VectorWalkSupported()
-{
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-}
-
-template <bool Perspective>
-MERAY_AVX2 void RunLanesIn(LaneBlock& block)
-{
-  const LaneFrame& f = block.Frame;
-  if (f.FaceCache)
-  {
-    RunLanes<Perspective, LayoutFaceCache>(block); // its connectivity whatever else there is
-  }
-  else if (f.CellRecords && f.PointRecords)
-  {
-    RunLanes<Perspective, LayoutRecords>(block);
-  }
-  else if (f.CellRecords)
-  {
-    RunLanes<Perspective, LayoutCellRecords>(block);
-  }
-  else
-  {
-    RunLanes<Perspective, LayoutPlain>(block);
-  }
-}
-
-void RunLanesAVX2(LaneBlock& block)
-{
-  if (block.Frame.Perspective)
-  {
-    RunLanesIn<true>(block);
-  }
-  else
-  {
-    RunLanesIn<false>(block);
-  }
-}
-
-#else
-
-bool VectorWalkSupported()
-{
-  return false;
-}
-
-void RunLanesAVX2(LaneBlock&) {}
-
-#endif
-
-} // namespace detail
-} // namespace meray
