@@ -192,8 +192,9 @@ struct Verdict
   bool OrderDefect = false;     ///< depth went backwards
   bool AdjacencyDefect = false; ///< consecutive cells neither share a face nor re-enter
   bool ModesDiffer = false;     ///< ME and EME lengths differ by more than the tolerance
-  /// Render() of the ray's pixel, vectorised walk and scalar walk, differ from each other (bit
-  /// for bit) or from TraceRay's path length (as the float Render writes)
+  /// Render() of the ray's pixel, scalar walk and the vectorised walks (four lanes, and eight
+  /// where the CPU has AVX-512), differ from each other (bit for bit) or from TraceRay's path
+  /// length (as the float Render writes)
   bool WalksDiffer = false;
   bool OracleOpen = false;      ///< the oracle's boundary crossings did not balance
   bool OraclesDisagree = false; ///< boundary and cell oracles disagree
@@ -342,18 +343,20 @@ public:
         this->Overlapping = this->Render.GetLastFrameStatistics().Overlaps > 0;
         this->CheckSegments(ray, cells && this->Tetrahedral, verdict);
       }
-      // The image path (Render) on both walks: the traced ray's length, and one image.
-      float image[2][5];
-      for (int vectorized = 0; vectorized < 2; ++vectorized)
+      // The image path (Render) on every walk: the traced ray's length, and one image.
+      float image[3][5];
+      for (int walk = 0; walk < 3; ++walk)
       {
-        options.Vectorized = vectorized == 1;
+        options.Vectorized = walk > 0;
+        options.WideVectors = walk == 2;
         verdict.WalksDiffer = verdict.WalksDiffer ||
-          !this->Render.Render(view, options, image[vectorized], image[vectorized] + 4) ||
+          !this->Render.Render(view, options, image[walk], image[walk] + 4) ||
           this->Render.GetLastFrameStatistics().LostRays != 0 ||
-          image[vectorized][4] != static_cast<float>(lengths[m]);
+          image[walk][4] != static_cast<float>(lengths[m]);
       }
-      verdict.WalksDiffer =
-        verdict.WalksDiffer || std::memcmp(image[0], image[1], sizeof(image[0]));
+      verdict.WalksDiffer = verdict.WalksDiffer ||
+        std::memcmp(image[0], image[1], sizeof(image[0])) ||
+        std::memcmp(image[0], image[2], sizeof(image[0]));
     }
     verdict.Length = lengths[0];
     verdict.LengthME = lengths[1];
