@@ -15,6 +15,32 @@
 
 constexpr int AllLanes = (1 << KernelLanes) - 1; // Bits() of a mask of every lane
 
+// Update, or a plain store where every lane takes v (`All`: the common case, no blend or mask).
+template <bool All>
+MERAY_KERNEL_INLINE void Put(double* p, M mask, D v)
+{
+  if (All)
+  {
+    StoreD(p, v);
+  }
+  else
+  {
+    Update(p, mask, v);
+  }
+}
+template <bool All>
+MERAY_KERNEL_INLINE void Put(std::int64_t* p, M mask, I v)
+{
+  if (All)
+  {
+    StoreI(p, v);
+  }
+  else
+  {
+    Update(p, mask, v);
+  }
+}
+
 // v_k of three values v0, v1, v2 for the exit k the masks m0 (k = 0) and m1 (k = 1) select.
 MERAY_KERNEL_INLINE D OfK(M m0, M m1, D v0, D v1, D v2)
 {
@@ -720,5 +746,40 @@ MERAY_KERNEL void RunLanesOf(Block& b)
       FinishRun(b, iterations, decidedSteps, steps, budget);
       return;
     }
+  }
+}
+
+// The kernel of the frame's layout and projection.
+template <bool Perspective>
+MERAY_KERNEL void RunLanesIn(Block& block)
+{
+  const LaneFrame& f = block.Frame;
+  if (f.FaceCache)
+  {
+    RunLanesOf<Perspective, LayoutFaceCache>(block); // its connectivity whatever else there is
+  }
+  else if (f.CellRecords && f.PointRecords)
+  {
+    RunLanesOf<Perspective, LayoutRecords>(block);
+  }
+  else if (f.CellRecords)
+  {
+    RunLanesOf<Perspective, LayoutCellRecords>(block);
+  }
+  else
+  {
+    RunLanesOf<Perspective, LayoutPlain>(block);
+  }
+}
+
+MERAY_KERNEL void RunBlock(Block& block)
+{
+  if (block.Frame.Perspective)
+  {
+    RunLanesIn<true>(block);
+  }
+  else
+  {
+    RunLanesIn<false>(block);
   }
 }

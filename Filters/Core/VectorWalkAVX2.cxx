@@ -74,31 +74,6 @@ MERAY_KERNEL_INLINE void Update(std::int64_t* p, I mask, I v)
 {
   StoreI(p, Select(mask, v, LoadI(p)));
 }
-// Update, or a plain store where every lane takes v (`All`: the common case, no blend).
-template <bool All>
-MERAY_KERNEL_INLINE void Put(double* p, I mask, D v)
-{
-  if (All)
-  {
-    StoreD(p, v);
-  }
-  else
-  {
-    Update(p, mask, v);
-  }
-}
-template <bool All>
-MERAY_KERNEL_INLINE void Put(std::int64_t* p, I mask, I v)
-{
-  if (All)
-  {
-    StoreI(p, v);
-  }
-  else
-  {
-    Update(p, mask, v);
-  }
-}
 MERAY_KERNEL_INLINE I And(I a, I b)
 {
   return _mm256_and_si256(a, b);
@@ -341,38 +316,9 @@ bool VectorWalkSupported()
   return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
 
-template <bool Perspective>
-MERAY_KERNEL void RunLanesIn(Block& block)
-{
-  const LaneFrame& f = block.Frame;
-  if (f.FaceCache)
-  {
-    RunLanesOf<Perspective, LayoutFaceCache>(block); // its connectivity whatever else there is
-  }
-  else if (f.CellRecords && f.PointRecords)
-  {
-    RunLanesOf<Perspective, LayoutRecords>(block);
-  }
-  else if (f.CellRecords)
-  {
-    RunLanesOf<Perspective, LayoutCellRecords>(block);
-  }
-  else
-  {
-    RunLanesOf<Perspective, LayoutPlain>(block);
-  }
-}
-
 void RunLanes(LaneBlock<NarrowLanes>& block)
 {
-  if (block.Frame.Perspective)
-  {
-    RunLanesIn<true>(block);
-  }
-  else
-  {
-    RunLanesIn<false>(block);
-  }
+  RunBlock(block);
 }
 
 #else

@@ -82,31 +82,6 @@ MERAY_KERNEL_INLINE void Update(std::int64_t* p, M mask, I v)
 {
   _mm512_mask_storeu_epi64(p, mask, v);
 }
-// Update, or a plain store where every lane takes v (`All`: the common case).
-template <bool All>
-MERAY_KERNEL_INLINE void Put(double* p, M mask, D v)
-{
-  if (All)
-  {
-    StoreD(p, v);
-  }
-  else
-  {
-    Update(p, mask, v);
-  }
-}
-template <bool All>
-MERAY_KERNEL_INLINE void Put(std::int64_t* p, M mask, I v)
-{
-  if (All)
-  {
-    StoreI(p, v);
-  }
-  else
-  {
-    Update(p, mask, v);
-  }
-}
 MERAY_KERNEL_INLINE M And(M a, M b)
 {
   return static_cast<M>(a & b);
@@ -363,38 +338,9 @@ bool WideVectorWalkSupported()
     __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
 
-template <bool Perspective>
-MERAY_KERNEL void RunLanesIn(Block& block)
-{
-  const LaneFrame& f = block.Frame;
-  if (f.FaceCache)
-  {
-    RunLanesOf<Perspective, LayoutFaceCache>(block); // its connectivity whatever else there is
-  }
-  else if (f.CellRecords && f.PointRecords)
-  {
-    RunLanesOf<Perspective, LayoutRecords>(block);
-  }
-  else if (f.CellRecords)
-  {
-    RunLanesOf<Perspective, LayoutCellRecords>(block);
-  }
-  else
-  {
-    RunLanesOf<Perspective, LayoutPlain>(block);
-  }
-}
-
 void RunLanes(LaneBlock<WideLanes>& block)
 {
-  if (block.Frame.Perspective)
-  {
-    RunLanesIn<true>(block);
-  }
-  else
-  {
-    RunLanesIn<false>(block);
-  }
+  RunBlock(block);
 }
 
 #else
