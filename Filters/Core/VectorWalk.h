@@ -169,7 +169,7 @@ struct alignas(64) LaneBlock
 
 // Whether this build and CPU can run the AVX2 kernel (x86-64 with AVX2 and FMA).
 bool VectorWalkSupported();
-// Whether they can run the AVX-512 kernel (AVX-512 F, DQ and VL).
+// Whether they can run the AVX-512 kernel (AVX-512 F and DQ, with AVX2 and FMA).
 bool WideVectorWalkSupported();
 
 // Runs the active lanes' loops until at least one lane stops (its Outcome set, Active

@@ -13,6 +13,7 @@ import time
 import numpy as np
 import pytest
 
+from cpu_walks import expected_walk
 from meray.options import set_walk
 from mapper_scenes import (
     MESHES,
@@ -171,6 +172,7 @@ def test17_me_tetrahedra_equal_eme_bit_for_bit(combustion, tools, figures, walk,
         m = mapper_for(combustion, mode)
         set_walk(m, walk)
         images[mode] = render(m, prop, cam, 128)
+        assert m.GetLastWalkPath() == expected_walk(walk), (walk, m.GetLastScalarWalkReason())
         assert m.GetLastLostRayCount() == 0, f"lost rays {m.GetLastLostRayCount()}; tolerance 0"
         per_tet[mode] = (m.GetAuxiliaryBytes() - m.GetPreIntegrationTableBytes()) / n
     figures(f"B ME cell records {walk} {projection}",

@@ -9,39 +9,17 @@ AVX2 or FMA every render runs the scalar walk: the images still agree and the st
 say which ran (the CPU's flags read from /proc/cpuinfo, not from meray).
 """
 
-import platform
-
 import numpy as np
 import pytest
 
 import meray
+from cpu_walks import AVX2, VECTOR_WALKS, expected_walk
 from meray.options import set_walk
 from vtkmodules.vtkFiltersCore import vtkAppendFilter
 from vtkmodules.vtkFiltersGeneral import vtkTransformFilter
 from vtkmodules.vtkCommonTransforms import vtkTransform
 
 
-def cpu_flags():
-    if platform.machine() not in ("x86_64", "AMD64"):
-        return set()
-    try:
-        with open("/proc/cpuinfo") as f:
-            return set(f.read().split())
-    except OSError:
-        return set()
-
-
-FLAGS = cpu_flags()
-AVX2 = {"avx2", "fma"} <= FLAGS
-AVX512 = AVX2 and {"avx512f", "avx512dq"} <= FLAGS
-VECTOR_WALKS = ("avx512", "avx2")
-
-
-def expected_walk(walk, tetrahedral=True):
-    """The walk a render asking for `walk` runs on this CPU."""
-    if walk == "scalar" or not AVX2 or not tetrahedral:
-        return "scalar"
-    return "avx512" if walk == "avx512" and AVX512 else "avx2"
 
 
 def overlapping_parts():
