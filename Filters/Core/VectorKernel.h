@@ -293,7 +293,7 @@ MERAY_KERNEL_INLINE M CrossLanes(Block& b, M lanes, D s1, D segment, M opening)
 MERAY_KERNEL_INLINE void IntegrateLanes(Block& b, M active)
 {
   const LaneFrame& f = b.Frame;
-  M done = NoLanes();
+  M done = NoMask();
   if (!f.LaneIntegration)
   {
     b.Integrations[IntegratedOther] += static_cast<std::uint64_t>(__builtin_popcount(Bits(active)));

@@ -229,7 +229,7 @@ MERAY_KERNEL_INLINE M AllMask()
 {
   return _mm256_set1_epi64x(-1);
 }
-MERAY_KERNEL_INLINE M NoLanes()
+MERAY_KERNEL_INLINE M NoMask()
 {
   return _mm256_setzero_si256();
 }

@@ -220,7 +220,7 @@ MERAY_KERNEL_INLINE M AllMask()
 {
   return static_cast<M>(0xff);
 }
-MERAY_KERNEL_INLINE M NoLanes()
+MERAY_KERNEL_INLINE M NoMask()
 {
   return static_cast<M>(0);
 }
