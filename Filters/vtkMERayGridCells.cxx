@@ -929,8 +929,18 @@ std::size_t vtkMERayGridCells::GetCopiedBytes() const
 {
   return this->Connectivity.capacity() * sizeof(std::int64_t) +
     this->Offsets.capacity() * sizeof(std::int64_t) + this->Shapes.capacity() +
-    this->CellIds.capacity() * sizeof(vtkIdType) +
-    (this->CentreOffsets.capacity() + this->CentreIds.capacity()) * sizeof(std::int64_t);
+    this->CellIds.capacity() * sizeof(vtkIdType) + this->GetCentreBytes();
+}
+
+//------------------------------------------------------------------------------
+std::size_t vtkMERayGridCells::GetCentreBytes() const
+{
+  // The offsets' leading 0 is there with no centre too: no copy of the input's.
+  if (this->CentreIds.capacity() == 0)
+  {
+    return 0;
+  }
+  return (this->CentreOffsets.capacity() + this->CentreIds.capacity()) * sizeof(std::int64_t);
 }
 
 //------------------------------------------------------------------------------
@@ -944,7 +954,9 @@ bool vtkMERayGridCells::Fail(const std::string& message)
 void vtkMERayGridCells::ReleaseCopies()
 {
   this->CentreOffsets.assign(1, 0);
+  this->CentreOffsets.shrink_to_fit();
   this->CentreIds.clear();
+  this->CentreIds.shrink_to_fit();
   this->Connectivity.clear();
   this->Connectivity.shrink_to_fit();
   this->Offsets.clear();

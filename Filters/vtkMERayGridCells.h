@@ -112,6 +112,7 @@ public:
 private:
   bool Fail(const std::string& message);
   void ReleaseCopies();
+  std::size_t GetCentreBytes() const;
   // The cells of `input` (about `rendered` of them) into the copies: linear cells collapsed
   // when `collapse`, quadratic cells cut into pieces, each collapsed where its nodes repeat
   // (counted in `collapsedPieces` and `flatPieces`). False, with the error, at a piece that

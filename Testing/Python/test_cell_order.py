@@ -65,10 +65,10 @@ def test01_gmsh_delaunay_mesh_is_reordered_with_the_same_picture(tmp_path):
     assert m.GetCellsReordered() and m.GetCellOrderAsString() == "Auto"
     _, (kept, kept_length), kept_stats, _ = render(grid, INPUT, path_length=True)
     assert kept_stats["cells_reordered"] is False and kept_stats["cell_spread"] == 0.0
-    # The copy: 4 ids and an input id a tetrahedron, 8 bytes each (and 8 bytes both hold).
+    # The copy: 4 ids and an input id a tetrahedron, 8 bytes each; nothing copied for the input's.
     copied = stats["bytes"]["copied_arrays"] - kept_stats["bytes"]["copied_arrays"]
     assert copied == 40 * grid.GetNumberOfCells(), stats["bytes"]
-    assert kept_stats["bytes"]["copied_arrays"] <= 8, kept_stats["bytes"]
+    assert kept_stats["bytes"]["copied_arrays"] == 0, kept_stats["bytes"]
     assert np.array_equal(image, kept), f"max |reordered - input order| {np.abs(image - kept).max():.3g}"
     assert np.array_equal(length, kept_length)
     assert image[..., 3].max() > 0.5  # a picture, not an empty one
@@ -111,7 +111,7 @@ def test04_an_ordered_mesh_is_kept_as_it_is():
     m, _, stats, _ = render(grid, AUTO)
     # vtkDataSetTriangleFilter's order: hexahedron by hexahedron, half an edge at the median.
     assert stats["cells_reordered"] is False and 0.0 < stats["cell_spread"] < 1.0, stats
-    assert stats["bytes"]["copied_arrays"] <= 8, stats["bytes"]
+    assert stats["bytes"]["copied_arrays"] == 0, stats["bytes"]
     assert "CellOrder: Auto" in str(m)
 
 
