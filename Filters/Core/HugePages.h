@@ -1,9 +1,9 @@
 #ifndef meray_HugePages_h
 #define meray_HugePages_h
 
+#include "UninitializedVector.h"
+
 #include <cstddef>
-#include <type_traits>
-#include <utility>
 #include <cstdint>
 #include <new>
 #include <vector>
@@ -21,8 +21,13 @@ namespace meray
 // reads land on pages far apart, and with 4 KiB pages each one costs a TLB miss; Debian's
 // kernels give huge pages only where madvise asks (transparent_hugepage=madvise). Elsewhere,
 // and where the kernel declines, the pages stay small.
+//
+// Elements are default-initialised (DefaultInitialising), so that sizing an array writes
+// nothing: its first writer (a parallel loop every use of these arrays has) touches its pages,
+// on every thread, instead of a serial zero-fill that also waits for the kernel's huge pages
+// one by one.
 template <typename T>
-struct HugePageAllocator
+struct HugePageAllocator : DefaultInitialising
 {
   using value_type = T;
   static constexpr std::size_t HugePage = std::size_t(2) << 20;
@@ -68,20 +73,6 @@ struct HugePageAllocator
     }
 #endif
     return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(alignof(T))));
-  }
-
-  // Elements are default-initialised, so that sizing an array writes nothing: its first
-  // writer (a parallel loop every use of these arrays has) touches its pages, on every thread,
-  // instead of a serial zero-fill that also waits for the kernel's huge pages one by one.
-  template <typename U>
-  void construct(U* p) noexcept(std::is_nothrow_default_constructible<U>::value)
-  {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <typename U, typename... Args>
-  void construct(U* p, Args&&... args)
-  {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
   }
 
   void deallocate(T* p, std::size_t n)

@@ -16,8 +16,26 @@
 namespace meray
 {
 
+// The construct() of an allocator whose vectors default-initialise their new elements
+// (std::vector value-initialises through std::allocator: a zero-fill of plain values).
+struct DefaultInitialising
+{
+  template <typename U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible<U>::value)
+  {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args)
+  {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
 template <typename T>
-struct UninitializedAllocator : std::allocator<T>
+struct UninitializedAllocator
+  : std::allocator<T>
+  , DefaultInitialising
 {
   static_assert(std::is_trivially_default_constructible<T>::value, "only for plain values");
   template <typename U>
@@ -30,16 +48,8 @@ struct UninitializedAllocator : std::allocator<T>
   UninitializedAllocator(const UninitializedAllocator<U>&) noexcept
   {
   }
-  template <typename U>
-  void construct(U* p) noexcept
-  {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <typename U, typename... Args>
-  void construct(U* p, Args&&... args)
-  {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
+  // Not std::allocator's (C++17 still has one): it value-initialises.
+  using DefaultInitialising::construct;
 };
 
 template <typename T>

@@ -1,11 +1,14 @@
 // HugePageAllocator: the arrays it holds behave as std::vector's (contents, copies, growth),
 // the large ones start on a 2 MiB boundary with the huge-page advice set, and freeing them
-// returns all their address space (the mapping's slack included).
+// returns all their address space (the mapping's slack included); it and UninitializedAllocator
+// default-initialise what they construct.
 #include "HugePages.h"
 #include "TestHelpers.h"
 
 #include <cstdint>
+#include <cstring>
 #include <fstream>
+#include <memory>
 #include <new>
 #include <sstream>
 #include <string>
@@ -91,7 +94,7 @@ void test02_large_arrays_start_on_a_huge_page_with_the_advice()
   {
     zero = zero && x == 0.0;
   }
-  MERAY_CHECK(zero); // value-initialised, as std::vector's
+  MERAY_CHECK(zero); // fresh pages, which nothing wrote (the elements are default-initialised)
   for (std::size_t i = 0; i < n; ++i)
   {
     v[i] = static_cast<double>(i);
@@ -152,6 +155,31 @@ void test05_impossible_sizes_throw_bad_alloc()
   MERAY_CHECK(threw);
 }
 
+// Both allocators construct an element by default-initialising it: the bytes already there stay
+// (a value-initialising construct, std::allocator's, would zero them: a serial fill of every
+// array sized).
+template <typename Allocator>
+bool DefaultInitialises()
+{
+  Allocator allocator;
+  alignas(std::int64_t) unsigned char raw[sizeof(std::int64_t)];
+  std::memset(raw, 0x5a, sizeof raw);
+  auto* p = reinterpret_cast<std::int64_t*>(raw);
+  std::allocator_traits<Allocator>::construct(allocator, p);
+  bool kept = true;
+  for (unsigned char byte : raw)
+  {
+    kept = kept && byte == 0x5a;
+  }
+  std::allocator_traits<Allocator>::construct(allocator, p, std::int64_t(7));
+  return kept && *p == 7;
+}
+
+void test06_construct_default_initialises()
+{
+  MERAY_CHECK(DefaultInitialises<HugePageAllocator<std::int64_t>>());
+  MERAY_CHECK(DefaultInitialises<UninitializedAllocator<std::int64_t>>());
+}
 }
 
 int main()
@@ -161,5 +189,6 @@ int main()
   test03_copies_growth_and_swaps_keep_the_contents();
   test04_freed_arrays_return_their_address_space();
   test05_impossible_sizes_throw_bad_alloc();
+  test06_construct_default_initialises();
   return Finish("TestHugePages");
 }
