@@ -171,11 +171,11 @@ bool vtkMERayInputTracker::UpdateTopology(
   // its centre): with polyhedra, moved points are a new topology too.
   vtkDataArray* points = input->GetPoints() ? input->GetPoints()->GetData() : nullptr;
   const bool polyhedra = this->Cells.GetNumberOfSubdividedCells(VTK_POLYHEDRON) > 0;
-  if (this->TopologyValid && this->TopologyInput == input && this->TopologyTime == cellTime &&
-    this->TopologyPoints == nPoints &&
+  const bool sameArrays = this->TopologyValid && this->TopologyInput == input &&
+    this->TopologyTime == cellTime && this->TopologyPoints == nPoints &&
     std::equal(cellArrays, cellArrays + 3, this->TopologyArrays) &&
-    this->TopologyPacked == packNeighbors && this->TopologyCellOrder == cellOrder &&
-    this->Unchanged(this->TopologyContent[0], contents[0], "cell types") &&
+    this->TopologyPacked == packNeighbors && this->TopologyCellOrder == cellOrder;
+  if (sameArrays && this->Unchanged(this->TopologyContent[0], contents[0], "cell types") &&
     this->Unchanged(this->TopologyContent[1], contents[1], "cell connectivity") &&
     this->Unchanged(this->TopologyContent[2], contents[2], "cell offsets") &&
     (!polyhedra ||
@@ -186,16 +186,21 @@ bool vtkMERayInputTracker::UpdateTopology(
   }
   // New arrays holding the same cells, as a reader gives for each time step of a simulation
   // on one mesh: the topology stays (only its arrays change), so a time series costs no
-  // rebuild per step.
-  if (this->TopologyValid && !polyhedra && this->TopologyPoints == nPoints &&
+  // rebuild per step. (The same arrays edited in place were just compared: not again.)
+  if (!sameArrays && this->TopologyValid && !polyhedra && this->TopologyPoints == nPoints &&
     this->TopologyPacked == packNeighbors && this->TopologyCellOrder == cellOrder && contents[0] &&
-    contents[1] && contents[2] &&
-    this->SameContent(this->TopologyContent[0], contents[0]) &&
+    contents[1] && contents[2] && this->SameContent(this->TopologyContent[0], contents[0]) &&
     this->SameContent(this->TopologyContent[1], contents[1]) &&
     this->SameContent(this->TopologyContent[2], contents[2]) &&
     this->Cells.ReadFrom(input, this->Mesh))
   {
     this->RememberTopologySource(input, cellTime, cellArrays, points);
+    // The same values, now in these arrays: the next frame compares them in place (with the
+    // old arrays' memory, an unchanged step warned that its cells had changed).
+    for (int k = 0; k < 3; ++k)
+    {
+      this->TopologyContent[k].Data = Memory(contents[k]).first;
+    }
     return true;
   }
   this->TopologyValid = false;

@@ -15,7 +15,9 @@ import vtk
 
 import meray
 import oracle_scenes
+from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.util.vtkConstants import VTK_STRING
 
 SIZE = 48
 SERIES = os.path.join(meray.data.data_dir(), "external", "openfoam-tjunction-series")
@@ -174,3 +176,30 @@ def test05_polyhedra_rebuild():
     image, stats, want = _render_pair(dual, copy_of(dual), unit=0.01)
     assert stats["rebuilt_topology"] is True
     assert np.array_equal(image, want), np.abs(image - want).max()
+
+
+def test06_a_step_seen_again_keeps_its_topology_without_a_warning():
+    """A step's grid rendered again from another view (turning the camera after stepping time):
+    the topology kept from the first step stays, and no warning says the cells changed (the
+    kept fingerprints named the first step's arrays, so the second frame of a step warned
+    "the cell types of the input grid changed without a Modified() call")."""
+    grid = meray.data.rt_analytic(6)
+    second = copy_of(grid)
+    m = meray.vtkMERayVolumeMapper()
+    warnings = []
+
+    @calldata_type(VTK_STRING)
+    def on_warning(obj, event, text):
+        warnings.append(text)
+
+    m.AddObserver(vtk.vtkCommand.WarningEvent, on_warning)
+    grid_range = grid.GetPointData().GetScalars().GetRange()
+    m.SetInputData(grid)
+    render(m, grid_range, meray.fit_camera(grid.GetBounds(), azimuth=25, elevation=15), 1.0)
+    m.SetInputData(second)
+    for azimuth in (25, 40, 55):
+        camera = meray.fit_camera(grid.GetBounds(), azimuth=azimuth, elevation=15)
+        image, stats = render(m, grid_range, camera, 1.0)
+        assert stats["rebuilt_topology"] is False, azimuth
+        assert np.array_equal(image, fresh(second, None, grid_range, camera, 1.0)), azimuth
+    assert not warnings, warnings
