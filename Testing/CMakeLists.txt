@@ -98,6 +98,7 @@ set(meray_python_tests
   test_mapper_input
   test_mapper_zbuffer
   test_mode_benchmark
+  test_sample_profile
   test_scale
   test_off_io
   test_progress
