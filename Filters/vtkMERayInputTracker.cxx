@@ -187,9 +187,12 @@ bool vtkMERayInputTracker::UpdateTopology(
   // New arrays holding the same cells, as a reader gives for each time step of a simulation
   // on one mesh: the topology stays (only its arrays change), so a time series costs no
   // rebuild per step. (The same arrays edited in place were just compared: not again.)
+  // Arrays without one block of memory (SOA, implicit) have no fingerprint to compare.
+  const bool fingerprinted = contents[0] && contents[1] && contents[2] &&
+    Memory(contents[0]).first && Memory(contents[1]).first && Memory(contents[2]).first;
   if (!sameArrays && this->TopologyValid && !polyhedra && this->TopologyPoints == nPoints &&
-    this->TopologyPacked == packNeighbors && this->TopologyCellOrder == cellOrder && contents[0] &&
-    contents[1] && contents[2] && this->SameContent(this->TopologyContent[0], contents[0]) &&
+    this->TopologyPacked == packNeighbors && this->TopologyCellOrder == cellOrder &&
+    fingerprinted && this->SameContent(this->TopologyContent[0], contents[0]) &&
     this->SameContent(this->TopologyContent[1], contents[1]) &&
     this->SameContent(this->TopologyContent[2], contents[2]) &&
     this->Cells.ReadFrom(input, this->Mesh))
