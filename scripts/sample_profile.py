@@ -4,8 +4,10 @@
 This machine has no hardware performance counters and valgrind runs no AVX-512, so
 walk_profile.py counts the instructions of the four-lane kernel. This profiles the walk that
 runs here (eight lanes where the CPU has AVX-512): a small sampler, compiled here and loaded into
-the worker, takes the worker's program counter every millisecond of its CPU time (setitimer's
-ITIMER_PROF) while it renders later frames of `meray bench`'s rt scene (dense transfer
+the worker, takes the worker's program counter on a profiling timer (setitimer's ITIMER_PROF,
+asked for every millisecond of CPU time; the kernel's scheduler tick, 4 ms on Debian's, limits
+it: the report gives the rate measured) while it renders later frames of `meray bench`'s rt
+scene (dense transfer
 function, the bench's camera, a 2-degree azimuth step a frame). Each sample is attributed to the
 function of libmerayFilters it fell in (nm), or to the library it fell in elsewhere; in the
 functions with the most samples, to the instruction (objdump). A sample lands on the
@@ -95,7 +97,10 @@ def fail(message):
 
 
 def run(command, **kw):
-    result = subprocess.run(command, capture_output=True, text=True, **kw)
+    try:
+        result = subprocess.run(command, capture_output=True, text=True, **kw)
+    except OSError as e:
+        fail(f"cannot run {command[0]}: {e.strerror}")
     if result.returncode != 0:
         tail = "\n".join((result.stdout + result.stderr).splitlines()[-30:])
         fail(f"{' '.join(command[:3])} ... failed ({result.returncode}):\n{tail}")
@@ -116,6 +121,7 @@ def worker(args):
     from vtkmodules.vtkRenderingCore import vtkRenderer, vtkVolume
 
     sampler = ctypes.CDLL(args.sampler)
+    sampler.sampler_start.argtypes = [ctypes.c_long]
     sampler.sampler_stop.argtypes = [ctypes.c_char_p, ctypes.c_char_p]
     grid = meray.data.rt_analytic(args.n)
     bounds = grid.GetBounds()
@@ -168,7 +174,7 @@ def load_segments(maps_path):
     with open(maps_path) as f:
         for line in f:
             parts = line.split()
-            if len(parts) >= 6 and "x" in parts[1]:
+            if len(parts) >= 6 and "x" in parts[1] and not line.rstrip().endswith("(deleted)"):
                 lo, hi = (int(x, 16) for x in parts[0].split("-"))
                 segments.append((lo, hi, int(parts[2], 16), parts[5]))
     segments.sort()
@@ -212,11 +218,11 @@ def attribute(samples, segments, library):
     for pc in samples:
         i = bisect.bisect_right(starts_of_segments, pc) - 1
         if i < 0 or pc >= segments[i][1]:
-            by_function["(unmapped)"] += 1
+            by_function["[unmapped]"] += 1
             continue
         lo, _, offset, path = segments[i]
         if os.path.realpath(path) != os.path.realpath(library):
-            by_function[f"({os.path.basename(path)})"] += 1
+            by_function[f"[{os.path.basename(path)}]"] += 1
             continue
         address = convert(pc - lo + offset)
         j = bisect.bisect_right(starts, address) - 1
@@ -224,7 +230,7 @@ def attribute(samples, segments, library):
             by_function[table[j][2]] += 1
             by_address[address] += 1
         else:
-            by_function[f"({LIBRARY}, no symbol)"] += 1
+            by_function[f"[{LIBRARY}, no symbol]"] += 1
     return by_function, by_address, table
 
 
@@ -270,7 +276,12 @@ def write_report(args, result, by_function, hot, out_md, elapsed, command):
     rays = statistics.median(f["ray_seconds"] for f in frames)
     cpu = statistics.median(f["cpu_seconds"] for f in frames)
     steps = frames[-1]["steps"]
-    commit = run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"]).stdout.strip()
+    try:
+        commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
+                                capture_output=True, text=True).stdout.strip() or "unknown"
+    except OSError:
+        commit = "unknown"
+    sampled = sum(f["cpu_seconds"] for f in frames)
     cpu_name = "unknown CPU"
     with open("/proc/cpuinfo") as f:
         for line in f:
@@ -287,13 +298,16 @@ def write_report(args, result, by_function, hot, out_md, elapsed, command):
         f"Scene: `meray bench`'s rt scene, n = {args.n} ({5 * args.n ** 3:,} tets), "
         f"{args.size}², dense transfer function, preint, {args.mode}, {args.threads} "
         f"thread{'s' if args.threads > 1 else ''}, walk `{frames[-1]['walk']}` (`--walk "
-        f"{args.walk}`). {len(frames)} later frames sampled every {args.period} µs of CPU time "
-        f"(the first frame is not): {total:,} samples. Median later frame: rays {rays:.3f} s, "
-        f"CPU {cpu:.3f} s, {steps:,} cell steps; {lost_and_missing(frames)}.",
+        f"{args.walk}`). {len(frames)} later frames sampled (the first frame is not): "
+        f"{total:,} samples over {sampled:.1f} s of the frames' CPU time, one every "
+        f"{1e3 * sampled / max(total, 1):.1f} ms (the timer was asked for {args.period} µs; "
+        f"the kernel's tick rounds it up). Median later frame: rays {rays:.3f} s, CPU "
+        f"{cpu:.3f} s, {steps:,} cell steps; {lost_and_missing(frames)}.",
         "",
         "A sample is the program counter when the profiling timer fired, so it lands on the "
         "instruction waiting to retire: after a stall, often the next one. Shares of all the "
-        "samples of the worker process (Python and VTK included).",
+        "samples of the worker process (Python and VTK included); names in brackets are "
+        "mappings other than meray's library.",
         "",
         "## By function",
         "",
@@ -328,8 +342,9 @@ def main():
     parser.add_argument("--mode", default="EME", choices=["EME", "ME"])
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--frames", type=int, default=30, help="later frames sampled")
-    parser.add_argument("--walk", default="auto", help="auto, avx512, avx2 or scalar")
-    parser.add_argument("--period", type=int, default=1000, help="µs of CPU time a sample")
+    parser.add_argument("--walk", default="auto", choices=["auto", "avx512", "avx2", "scalar"])
+    parser.add_argument("--period", type=int, default=1000,
+                        help="µs of CPU time a sample (below 1 s; the kernel's tick rounds up)")
     parser.add_argument("--build-dir", default=os.path.join(ROOT, "build"))
     parser.add_argument("--output", default=os.path.join(ROOT, "docs", "performance",
                                                          "sample-profile"))
@@ -340,6 +355,8 @@ def main():
     args = parser.parse_args()
     if args.frames < 1 or args.n < 1 or args.size < 1 or args.threads < 1 or args.period < 1:
         fail("--n, --size, --threads, --frames and --period must be positive")
+    if args.period >= 1000000:
+        fail("--period must be below 1000000 µs")
     if args.worker:
         worker(args)
         return
@@ -357,7 +374,8 @@ def main():
         samples_path, maps_path = os.path.join(tmp, "samples"), os.path.join(tmp, "maps")
         print(f"sample_profile.py: {args.frames + 1} frames of rt n = {args.n} at {args.size}², "
               f"{args.mode}, {args.threads} thread(s), sampled ...", file=sys.stderr, flush=True)
-        env = dict(os.environ, PYTHONPATH=package)
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+            p for p in (package, os.environ.get("PYTHONPATH")) if p))
         out = run([sys.executable, os.path.abspath(__file__), "--worker", "--sampler", sampler,
                    "--samples", samples_path, "--maps", maps_path, "--n", str(args.n),
                    "--size", str(args.size), "--mode", args.mode, "--threads", str(args.threads),
@@ -375,7 +393,7 @@ def main():
         by_function, by_address, table = attribute(samples, segments, library)
     if not samples:
         fail("no samples (the timer never fired)")
-    names = [n for n, _ in by_function.most_common() if not n.startswith("(")][:HOT_FUNCTIONS]
+    names = [n for n, _ in by_function.most_common() if not n.startswith("[")][:HOT_FUNCTIONS]
     hot = [(name, hot_instructions(library, table, name, by_address)) for name in names]
     command = "/usr/bin/python3 scripts/sample_profile.py" + "".join(
         f" --{k} {v}" for k, v in (("n", args.n), ("size", args.size), ("mode", args.mode),

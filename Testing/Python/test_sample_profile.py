@@ -24,14 +24,15 @@ def test01_small_sampled_run(tmp_path):
     with open(out + ".json") as f:
         report = json.load(f)
     functions = report["functions"]
-    # Every sample is counted once, in a function of the library or in the mapping it fell in.
+    # Every sample is counted once, in a function of the library or in the mapping it fell in
+    # (about 150 here at the kernel's 4 ms tick).
     assert report["samples"] >= 20 and sum(functions.values()) == report["samples"], report
     frames = report["frames"]
     assert len(frames) == 8 and all(f["lost_rays"] == 0 and f["missing_rays"] == 0 for f in frames)
     walk = frames[0]["walk"]
     assert walk in ("avx512", "avx2", "scalar"), walk
     # Most of a frame is the walk: the library holds the largest share of the samples.
-    in_library = sum(c for name, c in functions.items() if not name.startswith("("))
+    in_library = sum(c for name, c in functions.items() if not name.startswith("["))
     assert in_library > 0.5 * report["samples"], functions
     (hottest, rows), = report["hot"].items()
     assert rows and all(r["samples"] >= 0 for r in rows), rows
