@@ -142,8 +142,9 @@ def worker(args):
     rgba.SetNumberOfTuples(args.size * args.size)
     frames = []
     for frame in range(args.frames + 1):
-        camera = meray.fit_camera(bounds, azimuth=bench.CAMERA_AZIMUTH + 2 * (frame % 2),
-                                  elevation=bench.CAMERA_ELEVATION, view_angle=bench.VIEW_ANGLE)
+        azimuth = bench.CAMERA_AZIMUTH + bench.LATER_AZIMUTH_STEP * (frame % 2)
+        camera = meray.fit_camera(bounds, azimuth=azimuth, elevation=bench.CAMERA_ELEVATION,
+                                  view_angle=bench.VIEW_ANGLE)
         ren = vtkRenderer()  # only to reset the camera's clipping range
         ren.SetActiveCamera(camera)
         ren.ResetCameraClippingRange(bounds)

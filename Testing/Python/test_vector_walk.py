@@ -20,8 +20,6 @@ from vtkmodules.vtkFiltersGeneral import vtkTransformFilter
 from vtkmodules.vtkCommonTransforms import vtkTransform
 
 
-
-
 def overlapping_parts():
     """Two unconnected copies of a small grid, the second shifted by half its size: rays meet
     an entry of one part while walking the other (overlapping walks)."""
