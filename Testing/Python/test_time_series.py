@@ -58,6 +58,8 @@ def test01_openfoam_time_series_keeps_the_topology(tmp_path):
     merge.UpdateTimeStep(times[-1])
     grid_range = merge.GetOutput().GetPointData().GetArray("s").GetRange()
     camera = meray.fit_camera(merge.GetOutput().GetBounds(), azimuth=30, elevation=20)
+    turned = meray.fit_camera(merge.GetOutput().GetBounds(), azimuth=50, elevation=20)
+    warnings = watch_warnings(mapper)
     images, cells = [], set()
     for step, t in enumerate(times):
         merge.UpdateTimeStep(t)
@@ -70,7 +72,13 @@ def test01_openfoam_time_series_keeps_the_topology(tmp_path):
         want = fresh(grid, "s", grid_range, camera)
         assert np.array_equal(image, want), (
             f"t = {t}: max |kept - fresh| {np.abs(image - want).max():.3g} (tolerance 0)")
+        # The step seen again from another view (the camera turned between time steps).
+        again, stats = render(mapper, grid_range, turned)
+        assert stats["rebuilt_topology"] is False, f"t = {t}: the second view rebuilt"
+        assert np.array_equal(again, fresh(grid, "s", grid_range, turned)), f"t = {t}"
         images.append(image)
+    # (t = 0 warns that its constant scalar renders blank: true, and not about the cells.)
+    assert not [w for w in warnings if "without a Modified() call" in w], warnings
     # The kept topology judged by the exact oracle on the last step's grid: its path lengths
     # (no early termination, so each is the whole chord), 1e-9 of the diagonal.
     mapper.SetMaximumOpacity(1.0)
@@ -97,6 +105,18 @@ def _render_pair(first, second, unit=1.0):
     m.SetInputData(second)
     image, stats = render(m, grid_range, camera, unit)
     return image, stats, fresh(second, None, grid_range, camera, unit)
+
+
+def watch_warnings(mapper):
+    """The list the mapper's warnings are appended to from now on."""
+    warnings = []
+
+    @calldata_type(VTK_STRING)
+    def on_warning(obj, event, text):
+        warnings.append(text)
+
+    mapper.AddObserver(vtk.vtkCommand.WarningEvent, on_warning)
+    return warnings
 
 
 def copy_of(grid):
@@ -186,13 +206,7 @@ def test06_a_step_seen_again_keeps_its_topology_without_a_warning():
     grid = meray.data.rt_analytic(6)
     second = copy_of(grid)
     m = meray.vtkMERayVolumeMapper()
-    warnings = []
-
-    @calldata_type(VTK_STRING)
-    def on_warning(obj, event, text):
-        warnings.append(text)
-
-    m.AddObserver(vtk.vtkCommand.WarningEvent, on_warning)
+    warnings = watch_warnings(m)
     grid_range = grid.GetPointData().GetScalars().GetRange()
     m.SetInputData(grid)
     render(m, grid_range, meray.fit_camera(grid.GetBounds(), azimuth=25, elevation=15), 1.0)
