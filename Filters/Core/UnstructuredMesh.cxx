@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 namespace meray
 {
@@ -192,16 +193,16 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     return this->Abort();
   }
   std::vector<std::int64_t> nonManifold;
-  if (!this->FindNeighbors(threads, nonManifold) || !report(0.9))
+  bool paired = false;
+  if (!this->FindNeighbors(threads, nonManifold, paired) || !report(0.9))
   {
     return this->Abort();
   }
   this->PeakBuildBytes += this->GetNeighborBytes();
-  if (!this->CheckNeighbors(nonManifold, threads))
+  if (!paired && !this->CheckNeighbors(nonManifold, threads))
   {
     return false;
   }
-  this->FindBoundaryFaces(threads);
   if (!keepUseSets)
   {
     decltype(this->UseSetOffsets)().swap(this->UseSetOffsets);
@@ -398,7 +399,8 @@ void UnstructuredMesh::BuildUseSets(int threads)
   }
 }
 
-bool UnstructuredMesh::FindNeighbors(int threads, std::vector<std::int64_t>& nonManifold)
+bool UnstructuredMesh::FindNeighbors(
+  int threads, std::vector<std::int64_t>& nonManifold, bool& paired)
 {
   // Neighbours: a face's other cell is in the use-set of each of its vertices; scan the
   // smallest. The other cell must have the same face (same vertex set and size): a quad never
@@ -553,7 +555,8 @@ bool UnstructuredMesh::FindNeighbors(int threads, std::vector<std::int64_t>& non
   if (this->IsTetrahedral() && nPoints <= (std::int64_t(1) << 32))
   {
     ParallelForBlocks(nPoints, threads, pairTetrahedra);
-    if (!stop && std::find(irregular.begin(), irregular.end(), 1) != irregular.end())
+    paired = std::find(irregular.begin(), irregular.end(), 1) == irregular.end();
+    if (!stop && !paired)
     {
       std::fill(this->Neighbors.begin(), this->Neighbors.end(), -1);
       ParallelForBlocks(nCells, threads,
@@ -630,37 +633,6 @@ bool UnstructuredMesh::CheckNeighbors(const std::vector<std::int64_t>& nonManifo
   return true;
 }
 
-void UnstructuredMesh::FindBoundaryFaces(int threads)
-{
-  const std::int64_t nCells = this->NumberOfCells;
-  // Boundary triangles, per block of cells, joined in order.
-  std::vector<std::vector<FaceKey>> boundary(threads);
-  ParallelForBlocks(nCells, threads,
-    [&](std::int64_t begin, std::int64_t end, int thread)
-    {
-      for (std::int64_t c = begin; c < end; ++c)
-      {
-        const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
-        const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
-        for (int t = 0; t < TriangleSlots(faces); ++t)
-        {
-          int f, part;
-          if (SlotTriangle(faces, t, f, part) && n[f] < 0)
-          {
-            boundary[thread].push_back(c * this->KeyStride + t);
-          }
-        }
-      }
-    });
-  std::vector<const std::vector<FaceKey>*> parts;
-  for (const auto& list : boundary)
-  {
-    parts.push_back(&list);
-  }
-  this->BoundaryFaces.Join(parts);
-  std::vector<std::vector<FaceKey>>().swap(boundary);
-}
-
 void UnstructuredMesh::PackNeighbors(int threads)
 {
   // Little-endian hosts read a width-w value as the low w bytes of a 4-byte load; elsewhere
@@ -672,30 +644,54 @@ void UnstructuredMesh::PackNeighbors(int threads)
   const std::int64_t slots = static_cast<std::int64_t>(this->Neighbors.size());
   const std::int64_t nCells = this->NumberOfCells;
   // Differences to the cell itself: how many need more than 2 or 3 bytes (the most negative
-  // value of a width is its escape code, 0 the boundary); counted per block of cells.
+  // value of a width is its escape code, 0 the boundary), counted per block of cells in the
+  // pass that lists the boundary's triangles (joined in order).
   std::vector<std::int64_t> over(2 * static_cast<std::size_t>(threads), 0);
+  std::vector<std::vector<FaceKey>> boundary(threads);
+  const FaceKey stride = this->KeyStride;
   ParallelForBlocks(nCells, threads,
     [&](std::int64_t begin, std::int64_t end, int thread)
     {
       std::int64_t over2 = 0, over3 = 0;
+      std::vector<FaceKey>& keys = boundary[thread];
       for (std::int64_t c = begin; c < end; ++c)
       {
-        const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
-        const std::int64_t slot = this->GetNeighborBase(c);
-        for (int f = 0; f < faces; ++f)
+        const ShapeFaces& faces = *GetShapeFaces(this->GetCellShape(c));
+        const std::int32_t* n = this->Neighbors.data() + this->GetNeighborBase(c);
+        // Slot order: the first two parts of every face, then the further ones (TriangleSlot).
+        for (int f = 0; f < faces.Faces; ++f)
         {
-          const std::int32_t n = this->Neighbors[slot + f];
-          if (n >= 0)
+          if (n[f] >= 0)
           {
-            const std::int64_t d = n - c;
+            const std::int64_t d = n[f] - c;
             over2 += (d <= -32768 || d > 32767) ? 1 : 0;
             over3 += (d <= -8388608 || d > 8388607) ? 1 : 0;
+            continue;
+          }
+          keys.push_back(c * stride + 2 * f);
+          if (faces.Size[f] > 3)
+          {
+            keys.push_back(c * stride + 2 * f + 1);
+          }
+        }
+        for (int f = 0; f < faces.Faces; ++f)
+        {
+          for (int part = 2; part < faces.Size[f] - 2 && n[f] < 0; ++part)
+          {
+            keys.push_back(c * stride + TriangleSlot(faces, f, part));
           }
         }
       }
       over[2 * thread] = over2;
       over[2 * thread + 1] = over3;
     });
+  std::vector<const std::vector<FaceKey>*> parts;
+  for (const auto& list : boundary)
+  {
+    parts.push_back(&list);
+  }
+  this->BoundaryFaces.Join(parts);
+  std::vector<std::vector<FaceKey>>().swap(boundary);
   std::int64_t over2 = 0, over3 = 0;
   for (int t = 0; t < threads; ++t)
   {
@@ -719,33 +715,50 @@ void UnstructuredMesh::PackNeighbors(int threads)
   // Each block writes its own slots; its escapes are joined in order (slots stay sorted).
   std::vector<std::vector<std::int64_t>> escapeSlots(threads);
   std::vector<std::vector<std::int32_t>> escapeValues(threads);
+  // The width is a constant in each loop: a memcpy of a variable size is a call per slot.
+  auto write = [&](auto bytes, std::int64_t begin, std::int64_t end, int thread)
+  {
+    constexpr int w = decltype(bytes)::value;
+    for (std::int64_t c = begin; c < end; ++c)
+    {
+      const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
+      const std::int64_t base = this->GetNeighborBase(c);
+      for (int f = 0; f < faces; ++f)
+      {
+        const std::int32_t n = this->Neighbors[base + f];
+        std::int32_t code = 0;
+        if (n >= 0)
+        {
+          const std::int64_t d = n - c;
+          if (d <= -limit || d >= limit)
+          {
+            code = this->PackedEscape;
+            escapeSlots[thread].push_back(base + f);
+            escapeValues[thread].push_back(n);
+          }
+          else
+          {
+            code = static_cast<std::int32_t>(d);
+          }
+        }
+        std::memcpy(this->Packed.data() + w * (base + f), &code, w);
+      }
+    }
+  };
   ParallelForBlocks(nCells, threads,
     [&](std::int64_t begin, std::int64_t end, int thread)
     {
-      for (std::int64_t c = begin; c < end; ++c)
+      if (width == 2)
       {
-        const int faces = GetShapeFaces(this->GetCellShape(c))->Faces;
-        const std::int64_t base = this->GetNeighborBase(c);
-        for (int f = 0; f < faces; ++f)
-        {
-          const std::int32_t n = this->Neighbors[base + f];
-          std::int32_t code = 0;
-          if (n >= 0)
-          {
-            const std::int64_t d = n - c;
-            if (d <= -limit || d >= limit)
-            {
-              code = this->PackedEscape;
-              escapeSlots[thread].push_back(base + f);
-              escapeValues[thread].push_back(n);
-            }
-            else
-            {
-              code = static_cast<std::int32_t>(d);
-            }
-          }
-          std::memcpy(this->Packed.data() + width * (base + f), &code, width);
-        }
+        write(std::integral_constant<int, 2>(), begin, end, thread);
+      }
+      else if (width == 3)
+      {
+        write(std::integral_constant<int, 3>(), begin, end, thread);
+      }
+      else
+      {
+        write(std::integral_constant<int, 4>(), begin, end, thread);
       }
     });
   std::size_t escapes = 0;

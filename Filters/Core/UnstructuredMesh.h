@@ -202,6 +202,7 @@ private:
   std::int32_t PackedEscape = 0;
   std::vector<std::int64_t> EscapeSlots; // sorted
   std::vector<std::int32_t> EscapeValues;
+  // The neighbours packed (PackedWidth) and the triangles with no neighbour, in key order.
   void PackNeighbors(int threads);
   FaceKeyList BoundaryFaces;
   UninitializedVector<std::int64_t> UseSetOffsets;
@@ -217,11 +218,10 @@ private:
   // Each point's cells (CSR), in increasing order whatever the threads.
   void BuildUseSets(int threads);
   // Each face's other cell; faces shared by more than two cells in `nonManifold` (per thread).
-  bool FindNeighbors(int threads, std::vector<std::int64_t>& nonManifold);
+  // `paired`: tetrahedra paired by their faces' keys, which proves what CheckNeighbors checks.
+  bool FindNeighbors(int threads, std::vector<std::int64_t>& nonManifold, bool& paired);
   // No two cells sharing two faces, no non-manifold face.
   bool CheckNeighbors(const std::vector<std::int64_t>& nonManifold, int threads);
-  // The triangles with no neighbour, in key order.
-  void FindBoundaryFaces(int threads);
   // Build() after an abort: releases what it built, sets the message, returns false.
   bool Abort();
   std::string ErrorMessage;

@@ -1,8 +1,10 @@
 /**
  * Use-sets and neighbours against brute force on TetGen meshes (a box and a box with a cavity),
  * plus mesh statistics: every point's use-set equals the cells that list it, every face's
- * neighbour equals the other cell found by a sorted-face map, boundary counts agree.
+ * neighbour equals the other cell found by a sorted-face map, boundary counts agree; boundary
+ * keys of every shape against their definition.
  */
+#include "CellScenes.h"
 #include "TestHelpers.h"
 
 #include <algorithm>
@@ -141,6 +143,69 @@ void test_packed_neighbours()
   CheckAgainstBruteForce(TetGenMesh{ g.Points, g.Cells, {} }, 0, 3);
   CheckAgainstBruteForce(TetGenMesh{ g.Points, g.Cells, {} }, 0, 4, false);
 }
+// Boundary keys against their definition: every triangle slot whose face has no neighbour, in
+// increasing order (entry lists are merged and searched in that order).
+void CheckBoundaryKeys(const CellMesh& m, const char* name)
+{
+  UnstructuredMesh mesh;
+  mesh.SetCells(m.Connectivity.data(), m.Offsets.data(), m.Shapes.data(), m.NumberOfCells());
+  mesh.SetNumberOfPoints(static_cast<std::int64_t>(m.Points.size() / 3));
+  MERAY_CHECK(mesh.Build(false, 2));
+  std::vector<FaceKey> expected;
+  for (std::int64_t c = 0; c < m.NumberOfCells(); ++c)
+  {
+    const ShapeFaces& faces = *GetShapeFaces(m.Shapes[c]);
+    for (int t = 0; t < TriangleSlots(faces); ++t)
+    {
+      int f, part;
+      if (SlotTriangle(faces, t, f, part) && mesh.GetNeighbor(c, f) < 0)
+      {
+        expected.push_back(c * mesh.GetKeyStride() + t);
+      }
+    }
+  }
+  const FaceKeyList& got = mesh.GetBoundaryFaces();
+  std::vector<FaceKey> listed;
+  for (FaceKey key : got)
+  {
+    listed.push_back(key);
+  }
+  const bool same = listed == expected;
+  MERAY_CHECK(same);
+  std::printf(
+    "boundary keys of %s: %zu, %s\n", name, expected.size(), same ? "as defined" : "WRONG");
+}
+
+// Every shape alone (all faces on the boundary: the further parts of pentagons and hexagons
+// come after every face's first two), every prism stacked on a copy of itself (the shared
+// polygon's triangles are not listed), and the mixed box.
+void test_boundary_keys()
+{
+  const double identity[12] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0 };
+  for (int shape = ShapeTetra; shape <= ShapeHexagonalPrism; ++shape)
+  {
+    CellMesh m = SingleCell(shape, identity);
+    CheckBoundaryKeys(m, "one cell");
+    if (shape == ShapeWedge || shape == ShapePentagonalPrism || shape == ShapeHexagonalPrism)
+    {
+      const std::int64_t half = static_cast<std::int64_t>(m.Points.size() / 6);
+      std::vector<std::int64_t> top;
+      for (std::int64_t k = half; k < 2 * half; ++k)
+      {
+        top.push_back(m.AddPoint(m.Points[3 * k], m.Points[3 * k + 1],
+          2 * m.Points[3 * k + 2] - m.Points[3 * (k - half) + 2]));
+      }
+      m.Connectivity.insert(
+        m.Connectivity.end(), m.Connectivity.begin() + half, m.Connectivity.begin() + 2 * half);
+      m.Connectivity.insert(m.Connectivity.end(), top.begin(), top.end());
+      m.Offsets.push_back(static_cast<std::int64_t>(m.Connectivity.size()));
+      m.Shapes.push_back(static_cast<std::uint8_t>(shape));
+      CheckBoundaryKeys(m, "two prisms");
+    }
+  }
+  CheckBoundaryKeys(MixedBox(3, 0.2, 5), "the mixed box");
+  CheckBoundaryKeys(TetrahedralCellMesh(MakeGrid(4, true)), "a tetrahedral grid");
+}
 } // namespace
 
 int main()
@@ -167,5 +232,6 @@ int main()
     MERAY_CHECK(mesh.ComputeStatistics().BoundaryFaces == 12 * n * n);
   }
   test_packed_neighbours();
+  test_boundary_keys();
   return Finish("TestTopology");
 }
