@@ -217,7 +217,6 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   return true;
 }
 
-
 bool UnstructuredMesh::ClassifyCells(int threads)
 {
   const std::int64_t nCells = this->NumberOfCells;
@@ -507,6 +506,14 @@ bool UnstructuredMesh::FindNeighbors(
   {
     bool bad = false;
     std::vector<std::pair<std::uint64_t, std::int64_t>> faces; // (key, cell * 4 + face)
+    struct Entry
+    {
+      std::uint64_t Key;
+      std::int64_t Slot; // -1 once paired
+    };
+    // No key is all ones: its two ids differ.
+    constexpr std::uint64_t EmptyKey = ~std::uint64_t(0);
+    std::vector<Entry> table;
     for (std::int64_t v = begin; v < end && keepGoing(v, begin, end, thread, 256); ++v)
     {
       faces.clear();
@@ -530,23 +537,44 @@ bool UnstructuredMesh::FindNeighbors(
           }
         }
       }
-      std::sort(faces.begin(), faces.end());
-      for (std::size_t i = 0; i < faces.size();)
+      // Each key into a table twice the faces' number at least: the second cell of a key pairs
+      // with the first, a third makes the mesh irregular.
+      std::size_t bits = 4;
+      while ((std::size_t(1) << bits) < 2 * faces.size())
       {
-        std::size_t j = i + 1;
-        while (j < faces.size() && faces[j].first == faces[i].first)
+        ++bits;
+      }
+      const std::size_t mask = (std::size_t(1) << bits) - 1;
+      if (table.size() <= mask)
+      {
+        table.resize(mask + 1);
+      }
+      std::fill(table.begin(), table.begin() + mask + 1, Entry{ EmptyKey, 0 });
+      for (const auto& face : faces)
+      {
+        std::size_t h =
+          static_cast<std::size_t>((face.first * 0x9E3779B97F4A7C15ull) >> (64 - bits));
+        while (table[h].Key != EmptyKey && table[h].Key != face.first)
         {
-          ++j;
+          h = (h + 1) & mask;
         }
-        if (j - i == 2)
+        Entry& e = table[h];
+        if (e.Key == EmptyKey)
         {
-          const std::int64_t s = faces[i].second, t = faces[i + 1].second;
+          e = Entry{ face.first, face.second };
+        }
+        else if (e.Slot >= 0)
+        {
+          const std::int64_t s = e.Slot, t = face.second;
           this->Neighbors[s] = static_cast<std::int32_t>(t / 4);
           this->Neighbors[t] = static_cast<std::int32_t>(s / 4);
           bad = bad || this->Connectivity[s] == this->Connectivity[t];
+          e.Slot = -1;
         }
-        bad = bad || j - i > 2;
-        i = j;
+        else
+        {
+          bad = true;
+        }
       }
     }
     irregular[thread] = bad ? 1 : 0;
