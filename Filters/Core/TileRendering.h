@@ -574,6 +574,7 @@ void RenderTileVector(const TileFrame& tileFrame, const Tile& tile, ThreadScratc
   }
   vs.Integrations[IntegratedInLanes] += laneSteps - scalarIntegrated;
   scratch.Counters.Evaluations += block.Evaluations;
+  scratch.Counters.RefinedValues += block.RefinedValues;
 }
 
 } // namespace detail

@@ -91,23 +91,131 @@ MERAY_KERNEL_INLINE Point4 Project(D ax, D ay, D az, D p, D q)
   return r;
 }
 
-// FilteredRaySide's double path for a -> b: the value, and whether its sign is certain
-// (`positive`, `negative`), as FilteredSign decides it.
+// FilteredRaySide's double path for a -> b: the value; whether its sign is certain at the
+// filter's bound (`positive`, `negative`, as the exact path's FilteredSign decides it); and
+// `refine`, the lanes whose sign is certain but whose value is within SideRefineFactor bounds
+// of zero, which FilteredRaySide hands to the exact path for its double-double value.
 template <bool Perspective>
-MERAY_KERNEL_INLINE D Side(const Point4& a, const Point4& b, M& positive, M& negative)
+MERAY_KERNEL_INLINE D Side(const Point4& a, const Point4& b, M& positive, M& negative, M& refine)
 {
   const D magnitude = Add(Mul(a.MX, b.MY), Mul(a.MY, b.MX));
   const D value = Sub(Mul(a.X, b.Y), Mul(a.Y, b.X));
-  const D bound = Mul(Set(Perspective ? PerspectiveSideBound : OrthoSideBound), magnitude);
 #ifdef MERAY_FILTERED_ONLY
+  const D bound = ZeroD();
   const D threshold = ZeroD();
-  (void)bound;
+  (void)magnitude;
 #else
+  const D bound = Mul(Set(Perspective ? PerspectiveSideBound : OrthoSideBound), magnitude);
   const D threshold = Mul(Set(SideRefineFactor), bound);
 #endif
-  positive = Cmp(value, threshold, _CMP_GT_OQ);
-  negative = Cmp(Negate(value), threshold, _CMP_GT_OQ);
+  positive = Cmp(value, bound, _CMP_GT_OQ);
+  negative = Cmp(Negate(value), bound, _CMP_GT_OQ);
+  refine = AndNot(Cmp(Abs(value), threshold, _CMP_GT_OQ), Or(positive, negative));
   return value;
+}
+
+// ExactPredicates.cxx's double-double values, operation for operation (TwoProduct's low part
+// by MulSubFused, std::fma's result), so that a refined side has the exact path's bits.
+struct DoubleDouble4
+{
+  D Hi, Lo;
+};
+MERAY_KERNEL_INLINE void TwoSum4(D a, D b, D& x, D& y)
+{
+  x = Add(a, b);
+  const D bVirtual = Sub(x, a);
+  const D aVirtual = Sub(x, bVirtual);
+  y = Add(Sub(a, aVirtual), Sub(b, bVirtual));
+}
+MERAY_KERNEL_INLINE DoubleDouble4 Renormalized4(D hi, D lo)
+{
+  const D sum = Add(hi, lo);
+  return DoubleDouble4{ sum, Sub(lo, Sub(sum, hi)) };
+}
+MERAY_KERNEL_INLINE DoubleDouble4 Product4(D a, D b)
+{
+  const D hi = Mul(a, b);
+  return DoubleDouble4{ hi, MulSubFused(a, b, hi) };
+}
+MERAY_KERNEL_INLINE DoubleDouble4 Product4(const DoubleDouble4& a, D b)
+{
+  const D hi = Mul(a.Hi, b);
+  return Renormalized4(hi, Add(MulSubFused(a.Hi, b, hi), Mul(a.Lo, b)));
+}
+MERAY_KERNEL_INLINE DoubleDouble4 Product4(const DoubleDouble4& a, const DoubleDouble4& b)
+{
+  const D hi = Mul(a.Hi, b.Hi);
+  return Renormalized4(hi, Add(MulSubFused(a.Hi, b.Hi, hi), Add(Mul(a.Hi, b.Lo), Mul(a.Lo, b.Hi))));
+}
+MERAY_KERNEL_INLINE DoubleDouble4 Sum4(const DoubleDouble4& a, const DoubleDouble4& b)
+{
+  D hi, lo;
+  TwoSum4(a.Hi, b.Hi, hi, lo);
+  return Renormalized4(hi, Add(lo, Add(a.Lo, b.Lo)));
+}
+MERAY_KERNEL_INLINE DoubleDouble4 Difference4(D a, D b)
+{
+  DoubleDouble4 d;
+  TwoSum4(a, Negate(b), d.Hi, d.Lo);
+  return d;
+}
+MERAY_KERNEL_INLINE DoubleDouble4 Negated4(const DoubleDouble4& a)
+{
+  return DoubleDouble4{ Negate(a.Hi), Negate(a.Lo) };
+}
+
+// The refined value of OrthoSideExact / PerspectiveSideExact for a -> b (view points as
+// columns), evaluated from the lower id as FilteredRaySide does: `swapped` lanes evaluate
+// b -> a and negate.
+template <bool Perspective>
+MERAY_KERNEL_INLINE D RefinedSide(const D (&a)[3], const D (&b)[3], M swapped, D p, D q)
+{
+  D u[3], w[3];
+  for (int i = 0; i < 3; ++i)
+  {
+    u[i] = Select(swapped, b[i], a[i]);
+    w[i] = Select(swapped, a[i], b[i]);
+  }
+  DoubleDouble4 refined;
+  if (Perspective)
+  {
+    const DoubleDouble4 cx = Sum4(Product4(u[1], w[2]), Negated4(Product4(u[2], w[1])));
+    const DoubleDouble4 cy = Sum4(Product4(u[2], w[0]), Negated4(Product4(u[0], w[2])));
+    const DoubleDouble4 cz = Sum4(Product4(u[0], w[1]), Negated4(Product4(u[1], w[0])));
+    refined = Sum4(Sum4(Product4(cx, p), Product4(cy, q)), cz);
+  }
+  else
+  {
+    const DoubleDouble4 ux = Difference4(u[0], p), uy = Difference4(u[1], q);
+    const DoubleDouble4 wx = Difference4(w[0], p), wy = Difference4(w[1], q);
+    refined = Sum4(Product4(ux, wy), Negated4(Product4(uy, wx)));
+  }
+  const D value = Add(refined.Hi, refined.Lo);
+  return Select(swapped, Negate(value), value);
+}
+
+// A point's view coordinates, in the lanes of `lanes` (point `fallback`'s elsewhere: every
+// address valid).
+MERAY_KERNEL_INLINE void ViewPointColumns(
+  const LaneFrame& f, I point, M lanes, I fallback, D (&out)[3])
+{
+  const I safe = Select(lanes, point, fallback);
+  if (f.PointRecords)
+  {
+    const I index = ShiftLeft(safe, 2);
+    for (int i = 0; i < 3; ++i)
+    {
+      out[i] = GatherD(f.PointRecords + i, index);
+    }
+  }
+  else
+  {
+    const I index = Times3(safe);
+    for (int i = 0; i < 3; ++i)
+    {
+      out[i] = GatherD(f.ViewPoints + i, index);
+    }
+  }
 }
 
 // Polynomials in Horner form, rounded step by step as the scalar code writes them.
@@ -377,12 +485,13 @@ MERAY_KERNEL_INLINE void IntegrateLanes(Block& b, M active)
 }
 
 // What RunLanes kept in registers, into the block as it returns.
-MERAY_KERNEL_INLINE void FinishRun(
-  Block& b, std::uint64_t iterations, std::uint64_t decidedSteps, I steps, I budget)
+MERAY_KERNEL_INLINE void FinishRun(Block& b, std::uint64_t iterations, std::uint64_t decidedSteps,
+  std::uint64_t refinedValues, I steps, I budget)
 {
   b.Iterations += iterations;
   b.VectorSteps += decidedSteps;
   b.Evaluations += 3 * decidedSteps;
+  b.RefinedValues += refinedValues;
   StoreI(reinterpret_cast<std::int64_t*>(b.Steps), steps);
   StoreI(b.Budget, budget);
 }
@@ -406,7 +515,7 @@ MERAY_KERNEL void RunLanesOf(Block& b)
   const LaneFrame& f = b.Frame;
   // The kernel's own counters, and the lanes' steps and budgets, which no callback reads: in
   // registers, written to the block when it returns.
-  std::uint64_t iterations = 0, decidedSteps = 0;
+  std::uint64_t iterations = 0, decidedSteps = 0, refinedValues = 0;
   I steps = LoadI(reinterpret_cast<const std::int64_t*>(b.Steps)), budget = LoadI(b.Budget);
   const I zeroI = ZeroI();
   const I onesI = SetI(-1);
@@ -440,7 +549,7 @@ MERAY_KERNEL void RunLanesOf(Block& b)
     if (!Bits(active))
     {
       StoreMask(b.Active, active);
-      FinishRun(b, iterations, decidedSteps, steps, budget);
+      FinishRun(b, iterations, decidedSteps, refinedValues, steps, budget);
       return;
     }
     // The next cell: its four points, the apex off the entry triangle, the apex projected.
@@ -489,14 +598,30 @@ MERAY_KERNEL void RunLanesOf(Block& b)
     const D sigma = LoadD(b.Sigma);
     const M sigmaPositive = Cmp(sigma, zero, _CMP_GT_OQ);
     D ve[3];
-    M certain = AllMask(), towards[3];
+    M certain = AllMask(), towards[3], refine[3];
     for (int k = 0; k < 3; ++k)
     {
       const Point4 pk{ LoadD(b.PX[k]), LoadD(b.PY[k]), LoadD(b.PMX[k]), LoadD(b.PMY[k]) };
       M positive, negative;
-      ve[k] = Side<Perspective>(pk, rp, positive, negative);
+      ve[k] = Side<Perspective>(pk, rp, positive, negative, refine[k]);
       certain = And(certain, Or(positive, negative));
       towards[k] = Select(sigmaPositive, positive, negative); // e[k] == sigma
+    }
+    // Sides near zero (needles and thin layers seen edge-on, about 1 % of the steps): their
+    // values refined here, where the whole step went to the scalar code.
+    const I ids[3] = { ids0, ids1, ids2 };
+    for (int k = 0; k < 3; ++k)
+    {
+      refine[k] = And(refine[k], And(active, apexValid));
+      if (Bits(refine[k]))
+      {
+        const D apexPoint[3] = { ax, ay, az };
+        D corner[3];
+        ViewPointColumns(f, ids[k], refine[k], apexSafe, corner);
+        const M swapped = Greater(ids[k], apex);
+        ve[k] =
+          Select(refine[k], RefinedSide<Perspective>(corner, apexPoint, swapped, p, q), ve[k]);
+      }
     }
     // Exit k where e[k+1] == sigma and e[k] != sigma (ExitOfPattern).
     const M m0 = AndNot(towards[0], towards[1]);
@@ -511,6 +636,10 @@ MERAY_KERNEL void RunLanesOf(Block& b)
     const M faceValid = AndNot(Equal(face, onesI), AllMask());
     const M decided = And(And(active, apexValid), And(And(certain, exitValid), faceValid));
     const M exact = AndNot(decided, active);
+    // The lanes' refined values (those of the exact steps are counted there).
+    refinedValues += static_cast<std::uint64_t>(__builtin_popcount(Bits(And(decided, refine[0]))) +
+      __builtin_popcount(Bits(And(decided, refine[1]))) +
+      __builtin_popcount(Bits(And(decided, refine[2]))));
     // TetraExitPoint: barycentric weights from the sides, depth and scalar at the exit.
     const D sideK1 = OfK(m0, m1, ve[1], ve[2], ve[0]);
     const D sideK = OfK(m0, m1, ve[0], ve[1], ve[2]);
@@ -743,7 +872,7 @@ MERAY_KERNEL void RunLanesOf(Block& b)
     StoreMask(b.Active, going);
     if (Bits(going) != activeBits)
     {
-      FinishRun(b, iterations, decidedSteps, steps, budget);
+      FinishRun(b, iterations, decidedSteps, refinedValues, steps, budget);
       return;
     }
   }

@@ -12,7 +12,8 @@
  * one transfer-function piece or crossing into the next) with IntegrateRegrouped's
  * arithmetic, also bit for bit. What is not that loop is done by the scalar code through the
  * callbacks: the other steps' integration (the scalar path's own functions, on the lane's own
- * ScalarSample and RayAccumulator), a step whose filter is uncertain (the exact step), the ME
+ * ScalarSample and RayAccumulator), a step whose filter is uncertain (the exact step; side
+ * values whose sign is certain but that need refining are refined in the lanes), the ME
  * face cache, escaped neighbours. A lane leaves at the first loop head where RunTetra would
  * return, and its ray goes on in RayWalker::Run.
  *
@@ -157,8 +158,9 @@ struct alignas(64) LaneBlock
   // Counters of the lanes' work (summed into FrameStatistics by the caller).
   std::uint64_t Iterations = 0; // kernel loop iterations (Lanes lane slots each)
   std::uint64_t VectorSteps = 0;
-  std::uint64_t ExactSteps = 0;  // steps whose filter was uncertain: done by Step
-  std::uint64_t Evaluations = 0; // side tests the kernel decided (PredicateCounters)
+  std::uint64_t ExactSteps = 0;    // steps whose filter was uncertain: done by Step
+  std::uint64_t Evaluations = 0;   // side tests the kernel decided (PredicateCounters)
+  std::uint64_t RefinedValues = 0; // of them, refined in double-double (PredicateCounters)
   // Steps the scalar code integrated, by why ([IntegratedInLanes] stays 0: the lanes' own are
   // the kernel's steps less these).
   std::uint64_t Integrations[IntegrationReasons] = {};
@@ -171,6 +173,15 @@ struct alignas(64) LaneBlock
 bool VectorWalkSupported();
 // Whether they can run the AVX-512 kernel (AVX-512 F and DQ, with AVX2 and FMA).
 bool WideVectorWalkSupported();
+
+// The kernel's refined side values (RefinedSide in VectorKernel.h), for tests against the
+// exact path's: edge i from a[3i] to b[3i] (view points; ids aIds[i], bIds[i]) and the ray
+// p[i], q[i] (parallel: its origin, perspective: its direction), `count` edges. Only where the
+// kernel of that width runs.
+template <int Lanes>
+void RefineSideValues(bool perspective, int count, const double* a, const double* b,
+  const std::int64_t* aIds, const std::int64_t* bIds, const double* p, const double* q,
+  double* values);
 
 // Runs the active lanes' loops until at least one lane stops (its Outcome set, Active
 // cleared); the others stop at a loop head, ready to go on. Only where VectorWalkSupported(),

@@ -4,8 +4,8 @@
 
 // The eight-lane kernel: VectorKernel.h's loop on 512-bit registers and mask registers,
 // compiled for AVX-512 F and DQ through target attributes on its own functions only, as the
-// four-lane one is for AVX2 (VectorWalkAVX2.cxx: why, and why no FMA). Where both run, this
-// one takes half the vector instructions a lane step.
+// four-lane one is for AVX2 (VectorWalkAVX2.cxx: why, and its one fused operation). Where both
+// run, this one takes half the vector instructions a lane step.
 #if (defined(__x86_64__) || defined(_M_X64)) && (defined(__GNUC__) || defined(__clang__))
 #define MERAY_VECTOR_KERNEL 1
 // GCC 12's AVX-512 headers start some intrinsics from a self-initialised "undefined" register,
@@ -155,6 +155,11 @@ MERAY_KERNEL_INLINE D Sub(D a, D b)
 MERAY_KERNEL_INLINE D Div(D a, D b)
 {
   return _mm512_div_pd(a, b);
+}
+// a * b - c rounded once, as std::fma(a, b, -c): the exact low part of a product.
+MERAY_KERNEL_INLINE D MulSubFused(D a, D b, D c)
+{
+  return _mm512_fmsub_pd(a, b, c);
 }
 // The instruction's max and min: (a > b) ? a : b and (a < b) ? a : b, b where either is NaN.
 MERAY_KERNEL_INLINE D Max(D a, D b)
@@ -329,7 +334,55 @@ MERAY_KERNEL_INLINE I PackedDeltas(
 
 #include "VectorKernel.h"
 
+MERAY_KERNEL void RefineSideChunk(bool perspective, const double (&a)[3][KernelLanes],
+  const double (&b)[3][KernelLanes], const std::int64_t* aIds, const std::int64_t* bIds,
+  const double* p, const double* q, double* values)
+{
+  D av[3], bv[3];
+  for (int i = 0; i < 3; ++i)
+  {
+    av[i] = LoadD(a[i]);
+    bv[i] = LoadD(b[i]);
+  }
+  const M swapped = Greater(LoadI(aIds), LoadI(bIds));
+  StoreD(values,
+    perspective ? RefinedSide<true>(av, bv, swapped, LoadD(p), LoadD(q))
+                : RefinedSide<false>(av, bv, swapped, LoadD(p), LoadD(q)));
+}
+
 } // namespace
+
+template <>
+void RefineSideValues<KernelLanes>(bool perspective, int count, const double* a, const double* b,
+  const std::int64_t* aIds, const std::int64_t* bIds, const double* p, const double* q,
+  double* values)
+{
+  for (int first = 0; first < count; first += KernelLanes)
+  {
+    // A chunk's columns; past `count`, copies of its first edge.
+    alignas(64) double ac[3][KernelLanes], bc[3][KernelLanes], pc[KernelLanes], qc[KernelLanes],
+      out[KernelLanes];
+    alignas(64) std::int64_t ai[KernelLanes], bi[KernelLanes];
+    for (int l = 0; l < KernelLanes; ++l)
+    {
+      const int e = first + l < count ? first + l : first;
+      for (int i = 0; i < 3; ++i)
+      {
+        ac[i][l] = a[3 * e + i];
+        bc[i][l] = b[3 * e + i];
+      }
+      ai[l] = aIds[e];
+      bi[l] = bIds[e];
+      pc[l] = p[e];
+      qc[l] = q[e];
+    }
+    RefineSideChunk(perspective, ac, bc, ai, bi, pc, qc, out);
+    for (int l = 0; l < KernelLanes && first + l < count; ++l)
+    {
+      values[first + l] = out[l];
+    }
+  }
+}
 
 bool WideVectorWalkSupported()
 {
@@ -344,6 +397,12 @@ void RunLanes(LaneBlock<WideLanes>& block)
 }
 
 #else
+
+template <>
+void RefineSideValues<WideLanes>(bool, int, const double*, const double*, const std::int64_t*,
+  const std::int64_t*, const double*, const double*, double*)
+{
+}
 
 bool WideVectorWalkSupported()
 {

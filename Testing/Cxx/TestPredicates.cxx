@@ -6,8 +6,10 @@
 #include "TestHelpers.h"
 
 #include "ExactPredicates.h"
+#include "VectorWalk.h"
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #ifdef MERAY_HAVE_CGAL
@@ -411,6 +413,92 @@ void test06_crossing_depths_and_cell_volumes()
 }
 } // namespace
 
+// The lanes refine side values themselves (VectorKernel.h's RefinedSide): bit for bit the exact
+// path's double-double values, parallel and perspective, in both orders of the ids (the exact
+// path evaluates from the lower one), on rays aimed at an edge and moved by a few ulps.
+void test07_lanes_refine_as_the_exact_path()
+{
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), fraction(0.0, 1.0);
+  std::uniform_real_distribution<double> offset(6.0, 15.0);
+  std::uniform_int_distribution<int> decade(0, 6);
+  for (const bool perspective : { false, true })
+  {
+    std::vector<double> a, b, p, q, expected;
+    std::vector<std::int64_t> aIds, bIds;
+    long long trials = 0;
+    while (expected.size() < 20000)
+    {
+      ++trials;
+      const double z = std::pow(10.0, decade(rng)), shift = 10.0 * unit(rng) * z;
+      double ea[3], eb[3];
+      for (int i = 0; i < 2; ++i)
+      {
+        ea[i] = shift * (i + 1) * 0.3 + unit(rng) * z;
+        eb[i] = ea[i] + unit(rng) * z;
+      }
+      ea[2] = z * (2.0 + fraction(rng));
+      eb[2] = ea[2] + unit(rng) * z;
+      const double t = fraction(rng);
+      const double at[3] = { ea[0] + t * (eb[0] - ea[0]), ea[1] + t * (eb[1] - ea[1]),
+        ea[2] + t * (eb[2] - ea[2]) };
+      double u = perspective ? at[0] / at[2] : at[0], v = perspective ? at[1] / at[2] : at[1];
+      // Off the edge by 1e-15 to 1e-6 of its scale: mostly within the refining band.
+      u += (unit(rng) > 0.0 ? 1.0 : -1.0) * std::pow(10.0, -offset(rng)) * std::fabs(u);
+      const std::int64_t ia = expected.size() % 2 ? 7 : 3, ib = 5;
+      PredicateCounters counters;
+      double value;
+      if (perspective)
+      {
+        PerspectiveSide(ea, eb, ia, ib, u, v, value, counters);
+      }
+      else
+      {
+        OrthoSide(ea, eb, ia, ib, u, v, value, counters);
+      }
+      if (counters.RefinedValues == 1 && counters.ExactCalls == 0)
+      {
+        a.insert(a.end(), ea, ea + 3);
+        b.insert(b.end(), eb, eb + 3);
+        aIds.push_back(ia);
+        bIds.push_back(ib);
+        p.push_back(u);
+        q.push_back(v);
+        expected.push_back(value);
+      }
+    }
+    const int n = static_cast<int>(expected.size());
+    std::printf("%s: %d refined values in %lld trials\n", perspective ? "perspective" : "parallel",
+      n, trials);
+    auto differing = [&](auto refine)
+    {
+      std::vector<double> got(n);
+      refine(perspective, n, a.data(), b.data(), aIds.data(), bIds.data(), p.data(), q.data(),
+        got.data());
+      long long wrong = 0;
+      for (int k = 0; k < n; ++k)
+      {
+        wrong += std::memcmp(&got[k], &expected[k], sizeof(double)) != 0;
+      }
+      return wrong;
+    };
+    if (detail::VectorWalkSupported())
+    {
+      const long long wrong = differing(detail::RefineSideValues<detail::NarrowLanes>);
+      std::printf("%s refinements in four lanes: %d, %lld differ\n",
+        perspective ? "perspective" : "parallel", n, wrong);
+      MERAY_CHECK(wrong == 0);
+    }
+    if (detail::WideVectorWalkSupported())
+    {
+      const long long wrong = differing(detail::RefineSideValues<detail::WideLanes>);
+      std::printf("%s refinements in eight lanes: %d, %lld differ\n",
+        perspective ? "perspective" : "parallel", n, wrong);
+      MERAY_CHECK(wrong == 0);
+    }
+  }
+}
+
 int main()
 {
   test01_against_cgal();
@@ -419,5 +507,6 @@ int main()
   test04_cancelling_top_component();
   test05_ray_frame_sides_near_edges();
   test06_crossing_depths_and_cell_volumes();
+  test07_lanes_refine_as_the_exact_path();
   return Finish("TestPredicates");
 }

@@ -57,8 +57,12 @@ def all_tetrahedra(grid):
     return all(grid.GetCellType(k) == 10 for k in range(grid.GetNumberOfCells()))
 
 
+def refined(mapper):
+    return meray.frame_statistics(mapper)["refined_values"]
+
+
 def render(grid, walk, mode, integrator, threads, parallel, eye_inside=False, opacity=1.0,
-           path_length=True, size=48):
+           path_length=True, size=48, azimuth=30, elevation=20):
     mapper = meray.vtkMERayVolumeMapper()
     mapper.SetInputData(grid)
     getattr(mapper, f"SetModeTo{mode}")()
@@ -71,7 +75,8 @@ def render(grid, walk, mode, integrator, threads, parallel, eye_inside=False, op
     diagonal = float(np.linalg.norm([b[1] - b[0], b[3] - b[2], b[5] - b[4]]))
     prop = meray.default_property((lo, hi), opacity=1.0, unit_distance=0.3 * diagonal)
     volume = meray.make_volume(mapper, prop)
-    camera = meray.fit_camera(volume.GetBounds(), azimuth=30, elevation=20, parallel=parallel)
+    camera = meray.fit_camera(volume.GetBounds(), azimuth=azimuth, elevation=elevation,
+                              parallel=parallel)
     if eye_inside:
         centre = [0.5 * (b[2 * i] + b[2 * i + 1]) for i in range(3)]
         camera.SetPosition(centre[0] + 0.013 * diagonal, centre[1] + 0.007 * diagonal,
@@ -108,6 +113,8 @@ def check_same(grid, **kwargs):
         assert mv.GetLastRayCount() == ms.GetLastRayCount()
         assert mv.GetLastPredicateCount() == ms.GetLastPredicateCount()
         assert mv.GetLastExactPredicateCount() == ms.GetLastExactPredicateCount()
+        # Sides refined in double-double: the lanes refine those of their steps themselves.
+        assert refined(mv) == refined(ms), walk
         mappers[walk] = mv
     return mappers
 
@@ -238,8 +245,8 @@ def test07_me_reads_its_records_to_the_same_image(scene, parallel, walk):
     """ME's walks read a point's view point and scalar from its point records (4 doubles a
     point) and a cell's points from its cell records, in the lanes and in every scalar step;
     EME reads the plain arrays. The same numbers: the same image, path lengths and predicate
-    counts, byte for byte. The exact steps the lanes hand to the scalar code (rays near
-    vertices and edges) are among them."""
+    counts, byte for byte. The side values refined in double-double (rays near vertices and
+    edges), which the lanes compute from the points' records too, are among them."""
     grid = grid_of(scene)
     kwargs = dict(integrator="PreIntegrated", threads=2, parallel=parallel, size=64)
     rgba_e, len_e, me = render(grid, walk, "EME", **kwargs)
@@ -253,8 +260,9 @@ def test07_me_reads_its_records_to_the_same_image(scene, parallel, walk):
     assert mm.GetLastWalkPath() == me.GetLastWalkPath() == expected_walk(walk)
     if walk != "scalar" and AVX2:
         assert mm.GetLastVectorExactStepCount() == me.GetLastVectorExactStepCount()
+        assert refined(mm) == refined(me)
         if not parallel:  # these parallel views decide every lane step in the filter
-            assert mm.GetLastVectorExactStepCount() > 0
+            assert refined(mm) > 0
 
 
 @pytest.mark.parametrize("size", [1, 3, 5])
@@ -264,3 +272,22 @@ def test08_fewer_rays_than_lanes(mode, size):
     lanes idle from the start; the image is still the scalar walk's."""
     check_same(grid_of("rt8"), mode=mode, integrator="PreIntegrated", threads=1, parallel=False,
                size=size)
+
+
+@pytest.mark.parametrize("parallel", [True, False], ids=["parallel", "perspective"])
+def test09_exact_steps_from_the_lanes(parallel):
+    """A view along the grid's axes: rays run through its vertices and along its faces, so
+    lanes meet sides of uncertain sign and hand those steps to the scalar code, in ME with the
+    records' values. Every walk and both modes give the same image, byte for byte."""
+    grid = grid_of("rt8")
+    kwargs = dict(integrator="PreIntegrated", threads=2, parallel=parallel, size=64, azimuth=0,
+                  elevation=0)
+    images = {}
+    for mode in ("EME", "ME"):
+        mappers = check_same(grid, mode=mode, **kwargs)
+        rgba, length, _ = render(grid, "scalar", mode, **kwargs)
+        images[mode] = rgba.tobytes(), length.tobytes()
+        if AVX2:
+            for mv in mappers.values():
+                assert mv.GetLastVectorExactStepCount() > 100
+    assert images["ME"] == images["EME"]
