@@ -336,8 +336,21 @@ bool UnstructuredMesh::CheckPointIds(int threads)
     }
     return false;
   };
-  const std::int64_t badCell =
-    FirstFailing(nCells, threads, [&](std::int64_t c) { return badIds(c, nullptr); });
+  // Tetrahedra (the largest meshes): the same test without the shape's table, branch-free.
+  auto badTetra = [&](std::int64_t c)
+  {
+    const std::int64_t* p = this->Connectivity + 4 * c;
+    const std::uint64_t n = static_cast<std::uint64_t>(nPoints);
+    const bool outside = (static_cast<std::uint64_t>(p[0]) >= n) |
+      (static_cast<std::uint64_t>(p[1]) >= n) | (static_cast<std::uint64_t>(p[2]) >= n) |
+      (static_cast<std::uint64_t>(p[3]) >= n);
+    const bool repeated = (p[0] == p[1]) | (p[0] == p[2]) | (p[0] == p[3]) | (p[1] == p[2]) |
+      (p[1] == p[3]) | (p[2] == p[3]);
+    return outside | repeated;
+  };
+  const std::int64_t badCell = this->IsTetrahedral()
+    ? FirstFailing(nCells, threads, badTetra)
+    : FirstFailing(nCells, threads, [&](std::int64_t c) { return badIds(c, nullptr); });
   if (badCell >= 0)
   {
     badIds(badCell, &this->ErrorMessage);
