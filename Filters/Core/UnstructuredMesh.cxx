@@ -369,6 +369,22 @@ void UnstructuredMesh::BuildUseSets(int threads)
   auto forPointsIn = [&](std::int64_t p0, std::int64_t p1, auto&& body)
   {
     const std::uint64_t span = static_cast<std::uint64_t>(p1 - p0);
+    if (this->IsTetrahedral())
+    {
+      // The common case without the per-cell shape and offset lookups.
+      for (std::int64_t c = 0; c < nCells; ++c)
+      {
+        const std::int64_t* p = this->Connectivity + 4 * c;
+        for (int i = 0; i < 4; ++i)
+        {
+          if (static_cast<std::uint64_t>(p[i] - p0) < span)
+          {
+            body(p[i], c);
+          }
+        }
+      }
+      return;
+    }
     for (std::int64_t c = 0; c < nCells; ++c)
     {
       const std::int64_t* p = this->GetCellPoints(c);
