@@ -38,6 +38,7 @@ void ListFrameStatistics(const FrameStatistics& s, std::vector<NamedStatistic>& 
   count("vector_iterations", v.Iterations);
   count("vector_steps", v.Steps);
   count("vector_exact_steps", v.ExactSteps);
+  count("vector_refined_values", v.RefinedValues);
   count("vector_hand_backs.left_cells", v.LeftCells);
   count("vector_hand_backs.lost", v.Lost);
   count("vector_hand_backs.opaque", v.Opaque);

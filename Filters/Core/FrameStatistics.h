@@ -43,6 +43,8 @@ struct VectorWalkStatistics
   /// Cell steps of lanes whose filtered side tests were uncertain (or whose topology was
   /// broken): taken by the exact scalar step, the lane going on after it.
   std::uint64_t ExactSteps = 0;
+  /// Side values the lanes refined themselves (in the Predicates' RefinedValues too).
+  std::uint64_t RefinedValues = 0;
   std::uint64_t LeftCells = 0;  ///< lane runs that left the mesh or its visible cells
   std::uint64_t Opaque = 0;     ///< ... that reached the maximum opacity
   std::uint64_t EntryAhead = 0; ///< ... that met another entry before the exit (overlaps)

@@ -60,6 +60,7 @@ inline void AddStatistics(FrameStatistics& total, const ThreadScratch& s)
   v.Iterations += t.Iterations;
   v.Steps += t.Steps;
   v.ExactSteps += t.ExactSteps;
+  v.RefinedValues += t.RefinedValues;
   v.LeftCells += t.LeftCells;
   v.Opaque += t.Opaque;
   v.EntryAhead += t.EntryAhead;
@@ -566,6 +567,7 @@ void RenderTileVector(const TileFrame& tileFrame, const Tile& tile, ThreadScratc
   vs.Iterations += block.Iterations;
   vs.Steps += block.VectorSteps;
   vs.ExactSteps += block.ExactSteps;
+  vs.RefinedValues += block.RefinedValues;
   std::uint64_t scalarIntegrated = 0;
   for (int k = 1; k < IntegrationReasons; ++k)
   {

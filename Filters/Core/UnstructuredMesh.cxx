@@ -165,6 +165,12 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     return false;
   }
 
+  // The point-id check compares ids with the count unsigned.
+  if (this->NumberOfPoints < 0)
+  {
+    this->ErrorMessage = "the grid has a negative number of points";
+    return false;
+  }
   if (this->Offsets && this->Offsets[0] != 0)
   {
     this->ErrorMessage = "cell offsets must start at 0";
@@ -524,10 +530,10 @@ bool UnstructuredMesh::FindNeighbors(
   };
   // All tetrahedra (the common case, and the largest meshes): no search. Every face is
   // gathered at its smallest vertex, from the cells around it, keyed by its two other
-  // vertices; after sorting a vertex's faces, the two cells of a key are neighbours and a key
-  // of one cell is on the boundary. Each face slot is written once, by the thread owning its
-  // smallest vertex, so the result does not depend on the threads. A key of three or more
-  // cells (a non-manifold face), or two cells sharing the fourth vertex too (a duplicated
+  // vertices; the two cells of a key (paired through a small hash table a vertex) are
+  // neighbours and a key of one cell is on the boundary. Each face slot is written once, by the
+  // thread owning its smallest vertex, so the result does not depend on the threads. A key of three
+  // or more cells (a non-manifold face), or two cells sharing the fourth vertex too (a duplicated
   // cell), makes the mesh irregular: `searchFaces` then searches every face again, so that
   // the error is the one it reports.
   std::vector<char> irregular(threads, 0);

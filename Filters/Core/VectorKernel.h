@@ -116,52 +116,55 @@ MERAY_KERNEL_INLINE D Side(const Point4& a, const Point4& b, M& positive, M& neg
 
 // ExactPredicates.cxx's double-double values, operation for operation (TwoProduct's low part
 // by MulSubFused, std::fma's result), so that a refined side has the exact path's bits.
-struct DoubleDouble4
+struct DoubleDoubleLanes
 {
   D Hi, Lo;
 };
-MERAY_KERNEL_INLINE void TwoSum4(D a, D b, D& x, D& y)
+MERAY_KERNEL_INLINE void TwoSumLanes(D a, D b, D& x, D& y)
 {
   x = Add(a, b);
   const D bVirtual = Sub(x, a);
   const D aVirtual = Sub(x, bVirtual);
   y = Add(Sub(a, aVirtual), Sub(b, bVirtual));
 }
-MERAY_KERNEL_INLINE DoubleDouble4 Renormalized4(D hi, D lo)
+MERAY_KERNEL_INLINE DoubleDoubleLanes RenormalizedLanes(D hi, D lo)
 {
   const D sum = Add(hi, lo);
-  return DoubleDouble4{ sum, Sub(lo, Sub(sum, hi)) };
+  return DoubleDoubleLanes{ sum, Sub(lo, Sub(sum, hi)) };
 }
-MERAY_KERNEL_INLINE DoubleDouble4 Product4(D a, D b)
+MERAY_KERNEL_INLINE DoubleDoubleLanes ProductLanes(D a, D b)
 {
   const D hi = Mul(a, b);
-  return DoubleDouble4{ hi, MulSubFused(a, b, hi) };
+  return DoubleDoubleLanes{ hi, MulSubFused(a, b, hi) };
 }
-MERAY_KERNEL_INLINE DoubleDouble4 Product4(const DoubleDouble4& a, D b)
+MERAY_KERNEL_INLINE DoubleDoubleLanes ProductLanes(const DoubleDoubleLanes& a, D b)
 {
   const D hi = Mul(a.Hi, b);
-  return Renormalized4(hi, Add(MulSubFused(a.Hi, b, hi), Mul(a.Lo, b)));
+  return RenormalizedLanes(hi, Add(MulSubFused(a.Hi, b, hi), Mul(a.Lo, b)));
 }
-MERAY_KERNEL_INLINE DoubleDouble4 Product4(const DoubleDouble4& a, const DoubleDouble4& b)
+MERAY_KERNEL_INLINE DoubleDoubleLanes ProductLanes(
+  const DoubleDoubleLanes& a, const DoubleDoubleLanes& b)
 {
   const D hi = Mul(a.Hi, b.Hi);
-  return Renormalized4(hi, Add(MulSubFused(a.Hi, b.Hi, hi), Add(Mul(a.Hi, b.Lo), Mul(a.Lo, b.Hi))));
+  return RenormalizedLanes(
+    hi, Add(MulSubFused(a.Hi, b.Hi, hi), Add(Mul(a.Hi, b.Lo), Mul(a.Lo, b.Hi))));
 }
-MERAY_KERNEL_INLINE DoubleDouble4 Sum4(const DoubleDouble4& a, const DoubleDouble4& b)
+MERAY_KERNEL_INLINE DoubleDoubleLanes SumLanes(
+  const DoubleDoubleLanes& a, const DoubleDoubleLanes& b)
 {
   D hi, lo;
-  TwoSum4(a.Hi, b.Hi, hi, lo);
-  return Renormalized4(hi, Add(lo, Add(a.Lo, b.Lo)));
+  TwoSumLanes(a.Hi, b.Hi, hi, lo);
+  return RenormalizedLanes(hi, Add(lo, Add(a.Lo, b.Lo)));
 }
-MERAY_KERNEL_INLINE DoubleDouble4 Difference4(D a, D b)
+MERAY_KERNEL_INLINE DoubleDoubleLanes DifferenceLanes(D a, D b)
 {
-  DoubleDouble4 d;
-  TwoSum4(a, Negate(b), d.Hi, d.Lo);
+  DoubleDoubleLanes d;
+  TwoSumLanes(a, Negate(b), d.Hi, d.Lo);
   return d;
 }
-MERAY_KERNEL_INLINE DoubleDouble4 Negated4(const DoubleDouble4& a)
+MERAY_KERNEL_INLINE DoubleDoubleLanes NegatedLanes(const DoubleDoubleLanes& a)
 {
-  return DoubleDouble4{ Negate(a.Hi), Negate(a.Lo) };
+  return DoubleDoubleLanes{ Negate(a.Hi), Negate(a.Lo) };
 }
 
 // The refined value of OrthoSideExact / PerspectiveSideExact for a -> b (view points as
@@ -176,31 +179,35 @@ MERAY_KERNEL_INLINE D RefinedSide(const D (&a)[3], const D (&b)[3], M swapped, D
     u[i] = Select(swapped, b[i], a[i]);
     w[i] = Select(swapped, a[i], b[i]);
   }
-  DoubleDouble4 refined;
+  DoubleDoubleLanes refined;
   if (Perspective)
   {
-    const DoubleDouble4 cx = Sum4(Product4(u[1], w[2]), Negated4(Product4(u[2], w[1])));
-    const DoubleDouble4 cy = Sum4(Product4(u[2], w[0]), Negated4(Product4(u[0], w[2])));
-    const DoubleDouble4 cz = Sum4(Product4(u[0], w[1]), Negated4(Product4(u[1], w[0])));
-    refined = Sum4(Sum4(Product4(cx, p), Product4(cy, q)), cz);
+    const DoubleDoubleLanes cx =
+      SumLanes(ProductLanes(u[1], w[2]), NegatedLanes(ProductLanes(u[2], w[1])));
+    const DoubleDoubleLanes cy =
+      SumLanes(ProductLanes(u[2], w[0]), NegatedLanes(ProductLanes(u[0], w[2])));
+    const DoubleDoubleLanes cz =
+      SumLanes(ProductLanes(u[0], w[1]), NegatedLanes(ProductLanes(u[1], w[0])));
+    refined = SumLanes(SumLanes(ProductLanes(cx, p), ProductLanes(cy, q)), cz);
   }
   else
   {
-    const DoubleDouble4 ux = Difference4(u[0], p), uy = Difference4(u[1], q);
-    const DoubleDouble4 wx = Difference4(w[0], p), wy = Difference4(w[1], q);
-    refined = Sum4(Product4(ux, wy), Negated4(Product4(uy, wx)));
+    const DoubleDoubleLanes ux = DifferenceLanes(u[0], p), uy = DifferenceLanes(u[1], q);
+    const DoubleDoubleLanes wx = DifferenceLanes(w[0], p), wy = DifferenceLanes(w[1], q);
+    refined = SumLanes(ProductLanes(ux, wy), NegatedLanes(ProductLanes(uy, wx)));
   }
   const D value = Add(refined.Hi, refined.Lo);
   return Select(swapped, Negate(value), value);
 }
 
 // A point's view coordinates, in the lanes of `lanes` (point `fallback`'s elsewhere: every
-// address valid).
+// address valid), from ME's point records or the plain array.
+template <bool PointRecords>
 MERAY_KERNEL_INLINE void ViewPointColumns(
   const LaneFrame& f, I point, M lanes, I fallback, D (&out)[3])
 {
   const I safe = Select(lanes, point, fallback);
-  if (f.PointRecords)
+  if (PointRecords)
   {
     const I index = ShiftLeft(safe, 2);
     for (int i = 0; i < 3; ++i)
@@ -607,8 +614,8 @@ MERAY_KERNEL void RunLanesOf(Block& b)
       certain = And(certain, Or(positive, negative));
       towards[k] = Select(sigmaPositive, positive, negative); // e[k] == sigma
     }
-    // Sides near zero (needles and thin layers seen edge-on, about 1 % of the steps): their
-    // values refined here, where the whole step went to the scalar code.
+    // Sides near zero (needles and thin layers seen edge-on, about 1 % of the steps) are
+    // refined here: handing their whole step to the scalar code cost about 5 % of a frame.
     const I ids[3] = { ids0, ids1, ids2 };
     for (int k = 0; k < 3; ++k)
     {
@@ -617,7 +624,7 @@ MERAY_KERNEL void RunLanesOf(Block& b)
       {
         const D apexPoint[3] = { ax, ay, az };
         D corner[3];
-        ViewPointColumns(f, ids[k], refine[k], apexSafe, corner);
+        ViewPointColumns<pointRecords>(f, ids[k], refine[k], apexSafe, corner);
         const M swapped = Greater(ids[k], apex);
         ve[k] =
           Select(refine[k], RefinedSide<Perspective>(corner, apexPoint, swapped, p, q), ve[k]);

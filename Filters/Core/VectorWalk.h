@@ -182,6 +182,14 @@ template <int Lanes>
 void RefineSideValues(bool perspective, int count, const double* a, const double* b,
   const std::int64_t* aIds, const std::int64_t* bIds, const double* p, const double* q,
   double* values);
+template <>
+void RefineSideValues<NarrowLanes>(bool perspective, int count, const double* a, const double* b,
+  const std::int64_t* aIds, const std::int64_t* bIds, const double* p, const double* q,
+  double* values);
+template <>
+void RefineSideValues<WideLanes>(bool perspective, int count, const double* a, const double* b,
+  const std::int64_t* aIds, const std::int64_t* bIds, const double* p, const double* q,
+  double* values);
 
 // Runs the active lanes' loops until at least one lane stops (its Outcome set, Active
 // cleared); the others stop at a loop head, ready to go on. Only where VectorWalkSupported(),

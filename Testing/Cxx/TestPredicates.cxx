@@ -411,8 +411,6 @@ void test06_crossing_depths_and_cell_volumes()
   }
 #endif
 }
-} // namespace
-
 // The lanes refine side values themselves (VectorKernel.h's RefinedSide): bit for bit the exact
 // path's double-double values, parallel and perspective, in both orders of the ids (the exact
 // path evaluates from the lower one), on rays aimed at an edge and moved by a few ulps.
@@ -427,7 +425,7 @@ void test07_lanes_refine_as_the_exact_path()
     std::vector<double> a, b, p, q, expected;
     std::vector<std::int64_t> aIds, bIds;
     long long trials = 0;
-    while (expected.size() < 20000)
+    while (expected.size() < 20000 && trials < 10000000)
     {
       ++trials;
       const double z = std::pow(10.0, decade(rng)), shift = 10.0 * unit(rng) * z;
@@ -467,6 +465,7 @@ void test07_lanes_refine_as_the_exact_path()
         expected.push_back(value);
       }
     }
+    MERAY_CHECK(expected.size() == 20000);
     const int n = static_cast<int>(expected.size());
     std::printf("%s: %d refined values in %lld trials\n", perspective ? "perspective" : "parallel",
       n, trials);
@@ -498,6 +497,8 @@ void test07_lanes_refine_as_the_exact_path()
     }
   }
 }
+
+} // namespace
 
 int main()
 {

@@ -195,8 +195,9 @@ void test_boundary_keys()
         top.push_back(m.AddPoint(m.Points[3 * k], m.Points[3 * k + 1],
           2 * m.Points[3 * k + 2] - m.Points[3 * (k - half) + 2]));
       }
-      m.Connectivity.insert(
-        m.Connectivity.end(), m.Connectivity.begin() + half, m.Connectivity.begin() + 2 * half);
+      const std::vector<std::int64_t> bottom(
+        m.Connectivity.begin() + half, m.Connectivity.begin() + 2 * half);
+      m.Connectivity.insert(m.Connectivity.end(), bottom.begin(), bottom.end());
       m.Connectivity.insert(m.Connectivity.end(), top.begin(), top.end());
       m.Offsets.push_back(static_cast<std::int64_t>(m.Connectivity.size()));
       m.Shapes.push_back(static_cast<std::uint8_t>(shape));

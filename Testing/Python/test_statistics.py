@@ -65,7 +65,7 @@ NOT_IN_RECORD = {"GetLastErrorMessage", "GetLastImageSampleDistance", "GetLastSt
 
 # Core counters that have no getter of their own: the record is where they are read.
 NO_GETTER = {"reentries", "overlaps", "front_faces", "symbolic_ties", "refined_values",
-             "updated_face_cache", "eye_cell", "vector_iterations"}
+             "updated_face_cache", "eye_cell", "vector_iterations", "vector_refined_values"}
 
 
 def lookup(record, name):

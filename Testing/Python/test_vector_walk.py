@@ -57,8 +57,8 @@ def all_tetrahedra(grid):
     return all(grid.GetCellType(k) == 10 for k in range(grid.GetNumberOfCells()))
 
 
-def refined(mapper):
-    return meray.frame_statistics(mapper)["refined_values"]
+def refined(mapper, by="refined_values"):
+    return meray.frame_statistics(mapper)[by]
 
 
 def render(grid, walk, mode, integrator, threads, parallel, eye_inside=False, opacity=1.0,
@@ -261,8 +261,11 @@ def test07_me_reads_its_records_to_the_same_image(scene, parallel, walk):
     if walk != "scalar" and AVX2:
         assert mm.GetLastVectorExactStepCount() == me.GetLastVectorExactStepCount()
         assert refined(mm) == refined(me)
-        if not parallel:  # these parallel views decide every lane step in the filter
-            assert refined(mm) > 0
+        assert refined(mm, "vector_refined_values") == refined(me, "vector_refined_values")
+        if not parallel:  # these parallel views refine no side
+            # The lanes refine sides themselves, not through exact steps.
+            assert refined(mm, "vector_refined_values") > 0
+            assert mm.GetLastVectorExactStepCount() < refined(mm, "vector_refined_values")
 
 
 @pytest.mark.parametrize("size", [1, 3, 5])
@@ -288,6 +291,7 @@ def test09_exact_steps_from_the_lanes(parallel):
         rgba, length, _ = render(grid, "scalar", mode, **kwargs)
         images[mode] = rgba.tobytes(), length.tobytes()
         if AVX2:
+            # About 2,700 in perspective and 20,000 in parallel here: the path runs often.
             for mv in mappers.values():
                 assert mv.GetLastVectorExactStepCount() > 100
     assert images["ME"] == images["EME"]

@@ -14,8 +14,8 @@ OUT = Path(os.environ.get("MERAY_TEST_OUTPUT", BUILD / "paraview" / "Testing" / 
 
 
 # What VTK's X window prints when the X server refuses it a connection before anything of
-# the plugin runs (then aborts): a race of the virtual display's start and stop, about one
-# pvbatch in 40 under load here (and ../shared/PARAVIEW.md's "one MPI run in ~13").
+# the plugin runs (then aborts), a fault of the virtual display: 3 of about 40 test runs
+# failed so on 2026-12-24, on a loaded machine (../shared/PARAVIEW.md: "one MPI run in ~13").
 X_REFUSED = "bad X server connection"
 X_ATTEMPTS = 3
 
