@@ -334,22 +334,6 @@ MERAY_KERNEL_INLINE I PackedDeltas(
 
 #include "VectorKernel.h"
 
-MERAY_KERNEL void RefineSideChunk(bool perspective, const double (&a)[3][KernelLanes],
-  const double (&b)[3][KernelLanes], const std::int64_t* aIds, const std::int64_t* bIds,
-  const double* p, const double* q, double* values)
-{
-  D av[3], bv[3];
-  for (int i = 0; i < 3; ++i)
-  {
-    av[i] = LoadD(a[i]);
-    bv[i] = LoadD(b[i]);
-  }
-  const M swapped = Greater(LoadI(aIds), LoadI(bIds));
-  StoreD(values,
-    perspective ? RefinedSide<true>(av, bv, swapped, LoadD(p), LoadD(q))
-                : RefinedSide<false>(av, bv, swapped, LoadD(p), LoadD(q)));
-}
-
 } // namespace
 
 template <>
@@ -357,31 +341,7 @@ void RefineSideValues<KernelLanes>(bool perspective, int count, const double* a,
   const std::int64_t* aIds, const std::int64_t* bIds, const double* p, const double* q,
   double* values)
 {
-  for (int first = 0; first < count; first += KernelLanes)
-  {
-    // A chunk's columns; past `count`, copies of its first edge.
-    alignas(64) double ac[3][KernelLanes], bc[3][KernelLanes], pc[KernelLanes], qc[KernelLanes],
-      out[KernelLanes];
-    alignas(64) std::int64_t ai[KernelLanes], bi[KernelLanes];
-    for (int l = 0; l < KernelLanes; ++l)
-    {
-      const int e = first + l < count ? first + l : first;
-      for (int i = 0; i < 3; ++i)
-      {
-        ac[i][l] = a[3 * e + i];
-        bc[i][l] = b[3 * e + i];
-      }
-      ai[l] = aIds[e];
-      bi[l] = bIds[e];
-      pc[l] = p[e];
-      qc[l] = q[e];
-    }
-    RefineSideChunk(perspective, ac, bc, ai, bi, pc, qc, out);
-    for (int l = 0; l < KernelLanes && first + l < count; ++l)
-    {
-      values[first + l] = out[l];
-    }
-  }
+  RefineSideValuesIn(perspective, count, a, b, aIds, bIds, p, q, values);
 }
 
 bool WideVectorWalkSupported()
