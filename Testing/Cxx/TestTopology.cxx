@@ -207,6 +207,17 @@ void test_boundary_keys()
   CheckBoundaryKeys(MixedBox(3, 0.2, 5), "the mixed box");
   CheckBoundaryKeys(TetrahedralCellMesh(MakeGrid(4, true)), "a tetrahedral grid");
 }
+// A negative point count is refused before any id is compared with it (the tetrahedral check
+// compares unsigned: every id would pass).
+void test_negative_point_count()
+{
+  const GridMesh g = MakeGrid(2, true);
+  UnstructuredMesh mesh;
+  mesh.SetCells(g.Cells.data(), static_cast<std::int64_t>(g.Cells.size() / 4));
+  mesh.SetNumberOfPoints(-1);
+  MERAY_CHECK(!mesh.Build());
+  MERAY_CHECK(mesh.Error() == "the grid has a negative number of points");
+}
 } // namespace
 
 int main()
@@ -234,5 +245,6 @@ int main()
   }
   test_packed_neighbours();
   test_boundary_keys();
+  test_negative_point_count();
   return Finish("TestTopology");
 }
