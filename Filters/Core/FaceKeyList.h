@@ -23,6 +23,17 @@ public:
   FaceKeyList() = default;
   explicit FaceKeyList(const std::vector<FaceKey>& keys) { this->Join({ &keys }); }
 
+  /// The keys of per-thread lists, in order (each thread's block of cells after the last).
+  void Join(const std::vector<std::vector<FaceKey>>& lists)
+  {
+    std::vector<const std::vector<FaceKey>*> parts;
+    for (const auto& list : lists)
+    {
+      parts.push_back(&list);
+    }
+    this->Join(parts);
+  }
+
   /// The keys of `parts`, in order, in the narrowest width that holds them all.
   void Join(const std::vector<const std::vector<FaceKey>*>& parts)
   {

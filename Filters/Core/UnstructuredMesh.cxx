@@ -748,12 +748,7 @@ void UnstructuredMesh::PackNeighbors(int threads)
       over[2 * thread] = over2;
       over[2 * thread + 1] = over3;
     });
-  std::vector<const std::vector<FaceKey>*> parts;
-  for (const auto& list : boundary)
-  {
-    parts.push_back(&list);
-  }
-  this->BoundaryFaces.Join(parts);
+  this->BoundaryFaces.Join(boundary);
   std::vector<std::vector<FaceKey>>().swap(boundary);
   std::int64_t over2 = 0, over3 = 0;
   for (int t = 0; t < threads; ++t)

@@ -128,12 +128,7 @@ void Visibility::FindEntryFaces(const Context& ctx, int threads)
         }
       }
     });
-  std::vector<const std::vector<FaceKey>*> parts;
-  for (const auto& list : perThread)
-  {
-    parts.push_back(&list);
-  }
-  this->Faces.Join(parts);
+  this->Faces.Join(perThread);
 }
 
 } // namespace detail
