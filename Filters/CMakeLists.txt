@@ -6,6 +6,7 @@
 # ---------------------------------------------------------------------------
 
 set(meray_core_sources
+  Core/AvailableMemory.cxx
   Core/BoxDepths.cxx
   Core/CellOrder.cxx
   Core/CollapsedCells.cxx
@@ -31,6 +32,7 @@ set(meray_core_sources
   Core/Visibility.cxx
   Core/VolumeFile.cxx)
 set(meray_core_headers
+  Core/AvailableMemory.h
   Core/BoxDepths.h
   Core/CellExits.h
   Core/CellOrder.h

@@ -52,6 +52,7 @@ struct vtkMERayVolumeMapper::Internals
   // Last frame.
   std::string Error;
   std::string BlankCause; // why the last frame was blank by construction, as warned; or empty
+  std::int64_t WarnedDeclinedBytes = 0; // the declined ME records last warned of
   double PreprocessSeconds = 0.0, RenderSeconds = 0.0;
   float WindowSampleDistance = 0.0f; // of the last window render (0: none yet)
   double WindowSeconds = 0.0;        // time of the last window render
@@ -395,6 +396,24 @@ void vtkMERayVolumeMapper::WarnIfRaysDropped()
 }
 
 //------------------------------------------------------------------------------
+void vtkMERayVolumeMapper::WarnIfRecordsDeclined()
+{
+  const std::int64_t declined =
+    this->Internal->Renderer.GetLastFrameStatistics().DeclinedRecordBytes;
+  if (declined > 0 && declined != this->Internal->WarnedDeclinedBytes)
+  {
+    std::ostringstream gib;
+    gib << std::fixed << std::setprecision(2) << static_cast<double>(declined) / (1 << 30);
+    vtkWarningMacro(<< "ME mode: this mesh's records would take " << gib.str() << " GiB, more than "
+                    << (this->RecordMemoryLimit >= 0 ? "RecordMemoryLimit allows"
+                                                     : "three quarters of the memory available")
+                    << ": ME walks the mesh's own arrays as EME does (the same image, at EME's "
+                       "speed)");
+  }
+  this->Internal->WarnedDeclinedBytes = declined;
+}
+
+//------------------------------------------------------------------------------
 bool vtkMERayVolumeMapper::CheckView(vtkCamera* camera, vtkVolume* vol, bool& blank)
 {
   std::string error, cause;
@@ -480,6 +499,7 @@ void vtkMERayVolumeMapper::FillRenderOptions(meray::RenderOptions& options)
   options.Vectorized = this->Vectorized != 0;
   options.WideVectors = this->WideVectors != 0;
   options.CountMissingRays = this->CountMissingRays != 0;
+  options.RecordMemoryLimit = this->RecordMemoryLimit;
 }
 
 //------------------------------------------------------------------------------
@@ -653,6 +673,7 @@ int vtkMERayVolumeMapper::RenderImage(vtkVolume* vol, vtkCamera* camera, int wid
     return this->FailOrAbort(in.Renderer.Error());
   }
   this->WarnIfRaysDropped();
+  this->WarnIfRecordsDeclined();
   if (!direct)
   {
     vtkMERayImageScaling::Bilinear(image.data(), w, h, 4, this->RayOffset, out, width, height);
@@ -782,6 +803,7 @@ void vtkMERayVolumeMapper::RenderWindow(vtkRenderer* ren, vtkVolume* vol)
     return;
   }
   this->WarnIfRaysDropped();
+  this->WarnIfRecordsDeclined();
 
   // Scaled up as RenderToImage() does, not by the display's filter, so that the window shows the
   // same picture.
@@ -909,6 +931,11 @@ vtkIdType vtkMERayVolumeMapper::GetLastVectorIntegrationCount(int reason)
 vtkIdType vtkMERayVolumeMapper::GetLastLostRayCount()
 {
   return static_cast<vtkIdType>(this->Internal->Renderer.GetLastFrameStatistics().LostRays);
+}
+vtkIdType vtkMERayVolumeMapper::GetLastDeclinedRecordBytes()
+{
+  return static_cast<vtkIdType>(
+    this->Internal->Renderer.GetLastFrameStatistics().DeclinedRecordBytes);
 }
 vtkIdType vtkMERayVolumeMapper::GetLastMissingRayCount()
 {
@@ -1138,6 +1165,7 @@ void vtkMERayVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   auto onOff = [](vtkTypeBool flag) { return flag ? "On" : "Off"; };
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Mode: " << this->GetModeAsString() << "\n";
+  os << indent << "RecordMemoryLimit: " << this->RecordMemoryLimit << "\n";
   os << indent << "Integrator: " << this->GetIntegratorAsString() << "\n";
   os << indent << "CellInterpolation: " << this->GetCellInterpolationAsString() << "\n";
   os << indent << "CellInterpolationTolerance: " << this->CellInterpolationTolerance << "\n";

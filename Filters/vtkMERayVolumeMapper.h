@@ -150,6 +150,21 @@ public:
 
   ///@{
   /**
+   * ME in a tetrahedral mesh: the most bytes its records may take (32 a cell and 32 a point).
+   * Where they would take more, ME walks the mesh's own arrays as EME does (the same image, at
+   * EME's speed), warns once, and GetLastDeclinedRecordBytes() gives what they would have
+   * taken. -1 (default): three quarters of the memory available when they are built (the
+   * kernel's MemAvailable, or a control group's limit), so that ME never runs the machine out
+   * of memory on a mesh EME renders; 0: never build them.
+   */
+  vtkSetClampMacro(RecordMemoryLimit, vtkIdType, -1, VTK_ID_MAX);
+  vtkGetMacro(RecordMemoryLimit, vtkIdType);
+  /// Bytes of ME records the last frame declined (see RecordMemoryLimit); 0 when built.
+  vtkIdType GetLastDeclinedRecordBytes();
+  ///@}
+
+  ///@{
+  /**
    * Ray integrator. LINEAR_INTEGRATOR: exact emission-absorption for colour and attenuation
    * linear along each piece, segments split at every transfer-function node.
    * THESIS_INTEGRATOR: the thesis' second-order update (Pina 2005, eqs. 12-13).
@@ -606,6 +621,7 @@ protected:
   ~vtkMERayVolumeMapper() override;
 
   int Mode = EME;
+  vtkIdType RecordMemoryLimit = -1;
   int Integrator = PREINTEGRATED_INTEGRATOR;
   int PreIntegrationTableSize = 128;
   double MaximumOpacity = 0.99;
@@ -656,6 +672,7 @@ private:
   int FailOrAbort(const std::string& message);
   // A frame that lost or missed rays looks plausible and is wrong at those pixels: say so.
   void WarnIfRaysDropped();
+  void WarnIfRecordsDeclined();
   // Whether `camera` on `vol` makes a view (false: error reported); `blank` is set when its
   // image is blank by construction (a degenerate view-up or volume matrix, MaximumOpacity 0),
   // warned once per cause.

@@ -29,6 +29,8 @@ void ListFrameStatistics(const FrameStatistics& s, std::vector<NamedStatistic>& 
   flag("rebuilt_visible_cells", s.RebuiltVisibility);
   flag("transformed_points", s.TransformedPoints);
   flag("updated_face_cache", s.UpdatedFaceCache);
+  out.push_back(
+    { "declined_record_bytes", StatisticKind::Bytes, static_cast<double>(s.DeclinedRecordBytes) });
   count("eye_cell", s.EyeCell);
   out.push_back({ "walk", StatisticKind::Text, 0.0, WalkPathName(s.Walk) });
   out.push_back(

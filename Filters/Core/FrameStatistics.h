@@ -80,6 +80,9 @@ struct FrameStatistics
   PredicateCounters Predicates;
   bool TransformedPoints = false; ///< the view changed and the points were re-projected
   bool UpdatedFaceCache = false;  ///< ME face records were updated for a new view
+  /// ME, tetrahedra: the bytes of cell and point records that RenderOptions::RecordMemoryLimit
+  /// declined (the walk read the mesh's arrays instead); 0 when they were built.
+  std::int64_t DeclinedRecordBytes = 0;
   std::int64_t EyeCell = -1;      ///< perspective: the cell holding the eye, or -1
   std::size_t EntryBytes = 0;     ///< peak bytes of per-tile entry lists and face bins
   double SetupSeconds = 0.0, RaySeconds = 0.0;

@@ -1,5 +1,6 @@
 #include "MEData.h"
 
+#include "AvailableMemory.h"
 #include "FaceCache.h"
 #include "Parallel.h"
 
@@ -11,16 +12,20 @@ namespace detail
 MEData::MEData() = default;
 MEData::~MEData() = default;
 
-bool MEData::Commit(const Context& geometry, TraversalMode mode, const View& view, int threads)
+bool MEData::Commit(const Context& geometry, TraversalMode mode, const View& view,
+  std::int64_t recordLimit, int threads)
 {
-  if (mode != TraversalMode::ME)
+  if (mode != TraversalMode::ME || (this->Built && recordLimit != this->BuiltLimit))
   {
     this->Release();
+  }
+  if (mode != TraversalMode::ME)
+  {
     return false;
   }
   if (!this->Built)
   {
-    this->Build(*geometry.Mesh, threads);
+    this->Build(geometry, recordLimit, threads);
   }
   if (!this->CellRecords.empty() && !geometry.CellScalars &&
     !(this->PointRecordsValid && SameViewFrame(this->PointRecordsView, view)))
@@ -31,12 +36,42 @@ bool MEData::Commit(const Context& geometry, TraversalMode mode, const View& vie
   return this->Faces && this->Faces->UpdateForView(geometry, view, threads);
 }
 
-void MEData::Build(const UnstructuredMesh& mesh, int threads)
+namespace
 {
-  const std::int64_t nCells = mesh.GetNumberOfCells();
-  // Kept only once built: a build that throws (out of memory) leaves nothing half built.
-  if (mesh.IsTetrahedral() && nCells <= INT32_MAX && mesh.GetNumberOfPoints() <= INT32_MAX)
+
+// The records only speed the walk up (EME's steps on one cache line): where they would not fit,
+// the walk reads the mesh's own arrays, as EME does, rather than the process being killed for
+// them. A quarter of what is available stays free, for the frame and for whatever else runs.
+bool RecordsFit(std::int64_t bytes, std::int64_t limit)
+{
+  if (limit >= 0)
   {
+    return bytes <= limit;
+  }
+  const std::int64_t available = AvailableMemoryBytes();
+  return available < 0 || bytes <= available / 4 * 3;
+}
+
+} // namespace
+
+void MEData::Build(const Context& geometry, std::int64_t recordLimit, int threads)
+{
+  const UnstructuredMesh& mesh = *geometry.Mesh;
+  const std::int64_t nCells = mesh.GetNumberOfCells();
+  const std::int64_t nPoints = mesh.GetNumberOfPoints();
+  this->BuiltLimit = recordLimit;
+  this->Declined = 0;
+  // Kept only once built: a build that throws (out of memory) leaves nothing half built.
+  if (mesh.IsTetrahedral() && nCells <= INT32_MAX && nPoints <= INT32_MAX)
+  {
+    const std::int64_t bytes = nCells * static_cast<std::int64_t>(sizeof(CellRecord)) +
+      (geometry.CellScalars ? 0 : nPoints * static_cast<std::int64_t>(sizeof(PointRecord)));
+    if (!RecordsFit(bytes, recordLimit))
+    {
+      this->Declined = bytes;
+      this->Built = true;
+      return;
+    }
     HugePageVector<CellRecord> records(static_cast<std::size_t>(nCells));
     const std::int64_t* connectivity = mesh.GetConnectivity();
     // On the renderer's threads: built on one, it was a large part of ME's first frame
@@ -111,6 +146,7 @@ void MEData::Wire(Context& ctx) const
 void MEData::Release()
 {
   this->Built = false;
+  this->Declined = 0;
   this->CellRecords = decltype(this->CellRecords)();
   this->PointRecords = decltype(this->PointRecords)();
   this->PointRecordsValid = false;

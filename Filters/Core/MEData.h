@@ -38,8 +38,10 @@ public:
   // The frame's one step, after its points are in the view frame (`geometry`: mesh, view
   // points, scalars): EME drops everything; ME builds what the mesh needs the first time,
   // refreshes point records made for other view points or scalars, and recomputes face records
-  // computed for another view. Returns whether face records were recomputed.
-  bool Commit(const Context& geometry, TraversalMode mode, const View& view, int threads);
+  // computed for another view. `recordLimit`: RenderOptions::RecordMemoryLimit. Returns whether
+  // face records were recomputed.
+  bool Commit(const Context& geometry, TraversalMode mode, const View& view,
+    std::int64_t recordLimit, int threads);
   // Points the frame's context at the records (after Commit).
   void Wire(Context& ctx) const;
 
@@ -50,6 +52,9 @@ public:
   void ScalarsChanged();
 
   std::size_t Bytes() const;
+  // What the tetrahedral records would have taken, when RecordMemoryLimit declined them (0
+  // when they were built, or are not this mesh's kind).
+  std::int64_t DeclinedBytes() const { return this->Declined; }
   // Face records computed and ready.
   std::int64_t CachedFaceCount() const;
 
@@ -65,11 +70,13 @@ private:
     double Values[4]; // view point, scalar
   };
 
-  void Build(const UnstructuredMesh& mesh, int threads);
+  void Build(const Context& geometry, std::int64_t recordLimit, int threads);
   void FillPointRecords(const Context& geometry, int threads);
   void Release();
 
   bool Built = false;
+  std::int64_t BuiltLimit = -1; // the RecordMemoryLimit the build decided with
+  std::int64_t Declined = 0;
   // Tetrahedral meshes (ids below 2^31): what a step of the walk reads of the mesh, one cache
   // line instead of the connectivity's and the packed neighbours' (whose delta decoding and
   // escapes it also saves). Exit depths there come from the barycentric weights the step

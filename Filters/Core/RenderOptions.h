@@ -83,6 +83,12 @@ struct RenderOptions
   /// triangles and exact side tests at the unwalked pixels near the silhouette (a small part
   /// of a frame: docs/robustness.md).
   bool CountMissingRays = true;
+  /// ME in a tetrahedral mesh: the most bytes its cell and point records may take (32 each a
+  /// cell and a point); beyond it the walk reads the mesh's own arrays, as EME does (the same
+  /// image at EME's speed) and FrameStatistics::DeclinedRecordBytes says so. -1: three
+  /// quarters of the memory available when they are built (AvailableMemory.h), so that ME
+  /// never runs the machine out of memory where EME fits. 0: never.
+  std::int64_t RecordMemoryLimit = -1;
   /// Testing only: boundary triangles (cell * the mesh's key stride + triangle slot) for which this returns
   /// true get no entries, so that tests can show rays vanishing and the missing-ray count
   /// seeing them. Empty in every real use.

@@ -254,8 +254,9 @@ bool Renderer::Prepare(const View& view, const RenderOptions& options)
   {
     return false;
   }
-  this->Statistics.UpdatedFaceCache = this->ME->Commit(
-    this->Geometry().Rays(view.Type).Build(), options.Mode, view, threads);
+  this->Statistics.UpdatedFaceCache = this->ME->Commit(this->Geometry().Rays(view.Type).Build(),
+    options.Mode, view, options.RecordMemoryLimit, threads);
+  this->Statistics.DeclinedRecordBytes = this->ME->DeclinedBytes();
   return true;
 }
 

@@ -5,6 +5,7 @@
  * for bit, within 64 B a tetrahedron), and every integrator through the renderer against the
  * Reference.
  */
+#include "AvailableMemory.h"
 #include "TestHelpers.h"
 #include "VectorWalk.h"
 
@@ -12,6 +13,9 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#if defined(__linux__)
+#include <unistd.h>
+#endif
 
 using namespace meray;
 using namespace meraytest;
@@ -580,6 +584,69 @@ void test10_me_equals_eme_tetrahedra()
   }
 }
 
+// ME's records declined by RecordMemoryLimit (a mesh too large for them): the walk reads the
+// mesh's own arrays, with the records' image bit for bit, on both walks, and the statistics
+// say what the records would have taken. The limit is inclusive; a new limit decides again.
+void test11_record_memory_limit()
+{
+  Scene scene(6, false, 2.0);
+  const std::int64_t records =
+    32 * (scene.Mesh.GetNumberOfCells() + scene.Mesh.GetNumberOfPoints());
+  for (bool perspective : { false, true })
+  {
+    const View v = SquareView(0.5, 0.35, 48, perspective);
+    for (int walk = 0; walk < 3; ++walk)
+    {
+      RenderOptions options = WalkOptions(walk);
+      options.Mode = TraversalMode::ME;
+      options.NumberOfThreads = 2;
+      std::vector<float> built(4 * 48 * 48), declined(4 * 48 * 48), exact(4 * 48 * 48);
+      for (std::int64_t limit : { std::int64_t(-1), records })
+      {
+        options.RecordMemoryLimit = limit;
+        MERAY_CHECK(scene.Render.Render(v, options, built.data(), nullptr));
+        MERAY_CHECK(scene.Render.GetLastFrameStatistics().DeclinedRecordBytes == 0);
+        MERAY_CHECK(scene.Render.GetFaceCacheBytes() == static_cast<std::size_t>(records));
+      }
+      for (std::int64_t limit : { records - 1, std::int64_t(0) })
+      {
+        options.RecordMemoryLimit = limit;
+        MERAY_CHECK(scene.Render.Render(v, options, declined.data(), nullptr));
+        const FrameStatistics& stats = scene.Render.GetLastFrameStatistics();
+        MERAY_CHECK(stats.DeclinedRecordBytes == records);
+        MERAY_CHECK(stats.LostRays == 0 && stats.MissingRays == 0 && stats.Rays > 500);
+        MERAY_CHECK(stats.Walk == ExpectedWalk(walk));
+        MERAY_CHECK(scene.Render.GetFaceCacheBytes() == 0);
+        MERAY_CHECK(std::memcmp(built.data(), declined.data(), 4 * built.size()) == 0);
+      }
+      // Declined, a second frame keeps the decision; EME's image is the same again.
+      MERAY_CHECK(scene.Render.Render(v, options, declined.data(), nullptr));
+      MERAY_CHECK(scene.Render.GetLastFrameStatistics().DeclinedRecordBytes == records);
+      options.Mode = TraversalMode::EME;
+      MERAY_CHECK(scene.Render.Render(v, options, exact.data(), nullptr));
+      MERAY_CHECK(scene.Render.GetLastFrameStatistics().DeclinedRecordBytes == 0);
+      MERAY_CHECK(std::memcmp(built.data(), exact.data(), 4 * built.size()) == 0);
+    }
+  }
+  // Cell scalars have no point records: the records are the cells' alone.
+  std::vector<double> cellScalars(static_cast<std::size_t>(scene.Mesh.GetNumberOfCells()), 3.0);
+  scene.Render.SetScalars(cellScalars.data(), true);
+  RenderOptions options;
+  options.Mode = TraversalMode::ME;
+  options.RecordMemoryLimit = 0;
+  std::vector<float> rgba(4 * 48 * 48);
+  MERAY_CHECK(scene.Render.Render(SquareView(0.5, 0.35, 48, false), options, rgba.data(), nullptr));
+  MERAY_CHECK(scene.Render.GetLastFrameStatistics().DeclinedRecordBytes ==
+    32 * scene.Mesh.GetNumberOfCells());
+#if defined(__linux__)
+  // What the automatic limit reads: known on Linux, and no more than the machine has.
+  const std::int64_t available = AvailableMemoryBytes();
+  const std::int64_t physical =
+    static_cast<std::int64_t>(sysconf(_SC_PHYS_PAGES)) * sysconf(_SC_PAGESIZE);
+  MERAY_CHECK(available > 0 && available <= physical);
+#endif
+}
+
 int main()
 {
   test01_covered_pixels_axis_aligned();
@@ -592,5 +659,6 @@ int main()
   test08_integrators();
   test09_vector_walk_equals_scalar();
   test10_me_equals_eme_tetrahedra();
+  test11_record_memory_limit();
   return Finish("TestRenderer");
 }

@@ -181,3 +181,50 @@ def test17_me_tetrahedra_equal_eme_bit_for_bit(combustion, tools, figures, walk,
     assert np.array_equal(images["ME"], images["EME"]), (
         f"max |ME - EME| = {float(np.abs(images['ME'] - images['EME']).max()):.3g}; tolerance 0")
     assert per_tet["ME"] <= 64.0, f"ME auxiliary bytes/tet {per_tet['ME']:.2f}; target <= 64"
+
+
+def test18_me_records_declined_beyond_the_memory_limit(combustion, tools):
+    """Where ME's records would not fit (RecordMemoryLimit, by default three quarters of the
+    memory available), ME walks the mesh's own arrays: the records' image bit for bit, one
+    warning that says so, and the bytes it declined in the statistics."""
+    import meray
+    from vtkmodules.vtkCommonCore import VTK_STRING, vtkCommand
+    from vtkmodules.util.misc import calldata_type
+
+    prop = scene_property(tools, combustion)
+    cam = tools.camera(combustion.GetBounds(), *VIEWS["perspective"], False, zoom=1.2)
+    records = 32 * (combustion.GetNumberOfCells() + combustion.GetNumberOfPoints())
+    m = mapper_for(combustion, "ME")
+    warnings = []
+
+    @calldata_type(VTK_STRING)
+    def on_warning(obj, event, text):
+        warnings.append(text)
+
+    m.AddObserver(vtkCommand.WarningEvent, on_warning)
+    assert m.GetRecordMemoryLimit() == -1
+    built = render(m, prop, cam, 128)
+    assert m.GetLastDeclinedRecordBytes() == 0, "224,000 records must fit in any machine here"
+    assert m.GetFaceCacheBytes() == records
+    assert warnings == []
+
+    m.SetRecordMemoryLimit(records - 1)
+    declined = render(m, prop, cam, 128)
+    assert m.GetLastDeclinedRecordBytes() == records
+    assert meray.frame_statistics(m)["declined_record_bytes"] == records
+    assert m.GetFaceCacheBytes() == 0
+    assert len(warnings) == 1 and "ME mode" in warnings[0] and "RecordMemoryLimit" in warnings[0], warnings
+    assert m.GetLastLostRayCount() == 0 and m.GetLastMissingRayCount() == 0
+    assert n_covered(declined) > 2000
+    assert np.array_equal(declined, built), (
+        f"max |declined - built| = {float(np.abs(declined - built).max()):.3g}; tolerance 0")
+
+    cam.Azimuth(3)
+    render(m, prop, cam, 128)
+    assert m.GetLastDeclinedRecordBytes() == records and len(warnings) == 1, "warned once"
+
+    m.SetRecordMemoryLimit(records)
+    assert np.array_equal(render(m, prop, cam, 128), render(mapper_for(combustion, "EME"), prop, cam, 128))
+    assert m.GetLastDeclinedRecordBytes() == 0 and m.GetFaceCacheBytes() == records
+    m.SetRecordMemoryLimit(-5)
+    assert m.GetRecordMemoryLimit() == -1, "below -1 clamps to the automatic limit"

@@ -17,6 +17,7 @@ GETTERS = {
     "GetLastStepCount": "steps",
     "GetLastLostRayCount": "lost_rays",
     "GetLastMissingRayCount": "missing_rays",
+    "GetLastDeclinedRecordBytes": "declined_record_bytes",
     "GetLastPredicateCount": "predicates",
     "GetLastExactPredicateCount": "exact_predicates",
     "GetLastCellPieceCount": "cell_pieces",
