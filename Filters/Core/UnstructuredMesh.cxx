@@ -193,7 +193,9 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   {
     return this->Abort();
   }
-  this->BuildUseSets(threads);
+  // Unless they are kept: the key pairing gathers every face of a tetrahedron at its lowest
+  // vertex, which is the cell's lowest or second lowest.
+  this->BuildUseSets(threads, this->PairsByKeys() && !keepUseSets);
   if (!report(0.25))
   {
     return this->Abort();
@@ -365,13 +367,15 @@ bool UnstructuredMesh::CheckPointIds(int threads)
   return true;
 }
 
-void UnstructuredMesh::BuildUseSets(int threads)
+void UnstructuredMesh::BuildUseSets(int threads, bool lowestTwo)
 {
   const std::int64_t nCells = this->NumberOfCells;
   const std::int64_t nPoints = this->NumberOfPoints;
+  this->LowestTwoUseSets = lowestTwo;
   // Use-sets in CSR form: count, prefix-sum, fill. Linear in the number of cells. Each
   // thread counts and fills the use-sets of its own range of points, reading all the cells in
   // order, so that every use-set lists its cells in increasing order whatever the threads.
+  // `lowestTwo` (tetrahedra): half the entries, half the cells the pairing reads.
   auto forPointsIn = [&](std::int64_t p0, std::int64_t p1, auto&& body)
   {
     const std::uint64_t span = static_cast<std::uint64_t>(p1 - p0);
@@ -381,9 +385,15 @@ void UnstructuredMesh::BuildUseSets(int threads)
       for (std::int64_t c = 0; c < nCells; ++c)
       {
         const std::int64_t* p = this->Connectivity + 4 * c;
+        // How many of the cell's other (distinct) ids are below each: 0 and 1 are its lowest two.
+        const int below[4] = { (p[1] < p[0]) + (p[2] < p[0]) + (p[3] < p[0]),
+          (p[0] < p[1]) + (p[2] < p[1]) + (p[3] < p[1]),
+          (p[0] < p[2]) + (p[1] < p[2]) + (p[3] < p[2]),
+          (p[0] < p[3]) + (p[1] < p[3]) + (p[2] < p[3]) };
+        const int most = lowestTwo ? 1 : 3;
         for (int i = 0; i < 4; ++i)
         {
-          if (static_cast<std::uint64_t>(p[i] - p0) < span)
+          if (static_cast<std::uint64_t>(p[i] - p0) < span && below[i] <= most)
           {
             body(p[i], c);
           }
@@ -419,7 +429,7 @@ void UnstructuredMesh::BuildUseSets(int threads)
   {
     this->UseSetOffsets[p + 1] += this->UseSetOffsets[p];
   }
-  this->UseSetCells.resize(this->Uniform ? this->UniformPoints * nCells : this->Offsets[nCells]);
+  this->UseSetCells.resize(this->UseSetOffsets[nPoints]);
   {
     std::vector<std::int64_t> fill(this->UseSetOffsets.begin(), this->UseSetOffsets.end() - 1);
     ParallelForBlocks(nPoints, threads,
@@ -614,13 +624,16 @@ bool UnstructuredMesh::FindNeighbors(
     }
     irregular[thread] = bad ? 1 : 0;
   };
-  // Keys hold two point ids in 32 bits each.
-  if (this->IsTetrahedral() && nPoints <= (std::int64_t(1) << 32))
+  if (this->PairsByKeys())
   {
     ParallelForBlocks(nPoints, threads, pairTetrahedra);
     paired = std::find(irregular.begin(), irregular.end(), 1) == irregular.end();
     if (!stop && !paired)
     {
+      if (this->LowestTwoUseSets)
+      {
+        this->BuildUseSets(threads, false); // the search scans whole use-sets
+      }
       std::fill(this->Neighbors.begin(), this->Neighbors.end(), -1);
       ParallelForBlocks(nCells, threads,
         [&](std::int64_t begin, std::int64_t end, int thread)

@@ -207,6 +207,9 @@ private:
   FaceKeyList BoundaryFaces;
   UninitializedVector<std::int64_t> UseSetOffsets;
   UninitializedVector<std::int32_t> UseSetCells;
+  // The use-sets list each tetrahedron at its two lowest vertices only: where the key pairing
+  // gathers all its faces (BuildUseSets).
+  bool LowestTwoUseSets = false;
   std::size_t PeakBuildBytes = 0;
   std::function<bool(double)> Progress;
   // Build()'s stages, in order; those returning bool set ErrorMessage when they fail
@@ -216,7 +219,13 @@ private:
   // Every point id in range and no cell repeating one (nothing later can index out of range).
   bool CheckPointIds(int threads);
   // Each point's cells (CSR), in increasing order whatever the threads.
-  void BuildUseSets(int threads);
+  void BuildUseSets(int threads, bool lowestTwo);
+  // All tetrahedra, and point ids that fit a face key's two 32-bit halves: FindNeighbors pairs
+  // faces by keys instead of searching.
+  bool PairsByKeys() const
+  {
+    return this->IsTetrahedral() && this->NumberOfPoints <= (std::int64_t(1) << 32);
+  }
   // Each face's other cell; faces shared by more than two cells in `nonManifold` (per thread).
   // `paired`: tetrahedra paired by their faces' keys, which proves what CheckNeighbors checks.
   bool FindNeighbors(int threads, std::vector<std::int64_t>& nonManifold, bool& paired);

@@ -1,8 +1,9 @@
 /**
  * Use-sets and neighbours against brute force on TetGen meshes (a box and a box with a cavity),
  * plus mesh statistics: every point's use-set equals the cells that list it, every face's
- * neighbour equals the other cell found by a sorted-face map, boundary counts agree; boundary
- * keys of every shape against their definition.
+ * neighbour equals the other cell found by a sorted-face map (from whole use-sets and from
+ * those of each cell's two lowest vertices), boundary counts agree; boundary keys of every
+ * shape against their definition.
  */
 #include "CellScenes.h"
 #include "TestHelpers.h"
@@ -69,7 +70,7 @@ void CheckAgainstBruteForce(
       faces[faceKey(c, f)].push_back(c);
     }
   }
-  std::int64_t boundary = 0, wrong = 0;
+  std::int64_t boundary = 0;
   for (const auto& entry : faces)
   {
     MERAY_CHECK(entry.second.size() <= 2);
@@ -78,17 +79,22 @@ void CheckAgainstBruteForce(
       ++boundary;
     }
   }
-  for (std::int64_t c = 0; c < nCells; ++c)
+  auto wrongNeighbors = [&]()
   {
-    for (int f = 0; f < 4; ++f)
+    std::int64_t wrong = 0;
+    for (std::int64_t c = 0; c < nCells; ++c)
     {
-      const auto& owners = faces[faceKey(c, f)];
-      const std::int64_t expected =
-        owners.size() == 1 ? -1 : (owners[0] == c ? owners[1] : owners[0]);
-      wrong += mesh.GetNeighbor(c, f) == expected ? 0 : 1;
+      for (int f = 0; f < 4; ++f)
+      {
+        const auto& owners = faces[faceKey(c, f)];
+        const std::int64_t expected =
+          owners.size() == 1 ? -1 : (owners[0] == c ? owners[1] : owners[0]);
+        wrong += mesh.GetNeighbor(c, f) == expected ? 0 : 1;
+      }
     }
-  }
-  MERAY_CHECK(wrong == 0);
+    return wrong;
+  };
+  MERAY_CHECK(wrongNeighbors() == 0);
   const MeshStatistics stats = mesh.ComputeStatistics();
   MERAY_CHECK(stats.Cells == nCells);
   MERAY_CHECK(stats.BoundaryFaces == boundary);
@@ -104,8 +110,11 @@ void CheckAgainstBruteForce(
 
   // Use-sets are released unless kept; neighbours survive, packed: `width` bytes per face
   // (+ 3 bytes of padding), and a (slot, neighbour) pair per escaped difference.
+  // Not kept, the use-sets list each cell at its two lowest vertices only (where the key
+  // pairing gathers its faces): the same neighbours.
   MERAY_CHECK(mesh.Build(false, 1));
   MERAY_CHECK(mesh.GetUseSetBytes() == 0);
+  MERAY_CHECK(wrongNeighbors() == 0);
   const int chosen = mesh.GetPackedNeighborWidth();
   MERAY_CHECK(width == 0 || chosen == width);
   MERAY_CHECK(pack || chosen == 4);
