@@ -249,13 +249,21 @@ def _tets_and_hexes():
 
 
 def _point_scalars(grid):
-    """Cell scalars as point scalars (the format holds point scalars only)."""
+    """Cell scalars as point scalars (the format holds point scalars only), 0 at points no cell
+    uses: VTK 9.1's vtkCellDataToPointData leaves those uninitialised, which the writer refuses
+    when the heap happens to hold a NaN there (test08 did, after an unrelated change)."""
     convert = vtkCellDataToPointData()
     convert.SetInputData(grid)
     convert.Update()
     out = vtkUnstructuredGrid()
-    out.ShallowCopy(convert.GetOutput())
+    out.DeepCopy(convert.GetOutput())
     out.GetCellData().Initialize()
+    used = np.zeros(out.GetNumberOfPoints(), dtype=bool)
+    used[vtk_to_numpy(out.GetCells().GetConnectivityArray())] = True
+    for k in range(grid.GetCellData().GetNumberOfArrays()):
+        converted = out.GetPointData().GetArray(grid.GetCellData().GetArrayName(k))
+        if converted is not None:
+            vtk_to_numpy(converted)[~used] = 0
     return out
 
 
