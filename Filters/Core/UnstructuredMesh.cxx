@@ -206,7 +206,9 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   {
     return this->Abort();
   }
-  this->PeakBuildBytes += this->GetNeighborBytes();
+  // The fill's cursors are gone by now: the use-sets and the neighbours are held.
+  this->PeakBuildBytes =
+    std::max(this->PeakBuildBytes, this->GetUseSetBytes() + this->GetNeighborBytes());
   if (!paired && !this->CheckNeighbors(nonManifold, threads))
   {
     return false;
@@ -372,75 +374,100 @@ void UnstructuredMesh::BuildUseSets(int threads, bool lowestTwo)
   const std::int64_t nCells = this->NumberOfCells;
   const std::int64_t nPoints = this->NumberOfPoints;
   this->LowestTwoUseSets = lowestTwo;
-  // Use-sets in CSR form: count, prefix-sum, fill. Linear in the number of cells. Each
-  // thread counts and fills the use-sets of its own range of points, reading all the cells in
-  // order, so that every use-set lists its cells in increasing order whatever the threads.
-  // `lowestTwo` (tetrahedra): half the entries, half the cells the pairing reads.
-  auto forPointsIn = [&](std::int64_t p0, std::int64_t p1, auto&& body)
+  // Use-sets in CSR form: count, prefix-sum, fill, each thread on its own block of cells, which
+  // it reads once a pass. Each thread counts into its own array; a point's cells from thread t
+  // go after those of the threads before it, whose blocks come before, so that every use-set
+  // lists its cells in increasing order whatever the threads. `lowestTwo` (tetrahedra): each
+  // cell at its two lowest vertices only, half the entries and half the cells the pairing reads.
+  auto forUses = [&](std::int64_t c, auto&& body)
   {
-    const std::uint64_t span = static_cast<std::uint64_t>(p1 - p0);
     if (this->IsTetrahedral())
     {
       // The common case without the per-cell shape and offset lookups.
-      for (std::int64_t c = 0; c < nCells; ++c)
+      const std::int64_t* p = this->Connectivity + 4 * c;
+      // How many of the cell's other (distinct) ids are below each: 0 and 1 are its lowest two.
+      const int below[4] = { (p[1] < p[0]) + (p[2] < p[0]) + (p[3] < p[0]),
+        (p[0] < p[1]) + (p[2] < p[1]) + (p[3] < p[1]),
+        (p[0] < p[2]) + (p[1] < p[2]) + (p[3] < p[2]),
+        (p[0] < p[3]) + (p[1] < p[3]) + (p[2] < p[3]) };
+      const int most = lowestTwo ? 1 : 3;
+      for (int i = 0; i < 4; ++i)
       {
-        const std::int64_t* p = this->Connectivity + 4 * c;
-        // How many of the cell's other (distinct) ids are below each: 0 and 1 are its lowest two.
-        const int below[4] = { (p[1] < p[0]) + (p[2] < p[0]) + (p[3] < p[0]),
-          (p[0] < p[1]) + (p[2] < p[1]) + (p[3] < p[1]),
-          (p[0] < p[2]) + (p[1] < p[2]) + (p[3] < p[2]),
-          (p[0] < p[3]) + (p[1] < p[3]) + (p[2] < p[3]) };
-        const int most = lowestTwo ? 1 : 3;
-        for (int i = 0; i < 4; ++i)
+        if (below[i] <= most)
         {
-          if (static_cast<std::uint64_t>(p[i] - p0) < span && below[i] <= most)
-          {
-            body(p[i], c);
-          }
+          body(p[i]);
         }
       }
       return;
     }
-    for (std::int64_t c = 0; c < nCells; ++c)
+    const std::int64_t* p = this->GetCellPoints(c);
+    const int n = this->Uniform ? this->UniformPoints : GetShapeFaces(this->Shapes[c])->Points;
+    for (int i = 0; i < n; ++i)
     {
-      const std::int64_t* p = this->GetCellPoints(c);
-      const int n = this->Uniform ? this->UniformPoints : GetShapeFaces(this->Shapes[c])->Points;
-      for (int i = 0; i < n; ++i)
-      {
-        if (static_cast<std::uint64_t>(p[i] - p0) < span)
-        {
-          body(p[i], c);
-        }
-      }
+      body(p[i]);
     }
   };
-  this->UseSetOffsets.resize(nPoints + 1);
-  this->UseSetOffsets[0] = 0;
-  ParallelForBlocks(nPoints, threads,
-    [&](std::int64_t p0, std::int64_t p1, int)
-    { std::fill(this->UseSetOffsets.begin() + p0 + 1, this->UseSetOffsets.begin() + p1 + 1, 0); });
-  ParallelForBlocks(nPoints, threads,
-    [&](std::int64_t p0, std::int64_t p1, int)
+  const int used =
+    static_cast<int>(std::max<std::int64_t>(1, std::min<std::int64_t>(threads, nCells)));
+  // Per thread and point: its count, then where its next cell goes.
+  std::vector<UninitializedVector<std::int64_t>> cursor(used);
+  ParallelForBlocks(nCells, used,
+    [&](std::int64_t begin, std::int64_t end, int t)
     {
-      forPointsIn(
-        p0, p1, [&](std::int64_t point, std::int64_t) { ++this->UseSetOffsets[point + 1]; });
-    });
-  for (std::int64_t p = 0; p < nPoints; ++p)
-  {
-    this->UseSetOffsets[p + 1] += this->UseSetOffsets[p];
-  }
-  this->UseSetCells.resize(this->UseSetOffsets[nPoints]);
-  {
-    std::vector<std::int64_t> fill(this->UseSetOffsets.begin(), this->UseSetOffsets.end() - 1);
-    ParallelForBlocks(nPoints, threads,
-      [&](std::int64_t p0, std::int64_t p1, int)
+      UninitializedVector<std::int64_t>& n = cursor[t];
+      n.resize(nPoints);
+      std::fill(n.begin(), n.end(), 0);
+      for (std::int64_t c = begin; c < end; ++c)
       {
-        forPointsIn(p0, p1,
-          [&](std::int64_t point, std::int64_t c)
-          { this->UseSetCells[fill[point]++] = static_cast<std::int32_t>(c); });
-      });
-    this->PeakBuildBytes = this->GetUseSetBytes() + fill.capacity() * sizeof(std::int64_t);
+        forUses(c, [&](std::int64_t point) { ++n[point]; });
+      }
+    });
+  this->UseSetOffsets.resize(nPoints + 1);
+  // The prefix sum in two passes over blocks of points: each block's total, then its offsets.
+  std::vector<std::int64_t> blockTotal(used + 1, 0);
+  auto runOver = [&](std::int64_t p0, std::int64_t p1, std::int64_t total, bool write)
+  {
+    for (std::int64_t p = p0; p < p1; ++p)
+    {
+      if (write)
+      {
+        this->UseSetOffsets[p] = total;
+      }
+      for (int t = 0; t < used; ++t)
+      {
+        const std::int64_t count = cursor[t][p];
+        if (write)
+        {
+          cursor[t][p] = total;
+        }
+        total += count;
+      }
+    }
+    return total;
+  };
+  ParallelForBlocks(nPoints, used,
+    [&](std::int64_t p0, std::int64_t p1, int t)
+    { blockTotal[t + 1] = runOver(p0, p1, 0, false); });
+  for (int t = 0; t < used; ++t)
+  {
+    blockTotal[t + 1] += blockTotal[t];
   }
+  ParallelForBlocks(nPoints, used,
+    [&](std::int64_t p0, std::int64_t p1, int t) { runOver(p0, p1, blockTotal[t], true); });
+  this->UseSetOffsets[nPoints] = blockTotal[used];
+  this->UseSetCells.resize(blockTotal[used]);
+  ParallelForBlocks(nCells, used,
+    [&](std::int64_t begin, std::int64_t end, int t)
+    {
+      UninitializedVector<std::int64_t>& next = cursor[t];
+      for (std::int64_t c = begin; c < end; ++c)
+      {
+        forUses(c,
+          [&](std::int64_t point)
+          { this->UseSetCells[next[point]++] = static_cast<std::int32_t>(c); });
+      }
+    });
+  this->PeakBuildBytes = this->GetUseSetBytes() + used * nPoints * sizeof(std::int64_t);
 }
 
 bool UnstructuredMesh::FindNeighbors(

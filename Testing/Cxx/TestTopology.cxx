@@ -42,14 +42,17 @@ void CheckAgainstBruteForce(
   const auto& offsets = mesh.GetUseSetOffsets();
   const auto& cells = mesh.GetUseSetCells();
   MERAY_CHECK(static_cast<std::int64_t>(offsets.size()) == nPoints + 1);
-  std::int64_t mismatched = 0;
+  std::int64_t mismatched = 0, unordered = 0;
   for (std::int64_t p = 0; p < nPoints; ++p)
   {
+    // In increasing order (built by two threads, each on its block of cells).
     std::vector<std::int32_t> got(cells.begin() + offsets[p], cells.begin() + offsets[p + 1]);
+    unordered += std::is_sorted(got.begin(), got.end()) ? 0 : 1;
     std::sort(got.begin(), got.end());
     mismatched += got == brute[p] ? 0 : 1;
   }
   MERAY_CHECK(mismatched == 0);
+  MERAY_CHECK(unordered == 0);
 
   // Neighbours: a map from sorted face triples to the cells holding them.
   auto faceKey = [&](std::int64_t c, int f)
