@@ -400,8 +400,10 @@ void vtkMERayVolumeMapper::WarnIfRecordsDeclined()
 {
   const std::int64_t declined =
     this->Internal->Renderer.GetLastFrameStatistics().DeclinedRecordBytes;
+  // Once for a mesh (its declined size), whatever EME frames come in between.
   if (declined > 0 && declined != this->Internal->WarnedDeclinedBytes)
   {
+    this->Internal->WarnedDeclinedBytes = declined;
     std::ostringstream gib;
     gib << std::fixed << std::setprecision(2) << static_cast<double>(declined) / (1 << 30);
     vtkWarningMacro(<< "ME mode: this mesh's records would take " << gib.str() << " GiB, more than "
@@ -410,7 +412,6 @@ void vtkMERayVolumeMapper::WarnIfRecordsDeclined()
                     << ": ME walks the mesh's own arrays as EME does (the same image, at EME's "
                        "speed)");
   }
-  this->Internal->WarnedDeclinedBytes = declined;
 }
 
 //------------------------------------------------------------------------------
@@ -932,9 +933,9 @@ vtkIdType vtkMERayVolumeMapper::GetLastLostRayCount()
 {
   return static_cast<vtkIdType>(this->Internal->Renderer.GetLastFrameStatistics().LostRays);
 }
-vtkIdType vtkMERayVolumeMapper::GetLastDeclinedRecordBytes()
+vtkTypeInt64 vtkMERayVolumeMapper::GetLastDeclinedRecordBytes()
 {
-  return static_cast<vtkIdType>(
+  return static_cast<vtkTypeInt64>(
     this->Internal->Renderer.GetLastFrameStatistics().DeclinedRecordBytes);
 }
 vtkIdType vtkMERayVolumeMapper::GetLastMissingRayCount()

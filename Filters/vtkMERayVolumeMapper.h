@@ -152,15 +152,15 @@ public:
   /**
    * ME in a tetrahedral mesh: the most bytes its records may take (32 a cell and 32 a point).
    * Where they would take more, ME walks the mesh's own arrays as EME does (the same image, at
-   * EME's speed), warns once, and GetLastDeclinedRecordBytes() gives what they would have
-   * taken. -1 (default): three quarters of the memory available when they are built (the
+   * EME's speed), warns (once for a mesh), and GetLastDeclinedRecordBytes() gives what they would
+   * have taken. -1 (default): three quarters of the memory available when they are built (the
    * kernel's MemAvailable, or a control group's limit), so that ME never runs the machine out
    * of memory on a mesh EME renders; 0: never build them.
    */
-  vtkSetClampMacro(RecordMemoryLimit, vtkIdType, -1, VTK_ID_MAX);
-  vtkGetMacro(RecordMemoryLimit, vtkIdType);
+  vtkSetClampMacro(RecordMemoryLimit, vtkTypeInt64, -1, VTK_TYPE_INT64_MAX);
+  vtkGetMacro(RecordMemoryLimit, vtkTypeInt64);
   /// Bytes of ME records the last frame declined (see RecordMemoryLimit); 0 when built.
-  vtkIdType GetLastDeclinedRecordBytes();
+  vtkTypeInt64 GetLastDeclinedRecordBytes();
   ///@}
 
   ///@{
@@ -621,7 +621,7 @@ protected:
   ~vtkMERayVolumeMapper() override;
 
   int Mode = EME;
-  vtkIdType RecordMemoryLimit = -1;
+  vtkTypeInt64 RecordMemoryLimit = -1;
   int Integrator = PREINTEGRATED_INTEGRATOR;
   int PreIntegrationTableSize = 128;
   double MaximumOpacity = 0.99;

@@ -11,64 +11,111 @@ namespace
 {
 
 // The first number in `path` (a control group's "max" reads as none), or -1.
-std::int64_t ReadBytes(const char* path)
+std::int64_t ReadBytes(const std::string& path)
 {
   std::ifstream in(path);
   std::int64_t value = -1;
-  if (!(in >> value))
-  {
-    return -1;
-  }
-  return value;
+  return in >> value ? value : -1;
 }
 
-std::int64_t KernelAvailable()
+// The value of `key` in a "key value" file (/proc/meminfo, a group's memory.stat), or -1.
+std::int64_t ReadField(const std::string& path, const std::string& key)
 {
-  std::ifstream in("/proc/meminfo");
+  std::ifstream in(path);
   std::string line;
   while (std::getline(in, line))
   {
-    if (line.compare(0, 13, "MemAvailable:") == 0)
+    if (line.size() > key.size() && line.compare(0, key.size(), key) == 0 &&
+      (line[key.size()] == ' ' || line[key.size()] == ':'))
     {
-      std::istringstream fields(line.substr(13));
-      std::int64_t kib = -1;
-      return fields >> kib ? kib * 1024 : -1;
+      std::istringstream fields(line.substr(key.size() + 1));
+      std::int64_t value = -1;
+      return fields >> value ? value : -1;
     }
   }
   return -1;
 }
 
-// A container's limit less its usage, cgroup v2 or v1; -1 without a limit. A v1 group without
-// a limit reports a number near 2^63, which the minimum below ignores.
-std::int64_t GroupAvailable()
+// This process' group in the v2 hierarchy ("0::/path") or the v1 memory controller's
+// ("N:memory:/path"), or "" (then the mount's root: a group namespace shows "/" anyway).
+std::string GroupPath(bool v2)
 {
-  const std::int64_t limits[2] = { ReadBytes("/sys/fs/cgroup/memory.max"),
-    ReadBytes("/sys/fs/cgroup/memory/memory.limit_in_bytes") };
-  const std::int64_t usages[2] = { ReadBytes("/sys/fs/cgroup/memory.current"),
-    ReadBytes("/sys/fs/cgroup/memory/memory.usage_in_bytes") };
-  std::int64_t available = -1;
-  for (int k = 0; k < 2; ++k)
+  std::ifstream in("/proc/self/cgroup");
+  std::string line;
+  while (std::getline(in, line))
   {
-    if (limits[k] > 0 && usages[k] >= 0)
+    const std::size_t first = line.find(':'), second = line.find(':', first + 1);
+    if (first == std::string::npos || second == std::string::npos)
     {
-      const std::int64_t left = std::max<std::int64_t>(limits[k] - usages[k], 0);
-      available = available < 0 ? left : std::min(available, left);
+      continue;
+    }
+    const std::string controllers = line.substr(first + 1, second - first - 1);
+    if (v2 ? line.compare(0, first, "0") == 0 && controllers.empty() : controllers == "memory")
+    {
+      return line.substr(second + 1);
     }
   }
-  return available;
+  return "";
+}
+
+// What a group may still take: its limit less its usage, the page cache it could drop (its
+// inactive files) not counted as used. -1 without a limit.
+std::int64_t Left(std::int64_t limit, std::int64_t usage, std::int64_t inactiveFiles)
+{
+  if (limit <= 0 || usage < 0)
+  {
+    return -1;
+  }
+  return std::max<std::int64_t>(
+    limit - std::max<std::int64_t>(usage - std::max<std::int64_t>(inactiveFiles, 0), 0), 0);
+}
+
+std::int64_t Nearer(std::int64_t a, std::int64_t b)
+{
+  return a < 0 ? b : b < 0 ? a : std::min(a, b);
+}
+
+// cgroup v2: the least left over the process' group and its ancestors.
+std::int64_t GroupV2Available()
+{
+  std::string path = GroupPath(true);
+  std::int64_t available = -1;
+  for (;;)
+  {
+    const std::string dir = "/sys/fs/cgroup" + path;
+    available = Nearer(available,
+      Left(ReadBytes(dir + "/memory.max"), ReadBytes(dir + "/memory.current"),
+        ReadField(dir + "/memory.stat", "inactive_file")));
+    const std::size_t slash = path.find_last_of('/');
+    if (path.empty() || slash == std::string::npos)
+    {
+      return available;
+    }
+    path.erase(slash);
+  }
+}
+
+// cgroup v1: the group's hierarchical limit covers its ancestors'. A group without a limit
+// reports a number near 2^63, which the minimum with the kernel's figure ignores.
+std::int64_t GroupV1Available()
+{
+  std::string dir = "/sys/fs/cgroup/memory" + GroupPath(false);
+  if (ReadBytes(dir + "/memory.usage_in_bytes") < 0)
+  {
+    dir = "/sys/fs/cgroup/memory"; // the group is not visible here: the mount's root
+  }
+  const std::string stat = dir + "/memory.stat";
+  return Left(ReadField(stat, "hierarchical_memory_limit"),
+    ReadBytes(dir + "/memory.usage_in_bytes"), ReadField(stat, "total_inactive_file"));
 }
 
 } // namespace
 
 std::int64_t AvailableMemoryBytes()
 {
-  const std::int64_t kernel = KernelAvailable();
-  const std::int64_t group = GroupAvailable();
-  if (kernel < 0 || group < 0)
-  {
-    return std::max(kernel, group);
-  }
-  return std::min(kernel, group);
+  const std::int64_t kib = ReadField("/proc/meminfo", "MemAvailable");
+  const std::int64_t kernel = kib < 0 ? -1 : kib * 1024;
+  return Nearer(kernel, Nearer(GroupV2Available(), GroupV1Available()));
 }
 
 } // namespace meray

@@ -15,7 +15,11 @@ MEData::~MEData() = default;
 bool MEData::Commit(const Context& geometry, TraversalMode mode, const View& view,
   std::int64_t recordLimit, int threads)
 {
-  if (mode != TraversalMode::ME || (this->Built && recordLimit != this->BuiltLimit))
+  // The tetrahedral records were sized for a limit and for point or cell scalars (whether
+  // there are point records): decided again when either changes. Face caches are not limited.
+  const bool redecide = this->Built && !this->Faces &&
+    (recordLimit != this->BuiltLimit || geometry.CellScalars != this->BuiltCellScalars);
+  if (mode != TraversalMode::ME || redecide)
   {
     this->Release();
   }
@@ -60,6 +64,7 @@ void MEData::Build(const Context& geometry, std::int64_t recordLimit, int thread
   const std::int64_t nCells = mesh.GetNumberOfCells();
   const std::int64_t nPoints = mesh.GetNumberOfPoints();
   this->BuiltLimit = recordLimit;
+  this->BuiltCellScalars = geometry.CellScalars;
   this->Declined = 0;
   // Kept only once built: a build that throws (out of memory) leaves nothing half built.
   if (mesh.IsTetrahedral() && nCells <= INT32_MAX && nPoints <= INT32_MAX)

@@ -75,7 +75,8 @@ private:
   void Release();
 
   bool Built = false;
-  std::int64_t BuiltLimit = -1; // the RecordMemoryLimit the build decided with
+  std::int64_t BuiltLimit = -1;  // the RecordMemoryLimit the build decided with
+  bool BuiltCellScalars = false; // ... and the scalars' kind (cell scalars: no point records)
   std::int64_t Declined = 0;
   // Tetrahedral meshes (ids below 2^31): what a step of the walk reads of the mesh, one cache
   // line instead of the connectivity's and the packed neighbours' (whose delta decoding and

@@ -150,6 +150,7 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
   this->BoundaryFaces.Clear();
   this->UseSetOffsets.clear();
   this->UseSetCells.clear();
+  this->PeakBuildBytes = 0;
   std::fill(this->ShapeCounts, this->ShapeCounts + NumberOfShapes, 0);
   this->KeyStride = NarrowKeyStride;
   const std::int64_t nCells = this->NumberOfCells;
@@ -194,7 +195,8 @@ bool UnstructuredMesh::Build(bool keepUseSets, int numberOfThreads)
     return this->Abort();
   }
   // Unless they are kept: the key pairing gathers every face of a tetrahedron at its lowest
-  // vertex, which is the cell's lowest or second lowest.
+  // vertex, which is the cell's lowest or second lowest, and the search an irregular pairing
+  // falls back to scans that vertex's use-set.
   this->BuildUseSets(threads, this->PairsByKeys() && !keepUseSets);
   if (!report(0.25))
   {
@@ -407,8 +409,15 @@ void UnstructuredMesh::BuildUseSets(int threads, bool lowestTwo)
       body(p[i]);
     }
   };
-  const int used =
-    static_cast<int>(std::max<std::int64_t>(1, std::min<std::int64_t>(threads, nCells)));
+  // Blocks of cells, each with a cursor a point: no more of them than lets the cursors take
+  // as many bytes as the entries they place (2 threads on most meshes, more as points get fewer
+  // a cell), so that many threads do not raise the build's peak.
+  const std::int64_t entries = lowestTwo ? 2 * nCells
+    : this->Uniform                      ? this->UniformPoints * nCells
+                                         : this->Offsets[nCells];
+  const int used = static_cast<int>(std::max<std::int64_t>(1,
+    std::min<std::int64_t>(
+      { threads, nCells, entries / (2 * std::max<std::int64_t>(nPoints, 1)) })));
   // Per thread and point: its count, then where its next cell goes.
   std::vector<UninitializedVector<std::int64_t>> cursor(used);
   ParallelForBlocks(nCells, used,
@@ -524,7 +533,8 @@ bool UnstructuredMesh::FindNeighbors(
         for (int k = 0; k < n; ++k)
         {
           ids[k] = p[faces.Vertex[f][k]];
-          if (scan < 0 || size(ids[k]) < size(scan))
+          // Use-sets of two lowest vertices: only the face's lowest vertex lists all its cells.
+          if (scan < 0 || (this->LowestTwoUseSets ? ids[k] < scan : size(ids[k]) < size(scan)))
           {
             scan = ids[k];
           }
@@ -657,10 +667,6 @@ bool UnstructuredMesh::FindNeighbors(
     paired = std::find(irregular.begin(), irregular.end(), 1) == irregular.end();
     if (!stop && !paired)
     {
-      if (this->LowestTwoUseSets)
-      {
-        this->BuildUseSets(threads, false); // the search scans whole use-sets
-      }
       std::fill(this->Neighbors.begin(), this->Neighbors.end(), -1);
       ParallelForBlocks(nCells, threads,
         [&](std::int64_t begin, std::int64_t end, int thread)

@@ -219,6 +219,7 @@ private:
   // Every point id in range and no cell repeating one (nothing later can index out of range).
   bool CheckPointIds(int threads);
   // Each point's cells (CSR), in increasing order whatever the threads.
+  // `lowestTwo`: each tetrahedron listed at its two lowest vertices only (LowestTwoUseSets).
   void BuildUseSets(int threads, bool lowestTwo);
   // All tetrahedra, and point ids that fit a face key's two 32-bit halves: FindNeighbors pairs
   // faces by keys instead of searching.

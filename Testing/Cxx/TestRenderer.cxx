@@ -585,7 +585,7 @@ void test10_me_equals_eme_tetrahedra()
 }
 
 // ME's records declined by RecordMemoryLimit (a mesh too large for them): the walk reads the
-// mesh's own arrays, with the records' image bit for bit, on both walks, and the statistics
+// mesh's own arrays, with the records' image bit for bit, on all three walks, and the statistics
 // say what the records would have taken. The limit is inclusive; a new limit decides again.
 void test11_record_memory_limit()
 {
@@ -628,16 +628,26 @@ void test11_record_memory_limit()
       MERAY_CHECK(std::memcmp(built.data(), exact.data(), 4 * built.size()) == 0);
     }
   }
-  // Cell scalars have no point records: the records are the cells' alone.
+  // Cell scalars have no point records: the cells' records alone fit a limit of their size.
+  // Back to point scalars, the point records would pass it: the records are declined then.
+  const std::int64_t cellRecords = 32 * scene.Mesh.GetNumberOfCells();
   std::vector<double> cellScalars(static_cast<std::size_t>(scene.Mesh.GetNumberOfCells()), 3.0);
   scene.Render.SetScalars(cellScalars.data(), true);
   RenderOptions options;
   options.Mode = TraversalMode::ME;
-  options.RecordMemoryLimit = 0;
+  options.RecordMemoryLimit = cellRecords;
   std::vector<float> rgba(4 * 48 * 48);
-  MERAY_CHECK(scene.Render.Render(SquareView(0.5, 0.35, 48, false), options, rgba.data(), nullptr));
-  MERAY_CHECK(scene.Render.GetLastFrameStatistics().DeclinedRecordBytes ==
-    32 * scene.Mesh.GetNumberOfCells());
+  const View v = SquareView(0.5, 0.35, 48, false);
+  MERAY_CHECK(scene.Render.Render(v, options, rgba.data(), nullptr));
+  MERAY_CHECK(scene.Render.GetLastFrameStatistics().DeclinedRecordBytes == 0);
+  MERAY_CHECK(scene.Render.GetFaceCacheBytes() == static_cast<std::size_t>(cellRecords));
+  scene.Render.SetScalars(scene.Grid.Scalars.data(), false);
+  MERAY_CHECK(scene.Render.Render(v, options, rgba.data(), nullptr));
+  MERAY_CHECK(scene.Render.GetLastFrameStatistics().DeclinedRecordBytes == records);
+  MERAY_CHECK(scene.Render.GetFaceCacheBytes() == 0);
+  scene.Render.SetScalars(cellScalars.data(), true);
+  MERAY_CHECK(scene.Render.Render(v, options, rgba.data(), nullptr));
+  MERAY_CHECK(scene.Render.GetLastFrameStatistics().DeclinedRecordBytes == 0);
 #if defined(__linux__)
   // What the automatic limit reads: known on Linux, and no more than the machine has.
   const std::int64_t available = AvailableMemoryBytes();

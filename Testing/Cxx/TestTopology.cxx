@@ -115,6 +115,9 @@ void CheckAgainstBruteForce(
   // (+ 3 bytes of padding), and a (slot, neighbour) pair per escaped difference.
   // Not kept, the use-sets list each cell at its two lowest vertices only (where the key
   // pairing gathers its faces): the same neighbours.
+  // On 1 and 3 threads (3 blocks of cells, whose cursors the block count's cap allows here).
+  MERAY_CHECK(mesh.Build(false, 3));
+  MERAY_CHECK(wrongNeighbors() == 0);
   MERAY_CHECK(mesh.Build(false, 1));
   MERAY_CHECK(mesh.GetUseSetBytes() == 0);
   MERAY_CHECK(wrongNeighbors() == 0);

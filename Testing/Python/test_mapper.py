@@ -222,6 +222,12 @@ def test18_me_records_declined_beyond_the_memory_limit(combustion, tools):
     cam.Azimuth(3)
     render(m, prop, cam, 128)
     assert m.GetLastDeclinedRecordBytes() == records and len(warnings) == 1, "warned once"
+    m.SetModeToEME()
+    render(m, prop, cam, 128)
+    assert m.GetLastDeclinedRecordBytes() == 0
+    m.SetModeToME()
+    render(m, prop, cam, 128)
+    assert m.GetLastDeclinedRecordBytes() == records and len(warnings) == 1, "once for the mesh"
 
     m.SetRecordMemoryLimit(records)
     assert np.array_equal(render(m, prop, cam, 128), render(mapper_for(combustion, "EME"), prop, cam, 128))
