@@ -396,9 +396,9 @@ def write_report(doc, out_dir):
         for r in declined:
             tets = r.get("cells") or 5 * r["spec"]["n"] ** 3
             lines += ["", f"At {tets:,} tets ME declined its records "
-                      f"({r['first']['declined_record_bytes'] / 2**30:.2f} GiB, more than three "
-                      "quarters of the memory then available, `RecordMemoryLimit`): it walked "
-                      "the mesh's own arrays, as EME does."]
+                      f"({r['first']['declined_record_bytes'] / 2**30:.2f} GiB, more than "
+                      "`RecordMemoryLimit` allowed: by default three quarters of the memory "
+                      "then available): it walked the mesh's own arrays, as EME does."]
     lines += scaling_lines(doc)
     if doc.get("notes"):
         lines += ["", "## Notes", ""] + [f"- {note}" for note in doc["notes"]]
