@@ -396,6 +396,13 @@ void vtkMERayVolumeMapper::WarnIfRaysDropped()
 }
 
 //------------------------------------------------------------------------------
+void vtkMERayVolumeMapper::WarnAboutLastFrame()
+{
+  this->WarnIfRaysDropped();
+  this->WarnIfRecordsDeclined();
+}
+
+//------------------------------------------------------------------------------
 void vtkMERayVolumeMapper::WarnIfRecordsDeclined()
 {
   const std::int64_t declined =
@@ -673,8 +680,7 @@ int vtkMERayVolumeMapper::RenderImage(vtkVolume* vol, vtkCamera* camera, int wid
   {
     return this->FailOrAbort(in.Renderer.Error());
   }
-  this->WarnIfRaysDropped();
-  this->WarnIfRecordsDeclined();
+  this->WarnAboutLastFrame();
   if (!direct)
   {
     vtkMERayImageScaling::Bilinear(image.data(), w, h, 4, this->RayOffset, out, width, height);
@@ -803,8 +809,7 @@ void vtkMERayVolumeMapper::RenderWindow(vtkRenderer* ren, vtkVolume* vol)
     this->FailOrAbort(in.Renderer.Error());
     return;
   }
-  this->WarnIfRaysDropped();
-  this->WarnIfRecordsDeclined();
+  this->WarnAboutLastFrame();
 
   // Scaled up as RenderToImage() does, not by the display's filter, so that the window shows the
   // same picture.

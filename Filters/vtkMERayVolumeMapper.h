@@ -671,6 +671,8 @@ private:
   // Fail(), or when an observer set AbortExecute, records that the call was aborted; returns 0.
   int FailOrAbort(const std::string& message);
   // A frame that lost or missed rays looks plausible and is wrong at those pixels: say so.
+  // After a frame, both window and image paths: what a user must know about it.
+  void WarnAboutLastFrame();
   void WarnIfRaysDropped();
   void WarnIfRecordsDeclined();
   // Whether `camera` on `vol` makes a view (false: error reported); `blank` is set when its
