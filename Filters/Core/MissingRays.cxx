@@ -69,9 +69,9 @@ bool PixelRange(double xmin, double xmax, double x0, double dx, double offset, i
   return true;
 }
 
-// The triangle of boundary face `key` as the view sees it; false when no ray of the view can
-// cross it.
-bool Project(const Context& ctx, const View& view, FaceKey key, ProjectedTriangle& tri)
+// The triangle of boundary face `key` and its padded pixel bounds as the view sees it (its
+// projected orientation not yet taken); false when no ray of the view can cross it.
+bool ProjectBounds(const Context& ctx, const View& view, FaceKey key, ProjectedTriangle& tri)
 {
   if (!CellTriangleIds(ctx, key / ctx.KeyStride, static_cast<int>(key % ctx.KeyStride), tri.Ids))
   {
@@ -79,11 +79,6 @@ bool Project(const Context& ctx, const View& view, FaceKey key, ProjectedTriangl
   }
   const double* p[3] = { ctx.ViewPoint(tri.Ids[0]), ctx.ViewPoint(tri.Ids[1]),
     ctx.ViewPoint(tri.Ids[2]) };
-  tri.Sign = ProjectedSign(view, p[0], p[1], p[2]);
-  if (tri.Sign == 0)
-  {
-    return false;
-  }
   tri.Everywhere = false;
   double x[3], y[3];
   if (view.Type == Projection::Perspective)
@@ -119,6 +114,19 @@ bool Project(const Context& ctx, const View& view, FaceKey key, ProjectedTriangl
            view.X0, view.DX, view.PixelOffset, view.Width, tri.I0, tri.I1) &&
     PixelRange(std::min(y[0], std::min(y[1], y[2])), std::max(y[0], std::max(y[1], y[2])), view.Y0,
       view.DY, view.PixelOffset, view.Height, tri.J0, tri.J1);
+}
+
+// Its exact projected orientation, into tri.Sign; false when it is seen edge-on.
+bool Orient(const Context& ctx, const View& view, ProjectedTriangle& tri)
+{
+  tri.Sign = ProjectedSign(
+    view, ctx.ViewPoint(tri.Ids[0]), ctx.ViewPoint(tri.Ids[1]), ctx.ViewPoint(tri.Ids[2]));
+  return tri.Sign != 0;
+}
+
+bool Project(const Context& ctx, const View& view, FaceKey key, ProjectedTriangle& tri)
+{
+  return ProjectBounds(ctx, view, key, tri) && Orient(ctx, view, tri);
 }
 
 // Whether `ray` crosses the triangle before depth tLimit (exact sides; the depth from their
@@ -158,25 +166,38 @@ struct TriangleGrid
   std::vector<std::int32_t> Items;
   int Cell = 1, CellsX = 1, CellsY = 1;
 
-  void Build(
-    const Context& ctx, const View& view, const FaceKeyList& faces, int threads)
+  // Only the triangles whose pixel bounds hold an unwalked pixel: no other can cover one
+  // (Covered tests a triangle at the pixels of its bounds only). In a frame that walked most
+  // of its pixels that is a small part of the boundary, and it is projected into each
+  // thread's own list, in the faces' order: no scratch the size of the boundary.
+  void Build(const Context& ctx, const View& view, const FaceKeyList& faces,
+    const UnwalkedPixels& unwalked, int threads)
   {
-    std::vector<ProjectedTriangle> all(faces.size());
-    std::vector<std::uint8_t> keep(faces.size(), 0);
+    std::vector<std::vector<ProjectedTriangle>> kept(std::max(1, threads));
     ParallelForBlocks(static_cast<std::int64_t>(faces.size()), threads,
-      [&](std::int64_t begin, std::int64_t end, int)
+      [&](std::int64_t begin, std::int64_t end, int thread)
       {
+        std::vector<ProjectedTriangle>& mine = kept[thread];
         for (std::int64_t k = begin; k < end; ++k)
         {
-          keep[k] = Project(ctx, view, faces[k], all[k]) ? 1 : 0;
+          ProjectedTriangle tri;
+          if (ProjectBounds(ctx, view, faces[k], tri) &&
+            unwalked.Count(tri.I0, tri.I1, tri.J0, tri.J1) > 0 && Orient(ctx, view, tri))
+          {
+            mine.push_back(tri);
+          }
         }
       });
-    for (std::size_t k = 0; k < faces.size(); ++k)
+    std::size_t total = 0;
+    for (const auto& part : kept)
     {
-      if (keep[k])
-      {
-        this->Triangles.push_back(all[k]);
-      }
+      total += part.size();
+    }
+    this->Triangles.reserve(total);
+    for (auto& part : kept)
+    {
+      this->Triangles.insert(this->Triangles.end(), part.begin(), part.end());
+      part = std::vector<ProjectedTriangle>();
     }
     // About one triangle per grid cell, cells of 2 to 64 pixels on a side.
     const double pixels = static_cast<double>(view.Width) * view.Height;
@@ -297,6 +318,51 @@ std::uint64_t CountWith(const Context& ctx, const View& view, const TriangleGrid
 
 } // namespace
 
+void UnwalkedPixels::Build(const std::uint8_t* walked, int width, int height, int threads)
+{
+  this->Stride = static_cast<std::int64_t>(width) + 1;
+  this->Sums.assign(this->Stride * (static_cast<std::int64_t>(height) + 1), 0);
+  std::uint32_t* sums = this->Sums.data();
+  const std::int64_t stride = this->Stride;
+  ParallelForBlocks(height, threads,
+    [&](std::int64_t j0, std::int64_t j1, int)
+    {
+      for (std::int64_t j = j0; j < j1; ++j)
+      {
+        const std::uint8_t* row = walked + j * width;
+        std::uint32_t* out = sums + (j + 1) * stride + 1;
+        std::uint32_t run = 0;
+        for (int i = 0; i < width; ++i)
+        {
+          run += row[i] == 0 ? 1u : 0u;
+          out[i] = run;
+        }
+      }
+    });
+  ParallelForBlocks(width, threads,
+    [&](std::int64_t i0, std::int64_t i1, int)
+    {
+      for (std::int64_t j = 1; j <= height; ++j)
+      {
+        std::uint32_t* out = sums + j * stride;
+        const std::uint32_t* above = out - stride;
+        for (std::int64_t i = i0 + 1; i <= i1; ++i)
+        {
+          out[i] += above[i];
+        }
+      }
+    });
+}
+
+std::uint32_t UnwalkedPixels::Count(int i0, int i1, int j0, int j1) const
+{
+  const std::uint32_t* s = this->Sums.data();
+  const std::int64_t a = static_cast<std::int64_t>(j0) * this->Stride;
+  const std::int64_t b = (static_cast<std::int64_t>(j1) + 1) * this->Stride;
+  // Modulo 2^32: exact, as a rectangle holds at most 65535^2 < 2^32 pixels.
+  return s[b + i1 + 1] - s[a + i1 + 1] - s[b + i0] + s[a + i0];
+}
+
 std::uint64_t CountMissingRays(const Context& ctx, const View& view,
   const FaceKeyList& faces, const std::uint8_t* walked, const double* depthLimit,
   int threads)
@@ -306,8 +372,10 @@ std::uint64_t CountMissingRays(const Context& ctx, const View& view,
   {
     return 0; // every pixel walked (e.g. the eye inside the mesh)
   }
+  UnwalkedPixels unwalked;
+  unwalked.Build(walked, view.Width, view.Height, threads);
   TriangleGrid grid;
-  grid.Build(ctx, view, faces, threads);
+  grid.Build(ctx, view, faces, unwalked, threads);
   return view.Type == Projection::Parallel
     ? CountWith<OrthoRay>(ctx, view, grid, walked, depthLimit, threads)
     : CountWith<PerspectiveRay>(ctx, view, grid, walked, depthLimit, threads);

@@ -7,9 +7,10 @@
  * on its own path, sharing with the frame only the pixel's ray (MakeRay), the triangles of
  * the boundary faces (CellTriangleIds) and the exact edge-side predicates: not the entry
  * faces' orientation signs, pixel bounds or tile bins (MakeFrontFace, BinIntoTiles), nor the
- * entry lists (EntryTest). The boundary triangles go into a uniform grid over the image by
- * padded double pixel bounds clamped in double; each unwalked pixel tests the triangles of
- * its grid cell with the exact sides of its ray.
+ * entry lists (EntryTest). The boundary triangles whose padded double pixel bounds (clamped
+ * in double) hold an unwalked pixel go into a uniform grid over the image by those bounds;
+ * each unwalked pixel tests the triangles of its grid cell with the exact sides of its ray.
+ * A triangle whose bounds hold none could cover no pixel the count tests.
  *
  * Covered, with the renderer's tie rules (docs/robustness.md): the perturbed ray crosses a
  * triangle, i.e. its three exact (symbolically perturbed) sides have one sign, which must
@@ -35,6 +36,20 @@ namespace meray
 namespace detail
 {
 struct Context;
+
+/// The unwalked pixels (walked[pixel] == 0) of a Width x Height image as a summed-area table:
+/// how many lie in a rectangle of pixels, in constant time.
+class UnwalkedPixels
+{
+public:
+  void Build(const std::uint8_t* walked, int width, int height, int threads);
+  /// Unwalked pixels with i0 <= i <= i1 and j0 <= j <= j1 (inclusive, within the image).
+  std::uint32_t Count(int i0, int i1, int j0, int j1) const;
+
+private:
+  std::vector<std::uint32_t> Sums; // (Width + 1) x (Height + 1), a zero row and column first
+  std::int64_t Stride = 1;
+};
 
 /// Pixels with walked[pixel] == 0 (row-major, Width x Height) whose ray crosses one of the
 /// boundary triangles `faces` (cell * the mesh's key stride + triangle slot) in front of the eye and before

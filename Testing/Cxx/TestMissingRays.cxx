@@ -3,12 +3,17 @@
  * whole frames, -1 when not asked for, and, when rays vanish (entry faces dropped through the
  * test hook RenderOptions::DropEntryFaceForTesting, so the walk never starts and nothing is
  * counted lost), exactly the pixels that vanished — in parallel and perspective views, with
- * depth limits in front of and behind the mesh, and for TraceRay.
+ * depth limits in front of and behind the mesh, and for TraceRay. The count tests only the
+ * triangles whose pixel bounds hold an unwalked pixel: its summed-area table (UnwalkedPixels)
+ * is checked against a brute-force count on every rectangle of small images.
  */
+#include "MissingRays.h"
 #include "TestHelpers.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <vector>
 
 using namespace meray;
@@ -20,9 +25,10 @@ constexpr int Size = 48;
 
 struct Scene : MeshRenderer
 {
-  // The unit cube as 4^3 cubes of 5 tetrahedra.
-  Scene()
-    : MeshRenderer(MakeGrid(4, true, 0.25), ConstantAttenuation(0.0, 24.0, 1.0))
+  // The unit cube as n^3 cubes of 5 tetrahedra (4: a boundary triangle covers about 8 of the
+  // image's pixels; 16: about one).
+  explicit Scene(int n = 4)
+    : MeshRenderer(MakeGrid(n, true, 1.0 / n), ConstantAttenuation(0.0, 24.0, 1.0))
   {
   }
 };
@@ -174,11 +180,86 @@ void test02_dropped_entries_are_missing()
   }
 }
 
+// Triangles of a pixel or two, every third or one in 61 dropped: the count skips the
+// triangles whose pixel bounds hold no unwalked pixel, and must keep each of these, which
+// hold few (one in 61: often only the pixel it covers).
+void test03_small_dropped_triangles_are_counted()
+{
+  Scene scene(16);
+  for (int every : { 3, 61 })
+  {
+    for (Projection type : { Projection::Parallel, Projection::Perspective })
+    {
+      const View view = ObliqueView(type);
+      RenderOptions options;
+      options.CountMissingRays = true;
+      const Frame whole = RenderFrame(scene, view, options);
+      options.DropEntryFaceForTesting = [every](std::int64_t face) { return face % every == 0; };
+      const Frame dropped = RenderFrame(scene, view, options);
+      std::int64_t vanished = 0;
+      for (int p = 0; p < Size * Size; ++p)
+      {
+        vanished += whole.Length[p] > 0.0f && dropped.Length[p] == 0.0f;
+      }
+      std::printf("%s, 16^3 cubes, one entry face in %d dropped: %lld pixels vanished, "
+                  "missing %lld\n",
+        type == Projection::Parallel ? "parallel" : "perspective", every,
+        static_cast<long long>(vanished), static_cast<long long>(dropped.Stats.MissingRays));
+      MERAY_CHECK(whole.Stats.MissingRays == 0);
+      MERAY_CHECK(vanished > (every == 3 ? 50 : 3));
+      MERAY_CHECK(dropped.Stats.MissingRays == vanished);
+    }
+  }
+}
+
+void test04_unwalked_pixel_counts()
+{
+  std::mt19937 random(7);
+  std::int64_t rectangles = 0, wrong = 0;
+  const std::array<int, 2> sizes[] = { { 1, 1 }, { 7, 5 }, { 5, 7 }, { 13, 2 } };
+  for (const std::array<int, 2>& size : sizes)
+  {
+    const int width = size[0], height = size[1];
+    for (double walkedShare : { 0.0, 0.5, 0.95, 1.0 })
+    {
+      std::vector<std::uint8_t> walked(static_cast<std::size_t>(width) * height);
+      std::bernoulli_distribution isWalked(walkedShare);
+      for (std::uint8_t& w : walked)
+      {
+        w = isWalked(random) ? 1 : 0;
+      }
+      for (int threads : { 1, 3 })
+      {
+        detail::UnwalkedPixels unwalked;
+        unwalked.Build(walked.data(), width, height, threads);
+        for (int i0 = 0; i0 < width; ++i0)
+          for (int i1 = i0; i1 < width; ++i1)
+            for (int j0 = 0; j0 < height; ++j0)
+              for (int j1 = j0; j1 < height; ++j1)
+              {
+                std::uint32_t expected = 0;
+                for (int j = j0; j <= j1; ++j)
+                  for (int i = i0; i <= i1; ++i)
+                    expected += walked[static_cast<std::size_t>(j) * width + i] == 0;
+                ++rectangles;
+                wrong += unwalked.Count(i0, i1, j0, j1) != expected;
+              }
+      }
+    }
+  }
+  std::printf("unwalked pixels: %lld rectangles, %lld wrong counts\n",
+    static_cast<long long>(rectangles), static_cast<long long>(wrong));
+  MERAY_CHECK(rectangles > 1000);
+  MERAY_CHECK(wrong == 0);
+}
+
 } // namespace
 
 int main()
 {
   test01_whole_frames_count_zero();
   test02_dropped_entries_are_missing();
+  test03_small_dropped_triangles_are_counted();
+  test04_unwalked_pixel_counts();
   return Finish("TestMissingRays");
 }
