@@ -30,6 +30,8 @@ namespace detail
 struct alignas(64) ThreadScratch
 {
   std::vector<Entry> Entries;
+  std::vector<Entry> Unsorted;           // the entries in the faces' order (SortEntries)
+  std::vector<std::int32_t> PixelStarts; // per tile pixel, where its entries begin
   PredicateCounters Counters;
   FrameStatistics Stats;
   std::size_t PeakEntryBytes = 0;
@@ -85,6 +87,37 @@ struct TileFrame
   float* PathLength;
 };
 
+// `entries` of a tile of `pixels` pixels into `sorted`, in EntryLess order: counted into
+// their pixels (a tile's entries are about one a pixel, and a comparison sort of them was
+// about 1 % of a frame), then each pixel's few by depth. EntryLess is a total order on
+// distinct entries, so the order is std::sort's.
+inline void SortEntries(const std::vector<Entry>& entries, int pixels,
+  std::vector<std::int32_t>& starts, std::vector<Entry>& sorted)
+{
+  starts.assign(static_cast<std::size_t>(pixels) + 1, 0);
+  for (const Entry& e : entries)
+  {
+    ++starts[e.Pixel + 1];
+  }
+  for (int p = 0; p < pixels; ++p)
+  {
+    starts[p + 1] += starts[p];
+  }
+  sorted.resize(entries.size());
+  for (const Entry& e : entries)
+  {
+    sorted[starts[e.Pixel]++] = e;
+  }
+  // starts[p] is now where pixel p's entries end.
+  for (int p = 0, begin = 0; p < pixels; begin = starts[p++])
+  {
+    if (starts[p] - begin > 1)
+    {
+      std::sort(sorted.begin() + begin, sorted.begin() + starts[p], EntryLess);
+    }
+  }
+}
+
 // The entries of the tile's pixels' rays into the faces binned to it, sorted by pixel and
 // depth.
 template <class Ray>
@@ -95,7 +128,7 @@ void CollectTileEntries(const TileFrame& frame, const Tile& tile, ThreadScratch&
   const std::vector<FrontFace>& faces = frame.Faces;
   const std::int32_t* tileFaces = tile.Faces;
   const int i0 = tile.I0, i1 = tile.I1, j0 = tile.J0, j1 = tile.J1;
-  std::vector<Entry>& entries = scratch.Entries;
+  std::vector<Entry>& entries = scratch.Unsorted;
   entries.clear();
   const int tileWidth = i1 - i0;
   for (std::int32_t k = 0; k < tile.FaceCount; ++k)
@@ -116,8 +149,10 @@ void CollectTileEntries(const TileFrame& frame, const Tile& tile, ThreadScratch&
       }
     }
   }
-  scratch.PeakEntryBytes = std::max(scratch.PeakEntryBytes, entries.capacity() * sizeof(Entry));
-  std::sort(entries.begin(), entries.end(), EntryLess);
+  SortEntries(entries, tile.Pixels(), scratch.PixelStarts, scratch.Entries);
+  scratch.PeakEntryBytes = std::max(scratch.PeakEntryBytes,
+    (entries.capacity() + scratch.Entries.capacity()) * sizeof(Entry) +
+      scratch.PixelStarts.capacity() * sizeof(std::int32_t));
   scratch.Stats.Entries += entries.size();
 }
 

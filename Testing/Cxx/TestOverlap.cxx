@@ -2,11 +2,15 @@
  * Rays through several pieces of mesh: two disjoint cubes along the ray (re-entry at the next
  * entry face), two unconnected cubes overlapping in depth (thesis section 3.1.4: media add up
  * in true depth order), and a TetGen box with a cavity (a mesh with a hole). Results are
- * compared with closed forms of piecewise-constant media.
+ * compared with closed forms of piecewise-constant media. The tiles' entry lists, several a
+ * pixel here, are sorted by counting into pixels: against std::sort on random lists.
  */
 #include "TestHelpers.h"
+#include "TileRendering.h"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 using namespace meray;
 using namespace meraytest;
@@ -221,11 +225,50 @@ void test04_eye_inside_overlapping_parts()
   MERAY_CHECK(wrong == 0);
 }
 
+// SortEntries against std::sort with EntryLess: tiles of 1 to 256 pixels, 0 to 4 entries a
+// pixel on average, depths with ties (decided by the face key), pixels left without one.
+void test05_entry_sort_is_std_sort()
+{
+  std::mt19937 random(11);
+  std::vector<std::int32_t> starts;
+  std::vector<detail::Entry> sorted;
+  int lists = 0, wrong = 0;
+  for (int pixels : { 1, 7, 256 })
+  {
+    for (int perPixel : { 0, 1, 4 })
+    {
+      for (int round = 0; round < 20; ++round)
+      {
+        std::uniform_int_distribution<int> pixel(0, pixels - 1), depth(0, 3);
+        std::uniform_int_distribution<std::int64_t> face(0, 1000);
+        std::vector<detail::Entry> entries(static_cast<std::size_t>(pixels * perPixel));
+        for (detail::Entry& e : entries)
+        {
+          e.Pixel = pixel(random);
+          e.Sigma = 1;
+          e.T = 0.25 * depth(random);
+          e.S = 0.0;
+          e.CellFace = face(random);
+        }
+        detail::SortEntries(entries, pixels, starts, sorted);
+        std::sort(entries.begin(), entries.end(), detail::EntryLess);
+        ++lists;
+        wrong += !std::equal(entries.begin(), entries.end(), sorted.begin(), sorted.end(),
+          [](const detail::Entry& a, const detail::Entry& b)
+          { return a.Pixel == b.Pixel && a.T == b.T && a.CellFace == b.CellFace; });
+      }
+    }
+  }
+  std::printf("entry sort: %d lists, %d out of std::sort's order\n", lists, wrong);
+  MERAY_CHECK(wrong == 0);
+}
+
 int main()
 {
   test01_reentry_disjoint_cubes();
   test02_overlapping_cubes();
   test03_box_with_cavity();
   test04_eye_inside_overlapping_parts();
+  test05_entry_sort_is_std_sort();
   return Finish("TestOverlap");
 }
