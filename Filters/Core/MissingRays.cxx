@@ -182,7 +182,7 @@ struct TriangleGrid
         {
           ProjectedTriangle tri;
           if (ProjectBounds(ctx, view, faces[k], tri) &&
-            unwalked.Count(tri.I0, tri.I1, tri.J0, tri.J1) > 0 && Orient(ctx, view, tri))
+            unwalked.Any(tri.I0, tri.I1, tri.J0, tri.J1) && Orient(ctx, view, tri))
           {
             mine.push_back(tri);
           }
@@ -359,7 +359,6 @@ std::uint32_t UnwalkedPixels::Count(int i0, int i1, int j0, int j1) const
   const std::uint32_t* s = this->Sums.data();
   const std::int64_t a = static_cast<std::int64_t>(j0) * this->Stride;
   const std::int64_t b = (static_cast<std::int64_t>(j1) + 1) * this->Stride;
-  // Modulo 2^32: exact, as a rectangle holds at most 65535^2 < 2^32 pixels.
   return s[b + i1 + 1] - s[a + i1 + 1] - s[b + i0] + s[a + i0];
 }
 

@@ -43,8 +43,15 @@ class UnwalkedPixels
 {
 public:
   void Build(const std::uint8_t* walked, int width, int height, int threads);
-  /// Unwalked pixels with i0 <= i <= i1 and j0 <= j <= j1 (inclusive, within the image).
+  /// Unwalked pixels with i0 <= i <= i1 and j0 <= j <= j1 (inclusive, within the image), modulo
+  /// 2^32: exact below 2^32 pixels, which only a whole 65536 x 65536 image reaches.
   std::uint32_t Count(int i0, int i1, int j0, int j1) const;
+  /// Whether that rectangle holds an unwalked pixel, or may (a rectangle of 2^32 pixels).
+  bool Any(int i0, int i1, int j0, int j1) const
+  {
+    const std::int64_t pixels = (std::int64_t(i1) - i0 + 1) * (std::int64_t(j1) - j0 + 1);
+    return pixels >= (std::int64_t(1) << 32) || this->Count(i0, i1, j0, j1) > 0;
+  }
 
 private:
   std::vector<std::uint32_t> Sums; // (Width + 1) x (Height + 1), a zero row and column first

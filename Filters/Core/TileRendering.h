@@ -29,9 +29,9 @@ namespace detail
 // made two threads no faster than one.
 struct alignas(64) ThreadScratch
 {
-  std::vector<Entry> Entries;
-  std::vector<Entry> Unsorted;           // the entries in the faces' order (SortEntries)
-  std::vector<std::int32_t> PixelStarts; // per tile pixel, where its entries begin
+  std::vector<Entry> Entries;            // the tile's entries, sorted (CollectTileEntries)
+  std::vector<Entry> Unsorted;           // the same in the faces' order
+  std::vector<std::int32_t> PixelStarts; // SortEntries' counts, per tile pixel
   PredicateCounters Counters;
   FrameStatistics Stats;
   std::size_t PeakEntryBytes = 0;

@@ -212,6 +212,8 @@ void test03_small_dropped_triangles_are_counted()
   }
 }
 
+// The table that decides which triangles the count keeps: every rectangle of small images,
+// with blocks of rows and columns split unevenly between threads.
 void test04_unwalked_pixel_counts()
 {
   std::mt19937 random(7);
@@ -233,17 +235,28 @@ void test04_unwalked_pixel_counts()
         detail::UnwalkedPixels unwalked;
         unwalked.Build(walked.data(), width, height, threads);
         for (int i0 = 0; i0 < width; ++i0)
+        {
           for (int i1 = i0; i1 < width; ++i1)
+          {
             for (int j0 = 0; j0 < height; ++j0)
+            {
               for (int j1 = j0; j1 < height; ++j1)
               {
                 std::uint32_t expected = 0;
                 for (int j = j0; j <= j1; ++j)
+                {
                   for (int i = i0; i <= i1; ++i)
+                  {
                     expected += walked[static_cast<std::size_t>(j) * width + i] == 0;
+                  }
+                }
                 ++rectangles;
-                wrong += unwalked.Count(i0, i1, j0, j1) != expected;
+                wrong += unwalked.Count(i0, i1, j0, j1) != expected ||
+                  unwalked.Any(i0, i1, j0, j1) != (expected > 0);
               }
+            }
+          }
+        }
       }
     }
   }
