@@ -115,7 +115,7 @@ void Renderer::SetMesh(const UnstructuredMesh* mesh)
   this->Mesh = mesh;
   this->ViewValid = false;
   this->ME->MeshChanged();
-  this->Visible->InvalidateGeometry();
+  this->Visible->Invalidate();
 }
 
 void Renderer::SetPoints(const float* xyz)
@@ -151,7 +151,7 @@ void Renderer::SetScalars(const double* values, bool perCell)
 void Renderer::PointsModified()
 {
   this->ViewValid = false;
-  this->Visible->InvalidateGeometry(); // flat cells are skipped
+  this->Visible->Invalidate(); // flat cells are skipped
   this->ME->PointsMoved();
 }
 

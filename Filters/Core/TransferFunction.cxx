@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <limits>
 
 namespace meray
 {
@@ -136,38 +135,6 @@ bool TransferFunction::Build()
       : (p == n ? this->Above[3] <= 0.0
                 : this->Values[8 * (p - 1) + 3] <= 0.0 && this->Values[8 * (p - 1) + 7] <= 0.0);
     this->ZeroPieces[p + 1] = this->ZeroPieces[p] + (zero ? 1 : 0);
-  }
-  // The outer pieces are constant. An inner one is linear between end values; with neither
-  // negative and one positive, its rounded value in the middle half of the piece (w within
-  // about [1/4, 3/4]) is at least about a quarter of the larger end: positive.
-  const double infinity = std::numeric_limits<double>::infinity();
-  for (double* range : this->Positive)
-  {
-    range[0] = infinity;
-    range[1] = -infinity;
-  }
-  if (this->Below[3] > 0.0)
-  {
-    this->Positive[0][0] = -infinity;
-    this->Positive[0][1] = this->Breakpoints.front();
-  }
-  if (this->Above[3] > 0.0)
-  {
-    this->Positive[1][0] = this->Breakpoints.back();
-    this->Positive[1][1] = infinity;
-  }
-  double* widest = this->Positive[2];
-  for (int p = 1; p < n; ++p)
-  {
-    const double left = this->Values[8 * (p - 1) + 3], right = this->Values[8 * (p - 1) + 7];
-    const double x0 = this->Breakpoints[p - 1], x1 = this->Breakpoints[p];
-    const double quarter = 0.25 * (x1 - x0);
-    if (left >= 0.0 && right >= 0.0 && std::max(left, right) > 0.0 && quarter > 0.0 &&
-      2.0 * quarter > widest[1] - widest[0])
-    {
-      widest[0] = x0 + quarter;
-      widest[1] = x1 - quarter;
-    }
   }
   static std::atomic<std::uint64_t> builds(0);
   this->Version = ++builds;

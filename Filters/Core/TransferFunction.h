@@ -14,7 +14,6 @@
 #ifndef meray_TransferFunction_h
 #define meray_TransferFunction_h
 
-#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -138,15 +137,6 @@ public:
   /// [lo, hi]; false for NaN or reversed bounds. Emission is colour times attenuation: a cell
   /// whose scalars lie in such a range adds nothing to any ray, with any integrator.
   bool IsTransparentOn(double lo, double hi) const;
-  /// A quick sufficient test for !IsTransparentOn(lo, hi): [lo, hi] meets an open interval
-  /// where the attenuation is positive throughout (the middle half of the widest inner piece
-  /// positive there, or a positive outer piece).
-  bool MeetsPositivePiece(double lo, double hi) const
-  {
-    const double(&p)[3][2] = this->Positive;
-    return (lo < p[2][1] && hi > p[2][0]) || (lo < p[0][1] && hi > p[0][0]) ||
-      (lo < p[1][1] && hi > p[1][0]);
-  }
   /// Changes at every successful Build() (unique across all functions): lets derived state
   /// (e.g. the renderer's visible cells) know whether the function changed in place.
   std::uint64_t GetVersion() const { return this->Version; }
@@ -158,10 +148,6 @@ private:
   // 8 (k-1) + 3] (r, g, b, tau at its left end) to the next four (at its right end). Ends are
   // per piece: a function that is not clamped drops to zero at its end node (a step).
   std::vector<double> Breakpoints, Values;
-  // MeetsPositivePiece's open intervals (lower end above the upper: none): below the nodes,
-  // above them, and in the widest inner piece.
-  double Positive[3][2] = { { HUGE_VAL, -HUGE_VAL }, { HUGE_VAL, -HUGE_VAL },
-    { HUGE_VAL, -HUGE_VAL } };
   std::vector<double> InverseWidths; // 1 / (Breakpoints[k + 1] - Breakpoints[k])
   bool NarrowPieces = false;         // some reciprocal width overflows: divide instead
   double Below[4] = { 0, 0, 0, 0 }, Above[4] = { 0, 0, 0, 0 };

@@ -20,10 +20,6 @@ const std::uint64_t* Visibility::Update(const Context& ctx, int threads, bool& r
   const std::int64_t nCells = ctx.NumberOfCells;
   const std::int64_t words = (nCells + 63) / 64;
   this->Mask.assign(words, 0);
-  // Which tetrahedra are flat does not depend on the function: found with the first mask
-  // after the points changed (in this pass, which reads the cells anyway), then kept.
-  const bool findFlat = !this->FlatValid;
-  std::vector<std::vector<std::int64_t>> flat(findFlat ? std::max(1, threads) : 0);
   const TransferFunction& tf = *ctx.Function;
   // A cell adds nothing when the attenuation is zero over its scalar range: every
   // interpolation used (barycentric, linear between faces, trilinear) stays within the range
@@ -40,10 +36,6 @@ const std::uint64_t* Visibility::Update(const Context& ctx, int threads, bool& r
         const std::int64_t last = std::min(nCells, 64 * word + 64);
         for (std::int64_t c = 64 * word; c < last; ++c)
         {
-          if (findFlat && ctx.Shape(c) == ShapeTetra && ctx.IsFlatTetra(c))
-          {
-            flat[thread].push_back(c);
-          }
           double lo, hi;
           const std::int64_t* cp = ctx.CellPoints(c);
           const int points = ctx.Tetrahedral ? 4 : GetShapeFaces(ctx.Shape(c))->Points;
@@ -66,7 +58,11 @@ const std::uint64_t* Visibility::Update(const Context& ctx, int threads, bool& r
               }
             }
           }
-          if (!tf.MeetsPositivePiece(lo, hi) && tf.IsTransparentOn(lo, hi))
+          if (tf.IsTransparentOn(lo, hi))
+          {
+            continue;
+          }
+          if (points == 4 && ctx.Shape(c) == ShapeTetra && ctx.IsFlatTetra(c))
           {
             continue;
           }
@@ -80,21 +76,6 @@ const std::uint64_t* Visibility::Update(const Context& ctx, int threads, bool& r
   for (std::int64_t n : counts)
   {
     this->Count += n;
-  }
-  if (findFlat)
-  {
-    this->FlatCells.clear();
-    for (const auto& part : flat)
-    {
-      this->FlatCells.insert(this->FlatCells.end(), part.begin(), part.end());
-    }
-    this->FlatValid = true;
-  }
-  for (std::int64_t c : this->FlatCells)
-  {
-    const std::uint64_t bit = std::uint64_t(1) << (c & 63);
-    this->Count -= (this->Mask[c >> 6] & bit) ? 1 : 0;
-    this->Mask[c >> 6] &= ~bit;
   }
   if (this->Count == nCells)
   {

@@ -33,19 +33,12 @@ public:
   {
     return visible ? this->Faces : mesh.GetBoundaryFaces();
   }
-  // The scalars changed.
+  // The scalars, the points or the mesh changed.
   void Invalidate() { this->Valid = false; }
-  // The points or the mesh changed (and with them which tetrahedra are flat).
-  void InvalidateGeometry()
-  {
-    this->Valid = false;
-    this->FlatValid = false;
-  }
   std::int64_t VisibleCells() const { return this->Count; }
   std::size_t Bytes() const
   {
-    return this->Mask.capacity() * sizeof(std::uint64_t) + this->Faces.Bytes() +
-      this->FlatCells.capacity() * sizeof(std::int64_t);
+    return this->Mask.capacity() * sizeof(std::uint64_t) + this->Faces.Bytes();
   }
 
 private:
@@ -57,10 +50,6 @@ private:
   std::vector<std::uint64_t> Mask; // bit c: cell c is walked
   FaceKeyList Faces;               // triangles of visible cells facing skipped cells or none
   std::int64_t Count = 0;          // visible cells
-  // Tetrahedra of zero volume on the input coordinates, in increasing order: kept across
-  // transfer functions, since a mesh's points change far less often than its colours.
-  std::vector<std::int64_t> FlatCells;
-  bool FlatValid = false;
 };
 
 } // namespace detail

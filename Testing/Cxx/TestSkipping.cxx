@@ -11,8 +11,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <random>
 
 using namespace meray;
 using namespace meraytest;
@@ -496,52 +494,9 @@ void test06_what_each_frame_rebuilds()
   MERAY_CHECK(scene.Render.GetLastFrameStatistics().VisibleCells == -1);
   MERAY_CHECK(*std::max_element(lengths.begin(), lengths.end()) > 0.9f);
 }
-// MeetsPositivePiece, the mask's quick test, is sufficient: wherever it holds IsTransparentOn
-// does not; and it holds for ranges through the middle of a ramp from zero (the benchmark's
-// opacity), where the quick test is meant to answer.
-void test07_quick_visibility_test()
-{
-  std::mt19937 random(5);
-  std::uniform_real_distribution<double> scalar(-2.0, 12.0);
-  const TransferFunction functions[] = { Band(2.0, 4.0, 10.0, 1.0),
-    Bands({ { 1.0, 2.0 }, { 5.0, 5.5 } }, 10.0, 3.0), ConstantAttenuation(0.0, 10.0, 1.0),
-    ConstantAttenuation(0.0, 10.0, 0.0) };
-  int quick = 0, wrong = 0;
-  for (const TransferFunction& tf : functions)
-  {
-    for (int k = 0; k < 20000; ++k)
-    {
-      double lo = scalar(random), hi = scalar(random);
-      if (lo > hi)
-      {
-        std::swap(lo, hi);
-      }
-      if (k % 4 == 0)
-      {
-        hi = lo; // one value
-      }
-      if (tf.MeetsPositivePiece(lo, hi))
-      {
-        ++quick;
-        wrong += tf.IsTransparentOn(lo, hi) ? 1 : 0;
-      }
-    }
-  }
-  TransferFunction ramp;
-  ramp.SetColor({ 0.0, 1.0 }, { 0, 0, 1, 1, 1, 0 }, true);
-  ramp.SetAttenuation({ 0.0, 1.0 }, { 0.0, 1.0 }, true);
-  MERAY_CHECK(ramp.Build());
-  std::printf("quick visibility test: %d of 80000 ranges answered, %d wrongly\n", quick, wrong);
-  MERAY_CHECK(quick > 10000);
-  MERAY_CHECK(wrong == 0);
-  MERAY_CHECK(ramp.MeetsPositivePiece(0.3, 0.4) && ramp.MeetsPositivePiece(0.5, 0.5));
-  MERAY_CHECK(!ramp.MeetsPositivePiece(0.0, 0.1) && !ramp.IsTransparentOn(0.0, 0.1));
-  MERAY_CHECK(!functions[3].MeetsPositivePiece(-1.0, 20.0));
-}
-
-// Which tetrahedra are flat is kept across transfer functions and redone when the points
-// move: a layer squashed in place and restored.
-void test08_flat_cells_follow_the_points()
+// Flat tetrahedra follow the points: a layer squashed in place is skipped after
+// PointsModified, also under a new function, and walked again once restored.
+void test07_flat_cells_follow_the_points()
 {
   const int n = 4;
   MeshRenderer scene(MakeGrid(n, true, 1.0 / n), Band(3.0, 6.0, 6.0 * n, 2.0));
@@ -568,7 +523,7 @@ void test08_flat_cells_follow_the_points()
   }
   scene.Render.PointsModified();
   MERAY_CHECK(visible() == cells - 5 * n * n);
-  scene.Function = ConstantAttenuation(-1e3, 1e3, 2.0); // a new function: still skipped
+  scene.Function = ConstantAttenuation(-1e3, 1e3, 2.0); // a new function
   MERAY_CHECK(visible() == cells - 5 * n * n);
   MERAY_CHECK(scene.Render.GetLastFrameStatistics().RebuiltVisibility);
   std::copy(original.begin(), original.end(), scene.Grid.Points.begin()); // in place
@@ -585,7 +540,6 @@ int main()
   test04_eye_in_visible_and_skipped_cells();
   test05_walk_visits_the_visible_cells();
   test06_what_each_frame_rebuilds();
-  test07_quick_visibility_test();
-  test08_flat_cells_follow_the_points();
+  test07_flat_cells_follow_the_points();
   return Finish("TestSkipping");
 }
