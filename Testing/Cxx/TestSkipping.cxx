@@ -494,22 +494,22 @@ void test06_what_each_frame_rebuilds()
   MERAY_CHECK(scene.Render.GetLastFrameStatistics().VisibleCells == -1);
   MERAY_CHECK(*std::max_element(lengths.begin(), lengths.end()) > 0.9f);
 }
+
 // Flat tetrahedra follow the points: a layer squashed in place is skipped after
 // PointsModified, also under a new function, and walked again once restored.
 void test07_flat_cells_follow_the_points()
 {
   const int n = 4;
-  MeshRenderer scene(MakeGrid(n, true, 1.0 / n), Band(3.0, 6.0, 6.0 * n, 2.0));
-  View view = Views(16)[0];
+  // Every cell visible: skipping keeps a mask only for the flat ones.
+  MeshRenderer scene(MakeGrid(n, true, 1.0 / n), ConstantAttenuation(-1e3, 1e3, 1.0));
   std::vector<float> rgba(4 * 16 * 16);
-  RenderOptions options;
-  options.SkipEmptyCells = true;
   auto visible = [&]
   {
-    MERAY_CHECK(scene.Render.Render(view, options, rgba.data(), nullptr));
+    RenderOptions options;
+    options.SkipEmptyCells = true;
+    MERAY_CHECK(scene.Render.Render(Views(16)[0], options, rgba.data(), nullptr));
     return scene.Render.GetLastFrameStatistics().VisibleCells;
   };
-  scene.Function = ConstantAttenuation(-1e3, 1e3, 1.0); // every cell visible
   const std::int64_t cells = static_cast<std::int64_t>(scene.Grid.Cells.size() / 4);
   MERAY_CHECK(visible() == cells);
   // The cubes between z = 1/4 and z = 1/2 squashed onto z = 1/4: their 5 n^2 tetrahedra flat.
