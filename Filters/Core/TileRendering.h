@@ -31,7 +31,7 @@ struct alignas(64) ThreadScratch
 {
   std::vector<Entry> Entries;            // the tile's entries, sorted (CollectTileEntries)
   std::vector<Entry> Unsorted;           // the same in the faces' order
-  std::vector<std::int32_t> PixelStarts; // SortEntries' counts, per tile pixel
+  std::vector<std::int32_t> PixelStarts; // SortEntries' offsets: each tile pixel's end after it
   PredicateCounters Counters;
   FrameStatistics Stats;
   std::size_t PeakEntryBytes = 0;
