@@ -670,9 +670,9 @@ private:
   int MeshStatistics(vtkIdType counts[5]);
   // Fail(), or when an observer set AbortExecute, records that the call was aborted; returns 0.
   int FailOrAbort(const std::string& message);
-  // A frame that lost or missed rays looks plausible and is wrong at those pixels: say so.
   // After a frame, both window and image paths: what a user must know about it.
   void WarnAboutLastFrame();
+  // A frame that lost or missed rays looks plausible and is wrong at those pixels: say so.
   void WarnIfRaysDropped();
   void WarnIfRecordsDeclined();
   // Whether `camera` on `vol` makes a view (false: error reported); `blank` is set when its

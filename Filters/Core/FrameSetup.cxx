@@ -167,25 +167,8 @@ bool MakeFrontFace(
 void FrameSetup::FindFrontFaces(const Context& ctx, const View& view,
   const FaceKeyList& boundary, int threads)
 {
-  std::vector<std::vector<FrontFace>> perThread(threads);
-  ParallelForBlocks(static_cast<std::int64_t>(boundary.size()), threads,
-    [&](std::int64_t begin, std::int64_t end, int thread)
-    {
-      for (std::int64_t k = begin; k < end; ++k)
-      {
-        FrontFace ff;
-        if (!MakeFrontFace(ctx, view, boundary[k], true, ff))
-        {
-          continue;
-        }
-        perThread[thread].push_back(ff);
-      }
-    });
-  this->Faces.clear();
-  for (auto& list : perThread)
-  {
-    this->Faces.insert(this->Faces.end(), list.begin(), list.end());
-  }
+  this->Faces = ParallelCollect<FrontFace>(static_cast<std::int64_t>(boundary.size()), threads,
+    [&](std::int64_t k, FrontFace& ff) { return MakeFrontFace(ctx, view, boundary[k], true, ff); });
 }
 
 void FrameSetup::BinIntoTiles(const View& view, int tileSize)

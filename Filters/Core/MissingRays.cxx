@@ -168,37 +168,17 @@ struct TriangleGrid
 
   // Only the triangles whose pixel bounds hold an unwalked pixel: no other can cover one
   // (Covered tests a triangle at the pixels of its bounds only). In a frame that walked most
-  // of its pixels that is a small part of the boundary, and it is projected into each
-  // thread's own list, in the faces' order: no scratch the size of the boundary.
+  // of its pixels that is a small part of the boundary: no scratch the size of the boundary.
   void Build(const Context& ctx, const View& view, const FaceKeyList& faces,
     const UnwalkedPixels& unwalked, int threads)
   {
-    std::vector<std::vector<ProjectedTriangle>> kept(std::max(1, threads));
-    ParallelForBlocks(static_cast<std::int64_t>(faces.size()), threads,
-      [&](std::int64_t begin, std::int64_t end, int thread)
-      {
-        std::vector<ProjectedTriangle>& mine = kept[thread];
-        for (std::int64_t k = begin; k < end; ++k)
+    this->Triangles =
+      ParallelCollect<ProjectedTriangle>(static_cast<std::int64_t>(faces.size()), threads,
+        [&](std::int64_t k, ProjectedTriangle& tri)
         {
-          ProjectedTriangle tri;
-          if (ProjectBounds(ctx, view, faces[k], tri) &&
-            unwalked.Any(tri.I0, tri.I1, tri.J0, tri.J1) && Orient(ctx, view, tri))
-          {
-            mine.push_back(tri);
-          }
-        }
-      });
-    std::size_t total = 0;
-    for (const auto& part : kept)
-    {
-      total += part.size();
-    }
-    this->Triangles.reserve(total);
-    for (auto& part : kept)
-    {
-      this->Triangles.insert(this->Triangles.end(), part.begin(), part.end());
-      part = std::vector<ProjectedTriangle>();
-    }
+          return ProjectBounds(ctx, view, faces[k], tri) &&
+            unwalked.Any(tri.I0, tri.I1, tri.J0, tri.J1) && Orient(ctx, view, tri);
+        });
     // About one triangle per grid cell, cells of 2 to 64 pixels on a side.
     const double pixels = static_cast<double>(view.Width) * view.Height;
     const double perCell =

@@ -91,6 +91,40 @@ void ParallelForBlocks(std::int64_t n, int threads, Body&& body)
   }
 }
 
+/// The values make(k, value) produced for k in [0, n) (those for which it returned true), in
+/// the order of k: each thread fills its own list over its block, and the lists are joined.
+template <typename T, typename Make>
+std::vector<T> ParallelCollect(std::int64_t n, int threads, Make&& make)
+{
+  std::vector<std::vector<T>> parts(std::max(1, threads));
+  ParallelForBlocks(n, threads,
+    [&](std::int64_t begin, std::int64_t end, int thread)
+    {
+      std::vector<T>& mine = parts[thread];
+      for (std::int64_t k = begin; k < end; ++k)
+      {
+        T value;
+        if (make(k, value))
+        {
+          mine.push_back(value);
+        }
+      }
+    });
+  std::size_t total = 0;
+  for (const std::vector<T>& part : parts)
+  {
+    total += part.size();
+  }
+  std::vector<T> all;
+  all.reserve(total);
+  for (std::vector<T>& part : parts)
+  {
+    all.insert(all.end(), part.begin(), part.end());
+    part = std::vector<T>();
+  }
+  return all;
+}
+
 /// Calls body(item, thread) for items 0..n-1 handed out dynamically (for uneven work).
 template <typename Body>
 void ParallelForDynamic(std::int64_t n, int threads, Body&& body)

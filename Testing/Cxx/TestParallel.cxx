@@ -1,6 +1,7 @@
 // The core's fork-join (Parallel.h): every block runs once on its own thread, and an exception
 // thrown in any block, on a worker or on the calling thread, reaches the caller once every
-// thread has finished (an exception escaping a std::thread ends the process).
+// thread has finished (an exception escaping a std::thread ends the process); collected values
+// keep their items' order.
 #include "Parallel.h"
 #include "TestHelpers.h"
 
@@ -89,6 +90,32 @@ void test04_dynamic_items_rethrow_too()
   MERAY_CHECK(caught);
 }
 
+// ParallelCollect keeps the values of the items kept, in the items' order, whatever the
+// threads (the missing-ray count's grid relies on increasing indices).
+void test05_collect_keeps_the_order()
+{
+  for (std::int64_t n : { 0, 1, 7, 1000 })
+  {
+    for (int threads : { 1, 2, 3, 16 })
+    {
+      const std::vector<std::int64_t> kept = ParallelCollect<std::int64_t>(n, threads,
+        [](std::int64_t k, std::int64_t& value)
+        {
+          value = 10 * k;
+          return k % 3 != 1;
+        });
+      std::vector<std::int64_t> expected;
+      for (std::int64_t k = 0; k < n; ++k)
+      {
+        if (k % 3 != 1)
+        {
+          expected.push_back(10 * k);
+        }
+      }
+      MERAY_CHECK(kept == expected);
+    }
+  }
+}
 }
 
 int main()
@@ -97,5 +124,6 @@ int main()
   test02_a_worker_exception_reaches_the_caller();
   test03_the_calling_threads_exception_waits_for_the_workers();
   test04_dynamic_items_rethrow_too();
+  test05_collect_keeps_the_order();
   return Finish("TestParallel");
 }
