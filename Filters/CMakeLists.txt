@@ -64,7 +64,6 @@ set(meray_core_headers
   Core/TileRendering.h
   Core/TransferFunction.h
   Core/Transmittance.h
-  Core/UninitializedVector.h
   Core/UnstructuredMesh.h
   Core/VectorKernel.h
   Core/VectorWalk.h

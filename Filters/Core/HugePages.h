@@ -1,11 +1,11 @@
 #ifndef meray_HugePages_h
 #define meray_HugePages_h
 
-#include "UninitializedVector.h"
-
 #include <cstddef>
 #include <cstdint>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #if defined(__linux__)
@@ -15,12 +15,30 @@
 namespace meray
 {
 
-// An allocator for the arrays a walk step reads at random (view points, neighbours, ME's
-// records): from 2 MiB up, the storage is 2 MiB aligned and asked for transparent huge pages
-// before the vector's initialisation first touches it. In a mesh of millions of cells a step's
-// reads land on pages far apart, and with 4 KiB pages each one costs a TLB miss; Debian's
-// kernels give huge pages only where madvise asks (transparent_hugepage=madvise). Elsewhere,
-// and where the kernel declines, the pages stay small.
+// The construct() of an allocator whose vectors default-initialise their new elements
+// (std::vector value-initialises through std::allocator: a zero-fill of plain values).
+struct DefaultInitialising
+{
+  template <typename U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible<U>::value)
+  {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args)
+  {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
+// An allocator for the large arrays read or written at random: those of a walk step (view
+// points, packed neighbours, ME's records) and those of the topology build (use-sets, their
+// per-thread cursors, the unpacked neighbours). From 2 MiB up, the storage is 2 MiB aligned
+// and asked for transparent huge pages before the vector's initialisation first touches it.
+// In a mesh of millions of cells such accesses land on pages far apart, and with 4 KiB pages
+// each one costs a TLB miss (and the build a page fault every 4 KiB); Debian's kernels give
+// huge pages only where madvise asks (transparent_hugepage=madvise). Elsewhere, and where the
+// kernel declines, the pages stay small.
 //
 // Elements are default-initialised (DefaultInitialising), so that sizing an array writes
 // nothing: its first writer (a parallel loop every use of these arrays has) touches its pages,

@@ -419,11 +419,11 @@ void UnstructuredMesh::BuildUseSets(int threads, bool lowestTwo)
     std::min<std::int64_t>(
       { threads, nCells, entries / (2 * std::max<std::int64_t>(nPoints, 1)) })));
   // Per thread and point: its count, then where its next cell goes.
-  std::vector<UninitializedVector<std::int64_t>> cursor(used);
+  std::vector<HugePageVector<std::int64_t>> cursor(used);
   ParallelForBlocks(nCells, used,
     [&](std::int64_t begin, std::int64_t end, int t)
     {
-      UninitializedVector<std::int64_t>& n = cursor[t];
+      HugePageVector<std::int64_t>& n = cursor[t];
       n.resize(nPoints);
       std::fill(n.begin(), n.end(), 0);
       for (std::int64_t c = begin; c < end; ++c)
@@ -468,7 +468,7 @@ void UnstructuredMesh::BuildUseSets(int threads, bool lowestTwo)
   ParallelForBlocks(nCells, used,
     [&](std::int64_t begin, std::int64_t end, int t)
     {
-      UninitializedVector<std::int64_t>& next = cursor[t];
+      HugePageVector<std::int64_t>& next = cursor[t];
       for (std::int64_t c = begin; c < end; ++c)
       {
         forUses(c,

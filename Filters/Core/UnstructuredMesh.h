@@ -26,7 +26,6 @@
 #include "CellShapes.h"
 #include "FaceKeyList.h"
 #include "HugePages.h"
-#include "UninitializedVector.h"
 
 #include <cstdint>
 #include <cstring>
@@ -152,8 +151,8 @@ public:
 
   /// Use-sets (only while kept): cells incident on `point` are
   /// UseSetCells[UseSetOffsets[point] .. UseSetOffsets[point + 1]).
-  const UninitializedVector<std::int64_t>& GetUseSetOffsets() const { return this->UseSetOffsets; }
-  const UninitializedVector<std::int32_t>& GetUseSetCells() const { return this->UseSetCells; }
+  const HugePageVector<std::int64_t>& GetUseSetOffsets() const { return this->UseSetOffsets; }
+  const HugePageVector<std::int32_t>& GetUseSetCells() const { return this->UseSetCells; }
 
   /// Counts per shape (index CellShape - ShapeTetra) of the last Build().
   const std::int64_t* GetShapeCounts() const { return this->ShapeCounts; }
@@ -192,10 +191,10 @@ private:
   std::int64_t ShapeCounts[NumberOfShapes] = {};
   int KeyStride = NarrowKeyStride;
   // Build() fills Neighbors (one int32 per face slot), then packs them and releases it. The
-  // build's own arrays are sized without a serial fill and stay in small pages: huge pages,
-  // faulted in while memory is fragmented, made the kernel compact memory for each (a large part
-  // of a 100 M-tet build: docs/scale.md); the walk's arrays (Packed) keep them.
-  UninitializedVector<std::int32_t> Neighbors;
+  // build's arrays are sized without a serial fill, on huge pages as the walk's: written at
+  // random, in small pages they cost a page fault every 4 KiB and a TLB miss most accesses
+  // (docs/performance.md, "The topology build on huge pages").
+  HugePageVector<std::int32_t> Neighbors;
   HugePageVector<std::uint8_t> Packed;
   int PackedWidth = 4, PackedShift = 0;
   bool PackNeighborsEnabled = true;
@@ -205,8 +204,8 @@ private:
   // The neighbours packed (PackedWidth) and the triangles with no neighbour, in key order.
   void PackNeighbors(int threads);
   FaceKeyList BoundaryFaces;
-  UninitializedVector<std::int64_t> UseSetOffsets;
-  UninitializedVector<std::int32_t> UseSetCells;
+  HugePageVector<std::int64_t> UseSetOffsets;
+  HugePageVector<std::int32_t> UseSetCells;
   // The use-sets list each tetrahedron at its two lowest vertices only: where the key pairing
   // gathers all its faces (BuildUseSets).
   bool LowestTwoUseSets = false;

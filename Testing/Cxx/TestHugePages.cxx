@@ -1,7 +1,7 @@
 // HugePageAllocator: the arrays it holds behave as std::vector's (contents, copies, growth),
 // the large ones start on a 2 MiB boundary with the huge-page advice set, and freeing them
-// returns all their address space (the mapping's slack included); it and UninitializedAllocator
-// default-initialise what they construct.
+// returns all their address space (the mapping's slack included); it default-initialises what
+// it constructs.
 #include "HugePages.h"
 #include "TestHelpers.h"
 
@@ -178,7 +178,6 @@ bool DefaultInitialises()
 void test06_construct_default_initialises()
 {
   MERAY_CHECK(DefaultInitialises<HugePageAllocator<std::int64_t>>());
-  MERAY_CHECK(DefaultInitialises<UninitializedAllocator<std::int64_t>>());
 }
 }
 
