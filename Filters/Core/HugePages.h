@@ -41,9 +41,9 @@ struct DefaultInitialising
 // kernel declines, the pages stay small.
 //
 // Elements are default-initialised (DefaultInitialising), so that sizing an array writes
-// nothing: its first writer (a parallel loop every use of these arrays has) touches its pages,
-// on every thread, instead of a serial zero-fill that also waits for the kernel's huge pages
-// one by one.
+// nothing: its first writer (a parallel loop, or the one thread that owns the array) touches
+// its pages, instead of a serial zero-fill that also waits for the kernel's huge pages one by
+// one.
 template <typename T>
 struct HugePageAllocator : DefaultInitialising
 {

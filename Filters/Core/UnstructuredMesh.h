@@ -191,9 +191,9 @@ private:
   std::int64_t ShapeCounts[NumberOfShapes] = {};
   int KeyStride = NarrowKeyStride;
   // Build() fills Neighbors (one int32 per face slot), then packs them and releases it. The
-  // build's arrays are sized without a serial fill, on huge pages as the walk's: written at
-  // random, in small pages they cost a page fault every 4 KiB and a TLB miss most accesses
-  // (docs/performance.md, "The topology build on huge pages").
+  // build's arrays are sized without a serial fill, on huge pages as the walk's: first touched
+  // by parallel loops (a page fault every 4 KiB in small pages) and mostly written at random (a
+  // TLB miss most writes; docs/performance.md, "The topology build on huge pages").
   HugePageVector<std::int32_t> Neighbors;
   HugePageVector<std::uint8_t> Packed;
   int PackedWidth = 4, PackedShift = 0;
