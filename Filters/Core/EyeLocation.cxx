@@ -96,82 +96,71 @@ std::vector<std::int64_t> LocateEye(const Context& ctx, int threads)
   // their surface an odd number of times in front of the eye when it is inside, and meets it
   // at depth 0 when it is on the surface.
   const std::int64_t nCells = ctx.NumberOfCells;
-  std::vector<std::vector<std::int64_t>> found(threads);
-  ParallelForBlocks(nCells, threads,
-    [&](std::int64_t begin, std::int64_t end, int thread)
+  const std::vector<std::int64_t> cells = ParallelCollect<std::int64_t>(nCells, threads,
+    [&](std::int64_t c, std::int64_t& cell)
     {
       const double origin[3] = { 0.0, 0.0, 0.0 };
-      PredicateCounters counters;
-      for (std::int64_t c = begin; c < end; ++c)
+      const std::int64_t* cp = ctx.CellPoints(c);
+      const int shape = ctx.Shape(c);
+      const ShapeFaces& faces = *GetShapeFaces(shape);
+      bool inside = true;
+      for (int a = 0; a < 3 && inside; ++a)
       {
-        const std::int64_t* cp = ctx.CellPoints(c);
-        const int shape = ctx.Shape(c);
-        const ShapeFaces& faces = *GetShapeFaces(shape);
-        bool inside = true;
-        for (int a = 0; a < 3 && inside; ++a)
+        double lo = Infinity, hi = -Infinity;
+        for (int k = 0; k < faces.Points; ++k)
         {
-          double lo = Infinity, hi = -Infinity;
-          for (int k = 0; k < faces.Points; ++k)
-          {
-            lo = std::min(lo, ctx.ViewPoint(cp[k])[a]);
-            hi = std::max(hi, ctx.ViewPoint(cp[k])[a]);
-          }
-          inside = lo <= 0.0 && 0.0 <= hi;
+          lo = std::min(lo, ctx.ViewPoint(cp[k])[a]);
+          hi = std::max(hi, ctx.ViewPoint(cp[k])[a]);
         }
-        if (inside && shape == ShapeTetra)
+        inside = lo <= 0.0 && 0.0 <= hi;
+      }
+      if (inside && shape == ShapeTetra)
+      {
+        for (int f = 0; f < 4 && inside; ++f)
         {
-          for (int f = 0; f < 4 && inside; ++f)
-          {
-            const double* a = ctx.ViewPoint(cp[TetFaceVertices[f][0]]);
-            const double* b = ctx.ViewPoint(cp[TetFaceVertices[f][1]]);
-            const double* d = ctx.ViewPoint(cp[TetFaceVertices[f][2]]);
-            const int orientation = Orient3DSign(a, b, d, ctx.ViewPoint(cp[f]));
-            const int sign = Orient3DSign(a, b, d, origin);
-            inside = orientation != 0 && (sign == 0 || sign == orientation);
-          }
-        }
-        else if (inside)
-        {
-          int ahead = 0;
-          bool onSurface = false;
-          for (int t = 0; t < TriangleSlots(faces) && !onSurface; ++t)
-          {
-            std::int64_t ids[3];
-            if (!CellTriangleIds(ctx, c, t, ids))
-            {
-              continue;
-            }
-            int s[3];
-            for (int k = 0; k < 3; ++k)
-            {
-              const std::int64_t a = ids[k], b = ids[(k + 1) % 3];
-              double value;
-              s[k] = PerspectiveRay{ 0.0, 0.0 }.Side(
-                ctx.ViewPoint(a), ctx.ViewPoint(b), a, b, value, counters);
-            }
-            if (s[0] != s[1] || s[1] != s[2])
-            {
-              continue;
-            }
-            double det;
-            const int detSign =
-              Det3Sign(ctx.ViewPoint(ids[0]), ctx.ViewPoint(ids[1]), ctx.ViewPoint(ids[2]), det);
-            onSurface = detSign == 0;
-            ahead += detSign == s[0] ? 1 : 0;
-          }
-          inside = onSurface || ahead % 2 == 1;
-        }
-        if (inside)
-        {
-          found[thread].push_back(c);
+          const double* a = ctx.ViewPoint(cp[TetFaceVertices[f][0]]);
+          const double* b = ctx.ViewPoint(cp[TetFaceVertices[f][1]]);
+          const double* d = ctx.ViewPoint(cp[TetFaceVertices[f][2]]);
+          const int orientation = Orient3DSign(a, b, d, ctx.ViewPoint(cp[f]));
+          const int sign = Orient3DSign(a, b, d, origin);
+          inside = orientation != 0 && (sign == 0 || sign == orientation);
         }
       }
+      else if (inside)
+      {
+        PredicateCounters counters;
+        int ahead = 0;
+        bool onSurface = false;
+        for (int t = 0; t < TriangleSlots(faces) && !onSurface; ++t)
+        {
+          std::int64_t ids[3];
+          if (!CellTriangleIds(ctx, c, t, ids))
+          {
+            continue;
+          }
+          int s[3];
+          for (int k = 0; k < 3; ++k)
+          {
+            const std::int64_t a = ids[k], b = ids[(k + 1) % 3];
+            double value;
+            s[k] = PerspectiveRay{ 0.0, 0.0 }.Side(
+              ctx.ViewPoint(a), ctx.ViewPoint(b), a, b, value, counters);
+          }
+          if (s[0] != s[1] || s[1] != s[2])
+          {
+            continue;
+          }
+          double det;
+          const int detSign =
+            Det3Sign(ctx.ViewPoint(ids[0]), ctx.ViewPoint(ids[1]), ctx.ViewPoint(ids[2]), det);
+          onSurface = detSign == 0;
+          ahead += detSign == s[0] ? 1 : 0;
+        }
+        inside = onSurface || ahead % 2 == 1;
+      }
+      cell = c;
+      return inside;
     });
-  std::vector<std::int64_t> cells;
-  for (const auto& list : found)
-  {
-    cells.insert(cells.end(), list.begin(), list.end());
-  }
   return GroupByAdjacency(*ctx.Mesh, cells);
 }
 
