@@ -289,7 +289,10 @@ def test10_info_faces_match_numpy():
 
 def test11_info_memory_measured_at_thesis_sizes():
     """Tables 4 and 5: ME and EME at 128^2 ... 1024^2, from the mapper's byte counts."""
-    result = run("info", "--json", timeout=550)
+    # One thread: with two, the tile entry scratch is each thread's peak over the tiles it
+    # happened to take, which moves by more than the entry lists grow from 128^2 to 256^2 (the
+    # sum of two threads' peaks gave 229,588 B at 128^2 against 226,212 B at 256^2 once).
+    result = run("info", "--json", "--threads", "1", timeout=550)
     assert result.returncode == 0, result.stderr
     rows = json.loads(result.stdout)["memory"]
     assert [(r["mode"], r["size"]) for r in rows] == [
